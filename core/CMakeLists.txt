@@ -1,0 +1,15 @@
+add_library(arbor_core
+  atomic_file.cpp
+  boundary_loops.cpp
+  components.cpp
+  geometry.cpp
+  log.cpp
+  orientation.cpp
+  select.cpp
+  shapes.cpp
+  topology.cpp
+  tri_mesh.cpp)
+add_library(arbor::core ALIAS arbor_core)
+target_include_directories(arbor_core PUBLIC ${ARBOR_SOURCE_ROOT})
+target_link_libraries(arbor_core PUBLIC Eigen3::Eigen)
+target_compile_options(arbor_core PRIVATE -Wall -Wextra)

@@ -1,0 +1,48 @@
+#include "core/components.h"
+
+#include "core/select.h"
+
+namespace arbor {
+
+Components connected_components(const TriMesh& mesh, const Topology& topo) {
+  Components c;
+  const int32_t nt = mesh.num_triangles();
+  c.face_component.assign(nt, -1);
+  std::vector<int32_t> queue;
+  queue.reserve(nt);
+  for (int32_t seed = 0; seed < nt; ++seed) {
+    if (c.face_component[seed] >= 0) continue;
+    const int32_t id = c.count++;
+    queue.clear();
+    queue.push_back(seed);
+    c.face_component[seed] = id;
+    for (size_t q = 0; q < queue.size(); ++q) {
+      const int32_t t = queue[q];
+      for (int k = 0; k < 3; ++k) {
+        const int32_t o = topo.opposite[3 * t + k];
+        if (o < 0) continue;
+        const int32_t n = he_face(o);
+        if (c.face_component[n] < 0) {
+          c.face_component[n] = id;
+          queue.push_back(n);
+        }
+      }
+    }
+  }
+  return c;
+}
+
+TriMesh keep_largest_component(const TriMesh& mesh, const Topology& topo) {
+  const Components c = connected_components(mesh, topo);
+  if (c.count <= 1) return mesh;
+  std::vector<int64_t> size(c.count, 0);
+  for (int32_t id : c.face_component) ++size[id];
+  int32_t best = 0;
+  for (int32_t i = 1; i < c.count; ++i)
+    if (size[i] > size[best]) best = i;
+  std::vector<char> keep(mesh.triangles.size());
+  for (size_t t = 0; t < keep.size(); ++t) keep[t] = c.face_component[t] == best;
+  return select_triangles(mesh, keep);
+}
+
+}  // namespace arbor

@@ -1,0 +1,22 @@
+// Connected components of a triangle surface (through shared edges).
+#pragma once
+
+#include <vector>
+
+#include "core/topology.h"
+
+namespace arbor {
+
+struct Components {
+  std::vector<int32_t> face_component;  ///< component id per triangle, 0..count-1
+  int32_t count = 0;                    ///< ids ordered by first triangle (deterministic)
+};
+
+/// Edge-connected components by breadth-first search over half-edges. O(T).
+Components connected_components(const TriMesh& mesh, const Topology& topo);
+
+/// Keeps only the component with most triangles (ties: lowest id), compacting vertices.
+/// Returns the mesh unchanged when it has one component. O(V + T).
+TriMesh keep_largest_component(const TriMesh& mesh, const Topology& topo);
+
+}  // namespace arbor

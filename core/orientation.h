@@ -1,0 +1,16 @@
+// Outward orientation of closed surfaces.
+#pragma once
+
+#include "core/topology.h"
+
+namespace arbor {
+
+/// True when every connected component encloses a positive signed volume.
+/// Precondition: closed surface. O(T).
+bool is_outward(const TriMesh& mesh, const Topology& topo);
+
+/// Reverses the triangles of every component with negative signed volume; returns the
+/// number of components flipped. The topology stays valid (opposites are re-derived).
+int32_t orient_outward(TriMesh& mesh, Topology& topo);
+
+}  // namespace arbor

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages arbormesh needs to build, test and benchmark.
+# Idempotent: when everything is present it does nothing (no apt-get update).
+set -euo pipefail
+
+packages=(
+  # toolchain
+  g++ make cmake pkg-config ca-certificates
+  # libraries (DESIGN.md §5)
+  libeigen3-dev libinsighttoolkit5-dev libvtk9-dev libtet1.5-dev libcgal-dev
+  libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
+  # ITK's CMake package refers to these; listed so a --no-install-recommends machine has them
+  libgdcm-dev libfftw3-dev uuid-dev
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev
+  # offscreen rendering of surfaces for inspection (scripts/render.sh)
+  xvfb xauth
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
+  [[ "$status" == "install ok installed" ]] || missing+=("$p")
+done
+if [[ ${#missing[@]} -eq 0 ]]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+SUDO=""
+if [[ $(id -u) -ne 0 ]]; then
+  command -v sudo >/dev/null || { echo "install-deps: not root and no sudo; install: ${missing[*]}" >&2; exit 1; }
+  SUDO="sudo"
+fi
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -q
+$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"

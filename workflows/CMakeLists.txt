@@ -1,0 +1,2 @@
+add_executable(arbormesh main.cpp)
+target_link_libraries(arbormesh PRIVATE arbor::core)
