@@ -4,6 +4,7 @@ add_library(arbor_core
   components.cpp
   geometry.cpp
   log.cpp
+  mesh_check.cpp
   orientation.cpp
   select.cpp
   shapes.cpp

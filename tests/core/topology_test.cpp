@@ -109,3 +109,22 @@ TEST(Orientation, DetectsAndFixesInwardSurface) {
   EXPECT_EQ(orient_outward(m, t), 1);
   EXPECT_TRUE(is_outward(m, t));
 }
+
+#include "core/mesh_check.h"
+
+TEST(MeshCheck, OpenSurfaceNamesABorderVertex) {
+  const TriMesh tube = make_open_cylinder(1.0, 2.0, 12, 4);
+  try {
+    require_closed_manifold(tube, "tube.stl");
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("tube.stl: the surface is open (24 border edges in 2 holes)"),
+              std::string::npos)
+        << e.what();
+  }
+  const MeshReport r = check_mesh(make_capsule(1.0, 2.0, 24), "capsule");
+  EXPECT_TRUE(r.closed);
+  EXPECT_TRUE(r.outward);
+  EXPECT_EQ(r.components, 1);
+  EXPECT_EQ(r.euler, 2);
+}
