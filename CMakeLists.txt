@@ -27,6 +27,8 @@ add_subdirectory(core)
 add_subdirectory(segmentation)
 add_subdirectory(surface)
 add_subdirectory(outlets)
+# Truncation and capping (CGAL) are built by their own file until outlets/CMakeLists.txt takes them in.
+include(outlets/capping.cmake OPTIONAL)
 add_subdirectory(volume)
 add_subdirectory(workflows)
 
