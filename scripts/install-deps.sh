@@ -7,7 +7,7 @@ packages=(
   # toolchain
   g++ make cmake pkg-config ca-certificates
   # libraries (DESIGN.md §5)
-  libeigen3-dev libinsighttoolkit5-dev libvtk9-dev libtet1.5-dev libcgal-dev libgmp-dev libmpfr-dev libboost-dev libgmp-dev libmpfr-dev libboost-dev
+  libeigen3-dev libinsighttoolkit5-dev libvtk9-dev libtet1.5-dev libcgal-dev libgmp-dev libmpfr-dev libboost-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   # ITK's CMake package refers to these; listed so a --no-install-recommends machine has them
   libgdcm-dev libfftw3-dev uuid-dev
