@@ -66,4 +66,9 @@ int64_t peak_rss_bytes() {
   return 0;
 }
 
+void reset_peak_rss() {
+  std::ofstream out("/proc/self/clear_refs");
+  if (out) out << "5";
+}
+
 }  // namespace arbor

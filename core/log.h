@@ -63,4 +63,8 @@ class Progress {
 /// Peak resident set size of this process in bytes (VmHWM), 0 if unknown.
 int64_t peak_rss_bytes();
 
+/// Resets the peak (Linux clear_refs 5) so the next peak_rss_bytes() measures from now;
+/// does nothing where unsupported.
+void reset_peak_rss();
+
 }  // namespace arbor
