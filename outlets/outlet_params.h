@@ -1,0 +1,42 @@
+// Parameters of the automatic outlet identification (DESIGN.md §3 steps 1–7).
+#pragma once
+
+namespace arbor {
+
+/// Tuning of find_outlets. Every field has a default that works on smoothed and raw
+/// marching-cubes surfaces of vessel and airway trees.
+struct OutletParams {
+  /// Enlargement of the minimum containing sphere per growth iteration (1.05–1.2).
+  double growth_factor = 1.1;
+  /// Minimum angle in degrees between a cut plane and the surface along the cut.
+  double orthogonality_deg = 50.0;
+  /// Largest ρ = σ3/σ2 of the cut's normal covariance for a tube-like cross-section.
+  double rho_max = 0.6;
+  /// Largest ratio λ3/λ2 of the rim curve's point covariance for a "planar" rim.
+  double planarity_max = 0.08;
+  /// Smallest accepted tip radius in mesh units (0: only the edge-length bound applies).
+  double min_tip_radius = 0.0;
+  /// Smallest accepted tip radius in median edge lengths.
+  double min_tip_radius_edges = 1.5;
+  /// Maximum number of sphere-growth iterations per seed.
+  int max_iterations = 40;
+  /// Relative change of the sphere radius below which it counts as steady.
+  double radius_steady_tol = 0.1;
+  /// Number of cut-plane refinements (step 6).
+  int refinements = 4;
+  /// Number of fine-tuning moves of the plane through the AICC beyond it (step 7).
+  int fine_tune_steps = 4;
+  /// Detect flat (planar, sharp-rimmed) ends such as vessels cut by the image border.
+  bool detect_flat_ends = true;
+  /// Largest angle in degrees between neighbouring normals inside a flat end face.
+  double flat_face_angle_deg = 8.0;
+  /// Minimum angle in degrees between a flat end face and the wall next to its rim.
+  double flat_rim_angle_deg = 60.0;
+  /// Reorder vertices/triangles along a Morton curve before the hot loops (memory
+  /// locality; also makes the result bit-identical for any input order).
+  bool canonical_order = true;
+  /// OpenMP threads for the parallel loops (0 = all available).
+  int threads = 0;
+};
+
+}  // namespace arbor
