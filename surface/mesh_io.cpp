@@ -1,0 +1,193 @@
+#include "surface/mesh_io.h"
+
+#include <vtkOBJReader.h>
+#include <vtkOBJWriter.h>
+#include <vtkPolyDataReader.h>
+#include <vtkPolyDataWriter.h>
+#include <vtkSTLReader.h>
+#include <vtkSTLWriter.h>
+#include <vtkXMLPolyDataReader.h>
+#include <vtkXMLPolyDataWriter.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <numeric>
+
+#include "core/atomic_file.h"
+#include "core/errors.h"
+#include "core/log.h"
+#include "surface/ply_io.h"
+#include "surface/vtk_convert.h"
+
+namespace fs = std::filesystem;
+
+namespace arbor {
+namespace {
+
+const char* kFormats = ".stl, .vtp, .vtk, .obj or .ply";
+
+// Runs a VTK reader and returns its output, rethrowing VTK error events as IoError.
+template <class ReaderT>
+vtkSmartPointer<vtkPolyData> run_reader(ReaderT* reader, const std::string& path) {
+  auto obs = vtkSmartPointer<VtkErrorObserver>::New();
+  obs->watch(reader);
+  reader->SetFileName(path.c_str());
+  reader->Update();
+  if (obs->failed()) throw IoError(path + ": cannot read the file: " + obs->message());
+  vtkSmartPointer<vtkPolyData> out = reader->GetOutput();
+  if (out == nullptr) throw IoError(path + ": the reader produced no surface");
+  return out;
+}
+
+template <class WriterT>
+void run_writer(WriterT* writer, vtkPolyData* poly, const std::string& temp,
+                const std::string& path) {
+  auto obs = vtkSmartPointer<VtkErrorObserver>::New();
+  obs->watch(writer);
+  writer->SetInputData(poly);
+  writer->SetFileName(temp.c_str());
+  const int ok = writer->Write();
+  if (ok != 1 || obs->failed())
+    throw IoError(path + ": cannot write the file" +
+                  (obs->failed() ? ": " + obs->message() : std::string()));
+}
+
+TriMesh read_any(const std::string& path, const std::string& ext) {
+  if (ext == ".ply") return read_ply(path);
+  vtkSmartPointer<vtkPolyData> poly;
+  if (ext == ".stl") {
+    auto r = vtkSmartPointer<vtkSTLReader>::New();
+    r->MergingOn();
+    poly = run_reader(r.Get(), path);
+  } else if (ext == ".vtp") {
+    auto r = vtkSmartPointer<vtkXMLPolyDataReader>::New();
+    if (!r->CanReadFile(path.c_str()))
+      throw IoError(path + ": not a VTK XML PolyData (.vtp) file");
+    poly = run_reader(r.Get(), path);
+  } else if (ext == ".vtk") {
+    auto r = vtkSmartPointer<vtkPolyDataReader>::New();
+    r->SetFileName(path.c_str());
+    if (!r->IsFilePolyData())
+      throw IoError(path + ": not a legacy VTK file holding POLYDATA");
+    poly = run_reader(r.Get(), path);
+  } else if (ext == ".obj") {
+    auto r = vtkSmartPointer<vtkOBJReader>::New();
+    poly = run_reader(r.Get(), path);
+  } else {
+    throw IoError(path + ": unsupported surface extension \"" + ext + "\" (expected " +
+                  kFormats + ")");
+  }
+  return from_vtk(poly, path);
+}
+
+}  // namespace
+
+TriMesh merge_coincident_points(const TriMesh& mesh) {
+  const int32_t nv = mesh.num_vertices();
+  std::vector<int32_t> order(nv);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int32_t a, int32_t b) {
+    const Vec3 &p = mesh.points[a], &q = mesh.points[b];
+    if (p.x() != q.x()) return p.x() < q.x();
+    if (p.y() != q.y()) return p.y() < q.y();
+    if (p.z() != q.z()) return p.z() < q.z();
+    return a < b;
+  });
+  // rep[v] = first (lowest) index with the same coordinates.
+  std::vector<int32_t> rep(nv);
+  for (int32_t i = 0; i < nv;) {
+    int32_t j = i;
+    while (j < nv && mesh.points[order[j]] == mesh.points[order[i]]) rep[order[j++]] = order[i];
+    i = j;
+  }
+  TriMesh out;
+  out.triangles.reserve(mesh.triangles.size());
+  std::vector<int32_t> new_index(nv, -1);
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    Tri f = mesh.triangles[t];
+    for (int32_t& v : f) v = rep[v];
+    if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) continue;
+    out.triangles.push_back(f);
+    if (mesh.has_labels()) out.face_labels.push_back(mesh.face_labels[t]);
+  }
+  // Number the kept points in their original order (memory order of the file).
+  for (const Tri& f : out.triangles)
+    for (int32_t v : f) new_index[v] = 0;
+  for (int32_t v = 0; v < nv; ++v)
+    if (new_index[v] == 0) {
+      new_index[v] = static_cast<int32_t>(out.points.size());
+      out.points.push_back(mesh.points[v]);
+    }
+  for (Tri& f : out.triangles)
+    for (int32_t& v : f) v = new_index[v];
+  return out;
+}
+
+TriMesh read_surface(const std::string& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw IoError(path + ": no such file");
+  if (fs::is_directory(path, ec)) throw IoError(path + ": is a folder, not a surface file");
+  const std::string ext = path_extension(path);
+  if (ext != ".stl" && ext != ".vtp" && ext != ".vtk" && ext != ".obj" && ext != ".ply")
+    throw IoError(path + ": unsupported surface extension \"" + ext + "\" (expected " +
+                  kFormats + ")");
+  if (fs::file_size(path, ec) == 0 && !ec) throw IoError(path + ": the file is empty (0 bytes)");
+
+  TriMesh raw = read_any(path, ext);
+  if (raw.triangles.empty()) throw InvalidInput(path + ": the surface is empty (no triangles)");
+  // Finite coordinates and valid indices first: merging sorts by coordinate.
+  for (size_t i = 0; i < raw.points.size(); ++i)
+    if (!raw.points[i].allFinite()) {
+      const Vec3& p = raw.points[i];
+      throw InvalidInput(path + ": vertex " + std::to_string(i) +
+                         " has a non-finite coordinate (" + std::to_string(p.x()) + ", " +
+                         std::to_string(p.y()) + ", " + std::to_string(p.z()) + ")");
+    }
+  const int32_t nv = raw.num_vertices();
+  for (size_t t = 0; t < raw.triangles.size(); ++t)
+    for (int32_t v : raw.triangles[t])
+      if (v < 0 || v >= nv)
+        throw InvalidInput(path + ": triangle " + std::to_string(t) + " refers to vertex " +
+                           std::to_string(v) + " but there are " + std::to_string(nv) +
+                           " vertices");
+  TriMesh mesh = merge_coincident_points(raw);
+  validate_mesh(mesh, path);
+  log_detail("read " + path + ": " + std::to_string(mesh.num_vertices()) + " vertices, " +
+             std::to_string(mesh.num_triangles()) + " triangles" +
+             (mesh.has_labels() ? ", with CellEntityIds" : ""));
+  return mesh;
+}
+
+void write_surface(const TriMesh& mesh, const std::string& path) {
+  validate_mesh(mesh, path);
+  const std::string ext = path_extension(path);
+  if (ext != ".stl" && ext != ".vtp" && ext != ".vtk" && ext != ".obj" && ext != ".ply")
+    throw IoError(path + ": unsupported surface extension \"" + ext + "\" (expected " +
+                  kFormats + ")");
+  AtomicOutput out(path);
+  const std::string& tmp = out.temp_path();
+  if (ext == ".ply") {
+    write_ply(mesh, tmp);
+  } else {
+    vtkSmartPointer<vtkPolyData> poly = to_vtk(mesh);
+    if (ext == ".stl") {
+      auto w = vtkSmartPointer<vtkSTLWriter>::New();
+      w->SetFileTypeToBinary();
+      run_writer(w.Get(), poly, tmp, path);
+    } else if (ext == ".vtp") {
+      auto w = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
+      w->SetDataModeToAppended();
+      run_writer(w.Get(), poly, tmp, path);
+    } else if (ext == ".vtk") {
+      auto w = vtkSmartPointer<vtkPolyDataWriter>::New();
+      w->SetFileTypeToBinary();
+      run_writer(w.Get(), poly, tmp, path);
+    } else {
+      auto w = vtkSmartPointer<vtkOBJWriter>::New();
+      run_writer(w.Get(), poly, tmp, path);
+    }
+  }
+  out.commit();
+}
+
+}  // namespace arbor

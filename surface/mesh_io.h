@@ -1,0 +1,36 @@
+// Reading and writing triangle surfaces: STL, VTP, legacy VTK, OBJ, PLY.
+#pragma once
+
+#include <string>
+
+#include "core/tri_mesh.h"
+
+namespace arbor {
+
+/// Reads a surface, choosing the format by extension (case-insensitive): .stl (ascii or
+/// binary), .vtp (VTK XML polydata), .vtk (legacy VTK polydata), .obj, .ply.
+/// Polygons are triangulated, exactly coincident points are merged (so an STL triangle
+/// soup becomes a connected surface), triangles that repeat a vertex after merging are
+/// dropped, unused points are removed, and the cell array / face property
+/// "CellEntityIds" (any integer type) becomes face_labels.
+/// Does NOT require the surface to be closed (check with core/mesh_check.h).
+/// Throws IoError "<path>: ..." for a missing, empty (0 bytes), unreadable or malformed
+/// file or an unsupported extension; InvalidInput "<path>: ..." when the file holds no
+/// triangles or fails validate_mesh (NaN/inf coordinates, bad indices).
+/// O(V log V + T).
+TriMesh read_surface(const std::string& path);
+
+/// Writes a surface, choosing the format by extension: binary STL, VTP (appended,
+/// compressed binary), binary legacy VTK, OBJ, binary PLY. CellEntityIds (Int32) is
+/// written for VTP, VTK and PLY when the mesh has labels (STL and OBJ cannot hold them).
+/// The file appears atomically (core/atomic_file.h): no partial file is ever left.
+/// Throws InvalidInput when the mesh fails validate_mesh, IoError naming `path` for an
+/// unsupported extension, a missing output folder or a failed write. O(V + T).
+void write_surface(const TriMesh& mesh, const std::string& path);
+
+/// Merges points with exactly equal coordinates (keeping the first occurrence, points in
+/// first-occurrence order), drops triangles (and their labels) that then repeat a vertex,
+/// and removes points no triangle uses. Precondition: finite coordinates. O(V log V + T).
+TriMesh merge_coincident_points(const TriMesh& mesh);
+
+}  // namespace arbor

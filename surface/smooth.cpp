@@ -1,0 +1,244 @@
+#include "surface/smooth.h"
+
+#include <vtkPoints.h>
+#include <vtkWindowedSincPolyDataFilter.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "core/errors.h"
+#include "core/log.h"
+#include "surface/vtk_convert.h"
+
+namespace arbor {
+
+SmoothingMethod parse_smoothing_method(const std::string& name) {
+  if (name == "volume_conserving") return SmoothingMethod::volume_conserving;
+  if (name == "windowed_sinc") return SmoothingMethod::windowed_sinc;
+  if (name == "none") return SmoothingMethod::none;
+  throw InvalidInput("smoothing method: \"" + name +
+                     "\" is not one of volume_conserving, windowed_sinc, none");
+}
+
+std::string smoothing_method_name(SmoothingMethod m) {
+  switch (m) {
+    case SmoothingMethod::volume_conserving: return "volume_conserving";
+    case SmoothingMethod::windowed_sinc: return "windowed_sinc";
+    case SmoothingMethod::none: return "none";
+  }
+  return "none";
+}
+
+namespace {
+
+// A stride coprime with n near n·0.618 (golden ratio): i → (i·stride + offset) mod n is a
+// fixed permutation that scatters neighbours far apart.
+int64_t scramble_stride(int64_t n) {
+  if (n <= 2) return 1;
+  int64_t s = std::max<int64_t>(1, static_cast<int64_t>(0.6180339887 * n));
+  while (std::gcd(s, n) != 1) ++s;
+  return s;
+}
+
+constexpr double kMinQuality = 0.05;  // 2·area/(longest edge)²; equilateral is 0.866
+
+double quality(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& n2) {
+  const double l = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
+  return l > 0 ? n2.norm() / l : 0.0;
+}
+
+}  // namespace
+
+SmoothReport volume_conserving_smooth(TriMesh& mesh, const Topology& topo, int iterations,
+                                      double relaxation) {
+  if (!(relaxation > 0 && relaxation <= 1))
+    throw InvalidInput("smoothing: relaxation " + std::to_string(relaxation) +
+                       " is not in (0, 1]");
+  if (iterations < 0)
+    throw InvalidInput("smoothing: iterations " + std::to_string(iterations) + " is negative");
+  SmoothReport rep;
+  const int32_t nv = mesh.num_vertices();
+  const int32_t nh = 3 * mesh.num_triangles();
+
+  // Border vertices stay fixed: their fans are open, so no local volume is defined.
+  std::vector<char> fixed(nv, 0);
+  for (int32_t h = 0; h < nh; ++h)
+    if (topo.opposite[h] < 0) fixed[he_origin(mesh, h)] = fixed[he_target(mesh, h)] = 1;
+  for (int32_t v = 0; v < nv; ++v)
+    if (topo.vertex_out[v] < 0) fixed[v] = 1;
+
+  // 1-rings in counter-clockwise order (CSR): fan triangles are (v, r_i, r_i+1).
+  std::vector<int32_t> ring_start(nv + 1, 0), ring;
+  ring.reserve(nh);
+  for (int32_t v = 0; v < nv; ++v) {
+    if (!fixed[v]) for_each_outgoing(mesh, topo, v, [&](int32_t h) { ring.push_back(he_target(mesh, h)); });
+    ring_start[v + 1] = static_cast<int32_t>(ring.size());
+  }
+
+  // Interior edges, in half-edge (memory) order.
+  std::vector<int32_t> edge_a, edge_b;
+  edge_a.reserve(nh / 2), edge_b.reserve(nh / 2);
+  for (int32_t h = 0; h < nh; ++h) {
+    const int32_t o = topo.opposite[h];
+    if (o < h) continue;  // border (−1) or seen from the other side
+    const int32_t a = he_origin(mesh, h), b = he_target(mesh, h);
+    if (fixed[a] || fixed[b]) continue;
+    edge_a.push_back(a), edge_b.push_back(b);
+  }
+  const int64_t ne = static_cast<int64_t>(edge_a.size());
+  rep.edges = ne;
+  if (ne == 0 || iterations == 0) return rep;
+
+  // Scrambled but fixed visiting order: blocks of kBlock consecutive edges (spatially
+  // close, so the working set stays in cache) in a strided order, and a strided order
+  // inside each block.
+  constexpr int64_t kBlock = 256;
+  const int64_t nblocks = (ne + kBlock - 1) / kBlock;
+  std::vector<int32_t> order(ne);
+  {
+    const int64_t bs = scramble_stride(nblocks);
+    int64_t w = 0;
+    for (int64_t i = 0; i < nblocks; ++i) {
+      const int64_t blk = (i * bs) % nblocks;
+      const int64_t first = blk * kBlock, m = std::min(kBlock, ne - first);
+      const int64_t s = scramble_stride(m);
+      for (int64_t j = 0; j < m; ++j) order[w++] = static_cast<int32_t>(first + (j * s + 7) % m);
+    }
+  }
+
+  std::vector<Vec3>& P = mesh.points;
+  // Scratch for the neighbourhood triangles (other two corners, ccw with the centre).
+  struct NTri {
+    int32_t c0, c1, c2;  // vertex ids in ccw order
+  };
+  std::vector<NTri> nb;
+  nb.reserve(64);
+
+  for (int it = 0; it < iterations; ++it) {
+    for (int64_t oi = 0; oi < ne; ++oi) {
+      const int32_t e = order[oi];
+      const int32_t a = edge_a[e], b = edge_b[e];
+      const int32_t *ra = ring.data() + ring_start[a], *rb = ring.data() + ring_start[b];
+      const int32_t ka = ring_start[a + 1] - ring_start[a];
+      const int32_t kb = ring_start[b + 1] - ring_start[b];
+      if (ka < 3 || kb < 3) continue;
+
+      // The neighbourhood: fan(a), plus the triangles of fan(b) not containing a.
+      nb.clear();
+      for (int32_t i = 0; i < ka; ++i) nb.push_back({a, ra[i], ra[(i + 1) % ka]});
+      for (int32_t i = 0; i < kb; ++i) {
+        const int32_t q = rb[i], r = rb[(i + 1) % kb];
+        if (q != a && r != a) nb.push_back({b, q, r});
+      }
+
+      const Vec3 pa = P[a], pb = P[b];
+      // Predictor: each end vertex towards its umbrella position.
+      Vec3 la = Vec3::Zero(), lb = Vec3::Zero();
+      for (int32_t i = 0; i < ka; ++i) la += P[ra[i]];
+      for (int32_t i = 0; i < kb; ++i) lb += P[rb[i]];
+      la /= ka, lb /= kb;
+      const Vec3 qa = pa + relaxation * (la - pa), qb = pb + relaxation * (lb - pb);
+
+      // Positions relative to o = old a for round-off; new position of a vertex.
+      const Vec3& o = pa;
+      auto old_pos = [&](int32_t v) -> Vec3 { return P[v] - o; };
+      auto pred_pos = [&](int32_t v) -> Vec3 {
+        return v == a ? Vec3(qa - o) : v == b ? Vec3(qb - o) : Vec3(P[v] - o);
+      };
+      // Volume change of the neighbourhood (its rim is fixed, so it is the change of the
+      // whole enclosed volume) and the combined area vector 2(A_a + A_b) at the
+      // predicted positions (the two edge triangles count once for each end vertex).
+      double dv6 = 0;
+      Vec3 area2 = Vec3::Zero();
+      for (const NTri& t : nb) {
+        const Vec3 x0 = old_pos(t.c0), x1 = old_pos(t.c1), x2 = old_pos(t.c2);
+        const Vec3 y0 = pred_pos(t.c0), y1 = pred_pos(t.c1), y2 = pred_pos(t.c2);
+        dv6 += y0.dot(y1.cross(y2)) - x0.dot(x1.cross(x2));
+        const Vec3 n2 = (y1 - y0).cross(y2 - y0);
+        const int moving = (t.c0 == a || t.c1 == a || t.c2 == a) + (t.c0 == b || t.c1 == b || t.c2 == b);
+        area2 += moving * n2;
+      }
+      const double an = area2.norm();  // = 2|A|
+      if (!(an > 0)) continue;
+      // V(s) = V_pred + s·|A|/3 = V_pred + s·an/6 exactly, so dv6/6 + s·an/6 = 0.
+      const double s = -dv6 / an;
+      const Vec3 shift = s * (area2 / an);
+      const Vec3 fa = qa + shift, fb = qb + shift;
+
+      // Undo a move that flips or nearly degenerates a triangle.
+      bool ok = true;
+      for (const NTri& t : nb) {
+        auto fin = [&](int32_t v) -> Vec3 { return v == a ? fa : v == b ? fb : P[v]; };
+        const Vec3 x0 = P[t.c0], x1 = P[t.c1], x2 = P[t.c2];
+        const Vec3 y0 = fin(t.c0), y1 = fin(t.c1), y2 = fin(t.c2);
+        const Vec3 n_old = (x1 - x0).cross(x2 - x0), n_new = (y1 - y0).cross(y2 - y0);
+        if (!(n_new.dot(n_old) > 0)) {
+          ok = false;
+          break;
+        }
+        const double q_new = quality(y0, y1, y2, n_new);
+        if (q_new < kMinQuality && q_new < quality(x0, x1, x2, n_old)) {
+          ok = false;
+          break;
+        }
+      }
+      if (!ok) {
+        ++rep.undone;
+        continue;
+      }
+      P[a] = fa, P[b] = fb;
+      ++rep.moves;
+    }
+  }
+  return rep;
+}
+
+void smooth_surface(TriMesh& mesh, const SmoothParams& p) {
+  if (p.iterations < 0)
+    throw InvalidInput("smoothing: iterations " + std::to_string(p.iterations) +
+                       " is negative");
+  if (!(p.relaxation > 0 && p.relaxation <= 1))
+    throw InvalidInput("smoothing: relaxation " + std::to_string(p.relaxation) +
+                       " is not in (0, 1]");
+  if (!(p.passband > 0 && p.passband <= 2))
+    throw InvalidInput("smoothing: passband " + std::to_string(p.passband) +
+                       " is not in (0, 2]");
+  if (p.method == SmoothingMethod::none || p.iterations == 0) return;
+  validate_mesh(mesh, "smoothing");
+  StageLog log("smoothing (" + smoothing_method_name(p.method) + ")");
+
+  if (p.method == SmoothingMethod::volume_conserving) {
+    const Topology topo = build_topology(mesh);
+    const SmoothReport r = volume_conserving_smooth(mesh, topo, p.iterations, p.relaxation);
+    log.finish(std::to_string(p.iterations) + " sweeps over " + std::to_string(r.edges) +
+               " edges, " + std::to_string(r.undone) + " moves undone");
+    return;
+  }
+
+  vtkSmartPointer<vtkPolyData> poly = to_vtk(mesh);
+  auto f = vtkSmartPointer<vtkWindowedSincPolyDataFilter>::New();
+  auto obs = vtkSmartPointer<VtkErrorObserver>::New();
+  obs->watch(f);
+  f->SetInputData(poly);
+  f->SetNumberOfIterations(p.iterations);
+  f->SetPassBand(p.passband);
+  f->NormalizeCoordinatesOn();
+  f->BoundarySmoothingOff();
+  f->FeatureEdgeSmoothingOff();
+  f->NonManifoldSmoothingOn();
+  f->Update();
+  if (obs->failed()) throw StageError("smoothing (windowed_sinc): " + obs->message());
+  vtkPoints* pts = f->GetOutput()->GetPoints();
+  if (pts == nullptr || pts->GetNumberOfPoints() != mesh.num_vertices())
+    throw StageError("smoothing (windowed_sinc): the filter changed the number of points");
+  for (int32_t i = 0; i < mesh.num_vertices(); ++i) {
+    double x[3];
+    pts->GetPoint(i, x);
+    mesh.points[i] = Vec3(x[0], x[1], x[2]);
+  }
+  log.finish(std::to_string(p.iterations) + " iterations, pass band " +
+             std::to_string(p.passband));
+}
+
+}  // namespace arbor

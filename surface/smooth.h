@@ -1,0 +1,60 @@
+// Surface smoothing: volume-conserving Laplacian (ours, after Kuprat et al. 2001),
+// VTK's windowed-sinc filter, or none.
+#pragma once
+
+#include <string>
+
+#include "core/topology.h"
+
+namespace arbor {
+
+enum class SmoothingMethod { volume_conserving, windowed_sinc, none };
+
+/// "volume_conserving" | "windowed_sinc" | "none"; throws InvalidInput listing the choices.
+SmoothingMethod parse_smoothing_method(const std::string& name);
+
+/// The name parse_smoothing_method accepts for `m`.
+std::string smoothing_method_name(SmoothingMethod m);
+
+struct SmoothParams {
+  SmoothingMethod method = SmoothingMethod::volume_conserving;  ///< which smoother
+  int iterations = 20;      ///< sweeps (volume_conserving) or filter iterations (windowed_sinc); ≥ 0
+  double relaxation = 0.5;  ///< predictor step factor in (0, 1] (volume_conserving)
+  double passband = 0.1;    ///< windowed_sinc pass band in (0, 2]
+};
+
+/// Moves the points of `mesh` (connectivity and labels unchanged) with the chosen method.
+/// volume_conserving: see volume_conserving_smooth; the enclosed volume of a closed
+/// surface is unchanged to round-off. windowed_sinc: vtkWindowedSincPolyDataFilter with
+/// normalized coordinates, border and feature edges not smoothed (it shrinks volume a
+/// little). none: leaves the mesh untouched.
+/// Throws InvalidInput for a parameter out of range or a mesh failing validate_mesh,
+/// TopologyError for a non-manifold mesh. O(iterations · T).
+void smooth_surface(TriMesh& mesh, const SmoothParams& p);
+
+struct SmoothReport {
+  int64_t edges = 0;   ///< interior edges visited per sweep
+  int64_t moves = 0;   ///< accepted edge moves over all sweeps
+  int64_t undone = 0;  ///< edge moves undone (would invert or nearly degenerate a triangle)
+};
+
+/// Volume-conserving smoothing after Kuprat, Khamayseh, George & Larkey, "Volume
+/// conserving smoothing for piecewise linear curves, surfaces, and triple lines",
+/// J Comput Phys 172 (2001). Per sweep, every edge (a, b) whose two end vertices are
+/// interior (not on a border) is visited once, in a fixed scrambled order (blocks of
+/// neighbouring edges, blocks and edges within a block permuted by fixed strides):
+/// predictor: a and b move towards their umbrella (1-ring mean) positions by the factor
+/// `relaxation`; corrector: both then shift by s along the unit combined area vector
+/// A = A_a + A_b of their two vertex fans, where s makes the volume change of the
+/// neighbourhood (triangles around a or b) exactly zero. With both vertices moved by the
+/// same vector the swept volume is linear in s (the quadratic terms cancel in the two
+/// triangles of the edge), so s = −3 ΔV_predictor / |A| solves it exactly. A move that
+/// would flip a triangle normal or bring a triangle's quality 2·area/(longest edge)²
+/// below 0.05 (and lower than before) is undone. The whole enclosed volume is therefore
+/// invariant to round-off after every sweep; border vertices never move.
+/// Preconditions: `topo` = build_topology(mesh); relaxation in (0, 1] (InvalidInput).
+/// O(T) per sweep, flat arrays, deterministic (single-threaded Gauss–Seidel).
+SmoothReport volume_conserving_smooth(TriMesh& mesh, const Topology& topo, int iterations,
+                                      double relaxation);
+
+}  // namespace arbor
