@@ -1,0 +1,300 @@
+#include "segmentation/image_io.h"
+
+#include <itkGDCMImageIO.h>
+#include <itkGDCMSeriesFileNames.h>
+#include <itkImageFileReader.h>
+#include <itkImageFileWriter.h>
+#include <itkImageSeriesReader.h>
+#include <itkMetaDataObject.h>
+#include <itkMetaImageIO.h>
+#include <itkNiftiImageIO.h>
+#include <itkNrrdImageIO.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <sstream>
+
+#include "core/atomic_file.h"
+#include "core/errors.h"
+#include "core/log.h"
+#include "segmentation/itk_bridge.h"
+
+namespace fs = std::filesystem;
+
+namespace arbor {
+namespace {
+
+using FloatItk = detail::ItkImage3<float>;
+using MaskItk = detail::ItkImage3<uint8_t>;
+
+// The IO object is chosen from the extension instead of ITK's factory registry: the
+// registry depends on generated registration headers and static-library link order, and
+// an explicit choice also gives a clear "unsupported extension" message.
+itk::ImageIOBase::Pointer io_for_extension(const std::string& ext, bool for_writing) {
+  if (ext == ".nii" || ext == ".nii.gz") return itk::NiftiImageIO::New().GetPointer();
+  if (ext == ".nrrd" || (!for_writing && ext == ".nhdr")) return itk::NrrdImageIO::New().GetPointer();
+  if (ext == ".mha" || (!for_writing && ext == ".mhd")) return itk::MetaImageIO::New().GetPointer();
+  if (!for_writing && ext == ".dcm") return itk::GDCMImageIO::New().GetPointer();
+  return nullptr;
+}
+
+std::string ext_or_none(const std::string& ext) { return ext.empty() ? "(none)" : "\"" + ext + "\""; }
+
+GrayImage read_dicom_folder(const std::string& dir, const std::string& series_uid) {
+  auto names = itk::GDCMSeriesFileNames::New();
+  names->SetUseSeriesDetails(false);
+  names->SetDirectory(dir);
+  const std::vector<std::string> uids = names->GetSeriesUIDs();
+  if (uids.empty())
+    throw IoError("read_image: " + dir + ": the folder holds no DICOM series (no readable DICOM image file)");
+  std::string chosen;
+  std::vector<std::string> files;
+  if (!series_uid.empty()) {
+    if (std::find(uids.begin(), uids.end(), series_uid) == uids.end()) {
+      std::string list;
+      for (const auto& u : uids) list += (list.empty() ? "" : ", ") + u;
+      throw IoError("read_image: " + dir + ": no DICOM series with uid " + series_uid +
+                    " (the folder holds " + list + ")");
+    }
+    chosen = series_uid;
+    files = names->GetFileNames(chosen);
+  } else {
+    // The series with the most slices; ties go to the first uid in GDCM's order.
+    for (const auto& u : uids) {
+      std::vector<std::string> f = names->GetFileNames(u);
+      if (f.size() > files.size()) chosen = u, files = std::move(f);
+    }
+  }
+  if (files.empty()) throw IoError("read_image: " + dir + ": DICOM series " + chosen + " has no file");
+  auto io = itk::GDCMImageIO::New();
+  auto reader = itk::ImageSeriesReader<FloatItk>::New();
+  reader->SetImageIO(io);
+  reader->SetFileNames(files);
+  reader->MetaDataDictionaryArrayUpdateOff();
+  try {
+    reader->Update();
+  } catch (const itk::ExceptionObject& e) {
+    throw IoError("read_image: " + dir + ": cannot read DICOM series " + chosen + ": " + e.GetDescription());
+  }
+  log_detail("read_image: " + dir + ": DICOM series " + chosen + ", " + std::to_string(files.size()) +
+             " slices (" + std::to_string(uids.size()) + " series in the folder)");
+  return detail::from_itk<float>(reader->GetOutput());
+}
+
+template <class ItkImageT>
+void write_itk(const ItkImageT* img, const std::string& path, const char* who) {
+  const std::string ext = path_extension(path);
+  itk::ImageIOBase::Pointer io = io_for_extension(ext, true);
+  if (!io)
+    throw IoError(std::string(who) + ": " + path + ": unsupported extension " + ext_or_none(ext) +
+                  " (use .nii, .nii.gz, .nrrd or .mha)");
+  AtomicOutput out(path);
+  auto writer = itk::ImageFileWriter<ItkImageT>::New();
+  writer->SetImageIO(io);
+  writer->SetInput(img);
+  writer->SetFileName(out.temp_path());
+  writer->SetUseCompression(ext != ".nii");
+  try {
+    writer->Update();
+  } catch (const itk::ExceptionObject& e) {
+    throw IoError(std::string(who) + ": " + path + ": cannot write: " + e.GetDescription());
+  }
+  out.commit();
+}
+
+template <class T>
+void check_voxels(const Image<T>& img, const char* who, const std::string& path) {
+  const auto& s = img.geometry.size;
+  if (s[0] <= 0 || s[1] <= 0 || s[2] <= 0)
+    throw InvalidInput(std::string(who) + ": " + path + ": empty image size " + std::to_string(s[0]) + "x" +
+                       std::to_string(s[1]) + "x" + std::to_string(s[2]));
+  if (static_cast<int64_t>(img.voxels.size()) != img.geometry.num_voxels())
+    throw InvalidInput(std::string(who) + ": " + path + ": " + std::to_string(img.voxels.size()) +
+                       " voxels for a geometry of " + std::to_string(img.geometry.num_voxels()));
+}
+
+// A DICOM decimal string holds at most 16 characters.
+std::string decimal_string(double v) {
+  char buf[64];
+  for (int prec = 15; prec > 1; --prec) {
+    std::snprintf(buf, sizeof buf, "%.*g", prec, v);
+    if (std::strlen(buf) <= 16) return buf;
+  }
+  std::snprintf(buf, sizeof buf, "%.1g", v);
+  return buf;
+}
+
+// ITK's MetaImage reader only prints a message for a truncated uncompressed data block;
+// check that the data file is at least as long as the pixel data.
+void check_meta_image_data(itk::ImageIOBase* io, const std::string& path) {
+  // Same for an uncompressed NIfTI file (the nifti library reads short without failing).
+  if (path_extension(path) == ".nii") {
+    std::error_code ec;
+    const auto bytes = fs::file_size(path, ec);
+    const auto need = static_cast<std::uintmax_t>(io->GetImageSizeInBytes()) + 348;
+    if (!ec && bytes < need)
+      throw IoError("read_image: " + path + ": cannot read: truncated data (" + std::to_string(bytes) +
+                    " bytes, header and pixels need at least " + std::to_string(need) + ")");
+    return;
+  }
+  auto* meta_io = dynamic_cast<itk::MetaImageIO*>(io);
+  if (meta_io == nullptr) return;
+  MetaImage* meta = meta_io->GetMetaImagePointer();
+  if (meta == nullptr || meta->CompressedData()) return;
+  std::string data = meta->ElementDataFileName();
+  if (data == "LOCAL" || data == "Local" || data == "local") {
+    data = path;
+  } else if (data.find('%') != std::string::npos || data.rfind("LIST", 0) == 0) {
+    return;  // slice lists: left to ITK
+  } else if (fs::path(data).is_relative()) {
+    data = (fs::path(path).parent_path() / data).string();
+  }
+  std::error_code ec;
+  const auto bytes = fs::file_size(data, ec);
+  const auto need = static_cast<std::uintmax_t>(io->GetImageSizeInBytes());
+  if (ec) throw IoError("read_image: " + path + ": its data file " + data + " cannot be read");
+  if (bytes < need)
+    throw IoError("read_image: " + path + ": cannot read: truncated data (" + std::to_string(bytes) +
+                  " bytes in " + data + ", the header announces " + std::to_string(need) + " bytes of pixels)");
+}
+
+}  // namespace
+
+GrayImage read_image(const std::string& path, const std::string& series_uid) {
+  // Failures are reported as exceptions; ITK's warning printouts would only add noise
+  // on stderr ("No Series were found", …).
+  itk::Object::GlobalWarningDisplayOff();
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) throw IoError("read_image: " + path + ": no such file or folder");
+  if (fs::is_directory(st)) return read_dicom_folder(path, series_uid);
+
+  const std::string ext = path_extension(path);
+  itk::ImageIOBase::Pointer io = io_for_extension(ext, false);
+  if (!io)
+    throw IoError("read_image: " + path + ": unsupported extension " + ext_or_none(ext) +
+                  " (use .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd, .dcm or a DICOM folder)");
+  if (!io->CanReadFile(path.c_str()))
+    throw IoError("read_image: " + path + ": not a readable " + io->GetNameOfClass() +
+                  " file (corrupt or of another format)");
+  auto reader = itk::ImageFileReader<FloatItk>::New();
+  reader->SetImageIO(io);
+  reader->SetFileName(path);
+  try {
+    reader->UpdateOutputInformation();
+    check_meta_image_data(io.GetPointer(), path);
+    reader->Update();
+  } catch (const itk::ExceptionObject& e) {
+    throw IoError("read_image: " + path + ": cannot read: " + e.GetDescription());
+  }
+  GrayImage img = detail::from_itk<float>(reader->GetOutput());
+  if (img.geometry.num_voxels() == 0) throw IoError("read_image: " + path + ": the image holds no voxel");
+  return img;
+}
+
+MaskImage read_mask(const std::string& path) {
+  const GrayImage img = read_image(path);
+  MaskImage mask;
+  mask.geometry = img.geometry;
+  mask.voxels.resize(img.voxels.size());
+  for (size_t i = 0; i < img.voxels.size(); ++i) mask.voxels[i] = img.voxels[i] != 0.0f ? 1 : 0;
+  return mask;
+}
+
+void write_mask(const MaskImage& mask, const std::string& path) {
+  check_voxels(mask, "write_mask", path);
+  auto img = detail::to_itk(mask);
+  write_itk<MaskItk>(img.GetPointer(), path, "write_mask");
+}
+
+void write_image(const GrayImage& image, const std::string& path) {
+  check_voxels(image, "write_image", path);
+  auto img = detail::to_itk(image);
+  write_itk<FloatItk>(img.GetPointer(), path, "write_image");
+}
+
+void write_dicom_series(const GrayImage& image, const std::string& dir, double rescale_slope) {
+  check_voxels(image, "write_dicom_series", dir);
+  if (!(rescale_slope > 0.0) || !std::isfinite(rescale_slope))
+    throw InvalidInput("write_dicom_series: " + dir + ": rescale slope " + decimal_string(rescale_slope) +
+                       " must be positive");
+  const Eigen::Matrix3d& d = image.geometry.direction;
+  if ((d.transpose() * d - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-6)
+    throw InvalidInput("write_dicom_series: " + dir + ": the image direction is not orthonormal");
+  for (size_t i = 0; i < image.voxels.size(); ++i) {
+    const double q = std::round(image.voxels[i] / rescale_slope);
+    if (!(q >= -32768.0 && q <= 32767.0)) {
+      const int64_t nx = image.geometry.size[0], ny = image.geometry.size[1];
+      const int64_t ii = static_cast<int64_t>(i);
+      throw InvalidInput("write_dicom_series: " + dir + ": voxel (" + std::to_string(ii % nx) + ", " +
+                         std::to_string((ii / nx) % ny) + ", " + std::to_string(ii / (nx * ny)) + ") value " +
+                         decimal_string(image.voxels[i]) + " does not fit int16 with rescale slope " +
+                         decimal_string(rescale_slope));
+    }
+  }
+  ensure_directory(dir);
+
+  const ImageGeometry& g = image.geometry;
+  const int64_t nx = g.size[0], ny = g.size[1], nz = g.size[2];
+  // One IO object for all slices: it generates the Study/Series/FrameOfReference UIDs once
+  // and a new SOPInstanceUID per file.
+  auto io = itk::GDCMImageIO::New();
+  io->KeepOriginalUIDOff();
+  auto writer = itk::ImageFileWriter<FloatItk>::New();
+  writer->SetImageIO(io);
+  writer->SetUseCompression(false);
+  for (int64_t k = 0; k < nz; ++k) {
+    GrayImage slice;
+    slice.geometry = g;
+    slice.geometry.size[2] = 1;
+    slice.geometry.origin = g.to_world(Eigen::Vector3d(0, 0, static_cast<double>(k)));
+    slice.voxels.resize(static_cast<size_t>(nx * ny));
+    for (int64_t i = 0; i < nx * ny; ++i) {
+      // Stored value round(v / slope); giving GDCM the exact multiple keeps its inverse
+      // rescale from truncating in the wrong direction.
+      const double q = std::round(image.voxels[static_cast<size_t>(k * nx * ny + i)] / rescale_slope);
+      slice.voxels[static_cast<size_t>(i)] = static_cast<float>(q * rescale_slope + (q >= 0 ? 1e-2 : -1e-2) * rescale_slope);
+    }
+    auto img = detail::to_itk(slice);
+    itk::MetaDataDictionary& dict = img->GetMetaDataDictionary();
+    auto put = [&dict](const char* tag, const std::string& v) { itk::EncapsulateMetaData<std::string>(dict, tag, v); };
+    put("0008|0060", "CT");
+    put("0008|0016", "1.2.840.10008.5.1.4.1.1.2");  // CT Image Storage
+    put("0008|103e", "arbormesh");
+    put("0010|0010", "arbormesh^phantom");
+    put("0010|0020", "arbormesh");
+    put("0020|0011", "1");
+    put("0020|0013", std::to_string(k + 1));
+    put("0028|0004", "MONOCHROME2");
+    put("0028|0100", "16");
+    put("0028|0101", "16");
+    put("0028|0102", "15");
+    put("0028|0103", "1");
+    put("0028|1052", "0");
+    put("0028|1053", decimal_string(rescale_slope));
+    put("0018|0050", decimal_string(g.spacing[2]));
+    put("0018|0088", decimal_string(g.spacing[2]));
+    const Eigen::Vector3d o = slice.geometry.origin;
+    put("0020|0032", decimal_string(o[0]) + "\\" + decimal_string(o[1]) + "\\" + decimal_string(o[2]));
+    put("0020|0037", decimal_string(d(0, 0)) + "\\" + decimal_string(d(1, 0)) + "\\" + decimal_string(d(2, 0)) +
+                         "\\" + decimal_string(d(0, 1)) + "\\" + decimal_string(d(1, 1)) + "\\" +
+                         decimal_string(d(2, 1)));
+    char name[32];
+    std::snprintf(name, sizeof name, "IM_%04lld.dcm", static_cast<long long>(k + 1));
+    const std::string path = (fs::path(dir) / name).string();
+    AtomicOutput out(path);
+    writer->SetInput(img);
+    writer->SetFileName(out.temp_path());
+    try {
+      writer->Update();
+    } catch (const itk::ExceptionObject& e) {
+      throw IoError("write_dicom_series: " + path + ": cannot write: " + e.GetDescription());
+    }
+    out.commit();
+  }
+}
+
+}  // namespace arbor

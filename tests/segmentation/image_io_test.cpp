@@ -1,0 +1,217 @@
+#include "segmentation/image_io.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "core/errors.h"
+
+namespace fs = std::filesystem;
+using namespace arbor;
+
+namespace {
+
+std::string tmp_dir(const std::string& name) {
+  const fs::path d = fs::path(ARBOR_TEST_TMP) / "segmentation" / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d.string();
+}
+
+ImageGeometry test_geometry() {
+  ImageGeometry g;
+  g.size = {13, 11, 7};
+  g.origin = Eigen::Vector3d(12.5, -30.25, 101.75);
+  g.spacing = Eigen::Vector3d(0.8789, 0.6, 1.5001);
+  g.direction = Eigen::Vector3d(-1, -1, 1).asDiagonal();
+  return g;
+}
+
+GrayImage test_image() {
+  GrayImage img;
+  img.geometry = test_geometry();
+  img.voxels.resize(img.geometry.num_voxels());
+  for (int64_t k = 0; k < img.geometry.size[2]; ++k)
+    for (int64_t j = 0; j < img.geometry.size[1]; ++j)
+      for (int64_t i = 0; i < img.geometry.size[0]; ++i)
+        img.at(i, j, k) = static_cast<float>(i + 20 * j - 300 * k) + 0.25f;
+  return img;
+}
+
+void expect_same_geometry(const ImageGeometry& a, const ImageGeometry& b, double tol) {
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(a.size[i], b.size[i]) << "axis " << i;
+  EXPECT_LT((a.origin - b.origin).cwiseAbs().maxCoeff(), tol) << a.origin.transpose() << " vs " << b.origin.transpose();
+  EXPECT_LT((a.spacing - b.spacing).cwiseAbs().maxCoeff(), tol) << a.spacing.transpose() << " vs " << b.spacing.transpose();
+  EXPECT_LT((a.direction - b.direction).cwiseAbs().maxCoeff(), 1e-6) << a.direction << "\nvs\n" << b.direction;
+}
+
+}  // namespace
+
+TEST(ImageIo, FloatRoundTripEveryFormatKeepsGeometryAndValues) {
+  const std::string dir = tmp_dir("roundtrip_float");
+  const GrayImage img = test_image();
+  for (const char* ext : {".nii", ".nii.gz", ".nrrd", ".mha"}) {
+    const std::string path = dir + "/img" + ext;
+    write_image(img, path);
+    ASSERT_TRUE(fs::exists(path)) << path;
+    const GrayImage back = read_image(path);
+    SCOPED_TRACE(ext);
+    expect_same_geometry(img.geometry, back.geometry, 1e-5);
+    ASSERT_EQ(back.voxels.size(), img.voxels.size());
+    for (size_t i = 0; i < img.voxels.size(); ++i) ASSERT_EQ(back.voxels[i], img.voxels[i]) << "voxel " << i;
+  }
+  // No temporary file left beside the outputs.
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) files += e.is_regular_file();
+  EXPECT_EQ(files, 4);
+}
+
+TEST(ImageIo, MaskRoundTripEveryFormat) {
+  const std::string dir = tmp_dir("roundtrip_mask");
+  MaskImage m;
+  m.geometry = test_geometry();
+  m.voxels.resize(m.geometry.num_voxels());
+  std::mt19937 rng(7);
+  int64_t ones = 0;
+  for (auto& v : m.voxels) ones += (v = static_cast<uint8_t>(rng() % 3 == 0));
+  ASSERT_GT(ones, 100);
+  for (const char* ext : {".nii", ".nii.gz", ".nrrd", ".mha"}) {
+    const std::string path = dir + "/mask" + ext;
+    write_mask(m, path);
+    const MaskImage back = read_mask(path);
+    SCOPED_TRACE(ext);
+    expect_same_geometry(m.geometry, back.geometry, 1e-5);
+    EXPECT_EQ(back.voxels, m.voxels);
+  }
+}
+
+TEST(ImageIo, ReadMaskMapsNonzeroToOne) {
+  const std::string dir = tmp_dir("nonzero");
+  GrayImage img = test_image();  // values like -1799.75 … 212.25, one zero-free set
+  img.voxels[5] = 0.0f;
+  write_image(img, dir + "/g.nrrd");
+  const MaskImage m = read_mask(dir + "/g.nrrd");
+  int64_t ones = 0;
+  for (uint8_t v : m.voxels) {
+    ASSERT_LE(v, 1);
+    ones += v;
+  }
+  EXPECT_EQ(ones, static_cast<int64_t>(img.voxels.size()) - 1);
+  EXPECT_EQ(m.voxels[5], 0);
+}
+
+TEST(ImageIo, DicomSeriesRoundTripKeepsGeometryAndValues) {
+  const std::string dir = tmp_dir("dicom");
+  GrayImage img = test_image();
+  for (auto& v : img.voxels) v = std::round(v);  // CT-like integers
+  write_dicom_series(img, dir);
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) files += e.path().extension() == ".dcm";
+  EXPECT_EQ(files, img.geometry.size[2]);
+  const GrayImage back = read_image(dir);
+  expect_same_geometry(img.geometry, back.geometry, 1e-4);
+  ASSERT_EQ(back.voxels.size(), img.voxels.size());
+  for (size_t i = 0; i < img.voxels.size(); ++i) ASSERT_EQ(back.voxels[i], img.voxels[i]) << "voxel " << i;
+}
+
+TEST(ImageIo, DicomRescaleSlopeKeepsValuesToHalfASlope) {
+  const std::string dir = tmp_dir("dicom_slope");
+  const GrayImage img = test_image();  // values with a .25 fraction
+  write_dicom_series(img, dir, 0.5);
+  const GrayImage back = read_image(dir);
+  ASSERT_EQ(back.voxels.size(), img.voxels.size());
+  double max_err = 0;
+  for (size_t i = 0; i < img.voxels.size(); ++i) max_err = std::max(max_err, std::abs(double(back.voxels[i]) - img.voxels[i]));
+  EXPECT_LE(max_err, 0.25 + 1e-6);
+  EXPECT_GE(max_err, 0.2);  // values x.25 cannot be stored exactly with slope 0.5
+}
+
+TEST(ImageIo, DicomPicksTheLargestSeriesOrTheNamedOne) {
+  const std::string dir = tmp_dir("dicom_two");
+  GrayImage big = test_image();
+  for (auto& v : big.voxels) v = std::round(v);
+  GrayImage small = big;
+  small.geometry.size[2] = 3;
+  small.voxels.resize(small.geometry.num_voxels());
+  write_dicom_series(big, dir + "/a");
+  write_dicom_series(small, dir + "/b");
+  for (const auto& e : fs::directory_iterator(dir + "/b"))
+    fs::copy_file(e.path(), dir + "/a/small_" + e.path().filename().string());
+  const GrayImage back = read_image(dir + "/a");
+  EXPECT_EQ(back.geometry.size[2], 7);
+  EXPECT_THROW(
+      {
+        try {
+          read_image(dir + "/a", "1.2.3.4.5.6.7");
+        } catch (const IoError& e) {
+          EXPECT_NE(std::string(e.what()).find("no DICOM series with uid 1.2.3.4.5.6.7"), std::string::npos) << e.what();
+          throw;
+        }
+      },
+      IoError);
+}
+
+namespace {
+template <class F>
+void expect_io_error(F f, const std::string& needle) {
+  try {
+    f();
+    ADD_FAILURE() << "no exception, expected IoError with \"" << needle << "\"";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+}  // namespace
+
+TEST(ImageIo, Errors) {
+  const std::string dir = tmp_dir("errors");
+  expect_io_error([&] { read_image(dir + "/missing.nii.gz"); }, "missing.nii.gz: no such file or folder");
+  { std::ofstream(dir + "/a.xyz") << "hello"; }
+  expect_io_error([&] { read_image(dir + "/a.xyz"); }, "a.xyz: unsupported extension \".xyz\"");
+  { std::ofstream(dir + "/bad.nii") << "this is not a nifti file at all"; }
+  expect_io_error([&] { read_image(dir + "/bad.nii"); }, "bad.nii: not a readable");
+  { std::ofstream(dir + "/bad.mha") << "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementType = MET_FLOAT\nElementDataFile = LOCAL\n12"; }
+  expect_io_error([&] { read_image(dir + "/bad.mha"); }, "bad.mha: cannot read: truncated data");
+  {
+    // A valid NIfTI cut in half.
+    write_image(test_image(), dir + "/cut.nii");
+    const auto n = fs::file_size(dir + "/cut.nii");
+    fs::resize_file(dir + "/cut.nii", n / 2);
+  }
+  expect_io_error([&] { read_image(dir + "/cut.nii"); }, "cut.nii: cannot read");
+  fs::create_directories(dir + "/empty");
+  { std::ofstream(dir + "/empty/notes.txt") << "no dicom here"; }
+  expect_io_error([&] { read_image(dir + "/empty"); }, "the folder holds no DICOM series");
+  const GrayImage img = test_image();
+  expect_io_error([&] { write_image(img, dir + "/out.xyz"); }, "unsupported extension \".xyz\"");
+  expect_io_error([&] { write_image(img, dir + "/no_such_folder/out.nii"); }, "does not exist");
+  EXPECT_FALSE(fs::exists(dir + "/out.xyz"));
+  GrayImage broken = img;
+  broken.voxels.pop_back();
+  EXPECT_THROW(write_image(broken, dir + "/b.nii"), InvalidInput);
+  EXPECT_THROW(write_dicom_series(img, dir + "/d0", 0.0), InvalidInput);
+  GrayImage hot = img;
+  hot.voxels[3] = 1e6f;
+  try {
+    write_dicom_series(hot, dir + "/d1");
+    ADD_FAILURE() << "expected InvalidInput";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("voxel (3, 0, 0) value 1000000 does not fit int16"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ImageIo, RealAortaGeometry) {
+  const std::string path = std::string(ARBOR_DATA_DIR) + "/vmtk-aorta/aorta.mha";
+  if (!fs::exists(path)) GTEST_SKIP() << path << " is absent";
+  const GrayImage img = read_image(path);
+  EXPECT_EQ(img.geometry.size[0], 157);
+  EXPECT_EQ(img.geometry.size[1], 393);
+  EXPECT_EQ(img.geometry.size[2], 34);
+  EXPECT_NEAR(img.geometry.spacing[0], 0.8789, 1e-3);
+  EXPECT_NEAR(img.geometry.spacing[1], 0.8789, 1e-3);
+  EXPECT_NEAR(img.geometry.spacing[2], 1.5001, 1e-3);
+  const Eigen::Matrix3d want = Eigen::Vector3d(-1, -1, 1).asDiagonal();
+  EXPECT_LT((img.geometry.direction - want).cwiseAbs().maxCoeff(), 1e-6) << img.geometry.direction;
+}
