@@ -1,0 +1,11 @@
+# Truncation, capping and outlet labelling (DESIGN.md §3 steps 8–9). Included from the
+# top-level CMakeLists.txt until outlets/CMakeLists.txt takes these sources in.
+find_package(CGAL REQUIRED)
+add_library(arbor_outlets_capping
+  ${CMAKE_CURRENT_LIST_DIR}/truncate.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/cap.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/label_outlets.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/self_intersection.cpp)
+add_library(arbor::outlets_capping ALIAS arbor_outlets_capping)
+target_link_libraries(arbor_outlets_capping PUBLIC arbor::core PRIVATE CGAL::CGAL)
+target_compile_options(arbor_outlets_capping PRIVATE -Wall -Wextra)

@@ -1,0 +1,177 @@
+#include "outlets/cut_plane.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+namespace arbor {
+
+bool cut_with_plane(const TipContext& ctx, Workspace& ws, int32_t seed, const Vec3& point,
+                    const Vec3& normal, const Vec3& limit_center, double limit_radius,
+                    PlaneCut& out) {
+  const TriMesh& m = *ctx.mesh;
+  const Topology& topo = *ctx.topo;
+  out = PlaneCut();
+  auto sd = [&](int32_t v) { return (m.points[v] - point).dot(normal); };
+  if (!(sd(seed) > 0)) return false;
+  const double lim2 = limit_radius * limit_radius;
+  const uint32_t s = ws.next();
+  bool leaked = false;
+  auto touches = [&](int32_t t) {
+    const Tri& f = m.triangles[t];
+    return sd(f[0]) > 0 || sd(f[1]) > 0 || sd(f[2]) > 0;
+  };
+  for_each_outgoing(m, topo, seed, [&](int32_t h) {
+    const int32_t t = he_face(h);
+    if (ws.tmark[t] != s) ws.tmark[t] = s, out.region.push_back(t);
+  });
+  for (size_t q = 0; q < out.region.size() && !leaked; ++q) {
+    const int32_t t = out.region[q];
+    const Tri& f = m.triangles[t];
+    double d[3];
+    int pos = 0;
+    for (int k = 0; k < 3; ++k) {
+      d[k] = sd(f[k]);
+      if (d[k] > 0) {
+        ++pos;
+        if (ws.vmark[f[k]] != s) {
+          ws.vmark[f[k]] = s;
+          out.beyond_vertices.push_back(f[k]);
+          if ((m.points[f[k]] - limit_center).squaredNorm() > lim2) leaked = true;
+        }
+      }
+      const int32_t o = topo.opposite[3 * t + k];
+      if (o < 0) continue;
+      const int32_t n = he_face(o);
+      if (ws.tmark[n] != s && touches(n)) ws.tmark[n] = s, out.region.push_back(n);
+    }
+    if (pos == 3) continue;
+    // A cut triangle: the segment joins the two sign changes along its edges.
+    Vec3 q2[2];
+    int nq = 0;
+    for (int k = 0; k < 3 && nq < 2; ++k) {
+      const int k1 = (k + 1) % 3;
+      if ((d[k] > 0) != (d[k1] > 0)) {
+        const double tt = d[k] / (d[k] - d[k1]);
+        q2[nq++] = m.points[f[k]] + tt * (m.points[f[k1]] - m.points[f[k]]);
+      }
+    }
+    if (nq < 2) continue;
+    out.rim.triangles.push_back(t);
+    out.rim.a.push_back(q2[0]);
+    out.rim.b.push_back(q2[1]);
+    const double l = (q2[1] - q2[0]).norm();
+    out.rim.length += l;
+    out.rim.centroid += 0.5 * l * (q2[0] + q2[1]);
+  }
+  if (out.rim.length > 0) out.rim.centroid /= out.rim.length;
+  if (!leaked && out.rim.length > 0) {
+    double r = 0;
+    for (size_t i = 0; i < out.rim.a.size(); ++i) {
+      const double l = (out.rim.b[i] - out.rim.a[i]).norm();
+      r += l * (0.5 * (out.rim.a[i] + out.rim.b[i]) - out.rim.centroid).norm();
+    }
+    out.radius = r / out.rim.length;
+    out.clean = patch_euler(m, topo, ws, out.region) == 1;
+  }
+  return true;
+}
+
+Vec3 cut_normal(const TipContext& ctx, const Rim& rim, const Vec3& reference, double* rho) {
+  Eigen::Matrix3d N = Eigen::Matrix3d::Zero();
+  for (size_t i = 0; i < rim.triangles.size(); ++i) {
+    const Vec3& n = ctx.face_normal[rim.triangles[i]];
+    N += (rim.b[i] - rim.a[i]).norm() * (n * n.transpose());
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(N);
+  const Eigen::Vector3d ev = es.eigenvalues();  // ascending: σ3, σ2, σ1
+  *rho = ev(1) > 0 ? std::max(0.0, ev(0)) / ev(1) : 1.0;
+  Vec3 n = es.eigenvectors().col(0);
+  if (n.dot(reference) < 0) n = -n;
+  return n;
+}
+
+namespace {
+
+bool accept_cut(const TipContext& ctx, const PlaneCut& cut, const Vec3& n, double* angle) {
+  if (!cut.clean) return false;
+  *angle = min_plane_surface_angle_deg(ctx, cut.rim, n);
+  return true;
+}
+
+}  // namespace
+
+void refine_cut_plane(const TipContext& ctx, Workspace& ws, int32_t seed, const Vec3& limit_center,
+                      double limit_radius, const OutletParams& params, CutPlaneResult& r) {
+  PlaneCut trial;
+  for (int k = 0; k < params.refinements; ++k) {
+    double rho = 1;
+    const Vec3 n = cut_normal(ctx, r.cut.rim, r.normal, &rho);
+    if (!(rho <= params.rho_max)) break;
+    const Vec3 p = r.cut.rim.centroid;
+    if (!cut_with_plane(ctx, ws, seed, p, n, limit_center, limit_radius, trial)) break;
+    double angle = 0;
+    if (!accept_cut(ctx, trial, n, &angle)) break;
+    if (!(angle > r.min_angle_deg) || angle < params.orthogonality_deg) break;
+    r.point = p, r.normal = n, r.min_angle_deg = angle, r.rho = rho;
+    std::swap(r.cut, trial);
+  }
+}
+
+CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t seed,
+                                const GrowResult& grown, const OutletParams& params) {
+  const TriMesh& m = *ctx.mesh;
+  CutPlaneResult r;
+  const Rim& rim = grown.patch.rim;
+  if (!(rim.length > 0)) {
+    r.reason = "empty rim";
+    return r;
+  }
+  const Vec3 towards_tip = m.points[seed] - rim.centroid;
+  double rho = 1;
+  Vec3 n = cut_normal(ctx, rim, towards_tip, &rho);
+  if (!(rho <= params.rho_max)) {
+    r.reason = "rim not tube-like (rho " + std::to_string(rho) + ")";
+    return r;
+  }
+  const Vec3 limit_c = grown.center;
+  const double limit_r = 2.0 * grown.radius;
+  Vec3 p = rim.centroid;
+  if (!cut_with_plane(ctx, ws, seed, p, n, limit_c, limit_r, r.cut) || !r.cut.clean) {
+    r.reason = "initial plane does not separate the tip";
+    return r;
+  }
+  r.point = p, r.normal = n, r.rho = rho;
+  r.min_angle_deg = min_plane_surface_angle_deg(ctx, r.cut.rim, n);
+  refine_cut_plane(ctx, ws, seed, limit_c, limit_r, params, r);
+  // Fine-tuning: an over-inflated sphere leaves the AICC of the region beyond the plane
+  // below the plane; move the plane through it and re-orient.
+  PlaneCut trial;
+  for (int k = 0; k < params.fine_tune_steps; ++k) {
+    Vec3 a;
+    if (!average_icc(m, ctx.curv, ctx.icc, r.cut.beyond_vertices, &grown.center, &a)) break;
+    if (!((a - r.point).dot(r.normal) < 0)) break;
+    if (!cut_with_plane(ctx, ws, seed, a, r.normal, limit_c, limit_r, trial) || !trial.clean) break;
+    double rho2 = 1;
+    const Vec3 n2 = cut_normal(ctx, trial.rim, r.normal, &rho2);
+    PlaneCut trial2;
+    if (!(rho2 <= params.rho_max) ||
+        !cut_with_plane(ctx, ws, seed, a, n2, limit_c, limit_r, trial2) || !trial2.clean)
+      break;
+    const double angle = min_plane_surface_angle_deg(ctx, trial2.rim, n2);
+    if (angle < params.orthogonality_deg) break;
+    r.point = a, r.normal = n2, r.rho = rho2, r.min_angle_deg = angle;
+    std::swap(r.cut, trial2);
+  }
+  if (r.min_angle_deg < params.orthogonality_deg) {
+    r.reason = "plane not orthogonal to the surface (" + std::to_string(r.min_angle_deg) + " deg)";
+    return r;
+  }
+  // The plane point is the centre of the final cut curve (on the tube axis).
+  r.point = r.cut.rim.centroid;
+  r.radius = r.cut.radius;
+  r.ok = true;
+  return r;
+}
+
+}  // namespace arbor

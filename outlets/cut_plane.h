@@ -1,0 +1,59 @@
+// Orientation, refinement and fine-tuning of a tip's cut plane (DESIGN.md §3 steps 6–7).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "outlets/grow_tip.h"
+
+namespace arbor {
+
+/// The surface cut by a plane around a tip.
+struct PlaneCut {
+  bool clean = false;              ///< region stayed inside the limit ball and is a disc (χ = 1)
+  std::vector<int32_t> region;     ///< triangles on or beyond the plane reached from the seed
+  std::vector<int32_t> beyond_vertices;  ///< region vertices strictly beyond the plane
+  Rim rim;                         ///< plane ∩ surface (one segment per cut triangle)
+  double radius = 0;               ///< mean distance of the cut curve from its centroid
+};
+
+/// Cuts the surface with the plane (point, unit normal) and collects, by breadth-first
+/// search from the seed's triangles, the triangles with a vertex strictly beyond the
+/// plane (signed distance > 0). The cut is clean when no region vertex lies outside the
+/// ball (limit_center, limit_radius) and the region is a disc. Returns false when the
+/// seed is not beyond the plane. O(region size).
+bool cut_with_plane(const TipContext& ctx, Workspace& ws, int32_t seed, const Vec3& point,
+                    const Vec3& normal, const Vec3& limit_center, double limit_radius,
+                    PlaneCut& out);
+
+/// Normal covariance N = Σ w_τ n_τ n_τᵀ over the cut triangles, w_τ the cut length in τ.
+/// Returns the σ3 eigenvector (sign chosen along `reference`) and ρ = σ3/σ2.
+Vec3 cut_normal(const TipContext& ctx, const Rim& rim, const Vec3& reference, double* rho);
+
+/// A finished cut plane.
+struct CutPlaneResult {
+  bool ok = false;
+  std::string reason;
+  Vec3 point = Vec3::Zero();   ///< plane point: centroid of the cut curve (on the tube axis)
+  Vec3 normal = Vec3::Zero();  ///< unit normal towards the tip end
+  double radius = 0;           ///< tube radius at the cut
+  double min_angle_deg = 0;    ///< minimum angle between plane and surface along the cut
+  double rho = 1;
+  PlaneCut cut;                ///< the final cut (region = tip triangles)
+};
+
+/// Step 6–7 for a grown tip: initial plane from the normal covariance of the sphere's
+/// rim (ρ ≤ rho_max required), up to params.refinements re-orientations accepted only
+/// while the cut stays clean and the minimum angle improves and stays ≥
+/// orthogonality_deg, then up to params.fine_tune_steps moves of the plane through the
+/// AICC of the region beyond it while that AICC lies below the plane. The cut is limited
+/// to the ball of twice the sphere radius. O(Σ region sizes).
+CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t seed,
+                                const GrowResult& grown, const OutletParams& params);
+
+/// Refinement loop shared with flat ends: starting from a clean `cut` of plane
+/// (point, normal), re-orients by the cut's normal covariance while it improves.
+void refine_cut_plane(const TipContext& ctx, Workspace& ws, int32_t seed, const Vec3& limit_center,
+                      double limit_radius, const OutletParams& params, CutPlaneResult& r);
+
+}  // namespace arbor

@@ -1,0 +1,231 @@
+#include "outlets/find_outlets.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+
+#include "core/errors.h"
+#include "core/geometry.h"
+#include "core/log.h"
+#include "core/mesh_check.h"
+#include "outlets/cut_plane.h"
+#include "outlets/flat_end.h"
+#include "outlets/grow_tip.h"
+#include "outlets/tip_context.h"
+
+namespace arbor {
+namespace {
+
+uint64_t spread_bits(uint64_t x) {  // 21 bits → every third bit
+  x &= 0x1fffff;
+  x = (x | x << 32) & 0x1f00000000ffffULL;
+  x = (x | x << 16) & 0x1f0000ff0000ffULL;
+  x = (x | x << 8) & 0x100f00f00f00f00fULL;
+  x = (x | x << 4) & 0x10c30c30c30c30c3ULL;
+  x = (x | x << 2) & 0x1249249249249249ULL;
+  return x;
+}
+
+// Quantised key for deterministic ordering of floating-point figures.
+int64_t quant(double x, double q) { return static_cast<int64_t>(std::llround(x / q)); }
+
+}  // namespace
+
+TriMesh reorder_canonical(const TriMesh& mesh, std::vector<int32_t>* old_of_new_vertex,
+                          std::vector<int32_t>* old_of_new_triangle) {
+  const int32_t nv = mesh.num_vertices(), nt = mesh.num_triangles();
+  BoundingBox box;
+  for (const Vec3& p : mesh.points) box.extend(p);
+  const Vec3 size = box.size().cwiseMax(1e-300);
+  const double scale = 2097151.0 / size.maxCoeff();
+  std::vector<std::pair<uint64_t, int32_t>> key(nv);
+  for (int32_t v = 0; v < nv; ++v) {
+    const Vec3 q = (mesh.points[v] - box.min) * scale;
+    const uint64_t x = static_cast<uint64_t>(std::clamp(q.x(), 0.0, 2097151.0));
+    const uint64_t y = static_cast<uint64_t>(std::clamp(q.y(), 0.0, 2097151.0));
+    const uint64_t z = static_cast<uint64_t>(std::clamp(q.z(), 0.0, 2097151.0));
+    key[v] = {spread_bits(x) | spread_bits(y) << 1 | spread_bits(z) << 2, v};
+  }
+  std::sort(key.begin(), key.end(), [&](const auto& a, const auto& b) {
+    if (a.first != b.first) return a.first < b.first;
+    const Vec3 &pa = mesh.points[a.second], &pb = mesh.points[b.second];
+    if (pa.x() != pb.x()) return pa.x() < pb.x();
+    if (pa.y() != pb.y()) return pa.y() < pb.y();
+    if (pa.z() != pb.z()) return pa.z() < pb.z();
+    return a.second < b.second;  // coincident points: no geometric order exists
+  });
+  std::vector<int32_t> new_of_old(nv);
+  TriMesh out;
+  out.points.resize(nv);
+  std::vector<int32_t> vmap(nv);
+  for (int32_t i = 0; i < nv; ++i) {
+    vmap[i] = key[i].second;
+    new_of_old[key[i].second] = i;
+    out.points[i] = mesh.points[key[i].second];
+  }
+  // Triangles: rotate to start at the smallest new index, bucket by it (counting sort),
+  // then sort each small bucket by the other two indices.
+  std::vector<Tri> rot(nt);
+  std::vector<int32_t> start(nv + 1, 0);
+  for (int32_t t = 0; t < nt; ++t) {
+    Tri f = {new_of_old[mesh.triangles[t][0]], new_of_old[mesh.triangles[t][1]],
+             new_of_old[mesh.triangles[t][2]]};
+    while (f[0] > f[1] || f[0] > f[2]) f = {f[1], f[2], f[0]};
+    rot[t] = f;
+    ++start[f[0] + 1];
+  }
+  for (int32_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  std::vector<int32_t> order(nt);
+  {
+    std::vector<int32_t> fill(start.begin(), start.end() - 1);
+    for (int32_t t = 0; t < nt; ++t) order[fill[rot[t][0]]++] = t;
+  }
+  for (int32_t v = 0; v < nv; ++v)
+    std::sort(order.begin() + start[v], order.begin() + start[v + 1],
+              [&](int32_t a, int32_t b) { return rot[a] < rot[b]; });
+  out.triangles.resize(nt);
+  for (int32_t i = 0; i < nt; ++i) out.triangles[i] = rot[order[i]];
+  if (mesh.has_labels()) {
+    out.face_labels.resize(nt);
+    for (int32_t i = 0; i < nt; ++i) out.face_labels[i] = mesh.face_labels[order[i]];
+  }
+  if (old_of_new_vertex) *old_of_new_vertex = std::move(vmap);
+  if (old_of_new_triangle) *old_of_new_triangle = std::move(order);
+  return out;
+}
+
+OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const OutletParams& params) {
+  Stopwatch total;
+  StageLog stage("outlets: tip identification");
+  validate_mesh(mesh, "find_outlets");
+  if (topo_in.opposite.size() != 3 * mesh.triangles.size() ||
+      topo_in.vertex_out.size() != mesh.points.size())
+    throw InvalidInput("find_outlets: the topology was not built from this mesh");
+  if (!is_closed(topo_in)) require_closed_manifold(mesh, "find_outlets");  // throws, naming a vertex
+  if (params.growth_factor <= 1.0 || params.rho_max <= 0 || params.max_iterations < 1 ||
+      params.refinements < 0 || params.threads < 0)
+    throw InvalidInput("find_outlets: invalid parameters (growth_factor must exceed 1, "
+                       "rho_max > 0, max_iterations >= 1, refinements >= 0, threads >= 0)");
+
+  OutletResult result;
+  std::vector<int32_t> vmap, tmap;
+  TriMesh reordered;
+  Topology topo_re;
+  const TriMesh* mp = &mesh;
+  const Topology* tp = &topo_in;
+  if (params.canonical_order) {
+    reordered = reorder_canonical(mesh, &vmap, &tmap);
+    topo_re = build_topology(reordered);
+    mp = &reordered;
+    tp = &topo_re;
+  }
+  const TriMesh& m = *mp;
+  const Topology& topo = *tp;
+
+  Stopwatch clock;
+  const TipContext ctx = make_tip_context(m, topo, params.threads);
+  result.timings.curvature = clock.seconds();
+  clock.restart();
+  const std::vector<int32_t> seeds = select_seeds(ctx);
+  result.timings.seeds = clock.seconds();
+
+  Workspace ws(m);
+  std::vector<char> grown(m.points.size(), 0), tried(m.points.size(), 0);
+  std::vector<int32_t> owner(m.triangles.size(), -1);
+  const double min_radius = std::max(params.min_tip_radius, params.min_tip_radius_edges * ctx.edge);
+
+  struct Found {
+    CutPlaneResult plane;
+    int32_t seed;
+  };
+  std::vector<Found> found;
+  auto add_tip = [&](CutPlaneResult&& plane, int32_t seed, const std::vector<int32_t>& extra_grown) {
+    for (int32_t t : plane.cut.region)
+      if (owner[t] >= 0) return false;  // overlaps a tip found before: merged into it
+    const int32_t id = static_cast<int32_t>(found.size());
+    for (int32_t t : plane.cut.region) {
+      owner[t] = id;
+      for (int32_t v : m.triangles[t]) grown[v] = 1;
+    }
+    for (int32_t v : extra_grown) grown[v] = 1;
+    found.push_back({std::move(plane), seed});
+    return true;
+  };
+
+  if (params.detect_flat_ends) {
+    clock.restart();
+    std::vector<FlatEnd> flats = find_flat_ends(ctx, ws, params);
+    for (FlatEnd& f : flats) {
+      if (f.plane.radius < min_radius) continue;
+      add_tip(std::move(f.plane), f.seed, f.covered_vertices);
+    }
+    result.timings.planes += clock.seconds();
+  }
+
+  int64_t rejected = 0, merged = 0;
+  for (int32_t seed : seeds) {
+    if (grown[seed] || tried[seed]) continue;
+    clock.restart();
+    GrowResult g = grow_tip(ctx, ws, seed, params);
+    result.timings.growth += clock.seconds();
+    if (!g.accepted) {
+      ++rejected;
+      // A rejected seed's 1-ring would grow the same way: skip it.
+      tried[seed] = 1;
+      for_each_outgoing(m, topo, seed, [&](int32_t h) { tried[he_target(m, h)] = 1; });
+      continue;
+    }
+    clock.restart();
+    CutPlaneResult plane = orient_cut_plane(ctx, ws, seed, g, params);
+    result.timings.planes += clock.seconds();
+    if (!plane.ok || plane.radius < min_radius) {
+      ++rejected;
+      tried[seed] = 1;
+      continue;
+    }
+    if (!add_tip(std::move(plane), seed, g.patch.vertices)) {
+      ++merged;
+      for (int32_t v : g.patch.vertices) tried[v] = 1;
+    }
+  }
+
+  // Results in input numbering, in a deterministic order.
+  const double diag = bounding_box(m).diagonal();
+  const double q = 1e-7 * std::max(diag, 1e-300);
+  for (Found& f : found) {
+    Tip tip;
+    tip.center = f.plane.point;
+    tip.normal = f.plane.normal.normalized();
+    tip.radius = f.plane.radius;
+    tip.min_angle_deg = f.plane.min_angle_deg;
+    tip.triangles = f.plane.cut.region;
+    if (params.canonical_order)
+      for (int32_t& t : tip.triangles) t = tmap[t];
+    std::sort(tip.triangles.begin(), tip.triangles.end());
+    tip.seed_vertex = params.canonical_order ? vmap[f.seed] : f.seed;
+    result.tips.push_back(std::move(tip));
+  }
+  std::sort(result.tips.begin(), result.tips.end(), [&](const Tip& a, const Tip& b) {
+    const int64_t ra = quant(a.radius, q), rb = quant(b.radius, q);
+    if (ra != rb) return ra > rb;
+    for (int k = 0; k < 3; ++k) {
+      const int64_t ca = quant(a.center[k], q), cb = quant(b.center[k], q);
+      if (ca != cb) return ca < cb;
+    }
+    return false;
+  });
+  result.timings.total = total.seconds();
+  std::ostringstream os;
+  os << result.tips.size() << " tips from " << seeds.size() << " seeds (" << rejected
+     << " rejected, " << merged << " merged)";
+  stage.finish(os.str());
+  if (result.tips.empty())
+    throw StageError("find_outlets: no tips found (" + std::to_string(seeds.size()) +
+                     " seeds, none grew into a tip; a surface without tips such as a sphere or torus?)");
+  return result;
+}
+
+}  // namespace arbor

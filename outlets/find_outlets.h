@@ -1,0 +1,52 @@
+// Automatic identification of the tips (outlets) of a tree-like surface
+// (Jiao, Einstein, Dyedov & Carson 2009; DESIGN.md §3 steps 1–7). Entry point of the CLI.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/topology.h"
+#include "outlets/outlet_params.h"
+
+namespace arbor {
+
+struct Tip {
+  Vec3 center;                     ///< a point of the cut plane on the tube axis (the plane point)
+  Vec3 normal;                     ///< unit plane normal pointing out of the kept domain (towards the tip end)
+  double radius;                   ///< radius estimate of the tube at the cut
+  double min_angle_deg;            ///< minimum angle between the plane and the surface along the cut
+  std::vector<int32_t> triangles;  ///< triangles on or beyond the plane inside the sphere (sorted)
+  int32_t seed_vertex;             ///< seed vertex (input numbering); for a flat end a vertex of its face
+};
+
+struct OutletTimings {
+  double curvature = 0, seeds = 0, growth = 0, planes = 0, total = 0;  ///< seconds
+};
+
+struct OutletResult {
+  std::vector<Tip> tips;
+  OutletTimings timings;
+  std::vector<std::string> warnings;
+};
+
+/// Finds every tip of the surface and its cut plane.
+/// Preconditions: a closed, manifold, outward-oriented surface; `topo` built from
+/// `mesh` (throws InvalidInput, naming a border vertex, for an open surface).
+/// Throws StageError "find_outlets: no tips found" for a surface without tips (sphere,
+/// torus). Rounded tips (minimum containing sphere) and flat ends (a planar cap with a
+/// sharp rim, e.g. a vessel cut by the image border; plane just inside the flat face)
+/// are both found. Overlapping tips are merged (the first found, i.e. the smallest
+/// interior radius of curvature, is kept); a tip never contains a junction (its region
+/// is a disc). Tips are sorted by radius descending, ties by centre coordinates; with
+/// params.canonical_order the result does not depend on the vertex or triangle order of
+/// the input nor on the number of threads. Near-linear time: O(V log V + Σ patch sizes).
+OutletResult find_outlets(const TriMesh& mesh, const Topology& topo, const OutletParams& params = {});
+
+/// The canonical reordering used by find_outlets: vertices along a Morton curve of
+/// their positions, triangles rotated to start at their smallest new vertex and sorted.
+/// `old_of_new_vertex` / `old_of_new_triangle` map back to the input. O(V log V + T).
+TriMesh reorder_canonical(const TriMesh& mesh, std::vector<int32_t>* old_of_new_vertex,
+                          std::vector<int32_t>* old_of_new_triangle);
+
+}  // namespace arbor

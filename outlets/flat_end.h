@@ -1,0 +1,29 @@
+// Flat ends: tips that are already cut, a planar cap with a sharp rim (a vessel cut by
+// the image border, make_capsule_flat_end). Handled before the sphere growth so that the
+// seeds along their sharp rim do not grow spurious tips.
+#pragma once
+
+#include <vector>
+
+#include "outlets/cut_plane.h"
+
+namespace arbor {
+
+struct FlatEnd {
+  CutPlaneResult plane;                   ///< cut plane just inside the flat face
+  int32_t seed = -1;                      ///< face vertex nearest the face centroid
+  std::vector<int32_t> covered_vertices;  ///< face, rim and the wall checked below it
+};
+
+/// Finds flat ends: edge-connected sets of flat triangles (all vertices with
+/// max(|κ1|,|κ2|)·edge ≤ 0.01, neighbouring normals within flat_face_angle_deg), grown to
+/// the whole face (normals within flat_face_angle_deg of the face normal, vertices within
+/// half an edge of its plane), that are discs of radius ≥ 3 edges with aspect ≤ 3, bounded
+/// (≥ 90 % of the rim length) by a convex edge sharper than flat_rim_angle_deg, behind
+/// which the wall is a tube (a cut at depth max(3 edges, r/2) is clean, tube-like
+/// (ρ ≤ rho_max), orthogonal (≥ orthogonality_deg) and of comparable radius). The plane
+/// is orthogonal to that tube axis, max(1.5 edges, r/10) below the lowest face vertex.
+/// Candidates are examined in triangle order. O(T + Σ local regions).
+std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws, const OutletParams& params);
+
+}  // namespace arbor

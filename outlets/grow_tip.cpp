@@ -1,0 +1,227 @@
+#include "outlets/grow_tip.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+namespace arbor {
+
+std::vector<int32_t> select_seeds(const TipContext& ctx) {
+  const TriMesh& m = *ctx.mesh;
+  std::vector<std::pair<int64_t, int32_t>> keyed;
+  for (int32_t v = 0; v < m.num_vertices(); ++v) {
+    const int32_t c = ctx.vertex_component[v];
+    if (c < 0) continue;
+    if (!(ctx.curv.k1[v] < 0 && ctx.curv.k2[v] < 0)) continue;
+    const double irc = ctx.icc.irc[v];
+    if (!(irc <= 0.5 * ctx.component_min_side[c])) continue;
+    const double q = 1e-9 * std::max(ctx.component_diagonal[c], 1e-300);
+    keyed.push_back({static_cast<int64_t>(std::llround(irc / q)), v});
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<int32_t> seeds(keyed.size());
+  for (size_t i = 0; i < keyed.size(); ++i) seeds[i] = keyed[i].second;
+  return seeds;
+}
+
+void extract_sphere_patch(const TipContext& ctx, Workspace& ws, int32_t seed,
+                          const Vec3& center, double radius, SpherePatch& out) {
+  const TriMesh& m = *ctx.mesh;
+  const Topology& topo = *ctx.topo;
+  const double r2 = radius * radius;
+  auto inside = [&](int32_t v) { return (m.points[v] - center).squaredNorm() < r2; };
+  auto tri_inside = [&](int32_t t) {
+    const Tri& f = m.triangles[t];
+    return inside(f[0]) && inside(f[1]) && inside(f[2]);
+  };
+  out.triangles.clear();
+  out.vertices.clear();
+  out.rim = Rim();
+  out.euler = 0;
+  out.noise_holes = 0;
+  const uint32_t s = ws.next();  // tmark: patch, tmark2: rim, vmark: patch vertex
+  int64_t boundary = 0;
+  std::vector<int32_t>& rim_tris = ws.queue;
+  rim_tris.clear();
+  if (!inside(seed)) return;
+  for_each_outgoing(m, topo, seed, [&](int32_t h) {
+    const int32_t t = he_face(h);
+    if (ws.tmark[t] != s && tri_inside(t)) {
+      ws.tmark[t] = s;
+      out.triangles.push_back(t);
+    }
+  });
+  for (size_t q = 0; q < out.triangles.size(); ++q) {
+    const int32_t t = out.triangles[q];
+    for (int k = 0; k < 3; ++k) {
+      const int32_t v = m.triangles[t][k];
+      if (ws.vmark[v] != s) ws.vmark[v] = s, out.vertices.push_back(v);
+      const int32_t o = topo.opposite[3 * t + k];
+      if (o < 0) {
+        ++boundary;
+        continue;
+      }
+      const int32_t n = he_face(o);
+      if (ws.tmark[n] == s) continue;
+      if (ws.tmark2[n] == s) {
+        ++boundary;
+        continue;
+      }
+      if (tri_inside(n)) {
+        ws.tmark[n] = s;
+        out.triangles.push_back(n);
+      } else {
+        ws.tmark2[n] = s;
+        rim_tris.push_back(n);
+        ++boundary;
+      }
+    }
+  }
+  const int64_t F = static_cast<int64_t>(out.triangles.size());
+  out.euler = static_cast<int64_t>(out.vertices.size()) - (3 * F + boundary) / 2 + F;
+  // Noise holes: an outside vertex whose whole fan consists of rim triangles.
+  for (int32_t t : rim_tris)
+    for (int32_t v : m.triangles[t])
+      if (!inside(v)) {
+        if (ws.vmark2[v] != s) ws.vmark2[v] = s, ws.vcount[v] = 0;
+        ++ws.vcount[v];
+      }
+  auto is_hole_vertex = [&](int32_t v) {
+    int valence = 0;
+    for_each_outgoing(m, topo, v, [&](int32_t) { ++valence; });
+    return ws.vcount[v] == valence;
+  };
+  auto outside_vertex = [&](int32_t t) {
+    const Tri& f = m.triangles[t];
+    for (int k = 0; k < 3; ++k)
+      if (!inside(f[k])) return k;
+    return -1;
+  };
+  // Pass 1: classify each outside vertex once (-1 = noise hole, -2 = ordinary rim).
+  for (int32_t t : rim_tris) {
+    const int k = outside_vertex(t);
+    if (k < 0) continue;
+    const int32_t o = m.triangles[t][k];
+    if (ws.vcount[o] < 0) continue;
+    if (is_hole_vertex(o)) {
+      ws.vcount[o] = -1;
+      ++out.noise_holes;
+    } else {
+      ws.vcount[o] = -2;
+    }
+  }
+  // Pass 2: the rim curve γ, without the little loops around noise holes.
+  for (int32_t t : rim_tris) {
+    const int k_out = outside_vertex(t);
+    if (k_out < 0) continue;
+    const Tri& f = m.triangles[t];
+    const int32_t o = f[k_out];
+    if (ws.vcount[o] == -1) continue;
+    const int32_t a = f[(k_out + 1) % 3], b = f[(k_out + 2) % 3];
+    const double fo = (m.points[o] - center).norm() - radius;
+    const double fa = (m.points[a] - center).norm() - radius;
+    const double fb = (m.points[b] - center).norm() - radius;
+    const double ta = fa / (fa - fo), tb = fb / (fb - fo);
+    const Vec3 qa = m.points[a] + ta * (m.points[o] - m.points[a]);
+    const Vec3 qb = m.points[b] + tb * (m.points[o] - m.points[b]);
+    out.rim.triangles.push_back(t);
+    out.rim.a.push_back(qa);
+    out.rim.b.push_back(qb);
+    const double l = (qb - qa).norm();
+    out.rim.length += l;
+    out.rim.centroid += 0.5 * l * (qa + qb);
+  }
+  if (out.rim.length > 0) out.rim.centroid /= out.rim.length;
+}
+
+bool rim_plane(const Rim& rim, Vec3* normal, double* planarity) {
+  if (!(rim.length > 0)) return false;
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (size_t i = 0; i < rim.a.size(); ++i) {
+    const Vec3 d = rim.b[i] - rim.a[i];
+    const double l = d.norm();
+    const Vec3 mid = 0.5 * (rim.a[i] + rim.b[i]) - rim.centroid;
+    C += l * (mid * mid.transpose() + d * d.transpose() / 12.0);
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+  const Eigen::Vector3d ev = es.eigenvalues();  // ascending
+  *normal = es.eigenvectors().col(0);
+  *planarity = ev(1) > 0 ? std::max(0.0, ev(0)) / ev(1) : 1.0;
+  return true;
+}
+
+double min_plane_surface_angle_deg(const TipContext& ctx, const Rim& rim, const Vec3& n) {
+  double cmax = 0;  // largest |cos| between the normals = smallest plane/surface angle
+  for (int32_t t : rim.triangles) cmax = std::max(cmax, std::abs(ctx.face_normal[t].dot(n)));
+  return std::acos(std::min(1.0, cmax)) * 180.0 / M_PI;
+}
+
+GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed, const OutletParams& params) {
+  const TriMesh& m = *ctx.mesh;
+  const Topology& topo = *ctx.topo;
+  GrowResult res;
+  const int32_t comp = ctx.vertex_component[seed];
+  const double max_radius = comp >= 0 ? ctx.component_diagonal[comp] : 0.0;
+  // Start: the seed's 2-ring.
+  std::vector<int32_t> verts;
+  {
+    const uint32_t s = ws.next();
+    verts.push_back(seed);
+    ws.vmark[seed] = s;
+    for (size_t ring = 0, from = 0; ring < 2; ++ring) {
+      const size_t end = verts.size();
+      for (size_t i = from; i < end; ++i)
+        for_each_outgoing(m, topo, verts[i], [&](int32_t h) {
+          const int32_t w = he_target(m, h);
+          if (ws.vmark[w] != s) ws.vmark[w] = s, verts.push_back(w);
+        });
+      from = end;
+    }
+  }
+  Vec3 prev_center = Vec3::Zero();
+  bool have_prev = false, disc_before = false;
+  double prev_radius = 0;
+  for (int it = 0; it < params.max_iterations; ++it) {
+    Vec3 c;
+    if (!average_icc(m, ctx.curv, ctx.icc, verts, have_prev ? &prev_center : nullptr, &c)) {
+      res.reason = "no visible interior centre";
+      return res;
+    }
+    double rmax = 0;
+    for (int32_t v : verts) rmax = std::max(rmax, (m.points[v] - c).squaredNorm());
+    const double R = params.growth_factor * std::sqrt(rmax);
+    if (!(R < max_radius)) {
+      res.reason = "sphere outgrew the component";
+      return res;
+    }
+    extract_sphere_patch(ctx, ws, seed, c, R, res.patch);
+    res.iterations = it + 1;
+    const int64_t chi = res.patch.euler + res.patch.noise_holes;
+    if (res.patch.triangles.empty() || chi != 1) {
+      res.reason = chi < 0 ? "junction (chi < 0)" : (chi == 0 ? "tube segment (chi = 0)" : "not a disc");
+      return res;
+    }
+    Vec3 n;
+    double planarity = 1;
+    const bool has_rim = rim_plane(res.patch.rim, &n, &planarity);
+    const bool planar = has_rim && planarity <= params.planarity_max;
+    const bool orthogonal =
+        planar && min_plane_surface_angle_deg(ctx, res.patch.rim, n) >= params.orthogonality_deg;
+    const bool steady = have_prev && std::abs(R - prev_radius) <= params.radius_steady_tol * R;
+    res.center = c;
+    res.radius = R;
+    if (planar && orthogonal && steady && disc_before) {
+      res.accepted = true;
+      return res;
+    }
+    disc_before = true;
+    prev_center = c;
+    prev_radius = R;
+    have_prev = true;
+    verts = res.patch.vertices;
+  }
+  res.reason = "no steady state";
+  return res;
+}
+
+}  // namespace arbor

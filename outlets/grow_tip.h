@@ -1,0 +1,69 @@
+// Tip seeds and the growth of the minimum containing sphere (DESIGN.md §3 steps 4–5).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "outlets/outlet_params.h"
+#include "outlets/tip_context.h"
+
+namespace arbor {
+
+/// Seed vertices: both principal curvatures negative and IRC at most half the smallest
+/// bounding-box side of the vertex's component; sorted by ascending IRC (IRC compared
+/// after rounding to 1e-9 of the component diagonal, so that round-off cannot reorder
+/// near-ties), ties by vertex index. O(V log V).
+std::vector<int32_t> select_seeds(const TipContext& ctx);
+
+/// The crossing of a sphere (or plane) with the surface: one segment per cut triangle.
+struct Rim {
+  std::vector<int32_t> triangles;  ///< cut triangles (one segment each)
+  std::vector<Vec3> a, b;          ///< segment end points
+  double length = 0;
+  Vec3 centroid = Vec3::Zero();    ///< length-weighted centroid of the segments
+};
+
+/// Surface region inside a sphere connected to a seed: the triangles whose three
+/// vertices lie inside, reached from the seed through shared edges.
+struct SpherePatch {
+  std::vector<int32_t> triangles;  ///< inside triangles, breadth-first order
+  std::vector<int32_t> vertices;   ///< their vertices
+  Rim rim;                         ///< sphere ∩ surface along the patch border (noise holes excluded)
+  int64_t euler = 0;               ///< V − E + F of the patch
+  int32_t noise_holes = 0;         ///< holes made by one outside vertex's 1-ring (filled for χ)
+};
+
+/// Extracts the patch of sphere (center, radius) around `seed` by breadth-first search
+/// over half-edges with stamp arrays: O(patch size). With the vertex-based inside test
+/// a hole can only be the 1-ring of an outside vertex (one face or the two faces of an
+/// edge cannot be missing alone), so that is the noise hole counted.
+void extract_sphere_patch(const TipContext& ctx, Workspace& ws, int32_t seed,
+                          const Vec3& center, double radius, SpherePatch& out);
+
+/// Outcome of growing one seed.
+struct GrowResult {
+  bool accepted = false;
+  std::string reason;              ///< why a seed was rejected
+  Vec3 center = Vec3::Zero();      ///< final sphere centre (an AICC)
+  double radius = 0;               ///< final sphere radius
+  int iterations = 0;
+  SpherePatch patch;               ///< final patch (a disc, χ = 1)
+};
+
+/// Grows the minimum containing sphere from the seed's 2-ring: AICC of the patch (with
+/// the visibility rule after the first step), sphere containing the patch enlarged by
+/// params.growth_factor, new patch; stops when the rim is planar
+/// (λ3/λ2 ≤ planarity_max), orthogonal (min angle ≥ orthogonality_deg), the radius is
+/// steady (relative change ≤ radius_steady_tol) and χ = 1 (after filling noise holes)
+/// for two consecutive iterations. Rejects as soon as χ ≠ 1 (0: tube, < 0: junction),
+/// when the sphere outgrows the component or after max_iterations. O(Σ patch sizes).
+GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed, const OutletParams& params);
+
+/// Plane fitted to the rim points: normal = smallest-eigenvalue eigenvector of the
+/// length-weighted point covariance; `planarity` = λ3/λ2. False for an empty rim.
+bool rim_plane(const Rim& rim, Vec3* normal, double* planarity);
+
+/// Minimum angle in degrees between the plane with unit normal n and the cut triangles.
+double min_plane_surface_angle_deg(const TipContext& ctx, const Rim& rim, const Vec3& n);
+
+}  // namespace arbor

@@ -1,0 +1,55 @@
+#include "outlets/tip_context.h"
+
+#include <algorithm>
+
+#include "core/components.h"
+#include "core/geometry.h"
+
+namespace arbor {
+
+TipContext make_tip_context(const TriMesh& mesh, const Topology& topo, int threads) {
+  TipContext c;
+  c.mesh = &mesh;
+  c.topo = &topo;
+  c.curv = compute_curvatures(mesh, topo, threads);
+  c.icc = compute_icc(mesh, c.curv);
+  c.face_normal.resize(mesh.triangles.size());
+  for (int32_t t = 0; t < mesh.num_triangles(); ++t) {
+    const Vec3 n = triangle_normal2(mesh, t);
+    const double l = n.norm();
+    c.face_normal[t] = l > 0 ? Vec3(n / l) : Vec3::Zero();
+  }
+  const Components comp = connected_components(mesh, topo);
+  c.vertex_component.assign(mesh.points.size(), -1);
+  std::vector<BoundingBox> box(comp.count);
+  for (int32_t t = 0; t < mesh.num_triangles(); ++t)
+    for (int32_t v : mesh.triangles[t]) {
+      c.vertex_component[v] = comp.face_component[t];
+      box[comp.face_component[t]].extend(mesh.points[v]);
+    }
+  for (const BoundingBox& b : box) {
+    c.component_min_side.push_back(b.size().minCoeff());
+    c.component_diagonal.push_back(b.diagonal());
+  }
+  c.edge = median_edge_length(mesh);
+  return c;
+}
+
+int64_t patch_euler(const TriMesh& mesh, const Topology& topo, Workspace& ws,
+                    const std::vector<int32_t>& tris) {
+  const uint32_t s = ws.next();
+  for (int32_t t : tris) ws.tmark2[t] = s;
+  int64_t V = 0, B = 0;
+  for (int32_t t : tris)
+    for (int k = 0; k < 3; ++k) {
+      const int32_t v = mesh.triangles[t][k];
+      if (ws.vmark2[v] != s) ws.vmark2[v] = s, ++V;
+      const int32_t o = topo.opposite[3 * t + k];
+      if (o < 0 || ws.tmark2[he_face(o)] != s) ++B;
+    }
+  const int64_t F = static_cast<int64_t>(tris.size());
+  const int64_t E = (3 * F + B) / 2;
+  return V - E + F;
+}
+
+}  // namespace arbor

@@ -1,0 +1,58 @@
+// Shared, read-only data of one outlet search and the scratch arrays of the patch walks.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/topology.h"
+#include "outlets/aicc.h"
+#include "outlets/curvature.h"
+
+namespace arbor {
+
+/// Everything the per-seed steps read. Built once per surface by make_tip_context.
+struct TipContext {
+  const TriMesh* mesh = nullptr;
+  const Topology* topo = nullptr;
+  Curvatures curv;
+  IccField icc;
+  std::vector<Vec3> face_normal;            ///< unit triangle normals
+  std::vector<int32_t> vertex_component;    ///< component id per vertex (-1 unused)
+  std::vector<double> component_min_side;   ///< smallest bounding-box side per component
+  std::vector<double> component_diagonal;   ///< bounding-box diagonal per component
+  double edge = 0;                          ///< median edge length
+};
+
+/// Computes curvatures (parallel, `threads` 0 = all), ICCs, face normals and component
+/// boxes. Precondition: closed manifold `mesh` with `topo`. O(V + T).
+TipContext make_tip_context(const TriMesh& mesh, const Topology& topo, int threads);
+
+/// Stamp arrays so that a walk over a patch costs time proportional to the patch.
+struct Workspace {
+  std::vector<uint32_t> vmark, vmark2, tmark, tmark2;
+  std::vector<int32_t> vcount;
+  uint32_t epoch = 0;
+  std::vector<int32_t> queue;
+
+  explicit Workspace(const TriMesh& m)
+      : vmark(m.points.size(), 0), vmark2(m.points.size(), 0), tmark(m.triangles.size(), 0),
+        tmark2(m.triangles.size(), 0), vcount(m.points.size(), 0) {}
+  /// A fresh stamp value (clears the arrays on wrap-around).
+  uint32_t next() {
+    if (++epoch == 0) {
+      std::fill(vmark.begin(), vmark.end(), 0u);
+      std::fill(vmark2.begin(), vmark2.end(), 0u);
+      std::fill(tmark.begin(), tmark.end(), 0u);
+      std::fill(tmark2.begin(), tmark2.end(), 0u);
+      epoch = 1;
+    }
+    return epoch;
+  }
+};
+
+/// Euler characteristic V − E + F of a set of distinct triangles of a closed manifold.
+/// Uses ws.tmark2 / ws.vmark2 with a fresh stamp. O(count).
+int64_t patch_euler(const TriMesh& mesh, const Topology& topo, Workspace& ws,
+                    const std::vector<int32_t>& tris);
+
+}  // namespace arbor

@@ -1,0 +1,80 @@
+// Truncation of the tips: cut a closed surface with planes and make each rim exactly
+// planar without slivers (DESIGN.md §3 step 8).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/topology.h"
+#include "core/tri_mesh.h"
+
+namespace arbor {
+
+/// One cut: a plane through a tube near a tip.
+struct CutPlane {
+  Vec3 point;     ///< a point of the plane on the tube axis
+  Vec3 normal;    ///< unit normal pointing out of the kept domain (towards the tip end)
+  double radius;  ///< tube radius estimate at the cut; picks the loop around `point`
+};
+
+/// Result of truncate_surface.
+struct CutResult {
+  TriMesh mesh;  ///< truncated surface: open, one planar border loop per accepted cut
+  /// Per accepted cut, the rim's vertex ids in `mesh`, ordered counter-clockwise about
+  /// the plane normal (the order of the cap's boundary; the border half-edges of `mesh`
+  /// run the other way).
+  std::vector<std::vector<int32_t>> rims;
+  std::vector<int32_t> accepted;      ///< index into the input cuts for each rim
+  std::vector<std::string> rejected;  ///< "cut k at (x, y, z): <reason>" per cut not made
+};
+
+/// Parameters of truncate_surface (defaults suit marching-cubes surfaces).
+struct TruncateParams {
+  /// Largest move of a kept-side vertex onto the plane, as a fraction of the edge it
+  /// moves along (avoids slivers when the plane passes just above a vertex).
+  double max_kept_move = 0.3;
+  /// Largest move of a removed-side vertex onto the plane, as a fraction of its edge.
+  double max_removed_move = 0.5;
+  /// A move is taken when the triangles it produces keep at least this min angle (or
+  /// improve on splitting); otherwise the triangles are split.
+  double good_angle_deg = 20.0;
+  /// The loop must encircle `point` and pass within this many radii of it.
+  double loop_radius_factor = 2.0;
+  /// Tracing of a candidate loop stops beyond this many radii from `point`.
+  double trace_radius_factor = 3.0;
+};
+
+/// Cuts the tips off a closed surface, one plane per cut.
+///
+/// For each cut, the plane ∩ surface loops are traced near `point` (a loop is kept when it
+/// encircles `point` in the plane and passes within loop_radius_factor·radius; the
+/// tightest such loop wins). The part of the surface beyond the plane bounded by that
+/// loop (the tip) is removed. Along the loop, a vertex is moved onto the plane along one
+/// of its cut edges when that keeps good triangles (kept side within max_kept_move,
+/// removed side within max_removed_move), else the cut triangles are split (one or two
+/// new triangles per cut triangle, quads split along the better diagonal). The result is
+/// built as a new mesh (select and compact); each rim is one closed simple polygon whose
+/// vertices lie on the plane to rounding (≤ 1e-12 × bounding box).
+///
+/// A cut is rejected (with a reason in `rejected`, the others still made) when: no loop
+/// encircling the point is found; its loop shares triangles or vertices with the loop of
+/// an earlier cut; the part beyond the plane contains another cut's loop or is larger
+/// than the part kept (the normal points the wrong way, or the plane cuts the trunk); the
+/// rim would touch itself or not be a simple polygon.
+///
+/// Labels: input face_labels are carried (split triangles keep their label); without
+/// labels every triangle of the result gets 1 (wall).
+///
+/// Preconditions (InvalidInput when violated): `topo` is build_topology(closed) and the
+/// surface is closed; each cut has a finite point, a non-zero normal (normalised here)
+/// and a positive radius.
+///
+/// Complexity: O(V + T) once (a vertex grid and the final compaction), then per cut
+/// O(vertices near the plane within the search ball + loop + removed region): the removed
+/// side and the kept side are flooded in lockstep, so a wrong-way cut costs no more than
+/// its tip.
+CutResult truncate_surface(const TriMesh& closed, const Topology& topo,
+                           const std::vector<CutPlane>& cuts, const TruncateParams& p = {});
+
+}  // namespace arbor
