@@ -110,26 +110,45 @@ void extract_sphere_patch(const TipContext& ctx, Workspace& ws, int32_t seed,
       ws.vcount[o] = -2;
     }
   }
-  // Pass 2: the rim curve γ, without the little loops around noise holes.
+  // Pass 2: the rim curve γ runs through every triangle with inside and outside
+  // vertices around the patch border (also those touching it at one vertex), except the
+  // little loops around noise holes (whose fans hold only edge-adjacent rim triangles).
+  const size_t n_adjacent = rim_tris.size();
+  for (size_t i = 0; i < n_adjacent; ++i)
+    for (int32_t v : m.triangles[rim_tris[i]]) {
+      if (!inside(v)) continue;
+      for_each_outgoing(m, topo, v, [&](int32_t h) {
+        const int32_t t = he_face(h);
+        if (ws.tmark[t] == s || ws.tmark2[t] == s) return;
+        ws.tmark2[t] = s;
+        rim_tris.push_back(t);
+      });
+    }
   for (int32_t t : rim_tris) {
-    const int k_out = outside_vertex(t);
-    if (k_out < 0) continue;
     const Tri& f = m.triangles[t];
-    const int32_t o = f[k_out];
-    if (ws.vcount[o] == -1) continue;
-    const int32_t a = f[(k_out + 1) % 3], b = f[(k_out + 2) % 3];
-    const double fo = (m.points[o] - center).norm() - radius;
-    const double fa = (m.points[a] - center).norm() - radius;
-    const double fb = (m.points[b] - center).norm() - radius;
-    const double ta = fa / (fa - fo), tb = fb / (fb - fo);
-    const Vec3 qa = m.points[a] + ta * (m.points[o] - m.points[a]);
-    const Vec3 qb = m.points[b] + tb * (m.points[o] - m.points[b]);
+    double d[3];
+    bool hole = false;
+    for (int k = 0; k < 3; ++k) {
+      d[k] = (m.points[f[k]] - center).norm() - radius;
+      if (d[k] >= 0 && ws.vmark2[f[k]] == s && ws.vcount[f[k]] == -1) hole = true;
+    }
+    if (hole) continue;
+    Vec3 q2[2];
+    int nq = 0;
+    for (int k = 0; k < 3 && nq < 2; ++k) {
+      const int k1 = (k + 1) % 3;
+      if ((d[k] < 0) != (d[k1] < 0)) {
+        const double tt = d[k] / (d[k] - d[k1]);
+        q2[nq++] = m.points[f[k]] + tt * (m.points[f[k1]] - m.points[f[k]]);
+      }
+    }
+    if (nq < 2) continue;
     out.rim.triangles.push_back(t);
-    out.rim.a.push_back(qa);
-    out.rim.b.push_back(qb);
-    const double l = (qb - qa).norm();
+    out.rim.a.push_back(q2[0]);
+    out.rim.b.push_back(q2[1]);
+    const double l = (q2[1] - q2[0]).norm();
     out.rim.length += l;
-    out.rim.centroid += 0.5 * l * (qa + qb);
+    out.rim.centroid += 0.5 * l * (q2[0] + q2[1]);
   }
   if (out.rim.length > 0) out.rim.centroid /= out.rim.length;
 }

@@ -1,0 +1,85 @@
+#include "outlets/cut_plane.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/shapes.h"
+#include "core/topology.h"
+
+namespace arbor {
+namespace {
+
+double angle_deg(const Vec3& a, const Vec3& b) {
+  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
+}
+
+int32_t nearest_vertex(const TriMesh& m, const Vec3& p) {
+  int32_t best = 0;
+  for (int32_t v = 1; v < m.num_vertices(); ++v)
+    if ((m.points[v] - p).squaredNorm() < (m.points[best] - p).squaredNorm()) best = v;
+  return best;
+}
+
+struct CapsuleFixture : ::testing::Test {
+  double r = 1.0, L = 8.0;
+  TriMesh m = make_capsule(r, L, 64);
+  Topology topo = build_topology(m);
+  TipContext ctx = make_tip_context(m, topo, 0);
+  Workspace ws{m};
+  int32_t pole = nearest_vertex(m, Vec3(0, 0, L + r));
+};
+
+TEST_F(CapsuleFixture, AxialCutIsACircle) {
+  PlaneCut cut;
+  ASSERT_TRUE(cut_with_plane(ctx, ws, pole, Vec3(0, 0, 6.03), Vec3::UnitZ(), Vec3(0, 0, L), 4 * r, cut));
+  EXPECT_TRUE(cut.clean);
+  EXPECT_NEAR(cut.rim.length, 2 * M_PI * r, 0.01 * 2 * M_PI * r);
+  EXPECT_NEAR(cut.radius, r, 0.01);
+  EXPECT_LT((cut.rim.centroid - Vec3(0, 0, 6.03)).norm(), 1e-6);
+  double rho = 1;
+  const Vec3 n = cut_normal(ctx, cut.rim, Vec3::UnitZ(), &rho);
+  EXPECT_LT(rho, 0.01);
+  EXPECT_LT(angle_deg(n, Vec3::UnitZ()), 0.1);
+  for (int32_t t : cut.region)
+    for (int32_t v : m.triangles[t]) EXPECT_GT(m.points[v].z(), 6.03 - 0.3);
+  // seed on the wrong side
+  EXPECT_FALSE(cut_with_plane(ctx, ws, pole, Vec3(0, 0, 6.03), -Vec3::UnitZ(), Vec3(0, 0, L), 4 * r, cut));
+}
+
+TEST_F(CapsuleFixture, LeakingCutIsNotClean) {
+  PlaneCut cut;
+  ASSERT_TRUE(cut_with_plane(ctx, ws, pole, Vec3(0, 0, 2), Vec3::UnitZ(), Vec3(0, 0, L), 2 * r, cut));
+  EXPECT_FALSE(cut.clean);  // the region beyond z = 2 leaves the ball of radius 2 at z = L
+}
+
+TEST_F(CapsuleFixture, RefinementStraightensATiltedPlane) {
+  const Vec3 tilted = Vec3(std::sin(0.35), 0, std::cos(0.35));  // 20°
+  CutPlaneResult r;
+  r.point = Vec3(0, 0, 6.0);
+  r.normal = tilted;
+  ASSERT_TRUE(cut_with_plane(ctx, ws, pole, r.point, r.normal, Vec3(0, 0, L), 4 * this->r, r.cut));
+  ASSERT_TRUE(r.cut.clean);
+  r.min_angle_deg = min_plane_surface_angle_deg(ctx, r.cut.rim, r.normal);
+  EXPECT_NEAR(r.min_angle_deg, 70.0, 1.0);
+  refine_cut_plane(ctx, ws, pole, Vec3(0, 0, L), 4 * this->r, OutletParams{}, r);
+  EXPECT_LT(angle_deg(r.normal, Vec3::UnitZ()), 0.5);
+  EXPECT_GT(r.min_angle_deg, 89.0);
+  EXPECT_LT(std::hypot(r.point.x(), r.point.y()), 0.01);
+}
+
+TEST_F(CapsuleFixture, GrownTipGetsAnOrthogonalPlane) {
+  const GrowResult g = grow_tip(ctx, ws, pole, OutletParams{});
+  ASSERT_TRUE(g.accepted) << g.reason;
+  const CutPlaneResult c = orient_cut_plane(ctx, ws, pole, g, OutletParams{});
+  ASSERT_TRUE(c.ok) << c.reason;
+  EXPECT_LT(angle_deg(c.normal, Vec3::UnitZ()), 1.0);
+  EXPECT_LT(std::hypot(c.point.x(), c.point.y()), 0.01);
+  EXPECT_GT(c.point.z(), 0.5 * L);
+  EXPECT_LE(c.point.z(), L);
+  EXPECT_NEAR(c.radius, r, 0.02);
+  EXPECT_GT(c.min_angle_deg, 85.0);
+}
+
+}  // namespace
+}  // namespace arbor
