@@ -76,5 +76,145 @@ TEST(FindOutlets, FlatEndCapsuleHasTwoTips) {
   EXPECT_LT(bottom.center.z(), 0.5 * r);
 }
 
+
+TEST(FindOutlets, SurfacesWithoutTipsThrowStageError) {
+  EXPECT_THROW(run(make_icosphere(1.0, 4)), StageError);
+  EXPECT_THROW(run(make_torus(3.0, 1.0, 120, 40)), StageError);
+}
+
+TEST(FindOutlets, BadInputThrowsInvalidInput) {
+  // open tube
+  const TriMesh open = make_open_cylinder(1.0, 4.0, 32, 32);
+  try {
+    run(open);
+    FAIL() << "no exception";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("open"), std::string::npos) << e.what();
+  }
+  const TriMesh cap = make_capsule(1.0, 4.0, 24);
+  const Topology topo = build_topology(cap);
+  // topology of another mesh
+  EXPECT_THROW(find_outlets(cap, build_topology(make_icosphere(1.0, 1)), {}), InvalidInput);
+  // bad parameters
+  OutletParams p;
+  p.growth_factor = 1.0;
+  EXPECT_THROW(find_outlets(cap, topo, p), InvalidInput);
+  p = OutletParams{};
+  p.threads = -1;
+  EXPECT_THROW(find_outlets(cap, topo, p), InvalidInput);
+  // empty mesh / NaN coordinate
+  EXPECT_THROW(find_outlets(TriMesh{}, Topology{}, {}), InvalidInput);
+  TriMesh nan = cap;
+  nan.points[3].x() = std::nan("");
+  EXPECT_THROW(find_outlets(nan, topo, {}), InvalidInput);
+}
+
+// The same capsule with vertices and triangles shuffled (and triangles rotated).
+TriMesh shuffled(const TriMesh& m, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::vector<int32_t> perm(m.num_vertices());
+  std::iota(perm.begin(), perm.end(), 0);
+  std::shuffle(perm.begin(), perm.end(), rng);  // new index of old vertex
+  TriMesh out;
+  out.points.resize(m.points.size());
+  for (int32_t v = 0; v < m.num_vertices(); ++v) out.points[perm[v]] = m.points[v];
+  std::vector<int32_t> tperm(m.num_triangles());
+  std::iota(tperm.begin(), tperm.end(), 0);
+  std::shuffle(tperm.begin(), tperm.end(), rng);
+  out.triangles.resize(m.triangles.size());
+  for (int32_t t = 0; t < m.num_triangles(); ++t) {
+    Tri f = {perm[m.triangles[t][0]], perm[m.triangles[t][1]], perm[m.triangles[t][2]]};
+    for (int k = 0; k < static_cast<int>(rng() % 3); ++k) f = {f[1], f[2], f[0]};
+    out.triangles[tperm[t]] = f;
+  }
+  return out;
+}
+
+void expect_same_tips(const OutletResult& a, const OutletResult& b, double tol) {
+  ASSERT_EQ(a.tips.size(), b.tips.size());
+  for (size_t i = 0; i < a.tips.size(); ++i) {
+    EXPECT_LT((a.tips[i].center - b.tips[i].center).norm(), tol) << i;
+    EXPECT_LT((a.tips[i].normal - b.tips[i].normal).norm(), tol) << i;
+    EXPECT_NEAR(a.tips[i].radius, b.tips[i].radius, tol) << i;
+    EXPECT_EQ(a.tips[i].triangles.size(), b.tips[i].triangles.size()) << i;
+  }
+}
+
+TEST(FindOutlets, ShuffledInputGivesTheSameTips) {
+  for (const TriMesh& m : {make_capsule(1.0, 8.0, 40), make_capsule_flat_end(1.0, 8.0, 40)}) {
+    const OutletResult a = run(m);
+    const TriMesh s = shuffled(m, 7);
+    const OutletResult b = run(s);
+    expect_same_tips(a, b, 1e-9);
+    // the same triangles, in the shuffled numbering
+    for (size_t i = 0; i < a.tips.size() && i < b.tips.size(); ++i) {
+      std::vector<Vec3> ca, cb;
+      for (int32_t t : a.tips[i].triangles)
+        ca.push_back(m.points[m.triangles[t][0]] + m.points[m.triangles[t][1]] + m.points[m.triangles[t][2]]);
+      for (int32_t t : b.tips[i].triangles)
+        cb.push_back(s.points[s.triangles[t][0]] + s.points[s.triangles[t][1]] + s.points[s.triangles[t][2]]);
+      auto lex = [](const Vec3& p, const Vec3& q) {  // on a 1e-9 grid: sums carry round-off
+        for (int k = 0; k < 3; ++k) {
+          const long long a = std::llround(p[k] * 1e9), b = std::llround(q[k] * 1e9);
+          if (a != b) return a < b;
+        }
+        return false;
+      };
+      std::sort(ca.begin(), ca.end(), lex);
+      std::sort(cb.begin(), cb.end(), lex);
+      ASSERT_EQ(ca.size(), cb.size());
+      for (size_t k = 0; k < ca.size(); ++k) ASSERT_LT((ca[k] - cb[k]).norm(), 1e-12) << i << " " << k << " " << ca[k].transpose() << " / " << cb[k].transpose();
+    }
+  }
+}
+
+TEST(FindOutlets, OneOrTwoThreadsGiveIdenticalOutput) {
+  const TriMesh m = shuffled(make_capsule(1.0, 8.0, 40), 3);
+  OutletParams p1, p2;
+  p1.threads = 1;
+  p2.threads = 2;
+  const OutletResult a = find_outlets(m, build_topology(m), p1);
+  const OutletResult b = find_outlets(m, build_topology(m), p2);
+  ASSERT_EQ(a.tips.size(), b.tips.size());
+  for (size_t i = 0; i < a.tips.size(); ++i) {
+    EXPECT_EQ(a.tips[i].center, b.tips[i].center);
+    EXPECT_EQ(a.tips[i].normal, b.tips[i].normal);
+    EXPECT_EQ(a.tips[i].radius, b.tips[i].radius);
+    EXPECT_EQ(a.tips[i].min_angle_deg, b.tips[i].min_angle_deg);
+    EXPECT_EQ(a.tips[i].triangles, b.tips[i].triangles);
+    EXPECT_EQ(a.tips[i].seed_vertex, b.tips[i].seed_vertex);
+  }
+}
+
+TEST(FindOutlets, WithoutCanonicalOrderStillTwoTips) {
+  OutletParams p;
+  p.canonical_order = false;
+  const OutletResult res = run(make_capsule(1.0, 8.0, 40), p);
+  ASSERT_EQ(res.tips.size(), 2u);
+  for (const Tip& t : res.tips) EXPECT_LT(std::abs(std::abs(t.normal.z()) - 1.0), 1e-3);
+}
+
+TEST(FindOutlets, ReorderCanonicalIsAPermutation) {
+  const TriMesh m = shuffled(make_capsule(1.0, 3.0, 16), 11);
+  std::vector<int32_t> vmap, tmap;
+  const TriMesh r = reorder_canonical(m, &vmap, &tmap);
+  ASSERT_EQ(r.points.size(), m.points.size());
+  ASSERT_EQ(r.triangles.size(), m.triangles.size());
+  for (int32_t v = 0; v < r.num_vertices(); ++v) EXPECT_EQ(r.points[v], m.points[vmap[v]]);
+  for (int32_t t = 0; t < r.num_triangles(); ++t) {
+    const Tri& f = m.triangles[tmap[t]];
+    const Tri& g = r.triangles[t];
+    // same vertices in the same cyclic order
+    bool same = false;
+    for (int k = 0; k < 3; ++k)
+      same |= vmap[g[0]] == f[k] && vmap[g[1]] == f[(k + 1) % 3] && vmap[g[2]] == f[(k + 2) % 3];
+    EXPECT_TRUE(same) << t;
+  }
+  // the same result for another shuffle of the same surface: bit-identical
+  const TriMesh r2 = reorder_canonical(shuffled(make_capsule(1.0, 3.0, 16), 12), nullptr, nullptr);
+  EXPECT_EQ(r.triangles, r2.triangles);
+  EXPECT_EQ(r.points, r2.points);
+}
+
 }  // namespace
 }  // namespace arbor

@@ -1,0 +1,3 @@
+#include <gtest/gtest.h>
+#include "outlets/cap.h"
+TEST(Cap, Placeholder) {}

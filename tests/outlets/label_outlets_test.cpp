@@ -1,0 +1,3 @@
+#include <gtest/gtest.h>
+#include "outlets/label_outlets.h"
+TEST(Label, Placeholder) {}

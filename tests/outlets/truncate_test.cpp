@@ -1,0 +1,3 @@
+#include <gtest/gtest.h>
+#include "outlets/truncate.h"
+TEST(Truncate, Placeholder) {}
