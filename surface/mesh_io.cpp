@@ -66,9 +66,12 @@ TriMesh read_any(const std::string& path, const std::string& ext) {
     poly = run_reader(r.Get(), path);
   } else if (ext == ".vtk") {
     auto r = vtkSmartPointer<vtkPolyDataReader>::New();
+    auto obs = vtkSmartPointer<VtkErrorObserver>::New();
+    obs->watch(r);  // so that the header check reports to us, not to VTK's log
     r->SetFileName(path.c_str());
     if (!r->IsFilePolyData())
-      throw IoError(path + ": not a legacy VTK file holding POLYDATA");
+      throw IoError(path + ": not a legacy VTK file holding POLYDATA" +
+                    (obs->failed() ? " (" + obs->message() + ")" : std::string()));
     poly = run_reader(r.Get(), path);
   } else if (ext == ".obj") {
     auto r = vtkSmartPointer<vtkOBJReader>::New();

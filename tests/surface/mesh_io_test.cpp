@@ -1,0 +1,345 @@
+#include "surface/mesh_io.h"
+
+#include <gtest/gtest.h>
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkIdList.h>
+#include <vtkLongLongArray.h>
+#include <vtkPoints.h>
+#include <vtkUnsignedCharArray.h>
+#include <vtkXMLPolyDataWriter.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/errors.h"
+#include "core/geometry.h"
+#include "core/mesh_check.h"
+#include "core/shapes.h"
+#include "surface/ply_io.h"
+#include "surface/vtk_convert.h"
+#include "surface_test_util.h"
+
+namespace fs = std::filesystem;
+
+namespace arbor {
+namespace {
+
+TriMesh labelled_sphere() {
+  TriMesh m = make_icosphere(3.0, 3, Vec3(1.5, -2.25, 0.75));
+  m.face_labels.resize(m.triangles.size());
+  for (size_t t = 0; t < m.triangles.size(); ++t) m.face_labels[t] = 1 + static_cast<int32_t>(t % 5);
+  return m;
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary);
+  f << text;
+}
+
+// The read mesh equals `ref` up to a vertex renumbering: every triangle maps onto the
+// same triangle (same cyclic order, so same orientation). Points matched within tol.
+void expect_same_surface(const TriMesh& ref, const TriMesh& got, double tol,
+                         const std::string& what) {
+  ASSERT_EQ(got.num_vertices(), ref.num_vertices()) << what;
+  ASSERT_EQ(got.num_triangles(), ref.num_triangles()) << what;
+  // Match vertices through the triangles (same triangle order in every format).
+  std::vector<int32_t> map(got.num_vertices(), -1);
+  for (int32_t t = 0; t < ref.num_triangles(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const int32_t g = got.triangles[t][k], r = ref.triangles[t][k];
+      if (map[g] < 0) map[g] = r;
+      ASSERT_EQ(map[g], r) << what << ": triangle " << t << " corner " << k;
+    }
+  double dev = 0;
+  for (int32_t v = 0; v < got.num_vertices(); ++v) {
+    ASSERT_GE(map[v], 0) << what;
+    dev = std::max(dev, (got.points[v] - ref.points[map[v]]).norm());
+  }
+  EXPECT_LE(dev, tol) << what;
+}
+
+TEST(MeshIo, RoundTripEveryFormat) {
+  const std::string dir = test::tmp_dir("io");
+  const TriMesh ref = labelled_sphere();
+  struct Case {
+    const char* ext;
+    bool labels;
+    double tol;
+  } cases[] = {{".stl", false, 1e-6}, {".vtp", true, 0.0}, {".vtk", true, 0.0},
+               {".obj", false, 1e-5}, {".ply", true, 0.0}};
+  for (const Case& c : cases) {
+    const std::string path = dir + "/sphere" + c.ext;
+    write_surface(ref, path);
+    const TriMesh got = read_surface(path);
+    expect_same_surface(ref, got, c.tol, c.ext);
+    if (c.labels) EXPECT_EQ(got.face_labels, ref.face_labels) << c.ext;
+    else EXPECT_TRUE(got.face_labels.empty()) << c.ext;
+    const MeshReport r = check_mesh(got, path);
+    EXPECT_TRUE(r.closed) << c.ext;
+    EXPECT_TRUE(r.outward) << c.ext;
+    EXPECT_EQ(r.components, 1) << c.ext;
+    EXPECT_NEAR(r.volume, signed_volume(ref), 1e-4 * signed_volume(ref)) << c.ext;
+  }
+  // Upper-case extensions are recognised too.
+  write_surface(ref, dir + "/upper.VTP");
+  EXPECT_EQ(read_surface(dir + "/upper.VTP").face_labels, ref.face_labels);
+}
+
+TEST(MeshIo, StlTriangleSoupIsMergedIntoAClosedSurface) {
+  const std::string dir = test::tmp_dir("io");
+  const TriMesh ref = make_icosphere(1.0, 3);
+  write_surface(ref, dir + "/ico.stl");
+  // Binary STL stores 3 separate corners per triangle: 3T points in the file.
+  EXPECT_EQ(fs::file_size(dir + "/ico.stl"), 84u + 50u * ref.triangles.size());
+  const TriMesh got = read_surface(dir + "/ico.stl");
+  EXPECT_EQ(got.num_vertices(), 642);
+  EXPECT_EQ(got.num_triangles(), 1280);
+  const MeshReport r = check_mesh(got, "ico.stl");
+  EXPECT_TRUE(r.closed);
+  EXPECT_EQ(r.euler, 2);
+}
+
+TEST(MeshIo, AsciiStlIsRead) {
+  const std::string path = test::tmp_dir("io") + "/tet.stl";
+  const TriMesh t = make_tetrahedron();
+  std::string s = "solid tet\n";
+  for (const Tri& f : t.triangles) {
+    s += " facet normal 0 0 0\n  outer loop\n";
+    for (int k = 0; k < 3; ++k) {
+      const Vec3& p = t.points[f[k]];
+      s += "   vertex " + std::to_string(p.x()) + " " + std::to_string(p.y()) + " " +
+           std::to_string(p.z()) + "\n";
+    }
+    s += "  endloop\n endfacet\n";
+  }
+  s += "endsolid tet\n";
+  write_text(path, s);
+  const TriMesh got = read_surface(path);
+  EXPECT_EQ(got.num_vertices(), 4);
+  EXPECT_EQ(got.num_triangles(), 4);
+  const MeshReport r = check_mesh(got, path);
+  EXPECT_TRUE(r.closed && r.outward);
+}
+
+TEST(MeshIo, PolygonsAreTriangulatedAndLabelsOfAnyIntegerType) {
+  const std::string dir = test::tmp_dir("io");
+  // A unit cube of 6 quads, labels 10..15 per quad, as ASCII PLY with uchar labels.
+  const char* cube_ply =
+      "ply\nformat ascii 1.0\ncomment cube\nelement vertex 8\n"
+      "property float x\nproperty float y\nproperty float z\n"
+      "element face 6\nproperty list uchar int vertex_indices\nproperty uchar CellEntityIds\n"
+      "end_header\n"
+      "0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n"
+      "4 0 3 2 1 10\n4 4 5 6 7 11\n4 0 1 5 4 12\n4 1 2 6 5 13\n4 2 3 7 6 14\n4 3 0 4 7 15\n";
+  write_text(dir + "/cube.ply", cube_ply);
+  const TriMesh ply = read_surface(dir + "/cube.ply");
+  EXPECT_EQ(ply.num_vertices(), 8);
+  ASSERT_EQ(ply.num_triangles(), 12);
+  for (int t = 0; t < 12; ++t) EXPECT_EQ(ply.face_labels[t], 10 + t / 2);
+  MeshReport r = check_mesh(ply, "cube.ply");
+  EXPECT_TRUE(r.closed && r.outward);
+  EXPECT_NEAR(r.volume, 1.0, 1e-12);
+  EXPECT_NEAR(r.area, 6.0, 1e-12);
+
+  // The same cube as OBJ quads (1-based indices).
+  write_text(dir + "/cube.obj",
+             "# cube\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
+             "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n");
+  const TriMesh obj = read_surface(dir + "/cube.obj");
+  EXPECT_EQ(obj.num_triangles(), 12);
+  r = check_mesh(obj, "cube.obj");
+  EXPECT_TRUE(r.closed && r.outward);
+  EXPECT_NEAR(r.volume, 1.0, 1e-6);
+
+  // VTP with quads and an Int64 CellEntityIds array, plus a vertex cell before the polys
+  // (cell data covers verts first), written with VTK directly.
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  auto pts = vtkSmartPointer<vtkPoints>::New();
+  for (const Vec3& p : ply.points) pts->InsertNextPoint(p.x(), p.y(), p.z());
+  const vtkIdType quads[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                                 {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+  auto polys = vtkSmartPointer<vtkCellArray>::New();
+  for (const auto& q : quads) polys->InsertNextCell(4, q);
+  auto verts = vtkSmartPointer<vtkCellArray>::New();
+  const vtkIdType v0 = 0;
+  verts->InsertNextCell(1, &v0);
+  poly->SetPoints(pts);
+  poly->SetVerts(verts);
+  poly->SetPolys(polys);
+  auto ids = vtkSmartPointer<vtkLongLongArray>::New();
+  ids->SetName("CellEntityIds");
+  ids->InsertNextValue(99);  // the vertex cell
+  for (int q = 0; q < 6; ++q) ids->InsertNextValue(20 + q);
+  poly->GetCellData()->AddArray(ids);
+  auto w = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
+  w->SetInputData(poly);
+  w->SetFileName((dir + "/cube.vtp").c_str());
+  ASSERT_EQ(w->Write(), 1);
+  const TriMesh vtp = read_surface(dir + "/cube.vtp");
+  ASSERT_EQ(vtp.num_triangles(), 12);
+  for (int t = 0; t < 12; ++t) EXPECT_EQ(vtp.face_labels[t], 20 + t / 2);
+  r = check_mesh(vtp, "cube.vtp");
+  EXPECT_TRUE(r.closed && r.outward);
+  EXPECT_NEAR(r.volume, 1.0, 1e-12);
+
+  // from_vtk directly on the all-triangle fast path with verts first.
+  const TriMesh direct = from_vtk(to_vtk(labelled_sphere()), "direct");
+  EXPECT_EQ(direct.face_labels, labelled_sphere().face_labels);
+  EXPECT_EQ(direct.triangles, labelled_sphere().triangles);
+}
+
+TEST(MeshIo, BigEndianPlyAndOpenSurfacesAreRead) {
+  const std::string dir = test::tmp_dir("io");
+  // binary_big_endian: one triangle, double coordinates, int indices, short label.
+  std::string s =
+      "ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty double x\n"
+      "property double y\nproperty double z\nelement face 1\n"
+      "property list uchar int vertex_indices\nproperty short CellEntityIds\nend_header\n";
+  auto put_be = [&](const void* p, int n) {
+    const char* c = static_cast<const char*>(p);
+    for (int i = n - 1; i >= 0; --i) s.push_back(c[i]);
+  };
+  const double xyz[9] = {0, 0, 0, 2, 0, 0, 0, 3, 0};
+  for (double d : xyz) put_be(&d, 8);
+  s.push_back(3);
+  for (int32_t i : {0, 1, 2}) put_be(&i, 4);
+  const int16_t label = 4;
+  put_be(&label, 2);
+  write_text(dir + "/tri.ply", s);
+  const TriMesh m = read_surface(dir + "/tri.ply");
+  ASSERT_EQ(m.num_triangles(), 1);
+  EXPECT_EQ(m.face_labels, std::vector<int32_t>{4});
+  EXPECT_EQ(m.points[2], Vec3(0, 3, 0));
+  EXPECT_DOUBLE_EQ(triangle_area(m, 0), 3.0);
+
+  // Open surfaces are read as they are (closedness is the caller's check).
+  const TriMesh tube = make_open_cylinder(1.0, 2.0, 16, 4);
+  write_surface(tube, dir + "/tube.vtp");
+  const MeshReport r = check_mesh(read_surface(dir + "/tube.vtp"), "tube");
+  EXPECT_FALSE(r.closed);
+  EXPECT_EQ(r.border_edges, 32);
+}
+
+// Expects `f` to throw InvalidInput (IoError is one) whose message names `path`.
+template <class E, class F>
+void expect_error_naming(F&& f, const std::string& path, const std::string& what) {
+  try {
+    f();
+    ADD_FAILURE() << what << ": no exception";
+  } catch (const E& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << what << ": " << e.what();
+    std::printf("[ message  ] %s\n", e.what());
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << what << ": wrong exception type: " << e.what();
+  }
+}
+
+TEST(MeshIo, BadInputNamesTheFile) {
+  const std::string dir = test::tmp_dir("io_bad");
+  const std::string missing = dir + "/missing.vtp";
+  expect_error_naming<IoError>([&] { read_surface(missing); }, missing, "missing");
+
+  const std::string xyz = dir + "/points.xyz";
+  write_text(xyz, "0 0 0\n");
+  expect_error_naming<IoError>([&] { read_surface(xyz); }, xyz, "extension");
+  expect_error_naming<IoError>([&] { read_surface(dir); }, dir, "folder");
+
+  for (const char* ext : {".stl", ".vtp", ".vtk", ".obj", ".ply"}) {
+    const std::string empty = dir + "/empty" + ext;
+    write_text(empty, "");
+    expect_error_naming<IoError>([&] { read_surface(empty); }, empty, std::string("empty ") + ext);
+
+    const std::string garbage = dir + "/garbage" + ext;
+    write_text(garbage, "this is not a surface file\n\x01\x02\x03 1 2 3 garbage garbage\n");
+    expect_error_naming<InvalidInput>([&] { read_surface(garbage); }, garbage,
+                                      std::string("garbage ") + ext);
+  }
+
+  // Files that parse but hold no triangles.
+  const std::string no_tri = dir + "/none.stl";
+  write_text(no_tri, "solid none\nendsolid none\n");
+  expect_error_naming<InvalidInput>([&] { read_surface(no_tri); }, no_tri, "no triangles");
+
+  // NaN coordinates: ASCII PLY, and VTP written by VTK.
+  const std::string nan_ply = dir + "/nan.ply";
+  write_text(nan_ply,
+             "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+             "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+             "end_header\n0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n");
+  expect_error_naming<InvalidInput>([&] { read_surface(nan_ply); }, nan_ply, "nan ply");
+  TriMesh bad = make_tetrahedron();
+  bad.points[2].y() = std::nan("");
+  auto w = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
+  w->SetInputData(to_vtk(bad));
+  const std::string nan_vtp = dir + "/nan.vtp";
+  w->SetFileName(nan_vtp.c_str());
+  ASSERT_EQ(w->Write(), 1);
+  try {
+    read_surface(nan_vtp);
+    ADD_FAILURE() << "nan vtp accepted";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find(nan_vtp), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("non-finite"), std::string::npos) << e.what();
+  }
+
+  // A face refers to a vertex that does not exist.
+  const std::string bad_index = dir + "/index.ply";
+  write_text(bad_index,
+             "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+             "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+             "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
+  expect_error_naming<InvalidInput>([&] { read_surface(bad_index); }, bad_index, "index");
+
+  // Truncated binary PLY.
+  const TriMesh sphere = labelled_sphere();
+  write_surface(sphere, dir + "/full.ply");
+  {
+    std::ifstream in(dir + "/full.ply", std::ios::binary);
+    std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    write_text(dir + "/cut.ply", data.substr(0, data.size() / 2));
+  }
+  expect_error_naming<IoError>([&] { read_surface(dir + "/cut.ply"); }, dir + "/cut.ply", "cut");
+
+  // A legacy VTK file that is not polydata.
+  const std::string grid = dir + "/grid.vtk";
+  write_text(grid, "# vtk DataFile Version 3.0\ngrid\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 0 float\n");
+  expect_error_naming<IoError>([&] { read_surface(grid); }, grid, "unstructured grid");
+}
+
+TEST(MeshIo, WriteErrorsAndAtomicity) {
+  const std::string dir = test::tmp_dir("io_write");
+  const TriMesh m = labelled_sphere();
+  expect_error_naming<IoError>([&] { write_surface(m, dir + "/x.xyz"); }, dir + "/x.xyz", "ext");
+  const std::string nodir = dir + "/no/such/folder/x.vtp";
+  expect_error_naming<IoError>([&] { write_surface(m, nodir); }, nodir, "folder");
+  TriMesh empty;
+  expect_error_naming<InvalidInput>([&] { write_surface(empty, dir + "/e.vtp"); },
+                                    dir + "/e.vtp", "empty");
+  EXPECT_FALSE(fs::exists(dir + "/e.vtp"));
+  // Overwriting an existing file works and leaves no temporary file behind.
+  write_surface(make_tetrahedron(), dir + "/over.vtp");
+  write_surface(m, dir + "/over.vtp");
+  EXPECT_EQ(read_surface(dir + "/over.vtp").num_triangles(), m.num_triangles());
+  for (const auto& entry : fs::directory_iterator(dir))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos)
+        << entry.path();
+}
+
+TEST(MeshIo, MergeCoincidentPoints) {
+  // Two triangles sharing an edge, written with separate corners, plus a degenerate one.
+  TriMesh soup;
+  soup.points = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0),
+                 Vec3(1, 0, 0), Vec3(1, 1, 0), Vec3(0, 1, 0), Vec3(5, 5, 5)};
+  soup.triangles = {{0, 1, 2}, {3, 4, 5}, {0, 3, 1}};
+  soup.face_labels = {1, 2, 3};
+  const TriMesh m = merge_coincident_points(soup);
+  EXPECT_EQ(m.num_vertices(), 4);  // unused (5,5,5) dropped, duplicates merged
+  ASSERT_EQ(m.num_triangles(), 2);  // {0, 1, 1} degenerate after merging
+  EXPECT_EQ(m.triangles[0], (Tri{0, 1, 2}));
+  EXPECT_EQ(m.triangles[1], (Tri{1, 3, 2}));
+  EXPECT_EQ(m.face_labels, (std::vector<int32_t>{1, 2}));
+}
+
+}  // namespace
+}  // namespace arbor
