@@ -45,7 +45,7 @@ struct RingCollector {
       for_each_outgoing(m, topo, ring[i], [&](int32_t h) {
         add(he_target(m, h));
         // On a border the last fan triangle's far vertex is only reached this way.
-        add(he_target(m, he_next(h)));
+        if (topo.opposite[he_prev(h)] < 0) add(he_target(m, he_next(h)));
       });
     return end;
   }
@@ -83,23 +83,32 @@ Fit fit_height(const TriMesh& m, const std::vector<Vec3>& wn, const std::vector<
   }
   if (cnt == 0 || s2 <= 0) return f;
   const double s = std::sqrt(s2 / cnt), inv = 1.0 / s;
-  Eigen::Matrix<double, 5, 5> A = Eigen::Matrix<double, 5, 5>::Zero();
-  Eigen::Matrix<double, 5, 1> rhs = Eigen::Matrix<double, 5, 1>::Zero();
-  Eigen::Matrix2d A2 = Eigen::Matrix2d::Zero();
-  Eigen::Vector2d r2 = Eigen::Vector2d::Zero();
+  // Normal equations accumulated by hand (upper triangle): Eigen's generic rank update
+  // costs several times more for a 5×5 matrix.
+  double S[15] = {0}, r[5] = {0};
   for (size_t i = 1; i < ring.size(); ++i) {
     const int32_t j = ring[i];
     const double w = std::max(0.0, wn[j].dot(n0));
     if (w <= 0) continue;
     const Vec3 dlt = m.points[j] - p0;
     const double u = dlt.dot(t1) * inv, v = dlt.dot(t2) * inv, h = dlt.dot(n0) * inv;
-    Eigen::Matrix<double, 5, 1> phi;
-    phi << u, v, u * u, u * v, v * v;
-    A.selfadjointView<Eigen::Lower>().rankUpdate(phi, w);
-    rhs += (w * h) * phi;
+    const double phi[5] = {u, v, u * u, u * v, v * v};
+    int k = 0;
+    for (int a = 0; a < 5; ++a) {
+      const double wa = w * phi[a];
+      r[a] += wa * h;
+      for (int b = a; b < 5; ++b) S[k++] += wa * phi[b];
+    }
     ++f.points;
   }
-  A = A.selfadjointView<Eigen::Lower>();
+  Eigen::Matrix<double, 5, 5> A;
+  Eigen::Matrix<double, 5, 1> rhs;
+  for (int a = 0, k = 0; a < 5; ++a) {
+    rhs(a) = r[a];
+    for (int b = a; b < 5; ++b, ++k) A(a, b) = A(b, a) = S[k];
+  }
+  Eigen::Matrix2d A2;
+  Eigen::Vector2d r2;
   if (f.points >= 5) {
     Eigen::LDLT<Eigen::Matrix<double, 5, 5>> ldlt(A);
     const auto D = ldlt.vectorD();
@@ -169,7 +178,7 @@ Curvatures compute_curvatures(const TriMesh& mesh, const Topology& topo, int thr
       // Too few points: grow by half a ring at a time (a few times at most).
       for (int g = 0; g < 4 && rc.ring.size() < 9; ++g) from = rc.grow_half(mesh, topo, from);
       const Vec3& p0 = mesh.points[v];
-      Vec3 n0 = wn[v], t1, t2;
+      Vec3 n0 = wn[v], t1 = Vec3::UnitX(), t2 = Vec3::UnitY();
       Fit f;
       for (int pass = 0; pass < 2; ++pass) {
         tangent_frame(n0, t1, t2);
@@ -178,10 +187,12 @@ Curvatures compute_curvatures(const TriMesh& mesh, const Topology& topo, int thr
           from = rc.grow_half(mesh, topo, from);
           f = fit_height(mesh, wn, rc.ring, p0, t1, t2, n0);
         }
-        const Vec3 nn = (n0 - f.a * t1 - f.b * t2).normalized();
-        if (pass == 0) n0 = nn;
+        // Refit in the frame of the refined normal only when the frame was tilted by
+        // more than about 2°: below that the change is far under the fit's own error.
+        if (pass == 1 || f.a * f.a + f.b * f.b < 1e-3) break;
+        n0 = (n0 - f.a * t1 - f.b * t2).normalized();
       }
-      // The second pass is in the frame of the refined normal; its gradient is small.
+      // The normal from the gradient of the last fit.
       const Vec3 nn = (n0 - f.a * t1 - f.b * t2).normalized();
       c.normals[v] = nn;
       if (!f.quadratic) {

@@ -24,7 +24,8 @@ std::vector<Vec3> area_weighted_normals(const TriMesh& mesh, const Topology& top
 /// Normals and principal curvatures at every vertex. For vertex v: frame (t1, t2, n0)
 /// from the area-weighted normal, the 2-ring gives (u, v, h) with weights
 /// max(0, n_j·n0), h = a·u + b·v + c·u² + d·uv + e·v² is fitted (and refitted once in
-/// the frame of the refined normal). Too few points grow the ring by half a ring; a
+/// the frame of the refined normal when that is tilted by more than about 2°). Too few
+/// points grow the ring by half a ring; a
 /// rank-deficient fit lowers the degree (then the curvatures are 0), so every vertex
 /// used by a triangle gets a value. Works on open and closed manifold surfaces.
 /// Precondition: `topo` built from `mesh`. `threads` 0 = all. Deterministic for any

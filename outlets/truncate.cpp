@@ -153,7 +153,7 @@ class Truncator {
   bool shape_rim(int32_t k, std::string& why);
   bool shape_rim_once(int32_t k, bool allow_moves, std::string& why);
   char vclass(int32_t v, int32_t k) const {
-    return vowner_[v] == k ? cls_[v] : (side(v) ? kRemoved : kKept);
+    return vowner_[v] == k ? cls_[v] : static_cast<char>(side(v) ? kRemoved : kKept);
   }
   // Fragments of loop triangle t (index i in the loop): point refs >= 0 are vertices,
   // < 0 are crossing points -(j+1) of loop edge j. Returns the count of triangles.
@@ -422,7 +422,8 @@ bool Truncator::shape_rim_once(int32_t k, bool allow_moves, std::string& why) {
   std::sort(order.begin(), order.end());
   for (const auto& [f, v] : order) {
     const bool kept = cls_[v] == kKept;
-    const bool forced = kept && d(v) == 0.0;  // already on the plane
+    const bool on_plane = kept && d(v) == 0.0;
+    const bool forced = on_plane || (allow_moves && f < p_.always_move);
     if (!forced) {
       if (!allow_moves) continue;
       if (f > (kept ? p_.max_kept_move : p_.max_removed_move)) continue;
@@ -433,7 +434,7 @@ bool Truncator::shape_rim_once(int32_t k, bool allow_moves, std::string& why) {
       const int32_t w = he_target(m_, h);
       if (vowner_[w] == k && cls_[w] == kOnPlane && side(w) != side(v)) blocked = true;
     });
-    if (blocked && !forced) continue;
+    if (blocked && !on_plane) continue;
     const double before = forced ? 0.0 : fan_quality(k, v);
     const Vec3 old = pos_[v];
     cls_[v] = kOnPlane;

@@ -36,7 +36,10 @@ struct TruncateParams {
   double max_kept_move = 0.3;
   /// Largest move of a removed-side vertex onto the plane, as a fraction of its edge.
   double max_removed_move = 0.5;
-  /// A move is taken when the triangles it produces keep at least this min angle (or
+  /// Moves shorter than this fraction of the edge are always taken (the triangles they
+  /// touch change by less than the sliver they avoid).
+  double always_move = 0.15;
+  /// A longer move is taken when the triangles it produces keep at least this min angle (or
   /// improve on splitting); otherwise the triangles are split.
   double good_angle_deg = 20.0;
   /// The loop must encircle `point` and pass within this many radii of it.
