@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <array>
 #include <numeric>
 
 #include "core/errors.h"
@@ -43,9 +44,10 @@ int64_t scramble_stride(int64_t n) {
 
 constexpr double kMinQuality = 0.05;  // 2·area/(longest edge)²; equilateral is 0.866
 
-double quality(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& n2) {
+// Squared quality (2·area/(longest edge)²)² without square roots.
+double quality2(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& n2) {
   const double l = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
-  return l > 0 ? n2.norm() / l : 0.0;
+  return l > 0 ? n2.squaredNorm() / (l * l) : 0.0;
 }
 
 }  // namespace
@@ -108,12 +110,14 @@ SmoothReport volume_conserving_smooth(TriMesh& mesh, const Topology& topo, int i
   }
 
   std::vector<Vec3>& P = mesh.points;
-  // Scratch for the neighbourhood triangles (other two corners, ccw with the centre).
-  struct NTri {
-    int32_t c0, c1, c2;  // vertex ids in ccw order
-  };
-  std::vector<NTri> nb;
-  nb.reserve(64);
+  // Local copy of the neighbourhood of one edge: slot 0 = a, slot 1 = b, then the other
+  // ring vertices; positions relative to the old a (round-off stays local).
+  constexpr int kMaxRing = 64;
+  std::vector<int32_t> sid(2 * kMaxRing + 2), sa(kMaxRing), sb(kMaxRing);
+  std::vector<Vec3> X(2 * kMaxRing + 2);
+  std::vector<std::array<int, 3>> tri(2 * kMaxRing);
+  std::vector<double> weight(2 * kMaxRing);
+  std::vector<Vec3> n_old(2 * kMaxRing);
 
   for (int it = 0; it < iterations; ++it) {
     for (int64_t oi = 0; oi < ne; ++oi) {
@@ -122,72 +126,102 @@ SmoothReport volume_conserving_smooth(TriMesh& mesh, const Topology& topo, int i
       const int32_t *ra = ring.data() + ring_start[a], *rb = ring.data() + ring_start[b];
       const int32_t ka = ring_start[a + 1] - ring_start[a];
       const int32_t kb = ring_start[b + 1] - ring_start[b];
-      if (ka < 3 || kb < 3) continue;
+      if (ka < 3 || kb < 3 || ka > kMaxRing || kb > kMaxRing) continue;
 
-      // The neighbourhood: fan(a), plus the triangles of fan(b) not containing a.
-      nb.clear();
-      for (int32_t i = 0; i < ka; ++i) nb.push_back({a, ra[i], ra[(i + 1) % ka]});
+      const Vec3 o = P[a];
+      int ns = 2;
+      sid[0] = a, sid[1] = b;
+      X[0].setZero();
+      X[1] = P[b] - o;
+      for (int32_t i = 0; i < ka; ++i) {
+        const int32_t v = ra[i];
+        if (v == b) {
+          sa[i] = 1;
+          continue;
+        }
+        sid[ns] = v, X[ns] = P[v] - o, sa[i] = ns++;
+      }
+      const int ns_a = ns;
       for (int32_t i = 0; i < kb; ++i) {
-        const int32_t q = rb[i], r = rb[(i + 1) % kb];
-        if (q != a && r != a) nb.push_back({b, q, r});
+        const int32_t v = rb[i];
+        if (v == a) {
+          sb[i] = 0;
+          continue;
+        }
+        int slot = -1;
+        // Only the two vertices opposite the edge are in both rings.
+        if (rb[(i + 1) % kb] == a || rb[(i + kb - 1) % kb] == a)
+          for (int j = 2; j < ns_a; ++j)
+            if (sid[j] == v) slot = j;
+        if (slot < 0) sid[ns] = v, X[ns] = P[v] - o, slot = ns++;
+        sb[i] = slot;
+      }
+      // The neighbourhood: fan(a), plus the triangles of fan(b) not containing a. The
+      // weight counts the moving vertices of each triangle (the two edge triangles: 2).
+      int nt = 0;
+      for (int32_t i = 0; i < ka; ++i) {
+        const int s1 = sa[i], s2 = sa[(i + 1) % ka];
+        tri[nt] = {0, s1, s2};
+        weight[nt++] = (s1 == 1 || s2 == 1) ? 2.0 : 1.0;
+      }
+      for (int32_t i = 0; i < kb; ++i) {
+        const int s1 = sb[i], s2 = sb[(i + 1) % kb];
+        if (s1 == 0 || s2 == 0) continue;
+        tri[nt] = {1, s1, s2};
+        weight[nt++] = 1.0;
       }
 
-      const Vec3 pa = P[a], pb = P[b];
-      // Predictor: each end vertex towards its umbrella position.
+      // Predictor: each end vertex towards its umbrella (1-ring mean) position.
       Vec3 la = Vec3::Zero(), lb = Vec3::Zero();
-      for (int32_t i = 0; i < ka; ++i) la += P[ra[i]];
-      for (int32_t i = 0; i < kb; ++i) lb += P[rb[i]];
+      for (int32_t i = 0; i < ka; ++i) la += X[sa[i]];
+      for (int32_t i = 0; i < kb; ++i) lb += X[sb[i]];
       la /= ka, lb /= kb;
-      const Vec3 qa = pa + relaxation * (la - pa), qb = pb + relaxation * (lb - pb);
+      const Vec3 qa = relaxation * la, qb = X[1] + relaxation * (lb - X[1]);
 
-      // Positions relative to o = old a for round-off; new position of a vertex.
-      const Vec3& o = pa;
-      auto old_pos = [&](int32_t v) -> Vec3 { return P[v] - o; };
-      auto pred_pos = [&](int32_t v) -> Vec3 {
-        return v == a ? Vec3(qa - o) : v == b ? Vec3(qb - o) : Vec3(P[v] - o);
-      };
       // Volume change of the neighbourhood (its rim is fixed, so it is the change of the
-      // whole enclosed volume) and the combined area vector 2(A_a + A_b) at the
-      // predicted positions (the two edge triangles count once for each end vertex).
+      // whole enclosed volume), ×6, and the combined area vector 2(A_a + A_b) at the
+      // predicted positions.
+      auto pos = [&](int slot, const Vec3& p0, const Vec3& p1) -> const Vec3& {
+        return slot == 0 ? p0 : slot == 1 ? p1 : X[slot];
+      };
+      // The old volume of fan(a) is 0 (a is the origin); the old normals are kept for the
+      // inversion check.
       double dv6 = 0;
       Vec3 area2 = Vec3::Zero();
-      for (const NTri& t : nb) {
-        const Vec3 x0 = old_pos(t.c0), x1 = old_pos(t.c1), x2 = old_pos(t.c2);
-        const Vec3 y0 = pred_pos(t.c0), y1 = pred_pos(t.c1), y2 = pred_pos(t.c2);
-        dv6 += y0.dot(y1.cross(y2)) - x0.dot(x1.cross(x2));
-        const Vec3 n2 = (y1 - y0).cross(y2 - y0);
-        const int moving = (t.c0 == a || t.c1 == a || t.c2 == a) + (t.c0 == b || t.c1 == b || t.c2 == b);
-        area2 += moving * n2;
+      for (int t = 0; t < nt; ++t) {
+        const auto& f = tri[t];
+        const Vec3 &x0 = pos(f[0], X[0], X[1]), &x1 = pos(f[1], X[0], X[1]),
+                   &x2 = pos(f[2], X[0], X[1]);
+        const Vec3 &y0 = pos(f[0], qa, qb), &y1 = pos(f[1], qa, qb), &y2 = pos(f[2], qa, qb);
+        n_old[t] = (x1 - x0).cross(x2 - x0);
+        dv6 += y0.dot(y1.cross(y2));
+        if (f[0] != 0) dv6 -= x0.dot(x1.cross(x2));
+        area2 += weight[t] * (y1 - y0).cross(y2 - y0);
       }
       const double an = area2.norm();  // = 2|A|
       if (!(an > 0)) continue;
       // V(s) = V_pred + s·|A|/3 = V_pred + s·an/6 exactly, so dv6/6 + s·an/6 = 0.
-      const double s = -dv6 / an;
-      const Vec3 shift = s * (area2 / an);
+      const Vec3 shift = (-dv6 / an) * (area2 / an);
       const Vec3 fa = qa + shift, fb = qb + shift;
 
       // Undo a move that flips or nearly degenerates a triangle.
       bool ok = true;
-      for (const NTri& t : nb) {
-        auto fin = [&](int32_t v) -> Vec3 { return v == a ? fa : v == b ? fb : P[v]; };
-        const Vec3 x0 = P[t.c0], x1 = P[t.c1], x2 = P[t.c2];
-        const Vec3 y0 = fin(t.c0), y1 = fin(t.c1), y2 = fin(t.c2);
-        const Vec3 n_old = (x1 - x0).cross(x2 - x0), n_new = (y1 - y0).cross(y2 - y0);
-        if (!(n_new.dot(n_old) > 0)) {
+      for (int t = 0; t < nt && ok; ++t) {
+        const auto& f = tri[t];
+        const Vec3 &x0 = pos(f[0], X[0], X[1]), &x1 = pos(f[1], X[0], X[1]),
+                   &x2 = pos(f[2], X[0], X[1]);
+        const Vec3 &y0 = pos(f[0], fa, fb), &y1 = pos(f[1], fa, fb), &y2 = pos(f[2], fa, fb);
+        const Vec3 n_new = (y1 - y0).cross(y2 - y0);
+        if (!(n_new.dot(n_old[t]) > 0)) ok = false;
+        else if (quality2(y0, y1, y2, n_new) < kMinQuality * kMinQuality &&
+                 quality2(y0, y1, y2, n_new) < quality2(x0, x1, x2, n_old[t]))
           ok = false;
-          break;
-        }
-        const double q_new = quality(y0, y1, y2, n_new);
-        if (q_new < kMinQuality && q_new < quality(x0, x1, x2, n_old)) {
-          ok = false;
-          break;
-        }
       }
       if (!ok) {
         ++rep.undone;
         continue;
       }
-      P[a] = fa, P[b] = fb;
+      P[a] = o + fa, P[b] = o + fb;
       ++rep.moves;
     }
   }

@@ -156,7 +156,7 @@ TEST(VolumeConservingSmooth, OpenSurfaceBorderVerticesStayFixed) {
   // Roughen the interior so that smoothing has something to do.
   for (size_t i = 0; i < m.points.size(); ++i) {
     const double z = m.points[i].z();
-    if (z > 1e-9 && z < 3.0 - 1e-9) m.points[i] *= 1.0 + 0.05 * ((i * 7919) % 5 - 2) / 2.0;
+    if (z > 1e-9 && z < 3.0 - 1e-9) m.points[i] *= 1.0 + 0.05 * (static_cast<int>((i * 7919) % 5) - 2) / 2.0;
     m.points[i].z() = z;
   }
   const TriMesh before = m;
@@ -171,6 +171,17 @@ TEST(VolumeConservingSmooth, OpenSurfaceBorderVerticesStayFixed) {
     else moved_inner += m.points[i] != before.points[i];
   }
   EXPECT_GT(moved_inner, 0);
+  // The roughness (spread of the distance to the axis) drops.
+  auto spread = [](const TriMesh& t) {
+    double s = 0, s2 = 0;
+    for (const Vec3& q : t.points) {
+      const double r = std::hypot(q.x(), q.y());
+      s += r, s2 += r * r;
+    }
+    const double n = static_cast<double>(t.points.size());
+    return std::sqrt(std::max(0.0, s2 / n - (s / n) * (s / n)));
+  };
+  EXPECT_LT(spread(m), 0.5 * spread(before));
 }
 
 TEST(WindowedSinc, ReducesSpread) {
