@@ -113,6 +113,7 @@ class Truncator {
     loop_owner_.assign(nt, -1);
     rstamp_.assign(nt, -1);
     loop_index_.assign(nt, -1);
+    fstamp_.assign(nt, -1);
     removed_.assign(nt, 0);
     vowner_.assign(nv, -1);
     vstamp_.assign(nv, -1);
@@ -183,6 +184,9 @@ class Truncator {
   std::vector<double> lt_t_;           // parameter of the crossing from kept end
   std::vector<Vec3> xpt_;              // crossing points (exactly on the plane)
   std::vector<int32_t> rim_refs_;
+  std::vector<std::array<int32_t, 2>> edges_, rim_edges_;
+  std::vector<int32_t> fstamp_;
+  int32_t fstamp_next_ = 0;
 
   // Output accumulation.
   std::vector<Vec3> new_points_;
@@ -409,17 +413,28 @@ bool Truncator::shape_rim_once(int32_t k, bool allow_moves, std::string& why) {
       best_f_[v] = 2.0;
       best_e_[v] = -1;
     }
+  // Ties are broken by position, never by index, so the result does not depend on the
+  // order of the input's vertices and triangles.
+  auto lex_less = [](const Vec3& a, const Vec3& b) {
+    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+  };
+  auto consider = [&](int32_t v, double f, int32_t i) {
+    if (f < best_f_[v] || (f == best_f_[v] && lex_less(xpt_[i], xpt_[best_e_[v]])))
+      best_f_[v] = f, best_e_[v] = i;
+  };
   for (int32_t i = 0; i < m; ++i) {
-    const double fk = lt_t_[i], fr = 1.0 - lt_t_[i];
-    if (fk < best_f_[lk_[i]]) best_f_[lk_[i]] = fk, best_e_[lk_[i]] = i;
-    if (fr < best_f_[lr_[i]]) best_f_[lr_[i]] = fr, best_e_[lr_[i]] = i;
+    consider(lk_[i], lt_t_[i], i);
+    consider(lr_[i], 1.0 - lt_t_[i], i);
   }
-  // Candidate moves in order of increasing move length (deterministic tie: vertex id).
+  // Candidate moves in order of increasing move length.
   std::vector<std::pair<double, int32_t>> order;
   for (int32_t i = 0; i < m; ++i)
     for (int32_t v : {lk_[i], lr_[i]})
       if (best_e_[v] == i) order.push_back({best_f_[v], v});
-  std::sort(order.begin(), order.end());
+  std::sort(order.begin(), order.end(), [&](const auto& a, const auto& b) {
+    if (a.first != b.first) return a.first < b.first;
+    return lex_less(m_.points[a.second], m_.points[b.second]);
+  });
   for (const auto& [f, v] : order) {
     const bool kept = cls_[v] == kKept;
     const bool on_plane = kept && d(v) == 0.0;
@@ -428,13 +443,6 @@ bool Truncator::shape_rim_once(int32_t k, bool allow_moves, std::string& why) {
       if (!allow_moves) continue;
       if (f > (kept ? p_.max_kept_move : p_.max_removed_move)) continue;
     }
-    // Never put both ends of a crossing edge on the plane.
-    bool blocked = false;
-    for_each_outgoing(m_, topo_, v, [&](int32_t h) {
-      const int32_t w = he_target(m_, h);
-      if (vowner_[w] == k && cls_[w] == kOnPlane && side(w) != side(v)) blocked = true;
-    });
-    if (blocked && !on_plane) continue;
     const double before = forced ? 0.0 : fan_quality(k, v);
     const Vec3 old = pos_[v];
     cls_[v] = kOnPlane;
@@ -446,49 +454,11 @@ bool Truncator::shape_rim_once(int32_t k, bool allow_moves, std::string& why) {
       pos_[v] = old;
     }
   }
-  // A kept triangle lying in the plane would overlap the cap.
-  for (int32_t i = 0; i < m; ++i)
-    for (int32_t v : m_.triangles[lt_[i]]) {
-      if (cls_[v] != kOnPlane) continue;
-      bool flat = false;
-      for_each_outgoing(m_, topo_, v, [&](int32_t h) {
-        const Tri& f = m_.triangles[he_face(h)];
-        if (vclass(f[0], k) == kOnPlane && vclass(f[1], k) == kOnPlane && vclass(f[2], k) == kOnPlane)
-          flat = true;
-      });
-      if (flat) {
-        why = "a triangle of the surface lies in the plane";
-        return false;
-      }
-    }
-  // The rim: one point per crossing edge, consecutive duplicates merged.
-  rim_refs_.clear();
-  for (int32_t i = 0; i < m; ++i) {
-    int32_t r;
-    if (cls_[lk_[i]] == kOnPlane)
-      r = lk_[i];
-    else if (cls_[lr_[i]] == kOnPlane)
-      r = lr_[i];
-    else
-      r = -(i + 1);
-    if (rim_refs_.empty() || rim_refs_.back() != r) rim_refs_.push_back(r);
-  }
-  while (rim_refs_.size() > 1 && rim_refs_.front() == rim_refs_.back()) rim_refs_.pop_back();
-  if (rim_refs_.size() < 3) {
-    why = "the rim has fewer than 3 points";
-    return false;
-  }
-  for (int32_t r : rim_refs_) {
-    if (r < 0) continue;
-    if (vstamp_[r] == k) {
-      std::ostringstream os;
-      os << "the rim touches itself at vertex " << r << " " << fmt_point(m_.points[r]);
-      why = os.str();
-      return false;
-    }
-    vstamp_[r] = k;
-  }
-  // Every fragment must be a proper triangle.
+  // The kept triangles near the rim: fragments of the loop triangles, and the uncut
+  // kept triangles around loop vertices. The rim is made of their edges that lie in the
+  // plane and have no kept twin.
+  auto on_plane_ref = [&](int32_t r) { return r < 0 || (vowner_[r] == k && cls_[r] == kOnPlane); };
+  edges_.clear();
   for (int32_t i = 0; i < m; ++i) {
     std::array<int32_t, 6> fr;
     const int n = fragments(k, i, fr);
@@ -499,10 +469,66 @@ bool Truncator::shape_rim_once(int32_t k, bool allow_moves, std::string& why) {
     for (int s = 0; s < n; ++s) {
       const Vec3 a = ref_pos(fr[3 * s]), b = ref_pos(fr[3 * s + 1]), c = ref_pos(fr[3 * s + 2]);
       if ((b - a).cross(c - a).norm() <= 0.0) {
-        why = "a cut triangle degenerates";
+        why = "a cut triangle degenerates near " + fmt_point(a);
+        return false;
+      }
+      for (int e = 0; e < 3; ++e) edges_.push_back({fr[3 * s + e], fr[3 * s + (e + 1) % 3]});
+    }
+  }
+  for (int32_t i = 0; i < m; ++i)
+    for (int32_t v : m_.triangles[lt_[i]]) {
+      bool flat = false;
+      for_each_outgoing(m_, topo_, v, [&](int32_t h) {
+        const int32_t t = he_face(h);
+        if (loop_owner_[t] == k || fstamp_[t] == fstamp_next_) return;
+        fstamp_[t] = fstamp_next_;
+        const Tri& f = m_.triangles[t];
+        if (side(f[0]) || side(f[1]) || side(f[2])) return;  // the removed region
+        if (on_plane_ref(f[0]) && on_plane_ref(f[1]) && on_plane_ref(f[2])) flat = true;
+        for (int e = 0; e < 3; ++e) edges_.push_back({f[e], f[(e + 1) % 3]});
+      });
+      if (flat) {
+        why = "a kept triangle would lie in the plane near " + fmt_point(m_.points[v]);
         return false;
       }
     }
+  ++fstamp_next_;
+  std::sort(edges_.begin(), edges_.end());
+  rim_edges_.clear();
+  for (const auto& e : edges_)
+    if (on_plane_ref(e[0]) && on_plane_ref(e[1]) &&
+        !std::binary_search(edges_.begin(), edges_.end(), std::array<int32_t, 2>{e[1], e[0]}))
+      rim_edges_.push_back(e);
+  // Chain the rim edges (sorted by start) into one loop.
+  const size_t ne = rim_edges_.size();
+  if (ne < 3) {
+    why = "the rim has fewer than 3 points";
+    return false;
+  }
+  for (size_t i = 1; i < ne; ++i)
+    if (rim_edges_[i][0] == rim_edges_[i - 1][0]) {
+      why = "the rim touches itself near " + fmt_point(ref_pos(rim_edges_[i][0]));
+      return false;
+    }
+  rim_refs_.clear();
+  size_t cur = 0;
+  for (size_t step = 0; step < ne; ++step) {
+    rim_refs_.push_back(rim_edges_[cur][0]);
+    const int32_t next = rim_edges_[cur][1];
+    auto it = std::lower_bound(rim_edges_.begin(), rim_edges_.end(), std::array<int32_t, 2>{next, INT32_MIN});
+    if (it == rim_edges_.end() || (*it)[0] != next) {
+      why = "the rim is not closed near " + fmt_point(ref_pos(next));
+      return false;
+    }
+    cur = static_cast<size_t>(it - rim_edges_.begin());
+    if (cur == 0 && step + 1 < ne) {
+      why = "the rim splits into several loops near " + fmt_point(ref_pos(next));
+      return false;
+    }
+  }
+  if (cur != 0) {
+    why = "the rim does not close";
+    return false;
   }
   // Simple polygon in the plane (O(n²) on the rim, which is short).
   Vec3 e1, e2;

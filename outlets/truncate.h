@@ -33,12 +33,12 @@ struct CutResult {
 struct TruncateParams {
   /// Largest move of a kept-side vertex onto the plane, as a fraction of the edge it
   /// moves along (avoids slivers when the plane passes just above a vertex).
-  double max_kept_move = 0.3;
+  double max_kept_move = 0.4;
   /// Largest move of a removed-side vertex onto the plane, as a fraction of its edge.
-  double max_removed_move = 0.5;
+  double max_removed_move = 0.6;
   /// Moves shorter than this fraction of the edge are always taken (the triangles they
   /// touch change by less than the sliver they avoid).
-  double always_move = 0.15;
+  double always_move = 0.2;
   /// A longer move is taken when the triangles it produces keep at least this min angle (or
   /// improve on splitting); otherwise the triangles are split.
   double good_angle_deg = 20.0;

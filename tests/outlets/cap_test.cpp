@@ -1,3 +1,203 @@
-#include <gtest/gtest.h>
+// Tests of cap_rims, truncate_and_cap and the self-intersection checks on capsules whose
+// truncated volume, cap areas and angles are known in closed form.
 #include "outlets/cap.h"
-TEST(Cap, Placeholder) {}
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/errors.h"
+#include "core/geometry.h"
+#include "core/log.h"
+#include "core/mesh_check.h"
+#include "core/orientation.h"
+#include "core/shapes.h"
+#include "core/topology.h"
+#include "outlets/self_intersection.h"
+
+namespace arbor {
+namespace {
+
+constexpr double kR = 1.0, kL = 10.0;
+
+CutPlane plane_at(double z, double tilt_deg, bool up) {
+  const double a = tilt_deg * M_PI / 180.0;
+  Vec3 n(std::sin(a), 0.0, std::cos(a));
+  if (!up) n = -n;
+  return CutPlane{Vec3(0, 0, z), n, kR};
+}
+
+double ring_z(double target) {
+  const TriMesh caps = make_capsule(kR, kL, 64);
+  double best = 1e300;
+  for (const Vec3& p : caps.points)
+    if (std::abs(p.z() - target) < std::abs(best - target)) best = p.z();
+  return best;
+}
+
+struct Case {
+  const char* name;
+  double z_low, z_high, tilt;
+};
+
+class CapCapsule : public ::testing::TestWithParam<Case> {};
+
+TEST_P(CapCapsule, ClosedOutwardWithTwoPlanarCaps) {
+  const Case c = GetParam();
+  const TriMesh caps = make_capsule(kR, kL, 64);
+  const Topology topo = build_topology(caps);
+  const std::vector<CutPlane> cuts = {plane_at(c.z_low, 0.0, false), plane_at(c.z_high, c.tilt, true)};
+  const CutResult cut = truncate_surface(caps, topo, cuts);
+  ASSERT_EQ(cut.rims.size(), 2u);
+  const TriMesh capped = cap_rims(cut.mesh, cut.rims, cuts, {5, 6});
+  const MeshReport rep = check_mesh(capped, "capped");
+  EXPECT_TRUE(rep.closed);
+  EXPECT_TRUE(rep.outward);
+  EXPECT_EQ(rep.components, 1);
+  EXPECT_EQ(rep.euler, 2);
+  const double bbox = bounding_box(capped).diagonal();
+  double area[2] = {0, 0}, min_cap_angle = 180.0, edge_sum = 0.0;
+  int64_t edges = 0;
+  std::vector<char> on_plane(capped.points.size(), 0);
+  for (int32_t t = 0; t < capped.num_triangles(); ++t) {
+    const int32_t lab = capped.face_labels[t];
+    if (lab == 1) continue;
+    ASSERT_TRUE(lab == 5 || lab == 6);
+    const int k = lab - 5;
+    const CutPlane& cp = cuts[k];
+    area[k] += triangle_area(capped, t);
+    min_cap_angle = std::min(min_cap_angle, min_triangle_angle_deg(capped, t));
+    const Vec3 n = triangle_normal2(capped, t).normalized();
+    EXPECT_GT(n.dot(cp.normal), 1.0 - 1e-9);  // faces out of the kept domain
+    for (int i = 0; i < 3; ++i) {
+      const Vec3& p = capped.points[capped.triangles[t][i]];
+      EXPECT_LE(std::abs(cp.normal.dot(p - cp.point)), 1e-9 * bbox);
+      edge_sum += (p - capped.points[capped.triangles[t][(i + 1) % 3]]).norm();
+      ++edges;
+    }
+  }
+  for (int k = 0; k < 2; ++k) {
+    const double tilt = k == 0 ? 0.0 : c.tilt;
+    const double exact = M_PI * kR * kR / std::cos(tilt * M_PI / 180.0);
+    EXPECT_NEAR(area[k], exact, 0.02 * exact) << "cap " << k;
+  }
+  EXPECT_GE(min_cap_angle, 20.0);
+  // Volume of the cylinder between the two planes (a tilted plane through the axis point
+  // leaves the volume of the orthogonal cut).
+  const double exact_volume = M_PI * kR * kR * (c.z_high - c.z_low);
+  EXPECT_NEAR(rep.volume, exact_volume, 0.01 * exact_volume);
+  // Interior edge length matched to the rim's (2π r / 64 for the orthogonal cut).
+  const double mean = edge_sum / edges, rim_edge = 2 * M_PI * kR / 64;
+  EXPECT_GT(mean, 0.6 * rim_edge);
+  EXPECT_LT(mean, 1.6 * rim_edge);
+  EXPECT_NO_THROW(require_no_self_intersection(capped, "capped"));
+}
+
+INSTANTIATE_TEST_SUITE_P(Planes, CapCapsule,
+                         ::testing::Values(Case{"orthogonal", 2.0, 8.0, 0.0},
+                                           Case{"oblique20", 2.0, 8.0, 20.0},
+                                           Case{"on_rings", ring_z(2.0), ring_z(8.0), 0.0}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(TruncateAndCap, ReportsOutletsAndQuality) {
+  const TriMesh caps = make_capsule(kR, kL, 64);
+  const std::vector<CutPlane> cuts = {plane_at(2.0, 0.0, false), plane_at(8.0, 20.0, true)};
+  const CappedSurface s = truncate_and_cap(caps, build_topology(caps), cuts);
+  ASSERT_EQ(s.outlets.size(), 2u);
+  EXPECT_TRUE(s.rejected.empty());
+  // The oblique cap is larger (π r² / cos 20°): id 2 and, by default, the inlet.
+  EXPECT_EQ(s.outlets[0].id, 2);
+  EXPECT_EQ(s.outlets[0].role, "inlet");
+  EXPECT_NEAR(s.outlets[0].center.z(), 8.0, 1e-3);
+  EXPECT_NEAR(s.outlets[0].area, M_PI / std::cos(20 * M_PI / 180), 0.02 * M_PI);
+  EXPECT_EQ(s.outlets[1].id, 3);
+  EXPECT_EQ(s.outlets[1].role, "outlet");
+  EXPECT_NEAR(s.outlets[1].normal.z(), -1.0, 1e-9);
+  EXPECT_GE(s.min_rim_angle_deg, 20.0);
+  EXPECT_GE(s.min_triangle_angle_near_rims_deg, 10.0);
+  EXPECT_GE(s.seconds_truncation, 0.0);
+  for (int32_t l : s.mesh.face_labels) EXPECT_TRUE(l == 1 || l == 2 || l == 3);
+  log_info("truncate_and_cap capsule: min cap angle " + std::to_string(s.min_rim_angle_deg) +
+           ", min wall angle near rims " + std::to_string(s.min_triangle_angle_near_rims_deg));
+}
+
+TEST(TruncateAndCap, InletNearestAGivenPoint) {
+  const TriMesh caps = make_capsule(kR, kL, 64);
+  const std::vector<CutPlane> cuts = {plane_at(2.0, 0.0, false), plane_at(8.0, 20.0, true)};
+  const CappedSurface s = truncate_and_cap(caps, build_topology(caps), cuts, Vec3(0, 0, -5));
+  ASSERT_EQ(s.outlets.size(), 2u);
+  EXPECT_EQ(s.outlets[0].role, "outlet");
+  EXPECT_EQ(s.outlets[1].role, "inlet");
+  EXPECT_NEAR(s.outlets[1].center.z(), 2.0, 1e-9);
+}
+
+TEST(TruncateAndCap, RejectedCutIsReported) {
+  const TriMesh caps = make_capsule(kR, kL, 32);
+  const std::vector<CutPlane> cuts = {plane_at(8.0, 0.0, true), CutPlane{Vec3(40, 0, 0), Vec3(1, 0, 0), kR}};
+  const CappedSurface s = truncate_and_cap(caps, build_topology(caps), cuts);
+  EXPECT_EQ(s.outlets.size(), 1u);
+  ASSERT_EQ(s.rejected.size(), 1u);
+  EXPECT_NE(s.rejected[0].find("cut 1"), std::string::npos);
+}
+
+TEST(CapRims, BadInput) {
+  const TriMesh caps = make_capsule(kR, kL, 32);
+  const std::vector<CutPlane> cuts = {plane_at(8.0, 0.0, true)};
+  const CutResult cut = truncate_surface(caps, build_topology(caps), cuts);
+  ASSERT_EQ(cut.rims.size(), 1u);
+  EXPECT_THROW(cap_rims(cut.mesh, cut.rims, cuts, {}), InvalidInput);  // sizes differ
+  std::vector<std::vector<int32_t>> short_rim = {{cut.rims[0][0], cut.rims[0][1]}};
+  EXPECT_THROW(cap_rims(cut.mesh, short_rim, cuts, {2}), InvalidInput);
+  std::vector<CutPlane> off = cuts;
+  off[0].point.z() += 0.01;  // rim vertices 0.01 off the plane
+  EXPECT_THROW(cap_rims(cut.mesh, cut.rims, off, {2}), InvalidInput);
+  std::vector<std::vector<int32_t>> bad_id = {{0, 1, cut.mesh.num_vertices()}};
+  EXPECT_THROW(cap_rims(cut.mesh, bad_id, cuts, {2}), InvalidInput);
+  CapParams p;
+  p.min_angle_deg = 40.0;  // CGAL's refinement does not terminate beyond ~33°
+  EXPECT_THROW(cap_rims(cut.mesh, cut.rims, cuts, {2}, p), InvalidInput);
+}
+
+TEST(CapRims, CrossingRimIsAStageError) {
+  // A bow-tie polygon in z = 0: its edges cross, so it cannot be capped.
+  TriMesh m;
+  m.points = {Vec3(0, 0, 0), Vec3(1, 1, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0.5, 0.5, -1)};
+  m.triangles = {{0, 1, 4}, {1, 2, 4}, {2, 3, 4}, {3, 0, 4}};
+  const std::vector<CutPlane> planes = {CutPlane{Vec3(0, 0, 0), Vec3(0, 0, 1), 1.0}};
+  EXPECT_THROW(cap_rims(m, {{0, 1, 2, 3}}, planes, {2}), StageError);
+}
+
+TEST(SelfIntersection, InterpenetratingSpheresAreFound) {
+  TriMesh a = make_icosphere(1.0, 2), b = make_icosphere(1.0, 2, Vec3(1.2, 0.1, 0.05));
+  const int32_t off = a.num_vertices();
+  for (const Vec3& p : b.points) a.points.push_back(p);
+  for (const Tri& f : b.triangles) a.triangles.push_back({f[0] + off, f[1] + off, f[2] + off});
+  try {
+    require_no_self_intersection(a, "two spheres");
+    FAIL() << "no intersection found";
+  } catch (const InvalidInput& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.rfind("two spheres: triangles ", 0), 0u) << msg;
+    EXPECT_NE(msg.find(" intersect near ("), std::string::npos) << msg;
+    // The location lies where the spheres meet: the plane x = 0.6 (within a triangle size).
+    const double x = std::stod(msg.substr(msg.find("near (") + 6));
+    EXPECT_NEAR(x, 0.6, 0.3) << msg;
+  }
+  std::vector<char> focus(a.triangles.size(), 0);
+  focus[a.triangles.size() - 1] = 1;  // one triangle of b, maybe far from a: compare the full check
+  for (size_t t = 0; t < focus.size(); ++t) {
+    const Vec3 c = (a.points[a.triangles[t][0]] + a.points[a.triangles[t][1]] + a.points[a.triangles[t][2]]) / 3.0;
+    if (std::abs(c.x() - 0.6) < 0.2) focus[t] = 1;
+  }
+  EXPECT_THROW(require_no_self_intersection_near(a, focus, "near"), InvalidInput);
+}
+
+TEST(SelfIntersection, NoneOnACapsule) {
+  const TriMesh caps = make_capsule(kR, kL, 32);
+  EXPECT_NO_THROW(require_no_self_intersection(caps, "capsule"));
+  EXPECT_NO_THROW(require_no_self_intersection_near(caps, std::vector<char>(caps.triangles.size(), 1), "capsule"));
+  EXPECT_THROW(require_no_self_intersection_near(caps, {}, "capsule"), InvalidInput);
+}
+
+}  // namespace
+}  // namespace arbor
