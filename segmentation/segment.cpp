@@ -7,6 +7,7 @@
 #include <itkOtsuThresholdImageFilter.h>
 #include <itkRelabelComponentImageFilter.h>
 
+#include <Eigen/LU>  // ImageGeometry::to_index uses inverse()
 #include <cmath>
 #include <cstdio>
 #include <string>

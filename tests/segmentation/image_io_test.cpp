@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
+
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -18,6 +20,15 @@ std::string tmp_dir(const std::string& name) {
   fs::remove_all(d);
   fs::create_directories(d);
   return d.string();
+}
+
+void expect_io_error_fwd(const std::string& path, const std::string& needle) {
+  try {
+    arbor::read_image(path);
+    ADD_FAILURE() << "no exception for " << path;
+  } catch (const arbor::IoError& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
 }
 
 ImageGeometry test_geometry() {
@@ -114,6 +125,61 @@ TEST(ImageIo, DicomSeriesRoundTripKeepsGeometryAndValues) {
   expect_same_geometry(img.geometry, back.geometry, 1e-4);
   ASSERT_EQ(back.voxels.size(), img.voxels.size());
   for (size_t i = 0; i < img.voxels.size(); ++i) ASSERT_EQ(back.voxels[i], img.voxels[i]) << "voxel " << i;
+}
+
+TEST(ImageIo, DicomLeftHandedDirectionKeepsWorldPositions) {
+  const std::string dir = tmp_dir("dicom_left");
+  GrayImage img = test_image();
+  for (auto& v : img.voxels) v = std::round(v);
+  img.geometry.direction = Eigen::Vector3d(1, 1, -1).asDiagonal();  // det = -1
+  write_dicom_series(img, dir);
+  const GrayImage back = read_image(dir);
+  const ImageGeometry& g = img.geometry;
+  ASSERT_EQ(back.geometry.size, g.size);
+  EXPECT_NEAR(back.geometry.direction.determinant(), 1.0, 1e-9);
+  // Every voxel is found at the same world position with the same value (z reversed).
+  for (int64_t k = 0; k < g.size[2]; ++k)
+    for (int64_t j = 0; j < g.size[1]; ++j)
+      for (int64_t i = 0; i < g.size[0]; ++i) {
+        const Eigen::Vector3d w = g.to_world(Eigen::Vector3d(double(i), double(j), double(k)));
+        const Eigen::Vector3d c = back.geometry.to_index(w);
+        const Eigen::Vector3d r = c.array().round();
+        ASSERT_LT((c - r).cwiseAbs().maxCoeff(), 1e-4);
+        ASSERT_EQ(back.at(int64_t(r[0]), int64_t(r[1]), int64_t(r[2])), img.at(i, j, k));
+      }
+}
+
+TEST(ImageIo, ReadsDetachedHeaders) {
+  const std::string dir = tmp_dir("detached");
+  const float data[8] = {1, 2, 3, 4, 5, 6, 7, 8};
+  {
+    std::ofstream raw(dir + "/v.raw", std::ios::binary);
+    raw.write(reinterpret_cast<const char*>(data), sizeof data);
+  }
+  {
+    std::ofstream h(dir + "/v.mhd");
+    h << "ObjectType = Image\nNDims = 3\nDimSize = 2 2 2\nElementType = MET_FLOAT\n"
+         "ElementSpacing = 0.5 0.7 1.25\nOffset = 1 2 3\nTransformMatrix = -1 0 0 0 -1 0 0 0 1\n"
+         "BinaryData = True\nBinaryDataByteOrderMSB = False\nElementDataFile = v.raw\n";
+  }
+  {
+    std::ofstream h(dir + "/v.nhdr");
+    h << "NRRD0004\ntype: float\ndimension: 3\nspace: left-posterior-superior\nsizes: 2 2 2\n"
+         "space directions: (-0.5,0,0) (0,-0.7,0) (0,0,1.25)\nspace origin: (1,2,3)\nendian: little\n"
+         "encoding: raw\ndata file: v.raw\n";
+  }
+  for (const char* name : {"/v.mhd", "/v.nhdr"}) {
+    SCOPED_TRACE(name);
+    const GrayImage img = read_image(dir + name);
+    ASSERT_EQ(img.voxels.size(), 8u);
+    for (int i = 0; i < 8; ++i) EXPECT_EQ(img.voxels[i], data[i]);
+    EXPECT_LT((img.geometry.spacing - Eigen::Vector3d(0.5, 0.7, 1.25)).norm(), 1e-9);
+    EXPECT_LT((img.geometry.origin - Eigen::Vector3d(1, 2, 3)).norm(), 1e-9);
+    EXPECT_LT((img.geometry.direction - Eigen::Matrix3d(Eigen::Vector3d(-1, -1, 1).asDiagonal())).norm(), 1e-9);
+  }
+  // The raw file cut short: an error naming the header, not garbage.
+  std::filesystem::resize_file(dir + "/v.raw", 12);
+  expect_io_error_fwd(dir + "/v.mhd", "truncated data");
 }
 
 TEST(ImageIo, DicomRescaleSlopeKeepsValuesToHalfASlope) {
