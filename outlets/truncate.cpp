@@ -6,7 +6,6 @@
 
 #include "core/errors.h"
 #include "core/geometry.h"
-#include "core/select.h"
 
 namespace arbor {
 namespace {
@@ -689,23 +688,36 @@ CutResult Truncator::run(const std::vector<CutPlane>& cuts_in) {
   for (int32_t k = 0; k < nc; ++k)
     if (!status[k]) reject(k, reasons[k]);
 
-  // Build the result as a new mesh: kept triangles + fragments, compacted.
-  TriMesh all;
-  all.points = std::move(pos_);
-  all.points.insert(all.points.end(), new_points_.begin(), new_points_.end());
-  all.triangles.reserve(m_.triangles.size() + new_tris_.size());
-  all.triangles = m_.triangles;
-  all.triangles.insert(all.triangles.end(), new_tris_.begin(), new_tris_.end());
-  if (m_.has_labels())
-    all.face_labels = m_.face_labels;
-  else
-    all.face_labels.assign(m_.triangles.size(), 1);
-  all.face_labels.insert(all.face_labels.end(), new_labels_.begin(), new_labels_.end());
-  std::vector<char> keep(all.triangles.size(), 1);
-  for (size_t t = 0; t < removed_.size(); ++t) keep[t] = !removed_[t];
+  // Build the result as a new mesh: kept triangles, then the fragments; vertices
+  // compacted in their original order, new points after them.
+  const int32_t nv = m_.num_vertices(), nt = m_.num_triangles();
+  const int32_t nall = nv + static_cast<int32_t>(new_points_.size());
+  std::vector<int32_t> map(nall, -1);
+  for (int32_t t = 0; t < nt; ++t)
+    if (!removed_[t])
+      for (int32_t v : m_.triangles[t]) map[v] = 0;
+  for (const Tri& f : new_tris_)
+    for (int32_t v : f) map[v] = 0;
   CutResult res;
-  std::vector<int32_t> map;
-  res.mesh = select_triangles(all, keep, &map);
+  int32_t next = 0;
+  for (int32_t v = 0; v < nall; ++v)
+    if (map[v] == 0) map[v] = next++;
+  res.mesh.points.resize(next);
+  for (int32_t v = 0; v < nall; ++v)
+    if (map[v] >= 0) res.mesh.points[map[v]] = v < nv ? pos_[v] : new_points_[v - nv];
+  res.mesh.triangles.reserve(nt + new_tris_.size());
+  res.mesh.face_labels.reserve(nt + new_tris_.size());
+  for (int32_t t = 0; t < nt; ++t) {
+    if (removed_[t]) continue;
+    const Tri& f = m_.triangles[t];
+    res.mesh.triangles.push_back({map[f[0]], map[f[1]], map[f[2]]});
+    res.mesh.face_labels.push_back(m_.has_labels() ? m_.face_labels[t] : 1);
+  }
+  for (size_t i = 0; i < new_tris_.size(); ++i) {
+    const Tri& f = new_tris_[i];
+    res.mesh.triangles.push_back({map[f[0]], map[f[1]], map[f[2]]});
+    res.mesh.face_labels.push_back(new_labels_[i]);
+  }
   for (auto& rim : rims_)
     for (int32_t& v : rim) v = map[v];
   res.rims = std::move(rims_);

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <sstream>
+#include <ctime>
 
 #include "core/errors.h"
 #include "core/geometry.h"
@@ -197,6 +199,67 @@ TEST(SelfIntersection, NoneOnACapsule) {
   EXPECT_NO_THROW(require_no_self_intersection(caps, "capsule"));
   EXPECT_NO_THROW(require_no_self_intersection_near(caps, std::vector<char>(caps.triangles.size(), 1), "capsule"));
   EXPECT_THROW(require_no_self_intersection_near(caps, {}, "capsule"), InvalidInput);
+}
+
+}  // namespace
+}  // namespace arbor
+
+namespace arbor {
+namespace {
+
+// Thousands of cuts on a 2 M-triangle surface: 1,296 capsules side by side, each cut at
+// both ends. Asserts the result; prints the timings (not asserted: shared machine).
+TEST(TruncateAndCap, ThousandsOfCutsOnTwoMillionTriangles) {
+  const TriMesh one = make_capsule(0.5, 3.0, 24);
+  const int grid = 36;  // 36 × 36 = 1296 capsules
+  TriMesh all;
+  all.points.reserve(one.points.size() * grid * grid);
+  all.triangles.reserve(one.triangles.size() * grid * grid);
+  std::vector<CutPlane> cuts;
+  for (int i = 0; i < grid; ++i)
+    for (int j = 0; j < grid; ++j) {
+      const Vec3 off(1.5 * i, 1.5 * j, 0.1 * ((i * 7 + j * 3) % 5));
+      const int32_t base = all.num_vertices();
+      for (const Vec3& p : one.points) all.points.push_back(p + off);
+      for (const Tri& f : one.triangles) all.triangles.push_back({f[0] + base, f[1] + base, f[2] + base});
+      cuts.push_back(CutPlane{off + Vec3(0, 0, 0.3), Vec3(0, 0, -1), 0.5});
+      cuts.push_back(CutPlane{off + Vec3(0, 0, 2.7), Vec3(std::sin(0.2), 0, std::cos(0.2)), 0.5});
+    }
+  ASSERT_GT(all.num_triangles(), 2000000);
+  // CPU seconds of this process (the machine is shared, so wall time overstates).
+  auto cpu = [] {
+    timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+  };
+  Stopwatch clock;
+  double c0 = cpu();
+  const Topology topo = build_topology(all);
+  const double t_topo = clock.seconds(), c_topo = cpu() - c0;
+  c0 = cpu();
+  const CutResult cut = truncate_surface(all, topo, cuts);
+  const double c_trunc = cpu() - c0;
+  std::vector<CutPlane> planes;
+  for (int32_t k : cut.accepted) planes.push_back(cuts[k]);
+  c0 = cpu();
+  const TriMesh capped = cap_rims(cut.mesh, cut.rims, planes, std::vector<int32_t>(planes.size(), 2));
+  const double c_cap = cpu() - c0;
+  EXPECT_GT(capped.num_triangles(), cut.mesh.num_triangles());
+  clock.restart();
+  c0 = cpu();
+  const CappedSurface s = truncate_and_cap(all, topo, cuts);
+  const double t_total = clock.seconds(), c_total = cpu() - c0;
+  EXPECT_TRUE(s.rejected.empty()) << s.rejected.front();
+  EXPECT_EQ(s.outlets.size(), cuts.size());
+  EXPECT_GE(s.min_rim_angle_deg, 20.0);
+  EXPECT_GE(s.min_triangle_angle_near_rims_deg, 10.0);
+  std::ostringstream os;
+  os << all.num_triangles() << " triangles, " << cuts.size() << " cuts: wall s (cpu s): topology "
+     << t_topo << " (" << c_topo << "), truncation " << s.seconds_truncation << " (" << c_trunc
+     << "), capping " << s.seconds_capping << " (" << c_cap << "), truncate_and_cap with checks "
+     << t_total << " (" << c_total << ")";
+  log_info(os.str());
+  RecordProperty("timings", os.str());
 }
 
 }  // namespace
