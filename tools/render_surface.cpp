@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
   }
   vtkNew<vtkActor> actor;
   actor->SetMapper(mapper);
-  actor->GetProperty()->EdgeVisibilityOn();
+  if (poly->GetNumberOfCells() < 30000) actor->GetProperty()->EdgeVisibilityOn();
   actor->GetProperty()->SetEdgeColor(0.2, 0.2, 0.3);
   actor->GetProperty()->SetLineWidth(0.5);
   vtkNew<vtkRenderer> ren;
@@ -83,6 +83,7 @@ int main(int argc, char** argv) {
     ren->GetActiveCamera()->Elevation(std::stod(argv[4]));
     ren->ResetCamera();
   }
+  ren->GetActiveCamera()->Zoom(1.5);
   win->Render();
   vtkNew<vtkWindowToImageFilter> grab;
   grab->SetInput(win);
