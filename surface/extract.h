@@ -15,9 +15,10 @@ struct ExtractParams {
 /// still gives a closed surface). Points are in the image's physical frame,
 /// p = origin + direction · (spacing ∘ ijk) (VTK 9.1's vtkImageData ignores the direction,
 /// so it is applied here, and the triangle order is fixed when det(direction) < 0).
-/// Result: closed, manifold, triangles counter-clockwise seen from outside, one component
-/// when `largest_component` (else every component, each outward). Vertex order is the
-/// flying-edges order (spatially coherent).
+/// Result: closed, manifold, triangles counter-clockwise seen from outside the solid, one
+/// component (outward, positive volume) when `largest_component`; otherwise every
+/// component, where the surfaces of cavities inside an object face into the cavity.
+/// Vertex order is the flying-edges order (spatially coherent). Deterministic.
 /// Throws InvalidInput for an inconsistent geometry (voxel count, spacing ≤ 0, singular
 /// direction), StageError "...: mask is empty (no voxel set)" for an all-zero mask.
 /// O(number of voxels + T).

@@ -1,6 +1,13 @@
 # The I/O tests write VTP files with VTK directly (non-default label types, NaN points).
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
+set(ARBOR_SURFACE_TEST_SOURCES mesh_io_test.cpp extract_test.cpp smooth_test.cpp)
+set(ARBOR_SURFACE_TEST_LIBS arbor::surface arbor::core VTK::IOXML)
+# Phantom-tree extraction, once the phantom generator (arbor::workflows) exists.
+if(TARGET arbor::workflows AND EXISTS "${ARBOR_SOURCE_ROOT}/workflows/phantom.cpp")
+  list(APPEND ARBOR_SURFACE_TEST_SOURCES phantom_extract_test.cpp)
+  list(APPEND ARBOR_SURFACE_TEST_LIBS arbor::workflows)
+endif()
 arbor_add_test_runner(surface_tests
-  SOURCES mesh_io_test.cpp extract_test.cpp smooth_test.cpp
-  LIBS arbor::surface arbor::core VTK::IOXML)
+  SOURCES ${ARBOR_SURFACE_TEST_SOURCES}
+  LIBS ${ARBOR_SURFACE_TEST_LIBS})
 vtk_module_autoinit(TARGETS surface_tests MODULES VTK::IOXML)

@@ -138,8 +138,12 @@ TEST(ExtractSurface, NonBinaryMaskValuesCountAsSet) {
   MaskImage m255 = mask;
   for (uint8_t& v : m255.voxels) v = v ? 255 : 0;
   const TriMesh a = extract_surface(mask), b = extract_surface(m255);
-  ASSERT_EQ(a.num_triangles(), b.num_triangles());
-  EXPECT_DOUBLE_EQ(signed_volume(a), signed_volume(b));
+  // Identical output (also: the same input twice gives the same arrays, deterministic).
+  EXPECT_EQ(a.points, b.points);
+  EXPECT_EQ(a.triangles, b.triangles);
+  const TriMesh a2 = extract_surface(mask);
+  EXPECT_EQ(a.points, a2.points);
+  EXPECT_EQ(a.triangles, a2.triangles);
 }
 
 TEST(ExtractSurface, EmptyMaskIsStageError) {
