@@ -1,0 +1,34 @@
+// Private to the volume module's .cpp files (never included by a public header): small
+// helpers to build VTK data sets from flat arrays and write them atomically.
+#pragma once
+
+#include <vtkSmartPointer.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/tri_mesh.h"
+
+class vtkDataObject;
+class vtkIntArray;
+class vtkPoints;
+class vtkXMLWriter;
+class vtkCellArray;
+
+namespace arbor::vtk_xml {
+
+/// Double-precision points.
+vtkSmartPointer<vtkPoints> make_points(const std::vector<Vec3>& points);
+
+/// An Int32 array named `name` with one component.
+vtkSmartPointer<vtkIntArray> int_array(const char* name, const std::vector<int32_t>& values);
+
+/// Cells of `width` corners each from flat 0-based indices.
+vtkSmartPointer<vtkCellArray> cells(const int32_t* corners, int64_t count, int width);
+
+/// Writes `data` with `writer` (zlib-compressed appended binary) to a temporary name and
+/// renames it onto `path`. VTK's error events become IoError naming the path.
+void write(vtkXMLWriter* writer, vtkDataObject* data, const std::string& path);
+
+}  // namespace arbor::vtk_xml

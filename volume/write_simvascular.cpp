@@ -1,0 +1,154 @@
+#include "volume/write_simvascular.h"
+
+#include <unistd.h>
+#include <vtkCellData.h>
+#include <vtkCellType.h>
+#include <vtkIntArray.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkUnstructuredGrid.h>
+#include <vtkXMLPolyDataWriter.h>
+#include <vtkXMLUnstructuredGridWriter.h>
+
+#include <atomic>
+#include <filesystem>
+#include <numeric>
+#include <vector>
+
+#include "core/atomic_file.h"
+#include "core/errors.h"
+#include "core/log.h"
+#include "volume/internal/vtk_xml.h"
+#include "volume/surface_names.h"
+
+namespace fs = std::filesystem;
+
+namespace arbor {
+namespace {
+
+// A temporary folder that is removed unless it was renamed into place.
+class TempDir {
+ public:
+  explicit TempDir(const fs::path& target) {
+    static std::atomic<int> counter{0};
+    const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
+    if (!fs::is_directory(parent))
+      throw IoError(target.string() + ": the output folder " + parent.string() +
+                    " does not exist");
+    path_ = parent / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()) +
+                      "_" + std::to_string(counter++));
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+    ensure_directory(path_.string());
+  }
+  ~TempDir() {
+    if (!path_.empty()) {
+      std::error_code ec;
+      fs::remove_all(path_, ec);
+    }
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const fs::path& path() const { return path_; }
+
+  // Renames the folder onto `target`, replacing an existing folder of that name.
+  void commit(const fs::path& target) {
+    std::error_code ec;
+    fs::path old;
+    if (fs::exists(target, ec)) {
+      old = path_.string() + ".old";
+      fs::rename(target, old, ec);
+      if (ec)
+        throw IoError(target.string() + ": cannot move the existing folder aside: " +
+                      ec.message());
+    }
+    fs::rename(path_, target, ec);
+    if (ec) {
+      std::error_code ec2;
+      if (!old.empty()) fs::rename(old, target, ec2);
+      throw IoError(target.string() + ": cannot rename the finished folder into place: " +
+                    ec.message());
+    }
+    path_.clear();
+    if (!old.empty()) fs::remove_all(old, ec);
+  }
+
+ private:
+  fs::path path_;
+};
+
+// The faces f with keep(f), on their own compact points, with the SimVascular arrays.
+template <class Keep>
+vtkSmartPointer<vtkPolyData> face_set(const TetMesh& m, Keep keep) {
+  std::vector<int32_t> local(static_cast<size_t>(m.num_points()), -1);
+  std::vector<Vec3> points;
+  std::vector<int32_t> global_node, corners, face_id, element_id;
+  for (int64_t f = 0; f < m.num_boundary_faces(); ++f) {
+    if (!keep(f)) continue;
+    for (int32_t v : m.boundary_faces[f]) {
+      if (local[v] < 0) {
+        local[v] = static_cast<int32_t>(points.size());
+        points.push_back(m.points[v]);
+        global_node.push_back(v + 1);
+      }
+      corners.push_back(local[v]);
+    }
+    face_id.push_back(m.boundary_labels[f]);
+    element_id.push_back(m.boundary_face_tet[f] + 1);
+  }
+  auto pd = vtkSmartPointer<vtkPolyData>::New();
+  pd->SetPoints(vtk_xml::make_points(points));
+  pd->SetPolys(vtk_xml::cells(corners.data(), static_cast<int64_t>(face_id.size()), 3));
+  pd->GetPointData()->AddArray(vtk_xml::int_array("GlobalNodeID", global_node));
+  pd->GetCellData()->AddArray(vtk_xml::int_array("ModelFaceID", face_id));
+  pd->GetCellData()->AddArray(vtk_xml::int_array("GlobalElementID", element_id));
+  return pd;
+}
+
+void write_polydata(vtkPolyData* pd, const fs::path& path) {
+  auto w = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
+  vtk_xml::write(w, pd, path.string());
+}
+
+}  // namespace
+
+void write_simvascular(const TetMesh& m, const std::string& dir, int32_t inlet_id) {
+  validate_tet_mesh(m, dir);
+  const std::vector<int32_t> ids = boundary_ids(m);
+  check_inlet_id(ids, inlet_id, dir);
+  if (ids.empty() || ids.front() != 1)
+    throw InvalidInput(dir + ": the mesh has no wall faces (surface id 1)");
+  StageLog log("volume: write " + dir + "/");
+  const fs::path target = fs::path(dir).lexically_normal();
+  const fs::path final_dir = target.filename().empty() ? target.parent_path() : target;
+  TempDir tmp(final_dir);
+  ensure_directory((tmp.path() / "mesh-surfaces").string());
+
+  {
+    auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
+    grid->SetPoints(vtk_xml::make_points(m.points));
+    grid->SetCells(VTK_TETRA, vtk_xml::cells(m.tets.front().data(), m.num_tets(), 4));
+    std::vector<int32_t> node_ids(static_cast<size_t>(m.num_points()));
+    std::iota(node_ids.begin(), node_ids.end(), 1);
+    std::vector<int32_t> element_ids(static_cast<size_t>(m.num_tets()));
+    std::iota(element_ids.begin(), element_ids.end(), 1);
+    grid->GetPointData()->AddArray(vtk_xml::int_array("GlobalNodeID", node_ids));
+    grid->GetCellData()->AddArray(vtk_xml::int_array("GlobalElementID", element_ids));
+    grid->GetCellData()->AddArray(
+        vtk_xml::int_array("ModelRegionID", std::vector<int32_t>(element_ids.size(), 1)));
+    auto w = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
+    vtk_xml::write(w, grid, (tmp.path() / "mesh-complete.mesh.vtu").string());
+  }
+  write_polydata(face_set(m, [](int64_t) { return true; }),
+                 tmp.path() / "mesh-complete.exterior.vtp");
+  write_polydata(face_set(m, [&](int64_t f) { return m.boundary_labels[f] == 1; }),
+                 tmp.path() / "walls_combined.vtp");
+  for (int32_t id : ids)
+    write_polydata(face_set(m, [&](int64_t f) { return m.boundary_labels[f] == id; }),
+                   tmp.path() / "mesh-surfaces" / (surface_name(id, inlet_id) + ".vtp"));
+  tmp.commit(final_dir);
+  log.finish(std::to_string(ids.size()) + " surfaces");
+}
+
+}  // namespace arbor
