@@ -51,7 +51,8 @@ struct SmoothReport {
 /// triangles of the edge), so s = −3 ΔV_predictor / |A| solves it exactly. A move that
 /// would flip a triangle normal or bring a triangle's quality 2·area/(longest edge)²
 /// below 0.05 (and lower than before) is undone. The whole enclosed volume is therefore
-/// invariant to round-off after every sweep; border vertices never move.
+/// invariant to round-off after every sweep; border vertices never move, nor do edges at
+/// a vertex of valence above 64 (none occur in marching-cubes output).
 /// Preconditions: `topo` = build_topology(mesh); relaxation in (0, 1] (InvalidInput).
 /// O(T) per sweep, flat arrays, deterministic (single-threaded Gauss–Seidel).
 SmoothReport volume_conserving_smooth(TriMesh& mesh, const Topology& topo, int iterations,

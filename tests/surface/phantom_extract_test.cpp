@@ -41,9 +41,22 @@ TEST(PhantomExtract, TreeOfAboutThirtyTipsIsClosedOutwardAndKeepsItsVolume) {
   EXPECT_NEAR(r.volume / v_true, 1.0, 0.03);
   const double v_mc = r.volume;
 
+  // Mean and largest distance of the vertices to the true surface.
+  auto distance_stats = [&](const TriMesh& t, double& mean, double& max) {
+    mean = 0, max = 0;
+    for (const Vec3& q : t.points) {
+      const double d = std::abs(tree.signed_distance(q));
+      mean += d, max = std::max(max, d);
+    }
+    mean /= t.num_vertices();
+  };
+  double d_mean0, d_max0, d_mean1, d_max1;
+  distance_stats(m, d_mean0, d_max0);
   sw.restart();
   smooth_surface(m, SmoothParams{});
   const double t_smooth = sw.seconds();
+  distance_stats(m, d_mean1, d_max1);
+  EXPECT_LT(d_mean1, d_mean0);
   r = check_mesh(m, "smoothed phantom");
   EXPECT_TRUE(r.closed && r.outward && r.components == 1);
   EXPECT_LE(std::abs(r.volume - v_mc) / v_mc, 1e-9);
@@ -57,11 +70,12 @@ TEST(PhantomExtract, TreeOfAboutThirtyTipsIsClosedOutwardAndKeepsItsVolume) {
 
   std::printf("[ figures  ] phantom: %zu tips, grid %lld x %lld x %lld (h = %.3f mm, r_min = "
               "%.3f mm), T=%d; mask volume/truth %.4f, sdf volume/truth %.4f; rasterize "
-              "%.2f s, extract %.2f s, smooth x20 %.2f s\n",
+              "%.2f s, extract %.2f s, smooth x20 %.2f s; vertex distance to the true surface "
+              "mean %.3f -> %.3f mm, max %.3f -> %.3f mm\n",
               tree.tips.size(), static_cast<long long>(g.size[0]),
               static_cast<long long>(g.size[1]), static_cast<long long>(g.size[2]), h, r_min,
               m.num_triangles(), v_mc / v_true, ri.volume / v_true, t_raster, t_extract,
-              t_smooth);
+              t_smooth, d_mean0, d_mean1, d_max0, d_max1);
 }
 
 }  // namespace
