@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <numeric>
 #include <sstream>
@@ -126,7 +127,7 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const Ou
   const Topology& topo = *tp;
 
   Stopwatch clock;
-  const TipContext ctx = make_tip_context(m, topo, params.threads);
+  const TipContext ctx = make_tip_context(m, topo, params.threads, params.smooth_cut_normals);
   result.timings.curvature = clock.seconds();
   clock.restart();
   const std::vector<int32_t> seeds = select_seeds(ctx);
@@ -165,7 +166,8 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const Ou
     result.timings.planes += clock.seconds();
   }
 
-  int64_t rejected = 0, merged = 0;
+  int64_t rejected = 0, merged = 0, grow_iters = 0, grow_tris = 0;
+  std::map<std::string, int64_t> reasons;  // statistics only, outside the hot loops
   for (int32_t seed : seeds) {
     if (grown[seed] || tried[seed]) continue;
     clock.restart();
@@ -173,9 +175,24 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const Ou
     result.timings.growth += clock.seconds();
     if (!g.accepted) {
       ++rejected;
-      // A rejected seed's 1-ring would grow the same way: skip it.
+      ++reasons[g.reason];
+      grow_iters += g.iterations;
+      grow_tris += static_cast<int64_t>(g.patch.triangles.size());
+      // A rejected seed's 1-ring would grow the same way: skip it. A tube band (χ = 0)
+      // or a junction patch (χ < 0) cannot hold a tip end (it would then be a disc), and
+      // its seeds grow similar patches: skip them too, so a tube costs a few bands.
       tried[seed] = 1;
       for_each_outgoing(m, topo, seed, [&](int32_t h) { tried[he_target(m, h)] = 1; });
+      if (g.chi <= 0) {
+        // The central half of a band (closer to its centre than the mean of the nearest
+        // patch distance and the sphere radius) is far from any tip end: its seeds would
+        // grow the same band. Vertices near the band's rims may still reach a tip end.
+        double dmin2 = 1e300;
+        for (int32_t v : g.patch.vertices) dmin2 = std::min(dmin2, (m.points[v] - g.center).squaredNorm());
+        const double lim = 0.5 * (std::sqrt(dmin2) + g.radius), lim2 = lim * lim;
+        for (int32_t v : g.patch.vertices)
+          if ((m.points[v] - g.center).squaredNorm() <= lim2) tried[v] = 1;
+      }
       continue;
     }
     clock.restart();
@@ -222,6 +239,9 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const Ou
   os << result.tips.size() << " tips from " << seeds.size() << " seeds (" << rejected
      << " rejected, " << merged << " merged)";
   stage.finish(os.str());
+  for (const auto& [why, count] : reasons) log_detail("  rejected seeds: " + std::to_string(count) + " " + why);
+  log_detail("  rejected growth: " + std::to_string(grow_iters) + " iterations, last patches " +
+             std::to_string(grow_tris) + " triangles");
   if (result.tips.empty())
     throw StageError("find_outlets: no tips found (" + std::to_string(seeds.size()) +
                      " seeds, none grew into a tip; a surface without tips such as a sphere or torus?)");

@@ -171,7 +171,7 @@ bool rim_plane(const Rim& rim, Vec3* normal, double* planarity) {
 
 double min_plane_surface_angle_deg(const TipContext& ctx, const Rim& rim, const Vec3& n) {
   double cmax = 0;  // largest |cos| between the normals = smallest plane/surface angle
-  for (int32_t t : rim.triangles) cmax = std::max(cmax, std::abs(ctx.face_normal[t].dot(n)));
+  for (int32_t t : rim.triangles) cmax = std::max(cmax, std::abs(ctx.cut_face_normal[t].dot(n)));
   return std::acos(std::min(1.0, cmax)) * 180.0 / M_PI;
 }
 
@@ -215,7 +215,10 @@ GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed, const Ou
     }
     extract_sphere_patch(ctx, ws, seed, c, R, res.patch);
     res.iterations = it + 1;
+    res.center = c;
+    res.radius = R;
     const int64_t chi = res.patch.euler + res.patch.noise_holes;
+    res.chi = chi;
     if (res.patch.triangles.empty() || chi != 1) {
       res.reason = chi < 0 ? "junction (chi < 0)" : (chi == 0 ? "tube segment (chi = 0)" : "not a disc");
       return res;
@@ -227,8 +230,6 @@ GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed, const Ou
     const bool orthogonal =
         planar && min_plane_surface_angle_deg(ctx, res.patch.rim, n) >= params.orthogonality_deg;
     const bool steady = have_prev && std::abs(R - prev_radius) <= params.radius_steady_tol * R;
-    res.center = c;
-    res.radius = R;
     if (planar && orthogonal && steady && disc_before) {
       res.accepted = true;
       return res;

@@ -44,9 +44,10 @@ void extract_sphere_patch(const TipContext& ctx, Workspace& ws, int32_t seed,
 struct GrowResult {
   bool accepted = false;
   std::string reason;              ///< why a seed was rejected
-  Vec3 center = Vec3::Zero();      ///< final sphere centre (an AICC)
-  double radius = 0;               ///< final sphere radius
+  Vec3 center = Vec3::Zero();      ///< last sphere centre (an AICC), also when rejected
+  double radius = 0;               ///< last sphere radius, also when rejected
   int iterations = 0;
+  int64_t chi = 1;                 ///< χ of the last patch after filling noise holes
   SpherePatch patch;               ///< final patch (a disc, χ = 1)
 };
 

@@ -26,6 +26,9 @@ struct OutletParams {
   int refinements = 4;
   /// Number of fine-tuning moves of the plane through the AICC beyond it (step 7).
   int fine_tune_steps = 4;
+  /// Along cuts and rims, use the mean fitted vertex normal of a triangle instead of its
+  /// facet normal (robust on raw staircase surfaces).
+  bool smooth_cut_normals = true;
   /// Detect flat (planar, sharp-rimmed) ends such as vessels cut by the image border.
   bool detect_flat_ends = true;
   /// Largest angle in degrees between neighbouring normals inside a flat end face.

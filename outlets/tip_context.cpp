@@ -7,7 +7,8 @@
 
 namespace arbor {
 
-TipContext make_tip_context(const TriMesh& mesh, const Topology& topo, int threads) {
+TipContext make_tip_context(const TriMesh& mesh, const Topology& topo, int threads,
+                            bool smooth_cut_normals) {
   TipContext c;
   c.mesh = &mesh;
   c.topo = &topo;
@@ -18,6 +19,16 @@ TipContext make_tip_context(const TriMesh& mesh, const Topology& topo, int threa
     const Vec3 n = triangle_normal2(mesh, t);
     const double l = n.norm();
     c.face_normal[t] = l > 0 ? Vec3(n / l) : Vec3::Zero();
+  }
+  if (smooth_cut_normals) {
+    c.cut_face_normal.resize(mesh.triangles.size());
+    for (int32_t t = 0; t < mesh.num_triangles(); ++t) {
+      const Tri& f = mesh.triangles[t];
+      const Vec3 s = c.curv.normals[f[0]] + c.curv.normals[f[1]] + c.curv.normals[f[2]];
+      c.cut_face_normal[t] = s.norm() > 0 ? Vec3(s.normalized()) : c.face_normal[t];
+    }
+  } else {
+    c.cut_face_normal = c.face_normal;
   }
   const Components comp = connected_components(mesh, topo);
   c.vertex_component.assign(mesh.points.size(), -1);

@@ -16,7 +16,8 @@ struct TipContext {
   const Topology* topo = nullptr;
   Curvatures curv;
   IccField icc;
-  std::vector<Vec3> face_normal;            ///< unit triangle normals
+  std::vector<Vec3> face_normal;            ///< unit facet normals
+  std::vector<Vec3> cut_face_normal;        ///< normals used along cuts (see OutletParams::smooth_cut_normals)
   std::vector<int32_t> vertex_component;    ///< component id per vertex (-1 unused)
   std::vector<double> component_min_side;   ///< smallest bounding-box side per component
   std::vector<double> component_diagonal;   ///< bounding-box diagonal per component
@@ -24,8 +25,11 @@ struct TipContext {
 };
 
 /// Computes curvatures (parallel, `threads` 0 = all), ICCs, face normals and component
-/// boxes. Precondition: closed manifold `mesh` with `topo`. O(V + T).
-TipContext make_tip_context(const TriMesh& mesh, const Topology& topo, int threads);
+/// boxes. With `smooth_cut_normals` the normal of a triangle along a cut is the mean of
+/// its vertices' fitted normals, otherwise its facet normal. Precondition: closed
+/// manifold `mesh` with `topo`. O(V + T).
+TipContext make_tip_context(const TriMesh& mesh, const Topology& topo, int threads,
+                            bool smooth_cut_normals = true);
 
 /// Stamp arrays so that a walk over a patch costs time proportional to the patch.
 struct Workspace {
