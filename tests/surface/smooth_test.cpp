@@ -129,6 +129,35 @@ TEST(VolumeConservingSmooth, ReportCountsMovesAndKeepsLabels) {
               static_cast<long long>(r.moves), static_cast<long long>(r.undone));
 }
 
+TEST(VolumeConservingSmooth, RoughSurfaceMovesThatWouldFoldAreUndone) {
+  // An icosphere with every vertex pushed in or out by up to 40 % of the radius: with
+  // relaxation 1 some edge moves would turn triangles over; they must be undone while
+  // the volume stays exact and the surface still gets smoother.
+  const Vec3 c(0.5, -1, 2);
+  TriMesh m = make_icosphere(1.0, 2, c);
+  for (int32_t v = 0; v < m.num_vertices(); ++v) {
+    const double f = 1.0 + 0.4 * (static_cast<int>((v * 2654435761u) % 9) - 4) / 4.0;
+    m.points[v] = c + f * (m.points[v] - c);
+  }
+  auto normal = [c](const Vec3& p) { return Vec3(p - c); };
+  const test::AngleStats before = test::normal_angle_stats(m, normal);
+  const double v0 = signed_volume(m);
+  const Topology topo = build_topology(m);
+  const SmoothReport r = volume_conserving_smooth(m, topo, 20, 1.0);
+  EXPECT_GT(r.undone, 0);
+  EXPECT_LE(std::abs(signed_volume(m) - v0) / v0, 1e-9);
+  double min_area = 1e300;
+  for (int32_t t = 0; t < m.num_triangles(); ++t) min_area = std::min(min_area, triangle_area(m, t));
+  EXPECT_GT(min_area, 1e-6);
+  const test::AngleStats after = test::normal_angle_stats(m, normal);
+  EXPECT_LT(after.stddev, 0.5 * before.stddev);
+  EXPECT_LT(after.max, 90.0);
+  std::printf("[ figures  ] rough icosphere: %lld moves, %lld undone; normal angle stddev "
+              "%.1f -> %.1f deg, max %.1f -> %.1f deg\n",
+              static_cast<long long>(r.moves), static_cast<long long>(r.undone), before.stddev,
+              after.stddev, before.max, after.max);
+}
+
 TEST(VolumeConservingSmooth, SmoothIcosphereStaysSmooth) {
   // A fine icosphere is already smooth: the volume stays exact, the vertices only
   // redistribute along the surface (umbrella steps have a tangential part), so the
