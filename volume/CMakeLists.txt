@@ -6,6 +6,7 @@ find_package(CGAL REQUIRED)
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
 
 add_library(arbor_volume STATIC
+  internal/tetgen_terminate.cpp
   internal/vtk_xml.cpp
   quality.cpp
   self_intersection.cpp

@@ -16,6 +16,7 @@
 #include "core/geometry.h"
 #include "core/log.h"
 #include "core/mesh_check.h"
+#include "volume/internal/tetgen_terminate.h"
 #include "volume/self_intersection.h"
 
 namespace arbor {
@@ -153,6 +154,7 @@ std::string tetgen_switches(const VolumeParams& p, double max_volume) {
 }
 
 TetMesh tetrahedralize_surface(const TriMesh& capped, const VolumeParams& p) {
+  if (detail::tetgen_terminate_replaced() != 1) throw StageError("volume: TetGen not set up");
   check_params(p);
   require_closed_manifold(capped, kWhat);
   check_labels(capped);

@@ -39,7 +39,10 @@ struct VolumeParams {
 /// TetGen's failures (it throws int codes: 1 out of memory, 2 internal error,
 /// 3 self-intersection, 4 input feature too small, 5 nearly coincident facets, 10 input
 /// error) and inconsistent output are rethrown as StageError "volume: TetGen ... : <cause>"
-/// with TetGen's last printed line. Redirects file descriptor 1 to a temporary file while
+/// with TetGen's last printed line (Debian's TetGen 1.5.0 crashed on every error path by
+/// freeing its mesh twice; the module replaces its terminatetetgen() so the codes arrive).
+/// Refinement that does not converge (high dihedral bounds) is stopped by a cap on the
+/// added points and reported as StageError "did not converge". Redirects file descriptor 1 to a temporary file while
 /// TetGen runs, so it is not safe to call from two threads at once.
 /// Complexity: O(T log T) for the checks, TetGen's near-linear refinement after.
 TetMesh tetrahedralize_surface(const TriMesh& capped, const VolumeParams& p = {});

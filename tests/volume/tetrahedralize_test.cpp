@@ -325,6 +325,29 @@ TEST(TetrahedralizeFailure, NonConvergingRefinementIsStageError) {
   }
 }
 
+TEST(TetrahedralizeFailure, TetGenErrorCodeIsStageError) {
+  // Two boxes 1e-9 apart pass the exact self-intersection test, but without -M TetGen
+  // merges vertices closer than its tolerance, finds duplicated facets and throws code 3
+  // (before the terminatetetgen replacement this crashed the process).
+  const TriMesh s = test::merge(test::make_labelled_box(1, 1, 1, 2, 2, 2),
+                                test::make_labelled_box(1, 1, 1, 2, 2, 2, Vec3(1 + 1e-9, 0, 0)));
+  VolumeParams p;
+  p.preserve_surface = false;
+  try {
+    tetrahedralize_surface(s, p);
+    FAIL() << "no exception";
+  } catch (const StageError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("TetGen failed"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("self-intersection"), std::string::npos) << msg;
+  }
+  // With -Y -M nothing is merged and the two boxes are meshed (the tolerance is TetGen's).
+  const TetMesh m = tetrahedralize_surface(s, {});
+  double v = 0;
+  for (int64_t t = 0; t < m.num_tets(); ++t) v += tet_volume(m, t);
+  EXPECT_NEAR(v, 2.0, 1e-9);
+}
+
 TEST(TetrahedralizeBadInput, Parameters) {
   const TriMesh s = test::make_labelled_box(1, 1, 1, 2, 2, 2);
   VolumeParams p;
