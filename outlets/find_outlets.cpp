@@ -12,6 +12,7 @@
 #include "core/geometry.h"
 #include "core/log.h"
 #include "core/mesh_check.h"
+#include "core/orientation.h"
 #include "outlets/cut_plane.h"
 #include "outlets/flat_end.h"
 #include "outlets/grow_tip.h"
@@ -122,6 +123,20 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const Ou
     topo_re = build_topology(reordered);
     mp = &reordered;
     tp = &topo_re;
+  }
+  // Inward-oriented components (some marching-cubes outputs) are flipped on a copy: the
+  // curvature signs and the plane normals need outward normals. Triangle ids are kept.
+  if (!is_outward(*mp, *tp)) {
+    if (!params.canonical_order) {
+      reordered = mesh;
+      topo_re = topo_in;
+      mp = &reordered;
+      tp = &topo_re;
+    }
+    const int32_t flipped = orient_outward(reordered, topo_re);
+    result.warnings.push_back("find_outlets: " + std::to_string(flipped) +
+                              " inward-oriented component(s) flipped");
+    log_warning(result.warnings.back());
   }
   const TriMesh& m = *mp;
   const Topology& topo = *tp;

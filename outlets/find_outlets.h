@@ -31,8 +31,9 @@ struct OutletResult {
 };
 
 /// Finds every tip of the surface and its cut plane.
-/// Preconditions: a closed, manifold, outward-oriented surface; `topo` built from
-/// `mesh` (throws InvalidInput, naming a border vertex, for an open surface).
+/// Preconditions: a closed, manifold surface; `topo` built from `mesh` (throws
+/// InvalidInput, naming a border vertex, for an open surface). Inward-oriented components
+/// are flipped on an internal copy (with a warning in the result).
 /// Throws StageError "find_outlets: no tips found" for a surface without tips (sphere,
 /// torus). Rounded tips (minimum containing sphere) and flat ends (a planar cap with a
 /// sharp rim, e.g. a vessel cut by the image border; plane just inside the flat face)

@@ -5,6 +5,8 @@
 #include <cmath>
 
 #include "core/geometry.h"
+#include "core/log.h"
+#include <sstream>
 
 namespace arbor {
 
@@ -25,6 +27,12 @@ std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws, const 
     flat_tri[t] = flat_vertex(f[0]) && flat_vertex(f[1]) && flat_vertex(f[2]);
   }
   std::vector<int32_t> core, face;
+  auto why = [&](const char* what, const Vec3& at) {
+    if (verbosity() < Verbosity::verbose) return;
+    std::ostringstream os;
+    os << "  flat face near (" << at.x() << ", " << at.y() << ", " << at.z() << ") rejected: " << what;
+    log_detail(os.str());
+  };
   for (int32_t t0 = 0; t0 < nt; ++t0) {
     if (!flat_tri[t0] || used[t0]) continue;
     // Core: flat triangles joined through smooth edges.
@@ -49,7 +57,7 @@ std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws, const 
       const Tri& f = m.triangles[t];
       centroid += a * (m.points[f[0]] + m.points[f[1]] + m.points[f[2]]) / 3.0;
     }
-    if (!(core_area >= M_PI * 4 * h * h) || N.norm() < 0.9 * core_area) continue;
+    if (!(core_area >= M_PI * 4 * h * h) || N.norm() < 0.9 * core_area) continue;  // small: silent
     N.normalize();
     centroid /= core_area;
     // The whole face: coplanar triangles reached from the core.
@@ -88,10 +96,19 @@ std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws, const 
         if (convex && std::abs(ctx.face_normal[n].dot(N)) <= cos_rim) sharp_len += l;
       }
     }
-    if (!(rim_len > 0) || sharp_len < 0.9 * rim_len) continue;
-    if (patch_euler(m, topo, ws, face) != 1) continue;
+    if (!(rim_len > 0) || sharp_len < 0.9 * rim_len) {
+      why("rim not sharp", centroid);
+      continue;
+    }
+    if (patch_euler(m, topo, ws, face) != 1) {
+      why("not a disc", centroid);
+      continue;
+    }
     const double r_eq = std::sqrt(area / M_PI);
-    if (r_eq < 3 * h) continue;
+    if (r_eq < 3 * h) {
+      why("too small", centroid);
+      continue;
+    }
     // In-plane shape and the centre of the face (area-weighted over its triangles).
     Vec3 fc = Vec3::Zero();
     for (int32_t t : face) {
@@ -109,19 +126,33 @@ std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws, const 
         if (d.squaredNorm() < best || (d.squaredNorm() == best && v < seed)) best = d.squaredNorm(), seed = v;
       }
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
-    if (!(es.eigenvalues()(1) >= es.eigenvalues()(2) / 9.0)) continue;
+    if (!(es.eigenvalues()(1) >= es.eigenvalues()(2) / 9.0)) {
+      why("elongated", fc);
+      continue;
+    }
     // The wall behind the rim must be a tube: a clean, tube-like, orthogonal cut deeper in.
     const double d_chk = std::max(3 * h, 0.5 * r_eq);
     const Vec3 limit_c = fc;
     const double limit_r = 2 * r_eq + 2 * d_chk;
     PlaneCut check;
-    if (!cut_with_plane(ctx, ws, seed, fc - d_chk * N, N, limit_c, limit_r, check) || !check.clean)
+    if (!cut_with_plane(ctx, ws, seed, fc - d_chk * N, N, limit_c, limit_r, check) || !check.clean) {
+      why("no clean tube behind", fc);
       continue;
+    }
     double rho = 1;
     const Vec3 axis = cut_normal(ctx, check.rim, N, &rho);
-    if (!(rho <= params.rho_max) || axis.dot(N) < std::cos(M_PI / 6)) continue;
-    if (min_plane_surface_angle_deg(ctx, check.rim, N) < params.orthogonality_deg) continue;
-    if (check.radius < 0.5 * r_eq || check.radius > 2 * r_eq) continue;
+    if (!(rho <= params.rho_max) || axis.dot(N) < std::cos(M_PI / 6)) {
+      why("wall behind not tube-like", fc);
+      continue;
+    }
+    if (min_plane_surface_angle_deg(ctx, check.rim, N) < params.orthogonality_deg) {
+      why("wall behind not orthogonal", fc);
+      continue;
+    }
+    if (check.radius < 0.5 * r_eq || check.radius > 2 * r_eq) {
+      why("radius behind differs", fc);
+      continue;
+    }
     // The plane: orthogonal to the tube axis, just below the lowest face vertex.
     double min_sd = 1e300;
     for (int32_t t : face)
