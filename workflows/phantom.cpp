@@ -674,30 +674,55 @@ GrayImage signed_distance_field(const PhantomTree& tree, const ImageGeometry& g)
 
 namespace {
 
-// Separable Gaussian blur along one axis, in place, replicate at the borders.
+// Separable Gaussian blur along one axis, in place, replicate at the borders. Along y and
+// z whole rows of x are combined at once (a plane is copied first), so memory is read in
+// contiguous rows.
 void blur_axis(GrayImage& img, int axis, double sigma_vox) {
   if (sigma_vox < 0.05) return;
   const int R = static_cast<int>(std::ceil(3.0 * sigma_vox));
-  std::vector<double> w(2 * R + 1);
+  std::vector<float> w(2 * R + 1);
   double sum = 0;
-  for (int i = -R; i <= R; ++i) sum += (w[i + R] = std::exp(-0.5 * i * i / (sigma_vox * sigma_vox)));
-  for (double& v : w) v /= sum;
-  const auto& s = img.geometry.size;
-  const int64_t stride[3] = {1, s[0], s[0] * s[1]};
-  const int64_t n = s[axis];
-  const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
-  const int64_t lines = s[a1] * s[a2];
+  for (int i = -R; i <= R; ++i) sum += std::exp(-0.5 * i * i / (sigma_vox * sigma_vox));
+  for (int i = -R; i <= R; ++i) w[i + R] = static_cast<float>(std::exp(-0.5 * i * i / (sigma_vox * sigma_vox)) / sum);
+  const int64_t nx = img.geometry.size[0], ny = img.geometry.size[1], nz = img.geometry.size[2];
+  float* v = img.voxels.data();
+  if (axis == 0) {
+#pragma omp parallel
+    {
+      std::vector<float> line(static_cast<size_t>(nx));
+#pragma omp for schedule(static)
+      for (int64_t l = 0; l < ny * nz; ++l) {
+        float* row = v + l * nx;
+        std::copy(row, row + nx, line.begin());
+        for (int64_t i = 0; i < nx; ++i) {
+          float acc = 0;
+          for (int o = -R; o <= R; ++o) acc += w[o + R] * line[std::clamp<int64_t>(i + o, 0, nx - 1)];
+          row[i] = acc;
+        }
+      }
+    }
+    return;
+  }
+  // Rows (length nx) indexed by m along `axis`, for each index of the remaining axis.
+  const int64_t n = axis == 1 ? ny : nz;
+  const int64_t outer = axis == 1 ? nz : ny;
+  const int64_t row_stride = axis == 1 ? nx : nx * ny;
+  const int64_t outer_stride = axis == 1 ? nx * ny : nx;
 #pragma omp parallel
   {
-    std::vector<float> line(static_cast<size_t>(n));
+    std::vector<float> plane(static_cast<size_t>(n * nx));
 #pragma omp for schedule(static)
-    for (int64_t l = 0; l < lines; ++l) {
-      const int64_t base = (l % s[a1]) * stride[a1] + (l / s[a1]) * stride[a2];
-      for (int64_t i = 0; i < n; ++i) line[i] = img.voxels[static_cast<size_t>(base + i * stride[axis])];
-      for (int64_t i = 0; i < n; ++i) {
-        double acc = 0;
-        for (int o = -R; o <= R; ++o) acc += w[o + R] * line[std::clamp<int64_t>(i + o, 0, n - 1)];
-        img.voxels[static_cast<size_t>(base + i * stride[axis])] = static_cast<float>(acc);
+    for (int64_t q = 0; q < outer; ++q) {
+      float* base = v + q * outer_stride;
+      for (int64_t m = 0; m < n; ++m) std::copy(base + m * row_stride, base + m * row_stride + nx, plane.begin() + m * nx);
+      for (int64_t m = 0; m < n; ++m) {
+        float* out = base + m * row_stride;
+        std::fill(out, out + nx, 0.0f);
+        for (int o = -R; o <= R; ++o) {
+          const float* src = plane.data() + std::clamp<int64_t>(m + o, 0, n - 1) * nx;
+          const float wo = w[o + R];
+          for (int64_t i = 0; i < nx; ++i) out[i] += wo * src[i];
+        }
       }
     }
   }
@@ -726,15 +751,19 @@ GrayImage rasterize_gray(const PhantomTree& tree, const ImageGeometry& g, const 
   if (p.noise_sigma > 0) {
     const uint64_t key = mix64(static_cast<uint64_t>(p.seed) * 0xD1B54A32D192ED03ULL + 0x8CB92BA72F3D8DD7ULL);
     const int64_t n = g.num_voxels();
+    const int64_t pairs = (n + 1) / 2;
 #pragma omp parallel for schedule(static)
-    for (int64_t i = 0; i < n; ++i) {
-      // Counter-based: the noise of voxel i depends only on (seed, i).
-      const uint64_t h1 = mix64(key ^ (2 * static_cast<uint64_t>(i) + 1) * 0x9E3779B97F4A7C15ULL);
+    for (int64_t m = 0; m < pairs; ++m) {
+      // Counter-based: the noise of voxels 2m and 2m+1 depends only on (seed, m); one
+      // Box-Muller draw gives both.
+      const uint64_t h1 = mix64(key ^ (2 * static_cast<uint64_t>(m) + 1) * 0x9E3779B97F4A7C15ULL);
       const uint64_t h2 = mix64(h1 + 0x632BE59BD9B4E019ULL);
       const double u1 = (static_cast<double>(h1 >> 11) + 0.5) * 0x1.0p-53;
       const double u2 = static_cast<double>(h2 >> 11) * 0x1.0p-53;
-      const double z = std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
-      img.voxels[static_cast<size_t>(i)] += static_cast<float>(p.noise_sigma * z);
+      const double rad = p.noise_sigma * std::sqrt(-2.0 * std::log(u1));
+      const double ang = 2.0 * kPi * u2;
+      img.voxels[static_cast<size_t>(2 * m)] += static_cast<float>(rad * std::cos(ang));
+      if (2 * m + 1 < n) img.voxels[static_cast<size_t>(2 * m + 1)] += static_cast<float>(rad * std::sin(ang));
     }
   }
   return img;

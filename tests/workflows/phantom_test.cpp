@@ -272,8 +272,9 @@ TEST(Phantom, GrayLevelsMatchForegroundAndBackground) {
               (long long)out_n);
   EXPECT_NEAR(in_mean, p.foreground, 2 * p.noise_sigma);
   EXPECT_NEAR(out_mean, p.background, 2 * p.noise_sigma);
-  EXPECT_NEAR(in_mean, p.foreground, 1.0);  // much tighter in fact: σ/√n
-  EXPECT_NEAR(out_mean, p.background, 1.0);
+  // Much tighter in fact: within 4 standard errors σ/√n.
+  EXPECT_NEAR(in_mean, p.foreground, 4.0 * p.noise_sigma / std::sqrt(double(in_n)));
+  EXPECT_NEAR(out_mean, p.background, 4.0 * p.noise_sigma / std::sqrt(double(out_n)));
   EXPECT_NEAR(out_sd, p.noise_sigma, 0.05 * p.noise_sigma);
   // Same seed → same image; another seed → other noise.
   EXPECT_EQ(rasterize_gray(t, g, p).voxels, img.voxels);
