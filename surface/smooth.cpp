@@ -114,7 +114,7 @@ SmoothReport volume_conserving_smooth(TriMesh& mesh, const Topology& topo, int i
   // ring vertices; positions relative to the old a (round-off stays local).
   constexpr int kMaxRing = 64;
   std::vector<int32_t> sid(2 * kMaxRing + 2), sa(kMaxRing), sb(kMaxRing);
-  std::vector<Vec3> X(2 * kMaxRing + 2);
+  std::vector<Vec3> X(2 * kMaxRing + 2), Y(2 * kMaxRing + 2);
   std::vector<std::array<int, 3>> tri(2 * kMaxRing);
   std::vector<double> weight(2 * kMaxRing);
   std::vector<Vec3> n_old(2 * kMaxRing);
@@ -181,19 +181,17 @@ SmoothReport volume_conserving_smooth(TriMesh& mesh, const Topology& topo, int i
       // Volume change of the neighbourhood (its rim is fixed, so it is the change of the
       // whole enclosed volume), ×6, and the combined area vector 2(A_a + A_b) at the
       // predicted positions.
-      auto pos = [&](int slot, const Vec3& p0, const Vec3& p1) -> const Vec3& {
-        return slot == 0 ? p0 : slot == 1 ? p1 : X[slot];
-      };
-      // The old volume of fan(a) is 0 (a is the origin); the old normals are kept for the
-      // inversion check.
+      // Y: the neighbourhood with a, b (slots 0, 1) at their predicted, later final, places.
+      for (int j = 2; j < ns; ++j) Y[j] = X[j];
+      Y[0] = qa, Y[1] = qb;
       double dv6 = 0;
       Vec3 area2 = Vec3::Zero();
       for (int t = 0; t < nt; ++t) {
         const auto& f = tri[t];
-        const Vec3 &x0 = pos(f[0], X[0], X[1]), &x1 = pos(f[1], X[0], X[1]),
-                   &x2 = pos(f[2], X[0], X[1]);
-        const Vec3 &y0 = pos(f[0], qa, qb), &y1 = pos(f[1], qa, qb), &y2 = pos(f[2], qa, qb);
+        const Vec3 &x0 = X[f[0]], &x1 = X[f[1]], &x2 = X[f[2]];
+        const Vec3 &y0 = Y[f[0]], &y1 = Y[f[1]], &y2 = Y[f[2]];
         n_old[t] = (x1 - x0).cross(x2 - x0);
+        // The old volume of a fan(a) triangle is 0: a is the origin.
         dv6 += y0.dot(y1.cross(y2));
         if (f[0] != 0) dv6 -= x0.dot(x1.cross(x2));
         area2 += weight[t] * (y1 - y0).cross(y2 - y0);
@@ -202,26 +200,24 @@ SmoothReport volume_conserving_smooth(TriMesh& mesh, const Topology& topo, int i
       if (!(an > 0)) continue;
       // V(s) = V_pred + s·|A|/3 = V_pred + s·an/6 exactly, so dv6/6 + s·an/6 = 0.
       const Vec3 shift = (-dv6 / an) * (area2 / an);
-      const Vec3 fa = qa + shift, fb = qb + shift;
+      Y[0] = qa + shift, Y[1] = qb + shift;
 
       // Undo a move that flips or nearly degenerates a triangle.
       bool ok = true;
       for (int t = 0; t < nt && ok; ++t) {
         const auto& f = tri[t];
-        const Vec3 &x0 = pos(f[0], X[0], X[1]), &x1 = pos(f[1], X[0], X[1]),
-                   &x2 = pos(f[2], X[0], X[1]);
-        const Vec3 &y0 = pos(f[0], fa, fb), &y1 = pos(f[1], fa, fb), &y2 = pos(f[2], fa, fb);
+        const Vec3 &y0 = Y[f[0]], &y1 = Y[f[1]], &y2 = Y[f[2]];
         const Vec3 n_new = (y1 - y0).cross(y2 - y0);
         if (!(n_new.dot(n_old[t]) > 0)) ok = false;
         else if (quality2(y0, y1, y2, n_new) < kMinQuality * kMinQuality &&
-                 quality2(y0, y1, y2, n_new) < quality2(x0, x1, x2, n_old[t]))
+                 quality2(y0, y1, y2, n_new) < quality2(X[f[0]], X[f[1]], X[f[2]], n_old[t]))
           ok = false;
       }
       if (!ok) {
         ++rep.undone;
         continue;
       }
-      P[a] = o + fa, P[b] = o + fb;
+      P[a] = o + Y[0], P[b] = o + Y[1];
       ++rep.moves;
     }
   }
