@@ -7,7 +7,7 @@ function(arbor_add_test_runner name)
     ARBOR_DATA_DIR="${ARBOR_DATA_DIR}"
     ARBOR_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp"
     ARBORMESH_EXE="$<TARGET_FILE_DIR:arbormesh>/arbormesh")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
 foreach(module core segmentation surface outlets volume workflows)
