@@ -42,7 +42,8 @@ int64_t count_nonzero(const MaskItk* m) {
 }  // namespace
 
 SegmentResult segment(const GrayImage& image, const SegmentParams& params) {
-  StageLog log("segment");
+  // The stage runner logs the stage line; here only a detail line (--verbose).
+  Stopwatch clock;
   const ImageGeometry& g = image.geometry;
   if (g.num_voxels() <= 0 || static_cast<int64_t>(image.voxels.size()) != g.num_voxels())
     throw InvalidInput("segment: the image is empty or its voxels (" + std::to_string(image.voxels.size()) +
@@ -163,7 +164,8 @@ SegmentResult segment(const GrayImage& image, const SegmentParams& params) {
   res.mask = detail::from_itk<uint8_t>(mask.GetPointer());
   res.mask.geometry = g;  // bit-identical geometry to the input
   for (uint8_t v : res.mask.voxels) res.voxels += v;
-  log.finish("threshold " + window + (res.otsu ? " (Otsu)" : "") + ", " + std::to_string(res.voxels) + " voxels");
+  log_detail("segment: threshold " + window + (res.otsu ? " (Otsu)" : "") + ", " + std::to_string(res.voxels) +
+             " voxels in " + num(clock.seconds()) + " s");
   return res;
 }
 
