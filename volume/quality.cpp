@@ -52,13 +52,14 @@ void tet_dihedral_range_deg(const Vec3& a, const Vec3& b, const Vec3& c, const V
 double tet_radius_edge(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
   const Vec3 u = b - a, v = c - a, w = d - a;
   const double det = 2.0 * u.dot(v.cross(w));
-  const double lmin2 = std::min({u.squaredNorm(), v.squaredNorm(), w.squaredNorm(),
-                                 (c - b).squaredNorm(), (d - b).squaredNorm(),
-                                 (d - c).squaredNorm()});
+  const double lmin2 =
+      std::min({u.squaredNorm(), v.squaredNorm(), w.squaredNorm(), (c - b).squaredNorm(),
+                (d - b).squaredNorm(), (d - c).squaredNorm()});
   if (det == 0 || lmin2 == 0) return std::numeric_limits<double>::infinity();
   // Circumcentre relative to a: (|u|² v×w + |v|² w×u + |w|² u×v) / (2 u·(v×w)).
-  const Vec3 r = (u.squaredNorm() * v.cross(w) + v.squaredNorm() * w.cross(u) +
-                  w.squaredNorm() * u.cross(v)) / det;
+  const Vec3 r =
+      (u.squaredNorm() * v.cross(w) + v.squaredNorm() * w.cross(u) + w.squaredNorm() * u.cross(v)) /
+      det;
   return r.norm() / std::sqrt(lmin2);
 }
 
@@ -121,7 +122,8 @@ nlohmann::json quality_json(const MeshQuality& q) {
   j["volume_relative_difference"] =
       q.surface_volume != 0 ? (q.volume - q.surface_volume) / q.surface_volume : 0.0;
   nlohmann::json faces = nlohmann::json::array();
-  for (const auto& f : q.per_id) faces.push_back({{"id", f.id}, {"faces", f.faces}, {"area", f.area}});
+  for (const auto& f : q.per_id)
+    faces.push_back({{"id", f.id}, {"faces", f.faces}, {"area", f.area}});
   j["surfaces"] = faces;
   return j;
 }

@@ -1,9 +1,8 @@
 // Quality figures of a tetrahedral mesh (written as DIR/mesh-quality.json by the CLI).
 #pragma once
 
-#include <nlohmann/json.hpp>
-
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "core/tri_mesh.h"

@@ -68,8 +68,8 @@ SelfIntersection find_self_intersection(const TriMesh& mesh) {
   for (const Vec3& p : mesh.points) sm.add_vertex(to_cgal(p));
   for (size_t t = 0; t < mesh.triangles.size(); ++t) {
     const Tri& f = mesh.triangles[t];
-    const Face face = sm.add_face(Mesh::Vertex_index(f[0]), Mesh::Vertex_index(f[1]),
-                                  Mesh::Vertex_index(f[2]));
+    const Face face =
+        sm.add_face(Mesh::Vertex_index(f[0]), Mesh::Vertex_index(f[1]), Mesh::Vertex_index(f[2]));
     // Faces are numbered in insertion order, so face index == triangle index; a refused
     // face (non-manifold input) would break that, and the precondition excludes it.
     if (face == Mesh::null_face() || static_cast<size_t>(face.idx()) != t)
@@ -77,9 +77,8 @@ SelfIntersection find_self_intersection(const TriMesh& mesh) {
                        " could not be added to the half-edge mesh (non-manifold input)");
   }
   std::vector<std::pair<Face, Face>> pairs;
-  CGAL::Polygon_mesh_processing::self_intersections(
-      sm, std::back_inserter(pairs),
-      CGAL::parameters::maximum_number(1));
+  CGAL::Polygon_mesh_processing::self_intersections(sm, std::back_inserter(pairs),
+                                                    CGAL::parameters::maximum_number(1));
   SelfIntersection r;
   if (pairs.empty()) return r;
   r.found = true;
@@ -96,12 +95,11 @@ void require_no_self_intersection(const TriMesh& mesh, const std::string& what) 
   std::ostringstream os;
   os.precision(6);
   if (s.triangle_a == s.triangle_b) {
-    os << what << ": triangle " << s.triangle_a << " is degenerate (zero area) at ("
-       << s.where.x() << ", " << s.where.y() << ", " << s.where.z() << ")";
+    os << what << ": triangle " << s.triangle_a << " is degenerate (zero area) at (" << s.where.x()
+       << ", " << s.where.y() << ", " << s.where.z() << ")";
   } else {
     os << what << ": input surface self-intersects near (" << s.where.x() << ", " << s.where.y()
-       << ", " << s.where.z() << ") (triangles " << s.triangle_a << " and " << s.triangle_b
-       << ")";
+       << ", " << s.where.z() << ") (triangles " << s.triangle_a << " and " << s.triangle_b << ")";
   }
   throw InvalidInput(os.str());
 }

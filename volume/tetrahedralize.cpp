@@ -52,7 +52,10 @@ class StdoutCapture {
       saved_ = -1;
     }
   }
-  ~StdoutCapture() { restore(); if (file_ != nullptr) std::fclose(file_); }
+  ~StdoutCapture() {
+    restore();
+    if (file_ != nullptr) std::fclose(file_);
+  }
   StdoutCapture(const StdoutCapture&) = delete;
   StdoutCapture& operator=(const StdoutCapture&) = delete;
 
@@ -99,20 +102,29 @@ std::string last_lines(const std::string& text, int count) {
 
 std::string tetgen_cause(int code) {
   switch (code) {
-    case 1: return "out of memory";
-    case 2: return "internal error";
-    case 3: return "it found a self-intersection of the surface";
-    case 4: return "an input feature is smaller than its tolerance (very small feature size)";
-    case 5: return "two input facets are nearly coincident";
-    case 10: return "it rejected the input";
-    default: return "error code " + std::to_string(code);
+    case 1:
+      return "out of memory";
+    case 2:
+      return "internal error";
+    case 3:
+      return "it found a self-intersection of the surface";
+    case 4:
+      return "an input feature is smaller than its tolerance (very small feature size)";
+    case 5:
+      return "two input facets are nearly coincident";
+    case 10:
+      return "it rejected the input";
+    default:
+      return "error code " + std::to_string(code);
   }
 }
 
 void check_params(const VolumeParams& p) {
   if (!std::isfinite(p.edge_length) || p.edge_length < 0)
-    throw InvalidInput("volume: edge_length must be a finite number ≥ 0 (0 = the median surface "
-                       "edge length), got " + fmt(p.edge_length));
+    throw InvalidInput(
+        "volume: edge_length must be a finite number ≥ 0 (0 = the median surface "
+        "edge length), got " +
+        fmt(p.edge_length));
   if (!std::isfinite(p.radius_edge) || p.radius_edge < 1.0)
     throw InvalidInput("volume: radius_edge must be ≥ 1 (TetGen may not terminate below), got " +
                        fmt(p.radius_edge));
@@ -237,8 +249,7 @@ TetMesh tetrahedralize_surface(const TriMesh& capped, const VolumeParams& p) {
 
   if (out.numberoftetrahedra <= 0 || out.tetrahedronlist == nullptr)
     throw StageError("volume: TetGen produced no tetrahedra (-" + switches + ")");
-  if (out.numberoftrifaces <= 0 || out.trifacelist == nullptr ||
-      out.trifacemarkerlist == nullptr)
+  if (out.numberoftrifaces <= 0 || out.trifacelist == nullptr || out.trifacemarkerlist == nullptr)
     throw StageError("volume: TetGen produced no labelled boundary faces (-" + switches + ")");
   if (out.numberofcorners != 4)
     throw StageError("volume: TetGen produced " + std::to_string(out.numberofcorners) +
@@ -252,8 +263,8 @@ TetMesh tetrahedralize_surface(const TriMesh& capped, const VolumeParams& p) {
   for (int64_t i = 0; i < 4 * static_cast<int64_t>(out.numberoftetrahedra); ++i) {
     const int v = out.tetrahedronlist[i] - base;
     if (v < 0 || v >= out.numberofpoints)
-      throw StageError("volume: TetGen output tet " + std::to_string(i / 4) +
-                       " refers to point " + std::to_string(v));
+      throw StageError("volume: TetGen output tet " + std::to_string(i / 4) + " refers to point " +
+                       std::to_string(v));
     remap[v] = 0;
   }
   int32_t n_used = 0;
@@ -270,7 +281,8 @@ TetMesh tetrahedralize_surface(const TriMesh& capped, const VolumeParams& p) {
   int64_t flat = 0;
   for (int t = 0; t < out.numberoftetrahedra; ++t) {
     auto& k = mesh.tets[t];
-    for (int j = 0; j < 4; ++j) k[j] = remap[out.tetrahedronlist[4 * static_cast<size_t>(t) + j] - base];
+    for (int j = 0; j < 4; ++j)
+      k[j] = remap[out.tetrahedronlist[4 * static_cast<size_t>(t) + j] - base];
     const double vol = signed_tet_volume(mesh.points[k[0]], mesh.points[k[1]], mesh.points[k[2]],
                                          mesh.points[k[3]]);
     if (vol < 0) std::swap(k[2], k[3]);
@@ -321,10 +333,9 @@ TetMesh tetrahedralize_surface(const TriMesh& capped, const VolumeParams& p) {
     const Vec3 c = (mesh.points[tri[0]] + mesh.points[tri[1]] + mesh.points[tri[2]]) / 3.0;
     std::array<int32_t, 3> key{tri[0], tri[1], tri[2]};
     std::sort(key.begin(), key.end());
-    const auto it = std::lower_bound(open.begin(), open.end(), key,
-                                     [](const TetFace& a, const std::array<int32_t, 3>& k) {
-                                       return a.key < k;
-                                     });
+    const auto it = std::lower_bound(
+        open.begin(), open.end(), key,
+        [](const TetFace& a, const std::array<int32_t, 3>& k) { return a.key < k; });
     if (it == open.end() || it->key != key)
       throw InvalidInput(std::string(kWhat) + ": the surface face near " + at(c) + " (label " +
                          std::to_string(out.trifacemarkerlist[f]) +
@@ -346,8 +357,10 @@ TetMesh tetrahedralize_surface(const TriMesh& capped, const VolumeParams& p) {
     mesh.boundary_face_tet[f] = it->tet;
   }
   if (static_cast<size_t>(nf) != open.size())
-    throw StageError("volume: TetGen reported " + std::to_string(nf) + " boundary faces but the "
-                     "tets have " + std::to_string(open.size()) + " faces without a neighbour");
+    throw StageError("volume: TetGen reported " + std::to_string(nf) +
+                     " boundary faces but the "
+                     "tets have " +
+                     std::to_string(open.size()) + " faces without a neighbour");
 
   const double s = log.seconds();
   log.finish(std::to_string(mesh.tets.size()) + " tets, " + std::to_string(mesh.points.size()) +

@@ -7,8 +7,8 @@
 namespace arbor {
 
 struct VolumeParams {
-  double edge_length = 0;        ///< target edge length H in mm; 0 = the surface's median edge length
-  double radius_edge = 1.4;      ///< TetGen -q radius-edge bound (circumradius / shortest edge), ≥ 1
+  double edge_length = 0;    ///< target edge length H in mm; 0 = the surface's median edge length
+  double radius_edge = 1.4;  ///< TetGen -q radius-edge bound (circumradius / shortest edge), ≥ 1
   /// TetGen -q/# dihedral bound in degrees, 0 … 20. TetGen 1.5.0 queues a tet whose
   /// smallest dihedral angle is below it for splitting at its circumcentre, but rejects
   /// the split when the circumcentre encroaches the boundary or a protected vertex, and
@@ -42,8 +42,8 @@ struct VolumeParams {
 /// with TetGen's last printed line (Debian's TetGen 1.5.0 crashed on every error path by
 /// freeing its mesh twice; the module replaces its terminatetetgen() so the codes arrive).
 /// Refinement that does not converge (high dihedral bounds) is stopped by a cap on the
-/// added points and reported as StageError "did not converge". Redirects file descriptor 1 to a temporary file while
-/// TetGen runs, so it is not safe to call from two threads at once.
+/// added points and reported as StageError "did not converge". Redirects file descriptor 1 to a
+/// temporary file while TetGen runs, so it is not safe to call from two threads at once.
 /// Complexity: O(T log T) for the checks, TetGen's near-linear refinement after.
 TetMesh tetrahedralize_surface(const TriMesh& capped, const VolumeParams& p = {});
 

@@ -9,9 +9,12 @@ namespace arbor {
 
 std::string volume_format_name(VolumeFormat f) {
   switch (f) {
-    case VolumeFormat::vtu: return "vtu";
-    case VolumeFormat::msh: return "msh";
-    case VolumeFormat::simvascular: return "simvascular";
+    case VolumeFormat::vtu:
+      return "vtu";
+    case VolumeFormat::msh:
+      return "msh";
+    case VolumeFormat::simvascular:
+      return "simvascular";
   }
   return "?";
 }
@@ -23,8 +26,8 @@ std::vector<VolumeFormat> parse_volume_formats(const std::string& csv) {
   size_t start = 0;
   while (true) {
     const size_t comma = csv.find(',', start);
-    std::string name = csv.substr(start, comma == std::string::npos ? std::string::npos
-                                                                     : comma - start);
+    std::string name =
+        csv.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     const size_t b = name.find_first_not_of(" \t");
     const size_t e = name.find_last_not_of(" \t");
     name = b == std::string::npos ? "" : name.substr(b, e - b + 1);

@@ -83,8 +83,8 @@ void write_gmsh(const TetMesh& m, const std::string& path, int32_t inlet_id) {
       put(s, "%d %.17g %.17g %.17g %.17g %.17g %.17g 1 %d 0\n", ids[g], b.min.x(), b.min.y(),
           b.min.z(), b.max.x(), b.max.y(), b.max.z(), ids[g]);
     }
-    put(s, "1 %.17g %.17g %.17g %.17g %.17g %.17g 1 %d %zu", all.min.x(), all.min.y(),
-        all.min.z(), all.max.x(), all.max.y(), all.max.z(), fluid, ids.size());
+    put(s, "1 %.17g %.17g %.17g %.17g %.17g %.17g 1 %d %zu", all.min.x(), all.min.y(), all.min.z(),
+        all.max.x(), all.max.y(), all.max.z(), fluid, ids.size());
     for (int32_t id : ids) put(s, " %d", id);
     s += "\n$EndEntities\n";
 

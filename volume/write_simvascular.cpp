@@ -34,10 +34,9 @@ class TempDir {
     static std::atomic<int> counter{0};
     const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
     if (!fs::is_directory(parent))
-      throw IoError(target.string() + ": the output folder " + parent.string() +
-                    " does not exist");
-    path_ = parent / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()) +
-                      "_" + std::to_string(counter++));
+      throw IoError(target.string() + ": the output folder " + parent.string() + " does not exist");
+    path_ = parent / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()) + "_" +
+                      std::to_string(counter++));
     std::error_code ec;
     fs::remove_all(path_, ec);
     ensure_directory(path_.string());
@@ -60,15 +59,14 @@ class TempDir {
       old = path_.string() + ".old";
       fs::rename(target, old, ec);
       if (ec)
-        throw IoError(target.string() + ": cannot move the existing folder aside: " +
-                      ec.message());
+        throw IoError(target.string() + ": cannot move the existing folder aside: " + ec.message());
     }
     fs::rename(path_, target, ec);
     if (ec) {
       std::error_code ec2;
       if (!old.empty()) fs::rename(old, target, ec2);
-      throw IoError(target.string() + ": cannot rename the finished folder into place: " +
-                    ec.message());
+      throw IoError(target.string() +
+                    ": cannot rename the finished folder into place: " + ec.message());
     }
     path_.clear();
     if (!old.empty()) fs::remove_all(old, ec);

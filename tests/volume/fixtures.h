@@ -30,8 +30,10 @@ inline void add_disc(TriMesh& m, const std::vector<int32_t>& rim, double r, doub
   const double h = 2.0 * M_PI * r / n;
   const int rings = std::max(1, static_cast<int>(std::lround(r / h)));
   auto emit = [&](int32_t a, int32_t b, int32_t c) {
-    if (up) m.triangles.push_back({a, b, c});
-    else m.triangles.push_back({a, c, b});
+    if (up)
+      m.triangles.push_back({a, b, c});
+    else
+      m.triangles.push_back({a, c, b});
     m.face_labels.push_back(label);
   };
   // Ring k (1..rings) radius r·k/rings with about n·k/rings points; the last is the rim.

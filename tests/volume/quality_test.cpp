@@ -63,8 +63,9 @@ TetMesh kuhn_cube() {
       c[p[s]] = 1;
       t[s + 1] = id(c[0], c[1], c[2]);
     }
-    const double v = (m.points[t[1]] - m.points[t[0]])
-                         .dot((m.points[t[2]] - m.points[t[0]]).cross(m.points[t[3]] - m.points[t[0]]));
+    const double v =
+        (m.points[t[1]] - m.points[t[0]])
+            .dot((m.points[t[2]] - m.points[t[0]]).cross(m.points[t[3]] - m.points[t[0]]));
     if (v < 0) std::swap(t[2], t[3]);
     m.tets.push_back(t);
   }
@@ -131,7 +132,8 @@ TEST(Quality, PercentilesAreNearestRank) {
   for (int i = 0; i < 1000; ++i) {
     const Vec3 off(3.0 * i, 0, 0);
     const int32_t base = static_cast<int32_t>(m.points.size());
-    m.points.insert(m.points.end(), {a + off, b + off, c + off, i == 0 ? Vec3(d + off + Vec3(0, 0, 5)) : Vec3(d + off)});
+    m.points.insert(m.points.end(), {a + off, b + off, c + off,
+                                     i == 0 ? Vec3(d + off + Vec3(0, 0, 5)) : Vec3(d + off)});
     std::array<int32_t, 4> t{base, base + 1, base + 2, base + 3};
     m.tets.push_back(t);
   }

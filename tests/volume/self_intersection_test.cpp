@@ -13,8 +13,9 @@ TEST(SelfIntersection, CleanSurfacesPass) {
   EXPECT_FALSE(find_self_intersection(test::make_labelled_box(1, 2, 3, 2, 3, 4)).found);
   EXPECT_FALSE(find_self_intersection(make_icosphere(1.0, 3)).found);
   // Two disjoint boxes are fine.
-  EXPECT_FALSE(find_self_intersection(test::merge(test::make_labelled_box(1, 1, 1, 2, 2, 2),
-                                                  test::make_labelled_box(1, 1, 1, 2, 2, 2, Vec3(1.5, 0, 0))))
+  EXPECT_FALSE(find_self_intersection(
+                   test::merge(test::make_labelled_box(1, 1, 1, 2, 2, 2),
+                               test::make_labelled_box(1, 1, 1, 2, 2, 2, Vec3(1.5, 0, 0))))
                    .found);
 }
 

@@ -177,9 +177,9 @@ TEST(Tetrahedralize, BoxWithFourLabels) {
   ASSERT_EQ(q.per_id.size(), 4u);
   EXPECT_EQ(q.per_id[0].id, 1);
   EXPECT_NEAR(q.per_id[0].area, 2 * a * c + a * b, 1e-9);  // y = 0, y = b, z = 0
-  EXPECT_NEAR(q.per_id[1].area, b * c, 1e-12);  // x = 0
-  EXPECT_NEAR(q.per_id[2].area, b * c, 1e-12);  // x = a
-  EXPECT_NEAR(q.per_id[3].area, a * b, 1e-12);  // z = c
+  EXPECT_NEAR(q.per_id[1].area, b * c, 1e-12);             // x = 0
+  EXPECT_NEAR(q.per_id[2].area, b * c, 1e-12);             // x = a
+  EXPECT_NEAR(q.per_id[3].area, a * b, 1e-12);             // z = c
   expect_quality(m);
 }
 
@@ -287,7 +287,8 @@ TEST(TetrahedralizeBadInput, SelfIntersectingSurfaceNamesALocation) {
   } catch (const InvalidInput& e) {
     const std::string msg = e.what();
     std::smatch mt;
-    const std::regex re(R"(input surface self-intersects near \(([-0-9.e+]+), ([-0-9.e+]+), ([-0-9.e+]+)\))");
+    const std::regex re(
+        R"(input surface self-intersects near \(([-0-9.e+]+), ([-0-9.e+]+), ([-0-9.e+]+)\))");
     ASSERT_TRUE(std::regex_search(msg, mt, re)) << msg;
     const Vec3 p(std::stod(mt[1]), std::stod(mt[2]), std::stod(mt[3]));
     // The point lies where the two surfaces cross: in the closure of the overlap.

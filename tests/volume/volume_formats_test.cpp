@@ -12,7 +12,8 @@ TEST(VolumeFormats, ParsesAListInOrder) {
   EXPECT_EQ(parse_volume_formats("vtu,msh,simvascular"),
             (std::vector<F>{F::vtu, F::msh, F::simvascular}));
   EXPECT_EQ(parse_volume_formats("msh"), (std::vector<F>{F::msh}));
-  EXPECT_EQ(parse_volume_formats(" SimVascular , vtu ,vtu"), (std::vector<F>{F::simvascular, F::vtu}));
+  EXPECT_EQ(parse_volume_formats(" SimVascular , vtu ,vtu"),
+            (std::vector<F>{F::simvascular, F::vtu}));
   EXPECT_EQ(volume_format_name(F::simvascular), "simvascular");
 }
 

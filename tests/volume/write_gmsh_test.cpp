@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -20,11 +21,11 @@ struct Msh {
   std::map<std::pair<int, int>, std::string> names;  // (dim, tag) -> name
   std::vector<std::string> sections;
   int n_points = -1, n_curves = -1, n_surfaces = -1, n_volumes = -1;
-  std::map<int, int> surface_physical;   // entity tag -> physical tag
+  std::map<int, int> surface_physical;  // entity tag -> physical tag
   std::vector<int> volume_physical, volume_bounds;
-  std::vector<Vec3> nodes;                           // by tag - 1
-  std::vector<std::array<int32_t, 4>> tets;          // 0-based nodes
-  std::vector<std::pair<int, Tri>> triangles;        // (entity tag, 0-based nodes)
+  std::vector<Vec3> nodes;                     // by tag - 1
+  std::vector<std::array<int32_t, 4>> tets;    // 0-based nodes
+  std::vector<std::pair<int, Tri>> triangles;  // (entity tag, 0-based nodes)
   std::vector<long long> element_tags;
 };
 
@@ -179,6 +180,59 @@ TEST(WriteGmsh, SectionsCountsNamesAndTags) {
   std::sort(got.begin(), got.end());
   EXPECT_TRUE(want == got);
   for (int id = 1; id <= 3; ++id) EXPECT_GT(test::count_id(m, id), 0);
+}
+
+// Gmsh itself (when installed: Debian package gmsh) reads the file, finds valid (positive
+// Jacobian) tetrahedra and keeps the physical groups when it saves it again as msh 2.2.
+TEST(WriteGmsh, GmshLoadsIt) {
+  const char* gmsh = "/usr/bin/gmsh";
+  if (!std::filesystem::exists(gmsh)) GTEST_SKIP() << "gmsh is not installed";
+  const TetMesh& m = test::small_cylinder_mesh();
+  const std::string dir = test::scratch("msh_gmsh");
+  write_gmsh(m, dir + "/mesh.msh", 2);
+  {
+    std::ofstream geo(dir + "/check.geo");
+    geo << "Merge \"" << dir << "/mesh.msh\";\n"
+        << "Plugin(AnalyseMeshQuality).JacobianDeterminant = 1;\n"
+        << "Plugin(AnalyseMeshQuality).DimensionOfElements = 3;\n"
+        << "Plugin(AnalyseMeshQuality).CreateView = 0;\n"
+        << "Plugin(AnalyseMeshQuality).Run;\n"
+        << "Save \"" << dir << "/resaved.msh\";\n";
+  }
+  const std::string cmd = std::string(gmsh) + " -nopopup -format msh22 " + dir +
+                          "/check.geo -0 > " + dir + "/gmsh.log 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::ifstream log(dir + "/gmsh.log");
+  std::string line, all;
+  double worst = -1;
+  while (std::getline(log, line)) {
+    all += line + "\n";
+    const size_t at = line.find("minJ/maxJ =");
+    if (at != std::string::npos) worst = std::stod(line.substr(at + 11));
+  }
+  EXPECT_EQ(all.find("Error"), std::string::npos) << all;
+  EXPECT_GT(worst, 0) << all;
+  // The msh 2.2 copy: every element keeps its physical tag (1..3 triangles, 4 tets).
+  std::ifstream re(dir + "/resaved.msh");
+  int64_t count[5] = {0, 0, 0, 0, 0};
+  bool in_elements = false;
+  while (std::getline(re, line)) {
+    if (line == "$Elements") {
+      std::getline(re, line);
+      in_elements = true;
+      continue;
+    }
+    if (line == "$EndElements") break;
+    if (!in_elements) continue;
+    std::istringstream is(line);
+    int tag, type, ntags, phys;
+    is >> tag >> type >> ntags >> phys;
+    ASSERT_GE(phys, 1);
+    ASSERT_LE(phys, 4);
+    ++count[phys];
+  }
+  EXPECT_EQ(count[4], m.num_tets());
+  for (int id = 1; id <= 3; ++id) EXPECT_EQ(count[id], test::count_id(m, id)) << id;
 }
 
 TEST(WriteGmsh, NoInletNamesEveryCapOutlet) {

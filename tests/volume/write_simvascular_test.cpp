@@ -113,7 +113,8 @@ TEST(WriteSimVascular, FilesArraysAndOneBasedIds) {
   const Surface walls = read_surface(dir / "walls_combined.vtp");
   EXPECT_EQ(static_cast<int64_t>(walls.tri.size()), test::count_id(m, 1));
   for (int id : walls.face_id) EXPECT_EQ(id, 1);
-  const std::pair<const char*, int> faces[] = {{"wall.vtp", 1}, {"inlet.vtp", 3}, {"outlet_2.vtp", 2}};
+  const std::pair<const char*, int> faces[] = {
+      {"wall.vtp", 1}, {"inlet.vtp", 3}, {"outlet_2.vtp", 2}};
   size_t total = 0;
   for (const auto& [name, id] : faces) {
     const Surface s = read_surface(dir / "mesh-surfaces" / name);
