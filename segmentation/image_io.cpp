@@ -174,6 +174,11 @@ GrayImage read_image(const std::string& path, const std::string& series_uid) {
 
   const std::string ext = path_extension(path);
   itk::ImageIOBase::Pointer io = io_for_extension(ext, false);
+  if (!io && ext.empty()) {
+    // DICOM files often have no extension.
+    auto dicom = itk::GDCMImageIO::New();
+    if (dicom->CanReadFile(path.c_str())) io = dicom.GetPointer();
+  }
   if (!io)
     throw IoError("read_image: " + path + ": unsupported extension " + ext_or_none(ext) +
                   " (use .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd, .dcm or a DICOM folder)");

@@ -11,7 +11,7 @@ namespace arbor {
 
 /// Reads a scalar image as float.
 /// `path` is a file ending in .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd or .dcm (one DICOM
-/// file), or a folder holding a DICOM series: read with the GDCM series reader, slices
+/// file; also a DICOM file without extension), or a folder holding a DICOM series: read with the GDCM series reader, slices
 /// sorted by position; the series with the most slices is taken unless `series_uid`
 /// (a SeriesInstanceUID) is given. Any stored pixel type is converted to float (DICOM
 /// rescale slope/intercept applied); multi-component pixels are converted to gray by ITK.

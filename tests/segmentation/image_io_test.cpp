@@ -125,6 +125,17 @@ TEST(ImageIo, DicomSeriesRoundTripKeepsGeometryAndValues) {
   expect_same_geometry(img.geometry, back.geometry, 1e-4);
   ASSERT_EQ(back.voxels.size(), img.voxels.size());
   for (size_t i = 0; i < img.voxels.size(); ++i) ASSERT_EQ(back.voxels[i], img.voxels[i]) << "voxel " << i;
+  // One slice as a file, with and without extension.
+  const std::string single = tmp_dir("dicom_single") + "/slice3";
+  fs::copy_file(dir + "/IM_0003.dcm", single);
+  for (const std::string& path : {dir + "/IM_0003.dcm", single}) {
+    const GrayImage s = read_image(path);
+    ASSERT_EQ(s.geometry.size[0], img.geometry.size[0]);
+    ASSERT_EQ(s.geometry.size[1], img.geometry.size[1]);
+    ASSERT_EQ(s.geometry.size[2], 1);
+    EXPECT_LT((s.geometry.origin - img.geometry.to_world(Eigen::Vector3d(0, 0, 2))).norm(), 1e-4);
+    EXPECT_EQ(s.at(4, 5, 0), img.at(4, 5, 2));
+  }
 }
 
 TEST(ImageIo, DicomLeftHandedDirectionKeepsWorldPositions) {
