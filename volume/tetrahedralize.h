@@ -1,6 +1,8 @@
 // Quality tetrahedral meshing of a closed, labelled surface with TetGen 1.5 (DESIGN.md §4).
 #pragma once
 
+#include <string>
+
 #include "core/tri_mesh.h"
 #include "volume/tet_mesh.h"
 
@@ -9,13 +11,18 @@ namespace arbor {
 struct VolumeParams {
   double edge_length = 0;    ///< target edge length H in mm; 0 = the surface's median edge length
   double radius_edge = 1.4;  ///< TetGen -q radius-edge bound (circumradius / shortest edge), ≥ 1
-  /// TetGen -q/# dihedral bound in degrees, 0 … 20. TetGen 1.5.0 queues a tet whose
-  /// smallest dihedral angle is below it for splitting at its circumcentre, but rejects
-  /// the split when the circumcentre encroaches the boundary or a protected vertex, and
-  /// Delaunay refinement cannot remove slivers; sliver removal afterwards works to its own
-  /// fixed bounds (165° largest dihedral). So the bound is a target, not a guarantee: the
-  /// smallest dihedral of the output is usually a few degrees below it (mesh_quality()
-  /// reports what was reached).
+  /// TetGen -q/# dihedral bound in degrees, 0 … 30. TetGen 1.5.0 does test it: a tet whose
+  /// smallest dihedral angle is below it is queued for splitting at its circumcentre, like
+  /// a tet over the radius-edge bound. But the split is refused when the circumcentre
+  /// encroaches the boundary (which -Y forbids splitting) or a protected vertex,
+  /// and circumcentre insertion cannot remove slivers; the sliver removal that follows
+  /// works to TetGen's own fixed bounds (largest dihedral 165°). So it is a target, not a
+  /// guarantee. Measured with 10: smallest output dihedral 10.0 (box) and 7.1 (cylinder)
+  /// without -Y, 7.4–9.0 with -Y; mesh_quality() reports what was reached. Above ~18 the
+  /// refinement often does not converge (StageError "did not converge"). By contrast the
+  /// radius-edge and volume bounds hold everywhere without -Y (measured max 1.40 for 1.4);
+  /// with -Y tets resting on the kept surface may exceed both (measured radius-edge max
+  /// 1.6–4.4, ~5 % of tets over the volume bound, all next to the surface).
   double min_dihedral_deg = 10;
   bool preserve_surface = true;  ///< -Y (and -M): keep the surface triangulation exactly
   bool quiet = true;             ///< -Q; otherwise TetGen's report goes to stderr (never stdout)
