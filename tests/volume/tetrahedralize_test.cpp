@@ -370,3 +370,32 @@ TEST(TetrahedralizeBadInput, Parameters) {
 
 }  // namespace
 }  // namespace arbor
+
+namespace arbor {
+namespace {
+
+// About a million tets (run with --gtest_also_run_disabled_tests; ~25 s on this machine):
+// a long capped cylinder r = 5, L = 50 at H = 0.39 with the default -Y.
+TEST(VolumeBenchmark, DISABLED_MillionTetCylinder) {
+  const double h = 0.39;
+  const int n = static_cast<int>(std::lround(2 * M_PI * 5 / h));
+  const int na = static_cast<int>(std::lround(50 / (h * std::sqrt(3.0) / 2)));
+  const TriMesh s = test::make_capped_cylinder(5, 50, n, na);
+  VolumeParams p;
+  p.edge_length = h;
+  Stopwatch clock;
+  const TetMesh m = tetrahedralize_surface(s, p);
+  const double sec = clock.seconds();
+  EXPECT_GE(m.num_tets(), 1000000);
+  double v = 0;
+  for (int64_t t = 0; t < m.num_tets(); ++t) v += tet_volume(m, t);
+  EXPECT_NEAR(v, test::capped_cylinder_volume(5, 50, n), 1e-6 * v);
+  RecordProperty("tets", std::to_string(m.num_tets()));
+  RecordProperty("seconds", std::to_string(sec));
+  std::fprintf(stderr, "volume benchmark: %lld tets, %lld points in %.2f s = %.0f tets/s\n",
+               static_cast<long long>(m.num_tets()), static_cast<long long>(m.num_points()), sec,
+               m.num_tets() / sec);
+}
+
+}  // namespace
+}  // namespace arbor
