@@ -113,6 +113,7 @@ class Truncator {
     rstamp_.assign(nt, -1);
     loop_index_.assign(nt, -1);
     fstamp_.assign(nt, -1);
+    replaced_.assign(nt, -1);
     removed_.assign(nt, 0);
     vowner_.assign(nv, -1);
     vstamp_.assign(nv, -1);
@@ -152,6 +153,7 @@ class Truncator {
   bool flood(int32_t k, std::string& why);
   bool shape_rim(int32_t k, std::string& why);
   bool shape_rim_once(int32_t k, bool allow_moves, std::string& why);
+  void merge_short_rim_edges(int32_t k);
   char vclass(int32_t v, int32_t k) const {
     return vowner_[v] == k ? cls_[v] : static_cast<char>(side(v) ? kRemoved : kKept);
   }
@@ -183,6 +185,8 @@ class Truncator {
   std::vector<double> lt_t_;           // parameter of the crossing from kept end
   std::vector<Vec3> xpt_;              // crossing points (exactly on the plane)
   std::vector<int32_t> rim_refs_;
+  std::vector<std::array<int32_t, 4>> frag_;  // kept triangles near the rim: 3 refs + label source
+  std::vector<int32_t> replaced_, replaced_list_;  // uncut triangles rewritten by rim merges
   std::vector<std::array<int32_t, 2>> edges_, rim_edges_;
   std::vector<int32_t> fstamp_;
   int32_t fstamp_next_ = 0;
@@ -556,6 +560,103 @@ bool Truncator::shape_rim_once(int32_t k, bool allow_moves, std::string& why) {
   return true;
 }
 
+void Truncator::merge_short_rim_edges(int32_t k) {
+  // frag_ entries: three refs and the original triangle whose label they carry.
+  frag_.clear();
+  replaced_list_.clear();
+  const int32_t m = static_cast<int32_t>(lt_.size());
+  for (int32_t i = 0; i < m; ++i) {
+    std::array<int32_t, 6> fr;
+    const int n = fragments(k, i, fr);
+    for (int s = 0; s < n; ++s) frag_.push_back({fr[3 * s], fr[3 * s + 1], fr[3 * s + 2], lt_[i]});
+  }
+  if (!(p_.min_rim_edge > 0.0)) return;
+  double perim = 0.0;
+  const size_t n0 = rim_refs_.size();
+  for (size_t s = 0; s < n0; ++s) perim += (ref_pos(rim_refs_[s]) - ref_pos(rim_refs_[(s + 1) % n0])).norm();
+  const double lmin = p_.min_rim_edge * perim / static_cast<double>(n0);
+  auto has = [](const std::array<int32_t, 4>& f, int32_t v) { return f[0] == v || f[1] == v || f[2] == v; };
+  auto normal_of = [&](const std::array<int32_t, 4>& f) {
+    return (ref_pos(f[1]) - ref_pos(f[0])).cross(ref_pos(f[2]) - ref_pos(f[0]));
+  };
+  // Brings the kept, not yet copied, uncut triangles around original vertex v into frag_
+  // (they are replaced by their copies), so a collapse can rewrite them.
+  auto take_fan = [&](int32_t v) {
+    if (v < 0) return;
+    for_each_outgoing(m_, topo_, v, [&](int32_t h) {
+      const int32_t t = he_face(h);
+      if (loop_owner_[t] == k || replaced_[t] == k) return;
+      const Tri& f = m_.triangles[t];
+      if (side(f[0]) || side(f[1]) || side(f[2])) return;
+      replaced_[t] = k;
+      replaced_list_.push_back(t);
+      frag_.push_back({f[0], f[1], f[2], t});
+    });
+  };
+  std::vector<int32_t> nx, ny;
+  auto neighbours = [&](int32_t v, std::vector<int32_t>& out) {
+    out.clear();
+    for (const auto& f : frag_)
+      if (has(f, v))
+        for (int c = 0; c < 3; ++c)
+          if (f[c] != v) out.push_back(f[c]);
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+  };
+  // Collapse a short rim edge x → y (x leaves the rim and the mesh): the triangle on the
+  // edge goes, the others around x use y. Kept when the link condition holds (x and y
+  // share only that triangle's apex), no triangle flips, and the smallest angle around x
+  // does not drop below good_angle_deg unless it improves.
+  for (size_t s = 0; rim_refs_.size() > 3 && s < rim_refs_.size();) {
+    const size_t nr = rim_refs_.size();
+    const int32_t a = rim_refs_[s], b = rim_refs_[(s + 1) % nr];
+    if ((ref_pos(a) - ref_pos(b)).norm() >= lmin) {
+      ++s;
+      continue;
+    }
+    take_fan(a);
+    take_fan(b);
+    bool merged = false;
+    // Prefer removing a new point (its fan is two cut triangles), then b, then a.
+    const int32_t order[2][2] = {{b < 0 || a >= 0 ? b : a, b < 0 || a >= 0 ? a : b},
+                                 {b < 0 || a >= 0 ? a : b, b < 0 || a >= 0 ? b : a}};
+    for (int attempt = 0; attempt < 2 && !merged; ++attempt) {
+      const int32_t x = order[attempt][0], y = order[attempt][1];
+      neighbours(x, nx);
+      neighbours(y, ny);
+      int common = 0;
+      for (int32_t v : nx)
+        if (std::binary_search(ny.begin(), ny.end(), v)) ++common;
+      if (common != 1) continue;
+      double before = 180.0, after = 180.0;
+      bool ok = true;
+      for (const auto& f : frag_) {
+        if (!has(f, x)) continue;
+        before = std::min(before, min_angle_deg(ref_pos(f[0]), ref_pos(f[1]), ref_pos(f[2])));
+        if (has(f, y)) continue;
+        std::array<int32_t, 4> g = f;
+        for (int c = 0; c < 3; ++c)
+          if (g[c] == x) g[c] = y;
+        if (!(normal_of(f).dot(normal_of(g)) > 0.0)) ok = false;
+        after = std::min(after, min_angle_deg(ref_pos(g[0]), ref_pos(g[1]), ref_pos(g[2])));
+      }
+      if (!ok || !(after >= std::min(before, p_.good_angle_deg))) continue;
+      size_t w = 0;
+      for (size_t r = 0; r < frag_.size(); ++r) {
+        std::array<int32_t, 4> f = frag_[r];
+        if (has(f, x) && has(f, y)) continue;
+        for (int c = 0; c < 3; ++c)
+          if (f[c] == x) f[c] = y;
+        frag_[w++] = f;
+      }
+      frag_.resize(w);
+      rim_refs_.erase(rim_refs_.begin() + static_cast<std::ptrdiff_t>(x == a ? s : (s + 1) % nr));
+      merged = true;
+    }
+    if (!merged) ++s;
+  }
+}
+
 bool Truncator::shape_rim(int32_t k, std::string& why) {
   const int32_t m = loop_end_[k] - loop_begin_[k];
   lt_.resize(m), lk_.resize(m), lr_.resize(m), lt_t_.resize(m), xpt_.resize(m);
@@ -568,13 +669,19 @@ bool Truncator::shape_rim(int32_t k, std::string& why) {
     xpt_[i] = crossing(h);
     loop_index_[lt_[i]] = i;
   }
-  if (shape_rim_once(k, true, why)) return true;
+  if (shape_rim_once(k, true, why)) {
+    merge_short_rim_edges(k);
+    return true;
+  }
   // Moving vertices made the rim touch itself or a flat triangle: split everything.
   std::string why2;
   const int32_t stamp_shift = -2 - k;  // unique value to clear the rim stamps
   for (int32_t i = 0; i < m; ++i)
     for (int32_t v : m_.triangles[lt_[i]]) vstamp_[v] = stamp_shift;
-  if (shape_rim_once(k, false, why2)) return true;
+  if (shape_rim_once(k, false, why2)) {
+    merge_short_rim_edges(k);
+    return true;
+  }
   for (int32_t i = 0; i < m; ++i)
     for (int32_t v : m_.triangles[lt_[i]]) pos_[v] = m_.points[v], cls_[v] = kKept;
   return false;
@@ -668,16 +775,12 @@ CutResult Truncator::run(const std::vector<CutPlane>& cuts_in) {
       }
       return xid[j];
     };
-    for (int32_t i = 0; i < m; ++i) {
-      std::array<int32_t, 6> fr;
-      const int n = fragments(k, i, fr);
-      const int32_t label = m_.has_labels() ? m_.face_labels[lt_[i]] : 1;
-      for (int s = 0; s < n; ++s) {
-        new_tris_.push_back({ref_id(fr[3 * s]), ref_id(fr[3 * s + 1]), ref_id(fr[3 * s + 2])});
-        new_labels_.push_back(label);
-      }
-      removed_[lt_[i]] = 1;
+    for (const auto& f : frag_) {
+      new_tris_.push_back({ref_id(f[0]), ref_id(f[1]), ref_id(f[2])});
+      new_labels_.push_back(m_.has_labels() ? m_.face_labels[f[3]] : 1);
     }
+    for (int32_t i = 0; i < m; ++i) removed_[lt_[i]] = 1;
+    for (int32_t t : replaced_list_) removed_[t] = 1;
     std::vector<int32_t> rim;
     rim.reserve(rim_refs_.size());
     for (int32_t r : rim_refs_) rim.push_back(ref_id(r));

@@ -42,6 +42,9 @@ struct TruncateParams {
   /// A longer move is taken when the triangles it produces keep at least this min angle (or
   /// improve on splitting); otherwise the triangles are split.
   double good_angle_deg = 20.0;
+  /// Rim edges shorter than this fraction of the mean rim edge are merged away when one
+  /// end is a new point and no triangle flips (0 = keep every rim point).
+  double min_rim_edge = 0.35;
   /// The loop must encircle `point` and pass within this many radii of it.
   double loop_radius_factor = 2.0;
   /// Tracing of a candidate loop stops beyond this many radii from `point`.

@@ -264,3 +264,67 @@ TEST(TruncateAndCap, ThousandsOfCutsOnTwoMillionTriangles) {
 
 }  // namespace
 }  // namespace arbor
+
+#ifdef ARBOR_CAPPING_PHANTOM_TESTS
+#include "surface/extract.h"
+#include "workflows/phantom.h"
+
+namespace arbor {
+namespace {
+
+// Marching cubes of the exact signed distance of a phantom tree, cut at every tip by the
+// plane two radii inside the end, orthogonal to the tip axis (the phantom's truth).
+void check_phantom(const PhantomTree& tree, const char* name) {
+  const double r = tree.tips[0].radius;
+  const ImageGeometry g = phantom_geometry(tree, r / 8.0);
+  const TriMesh surf = extract_isosurface(signed_distance_field(tree, g), 0.0);
+  std::vector<CutPlane> cuts;
+  for (const PhantomTip& tip : tree.tips)
+    cuts.push_back(CutPlane{tip.end - 2.0 * tip.radius * tip.axis, tip.axis, tip.radius});
+  const CappedSurface s = truncate_and_cap(surf, build_topology(surf), cuts);
+  EXPECT_TRUE(s.rejected.empty()) << name << ": " << s.rejected.front();
+  ASSERT_EQ(s.outlets.size(), tree.tips.size()) << name;
+  const MeshReport rep = check_mesh(s.mesh, name);
+  EXPECT_TRUE(rep.closed && rep.outward) << name;
+  EXPECT_EQ(rep.components, 1) << name;
+  EXPECT_EQ(rep.euler, 2) << name;
+  // Each outlet sits at its tip's cut, faces along the tip axis, has the tube's area.
+  std::vector<char> seen(cuts.size(), 0);
+  for (const OutletInfo& o : s.outlets) {
+    int best = -1;
+    for (size_t k = 0; k < cuts.size(); ++k)
+      if (best < 0 || (o.center - cuts[k].point).norm() < (o.center - cuts[best].point).norm())
+        best = static_cast<int>(k);
+    EXPECT_FALSE(seen[best]) << name << ": two outlets at tip " << best;
+    seen[best] = 1;
+    EXPECT_LT((o.center - cuts[best].point).norm(), 0.05 * r) << name << " outlet " << o.id;
+    EXPECT_GT(o.normal.dot(cuts[best].normal), 1.0 - 1e-9) << name << " outlet " << o.id;
+    EXPECT_NEAR(o.area, M_PI * r * r, 0.03 * M_PI * r * r) << name << " outlet " << o.id;
+  }
+  // Ids 2…N+1 by decreasing area.
+  for (size_t i = 0; i < s.outlets.size(); ++i) {
+    EXPECT_EQ(s.outlets[i].id, static_cast<int32_t>(i) + 2);
+    if (i > 0) EXPECT_GE(s.outlets[i - 1].area, s.outlets[i].area * (1 - 1e-9));
+  }
+  // Volume: the tree minus, per tip, a hemisphere and one radius of tube.
+  const double removed = tree.tips.size() * (2.0 / 3.0 + 1.0) * M_PI * r * r * r;
+  const double expected = phantom_volume(tree, r / 10.0) - removed;
+  EXPECT_NEAR(rep.volume, expected, 0.02 * expected) << name;
+  // Marching cubes leaves rim edges far shorter than the mean where the plane meets its
+  // tiny triangles; the truncation merges most away, but one left on the Y (1/18 of the
+  // mean edge) bounds the cap angles there (measured 5.9° on the Y, 20.5° on the
+  // trifurcation; ≥ 20° on the capsules above).
+  EXPECT_GE(s.min_rim_angle_deg, 5.0) << name;
+  log_info(std::string(name) + ": " + std::to_string(surf.num_triangles()) + " triangles, " +
+           std::to_string(s.outlets.size()) + " outlets, volume " + std::to_string(rep.volume) +
+           " vs " + std::to_string(expected) + ", min cap angle " + std::to_string(s.min_rim_angle_deg) +
+           ", min wall angle near rims " + std::to_string(s.min_triangle_angle_near_rims_deg));
+}
+
+TEST(TruncateAndCapPhantom, YBifurcationThreeCuts) { check_phantom(make_y_bifurcation(1.0, 35.0), "Y"); }
+
+TEST(TruncateAndCapPhantom, TrifurcationFourCuts) { check_phantom(make_trifurcation(1.0), "trifurcation"); }
+
+}  // namespace
+}  // namespace arbor
+#endif
