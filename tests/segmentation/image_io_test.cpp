@@ -269,6 +269,14 @@ TEST(ImageIo, Errors) {
   broken.voxels.pop_back();
   EXPECT_THROW(write_image(broken, dir + "/b.nii"), InvalidInput);
   EXPECT_THROW(write_dicom_series(img, dir + "/d0", 0.0), InvalidInput);
+  GrayImage skew = img;
+  skew.geometry.direction(0, 1) = 0.3;
+  try {
+    write_dicom_series(skew, dir + "/d2");
+    ADD_FAILURE() << "expected InvalidInput";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("the image direction is not orthonormal"), std::string::npos) << e.what();
+  }
   GrayImage hot = img;
   hot.voxels[3] = 1e6f;
   try {

@@ -155,6 +155,8 @@ TEST(Segment, Errors) {
   p.upper = 300;
   expect_error<StageError>([&] { segment(img, p); },
                            "segment: threshold [200, 300] selects no voxel of the image range [0, 100]");
+  p.lower = std::nan("");
+  expect_error<InvalidInput>([&] { segment(img, p); }, "segment: threshold bounds must be finite numbers");
   GrayImage broken = img;
   broken.voxels.resize(3);
   EXPECT_THROW(segment(broken, {}), InvalidInput);

@@ -352,7 +352,40 @@ TEST(Phantom, BadParameters) {
   p = {};
   p.spacing = -1;
   expect_invalid(p, "phantom: spacing = -1");
+  p = {};
+  p.length_factor = 1.5;
+  expect_invalid(p, "phantom: length_factor = 1.5 must be ≥ 2");
+  p = {};
+  p.murray_exponent = 0.5;
+  expect_invalid(p, "phantom: murray_exponent = 0.5");
+  p = {};
+  p.curvature = 2;
+  expect_invalid(p, "phantom: curvature = 2");
+  p = {};
+  p.min_radius = -1;
+  expect_invalid(p, "phantom: min_radius = -1");
+  p = {};
+  p.generations = 13;
+  expect_invalid(p, "phantom: generations = 13");
+  p = {};
+  p.blur_sigma_mm = -0.1;
+  expect_invalid(p, "phantom: blur_sigma_mm = -0.1");
   const PhantomTree t = make_y_bifurcation(1.0, 30.0);
+  EXPECT_THROW(phantom_geometry(t, 0.2, -1), InvalidInput);
+  {
+    PhantomParams c;
+    c.generations = 1;
+    c.cut_root_at_border = true;
+    const double s = std::sqrt(0.5);
+    Eigen::Matrix3d rot;
+    rot << 1, 0, 0, 0, s, -s, 0, s, s;  // 45° about x: the root is not along a grid axis
+    try {
+      phantom_geometry(make_phantom_tree(c), 0.25, 4, rot);
+      ADD_FAILURE() << "expected InvalidInput";
+    } catch (const InvalidInput& e) {
+      EXPECT_NE(std::string(e.what()).find("not perpendicular to a grid axis"), std::string::npos) << e.what();
+    }
+  }
   EXPECT_THROW(phantom_geometry(t, 0.0), InvalidInput);
   EXPECT_THROW(phantom_geometry(t, 1e-4), InvalidInput);  // far more than 2^31 voxels
   EXPECT_THROW(phantom_geometry(t, 0.2, 4, Eigen::Matrix3d::Constant(1.0)), InvalidInput);
@@ -396,4 +429,16 @@ TEST(Phantom, GrayPhantomThroughDicomSegmentsLikeTheTruth) {
   const double dice = 2.0 * both / double(na + nt);
   std::printf("  Otsu threshold %.1f, %lld voxels vs %lld truth, Dice %.4f\n", b.lower, (long long)na, (long long)nt, dice);
   EXPECT_GT(dice, 0.95);
+}
+
+TEST(Phantom, MinRadiusStopsBranching) {
+  PhantomParams p;
+  p.generations = 10;
+  p.min_radius = 0.6;
+  const PhantomTree t = make_phantom_tree(p);
+  double rmin = 1e9;
+  for (const auto& s : t.segments) rmin = std::min(rmin, s.radius_start);
+  EXPECT_GE(rmin, 0.6);
+  // Symmetric Murray halving of r³: 2·2^(−g/3) ≥ 0.6 up to g = 5 → 2^5 + 1 tips.
+  EXPECT_EQ(t.tips.size(), 33u);
 }
