@@ -240,11 +240,17 @@ TetMesh tetrahedralize_surface(const TriMesh& capped, const VolumeParams& p) {
                      " added points without meeting radius_edge " + fmt(p.radius_edge) +
                      " and min_dihedral_deg " + fmt(p.min_dihedral_deg) +
                      "; lower min_dihedral_deg (values above ~18 often fail) or raise radius_edge");
-  if (!p.quiet && !printed.empty()) {
+  if (!printed.empty()) {
+    // Verbose runs pass TetGen's report on; quiet ones still pass on its warnings.
     std::istringstream is(printed);
     std::string line;
-    while (std::getline(is, line))
-      if (!line.empty()) log_info("tetgen: " + line);
+    while (std::getline(is, line)) {
+      if (line.empty()) continue;
+      if (!p.quiet)
+        log_info("tetgen: " + line);
+      else if (line.find("Warning") != std::string::npos)
+        log_warning("tetgen: " + line);
+    }
   }
 
   if (out.numberoftetrahedra <= 0 || out.tetrahedronlist == nullptr)
