@@ -224,6 +224,22 @@ TEST(Tetrahedralize, Deterministic) {
   EXPECT_EQ(a.boundary_face_tet, b.boundary_face_tet);
 }
 
+TEST(Tetrahedralize, VerboseReportGoesToStderrNeverStdout) {
+  const TriMesh s = test::make_labelled_box(1, 1, 1, 2, 2, 2);
+  VolumeParams p;
+  p.quiet = false;
+  set_verbosity(Verbosity::normal);
+  testing::internal::CaptureStdout();
+  testing::internal::CaptureStderr();
+  const TetMesh m = tetrahedralize_surface(s, p);
+  const std::string out = testing::internal::GetCapturedStdout();
+  const std::string err = testing::internal::GetCapturedStderr();
+  set_verbosity(Verbosity::quiet);
+  EXPECT_GT(m.num_tets(), 0);
+  EXPECT_EQ(out, "");
+  EXPECT_NE(err.find("arbormesh: tetgen: "), std::string::npos) << err;
+}
+
 TEST(Tetrahedralize, SwitchString) {
   VolumeParams p;
   EXPECT_EQ(tetgen_switches(p, 0.5), "pq1.4/10a5.000000e-01YMnzQ");
