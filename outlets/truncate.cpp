@@ -266,7 +266,7 @@ bool Truncator::find_loop(int32_t k, const CutPlane& cut, std::string& why) {
   double best_max = 1e300;
   for (size_t ci = 0; ci < cands.size(); ++ci) {
     const auto [b, e] = cands[ci];
-    double wind = 0.0, dmin = 1e300, dmax = 0.0;
+    double wind = 0.0, dmin = 1e300, dsum = 0.0;
     Eigen::Vector2d prev;
     for (int32_t q = b; q <= e; ++q) {
       const Vec3 x = crossing(cand_he_[q == e ? b : q]) - c_;
@@ -274,10 +274,12 @@ bool Truncator::find_loop(int32_t k, const CutPlane& cut, std::string& why) {
       if (q > b) wind += std::atan2(prev.x() * cur.y() - prev.y() * cur.x(), prev.dot(cur));
       prev = cur;
       dmin = std::min(dmin, x.norm());
-      dmax = std::max(dmax, x.norm());
+      if (q > b) dsum += x.norm();
     }
     if (std::abs(wind) < M_PI || dmin > p_.loop_radius_factor * cut.radius) continue;
-    if (dmax < best_max) best_max = dmax, best = static_cast<int>(ci);
+    // Of the loops around the point, the one whose mean distance is nearest the radius.
+    const double score = std::abs(dsum / (e - b) - cut.radius);
+    if (score < best_max) best_max = score, best = static_cast<int>(ci);
   }
   if (best < 0) {
     why = "no loop of the plane with the surface encircles the point within " +

@@ -54,14 +54,17 @@ struct TruncateParams {
 /// Cuts the tips off a closed surface, one plane per cut.
 ///
 /// For each cut, the plane ∩ surface loops are traced near `point` (a loop is kept when it
-/// encircles `point` in the plane and passes within loop_radius_factor·radius; the
-/// tightest such loop wins). The part of the surface beyond the plane bounded by that
-/// loop (the tip) is removed. Along the loop, a vertex is moved onto the plane along one
-/// of its cut edges when that keeps good triangles (kept side within max_kept_move,
-/// removed side within max_removed_move), else the cut triangles are split (one or two
-/// new triangles per cut triangle, quads split along the better diagonal). The result is
-/// built as a new mesh (select and compact); each rim is one closed simple polygon whose
-/// vertices lie on the plane to rounding (≤ 1e-12 × bounding box).
+/// encircles `point` in the plane and passes within loop_radius_factor·radius; of those,
+/// the loop whose mean distance from `point` is nearest `radius` wins). The part of the
+/// surface beyond the plane bounded by that loop (the tip) is removed. Along the loop, a
+/// vertex is moved onto the plane along one of its cut edges when that keeps good
+/// triangles (kept side within max_kept_move, removed side within max_removed_move; always
+/// below always_move), else the cut triangles are split (one or two new triangles per cut
+/// triangle, quads along the better diagonal). Rim edges shorter than min_rim_edge × the
+/// mean rim edge are then collapsed where the link condition holds and no triangle flips.
+/// The result is built as a new mesh (kept triangles and the new ones, vertices compacted);
+/// each rim is one closed simple polygon whose vertices lie on the plane to rounding
+/// (≤ 1e-12 × bounding box).
 ///
 /// A cut is rejected (with a reason in `rejected`, the others still made) when: no loop
 /// encircling the point is found; its loop shares triangles or vertices with the loop of

@@ -328,3 +328,35 @@ TEST(TruncateAndCapPhantom, TrifurcationFourCuts) { check_phantom(make_trifurcat
 }  // namespace
 }  // namespace arbor
 #endif
+
+namespace arbor {
+namespace {
+
+TEST(TruncateAndCap, CapThroughAnotherSurfaceIsAStageErrorNamingTheOutlet) {
+  // A small sphere floats inside the tube right where the cap will be: valid input (two
+  // disjoint closed surfaces), but the cap cuts through the sphere.
+  TriMesh m = make_capsule(kR, kL, 48);
+  const TriMesh ball = make_icosphere(0.3, 2, Vec3(0, 0, 8.0));
+  const int32_t off = m.num_vertices();
+  for (const Vec3& p : ball.points) m.points.push_back(p);
+  for (const Tri& f : ball.triangles) m.triangles.push_back({f[0] + off, f[1] + off, f[2] + off});
+  EXPECT_NO_THROW(require_no_self_intersection(m, "input"));
+  const std::vector<CutPlane> cuts = {plane_at(2.0, 0.0, false), plane_at(8.0, 0.0, true)};
+  try {
+    truncate_and_cap(m, build_topology(m), cuts);
+    FAIL() << "no error";
+  } catch (const StageError& e) {
+    const std::string msg = e.what();
+    // Names the outlet at z = 8 (its centre) and a location on the plane z = 8.
+    EXPECT_EQ(msg.rfind("truncate_and_cap: outlet ", 0), 0u) << msg;
+    EXPECT_NE(msg.find(", 8)): the capped surface: triangles "), std::string::npos) << msg;
+    const size_t at = msg.find("intersect near (");
+    ASSERT_NE(at, std::string::npos) << msg;
+    const std::string loc = msg.substr(at + 16);
+    const double z = std::stod(loc.substr(loc.rfind(',') + 1));
+    EXPECT_NEAR(z, 8.0, 0.15) << msg;
+  }
+}
+
+}  // namespace
+}  // namespace arbor

@@ -179,6 +179,24 @@ TEST(Truncate, LoopAroundThePointIsChosen) {
   for (int32_t v : r.rims[0]) EXPECT_NEAR(r.mesh.points[v].x(), 4.0, 1.0 + 1e-9);
 }
 
+TEST(Truncate, LoopOfTheGivenRadiusIsChosen) {
+  // A small sphere inside the tube is cut by the same plane: its loop encircles the point
+  // too, but the tube's loop matches the radius.
+  TriMesh m = make_capsule(kR, kL, 32);
+  const TriMesh ball = make_icosphere(0.3, 2, Vec3(0, 0, 8.0));
+  const int32_t off = m.num_vertices();
+  for (const Vec3& p : ball.points) m.points.push_back(p);
+  for (const Tri& f : ball.triangles) m.triangles.push_back({f[0] + off, f[1] + off, f[2] + off});
+  const CutResult r = truncate_surface(m, build_topology(m), {plane_at(8.0, 0.0, true)});
+  ASSERT_EQ(r.rims.size(), 1u);
+  for (int32_t v : r.rims[0]) EXPECT_NEAR(std::hypot(r.mesh.points[v].x(), r.mesh.points[v].y()), kR, 0.01);
+  CutPlane small = plane_at(8.0, 0.0, true);
+  small.radius = 0.3;
+  const CutResult s = truncate_surface(m, build_topology(m), {small});
+  ASSERT_EQ(s.rims.size(), 1u);
+  for (int32_t v : s.rims[0]) EXPECT_LT(std::hypot(s.mesh.points[v].x(), s.mesh.points[v].y()), 0.31);
+}
+
 TEST(Truncate, InputLabelsAreCarried) {
   TriMesh caps = make_capsule(kR, kL, 32);
   caps.face_labels.assign(caps.triangles.size(), 7);
