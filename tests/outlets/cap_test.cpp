@@ -281,6 +281,16 @@ void check_phantom(const PhantomTree& tree, const char* name) {
   std::vector<CutPlane> cuts;
   for (const PhantomTip& tip : tree.tips)
     cuts.push_back(CutPlane{tip.end - 2.0 * tip.radius * tip.axis, tip.axis, tip.radius});
+  // Marching cubes has slivers of its own: the smallest angle of the input triangles near
+  // the cuts (within 0.15 r of a plane, 2 r of its point) bounds what the rim can get.
+  double input_near = 180.0;
+  for (int32_t t = 0; t < surf.num_triangles(); ++t) {
+    const Tri& f = surf.triangles[t];
+    const Vec3 c = (surf.points[f[0]] + surf.points[f[1]] + surf.points[f[2]]) / 3.0;
+    for (const CutPlane& cp : cuts)
+      if (std::abs(cp.normal.dot(c - cp.point)) < 0.15 * r && (c - cp.point).norm() < 2 * r)
+        input_near = std::min(input_near, min_triangle_angle_deg(surf, t));
+  }
   const CappedSurface s = truncate_and_cap(surf, build_topology(surf), cuts);
   EXPECT_TRUE(s.rejected.empty()) << name << ": " << s.rejected.front();
   ASSERT_EQ(s.outlets.size(), tree.tips.size()) << name;
@@ -315,13 +325,43 @@ void check_phantom(const PhantomTree& tree, const char* name) {
   // mean edge) bounds the cap angles there (measured 5.9° on the Y, 20.5° on the
   // trifurcation; ≥ 20° on the capsules above).
   EXPECT_GE(s.min_rim_angle_deg, 5.0) << name;
+  // The cut does not make the wall next to the rims much worse than the input was there.
+  EXPECT_GE(s.min_triangle_angle_near_rims_deg, 0.5 * input_near) << name;
   log_info(std::string(name) + ": " + std::to_string(surf.num_triangles()) + " triangles, " +
            std::to_string(s.outlets.size()) + " outlets, volume " + std::to_string(rep.volume) +
            " vs " + std::to_string(expected) + ", min cap angle " + std::to_string(s.min_rim_angle_deg) +
-           ", min wall angle near rims " + std::to_string(s.min_triangle_angle_near_rims_deg));
+           ", min wall angle near rims " + std::to_string(s.min_triangle_angle_near_rims_deg) +
+           " (input near the cuts " + std::to_string(input_near) + ")");
 }
 
 TEST(TruncateAndCapPhantom, YBifurcationThreeCuts) { check_phantom(make_y_bifurcation(1.0, 35.0), "Y"); }
+
+TEST(TruncateAndCapPhantom, IdsStableUnderReordering) {
+  const PhantomTree tree = make_y_bifurcation(1.0, 35.0);
+  const ImageGeometry g = phantom_geometry(tree, 1.0 / 8.0);
+  const TriMesh surf = extract_isosurface(signed_distance_field(tree, g), 0.0);
+  std::vector<CutPlane> cuts;
+  for (const PhantomTip& tip : tree.tips)
+    cuts.push_back(CutPlane{tip.end - 2.0 * tip.radius * tip.axis, tip.axis, tip.radius});
+  // Reverse the vertex order and the triangle order, rotate the corners.
+  TriMesh rev;
+  const int32_t nv = surf.num_vertices();
+  for (int32_t v = nv - 1; v >= 0; --v) rev.points.push_back(surf.points[v]);
+  for (int32_t t = surf.num_triangles() - 1; t >= 0; --t) {
+    const Tri& f = surf.triangles[t];
+    rev.triangles.push_back({nv - 1 - f[1], nv - 1 - f[2], nv - 1 - f[0]});
+  }
+  const CappedSurface a = truncate_and_cap(surf, build_topology(surf), cuts);
+  const CappedSurface b = truncate_and_cap(rev, build_topology(rev), cuts);
+  ASSERT_EQ(a.outlets.size(), 3u);
+  ASSERT_EQ(b.outlets.size(), 3u);
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(a.outlets[i].id, b.outlets[i].id);
+    EXPECT_LT((a.outlets[i].center - b.outlets[i].center).norm(), 1e-9) << "outlet " << i;
+    EXPECT_NEAR(a.outlets[i].area, b.outlets[i].area, 1e-9);
+    EXPECT_EQ(a.outlets[i].role, b.outlets[i].role);
+  }
+}
 
 TEST(TruncateAndCapPhantom, TrifurcationFourCuts) { check_phantom(make_trifurcation(1.0), "trifurcation"); }
 
