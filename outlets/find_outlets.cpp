@@ -36,8 +36,11 @@ int64_t quant(double x, double q) { return static_cast<int64_t>(std::llround(x /
 
 }  // namespace
 
-TriMesh reorder_canonical(const TriMesh& mesh, std::vector<int32_t>* old_of_new_vertex,
-                          std::vector<int32_t>* old_of_new_triangle) {
+namespace {
+
+// reorder_canonical, and when `topo_in` is given the permuted topology (no rebuild).
+TriMesh reorder_impl(const TriMesh& mesh, const Topology* topo_in, std::vector<int32_t>* old_of_new_vertex,
+                     std::vector<int32_t>* old_of_new_triangle, Topology* topo_out) {
   const int32_t nv = mesh.num_vertices(), nt = mesh.num_triangles();
   BoundingBox box;
   for (const Vec3& p : mesh.points) box.extend(p);
@@ -71,11 +74,12 @@ TriMesh reorder_canonical(const TriMesh& mesh, std::vector<int32_t>* old_of_new_
   // Triangles: rotate to start at the smallest new index, bucket by it (counting sort),
   // then sort each small bucket by the other two indices.
   std::vector<Tri> rot(nt);
+  std::vector<uint8_t> turns(nt, 0);  // new corner k = old corner (k + turns) % 3
   std::vector<int32_t> start(nv + 1, 0);
   for (int32_t t = 0; t < nt; ++t) {
     Tri f = {new_of_old[mesh.triangles[t][0]], new_of_old[mesh.triangles[t][1]],
              new_of_old[mesh.triangles[t][2]]};
-    while (f[0] > f[1] || f[0] > f[2]) f = {f[1], f[2], f[0]};
+    while (f[0] > f[1] || f[0] > f[2]) f = {f[1], f[2], f[0]}, ++turns[t];
     rot[t] = f;
     ++start[f[0] + 1];
   }
@@ -94,9 +98,37 @@ TriMesh reorder_canonical(const TriMesh& mesh, std::vector<int32_t>* old_of_new_
     out.face_labels.resize(nt);
     for (int32_t i = 0; i < nt; ++i) out.face_labels[i] = mesh.face_labels[order[i]];
   }
+  if (topo_in && topo_out) {
+    std::vector<int32_t> new_tri(nt);
+    for (int32_t i = 0; i < nt; ++i) new_tri[order[i]] = i;
+    auto map_he = [&](int32_t h) {
+      if (h < 0) return h;
+      const int32_t t = h / 3;
+      return 3 * new_tri[t] + (h % 3 - turns[t] + 3) % 3;
+    };
+    topo_out->opposite.resize(3 * static_cast<size_t>(nt));
+    for (int32_t i = 0; i < nt; ++i) {
+      const int32_t t = order[i];
+      for (int k = 0; k < 3; ++k) topo_out->opposite[3 * i + k] = map_he(topo_in->opposite[3 * t + (k + turns[t]) % 3]);
+    }
+    // The smallest outgoing half-edge of each vertex, so that the fan walks (and all sums
+    // over rings) start at the same place for any input order. Closed surfaces only.
+    topo_out->vertex_out.assign(nv, -1);
+    for (int32_t h = 0; h < 3 * nt; ++h) {
+      int32_t& vo = topo_out->vertex_out[out.triangles[h / 3][h % 3]];
+      if (vo < 0) vo = h;
+    }
+  }
   if (old_of_new_vertex) *old_of_new_vertex = std::move(vmap);
   if (old_of_new_triangle) *old_of_new_triangle = std::move(order);
   return out;
+}
+
+}  // namespace
+
+TriMesh reorder_canonical(const TriMesh& mesh, std::vector<int32_t>* old_of_new_vertex,
+                          std::vector<int32_t>* old_of_new_triangle) {
+  return reorder_impl(mesh, nullptr, old_of_new_vertex, old_of_new_triangle, nullptr);
 }
 
 OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const OutletParams& params) {
@@ -119,8 +151,7 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const Ou
   const TriMesh* mp = &mesh;
   const Topology* tp = &topo_in;
   if (params.canonical_order) {
-    reordered = reorder_canonical(mesh, &vmap, &tmap);
-    topo_re = build_topology(reordered);
+    reordered = reorder_impl(mesh, &topo_in, &vmap, &tmap, &topo_re);
     mp = &reordered;
     tp = &topo_re;
   }

@@ -1,5 +1,7 @@
 #include "outlets/tip_context.h"
 
+#include <omp.h>
+
 #include <algorithm>
 
 #include "core/components.h"
@@ -15,6 +17,8 @@ TipContext make_tip_context(const TriMesh& mesh, const Topology& topo, int threa
   c.curv = compute_curvatures(mesh, topo, threads);
   c.icc = compute_icc(mesh, c.curv);
   c.face_normal.resize(mesh.triangles.size());
+  const int nth = threads > 0 ? threads : omp_get_max_threads();
+#pragma omp parallel for schedule(static) num_threads(nth)
   for (int32_t t = 0; t < mesh.num_triangles(); ++t) {
     const Vec3 n = triangle_normal2(mesh, t);
     const double l = n.norm();
@@ -22,6 +26,7 @@ TipContext make_tip_context(const TriMesh& mesh, const Topology& topo, int threa
   }
   if (smooth_cut_normals) {
     c.cut_face_normal.resize(mesh.triangles.size());
+#pragma omp parallel for schedule(static) num_threads(nth)
     for (int32_t t = 0; t < mesh.num_triangles(); ++t) {
       const Tri& f = mesh.triangles[t];
       const Vec3 s = c.curv.normals[f[0]] + c.curv.normals[f[1]] + c.curv.normals[f[2]];
@@ -42,7 +47,20 @@ TipContext make_tip_context(const TriMesh& mesh, const Topology& topo, int threa
     c.component_min_side.push_back(b.size().minCoeff());
     c.component_diagonal.push_back(b.diagonal());
   }
-  c.edge = median_edge_length(mesh);
+  // Median edge length from a deterministic sample of at most ~100k triangles.
+  {
+    const int32_t nt = mesh.num_triangles();
+    const int32_t stride = std::max<int32_t>(1, nt / 100000);
+    std::vector<double> len;
+    len.reserve(3 * (nt / stride + 1));
+    for (int32_t t = 0; t < nt; t += stride) {
+      const Tri& f = mesh.triangles[t];
+      for (int k = 0; k < 3; ++k) len.push_back((mesh.points[f[k]] - mesh.points[f[(k + 1) % 3]]).norm());
+    }
+    auto mid = len.begin() + len.size() / 2;
+    std::nth_element(len.begin(), mid, len.end());
+    c.edge = len.empty() ? 0.0 : *mid;
+  }
   return c;
 }
 

@@ -21,7 +21,7 @@ struct TipContext {
   std::vector<int32_t> vertex_component;    ///< component id per vertex (-1 unused)
   std::vector<double> component_min_side;   ///< smallest bounding-box side per component
   std::vector<double> component_diagonal;   ///< bounding-box diagonal per component
-  double edge = 0;                          ///< median edge length
+  double edge = 0;                          ///< median edge length (of a sample of ≤ 100k triangles)
 };
 
 /// Computes curvatures (parallel, `threads` 0 = all), ICCs, face normals and component

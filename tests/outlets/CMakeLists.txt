@@ -7,3 +7,8 @@ if(TARGET arbor::workflows AND TARGET arbor::surface AND EXISTS "${ARBOR_SOURCE_
   list(APPEND outlets_test_libs arbor::workflows arbor::surface)
 endif()
 arbor_add_test_runner(outlets_tests SOURCES ${outlets_test_sources} LIBS ${outlets_test_libs})
+# Speed and memory figures (run by hand; not part of the test suite).
+if(TARGET arbor::workflows AND TARGET arbor::surface AND EXISTS "${ARBOR_SOURCE_ROOT}/workflows/phantom.h")
+  add_executable(outlets_speed outlets_speed.cpp)
+  target_link_libraries(outlets_speed PRIVATE arbor::outlets arbor::workflows arbor::surface)
+endif()

@@ -146,6 +146,11 @@ TEST(FindOutlets, ShuffledInputGivesTheSameTips) {
     const TriMesh s = shuffled(m, 7);
     const OutletResult b = run(s);
     expect_same_tips(a, b, 1e-9);
+    // with the canonical order the figures are even bit-identical
+    for (size_t i = 0; i < a.tips.size() && i < b.tips.size(); ++i) {
+      EXPECT_EQ(a.tips[i].center, b.tips[i].center);
+      EXPECT_EQ(a.tips[i].normal, b.tips[i].normal);
+    }
     // the same triangles, in the shuffled numbering
     for (size_t i = 0; i < a.tips.size() && i < b.tips.size(); ++i) {
       std::vector<Vec3> ca, cb;
