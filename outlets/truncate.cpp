@@ -150,7 +150,7 @@ class Truncator {
   }
 
   bool find_loop(int32_t k, const CutPlane& cut, std::string& why);
-  bool flood(int32_t k, std::string& why);
+  bool flood(int32_t k, double radius, std::string& why);
   bool shape_rim(int32_t k, std::string& why);
   bool shape_rim_once(int32_t k, bool allow_moves, std::string& why);
   void merge_short_rim_edges(int32_t k);
@@ -293,7 +293,7 @@ bool Truncator::find_loop(int32_t k, const CutPlane& cut, std::string& why) {
   return true;
 }
 
-bool Truncator::flood(int32_t k, std::string& why) {
+bool Truncator::flood(int32_t k, double radius, std::string& why) {
   const int32_t sr = 2 * k, sk = 2 * k + 1;  // stamps of the removed and kept floods
   qr_.clear();
   qk_.clear();
@@ -325,9 +325,21 @@ bool Truncator::flood(int32_t k, std::string& why) {
       if (const int code = visit(he_face(o), sa)) return fail(code);
     }
   }
+  // A tip is at most a hemisphere-capped tube of max_tip_length radii: its area bounds
+  // the removed part (and the cost of a plane that would cut off a whole branch).
+  const double max_area = (2.0 + 2.0 * p_.max_tip_length) * M_PI * radius * radius;
+  double area = 0.0;
   size_t hr = 0, hk = 0;
   for (;;) {
     if (hr == qr_.size()) break;
+    if (p_.max_tip_length > 0.0 && area > max_area) {
+      std::ostringstream os;
+      os << "the part beyond the plane is larger than a tip (area above " << max_area
+         << ", a tube of " << p_.max_tip_length << " radii: a junction or a whole branch?)";
+      why = os.str();
+      return false;
+    }
+    area += triangle_area(m_, qr_[hr]);
     if (hk == qk_.size()) {
       why = "the part beyond the plane is larger than the part kept (normal pointing the wrong way?)";
       return false;
@@ -760,7 +772,7 @@ CutResult Truncator::run(const std::vector<CutPlane>& cuts_in) {
     if (!status[k]) continue;
     c_ = cuts[k].point, n_ = cuts[k].normal;
     std::string why;
-    if (!flood(k, why) || !shape_rim(k, why)) {
+    if (!flood(k, cuts[k].radius, why) || !shape_rim(k, why)) {
       reasons[k] = why;
       status[k] = 0;
       continue;

@@ -47,6 +47,9 @@ struct TruncateParams {
   double min_rim_edge = 0.35;
   /// The loop must encircle `point` and pass within this many radii of it.
   double loop_radius_factor = 2.0;
+  /// The removed part may be at most as large (in area) as a hemisphere-capped tube of
+  /// this many radii; a larger one holds a junction or a whole branch (0 = no bound).
+  double max_tip_length = 8.0;
   /// Tracing of a candidate loop stops beyond this many radii from `point`.
   double trace_radius_factor = 3.0;
 };
@@ -68,9 +71,10 @@ struct TruncateParams {
 ///
 /// A cut is rejected (with a reason in `rejected`, the others still made) when: no loop
 /// encircling the point is found; its loop shares triangles or vertices with the loop of
-/// an earlier cut; the part beyond the plane contains another cut's loop or is larger
-/// than the part kept (the normal points the wrong way, or the plane cuts the trunk); the
-/// rim would touch itself or not be a simple polygon.
+/// an earlier cut; the part beyond the plane contains another cut's loop, is larger than
+/// the part kept (the normal points the wrong way, or the plane cuts the trunk), or has
+/// more area than a tube of max_tip_length radii with a hemispherical end (a junction or a
+/// whole branch beyond the plane); the rim would touch itself or not be a simple polygon.
 ///
 /// Labels: input face_labels are carried (split triangles keep their label); without
 /// labels every triangle of the result gets 1 (wall).

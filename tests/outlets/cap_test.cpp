@@ -336,6 +336,39 @@ void check_phantom(const PhantomTree& tree, const char* name) {
 
 TEST(TruncateAndCapPhantom, YBifurcationThreeCuts) { check_phantom(make_y_bifurcation(1.0, 35.0), "Y"); }
 
+TEST(TruncateAndCapPhantom, CutBelowAJunctionIsRejected) {
+  // A tree with two generations: a plane across a first-generation branch, facing its
+  // junction, would cut off a subtree (two branches), not a tip.
+  PhantomParams pp;
+  pp.generations = 2;
+  const PhantomTree tree = make_phantom_tree(pp);
+  int32_t seg = -1;
+  for (size_t s = 0; s < tree.segments.size(); ++s)
+    if (tree.segments[s].parent == 0) {
+      seg = static_cast<int32_t>(s);
+      break;
+    }
+  ASSERT_GE(seg, 0);
+  int children = 0;
+  for (const PhantomSegment& s : tree.segments) children += s.parent == seg;
+  ASSERT_EQ(children, 2);
+  const PhantomSegment& s1 = tree.segments[seg];
+  const Vec3 a = s1.axis.front(), b = s1.axis.back();
+  const double r1 = 0.5 * (s1.radius_start + s1.radius_end);
+  const ImageGeometry g = phantom_geometry(tree, tree.segments.back().radius_end / 6.0);
+  const TriMesh surf = extract_isosurface(signed_distance_field(tree, g), 0.0);
+  const CutPlane cut{a + 0.4 * (b - a), (b - a).normalized(), r1};
+  const CutResult r = truncate_surface(surf, build_topology(surf), {cut});
+  EXPECT_TRUE(r.rims.empty());
+  ASSERT_EQ(r.rejected.size(), 1u);
+  EXPECT_NE(r.rejected[0].find("larger than a tip"), std::string::npos) << r.rejected[0];
+  // The same plane facing the other way keeps the subtree and would remove the rest: also
+  // rejected (the removed side is the larger one).
+  const CutResult q = truncate_surface(surf, build_topology(surf), {CutPlane{cut.point, -cut.normal, r1}});
+  ASSERT_EQ(q.rejected.size(), 1u);
+  EXPECT_NE(q.rejected[0].find("larger than"), std::string::npos) << q.rejected[0];
+}
+
 TEST(TruncateAndCapPhantom, IdsStableUnderReordering) {
   const PhantomTree tree = make_y_bifurcation(1.0, 35.0);
   const ImageGeometry g = phantom_geometry(tree, 1.0 / 8.0);
