@@ -1,19 +1,17 @@
-# arbor::workflows: phantom generator, YAML workflows, stage runner; arbormesh executable.
-set(ARBOR_WORKFLOW_SOURCES)
-if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/phantom.cpp")
-  list(APPEND ARBOR_WORKFLOW_SOURCES phantom.cpp)
-endif()
-add_library(arbor_workflows STATIC ${ARBOR_WORKFLOW_SOURCES} version.cpp)
+# arbor::workflows: phantom generator, stage functions, YAML workflows and the runner;
+# the arbormesh executable (a thin CLI over the same config structs).
+find_package(CLI11 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+add_library(arbor_workflows STATIC config.cpp phantom.cpp runner.cpp stages.cpp version.cpp)
 add_library(arbor::workflows ALIAS arbor_workflows)
-target_link_libraries(arbor_workflows PUBLIC arbor::core nlohmann_json::nlohmann_json)
+target_link_libraries(arbor_workflows
+  PUBLIC arbor::core arbor::segmentation arbor::surface arbor::outlets arbor::outlets_capping
+         arbor::volume nlohmann_json::nlohmann_json
+  PRIVATE yaml-cpp OpenMP::OpenMP_CXX)
 target_compile_definitions(arbor_workflows PRIVATE ARBOR_VERSION="${PROJECT_VERSION}")
+target_compile_options(arbor_workflows PRIVATE -Wall -Wextra)
 
 add_executable(arbormesh main.cpp)
-target_link_libraries(arbormesh PRIVATE arbor::workflows)
-foreach(lib segmentation surface outlets volume)
-  if(TARGET arbor::${lib})
-    target_link_libraries(arbormesh PRIVATE arbor::${lib})
-  endif()
-endforeach()
+target_link_libraries(arbormesh PRIVATE arbor::workflows CLI11::CLI11)
 # The executable sits at the top of the build tree: build/arbormesh.
 set_target_properties(arbormesh PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

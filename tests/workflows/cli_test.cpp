@@ -1,0 +1,169 @@
+// End-to-end tests of the arbormesh executable: exit codes, one-line errors, no partial
+// outputs, and the demo on the built-in phantom.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <array>
+#include <unistd.h>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "core/mesh_check.h"
+#include "segmentation/image_io.h"
+#include "surface/mesh_io.h"
+
+namespace fs = std::filesystem;
+using namespace arbor;
+
+namespace {
+
+struct CliRun {
+  int status = -1;
+  std::string err;  // stderr
+};
+
+// Runs arbormesh with `args`, capturing stderr.
+CliRun run(const std::string& args) {
+  const fs::path errf = fs::path(ARBOR_TEST_TMP) / ("stderr-" + std::to_string(::getpid()) + ".txt");
+  const std::string cmd = std::string(ARBORMESH_EXE) + " " + args + " 2> " + errf.string() + " > /dev/null";
+  const int rc = std::system(cmd.c_str());
+  CliRun r;
+  r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  std::ifstream in(errf);
+  r.err.assign(std::istreambuf_iterator<char>(in), {});
+  return r;
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::path(ARBOR_TEST_TMP) / "cli" / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// Lines of stderr that are errors (progress lines may precede them).
+int count_error_lines(const std::string& s) {
+  int n = 0;
+  for (size_t p = s.find("arbormesh: error: "); p != std::string::npos; p = s.find("arbormesh: error: ", p + 1)) ++n;
+  return n;
+}
+
+// No file left under the folder other than `allowed` (temporary names included).
+std::vector<std::string> files_in(const fs::path& d) {
+  std::vector<std::string> v;
+  for (auto& e : fs::directory_iterator(d)) v.push_back(e.path().filename().string());
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+}  // namespace
+
+TEST(Cli, VersionAndHelp) {
+  EXPECT_EQ(run("--version").status, 0);
+  EXPECT_EQ(run("segment --help").status, 0);
+  EXPECT_EQ(run("").status, 2);                 // a command is required
+  const CliRun r = run("frobnicate");
+  EXPECT_EQ(r.status, 2);
+}
+
+TEST(Cli, MissingInputIsExit2WithOneLine) {
+  const fs::path d = scratch("missing");
+  const CliRun r = run("segment " + (d / "nope.nii.gz").string() + " -o " + (d / "m.nii.gz").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(count_error_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("nope.nii.gz"), std::string::npos) << r.err;
+  EXPECT_TRUE(files_in(d).empty());
+}
+
+TEST(Cli, UnsupportedExtensionIsExit2) {
+  const fs::path d = scratch("ext");
+  std::ofstream(d / "image.xyz") << "not an image";
+  const CliRun r = run("segment " + (d / "image.xyz").string() + " -o " + (d / "m.nii.gz").string());
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("image.xyz"), std::string::npos) << r.err;
+  EXPECT_EQ(files_in(d), std::vector<std::string>{"image.xyz"});
+}
+
+TEST(Cli, PhantomSegmentSurfaceChain) {
+  const fs::path d = scratch("chain");
+  const std::string img = (d / "ph.nii.gz").string(), mask = (d / "mask.nii.gz").string(),
+                    surf = (d / "surf.vtp").string(), truth = (d / "truth.json").string();
+  ASSERT_EQ(run("phantom -o " + img + " --truth " + truth + " --generations 1 --seed 3").status, 0);
+  std::ifstream tin(truth);
+  const auto tj = nlohmann::json::parse(tin);
+  EXPECT_EQ(tj["tips"].size(), 3u);
+  const CliRun s = run("segment " + img + " -o " + mask);
+  ASSERT_EQ(s.status, 0) << s.err;
+  const CliRun f = run("surface " + mask + " -o " + surf + " --smoothing-iterations 10");
+  ASSERT_EQ(f.status, 0) << f.err;
+  const TriMesh m = read_surface(surf);
+  const MeshReport rep = check_mesh(m, surf);
+  EXPECT_TRUE(rep.closed);
+  EXPECT_TRUE(rep.outward);
+  EXPECT_EQ(rep.components, 1);
+  EXPECT_EQ(rep.euler, 2);
+  // Quiet runs print nothing.
+  EXPECT_EQ(run("--quiet surface " + mask + " -o " + (d / "s2.vtp").string()).err, "");
+}
+
+TEST(Cli, AllZeroMaskIsExit3AndLeavesNoOutput) {
+  const fs::path d = scratch("zero");
+  MaskImage z;
+  z.geometry.size = {8, 8, 8};
+  z.voxels.assign(512, 0);
+  write_mask(z, (d / "zero.nii.gz").string());
+  const CliRun r = run("surface " + (d / "zero.nii.gz").string() + " -o " + (d / "s.vtp").string());
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_EQ(count_error_lines(r.err), 1) << r.err;
+  EXPECT_EQ(files_in(d), std::vector<std::string>{"zero.nii.gz"});
+}
+
+TEST(Cli, SeedOutsideImageIsExit2) {
+  const fs::path d = scratch("seed");
+  const std::string img = (d / "ph.nii.gz").string();
+  ASSERT_EQ(run("--quiet phantom -o " + img + " --generations 1").status, 0);
+  const CliRun r = run("segment " + img + " -o " + (d / "m.nii.gz").string() + " --seed 1e4,0,0");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("seed"), std::string::npos) << r.err;
+  EXPECT_EQ(files_in(d), std::vector<std::string>{"ph.nii.gz"});
+  EXPECT_EQ(run("segment " + img + " -o " + (d / "m.nii.gz").string() + " --seed 1,2").status, 2);
+}
+
+TEST(Cli, OutputMayNotOverwriteInput) {
+  const fs::path d = scratch("overwrite");
+  const std::string img = (d / "ph.nii.gz").string();
+  ASSERT_EQ(run("--quiet phantom -o " + img + " --generations 1").status, 0);
+  const auto size = fs::file_size(img);
+  EXPECT_EQ(run("segment " + img + " -o " + img).status, 2);
+  EXPECT_EQ(fs::file_size(img), size);
+}
+
+TEST(Cli, DemoProducesMaskAndClosedSmoothedSurface) {
+  const fs::path d = scratch("demo");
+  const CliRun r = run("demo " + d.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* f : {"phantom.nii.gz", "phantom-truth.json", "demo.yaml", "mask.nii.gz", "surface.vtp",
+                        "capped.vtp", "outlets.json", "mesh.vtu", "mesh.msh", "mesh-complete/mesh-complete.exterior.vtp",
+                        "mesh-quality.json", "report.json"})
+    EXPECT_TRUE(fs::exists(d / f)) << f;
+  const TriMesh m = read_surface((d / "surface.vtp").string());
+  const MeshReport rep = check_mesh(m, "demo surface");
+  EXPECT_TRUE(rep.closed && rep.outward);
+  EXPECT_EQ(rep.components, 1);
+  // The smoothed surface encloses the phantom's volume (its truth file says how much).
+  std::ifstream tin(d / "phantom-truth.json");
+  const auto truth = nlohmann::json::parse(tin);
+  EXPECT_NEAR(rep.volume / truth["volume_mm3"].get<double>(), 1.0, 0.05);
+  // Every tip of the phantom became one outlet of the capped surface.
+  const TriMesh capped = read_surface((d / "capped.vtp").string());
+  EXPECT_TRUE(check_mesh(capped, "capped").closed);
+  EXPECT_EQ(*std::max_element(capped.face_labels.begin(), capped.face_labels.end()),
+            static_cast<int32_t>(truth["tips"].size()) + 1);
+  // One line per stage start and end on stderr.
+  EXPECT_NE(r.err.find("segment"), std::string::npos);
+  EXPECT_NE(r.err.find("surface"), std::string::npos);
+}

@@ -1,0 +1,167 @@
+// The YAML workflow runner end to end on phantoms.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+
+#include "core/errors.h"
+#include "core/mesh_check.h"
+#include "segmentation/image_io.h"
+#include "surface/mesh_io.h"
+#include "workflows/config.h"
+#include "workflows/phantom.h"
+#include "workflows/runner.h"
+
+namespace fs = std::filesystem;
+using namespace arbor;
+using nlohmann::json;
+
+namespace {
+
+fs::path fresh(const std::string& name) {
+  const fs::path d = fs::path(ARBOR_TEST_TMP) / "workflow" / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// A small noisy grayscale Y phantom and its truth.
+PhantomTree write_phantom(const fs::path& image) {
+  PhantomParams p;
+  p.generations = 1;
+  p.seed = 7;
+  const PhantomTree tree = make_phantom_tree(p);
+  write_image(rasterize_gray(tree, phantom_geometry(tree, p.spacing), p), image.string());
+  return tree;
+}
+
+json load(const fs::path& yaml, const std::string& text, const std::vector<std::string>& sets = {}) {
+  std::ofstream(yaml) << text;
+  return load_workflow(yaml.string(), sets);
+}
+
+}  // namespace
+
+TEST(Workflow, NoisyImageToLabelledVolumeMesh) {
+  const fs::path d = fresh("e2e");
+  const PhantomTree tree = write_phantom(d / "scan.nii.gz");
+  const json cfg = load(d / "case.yaml",
+                        "input: scan.nii.gz\n"
+                        "output_dir: out\n"
+                        "segmentation: {lower: 200}\n"
+                        "surface: {smoothing: {iterations: 10}}\n"
+                        "volume: {edge_length: 0.5}\n");
+  EXPECT_EQ(cfg["output_dir"], (d / "out").string());
+  const json rep = run_workflow(cfg);
+  EXPECT_EQ(rep["status"], "done");
+  for (const char* f : {"mask.nii.gz", "surface.vtp", "capped.vtp", "outlets.json", "mesh.vtu", "mesh.msh",
+                        "mesh-complete/mesh-complete.mesh.vtu", "mesh-quality.json", "report.json"})
+    EXPECT_TRUE(fs::exists(d / "out" / f)) << f;
+  // One outlet per phantom tip, each at a true tip: centre within 1.5 r of the tip's axis
+  // segment between its base and its end, normal within 30° of its axis.
+  std::ifstream oin(d / "out" / "outlets.json");
+  const json outlets = json::parse(oin);
+  ASSERT_EQ(outlets["outlets"].size(), tree.tips.size());
+  std::vector<int> matched(tree.tips.size(), 0);
+  for (const auto& o : outlets["outlets"]) {
+    const Eigen::Vector3d c(o["center"][0], o["center"][1], o["center"][2]);
+    const Eigen::Vector3d n(o["normal"][0], o["normal"][1], o["normal"][2]);
+    for (size_t k = 0; k < tree.tips.size(); ++k) {
+      const PhantomTip& t = tree.tips[k];
+      const double along = (c - t.base).dot(t.axis), len = (t.end - t.base).dot(t.axis);
+      const double off = ((c - t.base) - along * t.axis).norm();
+      if (along > 0 && along < len && off < 0.5 * t.radius && n.dot(t.axis) > std::cos(30.0 * M_PI / 180)) ++matched[k];
+    }
+  }
+  for (size_t k = 0; k < tree.tips.size(); ++k) EXPECT_EQ(matched[k], 1) << "tip " << k;
+  // The volume mesh: every boundary id present, volume equal to the capped surface's.
+  std::ifstream qin(d / "out" / "mesh-quality.json");
+  const json q = json::parse(qin);
+  EXPECT_EQ(q["surfaces"].size(), tree.tips.size() + 1);
+  EXPECT_LT(std::abs(q["volume_relative_difference"].get<double>()), 1e-6);
+  EXPECT_GT(q["min_dihedral_deg"].get<double>(), 1.0);
+  // A coarse interior (0.5 mm) against the finer kept surface: held at the 99th percentile.
+  EXPECT_LT(q["radius_edge"]["p99"].get<double>(), 2.0);
+  for (const char* s : {"segmentation", "surface", "outlets", "volume"}) {
+    ASSERT_TRUE(rep["stages"].contains(s)) << s;
+    EXPECT_GT(rep["stages"][s]["seconds"].get<double>(), 0.0) << s;
+    EXPECT_GT(rep["stages"][s]["peak_rss_bytes"].get<int64_t>(), 0) << s;
+  }
+  // The surface encloses the phantom's volume.
+  const TriMesh m = read_surface((d / "out" / "surface.vtp").string());
+  const MeshReport r = check_mesh(m, "surface");
+  EXPECT_TRUE(r.closed && r.outward);
+  // The blur of the CT-like image moves the half-maximum contour of a tube of radius R
+  // inwards by about σ²/(2R) (σ = 0.3 mm, R ≈ 1.6 mm: −3.5 % of the volume); the surface
+  // is held to 5 % of the analytic volume.
+  const double truth = phantom_volume(tree, 0.05);
+  EXPECT_NEAR(r.volume / truth, 1.0, 0.05);
+  std::ifstream in(d / "out" / "report.json");
+  const json saved = json::parse(in);
+  EXPECT_EQ(saved["config"]["segmentation"]["lower"], 200.0);
+  EXPECT_EQ(saved["arbormesh_version"].get<std::string>().empty(), false);
+}
+
+TEST(Workflow, UnchangedStagesAreSkippedAndForceReruns) {
+  const fs::path d = fresh("rerun");
+  write_phantom(d / "scan.nii.gz");
+  const std::string text =
+      "input: scan.nii.gz\nsegmentation: {lower: 200}\nsurface: {smoothing: {iterations: 2}}\noutlets: {enabled: false}\n";
+  const json cfg = load(d / "w.yaml", text);
+  run_workflow(cfg);
+  const auto t0 = fs::last_write_time(d / "w-out" / "surface.vtp");
+  const json again = run_workflow(cfg);
+  EXPECT_TRUE(again["stages"]["segmentation"]["skipped"].get<bool>());
+  EXPECT_TRUE(again["stages"]["surface"]["skipped"].get<bool>());
+  EXPECT_EQ(fs::last_write_time(d / "w-out" / "surface.vtp"), t0);
+  // A changed setting re-runs only the stages from there on.
+  const json changed = run_workflow(load(d / "w.yaml", text, {"surface.smoothing.iterations=3"}));
+  EXPECT_TRUE(changed["stages"]["segmentation"]["skipped"].get<bool>());
+  EXPECT_FALSE(changed["stages"]["surface"]["skipped"].get<bool>());
+  RunOptions force;
+  force.force = true;
+  const json forced = run_workflow(cfg, force);
+  EXPECT_FALSE(forced["stages"]["segmentation"]["skipped"].get<bool>());
+}
+
+TEST(Workflow, FailingStageIsNamedAndEarlierOutputsKept) {
+  const fs::path d = fresh("fail");
+  write_phantom(d / "scan.nii.gz");
+  // A threshold above every voxel selects nothing: the segmentation stage fails.
+  const json cfg = load(d / "w.yaml", "input: scan.nii.gz\nsegmentation: {lower: 1e6}\n");
+  try {
+    run_workflow(cfg);
+    FAIL() << "no error";
+  } catch (const StageError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("stage segmentation: ", 0), 0u) << e.what();
+  }
+  std::ifstream in(d / "w-out" / "report.json");
+  const json rep = json::parse(in);
+  EXPECT_EQ(rep["status"], "failed");
+  EXPECT_EQ(rep["failed_stage"], "segmentation");
+  EXPECT_FALSE(fs::exists(d / "w-out" / "mask.nii.gz"));
+  // Only the report: no partial or temporary file.
+  int n = 0;
+  for (auto& e : fs::directory_iterator(d / "w-out")) ++n, (void)e;
+  EXPECT_EQ(n, 1);
+}
+
+TEST(Workflow, StartsFromASurfaceFile) {
+  const fs::path d = fresh("from-surface");
+  const PhantomTree tree = write_phantom(d / "scan.nii.gz");
+  // Make a surface through the runner once, then start a second workflow from it.
+  run_workflow(load(d / "a.yaml", "input: scan.nii.gz\nsegmentation: {lower: 200}\noutlets: {enabled: false}\n"));
+  fs::copy(d / "a-out" / "surface.vtp", d / "model.vtp");
+  const json rep = run_workflow(load(d / "b.yaml", "surface: {input: model.vtp}\nvolume: {enabled: false}\n"));
+  EXPECT_FALSE(rep["stages"].contains("segmentation"));
+  EXPECT_FALSE(rep["stages"].contains("surface"));
+  EXPECT_EQ(rep["status"], "done");
+  EXPECT_EQ(rep["stages"]["outlets"]["outlets"].get<size_t>(), tree.tips.size());
+  const TriMesh capped = read_surface((d / "b-out" / "capped.vtp").string());
+  EXPECT_TRUE(check_mesh(capped, "capped").closed);
+  EXPECT_EQ(*std::max_element(capped.face_labels.begin(), capped.face_labels.end()),
+            static_cast<int32_t>(tree.tips.size()) + 1);
+  EXPECT_FALSE(fs::exists(d / "b-out" / "mesh.vtu"));
+}

@@ -1,0 +1,233 @@
+#include "workflows/stages.h"
+
+#include <filesystem>
+
+#include "core/atomic_file.h"
+#include "core/errors.h"
+#include "core/geometry.h"
+#include "core/log.h"
+#include "core/mesh_check.h"
+#include "core/select.h"
+#include "segmentation/image_io.h"
+#include "outlets/cap.h"
+#include "outlets/find_outlets.h"
+#include "surface/mesh_io.h"
+#include "volume/quality.h"
+#include "volume/write_gmsh.h"
+#include "volume/write_simvascular.h"
+#include "volume/write_vtu.h"
+
+namespace fs = std::filesystem;
+
+namespace arbor {
+
+void check_in_out(const std::string& input, const std::string& output, const std::string& option) {
+  std::error_code ec;
+  if (!fs::exists(input, ec)) throw IoError(input + ": no such file or folder");
+  if (output.empty()) throw InvalidInput(option + ": an output path is required");
+  if (fs::exists(output, ec) && fs::equivalent(input, output, ec))
+    throw InvalidInput(output + ": the output would overwrite the input (" + option + ")");
+}
+
+nlohmann::json run_segment(const SegmentConfig& cfg) {
+  check_in_out(cfg.input, cfg.output, "-o");
+  StageLog log("segment " + cfg.input);
+  const GrayImage image = read_image(cfg.input, cfg.series_uid);
+  const SegmentResult r = segment(image, cfg.params);
+  write_mask(r.mask, cfg.output);
+  const double seconds = log.finish(std::to_string(r.voxels) + " voxels in [" +
+                                    std::to_string(r.lower) + ", " + std::to_string(r.upper) +
+                                    "]" + (r.otsu ? " (Otsu)" : ""));
+  return {{"voxels", r.voxels},
+          {"lower", r.lower},
+          {"upper", r.upper},
+          {"otsu", r.otsu},
+          {"image_size", image.geometry.size},
+          {"output", cfg.output},
+          {"seconds", seconds}};
+}
+
+nlohmann::json run_surface(const SurfaceConfig& cfg) {
+  check_in_out(cfg.input, cfg.output, "-o");
+  StageLog log("surface " + cfg.input);
+  const MaskImage mask = read_mask(cfg.input);
+  Stopwatch clock;
+  TriMesh mesh = extract_surface(mask, cfg.extract);
+  const double t_extract = clock.seconds();
+  clock.restart();
+  const MeshReport before = check_mesh(mesh, "marching cubes of " + cfg.input);
+  smooth_surface(mesh, cfg.smooth);
+  const double t_smooth = clock.seconds();
+  const MeshReport after = check_mesh(mesh, "smoothed surface of " + cfg.input);
+  if (!after.closed || after.components != 1 || !after.outward)
+    throw StageError("surface " + cfg.input + ": extracted surface is not one closed outward component");
+  write_surface(mesh, cfg.output);
+  const double seconds = log.finish(std::to_string(after.triangles) + " triangles, volume " +
+                                    std::to_string(after.volume) + " mm3");
+  return {{"triangles", after.triangles},
+          {"vertices", after.vertices},
+          {"volume_mm3", after.volume},
+          {"volume_before_smoothing_mm3", before.volume},
+          {"area_mm2", after.area},
+          {"seconds_extract", t_extract},
+          {"seconds_smooth", t_smooth},
+          {"output", cfg.output},
+          {"seconds", seconds}};
+}
+
+nlohmann::json run_phantom(const PhantomConfig& cfg) {
+  StageLog log("phantom");
+  const PhantomTree tree = make_phantom_tree(cfg.params);
+  const ImageGeometry geo = phantom_geometry(tree, cfg.params.spacing);
+  nlohmann::json out = {{"tips", tree.tips.size()}, {"image_size", geo.size}};
+  if (!cfg.output.empty()) {
+    if (cfg.binary)
+      write_mask(rasterize_mask(tree, geo), cfg.output);
+    else
+      write_image(rasterize_gray(tree, geo, cfg.params), cfg.output);
+    out["image"] = cfg.output;
+  }
+  if (!cfg.dicom_dir.empty()) {
+    write_dicom_series(rasterize_gray(tree, geo, cfg.params), cfg.dicom_dir);
+    out["dicom"] = cfg.dicom_dir;
+  }
+  if (!cfg.truth.empty()) {
+    write_text_file(cfg.truth, phantom_truth_json(tree).dump(2) + "\n");
+    out["truth"] = cfg.truth;
+  }
+  if (!cfg.surface.empty()) {
+    // Finer than the image so the surface is close to the analytic one.
+    const ImageGeometry fine = phantom_geometry(tree, 0.5 * cfg.params.spacing);
+    TriMesh mesh = extract_isosurface(signed_distance_field(tree, fine), 0.0);
+    write_surface(mesh, cfg.surface);
+    out["surface"] = cfg.surface;
+    out["surface_triangles"] = mesh.num_triangles();
+  }
+  out["seconds"] = log.finish(std::to_string(tree.tips.size()) + " tips, " +
+                              std::to_string(geo.size[0]) + "x" + std::to_string(geo.size[1]) +
+                              "x" + std::to_string(geo.size[2]) + " voxels");
+  return out;
+}
+
+namespace {
+
+nlohmann::json vec_json(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+}  // namespace
+
+nlohmann::json run_outlets(const OutletsConfig& cfg) {
+  if (!cfg.tips_only) check_in_out(cfg.input, cfg.output, "-o");
+  if (!cfg.report.empty()) check_in_out(cfg.input, cfg.report, "--report");
+  if (cfg.tips_only && !fs::exists(cfg.input)) throw IoError(cfg.input + ": no such file or folder");
+  StageLog log(std::string(cfg.tips_only ? "outlets (tips only) " : "outlets ") + cfg.input);
+  Stopwatch total;
+  const TriMesh mesh = read_surface(cfg.input);
+  const Topology topo = require_closed_manifold(mesh, cfg.input);
+  const OutletResult found = find_outlets(mesh, topo, cfg.params);
+  for (const auto& w : found.warnings) log_warning(cfg.input + ": " + w);
+
+  nlohmann::json report = {{"format", "arbormesh.outlets/1"},
+                           {"input", {{"path", cfg.input}, {"vertices", mesh.num_vertices()},
+                                      {"triangles", mesh.num_triangles()}}},
+                           {"wall_id", 1}};
+  nlohmann::json timings = {{"curvature", found.timings.curvature},
+                            {"seeds", found.timings.seeds},
+                            {"growth", found.timings.growth},
+                            {"planes", found.timings.planes}};
+  double min_plane_angle = 90.0;
+  for (const Tip& t : found.tips) min_plane_angle = std::min(min_plane_angle, t.min_angle_deg);
+  nlohmann::json outlets = nlohmann::json::array();
+  if (cfg.tips_only) {
+    // Tips are ordered by radius (largest first); the inlet is the largest or the nearest.
+    size_t inlet = 0;
+    if (cfg.inlet)
+      for (size_t i = 1; i < found.tips.size(); ++i)
+        if ((found.tips[i].center - *cfg.inlet).norm() < (found.tips[inlet].center - *cfg.inlet).norm()) inlet = i;
+    for (size_t i = 0; i < found.tips.size(); ++i) {
+      const Tip& t = found.tips[i];
+      outlets.push_back({{"id", static_cast<int>(i) + 2},
+                         {"role", i == inlet ? "inlet" : "outlet"},
+                         {"center", vec_json(t.center)},
+                         {"normal", vec_json(t.normal)},
+                         {"radius", t.radius},
+                         {"min_plane_surface_angle_deg", t.min_angle_deg}});
+    }
+    report["summary"] = {{"n_outlets", found.tips.size()}, {"min_plane_surface_angle_deg", min_plane_angle}};
+  } else {
+    std::vector<CutPlane> cuts;
+    for (const Tip& t : found.tips) cuts.push_back({t.center, t.normal, t.radius});
+    const CappedSurface capped = truncate_and_cap(mesh, topo, cuts, cfg.inlet);
+    for (const auto& r : capped.rejected) log_warning(cfg.input + ": " + r);
+    timings["truncation"] = capped.seconds_truncation;
+    timings["capping"] = capped.seconds_capping;
+    for (const OutletInfo& o : capped.outlets)
+      outlets.push_back({{"id", o.id},
+                         {"role", o.role},
+                         {"center", vec_json(o.center)},
+                         {"normal", vec_json(o.normal)},
+                         {"radius", o.radius},
+                         {"area", o.area},
+                         {"perimeter", o.perimeter}});
+    report["summary"] = {{"n_outlets", capped.outlets.size()},
+                         {"n_tips_found", found.tips.size()},
+                         {"rejected", capped.rejected},
+                         {"min_plane_surface_angle_deg", min_plane_angle},
+                         {"min_cap_triangle_angle_deg", capped.min_rim_angle_deg},
+                         {"min_triangle_angle_near_rims_deg", capped.min_triangle_angle_near_rims_deg}};
+    write_surface(capped.mesh, cfg.output);
+    if (!cfg.split_caps_dir.empty()) {
+      ensure_directory(cfg.split_caps_dir);
+      for (const OutletInfo& o : capped.outlets) {
+        std::vector<char> keep(capped.mesh.triangles.size());
+        for (size_t t = 0; t < keep.size(); ++t) keep[t] = capped.mesh.face_labels[t] == o.id;
+        write_surface(select_triangles(capped.mesh, keep),
+                      (fs::path(cfg.split_caps_dir) / ((o.role == "inlet" ? std::string("inlet_") : std::string("outlet_")) +
+                                                         std::to_string(o.id) + ".vtp")).string());
+      }
+    }
+  }
+  report["outlets"] = outlets;
+  timings["total"] = total.seconds();
+  report["timings_s"] = timings;
+  report["warnings"] = found.warnings;
+  if (!cfg.report.empty()) write_text_file(cfg.report, report.dump(2) + "\n");
+  log.finish(std::to_string(outlets.size()) + " outlets");
+  return report;
+}
+
+nlohmann::json run_volume(const VolumeConfig& cfg) {
+  check_in_out(cfg.input, cfg.output_dir, "-o");
+  ensure_directory(cfg.output_dir);
+  StageLog log("volume " + cfg.input);
+  const TriMesh surface = read_surface(cfg.input);
+  if (!surface.has_labels())
+    throw InvalidInput(cfg.input + ": the surface has no CellEntityIds (run `arbormesh outlets` first)");
+  const TetMesh tets = tetrahedralize_surface(surface, cfg.params);
+  const MeshQuality q = mesh_quality(tets, surface);
+  nlohmann::json out = quality_json(q);
+  const fs::path d(cfg.output_dir);
+  nlohmann::json files = nlohmann::json::array();
+  for (VolumeFormat f : cfg.formats) {
+    switch (f) {
+      case VolumeFormat::vtu:
+        write_vtu(tets, (d / "mesh.vtu").string());
+        files.push_back("mesh.vtu");
+        break;
+      case VolumeFormat::msh:
+        write_gmsh(tets, (d / "mesh.msh").string(), cfg.inlet_id);
+        files.push_back("mesh.msh");
+        break;
+      case VolumeFormat::simvascular:
+        write_simvascular(tets, (d / "mesh-complete").string(), cfg.inlet_id);
+        files.push_back("mesh-complete/");
+        break;
+    }
+  }
+  write_text_file((d / "mesh-quality.json").string(), out.dump(2) + "\n");
+  out["files"] = files;
+  out["seconds"] = log.finish(std::to_string(q.tets) + " tets, min dihedral " +
+                              std::to_string(q.min_dihedral_deg) + " deg");
+  return out;
+}
+
+}  // namespace arbor
