@@ -162,6 +162,7 @@ CappedSurface truncate_and_cap(const TriMesh& closed, const Topology& topo,
                                const std::vector<CutPlane>& cuts, std::optional<Vec3> inlet,
                                const CapParams& p) {
   CappedSurface res;
+  StageLog stage("truncation and capping");
   Stopwatch clock;
   CutResult cut = truncate_surface(closed, topo, cuts);
   res.seconds_truncation = clock.seconds();
@@ -239,6 +240,11 @@ CappedSurface truncate_and_cap(const TriMesh& closed, const Topology& topo,
     }
     throw StageError(near_outlet(where) + msg);
   }
+  for (const std::string& r : res.rejected) log_warning(r);
+  std::ostringstream os;
+  os << res.outlets.size() << " outlets, " << res.rejected.size() << " cuts rejected, min cap angle "
+     << res.min_rim_angle_deg << "°";
+  stage.finish(os.str());
   return res;
 }
 

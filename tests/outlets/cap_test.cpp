@@ -155,6 +155,12 @@ TEST(CapRims, BadInput) {
   EXPECT_THROW(cap_rims(cut.mesh, cut.rims, off, {2}), InvalidInput);
   std::vector<std::vector<int32_t>> bad_id = {{0, 1, cut.mesh.num_vertices()}};
   EXPECT_THROW(cap_rims(cut.mesh, bad_id, cuts, {2}), InvalidInput);
+  std::vector<CutPlane> zero = cuts;
+  zero[0].normal = Vec3::Zero();
+  EXPECT_THROW(cap_rims(cut.mesh, cut.rims, zero, {2}), InvalidInput);
+  CapParams q;
+  q.size_factor = 0.0;
+  EXPECT_THROW(cap_rims(cut.mesh, cut.rims, cuts, {2}, q), InvalidInput);
   CapParams p;
   p.min_angle_deg = 40.0;  // CGAL's refinement does not terminate beyond ~33°
   EXPECT_THROW(cap_rims(cut.mesh, cut.rims, cuts, {2}, p), InvalidInput);
