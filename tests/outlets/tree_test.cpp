@@ -97,6 +97,26 @@ TEST(TreeOutlets, TrifurcationHasFourTips) {
   EXPECT_EQ(match_tips(tree, raw, 0.2, 10.0).found, 4);
 }
 
+TEST(TreeOutlets, RootCutByTheImageBorderIsAFlatEndTip) {
+  set_verbosity(Verbosity::quiet);
+  PhantomParams p;
+  p.generations = 2;
+  p.cut_root_at_border = true;
+  const PhantomTree tree = make_phantom_tree(p);
+  ASSERT_TRUE(tree.border_cut);
+  ASSERT_EQ(tree.tips.size(), 5u);
+  const Surfaces s = surfaces_of(tree, 0.2);
+  expect_exact_tips(tree, s.iso, "border-cut tree isosurface");
+  expect_exact_tips(tree, s.smoothed, "border-cut tree smoothed");
+  // the flat end of the isosurface: the plane lies just inside the border face
+  const OutletResult res = outlets_of(s.iso);
+  const PhantomTip& root = tree.tips[0];
+  ASSERT_TRUE(root.is_root);
+  double best = 1e300;
+  for (const Tip& t : res.tips) best = std::min(best, (t.center - root.end).norm());
+  EXPECT_LT(best, 0.5 * root.radius);
+}
+
 TEST(TreeOutlets, PhantomTreeSensitivityAndPrecision) {
   set_verbosity(Verbosity::quiet);
   PhantomParams p;
