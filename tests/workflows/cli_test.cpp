@@ -154,10 +154,16 @@ TEST(Cli, DemoProducesMaskAndClosedSmoothedSurface) {
   const MeshReport rep = check_mesh(m, "demo surface");
   EXPECT_TRUE(rep.closed && rep.outward);
   EXPECT_EQ(rep.components, 1);
-  // The smoothed surface encloses the phantom's volume (its truth file says how much).
+  // The smoothed surface encloses the mask's volume within 3 %, and the phantom's analytic
+  // volume within 8 %: the image blur (σ = 0.3 mm) moves the half-maximum contour of the
+  // 1 mm end tubes inwards by about σ²/(2R), some 5 % of the tree's volume.
+  const MaskImage mask = read_mask((d / "mask.nii.gz").string());
+  int64_t voxels = 0;
+  for (uint8_t v : mask.voxels) voxels += v != 0;
+  EXPECT_NEAR(rep.volume / (voxels * mask.geometry.voxel_volume()), 1.0, 0.03);
   std::ifstream tin(d / "phantom-truth.json");
   const auto truth = nlohmann::json::parse(tin);
-  EXPECT_NEAR(rep.volume / truth["volume_mm3"].get<double>(), 1.0, 0.05);
+  EXPECT_NEAR(rep.volume / truth["volume_mm3"].get<double>(), 0.95, 0.03);
   // Every tip of the phantom became one outlet of the capped surface.
   const TriMesh capped = read_surface((d / "capped.vtp").string());
   EXPECT_TRUE(check_mesh(capped, "capped").closed);
