@@ -71,7 +71,8 @@ void cap_one(const std::vector<Vec3>& pts, const std::vector<int32_t>& rim, cons
   }
   for (size_t i = 0; i < nr; ++i) cdt.insert_constraint(vh[i], vh[(i + 1) % nr]);
   if (cdt.number_of_vertices() != nr)
-    throw StageError(where + ": the rim is not a simple polygon in its plane (its edges cross near " +
+    throw StageError(where +
+                     ": the rim is not a simple polygon in its plane (its edges cross near " +
                      fmt_point(pts[rim[0]]) + ")");
   const double h = p.size_factor * perim / static_cast<double>(nr);
   const double s = std::sin(p.min_angle_deg * M_PI / 180.0);
@@ -116,9 +117,11 @@ TriMesh cap_rims(const TriMesh& truncated, const std::vector<std::vector<int32_t
                        std::to_string(planes.size()) + " planes and " +
                        std::to_string(cap_labels.size()) + " labels (must be equal)");
   if (!(p.min_angle_deg > 0.0 && p.min_angle_deg <= 30.0))
-    throw InvalidInput("cap_rims: min_angle_deg must be in (0, 30], got " + std::to_string(p.min_angle_deg));
+    throw InvalidInput("cap_rims: min_angle_deg must be in (0, 30], got " +
+                       std::to_string(p.min_angle_deg));
   if (!(p.size_factor > 0.0))
-    throw InvalidInput("cap_rims: size_factor must be positive, got " + std::to_string(p.size_factor));
+    throw InvalidInput("cap_rims: size_factor must be positive, got " +
+                       std::to_string(p.size_factor));
   validate_mesh(truncated, "cap_rims");
   const double tol = 1e-9 * bounding_box(truncated).diagonal();
   TriMesh out = truncated;
@@ -130,7 +133,8 @@ TriMesh cap_rims(const TriMesh& truncated, const std::vector<std::vector<int32_t
     if (!n.allFinite() || n.norm() == 0.0) throw InvalidInput(where + ": the plane normal is zero");
     n.normalize();
     if (rim.size() < 3)
-      throw InvalidInput(where + ": a rim needs at least 3 vertices, got " + std::to_string(rim.size()));
+      throw InvalidInput(where + ": a rim needs at least 3 vertices, got " +
+                         std::to_string(rim.size()));
     for (int32_t v : rim) {
       if (v < 0 || v >= truncated.num_vertices())
         throw InvalidInput(where + ": rim vertex " + std::to_string(v) + " out of range");
@@ -206,7 +210,8 @@ CappedSurface truncate_and_cap(const TriMesh& closed, const Topology& topo,
       if ((o.center - x).norm() < bd) bd = (o.center - x).norm(), best = o.id;
     std::ostringstream os;
     os << "truncate_and_cap: ";
-    if (best >= 0) os << "outlet " << best << " (centre " << fmt_point(res.outlets[best - 2].center) << "): ";
+    if (best >= 0)
+      os << "outlet " << best << " (centre " << fmt_point(res.outlets[best - 2].center) << "): ";
     return os.str();
   };
   Topology t2;
@@ -242,8 +247,8 @@ CappedSurface truncate_and_cap(const TriMesh& closed, const Topology& topo,
   }
   for (const std::string& r : res.rejected) log_warning(r);
   std::ostringstream os;
-  os << res.outlets.size() << " outlets, " << res.rejected.size() << " cuts rejected, min cap angle "
-     << res.min_rim_angle_deg << "°";
+  os << res.outlets.size() << " outlets, " << res.rejected.size()
+     << " cuts rejected, min cap angle " << res.min_rim_angle_deg << "°";
   stage.finish(os.str());
   return res;
 }

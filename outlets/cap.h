@@ -48,7 +48,8 @@ struct CappedSurface {
   std::vector<OutletInfo> outlets;    ///< ordered by id
   std::vector<std::string> rejected;  ///< cuts not made (from truncate_surface)
   double min_rim_angle_deg = 0.0;     ///< smallest angle of the cap triangles
-  double min_triangle_angle_near_rims_deg = 0.0;  ///< smallest angle of wall triangles touching a rim
+  double min_triangle_angle_near_rims_deg =
+      0.0;  ///< smallest angle of wall triangles touching a rim
   double seconds_truncation = 0.0, seconds_capping = 0.0;
 };
 

@@ -26,7 +26,8 @@ std::vector<OutletInfo> order_and_label(TriMesh& capped, const std::vector<int32
   for (size_t k = 1; k < n; ++k)
     if (lut[k].first == lut[k - 1].first)
       throw InvalidInput(where + ": caps " + std::to_string(lut[k - 1].second) + " and " +
-                         std::to_string(lut[k].second) + " share label " + std::to_string(lut[k].first));
+                         std::to_string(lut[k].second) + " share label " +
+                         std::to_string(lut[k].first));
   std::vector<int32_t> cap_of(capped.triangles.size(), -1);
   std::vector<double> area(n, 0.0);
   std::vector<Vec3> moment(n, Vec3::Zero()), normal(n, Vec3::Zero());
@@ -61,7 +62,9 @@ std::vector<OutletInfo> order_and_label(TriMesh& capped, const std::vector<int32
       const Tri& f = capped.triangles[t];
       for (int i = 0; i < 3; ++i) edges.push_back({f[i], f[(i + 1) % 3], cap_of[t]});
     }
-    auto key = [](const E& e) { return std::make_tuple(e.k, std::min(e.a, e.b), std::max(e.a, e.b)); };
+    auto key = [](const E& e) {
+      return std::make_tuple(e.k, std::min(e.a, e.b), std::max(e.a, e.b));
+    };
     std::sort(edges.begin(), edges.end(), [&](const E& x, const E& y) { return key(x) < key(y); });
     for (size_t i = 0; i < edges.size();) {
       size_t j = i + 1;

@@ -12,12 +12,12 @@ namespace arbor {
 
 /// One capped outlet, as written to OUTLETS.json.
 struct OutletInfo {
-  int32_t id = 0;        ///< 2 … N+1 (wall is 1)
-  std::string role;      ///< "inlet" or "outlet"
-  Vec3 center;           ///< area-weighted centroid of the cap
-  Vec3 normal;           ///< outward unit normal of the cap
-  double radius = 0.0;   ///< sqrt(area / π)
-  double area = 0.0;     ///< cap area
+  int32_t id = 0;          ///< 2 … N+1 (wall is 1)
+  std::string role;        ///< "inlet" or "outlet"
+  Vec3 center;             ///< area-weighted centroid of the cap
+  Vec3 normal;             ///< outward unit normal of the cap
+  double radius = 0.0;     ///< sqrt(area / π)
+  double area = 0.0;       ///< cap area
   double perimeter = 0.0;  ///< length of the cap's border
 };
 

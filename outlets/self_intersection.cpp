@@ -46,8 +46,8 @@ bool build_sm(const TriMesh& mesh, const std::vector<int32_t>& faces, SM& sm, in
   const Tri& f = mesh.triangles[a];
   const Vec3 c = (mesh.points[f[0]] + mesh.points[f[1]] + mesh.points[f[2]]) / 3.0;
   std::ostringstream os;
-  os << what << ": triangles " << a << " and " << b << " intersect near (" << c.x() << ", "
-     << c.y() << ", " << c.z() << ")";
+  os << what << ": triangles " << a << " and " << b << " intersect near (" << c.x() << ", " << c.y()
+     << ", " << c.z() << ")";
   throw InvalidInput(os.str());
 }
 
@@ -114,7 +114,9 @@ void require_no_self_intersection_near(const TriMesh& mesh, const std::vector<ch
     }
   if (nf == 0) return;
   const double cell = std::max(2.0 * sum / nf, 1e-9 * all.diagonal());
-  auto cell_index = [&](double x, double o) { return static_cast<int64_t>(std::floor((x - o) / cell)); };
+  auto cell_index = [&](double x, double o) {
+    return static_cast<int64_t>(std::floor((x - o) / cell));
+  };
   auto key = [](int64_t i, int64_t j, int64_t k) { return (i << 42) ^ (j << 21) ^ k; };
   const double eps = 1e-9 * all.diagonal();
   std::vector<int64_t> cells;
@@ -122,9 +124,12 @@ void require_no_self_intersection_near(const TriMesh& mesh, const std::vector<ch
     if (!focus[t]) continue;
     Vec3 lo, hi;
     tbox(t, lo, hi);
-    for (int64_t k = cell_index(lo.z() - eps, all.min.z()); k <= cell_index(hi.z() + eps, all.min.z()); ++k)
-      for (int64_t j = cell_index(lo.y() - eps, all.min.y()); j <= cell_index(hi.y() + eps, all.min.y()); ++j)
-        for (int64_t i = cell_index(lo.x() - eps, all.min.x()); i <= cell_index(hi.x() + eps, all.min.x()); ++i)
+    for (int64_t k = cell_index(lo.z() - eps, all.min.z());
+         k <= cell_index(hi.z() + eps, all.min.z()); ++k)
+      for (int64_t j = cell_index(lo.y() - eps, all.min.y());
+           j <= cell_index(hi.y() + eps, all.min.y()); ++j)
+        for (int64_t i = cell_index(lo.x() - eps, all.min.x());
+             i <= cell_index(hi.x() + eps, all.min.x()); ++i)
           cells.push_back(key(i, j, k));
   }
   std::sort(cells.begin(), cells.end());

@@ -42,9 +42,9 @@ VertexGrid build_grid(const TriMesh& m, double cell) {
   std::vector<int32_t> key(m.points.size());
   for (size_t v = 0; v < m.points.size(); ++v) {
     const Vec3& p = m.points[v];
-    const int64_t c = g.cell_of(p.x(), g.origin.x(), g.nx) +
-                      g.nx * (g.cell_of(p.y(), g.origin.y(), g.ny) +
-                              g.ny * g.cell_of(p.z(), g.origin.z(), g.nz));
+    const int64_t c =
+        g.cell_of(p.x(), g.origin.x(), g.nx) +
+        g.nx * (g.cell_of(p.y(), g.origin.y(), g.ny) + g.ny * g.cell_of(p.z(), g.origin.z(), g.nz));
     key[v] = static_cast<int32_t>(c);
     ++g.start[c + 1];
   }
@@ -205,9 +205,12 @@ bool Truncator::find_loop(int32_t k, const CutPlane& cut, std::string& why) {
   const double rl = std::max(p_.trace_radius_factor, p_.loop_radius_factor) * cut.radius;
   const double slab = std::min(slab_, rs);
   const VertexGrid& g = grid_;
-  const int64_t i0 = g.cell_of(c_.x() - rs, g.origin.x(), g.nx), i1 = g.cell_of(c_.x() + rs, g.origin.x(), g.nx);
-  const int64_t j0 = g.cell_of(c_.y() - rs, g.origin.y(), g.ny), j1 = g.cell_of(c_.y() + rs, g.origin.y(), g.ny);
-  const int64_t k0 = g.cell_of(c_.z() - rs, g.origin.z(), g.nz), k1 = g.cell_of(c_.z() + rs, g.origin.z(), g.nz);
+  const int64_t i0 = g.cell_of(c_.x() - rs, g.origin.x(), g.nx),
+                i1 = g.cell_of(c_.x() + rs, g.origin.x(), g.nx);
+  const int64_t j0 = g.cell_of(c_.y() - rs, g.origin.y(), g.ny),
+                j1 = g.cell_of(c_.y() + rs, g.origin.y(), g.ny);
+  const int64_t k0 = g.cell_of(c_.z() - rs, g.origin.z(), g.nz),
+                k1 = g.cell_of(c_.z() + rs, g.origin.z(), g.nz);
   const double half_diag = 0.8661 * g.cell;
   cand_he_.clear();
   std::vector<std::array<int32_t, 2>> cands;  // [begin, end) in cand_he_
@@ -288,7 +291,8 @@ bool Truncator::find_loop(int32_t k, const CutPlane& cut, std::string& why) {
     return false;
   }
   loop_begin_[k] = static_cast<int32_t>(loop_he_.size());
-  loop_he_.insert(loop_he_.end(), cand_he_.begin() + cands[best][0], cand_he_.begin() + cands[best][1]);
+  loop_he_.insert(loop_he_.end(), cand_he_.begin() + cands[best][0],
+                  cand_he_.begin() + cands[best][1]);
   loop_end_[k] = static_cast<int32_t>(loop_he_.size());
   return true;
 }
@@ -341,7 +345,8 @@ bool Truncator::flood(int32_t k, double radius, std::string& why) {
     }
     area += triangle_area(m_, qr_[hr]);
     if (hk == qk_.size()) {
-      why = "the part beyond the plane is larger than the part kept (normal pointing the wrong way?)";
+      why =
+          "the part beyond the plane is larger than the part kept (normal pointing the wrong way?)";
       return false;
     }
     for (int side_i = 0; side_i < 2; ++side_i) {
@@ -391,7 +396,8 @@ int Truncator::fragments(int32_t k, int32_t i, std::array<int32_t, 6>& out) cons
     return 1;
   }
   // Quad: the diagonal that gives the larger smallest angle.
-  const Vec3 q0 = ref_pos(poly[0]), q1 = ref_pos(poly[1]), q2 = ref_pos(poly[2]), q3 = ref_pos(poly[3]);
+  const Vec3 q0 = ref_pos(poly[0]), q1 = ref_pos(poly[1]), q2 = ref_pos(poly[2]),
+             q3 = ref_pos(poly[3]);
   const double a = std::min(min_angle_deg(q0, q1, q2), min_angle_deg(q0, q2, q3));
   const double b = std::min(min_angle_deg(q1, q2, q3), min_angle_deg(q1, q3, q0));
   if (a >= b)
@@ -409,7 +415,8 @@ double Truncator::fan_quality(int32_t k, int32_t v) const {
       std::array<int32_t, 6> fr;
       const int n = fragments(k, loop_index_[t], fr);
       for (int s = 0; s < n; ++s)
-        q = std::min(q, min_angle_deg(ref_pos(fr[3 * s]), ref_pos(fr[3 * s + 1]), ref_pos(fr[3 * s + 2])));
+        q = std::min(
+            q, min_angle_deg(ref_pos(fr[3 * s]), ref_pos(fr[3 * s + 1]), ref_pos(fr[3 * s + 2])));
       return;
     }
     const Tri& f = m_.triangles[t];
@@ -532,7 +539,8 @@ bool Truncator::shape_rim_once(int32_t k, bool allow_moves, std::string& why) {
   for (size_t step = 0; step < ne; ++step) {
     rim_refs_.push_back(rim_edges_[cur][0]);
     const int32_t next = rim_edges_[cur][1];
-    auto it = std::lower_bound(rim_edges_.begin(), rim_edges_.end(), std::array<int32_t, 2>{next, INT32_MIN});
+    auto it = std::lower_bound(rim_edges_.begin(), rim_edges_.end(),
+                               std::array<int32_t, 2>{next, INT32_MIN});
     if (it == rim_edges_.end() || (*it)[0] != next) {
       why = "the rim is not closed near " + fmt_point(ref_pos(next));
       return false;
@@ -566,7 +574,8 @@ bool Truncator::shape_rim_once(int32_t k, bool allow_moves, std::string& why) {
     for (size_t u = s + 2; u < nr; ++u) {
       if (s == 0 && u == nr - 1) continue;
       if (segments_meet(q[s], q[(s + 1) % nr], q[u], q[(u + 1) % nr])) {
-        why = "the rim is not a simple polygon in the plane near " + fmt_point(ref_pos(rim_refs_[s]));
+        why =
+            "the rim is not a simple polygon in the plane near " + fmt_point(ref_pos(rim_refs_[s]));
         return false;
       }
     }
@@ -587,9 +596,12 @@ void Truncator::merge_short_rim_edges(int32_t k) {
   if (!(p_.min_rim_edge > 0.0)) return;
   double perim = 0.0;
   const size_t n0 = rim_refs_.size();
-  for (size_t s = 0; s < n0; ++s) perim += (ref_pos(rim_refs_[s]) - ref_pos(rim_refs_[(s + 1) % n0])).norm();
+  for (size_t s = 0; s < n0; ++s)
+    perim += (ref_pos(rim_refs_[s]) - ref_pos(rim_refs_[(s + 1) % n0])).norm();
   const double lmin = p_.min_rim_edge * perim / static_cast<double>(n0);
-  auto has = [](const std::array<int32_t, 4>& f, int32_t v) { return f[0] == v || f[1] == v || f[2] == v; };
+  auto has = [](const std::array<int32_t, 4>& f, int32_t v) {
+    return f[0] == v || f[1] == v || f[2] == v;
+  };
   auto normal_of = [&](const std::array<int32_t, 4>& f) {
     return (ref_pos(f[1]) - ref_pos(f[0])).cross(ref_pos(f[2]) - ref_pos(f[0]));
   };
@@ -738,7 +750,8 @@ CutResult Truncator::run(const std::vector<CutPlane>& cuts_in) {
   loop_end_.assign(nc, 0);
   std::vector<char> status(nc, 0);  // 1 = loop found and free of conflicts
   auto reject = [&](int32_t k, const std::string& why) {
-    rejected_.push_back("cut " + std::to_string(k) + " at " + fmt_point(cuts[k].point) + ": " + why);
+    rejected_.push_back("cut " + std::to_string(k) + " at " + fmt_point(cuts[k].point) + ": " +
+                        why);
   };
   std::vector<std::string> reasons(nc);
   // Phase 1: the loop of every cut, and conflicts between loops.
@@ -757,7 +770,8 @@ CutResult Truncator::run(const std::vector<CutPlane>& cuts_in) {
         if (vowner_[v] >= 0) other = vowner_[v];
     }
     if (other >= 0) {
-      reasons[k] = "its loop is too close to (shares triangles or vertices with) cut " + std::to_string(other);
+      reasons[k] = "its loop is too close to (shares triangles or vertices with) cut " +
+                   std::to_string(other);
       continue;
     }
     for (int32_t q = loop_begin_[k]; q < loop_end_[k]; ++q) {

@@ -5,8 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <sstream>
 #include <ctime>
+#include <sstream>
 
 #include "core/errors.h"
 #include "core/geometry.h"
@@ -48,7 +48,8 @@ TEST_P(CapCapsule, ClosedOutwardWithTwoPlanarCaps) {
   const Case c = GetParam();
   const TriMesh caps = make_capsule(kR, kL, 64);
   const Topology topo = build_topology(caps);
-  const std::vector<CutPlane> cuts = {plane_at(c.z_low, 0.0, false), plane_at(c.z_high, c.tilt, true)};
+  const std::vector<CutPlane> cuts = {plane_at(c.z_low, 0.0, false),
+                                      plane_at(c.z_high, c.tilt, true)};
   const CutResult cut = truncate_surface(caps, topo, cuts);
   ASSERT_EQ(cut.rims.size(), 2u);
   const TriMesh capped = cap_rims(cut.mesh, cut.rims, cuts, {5, 6});
@@ -135,7 +136,8 @@ TEST(TruncateAndCap, InletNearestAGivenPoint) {
 
 TEST(TruncateAndCap, RejectedCutIsReported) {
   const TriMesh caps = make_capsule(kR, kL, 32);
-  const std::vector<CutPlane> cuts = {plane_at(8.0, 0.0, true), CutPlane{Vec3(40, 0, 0), Vec3(1, 0, 0), kR}};
+  const std::vector<CutPlane> cuts = {plane_at(8.0, 0.0, true),
+                                      CutPlane{Vec3(40, 0, 0), Vec3(1, 0, 0), kR}};
   const CappedSurface s = truncate_and_cap(caps, build_topology(caps), cuts);
   EXPECT_EQ(s.outlets.size(), 1u);
   ASSERT_EQ(s.rejected.size(), 1u);
@@ -194,7 +196,9 @@ TEST(SelfIntersection, InterpenetratingSpheresAreFound) {
   std::vector<char> focus(a.triangles.size(), 0);
   focus[a.triangles.size() - 1] = 1;  // one triangle of b, maybe far from a: compare the full check
   for (size_t t = 0; t < focus.size(); ++t) {
-    const Vec3 c = (a.points[a.triangles[t][0]] + a.points[a.triangles[t][1]] + a.points[a.triangles[t][2]]) / 3.0;
+    const Vec3 c =
+        (a.points[a.triangles[t][0]] + a.points[a.triangles[t][1]] + a.points[a.triangles[t][2]]) /
+        3.0;
     if (std::abs(c.x() - 0.6) < 0.2) focus[t] = 1;
   }
   EXPECT_THROW(require_no_self_intersection_near(a, focus, "near"), InvalidInput);
@@ -203,7 +207,8 @@ TEST(SelfIntersection, InterpenetratingSpheresAreFound) {
 TEST(SelfIntersection, NoneOnACapsule) {
   const TriMesh caps = make_capsule(kR, kL, 32);
   EXPECT_NO_THROW(require_no_self_intersection(caps, "capsule"));
-  EXPECT_NO_THROW(require_no_self_intersection_near(caps, std::vector<char>(caps.triangles.size(), 1), "capsule"));
+  EXPECT_NO_THROW(require_no_self_intersection_near(
+      caps, std::vector<char>(caps.triangles.size(), 1), "capsule"));
   EXPECT_THROW(require_no_self_intersection_near(caps, {}, "capsule"), InvalidInput);
 }
 
@@ -227,7 +232,8 @@ TEST(TruncateAndCap, ThousandsOfCutsOnTwoMillionTriangles) {
       const Vec3 off(1.5 * i, 1.5 * j, 0.1 * ((i * 7 + j * 3) % 5));
       const int32_t base = all.num_vertices();
       for (const Vec3& p : one.points) all.points.push_back(p + off);
-      for (const Tri& f : one.triangles) all.triangles.push_back({f[0] + base, f[1] + base, f[2] + base});
+      for (const Tri& f : one.triangles)
+        all.triangles.push_back({f[0] + base, f[1] + base, f[2] + base});
       cuts.push_back(CutPlane{off + Vec3(0, 0, 0.3), Vec3(0, 0, -1), 0.5});
       cuts.push_back(CutPlane{off + Vec3(0, 0, 2.7), Vec3(std::sin(0.2), 0, std::cos(0.2)), 0.5});
     }
@@ -248,7 +254,8 @@ TEST(TruncateAndCap, ThousandsOfCutsOnTwoMillionTriangles) {
   std::vector<CutPlane> planes;
   for (int32_t k : cut.accepted) planes.push_back(cuts[k]);
   c0 = cpu();
-  const TriMesh capped = cap_rims(cut.mesh, cut.rims, planes, std::vector<int32_t>(planes.size(), 2));
+  const TriMesh capped =
+      cap_rims(cut.mesh, cut.rims, planes, std::vector<int32_t>(planes.size(), 2));
   const double c_cap = cpu() - c0;
   EXPECT_GT(capped.num_triangles(), cut.mesh.num_triangles());
   clock.restart();
@@ -335,12 +342,15 @@ void check_phantom(const PhantomTree& tree, const char* name) {
   EXPECT_GE(s.min_triangle_angle_near_rims_deg, 0.5 * input_near) << name;
   log_info(std::string(name) + ": " + std::to_string(surf.num_triangles()) + " triangles, " +
            std::to_string(s.outlets.size()) + " outlets, volume " + std::to_string(rep.volume) +
-           " vs " + std::to_string(expected) + ", min cap angle " + std::to_string(s.min_rim_angle_deg) +
-           ", min wall angle near rims " + std::to_string(s.min_triangle_angle_near_rims_deg) +
-           " (input near the cuts " + std::to_string(input_near) + ")");
+           " vs " + std::to_string(expected) + ", min cap angle " +
+           std::to_string(s.min_rim_angle_deg) + ", min wall angle near rims " +
+           std::to_string(s.min_triangle_angle_near_rims_deg) + " (input near the cuts " +
+           std::to_string(input_near) + ")");
 }
 
-TEST(TruncateAndCapPhantom, YBifurcationThreeCuts) { check_phantom(make_y_bifurcation(1.0, 35.0), "Y"); }
+TEST(TruncateAndCapPhantom, YBifurcationThreeCuts) {
+  check_phantom(make_y_bifurcation(1.0, 35.0), "Y");
+}
 
 TEST(TruncateAndCapPhantom, CutBelowAJunctionIsRejected) {
   // A tree with two generations: a plane across a first-generation branch, facing its
@@ -370,7 +380,8 @@ TEST(TruncateAndCapPhantom, CutBelowAJunctionIsRejected) {
   EXPECT_NE(r.rejected[0].find("larger than a tip"), std::string::npos) << r.rejected[0];
   // The same plane facing the other way keeps the subtree and would remove the rest: also
   // rejected (the removed side is the larger one).
-  const CutResult q = truncate_surface(surf, build_topology(surf), {CutPlane{cut.point, -cut.normal, r1}});
+  const CutResult q =
+      truncate_surface(surf, build_topology(surf), {CutPlane{cut.point, -cut.normal, r1}});
   ASSERT_EQ(q.rejected.size(), 1u);
   EXPECT_NE(q.rejected[0].find("larger than"), std::string::npos) << q.rejected[0];
 }
@@ -402,7 +413,9 @@ TEST(TruncateAndCapPhantom, IdsStableUnderReordering) {
   }
 }
 
-TEST(TruncateAndCapPhantom, TrifurcationFourCuts) { check_phantom(make_trifurcation(1.0), "trifurcation"); }
+TEST(TruncateAndCapPhantom, TrifurcationFourCuts) {
+  check_phantom(make_trifurcation(1.0), "trifurcation");
+}
 
 }  // namespace
 }  // namespace arbor

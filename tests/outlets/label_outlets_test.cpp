@@ -68,8 +68,9 @@ TEST(OrderAndLabel, DecreasingAreaStableUnderShuffling) {
   const int32_t off = two.num_vertices();
   for (const Vec3& p : caps.points) two.points.push_back(p + Vec3(5, 0, 0));
   for (const Tri& f : caps.triangles) two.triangles.push_back({f[0] + off, f[1] + off, f[2] + off});
-  std::vector<CutPlane> cuts = {plane_at(2.0, 0.0, false), plane_at(8.0, 25.0, true),
-                                CutPlane{Vec3(5, 0, 8), Vec3(std::sin(M_PI / 4), 0, std::cos(M_PI / 4)), kR}};
+  std::vector<CutPlane> cuts = {
+      plane_at(2.0, 0.0, false), plane_at(8.0, 25.0, true),
+      CutPlane{Vec3(5, 0, 8), Vec3(std::sin(M_PI / 4), 0, std::cos(M_PI / 4)), kR}};
   const std::vector<OutletInfo> ref = outlets_of(two, cuts);
   ASSERT_EQ(ref.size(), 3u);
   EXPECT_NEAR(ref[0].center.x(), 5.0, 1e-3);  // 45°: the largest
@@ -108,10 +109,11 @@ TEST(OrderAndLabel, EqualAreasOrderedByCentre) {
 
 TEST(OrderAndLabel, FiguresOfACap) {
   const TriMesh caps = make_capsule(kR, kL, 64);
-  const std::vector<OutletInfo> o =
-      outlets_of(caps, {plane_at(ring_z(2.0, 64), 0.0, false), plane_at(ring_z(8.0, 64), 0.0, true)});
+  const std::vector<OutletInfo> o = outlets_of(
+      caps, {plane_at(ring_z(2.0, 64), 0.0, false), plane_at(ring_z(8.0, 64), 0.0, true)});
   ASSERT_EQ(o.size(), 2u);
-  const double n = 64, polygon_area = 0.5 * n * std::sin(2 * M_PI / n), polygon_perimeter = 2 * n * std::sin(M_PI / n);
+  const double n = 64, polygon_area = 0.5 * n * std::sin(2 * M_PI / n),
+               polygon_perimeter = 2 * n * std::sin(M_PI / n);
   for (const OutletInfo& x : o) {
     EXPECT_NEAR(x.area, polygon_area, 1e-9);
     EXPECT_NEAR(x.perimeter, polygon_perimeter, 1e-9);
@@ -141,7 +143,8 @@ TEST(OrderAndLabel, RelabelsWallAndCaps) {
   ASSERT_EQ(o.size(), 2u);
   EXPECT_EQ(m.face_labels[0], 1);
   EXPECT_EQ(m.face_labels[2], 1);
-  EXPECT_TRUE((m.face_labels[1] == 2 && m.face_labels[3] == 3) || (m.face_labels[1] == 3 && m.face_labels[3] == 2));
+  EXPECT_TRUE((m.face_labels[1] == 2 && m.face_labels[3] == 3) ||
+              (m.face_labels[1] == 3 && m.face_labels[3] == 2));
 }
 
 TEST(OrderAndLabel, BadInput) {

@@ -62,7 +62,8 @@ TEST_P(TruncateCapsule, TwoPlanarRimsOnAnOpenTube) {
   const Case c = GetParam();
   const TriMesh caps = make_capsule(kR, kL, 64);
   const Topology topo = build_topology(caps);
-  const std::vector<CutPlane> cuts = {plane_at(c.z_low, 0.0, false), plane_at(c.z_high, c.tilt, true)};
+  const std::vector<CutPlane> cuts = {plane_at(c.z_low, 0.0, false),
+                                      plane_at(c.z_high, c.tilt, true)};
   const CutResult r = truncate_surface(caps, topo, cuts);
   ASSERT_TRUE(r.rejected.empty()) << r.rejected[0];
   ASSERT_EQ(r.rims.size(), 2u);
@@ -189,12 +190,14 @@ TEST(Truncate, LoopOfTheGivenRadiusIsChosen) {
   for (const Tri& f : ball.triangles) m.triangles.push_back({f[0] + off, f[1] + off, f[2] + off});
   const CutResult r = truncate_surface(m, build_topology(m), {plane_at(8.0, 0.0, true)});
   ASSERT_EQ(r.rims.size(), 1u);
-  for (int32_t v : r.rims[0]) EXPECT_NEAR(std::hypot(r.mesh.points[v].x(), r.mesh.points[v].y()), kR, 0.01);
+  for (int32_t v : r.rims[0])
+    EXPECT_NEAR(std::hypot(r.mesh.points[v].x(), r.mesh.points[v].y()), kR, 0.01);
   CutPlane small = plane_at(8.0, 0.0, true);
   small.radius = 0.3;
   const CutResult s = truncate_surface(m, build_topology(m), {small});
   ASSERT_EQ(s.rims.size(), 1u);
-  for (int32_t v : s.rims[0]) EXPECT_LT(std::hypot(s.mesh.points[v].x(), s.mesh.points[v].y()), 0.31);
+  for (int32_t v : s.rims[0])
+    EXPECT_LT(std::hypot(s.mesh.points[v].x(), s.mesh.points[v].y()), 0.31);
 }
 
 TEST(Truncate, InputLabelsAreCarried) {
@@ -209,13 +212,18 @@ TEST(Truncate, InputLabelsAreCarried) {
 TEST(Truncate, BadInput) {
   const TriMesh caps = make_capsule(kR, kL, 16);
   const Topology topo = build_topology(caps);
-  EXPECT_THROW(truncate_surface(caps, topo, {CutPlane{Vec3(0, 0, 8), Vec3::Zero(), kR}}), InvalidInput);
-  EXPECT_THROW(truncate_surface(caps, topo, {CutPlane{Vec3(0, 0, 8), Vec3(0, 0, 1), 0.0}}), InvalidInput);
-  EXPECT_THROW(truncate_surface(caps, topo, {CutPlane{Vec3(0, 0, NAN), Vec3(0, 0, 1), kR}}), InvalidInput);
+  EXPECT_THROW(truncate_surface(caps, topo, {CutPlane{Vec3(0, 0, 8), Vec3::Zero(), kR}}),
+               InvalidInput);
+  EXPECT_THROW(truncate_surface(caps, topo, {CutPlane{Vec3(0, 0, 8), Vec3(0, 0, 1), 0.0}}),
+               InvalidInput);
+  EXPECT_THROW(truncate_surface(caps, topo, {CutPlane{Vec3(0, 0, NAN), Vec3(0, 0, 1), kR}}),
+               InvalidInput);
   const TriMesh tube = make_open_cylinder(kR, kL, 16, 10);
-  EXPECT_THROW(truncate_surface(tube, build_topology(tube), {plane_at(8.0, 0.0, true)}), InvalidInput);
+  EXPECT_THROW(truncate_surface(tube, build_topology(tube), {plane_at(8.0, 0.0, true)}),
+               InvalidInput);
   const TriMesh other = make_capsule(kR, kL, 8);
-  EXPECT_THROW(truncate_surface(caps, build_topology(other), {plane_at(8.0, 0.0, true)}), InvalidInput);
+  EXPECT_THROW(truncate_surface(caps, build_topology(other), {plane_at(8.0, 0.0, true)}),
+               InvalidInput);
 }
 
 TEST(Truncate, NonUnitNormalIsNormalised) {
