@@ -21,7 +21,7 @@ struct OutletParams {
   /// Maximum number of sphere-growth iterations per seed.
   int max_iterations = 40;
   /// Relative change of the sphere radius below which it counts as steady.
-  double radius_steady_tol = 0.1;
+  double radius_steady_tol = 0.15;
   /// Number of cut-plane refinements (step 6).
   int refinements = 4;
   /// Number of fine-tuning moves of the plane through the AICC beyond it (step 7).
