@@ -113,7 +113,7 @@ void require_no_self_intersection_near(const TriMesh& mesh, const std::vector<ch
       ++nf;
     }
   if (nf == 0) return;
-  const double cell = std::max(2.0 * sum / nf, 1e-9 * all.diagonal());
+  const double cell = std::max(sum / nf, 1e-9 * all.diagonal());
   auto cell_index = [&](double x, double o) {
     return static_cast<int64_t>(std::floor((x - o) / cell));
   };
