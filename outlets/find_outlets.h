@@ -37,7 +37,11 @@ struct OutletResult {
 /// Throws StageError "find_outlets: no tips found" for a surface without tips (sphere,
 /// torus). Rounded tips (minimum containing sphere) and flat ends (a planar cap with a
 /// sharp rim, e.g. a vessel cut by the image border; plane just inside the flat face)
-/// are both found. Overlapping tips are merged (the first found, i.e. the smallest
+/// are both found. Seeds inside a grown tip are skipped, and so are the 1-ring of a
+/// rejected seed and the central half of a rejected tube band or junction patch (their
+/// seeds would grow the same patch). Tip.triangles is the disc beyond the final plane
+/// reached from the seed (it lies within twice the final sphere radius, or the cut is
+/// rejected). Overlapping tips are merged (the first found, i.e. the smallest
 /// interior radius of curvature, is kept); a tip never contains a junction (its region
 /// is a disc). Tips are sorted by radius descending, ties by centre coordinates; with
 /// params.canonical_order the result does not depend on the vertex or triangle order of

@@ -77,6 +77,20 @@ TEST(FindOutlets, FlatEndCapsuleHasTwoTips) {
 }
 
 
+TEST(FindOutlets, InwardOrientedInputIsFlippedWithAWarning) {
+  const double r = 1.0, L = 8.0;
+  TriMesh m = make_capsule(r, L, 40);
+  for (Tri& f : m.triangles) std::swap(f[1], f[2]);
+  const OutletResult res = run(m);
+  ASSERT_EQ(res.tips.size(), 2u);
+  ASSERT_EQ(res.warnings.size(), 1u);
+  EXPECT_NE(res.warnings[0].find("flipped"), std::string::npos);
+  const Tip& top = res.tips[0].center.z() > res.tips[1].center.z() ? res.tips[0] : res.tips[1];
+  const Tip& bottom = &top == &res.tips[0] ? res.tips[1] : res.tips[0];
+  expect_axial_tip(top, r, L, true);
+  expect_axial_tip(bottom, r, L, false);
+}
+
 TEST(FindOutlets, SurfacesWithoutTipsThrowStageError) {
   EXPECT_THROW(run(make_icosphere(1.0, 4)), StageError);
   EXPECT_THROW(run(make_torus(3.0, 1.0, 120, 40)), StageError);
