@@ -33,8 +33,12 @@ AtomicOutput::AtomicOutput(const std::string& final_path) : final_(final_path) {
   std::string name = p.filename().string();
   const std::string stem = name.substr(0, name.size() - ext.size());
   const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  // Missing folders on the way are created (as `mkdir -p`), so `-o out/case/x.vtp` works.
+  std::error_code ec;
+  fs::create_directories(dir, ec);
   if (!fs::is_directory(dir))
-    throw IoError(final_path + ": the output folder " + dir.string() + " does not exist");
+    throw IoError(final_path + ": cannot create the output folder " + dir.string() +
+                  (ec ? ": " + ec.message() : ""));
   temp_ = (dir / ("." + stem + ".tmp" + std::to_string(::getpid()) + "_" +
                   std::to_string(counter++) + ext))
               .string();

@@ -9,6 +9,7 @@ namespace arbor {
 /// Usage: AtomicOutput out(path); write to out.temp_path(); out.commit();
 /// The temporary name keeps the extension (".vtp", ".nii.gz", …) so writers that choose
 /// the format by extension still work. Without commit() the temporary file is removed.
+/// Missing parent folders are created; IoError when that is impossible.
 class AtomicOutput {
  public:
   explicit AtomicOutput(const std::string& final_path);

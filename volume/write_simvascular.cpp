@@ -33,8 +33,7 @@ class TempDir {
   explicit TempDir(const fs::path& target) {
     static std::atomic<int> counter{0};
     const fs::path parent = target.has_parent_path() ? target.parent_path() : fs::path(".");
-    if (!fs::is_directory(parent))
-      throw IoError(target.string() + ": the output folder " + parent.string() + " does not exist");
+    ensure_directory(parent.string());  // missing folders on the way are created, as for files
     path_ = parent / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()) + "_" +
                       std::to_string(counter++));
     std::error_code ec;

@@ -34,5 +34,9 @@ TEST(AtomicFile, UncommittedOutputLeavesNothing) {
   std::string s;
   in >> s;
   EXPECT_EQ(s, "done");
-  EXPECT_THROW(AtomicOutput((dir / "missing-dir" / "x.vtp").string()), IoError);
+  // Missing folders are created; a path through a regular file cannot be.
+  fs::remove_all(dir / "made");
+  { AtomicOutput made((dir / "made" / "deeper" / "x.vtp").string()); }
+  EXPECT_TRUE(fs::is_directory(dir / "made" / "deeper"));
+  EXPECT_THROW(AtomicOutput((dir / "out.nii.gz" / "x.vtp").string()), IoError);
 }

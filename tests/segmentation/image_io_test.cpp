@@ -263,7 +263,8 @@ TEST(ImageIo, Errors) {
   expect_io_error([&] { read_image(dir + "/empty"); }, "the folder holds no DICOM series");
   const GrayImage img = test_image();
   expect_io_error([&] { write_image(img, dir + "/out.xyz"); }, "unsupported extension \".xyz\"");
-  expect_io_error([&] { write_image(img, dir + "/no_such_folder/out.nii"); }, "does not exist");
+  { std::ofstream(dir + "/plain-file") << "x"; }  // a folder cannot be made through a file
+  expect_io_error([&] { write_image(img, dir + "/plain-file/out.nii"); }, "cannot create the output folder");
   EXPECT_FALSE(fs::exists(dir + "/out.xyz"));
   GrayImage broken = img;
   broken.voxels.pop_back();

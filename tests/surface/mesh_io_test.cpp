@@ -311,7 +311,8 @@ TEST(MeshIo, WriteErrorsAndAtomicity) {
   const std::string dir = test::tmp_dir("io_write");
   const TriMesh m = labelled_sphere();
   expect_error_naming<IoError>([&] { write_surface(m, dir + "/x.xyz"); }, dir + "/x.xyz", "ext");
-  const std::string nodir = dir + "/no/such/folder/x.vtp";
+  { std::ofstream(dir + "/plain-file") << "x"; }  // a folder cannot be made through a file
+  const std::string nodir = dir + "/plain-file/x.vtp";
   expect_error_naming<IoError>([&] { write_surface(m, nodir); }, nodir, "folder");
   TriMesh empty;
   expect_error_naming<InvalidInput>([&] { write_surface(empty, dir + "/e.vtp"); },

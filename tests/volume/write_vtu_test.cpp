@@ -11,6 +11,7 @@
 #include <vtkXMLUnstructuredGridReader.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include "core/errors.h"
 #include "volume_test_util.h"
@@ -65,7 +66,8 @@ TEST(WriteVtu, ReadBackCountsAndCellEntityIds) {
 TEST(WriteVtu, UnwritablePathIsIoErrorAndLeavesNoFile) {
   const TetMesh& m = test::small_cylinder_mesh();
   const std::string dir = test::scratch("vtu_bad");
-  EXPECT_THROW(write_vtu(m, dir + "/missing/mesh.vtu"), IoError);
+  { std::ofstream(dir + "/plain-file") << "x"; }  // a folder cannot be made through a file
+  EXPECT_THROW(write_vtu(m, dir + "/plain-file/mesh.vtu"), IoError);
   EXPECT_TRUE(std::filesystem::is_empty(dir));
 }
 
