@@ -135,18 +135,18 @@ Fit fit_height(const TriMesh& m, const std::vector<Vec3>& wn, const std::vector<
 
 std::vector<Vec3> area_weighted_normals(const TriMesh& mesh, const Topology& topo, int threads) {
   const int32_t nv = mesh.num_vertices();
-  std::vector<Vec3> fn(mesh.triangles.size());
-#pragma omp parallel for schedule(static) num_threads(thread_count(threads))
-  for (int32_t t = 0; t < mesh.num_triangles(); ++t) {
+  // Face normals are recomputed per fan (three cross products per triangle) rather than
+  // stored: a T-sized array costs more in first-touch page faults than it saves.
+  auto fn = [&](int32_t t) {
     const Tri& f = mesh.triangles[t];
     const Vec3& a = mesh.points[f[0]];
-    fn[t] = (mesh.points[f[1]] - a).cross(mesh.points[f[2]] - a);
-  }
-  std::vector<Vec3> n(nv, Vec3::Zero());
+    return Vec3((mesh.points[f[1]] - a).cross(mesh.points[f[2]] - a));
+  };
+  std::vector<Vec3> n(nv);
 #pragma omp parallel for schedule(static) num_threads(thread_count(threads))
   for (int32_t v = 0; v < nv; ++v) {
     Vec3 s = Vec3::Zero();
-    for_each_outgoing(mesh, topo, v, [&](int32_t h) { s += fn[he_face(h)]; });
+    for_each_outgoing(mesh, topo, v, [&](int32_t h) { s += fn(he_face(h)); });
     const double len = s.norm();
     n[v] = len > 0 ? Vec3(s / len) : Vec3::Zero();
   }
@@ -157,11 +157,12 @@ Curvatures compute_curvatures(const TriMesh& mesh, const Topology& topo, int thr
   const int32_t nv = mesh.num_vertices();
   const std::vector<Vec3> wn = area_weighted_normals(mesh, topo, threads);
   Curvatures c;
-  c.normals.assign(nv, Vec3::Zero());
-  c.k1.assign(nv, 0.0);
-  c.k2.assign(nv, 0.0);
-  c.d1.assign(nv, Vec3::Zero());
-  c.d2.assign(nv, Vec3::Zero());
+  // Filled by the parallel loop (first touch there, no zero-fill pass).
+  c.normals.resize(nv);
+  c.k1.resize(nv);
+  c.k2.resize(nv);
+  c.d1.resize(nv);
+  c.d2.resize(nv);
   const int nt = thread_count(threads);
 #pragma omp parallel num_threads(nt)
   {
@@ -170,7 +171,11 @@ Curvatures compute_curvatures(const TriMesh& mesh, const Topology& topo, int thr
     rc.ring.reserve(64);
 #pragma omp for schedule(dynamic, 4096)
     for (int32_t v = 0; v < nv; ++v) {
-      if (topo.vertex_out[v] < 0 || wn[v].squaredNorm() == 0) continue;
+      if (topo.vertex_out[v] < 0 || wn[v].squaredNorm() == 0) {
+        c.normals[v] = c.d1[v] = c.d2[v] = Vec3::Zero();
+        c.k1[v] = c.k2[v] = 0.0;
+        continue;
+      }
       rc.begin(v);
       size_t from = 0;
       from = rc.grow_full(mesh, topo, from);  // 1-ring
@@ -196,6 +201,7 @@ Curvatures compute_curvatures(const TriMesh& mesh, const Topology& topo, int thr
       const Vec3 nn = (n0 - f.a * t1 - f.b * t2).normalized();
       c.normals[v] = nn;
       if (!f.quadratic) {
+        c.k1[v] = c.k2[v] = 0.0;
         c.d1[v] = t1, c.d2[v] = t2;
         continue;
       }

@@ -80,7 +80,7 @@ bool cut_with_plane(const TipContext& ctx, Workspace& ws, int32_t seed, const Ve
 Vec3 cut_normal(const TipContext& ctx, const Rim& rim, const Vec3& reference, double* rho) {
   Eigen::Matrix3d N = Eigen::Matrix3d::Zero();
   for (size_t i = 0; i < rim.triangles.size(); ++i) {
-    const Vec3& n = ctx.cut_face_normal[rim.triangles[i]];
+    const Vec3 n = cut_face_normal(ctx, rim.triangles[i]);
     N += (rim.b[i] - rim.a[i]).norm() * (n * n.transpose());
   }
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(N);

@@ -43,7 +43,7 @@ std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws, const 
       for (int k = 0; k < 3; ++k) {
         const int32_t n = he_face(topo.opposite[3 * t + k]);
         if (used[n] || !flat_tri[n]) continue;
-        if (ctx.face_normal[t].dot(ctx.face_normal[n]) < cos_face) continue;
+        if (facet_normal(ctx, t).dot(facet_normal(ctx, n)) < cos_face) continue;
         used[n] = 1;
         core.push_back(n);
       }
@@ -53,7 +53,7 @@ std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws, const 
     for (int32_t t : core) {
       const double a = triangle_area(m, t);
       core_area += a;
-      N += a * ctx.face_normal[t];
+      N += a * facet_normal(ctx, t);
       const Tri& f = m.triangles[t];
       centroid += a * (m.points[f[0]] + m.points[f[1]] + m.points[f[2]]) / 3.0;
     }
@@ -65,7 +65,7 @@ std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws, const 
     face.clear();
     for (int32_t t : core) ws.tmark[t] = s, face.push_back(t);
     auto coplanar = [&](int32_t t) {
-      if (ctx.face_normal[t].dot(N) < cos_face) return false;
+      if (facet_normal(ctx, t).dot(N) < cos_face) return false;
       for (int32_t v : m.triangles[t])
         if (std::abs((m.points[v] - centroid).dot(N)) > 0.5 * h) return false;
       return true;
@@ -93,7 +93,7 @@ std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws, const 
         rim_len += l;
         const int32_t far = m.triangles[n][(o % 3 + 2) % 3];
         const bool convex = (m.points[far] - centroid).dot(N) < 0;
-        if (convex && std::abs(ctx.face_normal[n].dot(N)) <= cos_rim) sharp_len += l;
+        if (convex && std::abs(facet_normal(ctx, n).dot(N)) <= cos_rim) sharp_len += l;
       }
     }
     if (!(rim_len > 0) || sharp_len < 0.9 * rim_len) {

@@ -171,7 +171,7 @@ bool rim_plane(const Rim& rim, Vec3* normal, double* planarity) {
 
 double min_plane_surface_angle_deg(const TipContext& ctx, const Rim& rim, const Vec3& n) {
   double cmax = 0;  // largest |cos| between the normals = smallest plane/surface angle
-  for (int32_t t : rim.triangles) cmax = std::max(cmax, std::abs(ctx.cut_face_normal[t].dot(n)));
+  for (int32_t t : rim.triangles) cmax = std::max(cmax, std::abs(cut_face_normal(ctx, t).dot(n)));
   return std::acos(std::min(1.0, cmax)) * 180.0 / M_PI;
 }
 

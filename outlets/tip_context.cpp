@@ -1,7 +1,5 @@
 #include "outlets/tip_context.h"
 
-#include <omp.h>
-
 #include <algorithm>
 
 #include "core/components.h"
@@ -16,25 +14,7 @@ TipContext make_tip_context(const TriMesh& mesh, const Topology& topo, int threa
   c.topo = &topo;
   c.curv = compute_curvatures(mesh, topo, threads);
   c.icc = compute_icc(mesh, c.curv);
-  c.face_normal.resize(mesh.triangles.size());
-  const int nth = threads > 0 ? threads : omp_get_max_threads();
-#pragma omp parallel for schedule(static) num_threads(nth)
-  for (int32_t t = 0; t < mesh.num_triangles(); ++t) {
-    const Vec3 n = triangle_normal2(mesh, t);
-    const double l = n.norm();
-    c.face_normal[t] = l > 0 ? Vec3(n / l) : Vec3::Zero();
-  }
-  if (smooth_cut_normals) {
-    c.cut_face_normal.resize(mesh.triangles.size());
-#pragma omp parallel for schedule(static) num_threads(nth)
-    for (int32_t t = 0; t < mesh.num_triangles(); ++t) {
-      const Tri& f = mesh.triangles[t];
-      const Vec3 s = c.curv.normals[f[0]] + c.curv.normals[f[1]] + c.curv.normals[f[2]];
-      c.cut_face_normal[t] = s.norm() > 0 ? Vec3(s.normalized()) : c.face_normal[t];
-    }
-  } else {
-    c.cut_face_normal = c.face_normal;
-  }
+  c.smooth_cut_normals = smooth_cut_normals;
   const Components comp = connected_components(mesh, topo);
   c.vertex_component.assign(mesh.points.size(), -1);
   std::vector<BoundingBox> box(comp.count);
@@ -62,6 +42,20 @@ TipContext make_tip_context(const TriMesh& mesh, const Topology& topo, int threa
     c.edge = len.empty() ? 0.0 : *mid;
   }
   return c;
+}
+
+Vec3 facet_normal(const TipContext& ctx, int32_t t) {
+  const Vec3 n = triangle_normal2(*ctx.mesh, t);
+  const double l = n.norm();
+  return l > 0 ? Vec3(n / l) : Vec3::Zero();
+}
+
+Vec3 cut_face_normal(const TipContext& ctx, int32_t t) {
+  if (!ctx.smooth_cut_normals) return facet_normal(ctx, t);
+  const Tri& f = ctx.mesh->triangles[t];
+  const Vec3 s = ctx.curv.normals[f[0]] + ctx.curv.normals[f[1]] + ctx.curv.normals[f[2]];
+  const double l = s.norm();
+  return l > 0 ? Vec3(s / l) : facet_normal(ctx, t);
 }
 
 int64_t patch_euler(const TriMesh& mesh, const Topology& topo, Workspace& ws,

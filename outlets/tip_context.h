@@ -16,13 +16,19 @@ struct TipContext {
   const Topology* topo = nullptr;
   Curvatures curv;
   IccField icc;
-  std::vector<Vec3> face_normal;            ///< unit facet normals
-  std::vector<Vec3> cut_face_normal;        ///< normals used along cuts (see OutletParams::smooth_cut_normals)
+  bool smooth_cut_normals = true;           ///< see OutletParams::smooth_cut_normals
   std::vector<int32_t> vertex_component;    ///< component id per vertex (-1 unused)
   std::vector<double> component_min_side;   ///< smallest bounding-box side per component
   std::vector<double> component_diagonal;   ///< bounding-box diagonal per component
   double edge = 0;                          ///< median edge length (of a sample of ≤ 100k triangles)
 };
+
+/// Unit facet normal of triangle t (computed on the fly: no per-triangle arrays).
+Vec3 facet_normal(const TipContext& ctx, int32_t t);
+
+/// Normal of triangle t used along cuts and rims: the mean of its vertices' fitted
+/// normals with smooth_cut_normals, else the facet normal.
+Vec3 cut_face_normal(const TipContext& ctx, int32_t t);
 
 /// Computes curvatures (parallel, `threads` 0 = all), ICCs, face normals and component
 /// boxes. With `smooth_cut_normals` the normal of a triangle along a cut is the mean of
