@@ -249,7 +249,9 @@ TEST(WriteGmsh, BadInletAndUnwritablePath) {
   const std::string dir = test::scratch("msh_bad");
   EXPECT_THROW(write_gmsh(m, dir + "/mesh.msh", 7), InvalidInput);
   EXPECT_THROW(write_gmsh(m, dir + "/mesh.msh", 1), InvalidInput);
-  EXPECT_THROW(write_gmsh(m, dir + "/no/such/mesh.msh", 2), IoError);
+  { std::ofstream(dir + "/plain-file") << "x"; }  // a folder cannot be made through a file
+  EXPECT_THROW(write_gmsh(m, dir + "/plain-file/mesh.msh", 2), IoError);
+  std::filesystem::remove(dir + "/plain-file");
   EXPECT_TRUE(std::filesystem::is_empty(dir));
 }
 

@@ -158,7 +158,9 @@ TEST(WriteSimVascular, BadInput) {
   const TetMesh& m = test::small_cylinder_mesh();
   const fs::path base = test::scratch("sv_bad");
   EXPECT_THROW(write_simvascular(m, (base / "a").string(), 5), InvalidInput);
-  EXPECT_THROW(write_simvascular(m, (base / "no" / "such" / "a").string(), 2), IoError);
+  { std::ofstream(base / "plain-file") << "x"; }  // a folder cannot be made through a file
+  EXPECT_THROW(write_simvascular(m, (base / "plain-file" / "a").string(), 2), IoError);
+  fs::remove(base / "plain-file");
   TetMesh no_wall = m;
   for (int32_t& l : no_wall.boundary_labels)
     if (l == 1) l = 4;

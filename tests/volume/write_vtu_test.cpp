@@ -68,6 +68,7 @@ TEST(WriteVtu, UnwritablePathIsIoErrorAndLeavesNoFile) {
   const std::string dir = test::scratch("vtu_bad");
   { std::ofstream(dir + "/plain-file") << "x"; }  // a folder cannot be made through a file
   EXPECT_THROW(write_vtu(m, dir + "/plain-file/mesh.vtu"), IoError);
+  std::filesystem::remove(dir + "/plain-file");
   EXPECT_TRUE(std::filesystem::is_empty(dir));
 }
 
