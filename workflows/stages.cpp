@@ -7,6 +7,7 @@
 #include "core/geometry.h"
 #include "core/log.h"
 #include "core/mesh_check.h"
+#include "core/orientation.h"
 #include "core/select.h"
 #include "segmentation/image_io.h"
 #include "outlets/cap.h"
@@ -121,8 +122,12 @@ nlohmann::json run_outlets(const OutletsConfig& cfg) {
   if (cfg.tips_only && !fs::exists(cfg.input)) throw IoError(cfg.input + ": no such file or folder");
   StageLog log(std::string(cfg.tips_only ? "outlets (tips only) " : "outlets ") + cfg.input);
   Stopwatch total;
-  const TriMesh mesh = read_surface(cfg.input);
-  const Topology topo = require_closed_manifold(mesh, cfg.input);
+  TriMesh mesh = read_surface(cfg.input);
+  Topology topo = require_closed_manifold(mesh, cfg.input);
+  // Surfaces from other tools may be inward-oriented (normals into the vessel): the
+  // outlet step and the caps need outward triangles, so flip such components once here.
+  if (const int32_t flipped = orient_outward(mesh, topo))
+    log_warning(cfg.input + ": " + std::to_string(flipped) + " inward-oriented component(s) reversed to face outward");
   const OutletResult found = find_outlets(mesh, topo, cfg.params);
   for (const auto& w : found.warnings) log_warning(cfg.input + ": " + w);
 
