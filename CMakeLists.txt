@@ -17,6 +17,7 @@ option(ARBOR_BUILD_TOOLS "Build developer tools (tools/render_surface)" ON)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(CGAL REQUIRED)  # capping, self-intersection checks, the skeleton benchmark
 
 # Sources include headers by module path: #include "core/tri_mesh.h".
 set(ARBOR_SOURCE_ROOT "${CMAKE_CURRENT_SOURCE_DIR}")
@@ -27,8 +28,6 @@ add_subdirectory(core)
 add_subdirectory(segmentation)
 add_subdirectory(surface)
 add_subdirectory(outlets)
-# Truncation and capping (CGAL) are built by their own file until outlets/CMakeLists.txt takes them in.
-include(outlets/capping.cmake OPTIONAL)
 add_subdirectory(volume)
 add_subdirectory(workflows)
 

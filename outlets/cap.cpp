@@ -232,19 +232,9 @@ CappedSurface truncate_and_cap(const TriMesh& closed, const Topology& topo,
   if (!is_outward(res.mesh, t2))
     throw StageError("truncate_and_cap: the capped surface is not oriented outward (" +
                      std::to_string(signed_volume(res.mesh)) + " signed volume)");
-  try {
-    require_no_self_intersection_near(res.mesh, focus, "the capped surface");
-  } catch (const InvalidInput& e) {
-    const std::string msg = e.what();
-    Vec3 where = Vec3::Zero();
-    const size_t a = msg.rfind('('), b = msg.rfind(')');
-    if (a != std::string::npos && b != std::string::npos && b > a) {
-      std::istringstream is(msg.substr(a + 1, b - a - 1));
-      char comma;
-      is >> where.x() >> comma >> where.y() >> comma >> where.z();
-    }
-    throw StageError(near_outlet(where) + msg);
-  }
+  const SelfIntersection crossing = find_self_intersection_near(res.mesh, focus, "the capped surface");
+  if (crossing.found)
+    throw StageError(near_outlet(crossing.where) + describe_self_intersection(crossing, "the capped surface"));
   for (const std::string& r : res.rejected) log_warning(r);
   std::ostringstream os;
   os << res.outlets.size() << " outlets, " << res.rejected.size()

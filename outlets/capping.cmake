@@ -1,5 +1,5 @@
-# Truncation, capping and outlet labelling (DESIGN.md §3 steps 8–9). Included from the
-# top-level CMakeLists.txt until outlets/CMakeLists.txt takes these sources in.
+# Truncation, capping and outlet labelling (DESIGN.md §3 steps 8–9), included from
+# outlets/CMakeLists.txt: a library of its own so that CGAL stays out of arbor::outlets.
 find_package(CGAL REQUIRED)
 add_library(arbor_outlets_capping
   ${CMAKE_CURRENT_LIST_DIR}/truncate.cpp

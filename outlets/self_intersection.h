@@ -8,17 +8,40 @@
 
 namespace arbor {
 
-/// Throws InvalidInput "<what>: triangles a and b intersect near (x, y, z)" for the pair
-/// (a < b) of intersecting triangles that comes first in lexicographic order, the point
-/// being the centroid of a. Triangles sharing an edge or a vertex intersect only when they
-/// overlap beyond it (CGAL's definition). Precondition: a valid manifold mesh (else
-/// InvalidInput naming the triangle that could not be added). O(T log T).
+/// The first intersecting pair of triangles found, if any.
+struct SelfIntersection {
+  bool found = false;
+  int32_t triangle_a = -1, triangle_b = -1;  ///< a == b: a degenerate (zero-area) triangle
+  Vec3 where = Vec3::Zero();                 ///< a point of the intersection (approximate)
+};
+
+/// Finds one pair of triangles that intersect other than in a shared edge or vertex
+/// (exact predicates: CGAL Polygon_mesh_processing::self_intersections with a box
+/// intersection sweep, stopped at the first pair). Degenerate triangles are reported
+/// first. Deterministic for a given triangle order. Precondition: validate_mesh passes
+/// and the mesh is manifold (build_topology succeeds). O(T log T) typical.
+SelfIntersection find_self_intersection(const TriMesh& mesh);
+
+/// Throws InvalidInput "<what>: input surface self-intersects near (x, y, z) (triangles a
+/// and b)" for the pair find_self_intersection finds, or "<what>: triangle t is degenerate
+/// (zero area) at (x, y, z)". Triangles sharing an edge or a vertex intersect only when
+/// they overlap beyond it (CGAL's definition). Used by capping and by the volume stage
+/// before TetGen. O(T log T).
 void require_no_self_intersection(const TriMesh& mesh, const std::string& what);
 
 /// The same check restricted to pairs involving a triangle with focus[t] != 0: those
 /// triangles and every triangle whose bounding box overlaps one of theirs are checked
-/// against each other. O(T) for the selection, then O(S log S) for the S selected.
+/// against each other; the first pair in lexicographic order is reported. O(T) for the selection, then O(S log S) for the S selected.
 void require_no_self_intersection_near(const TriMesh& mesh, const std::vector<char>& focus,
                                        const std::string& what);
+
+/// The pair require_no_self_intersection_near reports, without throwing (`what` names the
+/// mesh if a triangle cannot be added). Same cost.
+SelfIntersection find_self_intersection_near(const TriMesh& mesh, const std::vector<char>& focus,
+                                             const std::string& what);
+
+/// The one-line message for a found pair: "<what>: input surface self-intersects near
+/// (x, y, z) (triangles a and b)" or "<what>: triangle t is degenerate (zero area) at …".
+std::string describe_self_intersection(const SelfIntersection& s, const std::string& what);
 
 }  // namespace arbor

@@ -2,14 +2,12 @@
 # and the volume-mesh writers (VTU, Gmsh 4.1, SimVascular mesh-complete).
 # TetGen, VTK and CGAL stay private: no public header names their types.
 find_package(TetGen 1.5 REQUIRED)
-find_package(CGAL REQUIRED)
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
 
 add_library(arbor_volume STATIC
   internal/tetgen_terminate.cpp
   internal/vtk_xml.cpp
   quality.cpp
-  self_intersection.cpp
   surface_names.cpp
   tet_mesh.cpp
   tetrahedralize.cpp
@@ -20,7 +18,7 @@ add_library(arbor_volume STATIC
 add_library(arbor::volume ALIAS arbor_volume)
 target_include_directories(arbor_volume PUBLIC ${ARBOR_SOURCE_ROOT})
 target_link_libraries(arbor_volume
-  PUBLIC arbor::core nlohmann_json::nlohmann_json
-  PRIVATE TetGen::TetGen CGAL::CGAL VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
+  PUBLIC arbor::core arbor::outlets_capping nlohmann_json::nlohmann_json
+  PRIVATE TetGen::TetGen VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 target_compile_options(arbor_volume PRIVATE -Wall -Wextra)
 vtk_module_autoinit(TARGETS arbor_volume MODULES VTK::CommonCore VTK::CommonDataModel VTK::IOXML)

@@ -12,3 +12,5 @@ if(TARGET arbor::workflows AND TARGET arbor::surface AND EXISTS "${ARBOR_SOURCE_
   add_executable(outlets_speed outlets_speed.cpp)
   target_link_libraries(outlets_speed PRIVATE arbor::outlets arbor::workflows arbor::surface)
 endif()
+
+include(${CMAKE_CURRENT_LIST_DIR}/capping.cmake)

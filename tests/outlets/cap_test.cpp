@@ -187,8 +187,8 @@ TEST(SelfIntersection, InterpenetratingSpheresAreFound) {
     FAIL() << "no intersection found";
   } catch (const InvalidInput& e) {
     const std::string msg = e.what();
-    EXPECT_EQ(msg.rfind("two spheres: triangles ", 0), 0u) << msg;
-    EXPECT_NE(msg.find(" intersect near ("), std::string::npos) << msg;
+    EXPECT_EQ(msg.rfind("two spheres: input surface self-intersects near (", 0), 0u) << msg;
+    EXPECT_NE(msg.find("self-intersects near ("), std::string::npos) << msg;
     // The location lies where the spheres meet: the plane x = 0.6 (within a triangle size).
     const double x = std::stod(msg.substr(msg.find("near (") + 6));
     EXPECT_NEAR(x, 0.6, 0.3) << msg;
@@ -441,10 +441,10 @@ TEST(TruncateAndCap, CapThroughAnotherSurfaceIsAStageErrorNamingTheOutlet) {
     const std::string msg = e.what();
     // Names the outlet at z = 8 (its centre) and a location on the plane z = 8.
     EXPECT_EQ(msg.rfind("truncate_and_cap: outlet ", 0), 0u) << msg;
-    EXPECT_NE(msg.find(", 8)): the capped surface: triangles "), std::string::npos) << msg;
-    const size_t at = msg.find("intersect near (");
+    EXPECT_NE(msg.find(", 8)): the capped surface: input surface self-intersects near ("), std::string::npos) << msg;
+    const size_t at = msg.find("intersects near (");
     ASSERT_NE(at, std::string::npos) << msg;
-    const std::string loc = msg.substr(at + 16);
+    const std::string loc = msg.substr(at + 17, msg.find(')', at) - at - 17);
     const double z = std::stod(loc.substr(loc.rfind(',') + 1));
     EXPECT_NEAR(z, 8.0, 0.15) << msg;
   }

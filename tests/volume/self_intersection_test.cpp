@@ -1,4 +1,4 @@
-#include "volume/self_intersection.h"
+#include "outlets/self_intersection.h"
 
 #include <gtest/gtest.h>
 
