@@ -2,3 +2,15 @@
 # memory); they are not tests. Run them with scripts/bench.sh.
 add_executable(image_bench image_bench.cpp)
 target_link_libraries(image_bench PRIVATE arbor::workflows arbor::segmentation arbor::surface)
+
+add_executable(outlets_bench outlets_bench.cpp)
+target_include_directories(outlets_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(outlets_bench PRIVATE arbor::workflows arbor::outlets arbor::outlets_capping
+                      arbor::surface OpenMP::OpenMP_CXX)
+
+find_package(CGAL REQUIRED)
+include(CGAL_Eigen3_support)
+add_executable(skeleton_bench skeleton_bench.cpp)
+target_include_directories(skeleton_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(skeleton_bench PRIVATE arbor::workflows arbor::surface CGAL::CGAL
+                      CGAL::Eigen3_support Eigen3::Eigen)

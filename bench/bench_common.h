@@ -1,0 +1,181 @@
+// Shared by the benchmark programs: the lung-like phantom surfaces (generated once and
+// cached as .vtp with their tip truth as .json), option parsing, medians and least squares.
+#pragma once
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/atomic_file.h"
+#include "core/log.h"
+#include "core/topology.h"
+#include "core/tri_mesh.h"
+#include "surface/extract.h"
+#include "surface/mesh_io.h"
+#include "surface/smooth.h"
+#include "workflows/phantom.h"
+
+namespace arbor::bench {
+
+/// One benchmark surface: a lung-like phantom tree, its mask at `spacing`, marching
+/// cubes, then (unless raw) the default volume-conserving smoothing (20 sweeps).
+struct SurfaceSpec {
+  std::string name;     ///< row label, e.g. "100k"
+  int generations = 8;  ///< PhantomParams::generations
+  double root_radius = 3.0;
+  double min_radius = 0.6;
+  double spacing = 0.2;
+  bool raw = false;  ///< the staircase marching-cubes surface (no smoothing)
+  uint32_t seed = 2;
+  double asymmetry = 0.3;
+};
+
+/// The sizes of the table (triangle counts measured: see docs/performance.md). All trees
+/// are asymmetric (0.3), Murray's law, smallest tip radius / voxel = 2.5.
+inline std::vector<SurfaceSpec> default_specs() {
+  return {
+      {"100k", 12, 1.75, 0.5, 0.2},
+      {"250k", 12, 2.34, 0.5, 0.2},
+      {"250k-raw", 12, 2.34, 0.5, 0.2, true},
+      {"500k", 12, 2.91, 0.5, 0.2},
+      {"1M", 12, 3.63, 0.5, 0.2},
+      {"2M", 12, 4.45, 0.5, 0.2},
+  };
+}
+
+struct TruthTip {
+  Vec3 end, axis, base;
+  double radius = 0;
+};
+
+struct BenchSurface {
+  SurfaceSpec spec;
+  TriMesh mesh;
+  std::vector<TruthTip> truth;
+  std::string path;  ///< the cached .vtp
+};
+
+inline std::string spec_key(const SurfaceSpec& s) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "lung_g%d_R%.3f_m%.3f_h%.4f_a%.2f_s%u_%s", s.generations,
+                s.root_radius, s.min_radius, s.spacing, s.asymmetry, s.seed,
+                s.raw ? "raw" : "smooth");
+  return buf;
+}
+
+inline Vec3 json_vec(const nlohmann::json& j) { return Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>()); }
+
+/// Loads the cached surface and truth from `cache_dir`, generating (and caching) them on
+/// the first call. Generation time is logged on stderr, not measured.
+inline BenchSurface load_or_make(const SurfaceSpec& s, const std::string& cache_dir) {
+  std::filesystem::create_directories(cache_dir);
+  const std::string base = cache_dir + "/" + spec_key(s);
+  BenchSurface out;
+  out.spec = s;
+  out.path = base + ".vtp";
+  const std::string truth_path = base + ".json";
+  if (std::filesystem::exists(out.path) && std::filesystem::exists(truth_path)) {
+    out.mesh = read_surface(out.path);
+    std::ifstream in(truth_path);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    for (const auto& t : j["tips"])
+      out.truth.push_back({json_vec(t["end"]), json_vec(t["axis"]), json_vec(t["base"]),
+                           t["radius"].get<double>()});
+    return out;
+  }
+  Stopwatch clock;
+  PhantomParams p;
+  p.seed = s.seed;
+  p.generations = s.generations;
+  p.root_radius = s.root_radius;
+  p.min_radius = s.min_radius;
+  p.asymmetry = s.asymmetry;
+  p.spacing = s.spacing;
+  const PhantomTree tree = make_phantom_tree(p);
+  const ImageGeometry geo = phantom_geometry(tree, s.spacing);
+  {
+    const MaskImage mask = rasterize_mask(tree, geo);
+    out.mesh = extract_surface(mask);
+  }
+  if (!s.raw) smooth_surface(out.mesh, SmoothParams{});
+  write_surface(out.mesh, out.path);
+  nlohmann::json j;
+  j["spec"] = spec_key(s);
+  j["grid"] = {geo.size[0], geo.size[1], geo.size[2]};
+  j["tips"] = nlohmann::json::array();
+  for (const PhantomTip& t : tree.tips) {
+    out.truth.push_back({t.end, t.axis, t.base, t.radius});
+    j["tips"].push_back({{"end", {t.end.x(), t.end.y(), t.end.z()}},
+                         {"axis", {t.axis.x(), t.axis.y(), t.axis.z()}},
+                         {"base", {t.base.x(), t.base.y(), t.base.z()}},
+                         {"radius", t.radius}});
+  }
+  {
+    AtomicOutput o(truth_path);
+    std::ofstream f(o.temp_path());
+    f << j.dump(1) << "\n";
+    f.close();
+    o.commit();
+  }
+  std::fprintf(stderr, "bench: generated %s: %d triangles, %zu tips, grid %lldx%lldx%lld in %.1f s\n",
+               out.path.c_str(), out.mesh.num_triangles(), out.truth.size(),
+               static_cast<long long>(geo.size[0]), static_cast<long long>(geo.size[1]),
+               static_cast<long long>(geo.size[2]), clock.seconds());
+  // Re-read so the benchmarked mesh is exactly what a cached re-run sees.
+  out.mesh = read_surface(out.path);
+  return out;
+}
+
+inline double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/// Slope of log(y) against log(x) by least squares (NaN with fewer than 2 points).
+inline double loglog_slope(const std::vector<double>& x, const std::vector<double>& y) {
+  const size_t n = x.size();
+  if (n < 2) return NAN;
+  double mx = 0, my = 0;
+  for (size_t i = 0; i < n; ++i) mx += std::log(x[i]), my += std::log(y[i]);
+  mx /= n, my /= n;
+  double sxy = 0, sxx = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const double dx = std::log(x[i]) - mx;
+    sxy += dx * (std::log(y[i]) - my);
+    sxx += dx * dx;
+  }
+  return sxy / sxx;
+}
+
+/// Current resident set size in bytes (/proc/self/statm), 0 if unknown.
+inline int64_t current_rss_bytes() {
+  std::ifstream f("/proc/self/statm");
+  long long pages_total = 0, pages_resident = 0;
+  if (!(f >> pages_total >> pages_resident)) return 0;
+  return pages_resident * static_cast<int64_t>(sysconf(_SC_PAGESIZE));
+}
+
+/// Comma-separated names → the default specs whose name is listed (all when empty).
+inline std::vector<SurfaceSpec> select_specs(const std::string& list) {
+  std::vector<SurfaceSpec> all = default_specs();
+  if (list.empty()) return all;
+  std::vector<SurfaceSpec> out;
+  std::stringstream ss(list);
+  for (std::string item; std::getline(ss, item, ',');)
+    for (const SurfaceSpec& s : all)
+      if (s.name == item) out.push_back(s);
+  return out;
+}
+
+}  // namespace arbor::bench
