@@ -165,3 +165,63 @@ TEST(Workflow, StartsFromASurfaceFile) {
             static_cast<int32_t>(tree.tips.size()) + 1);
   EXPECT_FALSE(fs::exists(d / "b-out" / "mesh.vtu"));
 }
+
+TEST(Workflow, DicomSeriesFolderToLabelledVolumeMesh) {
+  const fs::path d = fresh("dicom");
+  PhantomParams p;
+  p.generations = 1;
+  p.seed = 7;
+  const PhantomTree tree = make_phantom_tree(p);
+  write_dicom_series(rasterize_gray(tree, phantom_geometry(tree, p.spacing), p), (d / "series").string());
+  const json rep = run_workflow(load(d / "w.yaml",
+                                     "input: series\n"
+                                     "segmentation: {lower: 200}\n"
+                                     "volume: {edge_length: 0.5, formats: [vtu]}\n"));
+  EXPECT_EQ(rep["status"], "done");
+  EXPECT_EQ(rep["stages"]["outlets"]["outlets"].get<size_t>(), tree.tips.size());
+  std::ifstream qin(d / "w-out" / "mesh-quality.json");
+  const json q = json::parse(qin);
+  EXPECT_EQ(q["surfaces"].size(), tree.tips.size() + 1);
+  EXPECT_GT(q["tets"].get<int64_t>(), 1000);
+  EXPECT_TRUE(fs::exists(d / "w-out" / "mesh.vtu"));
+  EXPECT_FALSE(fs::exists(d / "w-out" / "mesh.msh"));
+}
+
+// The real CT level set of an abdominal aorta (vmtk test data): one inlet and two outlets.
+TEST(Workflow, RealAortaLevelSetGivesInletAndTwoOutlets) {
+  const fs::path data = fs::path(ARBOR_DATA_DIR) / "vmtk-aorta" / "aorta-final-levelset.mha";
+  if (!fs::exists(data)) GTEST_SKIP() << "no real data at " << data << " (../shared/data is absent)";
+  const fs::path d = fresh("aorta");
+  const json rep = run_workflow(load(d / "aorta.yaml",
+                                     "input: " + data.string() + "\n"
+                                     "segmentation: {upper: -1.0e-6}\n"
+                                     "volume: {edge_length: 1.0, formats: [msh]}\n"));
+  EXPECT_EQ(rep["stages"]["segmentation"]["voxels"], 11590);
+  std::ifstream oin(d / "aorta-out" / "outlets.json");
+  const json o = json::parse(oin);
+  ASSERT_EQ(o["outlets"].size(), 3u);
+  EXPECT_EQ(o["outlets"][0]["id"], 2);
+  EXPECT_EQ(o["outlets"][0]["role"], "inlet");  // the largest: the aorta itself
+  EXPECT_EQ(o["outlets"][2]["id"], 4);
+  // Ground truth (the openings of aorta-surface-open-ends.stl, in the surface's frame where
+  // x and y are negated relative to the image's physical frame): each cut lies within
+  // two radii of an opening, a little inside the vessel, with its normal within 25°.
+  const double truth[3][6] = {{220.98, 177.78, 20.9941, -0.1441, 0.9881, -0.0539},
+                              {235.168, 101.551, 28.9689, -0.0424, -0.9902, 0.1328},
+                              {210.103, 102.861, 30.7382, -0.0424, -0.9902, 0.1328}};
+  for (const auto& t : truth) {
+    const Eigen::Vector3d c(-t[0], -t[1], t[2]), n(-t[3], -t[4], t[5]);
+    bool found = false;
+    for (const auto& out : o["outlets"]) {
+      const Eigen::Vector3d oc(out["center"][0], out["center"][1], out["center"][2]);
+      const Eigen::Vector3d on(out["normal"][0], out["normal"][1], out["normal"][2]);
+      const double r = out["radius"];
+      found = found || ((oc - c).norm() < 2.0 * r && on.dot(n) > std::cos(25.0 * M_PI / 180));
+    }
+    EXPECT_TRUE(found) << "no outlet at the opening (" << c.transpose() << ")";
+  }
+  std::ifstream min(d / "aorta-out" / "mesh.msh");
+  const std::string msh((std::istreambuf_iterator<char>(min)), std::istreambuf_iterator<char>());
+  for (const char* name : {"\"wall\"", "\"inlet\"", "\"outlet_3\"", "\"outlet_4\"", "\"fluid\""})
+    EXPECT_NE(msh.find(name), std::string::npos) << name;
+}
