@@ -5,6 +5,9 @@
 // after the first one that exceeds the cap. Single-threaded (CGAL's skeletonization is).
 //   skeleton_bench [--cache DIR] [--cap-seconds S] [--sizes 100k,250k,...]
 //                  [--results outlets_bench.json]
+// sens / prec use the 1.5 r criterion below; med_d/r (median over true tips of the distance
+// to the nearest skeleton end, in tip radii) and sens3r (share of true tips with an end
+// within 3 r, either side) show how far the skeleton's ends fall short of the tips.
 // The ratio column divides the skeleton's time by arbormesh's 1-thread tips-only time for
 // the same surface, read from the JSON that `outlets_bench --results` wrote.
 #include <signal.h>
@@ -100,8 +103,9 @@ int main(int argc, char** argv) {
   std::printf("skeleton_bench: CGAL extract_mean_curvature_flow_skeleton, 1 thread, cap %.0f s; "
               "arbor_s = outlets_bench find_outlets 1 thread (median)\n",
               cap);
-  std::printf("%-9s %9s %5s %6s %5s %5s %10s %8s %9s %10s\n", "size", "triangles", "true", "skel",
-              "sens", "prec", "skel_s", "peakMiB", "arbor_s", "skel/arbor");
+  std::printf("%-9s %9s %5s %6s %5s %5s %10s %8s %9s %10s %7s %7s\n", "size", "triangles", "true",
+              "skel", "sens", "prec", "skel_s", "peakMiB", "arbor_s", "skel/arbor", "med_d/r",
+              "sens3r");
   bool over = false;
   for (const SurfaceSpec& s : specs) {
     if (over) {
@@ -168,6 +172,15 @@ int main(int argc, char** argv) {
       for (const Vec3& e : ends) any = any || end_matches(t, e);
       found += any;
     }
+    // Diagnostics: how far the skeleton's ends stop short of the true tips.
+    std::vector<double> near;
+    int within3 = 0;
+    for (const TruthTip& t : bs.truth) {
+      double best = INFINITY;
+      for (const Vec3& e : ends) best = std::min(best, (e - t.end).norm() / t.radius);
+      near.push_back(best);
+      within3 += best <= 3.0;
+    }
     for (const Vec3& e : ends) {
       bool any = false;
       for (const TruthTip& t : bs.truth) any = any || end_matches(t, e);
@@ -175,10 +188,11 @@ int main(int argc, char** argv) {
     }
     char ratio[32];
     std::snprintf(ratio, sizeof ratio, std::isnan(arbor_s) ? "-" : "%.0f", seconds / arbor_s);
-    std::printf("%-9s %9d %5zu %6zu %5.3f %5.3f %10.2f %8.1f %9s %10s\n", s.name.c_str(),
+    std::printf("%-9s %9d %5zu %6zu %5.3f %5.3f %10.2f %8.1f %9s %10s %7.2f %7.3f\n", s.name.c_str(),
                 bs.mesh.num_triangles(), bs.truth.size(), n,
                 bs.truth.empty() ? 0.0 : double(found) / bs.truth.size(), n ? double(ok) / n : 0.0,
-                seconds, peak / 1048576.0, arbor_col, ratio);
+                seconds, peak / 1048576.0, arbor_col, ratio, median(near),
+                bs.truth.empty() ? 0.0 : double(within3) / bs.truth.size());
     std::fflush(stdout);
   }
   return 0;
