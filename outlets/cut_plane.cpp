@@ -47,22 +47,7 @@ bool cut_with_plane(const TipContext& ctx, Workspace& ws, int32_t seed, const Ve
     }
     if (pos == 3) continue;
     // A cut triangle: the segment joins the two sign changes along its edges.
-    Vec3 q2[2];
-    int nq = 0;
-    for (int k = 0; k < 3 && nq < 2; ++k) {
-      const int k1 = (k + 1) % 3;
-      if ((d[k] > 0) != (d[k1] > 0)) {
-        const double tt = d[k] / (d[k] - d[k1]);
-        q2[nq++] = m.points[f[k]] + tt * (m.points[f[k1]] - m.points[f[k]]);
-      }
-    }
-    if (nq < 2) continue;
-    out.rim.triangles.push_back(t);
-    out.rim.a.push_back(q2[0]);
-    out.rim.b.push_back(q2[1]);
-    const double l = (q2[1] - q2[0]).norm();
-    out.rim.length += l;
-    out.rim.centroid += 0.5 * l * (q2[0] + q2[1]);
+    append_rim_segment(m, t, d, false, out.rim);
   }
   if (out.rim.length > 0) out.rim.centroid /= out.rim.length;
   if (!leaked && out.rim.length > 0) {

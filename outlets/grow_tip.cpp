@@ -6,6 +6,28 @@
 
 namespace arbor {
 
+bool append_rim_segment(const TriMesh& m, int32_t t, const double d[3], bool zero_is_positive, Rim& rim) {
+  const Tri& f = m.triangles[t];
+  auto positive = [&](double x) { return zero_is_positive ? x >= 0 : x > 0; };
+  Vec3 q[2];
+  int nq = 0;
+  for (int k = 0; k < 3 && nq < 2; ++k) {
+    const int k1 = (k + 1) % 3;
+    if (positive(d[k]) != positive(d[k1])) {
+      const double tt = d[k] / (d[k] - d[k1]);
+      q[nq++] = m.points[f[k]] + tt * (m.points[f[k1]] - m.points[f[k]]);
+    }
+  }
+  if (nq < 2) return false;
+  rim.triangles.push_back(t);
+  rim.a.push_back(q[0]);
+  rim.b.push_back(q[1]);
+  const double l = (q[1] - q[0]).norm();
+  rim.length += l;
+  rim.centroid += 0.5 * l * (q[0] + q[1]);
+  return true;
+}
+
 std::vector<int32_t> select_seeds(const TipContext& ctx) {
   const TriMesh& m = *ctx.mesh;
   std::vector<std::pair<int64_t, int32_t>> keyed;
@@ -133,22 +155,7 @@ void extract_sphere_patch(const TipContext& ctx, Workspace& ws, int32_t seed,
       if (d[k] >= 0 && ws.vmark2[f[k]] == s && ws.vcount[f[k]] == -1) hole = true;
     }
     if (hole) continue;
-    Vec3 q2[2];
-    int nq = 0;
-    for (int k = 0; k < 3 && nq < 2; ++k) {
-      const int k1 = (k + 1) % 3;
-      if ((d[k] < 0) != (d[k1] < 0)) {
-        const double tt = d[k] / (d[k] - d[k1]);
-        q2[nq++] = m.points[f[k]] + tt * (m.points[f[k1]] - m.points[f[k]]);
-      }
-    }
-    if (nq < 2) continue;
-    out.rim.triangles.push_back(t);
-    out.rim.a.push_back(q2[0]);
-    out.rim.b.push_back(q2[1]);
-    const double l = (q2[1] - q2[0]).norm();
-    out.rim.length += l;
-    out.rim.centroid += 0.5 * l * (q2[0] + q2[1]);
+    append_rim_segment(m, t, d, true, out.rim);
   }
   if (out.rim.length > 0) out.rim.centroid /= out.rim.length;
 }

@@ -23,6 +23,12 @@ struct Rim {
   Vec3 centroid = Vec3::Zero();    ///< length-weighted centroid of the segments
 };
 
+/// Appends to `rim` the segment of triangle t where the signed corner values d cross
+/// zero (a value of exactly 0 counts as positive when `zero_is_positive`), adding to its
+/// length and to the length-weighted centroid sum (callers divide by the length at the
+/// end). Returns false, appending nothing, when t is not crossed. O(1).
+bool append_rim_segment(const TriMesh& m, int32_t t, const double d[3], bool zero_is_positive, Rim& rim);
+
 /// Surface region inside a sphere connected to a seed: the triangles whose three
 /// vertices lie inside, reached from the seed through shared edges.
 struct SpherePatch {
