@@ -162,6 +162,15 @@ TriMesh cap_rims(const TriMesh& truncated, const std::vector<std::vector<int32_t
   return out;
 }
 
+std::vector<int32_t> existing_cap_labels(const TriMesh& mesh) {
+  std::vector<int32_t> labels;
+  for (int32_t l : mesh.face_labels)
+    if (l >= 2) labels.push_back(l);
+  std::sort(labels.begin(), labels.end());
+  labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
+  return labels;
+}
+
 CappedSurface truncate_and_cap(const TriMesh& closed, const Topology& topo,
                                const std::vector<CutPlane>& cuts, std::optional<Vec3> inlet,
                                const CapParams& p) {
@@ -201,6 +210,9 @@ CappedSurface truncate_and_cap(const TriMesh& closed, const Topology& topo,
     }
   }
   if (cut.rims.empty()) res.min_rim_angle_deg = res.min_triangle_angle_near_rims_deg = 0.0;
+  // Caps the input already has (labels ≥ 2, e.g. a surface capped by an earlier run) stay
+  // outlets: they are ordered and numbered together with the new caps.
+  for (int32_t l : existing_cap_labels(closed)) labels.push_back(l);
   res.outlets = order_and_label(res.mesh, labels, inlet);
   // The outlet nearest a location, for messages.
   auto near_outlet = [&](const Vec3& x) {

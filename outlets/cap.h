@@ -53,7 +53,11 @@ struct CappedSurface {
   double seconds_truncation = 0.0, seconds_capping = 0.0;
 };
 
-/// truncate_surface → cap_rims → order_and_label, then checks the result: closed,
+/// The distinct labels ≥ 2 of a labelled surface (caps of an earlier run), sorted. O(T).
+std::vector<int32_t> existing_cap_labels(const TriMesh& mesh);
+
+/// truncate_surface → cap_rims → order_and_label (caps already in the input, labels ≥ 2,
+/// are kept and numbered with the new ones), then checks the result: closed,
 /// manifold, outward and free of self-intersections near the caps (the caps and every
 /// triangle touching a rim, against all triangles near them). Throws StageError naming
 /// the outlet id and a location when a check fails; InvalidInput for bad input (as

@@ -1,5 +1,6 @@
 #include "workflows/stages.h"
 
+#include <cmath>
 #include <filesystem>
 
 #include "core/atomic_file.h"
@@ -12,6 +13,7 @@
 #include "segmentation/image_io.h"
 #include "outlets/cap.h"
 #include "outlets/find_outlets.h"
+#include "outlets/label_outlets.h"
 #include "surface/mesh_io.h"
 #include "volume/quality.h"
 #include "volume/write_gmsh.h"
@@ -159,8 +161,24 @@ nlohmann::json run_outlets(const OutletsConfig& cfg) {
     }
     report["summary"] = {{"n_outlets", found.tips.size()}, {"min_plane_surface_angle_deg", min_plane_angle}};
   } else {
+    // A surface capped before (by an earlier run) has its caps labelled ≥ 2: a tip found
+    // at such a flat cap is that outlet already and is not cut again.
+    std::vector<OutletInfo> existing;
+    if (!existing_cap_labels(mesh).empty()) {
+      TriMesh copy = mesh;
+      existing = order_and_label(copy, existing_cap_labels(mesh));
+    }
     std::vector<CutPlane> cuts;
-    for (const Tip& t : found.tips) cuts.push_back({t.center, t.normal, t.radius});
+    int32_t kept_caps = 0;
+    for (const Tip& t : found.tips) {
+      bool at_cap = false;
+      for (const OutletInfo& o : existing)
+        at_cap = at_cap || ((t.center - o.center).norm() < o.radius && t.normal.dot(o.normal) > std::cos(M_PI / 6));
+      if (at_cap) ++kept_caps;
+      else cuts.push_back({t.center, t.normal, t.radius});
+    }
+    if (kept_caps > 0)
+      log_info(cfg.input + ": " + std::to_string(kept_caps) + " tips are caps of the input, kept as they are");
     const CappedSurface capped = truncate_and_cap(mesh, topo, cuts, cfg.inlet);
     for (const auto& r : capped.rejected) log_warning(cfg.input + ": " + r);
     timings["truncation"] = capped.seconds_truncation;

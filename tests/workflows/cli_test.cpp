@@ -173,3 +173,34 @@ TEST(Cli, DemoProducesMaskAndClosedSmoothedSurface) {
   EXPECT_NE(r.err.find("segment"), std::string::npos);
   EXPECT_NE(r.err.find("surface"), std::string::npos);
 }
+
+// Running outlets on its own capped output keeps every cap: same ids, places and areas,
+// and not one triangle added (nothing capped twice).
+TEST(Cli, OutletsOnItsOwnOutputFindsTheSameOutlets) {
+  const fs::path d = scratch("again");
+  const std::string img = (d / "ph.nii.gz").string(), mask = (d / "m.nii.gz").string(),
+                    surf = (d / "s.vtp").string(), cap1 = (d / "c1.vtp").string(), cap2 = (d / "c2.vtp").string();
+  ASSERT_EQ(run("--quiet phantom -o " + img + " --generations 2 --seed 5").status, 0);
+  ASSERT_EQ(run("--quiet segment " + img + " -o " + mask + " --lower 200").status, 0);
+  ASSERT_EQ(run("--quiet surface " + mask + " -o " + surf).status, 0);
+  ASSERT_EQ(run("--quiet outlets " + surf + " -o " + cap1 + " --report " + (d / "o1.json").string()).status, 0);
+  const CliRun again = run("outlets " + cap1 + " -o " + cap2 + " --report " + (d / "o2.json").string());
+  ASSERT_EQ(again.status, 0) << again.err;
+  std::ifstream i1(d / "o1.json"), i2(d / "o2.json");
+  const auto a = nlohmann::json::parse(i1), b = nlohmann::json::parse(i2);
+  ASSERT_EQ(a["outlets"].size(), 5u);
+  ASSERT_EQ(b["outlets"].size(), a["outlets"].size());
+  for (size_t k = 0; k < a["outlets"].size(); ++k) {
+    const auto &o = a["outlets"][k], &p = b["outlets"][k];
+    EXPECT_EQ(o["id"], p["id"]);
+    EXPECT_EQ(o["role"], p["role"]);
+    const Eigen::Vector3d c1(o["center"][0], o["center"][1], o["center"][2]);
+    const Eigen::Vector3d c2(p["center"][0], p["center"][1], p["center"][2]);
+    const Eigen::Vector3d n1(o["normal"][0], o["normal"][1], o["normal"][2]);
+    const Eigen::Vector3d n2(p["normal"][0], p["normal"][1], p["normal"][2]);
+    EXPECT_LT((c1 - c2).norm(), 0.1 * o["radius"].get<double>()) << "outlet " << o["id"];
+    EXPECT_GT(n1.dot(n2), std::cos(2.0 * M_PI / 180)) << "outlet " << o["id"];
+    EXPECT_NEAR(o["area"].get<double>(), p["area"].get<double>(), 1e-9 * o["area"].get<double>());
+  }
+  EXPECT_EQ(read_surface(cap1).num_triangles(), read_surface(cap2).num_triangles());
+}
