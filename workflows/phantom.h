@@ -16,7 +16,7 @@ namespace arbor {
 
 struct PhantomParams {
   uint32_t seed = 1;               ///< random seed; same seed → identical tree (own generator, platform independent)
-  int32_t generations = 3;         ///< bifurcation levels below the root segment (1 → a Y with 3 tips incl. root end); 0..16
+  int32_t generations = 3;         ///< bifurcation levels below the root segment (1 → a Y with 3 tips incl. root end); 0..12 (placement is O(segments²))
   double root_radius = 2.0;        ///< mm
   double min_radius = 0.0;         ///< stop branching where a child would be thinner than this (mm; 0 = use generations only)
   double length_factor = 7.0;      ///< segment length / its radius (jittered ±15 % by the seed)
