@@ -76,6 +76,18 @@ inline Vec3 json_vec(const nlohmann::json& j) { return Vec3(j[0].get<double>(), 
 
 /// Loads the cached surface and truth from `cache_dir`, generating (and caching) them on
 /// the first call. Generation time is logged on stderr, not measured.
+// The phantom parameters of a benchmark surface.
+inline PhantomParams phantom_params(const SurfaceSpec& s) {
+  PhantomParams p;
+  p.seed = s.seed;
+  p.generations = s.generations;
+  p.root_radius = s.root_radius;
+  p.min_radius = s.min_radius;
+  p.asymmetry = s.asymmetry;
+  p.spacing = s.spacing;
+  return p;
+}
+
 inline BenchSurface load_or_make(const SurfaceSpec& s, const std::string& cache_dir) {
   std::filesystem::create_directories(cache_dir);
   const std::string base = cache_dir + "/" + spec_key(s);
@@ -93,13 +105,7 @@ inline BenchSurface load_or_make(const SurfaceSpec& s, const std::string& cache_
     return out;
   }
   Stopwatch clock;
-  PhantomParams p;
-  p.seed = s.seed;
-  p.generations = s.generations;
-  p.root_radius = s.root_radius;
-  p.min_radius = s.min_radius;
-  p.asymmetry = s.asymmetry;
-  p.spacing = s.spacing;
+  const PhantomParams p = phantom_params(s);
   const PhantomTree tree = make_phantom_tree(p);
   const ImageGeometry geo = phantom_geometry(tree, s.spacing);
   {

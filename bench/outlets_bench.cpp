@@ -76,13 +76,7 @@ int probe(const std::string& arg) {
   s.min_radius = v.at(1);
   s.spacing = v.at(2);
   s.generations = v.size() > 3 ? static_cast<int>(v[3]) : 12;
-  PhantomParams p;
-  p.seed = s.seed;
-  p.generations = s.generations;
-  p.root_radius = s.root_radius;
-  p.min_radius = s.min_radius;
-  p.asymmetry = s.asymmetry;
-  p.spacing = s.spacing;
+  const PhantomParams p = phantom_params(s);
   Stopwatch c;
   const PhantomTree tree = make_phantom_tree(p);
   const ImageGeometry geo = phantom_geometry(tree, s.spacing);

@@ -10,14 +10,22 @@
 
 namespace arbor {
 
-MeshReport check_mesh(const TriMesh& mesh, const std::string& what) {
+namespace {
+
+// Valid arrays and a manifold topology, errors prefixed with `what`.
+Topology checked_topology(const TriMesh& mesh, const std::string& what) {
   validate_mesh(mesh, what);
-  Topology topo;
   try {
-    topo = build_topology(mesh);
+    return build_topology(mesh);
   } catch (const TopologyError& e) {
     throw TopologyError(what + ": " + e.what());
   }
+}
+
+}  // namespace
+
+MeshReport check_mesh(const TriMesh& mesh, const std::string& what) {
+  const Topology topo = checked_topology(mesh, what);
   MeshReport r;
   r.vertices = mesh.num_vertices();
   r.triangles = mesh.num_triangles();
@@ -34,13 +42,7 @@ MeshReport check_mesh(const TriMesh& mesh, const std::string& what) {
 }
 
 Topology require_closed_manifold(const TriMesh& mesh, const std::string& what) {
-  validate_mesh(mesh, what);
-  Topology topo;
-  try {
-    topo = build_topology(mesh);
-  } catch (const TopologyError& e) {
-    throw TopologyError(what + ": " + e.what());
-  }
+  Topology topo = checked_topology(mesh, what);
   for (size_t h = 0; h < topo.opposite.size(); ++h) {
     if (topo.opposite[h] >= 0) continue;
     const int32_t v = he_origin(mesh, static_cast<int32_t>(h));
