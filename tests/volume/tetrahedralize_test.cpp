@@ -415,3 +415,71 @@ TEST(VolumeBenchmark, DISABLED_MillionTetCylinder) {
 
 }  // namespace
 }  // namespace arbor
+
+// Phantom surfaces through the real pipeline (marching cubes, smoothing, outlets, caps)
+// into TetGen: the checks of the cylinder tests, on caps cut by the outlet stage.
+
+#include "core/mesh_check.h"
+#include "outlets/cap.h"
+#include "outlets/find_outlets.h"
+#include "surface/extract.h"
+#include "surface/smooth.h"
+#include "workflows/phantom.h"
+
+namespace arbor {
+namespace {
+
+CappedSurface capped_phantom(const PhantomTree& tree, double spacing) {
+  TriMesh s = extract_surface(rasterize_mask(tree, phantom_geometry(tree, spacing)));
+  smooth_surface(s, SmoothParams{});
+  const Topology topo = require_closed_manifold(s, "phantom");
+  const OutletResult found = find_outlets(s, topo);
+  std::vector<CutPlane> cuts;
+  for (const Tip& t : found.tips) cuts.push_back({t.center, t.normal, t.radius});
+  return truncate_and_cap(s, topo, cuts);
+}
+
+void expect_volume_mesh_of(const CappedSurface& c) {
+  const TetMesh m = tetrahedralize_surface(c.mesh);
+  expect_consistent(m);
+  EXPECT_NEAR(sum_volume(m) / signed_volume(c.mesh), 1.0, 1e-6);
+  // Each outlet's faces lie in its cap plane and add up to its cap area.
+  const double tol = 1e-9 * bounding_box(c.mesh).diagonal();
+  for (const OutletInfo& o : c.outlets) {
+    double area = 0, off = 0;
+    for (int64_t f = 0; f < m.num_boundary_faces(); ++f) {
+      if (m.boundary_labels[f] != o.id) continue;
+      const Tri& t = m.boundary_faces[f];
+      for (int32_t v : t) off = std::max(off, std::abs((m.points[v] - o.center).dot(o.normal)));
+      area += 0.5 * (m.points[t[1]] - m.points[t[0]]).cross(m.points[t[2]] - m.points[t[0]]).norm();
+    }
+    EXPECT_LE(off, tol) << "outlet " << o.id << " faces leave its plane";
+    EXPECT_NEAR(area, o.area, 1e-6 * o.area) << "outlet " << o.id;
+  }
+  expect_quality(m);
+}
+
+TEST(TetrahedralizePhantom, YBifurcation) {
+  const PhantomTree tree = make_y_bifurcation(1.0, 35.0);
+  const CappedSurface c = capped_phantom(tree, 0.125);
+  ASSERT_EQ(c.outlets.size(), 3u);
+  expect_volume_mesh_of(c);
+}
+
+TEST(TetrahedralizePhantom, TreeWithFiftyOutlets) {
+  PhantomParams p;  // a lung-like tree with 56 tips (the benchmarks' 250k surface)
+  p.seed = 2;
+  p.generations = 12;
+  p.root_radius = 2.34;
+  p.min_radius = 0.5;
+  p.asymmetry = 0.3;
+  p.spacing = 0.2;
+  const PhantomTree tree = make_phantom_tree(p);
+  const CappedSurface c = capped_phantom(tree, p.spacing);
+  EXPECT_GE(c.outlets.size(), 50u);
+  EXPECT_EQ(c.outlets.size(), tree.tips.size());
+  expect_volume_mesh_of(c);
+}
+
+}  // namespace
+}  // namespace arbor
