@@ -15,32 +15,17 @@
 #include "core/orientation.h"
 #include "core/shapes.h"
 #include "core/topology.h"
+#include "capsule_cuts.h"
 #include "outlets/self_intersection.h"
 
 namespace arbor {
 namespace {
 
-constexpr double kR = 1.0, kL = 10.0;
-
-CutPlane plane_at(double z, double tilt_deg, bool up) {
-  const double a = tilt_deg * M_PI / 180.0;
-  Vec3 n(std::sin(a), 0.0, std::cos(a));
-  if (!up) n = -n;
-  return CutPlane{Vec3(0, 0, z), n, kR};
-}
-
-double ring_z(double target) {
-  const TriMesh caps = make_capsule(kR, kL, 64);
-  double best = 1e300;
-  for (const Vec3& p : caps.points)
-    if (std::abs(p.z() - target) < std::abs(best - target)) best = p.z();
-  return best;
-}
-
-struct Case {
-  const char* name;
-  double z_low, z_high, tilt;
-};
+using test::Case;
+using test::kL;
+using test::kR;
+using test::plane_at;
+using test::ring_z;
 
 class CapCapsule : public ::testing::TestWithParam<Case> {};
 

@@ -11,11 +11,16 @@
 #include "core/mesh_check.h"
 #include "core/shapes.h"
 #include "core/topology.h"
+#include "capsule_cuts.h"
 
 namespace arbor {
 namespace {
 
-constexpr double kR = 1.0, kL = 10.0;
+using test::Case;
+using test::kL;
+using test::kR;
+using test::plane_at;
+using test::ring_z;
 
 // Signed area of a rim polygon about the plane normal (positive = counter-clockwise).
 double rim_area(const TriMesh& m, const std::vector<int32_t>& rim, const Vec3& n) {
@@ -43,18 +48,6 @@ double min_angle_near_rims(const TriMesh& m, const std::vector<std::vector<int32
   }
   return a;
 }
-
-CutPlane plane_at(double z, double tilt_deg, bool up) {
-  const double a = tilt_deg * M_PI / 180.0;
-  Vec3 n(std::sin(a), 0.0, std::cos(a));
-  if (!up) n = -n;
-  return CutPlane{Vec3(0, 0, z), n, kR};
-}
-
-struct Case {
-  const char* name;
-  double z_low, z_high, tilt;
-};
 
 class TruncateCapsule : public ::testing::TestWithParam<Case> {};
 
@@ -97,15 +90,8 @@ TEST_P(TruncateCapsule, TwoPlanarRimsOnAnOpenTube) {
   for (int32_t l : r.mesh.face_labels) EXPECT_EQ(l, 1);
 }
 
-// Rings of make_capsule(1, 10, 64) lie at z = 10 i / n_cyl; cuts through them are the
-// degenerate case (every rim vertex is an existing vertex exactly on the plane).
-double ring_z(double target) {
-  const TriMesh caps = make_capsule(kR, kL, 64);
-  double best = 1e300;
-  for (const Vec3& p : caps.points)
-    if (std::abs(p.z() - target) < std::abs(best - target)) best = p.z();
-  return best;
-}
+// Cuts through the rings (ring_z) are the degenerate case: every rim vertex is an
+// existing vertex exactly on the plane.
 
 INSTANTIATE_TEST_SUITE_P(Planes, TruncateCapsule,
                          ::testing::Values(Case{"orthogonal", 2.0, 8.0, 0.0},
