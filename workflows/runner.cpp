@@ -206,7 +206,6 @@ json run_workflow(const json& cfg, const RunOptions& options) {
     vol.params.radius_edge = vj["radius_edge"];
     vol.params.min_dihedral_deg = vj["min_dihedral"];
     vol.params.preserve_surface = vj["preserve_surface"];
-    vol.formats.clear();
     std::string csv;
     for (const auto& f : vj["formats"]) csv += (csv.empty() ? "" : ",") + f.get<std::string>();
     vol.formats = parse_volume_formats(csv);
@@ -217,7 +216,7 @@ json run_workflow(const json& cfg, const RunOptions& options) {
       if (o["role"] == "inlet") vol.inlet_id = o["id"];
     std::vector<std::string> vol_files = {(d / "mesh-quality.json").string()};
     for (VolumeFormat f : vol.formats)
-      vol_files.push_back((d / (f == VolumeFormat::vtu ? "mesh.vtu" : f == VolumeFormat::msh ? "mesh.msh" : "mesh-complete")).string());
+      vol_files.push_back((d / volume_output_name(f)).string());
     json settings = vj;
     settings["inlet_id"] = vol.inlet_id;
     stage("volume", vol.input, settings, vol_files, [&] { return run_volume(vol); });

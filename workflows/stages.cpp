@@ -164,9 +164,10 @@ nlohmann::json run_outlets(const OutletsConfig& cfg) {
     // A surface capped before (by an earlier run) has its caps labelled ≥ 2: a tip found
     // at such a flat cap is that outlet already and is not cut again.
     std::vector<OutletInfo> existing;
-    if (!existing_cap_labels(mesh).empty()) {
+    const std::vector<int32_t> old_caps = existing_cap_labels(mesh);
+    if (!old_caps.empty()) {
       TriMesh copy = mesh;
-      existing = order_and_label(copy, existing_cap_labels(mesh));
+      existing = order_and_label(copy, old_caps);
     }
     std::vector<CutPlane> cuts;
     int32_t kept_caps = 0;
@@ -218,6 +219,15 @@ nlohmann::json run_outlets(const OutletsConfig& cfg) {
   return report;
 }
 
+std::string volume_output_name(VolumeFormat f) {
+  switch (f) {
+    case VolumeFormat::vtu: return "mesh.vtu";
+    case VolumeFormat::msh: return "mesh.msh";
+    case VolumeFormat::simvascular: return "mesh-complete";
+  }
+  return "";
+}
+
 nlohmann::json run_volume(const VolumeConfig& cfg) {
   check_in_out(cfg.input, cfg.output_dir, "-o");
   ensure_directory(cfg.output_dir);
@@ -231,20 +241,13 @@ nlohmann::json run_volume(const VolumeConfig& cfg) {
   const fs::path d(cfg.output_dir);
   nlohmann::json files = nlohmann::json::array();
   for (VolumeFormat f : cfg.formats) {
+    const std::string path = (d / volume_output_name(f)).string();
     switch (f) {
-      case VolumeFormat::vtu:
-        write_vtu(tets, (d / "mesh.vtu").string());
-        files.push_back("mesh.vtu");
-        break;
-      case VolumeFormat::msh:
-        write_gmsh(tets, (d / "mesh.msh").string(), cfg.inlet_id);
-        files.push_back("mesh.msh");
-        break;
-      case VolumeFormat::simvascular:
-        write_simvascular(tets, (d / "mesh-complete").string(), cfg.inlet_id);
-        files.push_back("mesh-complete/");
-        break;
+      case VolumeFormat::vtu: write_vtu(tets, path); break;
+      case VolumeFormat::msh: write_gmsh(tets, path, cfg.inlet_id); break;
+      case VolumeFormat::simvascular: write_simvascular(tets, path, cfg.inlet_id); break;
     }
+    files.push_back(volume_output_name(f));
   }
   write_text_file((d / "mesh-quality.json").string(), out.dump(2) + "\n");
   out["files"] = files;

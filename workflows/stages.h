@@ -67,6 +67,10 @@ struct VolumeConfig {
   std::vector<VolumeFormat> formats = {VolumeFormat::vtu, VolumeFormat::msh, VolumeFormat::simvascular};
   int32_t inlet_id = 2;    ///< surface id named "inlet" in the Gmsh and SimVascular outputs
 };
+/// The file (or folder) a format is written to inside VolumeConfig::output_dir:
+/// mesh.vtu, mesh.msh, mesh-complete.
+std::string volume_output_name(VolumeFormat f);
+
 /// Tetrahedralizes the capped surface, writes the chosen formats and mesh-quality.json,
 /// and returns the quality summary.
 nlohmann::json run_volume(const VolumeConfig& cfg);
