@@ -1,16 +1,22 @@
 # Benchmark programs: they print figures (time per stage, triangles per second, peak
 # memory); they are not tests. Run them with scripts/bench.sh.
 add_executable(image_bench image_bench.cpp)
-target_link_libraries(image_bench PRIVATE arbor::workflows arbor::segmentation arbor::surface)
+target_link_libraries(image_bench PRIVATE arbor::workflows arbor::segmentation arbor::surface
+                      arbor::huge_page_new)
 
 add_executable(outlets_bench outlets_bench.cpp)
 target_include_directories(outlets_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(outlets_bench PRIVATE arbor::workflows arbor::outlets arbor::outlets_capping
-                      arbor::surface OpenMP::OpenMP_CXX)
+                      arbor::surface OpenMP::OpenMP_CXX arbor::huge_page_new)
 
 find_package(CGAL REQUIRED)
 include(CGAL_Eigen3_support)
 add_executable(skeleton_bench skeleton_bench.cpp)
 target_include_directories(skeleton_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(skeleton_bench PRIVATE arbor::workflows arbor::surface CGAL::CGAL
-                      CGAL::Eigen3_support Eigen3::Eigen)
+                      CGAL::Eigen3_support Eigen3::Eigen arbor::huge_page_new)
+if(EXISTS /tmp/prof/prof.cpp)
+  add_executable(prof_tmp /tmp/prof/prof.cpp)
+  target_include_directories(prof_tmp PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(prof_tmp PRIVATE arbor::workflows arbor::outlets arbor::outlets_capping arbor::surface OpenMP::OpenMP_CXX arbor::huge_page_new)
+endif()

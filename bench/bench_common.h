@@ -37,6 +37,7 @@ struct SurfaceSpec {
   bool raw = false;  ///< the staircase marching-cubes surface (no smoothing)
   uint32_t seed = 2;
   double asymmetry = 0.3;
+  double length_factor = 7.0;  ///< PhantomParams::length_factor (segment length / radius)
 };
 
 /// The sizes of the table (triangle counts measured: see docs/performance.md). All trees
@@ -69,7 +70,12 @@ inline std::string spec_key(const SurfaceSpec& s) {
   std::snprintf(buf, sizeof buf, "lung_g%d_R%.3f_m%.3f_h%.4f_a%.2f_s%u_%s", s.generations,
                 s.root_radius, s.min_radius, s.spacing, s.asymmetry, s.seed,
                 s.raw ? "raw" : "smooth");
-  return buf;
+  std::string key = buf;
+  if (s.length_factor != 7.0) {  // (older cache names stay valid)
+    std::snprintf(buf, sizeof buf, "_L%.2f", s.length_factor);
+    key += buf;
+  }
+  return key;
 }
 
 inline Vec3 json_vec(const nlohmann::json& j) { return Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>()); }
@@ -85,6 +91,7 @@ inline PhantomParams phantom_params(const SurfaceSpec& s) {
   p.min_radius = s.min_radius;
   p.asymmetry = s.asymmetry;
   p.spacing = s.spacing;
+  p.length_factor = s.length_factor;
   return p;
 }
 

@@ -4,7 +4,7 @@
 // Prints one table (median of --runs runs per cell) and the fitted growth exponent of
 // time against triangles; writes the figures as JSON for skeleton_bench.
 //   outlets_bench [--cache DIR] [--runs N] [--sizes 100k,250k,...] [--threads 1,2]
-//                 [--results FILE.json] [--probe R,min_radius,spacing[,generations]]
+//                 [--results FILE.json] [--probe R,min_radius,spacing[,generations[,length_factor]]]
 // Surfaces are generated once and cached in DIR (default /tmp/arbormesh-bench).
 #include <omp.h>
 
@@ -55,7 +55,7 @@ Match match_tips(const std::vector<TruthTip>& truth, const std::vector<Tip>& tip
 }
 
 struct Cell {  // medians over the runs for one surface and thread count
-  double curvature, seeds, growth, planes, truncation, capping, tips_only, outlets;
+  double prepare, curvature, seeds, flat_ends, growth, truncation, capping, tips_only, outlets;
   double peak_mib, bytes_per_tri, added_bytes_per_tri;
 };
 
@@ -76,6 +76,7 @@ int probe(const std::string& arg) {
   s.min_radius = v.at(1);
   s.spacing = v.at(2);
   s.generations = v.size() > 3 ? static_cast<int>(v[3]) : 12;
+  if (v.size() > 4) s.length_factor = v[4];
   const PhantomParams p = phantom_params(s);
   Stopwatch c;
   const PhantomTree tree = make_phantom_tree(p);
@@ -115,9 +116,9 @@ int main(int argc, char** argv) {
   std::printf("outlets_bench: median of %d runs; times in seconds; tips-only = find_outlets, "
               "outlets = find_outlets + truncate_and_cap\n",
               runs);
-  std::printf("%-9s %9s %3s %5s %5s %5s %5s %7s %7s %7s %7s %7s %7s %8s %8s %10s %8s %7s %7s\n",
-              "size", "triangles", "thr", "true", "found", "sens", "prec", "curv", "seeds",
-              "growth", "planes", "trunc", "cap", "tips_s", "outl_s", "tri_per_s", "peakMiB",
+  std::printf("%-9s %9s %3s %5s %5s %5s %5s %7s %7s %7s %7s %7s %7s %7s %8s %8s %10s %8s %7s %7s\n",
+              "size", "triangles", "thr", "true", "found", "sens", "prec", "prep", "curv", "seeds",
+              "flat", "growth", "trunc", "cap", "tips_s", "outl_s", "tri_per_s", "peakMiB",
               "B/tri", "+B/tri");
   nlohmann::json out = nlohmann::json::array();
   // For the fitted exponent: smoothed surfaces only (the raw one has the same size as one).
@@ -135,7 +136,7 @@ int main(int argc, char** argv) {
       omp_set_num_threads(nt);
       OutletParams op;
       op.threads = nt;
-      std::vector<double> cu, se, gr, pl, tr, ca, tt, to, pk, add;
+      std::vector<double> pr, cu, se, fl, gr, tr, ca, tt, to, pk, add;
       Match m;
       for (int r = 0; r < runs; ++r) {
         const int64_t base_rss = current_rss_bytes();
@@ -150,10 +151,11 @@ int main(int argc, char** argv) {
         const CappedSurface capped = truncate_and_cap(bs.mesh, topo, cuts);
         const double t_cap = cap_clock.seconds();
         const int64_t peak = peak_rss_bytes();
+        pr.push_back(res.timings.prepare);
         cu.push_back(res.timings.curvature);
         se.push_back(res.timings.seeds);
+        fl.push_back(res.timings.flat_ends);
         gr.push_back(res.timings.growth);
-        pl.push_back(res.timings.planes);
         tr.push_back(capped.seconds_truncation);
         ca.push_back(capped.seconds_capping);
         tt.push_back(t_find);
@@ -162,21 +164,22 @@ int main(int argc, char** argv) {
         add.push_back(static_cast<double>(peak - base_rss));
         if (r == 0) m = match_tips(bs.truth, res.tips);
       }
-      const Cell c{median(cu), median(se), median(gr), median(pl), median(tr), median(ca),
+      const Cell c{median(pr), median(cu), median(se), median(fl), median(gr), median(tr), median(ca),
                    median(tt), median(to), median(pk) / 1048576.0, median(pk) / T,
                    median(add) / T};
       const double sens = m.truth ? double(m.found) / m.truth : 0;
       const double prec = m.reported ? double(m.reported_ok) / m.reported : 0;
-      std::printf("%-9s %9lld %3d %5d %5d %5.3f %5.3f %7.3f %7.3f %7.3f %7.3f %7.3f %7.3f %8.3f "
+      std::printf("%-9s %9lld %3d %5d %5d %5.3f %5.3f %7.3f %7.3f %7.3f %7.3f %7.3f %7.3f %7.3f %8.3f "
                   "%8.3f %10.0f %8.1f %7.0f %7.0f\n",
                   s.name.c_str(), static_cast<long long>(T), nt, m.truth, m.reported, sens, prec,
-                  c.curvature, c.seeds, c.growth, c.planes, c.truncation, c.capping, c.tips_only,
+                  c.prepare, c.curvature, c.seeds, c.flat_ends, c.growth, c.truncation, c.capping, c.tips_only,
                   c.outlets, T / c.outlets, c.peak_mib, c.bytes_per_tri, c.added_bytes_per_tri);
       std::fflush(stdout);
       row["threads_" + std::to_string(nt)] = {
           {"found", m.reported},       {"matched_truth", m.found},    {"sensitivity", sens},
-          {"precision", prec},         {"curvature_s", c.curvature},  {"seeds_s", c.seeds},
-          {"growth_s", c.growth},      {"planes_s", c.planes},        {"truncation_s", c.truncation},
+          {"precision", prec},         {"prepare_s", c.prepare},      {"curvature_s", c.curvature},
+          {"seeds_s", c.seeds},        {"flat_ends_s", c.flat_ends},  {"growth_s", c.growth},
+          {"truncation_s", c.truncation},
           {"capping_s", c.capping},    {"tips_only_s", c.tips_only},  {"outlets_s", c.outlets},
           {"peak_mib", c.peak_mib},    {"bytes_per_triangle", c.bytes_per_tri},
           {"added_bytes_per_triangle", c.added_bytes_per_tri}};

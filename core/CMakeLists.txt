@@ -12,5 +12,10 @@ add_library(arbor_core
   tri_mesh.cpp)
 add_library(arbor::core ALIAS arbor_core)
 target_include_directories(arbor_core PUBLIC ${ARBOR_SOURCE_ROOT})
-target_link_libraries(arbor_core PUBLIC Eigen3::Eigen)
+target_link_libraries(arbor_core PUBLIC Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX)
 target_compile_options(arbor_core PRIVATE -Wall -Wextra)
+
+# Linked into executables only (it replaces the global operator new): see the file.
+add_library(arbor_huge_page_new OBJECT huge_page_new.cpp)
+add_library(arbor::huge_page_new ALIAS arbor_huge_page_new)
+target_compile_options(arbor_huge_page_new PRIVATE -Wall -Wextra)

@@ -2,7 +2,6 @@
 
 #include <omp.h>
 
-#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 
@@ -16,6 +15,35 @@ void tangent_frame(const Vec3& n, Vec3& t1, Vec3& t2) {
   const Vec3 a = std::abs(n.x()) < 0.6 ? Vec3::UnitX() : (std::abs(n.y()) < 0.6 ? Vec3::UnitY() : Vec3::UnitZ());
   t1 = a.cross(n).normalized();
   t2 = n.cross(t1);
+}
+
+// The 1-ring of every vertex in fan order (compressed rows): the targets of its
+// outgoing half-edges and, at a border, the far vertex of the last fan triangle.
+struct OneRings {
+  std::vector<int32_t> offset, vertex;
+};
+
+OneRings one_rings(const TriMesh& m, const Topology& topo, int threads) {
+  const int32_t nv = m.num_vertices();
+  OneRings r;
+  r.offset.assign(nv + 1, 0);
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (int32_t v = 0; v < nv; ++v) {
+    int32_t n = 0;
+    for_each_outgoing(m, topo, v, [&](int32_t h) { n += 1 + (topo.opposite[he_prev(h)] < 0); });
+    r.offset[v + 1] = n;
+  }
+  for (int32_t v = 0; v < nv; ++v) r.offset[v + 1] += r.offset[v];
+  r.vertex.resize(r.offset[nv]);
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (int32_t v = 0; v < nv; ++v) {
+    int32_t k = r.offset[v];
+    for_each_outgoing(m, topo, v, [&](int32_t h) {
+      r.vertex[k++] = he_target(m, h);
+      if (topo.opposite[he_prev(h)] < 0) r.vertex[k++] = he_target(m, he_next(h));
+    });
+  }
+  return r;
 }
 
 // Collects rings around one vertex with a per-thread stamp array, no sets.
@@ -39,14 +67,23 @@ struct RingCollector {
     return true;
   }
   // Adds all neighbours of ring[from..end); returns the old end.
-  size_t grow_full(const TriMesh& m, const Topology& topo, size_t from) {
+  // Branch-free: whether a neighbour is new is close to a coin toss.
+  size_t grow_full(const OneRings& r, size_t from) {
     const size_t end = ring.size();
-    for (size_t i = from; i < end; ++i)
-      for_each_outgoing(m, topo, ring[i], [&](int32_t h) {
-        add(he_target(m, h));
-        // On a border the last fan triangle's far vertex is only reached this way.
-        if (topo.opposite[he_prev(h)] < 0) add(he_target(m, he_next(h)));
-      });
+    size_t n = end;
+    for (size_t i = from; i < end; ++i) {
+      const int32_t v = ring[i];
+      const int32_t k0 = r.offset[v], k1 = r.offset[v + 1];
+      if (ring.size() < n + (k1 - k0)) ring.resize(n + (k1 - k0) + 32);
+      int32_t* out = ring.data();
+      for (int32_t k = k0; k < k1; ++k) {
+        const int32_t w = r.vertex[k];
+        out[n] = w;
+        n += stamp[w] != epoch;
+        stamp[w] = epoch;
+      }
+    }
+    ring.resize(n);
     return end;
   }
   // Half a ring: the third vertex of every triangle with an edge inside the set and a
@@ -70,63 +107,91 @@ struct Fit {
   int points = 0;
 };
 
-// Weighted least squares in the frame (t1, t2, n0) at p0 over ring[1..].
-Fit fit_height(const TriMesh& m, const std::vector<Vec3>& wn, const std::vector<int32_t>& ring,
-               const Vec3& p0, const Vec3& t1, const Vec3& t2, const Vec3& n0) {
-  Fit f;
-  double s2 = 0;
-  int cnt = 0;
-  for (size_t i = 1; i < ring.size(); ++i) {
-    const Vec3 dlt = m.points[ring[i]] - p0;
-    s2 += dlt.dot(t1) * dlt.dot(t1) + dlt.dot(t2) * dlt.dot(t2);
-    ++cnt;
-  }
-  if (cnt == 0 || s2 <= 0) return f;
-  const double s = std::sqrt(s2 / cnt), inv = 1.0 / s;
-  // Normal equations accumulated by hand (upper triangle): Eigen's generic rank update
-  // costs several times more for a 5×5 matrix.
-  double S[15] = {0}, r[5] = {0};
-  for (size_t i = 1; i < ring.size(); ++i) {
-    const int32_t j = ring[i];
-    const double w = std::max(0.0, wn[j].dot(n0));
-    if (w <= 0) continue;
-    const Vec3 dlt = m.points[j] - p0;
-    const double u = dlt.dot(t1) * inv, v = dlt.dot(t2) * inv, h = dlt.dot(n0) * inv;
-    const double phi[5] = {u, v, u * u, u * v, v * v};
-    int k = 0;
-    for (int a = 0; a < 5; ++a) {
-      const double wa = w * phi[a];
-      r[a] += wa * h;
-      for (int b = a; b < 5; ++b) S[k++] += wa * phi[b];
+// Solves the symmetric 5×5 system A x = r by LDLᵀ without pivoting. False when a pivot
+// is not positive or below 1e-9 of the largest (rank-deficient: lower the degree).
+bool solve5(double A[5][5], double r[5], double x[5]) {
+  double L[5][5] = {}, D[5];
+  double dmax = 0;
+  for (int j = 0; j < 5; ++j) {
+    double dj = A[j][j];
+    for (int k = 0; k < j; ++k) dj -= L[j][k] * L[j][k] * D[k];
+    if (!(dj > 0) || !(dj > 1e-9 * dmax)) return false;
+    D[j] = dj;
+    dmax = std::max(dmax, dj);
+    for (int i = j + 1; i < 5; ++i) {
+      double lij = A[i][j];
+      for (int k = 0; k < j; ++k) lij -= L[i][k] * L[j][k] * D[k];
+      L[i][j] = lij / dj;
     }
+  }
+  for (int j = 0; j < 5; ++j) {
+    if (!(D[j] > 1e-9 * dmax)) return false;
+  }
+  double y[5];
+  for (int i = 0; i < 5; ++i) {
+    y[i] = r[i];
+    for (int k = 0; k < i; ++k) y[i] -= L[i][k] * y[k];
+  }
+  for (int i = 4; i >= 0; --i) {
+    x[i] = y[i] / D[i];
+    for (int k = i + 1; k < 5; ++k) x[i] -= L[k][i] * x[k];
+  }
+  return true;
+}
+
+// Weighted least squares of h = a·u + b·v + c·u² + d·uv + e·v² in the frame (t1, t2, n0)
+// over the offsets `dlt` (neighbour − centre) with weights max(0, wn_j·n0). One pass
+// accumulates the weighted moments; the system is then scaled by the RMS tangential
+// distance s (u, v → u/s, v/s) before it is solved, which keeps it well conditioned.
+Fit fit_height(const std::vector<Vec3>& dlt, const std::vector<Vec3>& nrm, const Vec3& t1,
+               const Vec3& t2, const Vec3& n0) {
+  Fit f;
+  const size_t n = dlt.size();
+  if (n == 0) return f;
+  double s2 = 0;
+  double uu = 0, uv = 0, vv = 0, uuu = 0, uuv = 0, uvv = 0, vvv = 0;
+  double u4 = 0, u3v = 0, u2v2 = 0, uv3 = 0, v4 = 0;
+  double hu = 0, hv = 0, huu = 0, huv = 0, hvv = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const Vec3& d = dlt[i];
+    const double u = d.dot(t1), v = d.dot(t2);
+    s2 += u * u + v * v;
+    const double w = nrm[i].dot(n0);
+    if (!(w > 0)) continue;
+    const double h = d.dot(n0);
+    const double wu = w * u, wv = w * v, wuu = wu * u, wuv = wu * v, wvv = wv * v;
+    uu += wuu, uv += wuv, vv += wvv;
+    uuu += wuu * u, uuv += wuu * v, uvv += wuv * v, vvv += wvv * v;
+    u4 += wuu * u * u, u3v += wuu * u * v, u2v2 += wuu * v * v, uv3 += wuv * v * v, v4 += wvv * v * v;
+    const double wh = w * h;
+    hu += wh * u, hv += wh * v, huu += wh * u * u, huv += wh * u * v, hvv += wh * v * v;
     ++f.points;
   }
-  Eigen::Matrix<double, 5, 5> A;
-  Eigen::Matrix<double, 5, 1> rhs;
-  for (int a = 0, k = 0; a < 5; ++a) {
-    rhs(a) = r[a];
-    for (int b = a; b < 5; ++b, ++k) A(a, b) = A(b, a) = S[k];
+  if (!(s2 > 0)) return f;
+  const double s = std::sqrt(s2 / static_cast<double>(n)), i1 = 1.0 / s, i2 = i1 * i1;
+  const double sc[5] = {i1, i1, i2, i2, i2};
+  double A[5][5] = {{uu, uv, uuu, uuv, uvv},
+                    {uv, vv, uuv, uvv, vvv},
+                    {uuu, uuv, u4, u3v, u2v2},
+                    {uuv, uvv, u3v, u2v2, uv3},
+                    {uvv, vvv, u2v2, uv3, v4}};
+  double r[5] = {hu, hv, huu, huv, hvv};
+  for (int i = 0; i < 5; ++i) {
+    r[i] *= sc[i] * i1;
+    for (int j = 0; j < 5; ++j) A[i][j] *= sc[i] * sc[j];
   }
-  Eigen::Matrix2d A2;
-  Eigen::Vector2d r2;
-  if (f.points >= 5) {
-    Eigen::LDLT<Eigen::Matrix<double, 5, 5>> ldlt(A);
-    const auto D = ldlt.vectorD();
-    const double dmax = D.cwiseAbs().maxCoeff(), dmin = D.minCoeff();
-    if (ldlt.info() == Eigen::Success && dmax > 0 && dmin > 1e-9 * dmax) {
-      const Eigen::Matrix<double, 5, 1> x = ldlt.solve(rhs);
-      // Unscale: h/s = a·u/s + ... ⇒ a = x0, c = x2/s.
-      f.quadratic = true;
-      f.a = x(0), f.b = x(1), f.c = x(2) * inv, f.d = x(3) * inv, f.e = x(4) * inv;
-      return f;
-    }
+  double x[5];
+  if (f.points >= 5 && solve5(A, r, x)) {
+    // Unscale: h/s = x0·u/s + … + x2·(u/s)² + … ⇒ a = x0, c = x2/s.
+    f.quadratic = true;
+    f.a = x[0], f.b = x[1], f.c = x[2] * i1, f.d = x[3] * i1, f.e = x[4] * i1;
+    return f;
   }
-  A2 = A.topLeftCorner<2, 2>();
-  r2 = rhs.head<2>();
-  const double det = A2.determinant();
-  if (f.points >= 2 && std::abs(det) > 1e-12 * A2.squaredNorm()) {
-    const Eigen::Vector2d x = A2.inverse() * r2;
-    f.a = x(0), f.b = x(1);
+  const double det = A[0][0] * A[1][1] - A[0][1] * A[1][0];
+  const double scale2 = A[0][0] * A[0][0] + A[1][1] * A[1][1] + 2 * A[0][1] * A[0][1];
+  if (f.points >= 2 && std::abs(det) > 1e-12 * scale2) {
+    f.a = (A[1][1] * r[0] - A[0][1] * r[1]) / det;
+    f.b = (A[0][0] * r[1] - A[1][0] * r[0]) / det;
   }
   return f;
 }
@@ -164,11 +229,15 @@ Curvatures compute_curvatures(const TriMesh& mesh, const Topology& topo, int thr
   c.d1.resize(nv);
   c.d2.resize(nv);
   const int nt = thread_count(threads);
+  const OneRings rings = one_rings(mesh, topo, nt);
 #pragma omp parallel num_threads(nt)
   {
     RingCollector rc;
     rc.stamp.assign(nv, 0u);
     rc.ring.reserve(64);
+    std::vector<Vec3> dlt, nrm;  // ring offsets from the centre and their normals
+    dlt.reserve(64);
+    nrm.reserve(64);
 #pragma omp for schedule(dynamic, 4096)
     for (int32_t v = 0; v < nv; ++v) {
       if (topo.vertex_out[v] < 0 || wn[v].squaredNorm() == 0) {
@@ -178,19 +247,31 @@ Curvatures compute_curvatures(const TriMesh& mesh, const Topology& topo, int thr
       }
       rc.begin(v);
       size_t from = 0;
-      from = rc.grow_full(mesh, topo, from);  // 1-ring
-      from = rc.grow_full(mesh, topo, from);  // 2-ring
+      from = rc.grow_full(rings, from);  // 1-ring
+      from = rc.grow_full(rings, from);  // 2-ring
       // Too few points: grow by half a ring at a time (a few times at most).
       for (int g = 0; g < 4 && rc.ring.size() < 9; ++g) from = rc.grow_half(mesh, topo, from);
       const Vec3& p0 = mesh.points[v];
+      size_t gathered = 1;
+      auto gather = [&] {  // offsets and normals of the ring points not yet gathered
+        for (; gathered < rc.ring.size(); ++gathered) {
+          const int32_t j = rc.ring[gathered];
+          dlt.push_back(mesh.points[j] - p0);
+          nrm.push_back(wn[j]);
+        }
+      };
+      dlt.clear();
+      nrm.clear();
+      gather();
       Vec3 n0 = wn[v], t1 = Vec3::UnitX(), t2 = Vec3::UnitY();
       Fit f;
       for (int pass = 0; pass < 2; ++pass) {
         tangent_frame(n0, t1, t2);
-        f = fit_height(mesh, wn, rc.ring, p0, t1, t2, n0);
+        f = fit_height(dlt, nrm, t1, t2, n0);
         for (int g = 0; g < 3 && !f.quadratic; ++g) {  // rank-deficient: more points
           from = rc.grow_half(mesh, topo, from);
-          f = fit_height(mesh, wn, rc.ring, p0, t1, t2, n0);
+          gather();
+          f = fit_height(dlt, nrm, t1, t2, n0);
         }
         // Refit in the frame of the refined normal only when the frame was tilted by
         // more than about 2°: below that the change is far under the fit's own error.

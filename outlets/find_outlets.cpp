@@ -31,6 +31,21 @@ uint64_t spread_bits(uint64_t x) {  // 21 bits → every third bit
   return x;
 }
 
+// Stable LSD radix sort by the 64-bit key, 16 bits per pass; passes whose digit is the
+// same for every key are skipped. O(n) per pass.
+void radix_sort_keys(std::vector<std::pair<uint64_t, int32_t>>& a) {
+  std::vector<std::pair<uint64_t, int32_t>> tmp(a.size());
+  std::vector<size_t> count(65537);
+  for (int shift = 0; shift < 64; shift += 16) {
+    std::fill(count.begin(), count.end(), 0);
+    for (const auto& e : a) ++count[((e.first >> shift) & 0xffff) + 1];
+    if (std::find(count.begin() + 1, count.end(), a.size()) != count.end()) continue;
+    for (size_t d = 0; d < 65536; ++d) count[d + 1] += count[d];
+    for (const auto& e : a) tmp[count[(e.first >> shift) & 0xffff]++] = e;
+    a.swap(tmp);
+  }
+}
+
 // Quantised key for deterministic ordering of floating-point figures.
 int64_t quant(double x, double q) { return static_cast<int64_t>(std::llround(x / q)); }
 
@@ -47,6 +62,7 @@ TriMesh reorder_impl(const TriMesh& mesh, const Topology* topo_in, std::vector<i
   const Vec3 size = box.size().cwiseMax(1e-300);
   const double scale = 2097151.0 / size.maxCoeff();
   std::vector<std::pair<uint64_t, int32_t>> key(nv);
+#pragma omp parallel for schedule(static)
   for (int32_t v = 0; v < nv; ++v) {
     const Vec3 q = (mesh.points[v] - box.min) * scale;
     const uint64_t x = static_cast<uint64_t>(std::clamp(q.x(), 0.0, 2097151.0));
@@ -54,18 +70,27 @@ TriMesh reorder_impl(const TriMesh& mesh, const Topology* topo_in, std::vector<i
     const uint64_t z = static_cast<uint64_t>(std::clamp(q.z(), 0.0, 2097151.0));
     key[v] = {spread_bits(x) | spread_bits(y) << 1 | spread_bits(z) << 2, v};
   }
-  std::sort(key.begin(), key.end(), [&](const auto& a, const auto& b) {
-    if (a.first != b.first) return a.first < b.first;
-    const Vec3 &pa = mesh.points[a.second], &pb = mesh.points[b.second];
-    if (pa.x() != pb.x()) return pa.x() < pb.x();
-    if (pa.y() != pb.y()) return pa.y() < pb.y();
-    if (pa.z() != pb.z()) return pa.z() < pb.z();
-    return a.second < b.second;  // coincident points: no geometric order exists
-  });
+  radix_sort_keys(key);  // stable: equal keys stay in index order
+  // Equal Morton keys (points closer than 1/2M of the box) are ordered by coordinates,
+  // so that the order does not depend on the input's.
+  for (size_t i = 0; i < key.size();) {
+    size_t j = i + 1;
+    while (j < key.size() && key[j].first == key[i].first) ++j;
+    if (j - i > 1)
+      std::sort(key.begin() + i, key.begin() + j, [&](const auto& a, const auto& b) {
+        const Vec3 &pa = mesh.points[a.second], &pb = mesh.points[b.second];
+        if (pa.x() != pb.x()) return pa.x() < pb.x();
+        if (pa.y() != pb.y()) return pa.y() < pb.y();
+        if (pa.z() != pb.z()) return pa.z() < pb.z();
+        return a.second < b.second;  // coincident points: no geometric order exists
+      });
+    i = j;
+  }
   std::vector<int32_t> new_of_old(nv);
   TriMesh out;
   out.points.resize(nv);
   std::vector<int32_t> vmap(nv);
+#pragma omp parallel for schedule(static)
   for (int32_t i = 0; i < nv; ++i) {
     vmap[i] = key[i].second;
     new_of_old[key[i].second] = i;
@@ -76,23 +101,26 @@ TriMesh reorder_impl(const TriMesh& mesh, const Topology* topo_in, std::vector<i
   std::vector<Tri> rot(nt);
   std::vector<uint8_t> turns(nt, 0);  // new corner k = old corner (k + turns) % 3
   std::vector<int32_t> start(nv + 1, 0);
+#pragma omp parallel for schedule(static)
   for (int32_t t = 0; t < nt; ++t) {
     Tri f = {new_of_old[mesh.triangles[t][0]], new_of_old[mesh.triangles[t][1]],
              new_of_old[mesh.triangles[t][2]]};
     while (f[0] > f[1] || f[0] > f[2]) f = {f[1], f[2], f[0]}, ++turns[t];
     rot[t] = f;
-    ++start[f[0] + 1];
   }
+  for (int32_t t = 0; t < nt; ++t) ++start[rot[t][0] + 1];
   for (int32_t v = 0; v < nv; ++v) start[v + 1] += start[v];
   std::vector<int32_t> order(nt);
   {
     std::vector<int32_t> fill(start.begin(), start.end() - 1);
     for (int32_t t = 0; t < nt; ++t) order[fill[rot[t][0]]++] = t;
   }
+#pragma omp parallel for schedule(static, 4096)
   for (int32_t v = 0; v < nv; ++v)
     std::sort(order.begin() + start[v], order.begin() + start[v + 1],
               [&](int32_t a, int32_t b) { return rot[a] < rot[b]; });
   out.triangles.resize(nt);
+#pragma omp parallel for schedule(static)
   for (int32_t i = 0; i < nt; ++i) out.triangles[i] = rot[order[i]];
   if (mesh.has_labels()) {
     out.face_labels.resize(nt);
@@ -100,6 +128,7 @@ TriMesh reorder_impl(const TriMesh& mesh, const Topology* topo_in, std::vector<i
   }
   if (topo_in && topo_out) {
     std::vector<int32_t> new_tri(nt);
+#pragma omp parallel for schedule(static)
     for (int32_t i = 0; i < nt; ++i) new_tri[order[i]] = i;
     auto map_he = [&](int32_t h) {
       if (h < 0) return h;
@@ -107,6 +136,7 @@ TriMesh reorder_impl(const TriMesh& mesh, const Topology* topo_in, std::vector<i
       return 3 * new_tri[t] + (h % 3 - turns[t] + 3) % 3;
     };
     topo_out->opposite.resize(3 * static_cast<size_t>(nt));
+#pragma omp parallel for schedule(static)
     for (int32_t i = 0; i < nt; ++i) {
       const int32_t t = order[i];
       for (int k = 0; k < 3; ++k) topo_out->opposite[3 * i + k] = map_he(topo_in->opposite[3 * t + (k + turns[t]) % 3]);
@@ -140,9 +170,11 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const Ou
     throw InvalidInput("find_outlets: the topology was not built from this mesh");
   if (!is_closed(topo_in)) require_closed_manifold(mesh, "find_outlets");  // throws, naming a vertex
   if (params.growth_factor <= 1.0 || params.rho_max <= 0 || params.max_iterations < 1 ||
-      params.refinements < 0 || params.threads < 0)
+      params.refinements < 0 || params.threads < 0 ||
+      !(params.seed_curvature_ratio >= 0 && params.seed_curvature_ratio <= 1))
     throw InvalidInput("find_outlets: invalid parameters (growth_factor must exceed 1, "
-                       "rho_max > 0, max_iterations >= 1, refinements >= 0, threads >= 0)");
+                       "rho_max > 0, max_iterations >= 1, refinements >= 0, threads >= 0, "
+                       "seed_curvature_ratio in [0, 1])");
 
   OutletResult result;
   std::vector<int32_t> vmap, tmap;
@@ -171,12 +203,13 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const Ou
   }
   const TriMesh& m = *mp;
   const Topology& topo = *tp;
+  result.timings.prepare = total.seconds();
 
   Stopwatch clock;
   const TipContext ctx = make_tip_context(m, topo, params.threads, params.smooth_cut_normals);
   result.timings.curvature = clock.seconds();
   clock.restart();
-  const std::vector<int32_t> seeds = select_seeds(ctx);
+  const std::vector<int32_t> seeds = select_seeds(ctx, params.seed_curvature_ratio);
   result.timings.seeds = clock.seconds();
 
   Workspace ws(m);
@@ -209,49 +242,81 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const Ou
       if (f.plane.radius < min_radius) continue;
       add_tip(std::move(f.plane), f.seed, f.covered_vertices);
     }
-    result.timings.planes += clock.seconds();
+    result.timings.flat_ends = clock.seconds();
   }
 
-  int64_t rejected = 0, merged = 0, grow_iters = 0, grow_tris = 0;
+  int64_t rejected = 0, merged = 0, grow_iters = 0, grow_tris = 0, wasted = 0;
   std::map<std::string, int64_t> reasons;  // statistics only, outside the hot loops
-  for (int32_t seed : seeds) {
-    if (grown[seed] || tried[seed]) continue;
+  // Seeds are grown speculatively in parallel batches, then committed one by one in seed
+  // order. grow_tip and orient_cut_plane depend only on the context and the seed, and the
+  // grown/tried marks only ever get set, so committing a batch in order gives exactly the
+  // sequential result; a seed marked by an earlier commit of its batch is discarded.
+  struct Attempt {
+    int32_t seed = -1;
+    GrowResult grow;
+    CutPlaneResult plane;
+  };
+  const int nthreads = params.threads > 0 ? params.threads : omp_get_max_threads();
+  std::vector<Workspace> spare;  // one more workspace per extra thread
+  for (int i = 1; i < nthreads; ++i) spare.emplace_back(m);
+  const size_t batch_size = nthreads > 1 ? 16 * static_cast<size_t>(nthreads) : 1;
+  std::vector<Attempt> batch;
+  size_t next_seed = 0;
+  while (next_seed < seeds.size()) {
+    batch.clear();
+    while (batch.size() < batch_size && next_seed < seeds.size()) {
+      const int32_t seed = seeds[next_seed++];
+      if (!grown[seed] && !tried[seed]) batch.emplace_back().seed = seed;
+    }
     clock.restart();
-    GrowResult g = grow_tip(ctx, ws, seed, params);
+    const int nb = static_cast<int>(batch.size());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads) if (nb > 1)
+    for (int i = 0; i < nb; ++i) {
+      const int tid = omp_get_thread_num();
+      Workspace& w = tid == 0 ? ws : spare[tid - 1];
+      Attempt& at = batch[i];
+      at.grow = grow_tip(ctx, w, at.seed, params);
+      if (at.grow.accepted) at.plane = orient_cut_plane(ctx, w, at.seed, at.grow, params);
+    }
     result.timings.growth += clock.seconds();
-    if (!g.accepted) {
-      ++rejected;
-      ++reasons[g.reason];
-      grow_iters += g.iterations;
-      grow_tris += static_cast<int64_t>(g.patch.triangles.size());
-      // A rejected seed's 1-ring would grow the same way: skip it. A tube band (χ = 0)
-      // or a junction patch (χ < 0) cannot hold a tip end (it would then be a disc), and
-      // its seeds grow similar patches: skip them too, so a tube costs a few bands.
-      tried[seed] = 1;
-      for_each_outgoing(m, topo, seed, [&](int32_t h) { tried[he_target(m, h)] = 1; });
-      if (g.chi <= 0) {
-        // The central half of a band (closer to its centre than the mean of the nearest
-        // patch distance and the sphere radius) is far from any tip end: its seeds would
-        // grow the same band. Vertices near the band's rims may still reach a tip end.
-        double dmin2 = 1e300;
-        for (int32_t v : g.patch.vertices) dmin2 = std::min(dmin2, (m.points[v] - g.center).squaredNorm());
-        const double lim = 0.5 * (std::sqrt(dmin2) + g.radius), lim2 = lim * lim;
-        for (int32_t v : g.patch.vertices)
-          if ((m.points[v] - g.center).squaredNorm() <= lim2) tried[v] = 1;
+    for (Attempt& at : batch) {
+      const int32_t seed = at.seed;
+      if (grown[seed] || tried[seed]) {
+        ++wasted;
+        continue;
       }
-      continue;
-    }
-    clock.restart();
-    CutPlaneResult plane = orient_cut_plane(ctx, ws, seed, g, params);
-    result.timings.planes += clock.seconds();
-    if (!plane.ok || plane.radius < min_radius) {
-      ++rejected;
-      tried[seed] = 1;
-      continue;
-    }
-    if (!add_tip(std::move(plane), seed, g.patch.vertices)) {
-      ++merged;
-      for (int32_t v : g.patch.vertices) tried[v] = 1;
+      GrowResult& g = at.grow;
+      if (!g.accepted) {
+        ++rejected;
+        ++reasons[g.reason];
+        grow_iters += g.iterations;
+        grow_tris += static_cast<int64_t>(g.patch.triangles.size());
+        // A rejected seed's 1-ring would grow the same way: skip it. A tube band (χ = 0)
+        // or a junction patch (χ < 0) cannot hold a tip end (it would then be a disc), and
+        // its seeds grow similar patches: skip them too, so a tube costs a few bands.
+        tried[seed] = 1;
+        for_each_outgoing(m, topo, seed, [&](int32_t h) { tried[he_target(m, h)] = 1; });
+        if (g.chi <= 0) {
+          // The central half of a band (closer to its centre than the mean of the nearest
+          // patch distance and the sphere radius) is far from any tip end: its seeds would
+          // grow the same band. Vertices near the band's rims may still reach a tip end.
+          double dmin2 = 1e300;
+          for (int32_t v : g.patch.vertices) dmin2 = std::min(dmin2, (m.points[v] - g.center).squaredNorm());
+          const double lim = 0.5 * (std::sqrt(dmin2) + g.radius), lim2 = lim * lim;
+          for (int32_t v : g.patch.vertices)
+            if ((m.points[v] - g.center).squaredNorm() <= lim2) tried[v] = 1;
+        }
+        continue;
+      }
+      if (!at.plane.ok || at.plane.radius < min_radius) {
+        ++rejected;
+        tried[seed] = 1;
+        continue;
+      }
+      if (!add_tip(std::move(at.plane), seed, g.patch.vertices)) {
+        ++merged;
+        for (int32_t v : g.patch.vertices) tried[v] = 1;
+      }
     }
   }
 
@@ -283,7 +348,9 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const Ou
   result.timings.total = total.seconds();
   std::ostringstream os;
   os << result.tips.size() << " tips from " << seeds.size() << " seeds (" << rejected
-     << " rejected, " << merged << " merged)";
+     << " rejected, " << merged << " merged";
+  if (wasted > 0) os << ", " << wasted << " grown in parallel and discarded";
+  os << ")";
   stage.finish(os.str());
   for (const auto& [why, count] : reasons) log_detail("  rejected seeds: " + std::to_string(count) + " " + why);
   log_detail("  rejected growth: " + std::to_string(grow_iters) + " iterations, last patches " +

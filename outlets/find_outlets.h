@@ -20,8 +20,14 @@ struct Tip {
   int32_t seed_vertex;             ///< seed vertex (input numbering); for a flat end a vertex of its face
 };
 
+/// Wall seconds per step of find_outlets.
 struct OutletTimings {
-  double curvature = 0, seeds = 0, growth = 0, planes = 0, total = 0;  ///< seconds
+  double prepare = 0;    ///< input checks, canonical reordering, orientation check
+  double curvature = 0;  ///< curvatures, ICC field, components (make_tip_context)
+  double seeds = 0;      ///< seed selection and sorting
+  double flat_ends = 0;  ///< flat-end detection and its planes
+  double growth = 0;     ///< sphere growth and, for grown tips, their cut planes (steps 5–7)
+  double total = 0;
 };
 
 struct OutletResult {

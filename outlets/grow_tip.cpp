@@ -28,13 +28,14 @@ bool append_rim_segment(const TriMesh& m, int32_t t, const double d[3], bool zer
   return true;
 }
 
-std::vector<int32_t> select_seeds(const TipContext& ctx) {
+std::vector<int32_t> select_seeds(const TipContext& ctx, double min_curvature_ratio) {
   const TriMesh& m = *ctx.mesh;
   std::vector<std::pair<int64_t, int32_t>> keyed;
   for (int32_t v = 0; v < m.num_vertices(); ++v) {
     const int32_t c = ctx.vertex_component[v];
     if (c < 0) continue;
     if (!(ctx.curv.k1[v] < 0 && ctx.curv.k2[v] < 0)) continue;
+    if (ctx.curv.k2[v] > min_curvature_ratio * ctx.curv.k1[v]) continue;  // tube-like
     const double irc = ctx.icc.irc[v];
     if (!(irc <= 0.5 * ctx.component_min_side[c])) continue;
     const double q = 1e-9 * std::max(ctx.component_diagonal[c], 1e-300);

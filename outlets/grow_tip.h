@@ -9,11 +9,12 @@
 
 namespace arbor {
 
-/// Seed vertices: both principal curvatures negative and IRC at most half the smallest
-/// bounding-box side of the vertex's component; sorted by ascending IRC (IRC compared
-/// after rounding to 1e-9 of the component diagonal, so that round-off cannot reorder
-/// near-ties), ties by vertex index. O(V log V).
-std::vector<int32_t> select_seeds(const TipContext& ctx);
+/// Seed vertices: both principal curvatures negative with κ2 ≤ min_curvature_ratio·κ1
+/// (κ1 ≤ κ2 < 0; 0 keeps every doubly convex vertex, as DESIGN.md §3 step 4 has it), and
+/// IRC at most half the smallest bounding-box side of the vertex's component; sorted by
+/// ascending IRC (IRC compared after rounding to 1e-9 of the component diagonal, so that
+/// round-off cannot reorder near-ties), ties by vertex index. O(V log V).
+std::vector<int32_t> select_seeds(const TipContext& ctx, double min_curvature_ratio = 0.0);
 
 /// The crossing of a sphere (or plane) with the surface: one segment per cut triangle.
 struct Rim {

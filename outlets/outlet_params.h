@@ -18,6 +18,13 @@ struct OutletParams {
   double min_tip_radius = 0.0;
   /// Smallest accepted tip radius in median edge lengths.
   double min_tip_radius_edges = 1.5;
+  /// A seed needs κ2 ≤ ratio·κ1 (both negative, κ1 ≤ κ2): its smaller curvature at
+  /// least this share of the larger. A rounded tip end is close to umbilic (≈ 1); a tube
+  /// has κ2 ≈ 0, and its vertices, half of a tree's surface, would only grow tube bands
+  /// to be rejected. 0 accepts every doubly convex vertex (DESIGN.md §3 step 4). On the
+  /// benchmark trees 0.15 cuts the seeds grown by about a third and finds the same tips;
+  /// 0.25 halves them but picks worse first seeds on raw staircase surfaces.
+  double seed_curvature_ratio = 0.15;
   /// Maximum number of sphere-growth iterations per seed.
   int max_iterations = 40;
   /// Relative change of the sphere radius below which it counts as steady.

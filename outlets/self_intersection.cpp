@@ -6,6 +6,8 @@
 #include <CGAL/intersections.h>
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
 #include <iterator>
 #include <utility>
 #include <cmath>
@@ -65,6 +67,37 @@ Vec3 intersection_point(const TriMesh& m, int32_t a, int32_t b) {
   return sum / n;
 }
 
+
+// A set of distinct 64-bit keys: open addressing with linear probing, built once.
+class CellSet {
+ public:
+  explicit CellSet(const std::vector<int64_t>& keys) {
+    size_t cap = 16;
+    while (cap < 2 * keys.size()) cap *= 2;
+    mask_ = cap - 1;
+    key_.assign(cap, 0);
+    used_.assign(cap, 0);
+    for (int64_t k : keys) {
+      size_t i = hash(k);
+      while (used_[i] && key_[i] != k) i = (i + 1) & mask_;
+      key_[i] = k;
+      used_[i] = 1;
+    }
+  }
+  bool contains(int64_t k) const {
+    for (size_t i = hash(k); used_[i]; i = (i + 1) & mask_)
+      if (key_[i] == k) return true;
+    return false;
+  }
+
+ private:
+  size_t hash(int64_t k) const {
+    return static_cast<size_t>((static_cast<uint64_t>(k) * 0x9E3779B97F4A7C15ULL) >> 17) & mask_;
+  }
+  std::vector<int64_t> key_;
+  std::vector<char> used_;
+  size_t mask_ = 0;
+};
 
 // Builds a Surface_mesh of the triangles `faces` (all when empty); face i of the result is
 // faces[i]. Returns false when a face cannot be added (non-manifold subset).
@@ -194,7 +227,7 @@ SelfIntersection find_self_intersection_near(const TriMesh& mesh, const std::vec
     lo = mesh.points[f[0]].cwiseMin(mesh.points[f[1]]).cwiseMin(mesh.points[f[2]]);
     hi = mesh.points[f[0]].cwiseMax(mesh.points[f[1]]).cwiseMax(mesh.points[f[2]]);
   };
-  // Occupied cells of a grid sized to the focus triangles (sorted keys, binary search).
+  // Occupied cells of a grid sized to the focus triangles, in a hash set.
   double sum = 0.0;
   int64_t nf = 0;
   BoundingBox all = bounding_box(mesh);
@@ -227,24 +260,36 @@ SelfIntersection find_self_intersection_near(const TriMesh& mesh, const std::vec
   }
   std::sort(cells.begin(), cells.end());
   cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
-  std::vector<int32_t> faces;
-  for (int32_t t = 0; t < mesh.num_triangles(); ++t) {
+  const CellSet occupied(cells);
+  // The cell of every vertex (a triangle's cell range is that of its vertices: floor is
+  // monotonic), then the triangles whose box meets an occupied cell, in parallel.
+  const int32_t nv = mesh.num_vertices(), nt = mesh.num_triangles();
+  std::vector<std::array<int64_t, 3>> vcell(nv);
+#pragma omp parallel for schedule(static)
+  for (int32_t v = 0; v < nv; ++v)
+    for (int a = 0; a < 3; ++a) vcell[v][a] = cell_index(mesh.points[v][a], all.min[a]);
+  std::vector<char> selected(nt, 0);
+#pragma omp parallel for schedule(static)
+  for (int32_t t = 0; t < nt; ++t) {
     if (focus[t]) {
-      faces.push_back(t);
+      selected[t] = 1;
       continue;
     }
-    Vec3 lo, hi;
-    tbox(t, lo, hi);
-    const int64_t i0 = cell_index(lo.x(), all.min.x()), i1 = cell_index(hi.x(), all.min.x());
-    const int64_t j0 = cell_index(lo.y(), all.min.y()), j1 = cell_index(hi.y(), all.min.y());
-    const int64_t k0 = cell_index(lo.z(), all.min.z()), k1 = cell_index(hi.z(), all.min.z());
-    bool hit = (i1 - i0 + 1) * (j1 - j0 + 1) * (k1 - k0 + 1) > 64;  // a long triangle: keep it
-    for (int64_t k = k0; k <= k1 && !hit; ++k)
-      for (int64_t j = j0; j <= j1 && !hit; ++j)
-        for (int64_t i = i0; i <= i1 && !hit; ++i)
-          hit = std::binary_search(cells.begin(), cells.end(), key(i, j, k));
-    if (hit) faces.push_back(t);
+    const Tri& f = mesh.triangles[t];
+    int64_t lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min({vcell[f[0]][a], vcell[f[1]][a], vcell[f[2]][a]});
+      hi[a] = std::max({vcell[f[0]][a], vcell[f[1]][a], vcell[f[2]][a]});
+    }
+    bool hit = (hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1) > 64;  // long: keep it
+    for (int64_t k = lo[2]; k <= hi[2] && !hit; ++k)
+      for (int64_t j = lo[1]; j <= hi[1] && !hit; ++j)
+        for (int64_t i = lo[0]; i <= hi[0] && !hit; ++i) hit = occupied.contains(key(i, j, k));
+    selected[t] = hit;
   }
+  std::vector<int32_t> faces;
+  for (int32_t t = 0; t < nt; ++t)
+    if (selected[t]) faces.push_back(t);
   return check(mesh, faces, what);
 }
 

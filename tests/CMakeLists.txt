@@ -2,7 +2,7 @@
 function(arbor_add_test_runner name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
-  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main arbor::huge_page_new)
   target_compile_definitions(${name} PRIVATE
     ARBOR_DATA_DIR="${ARBOR_DATA_DIR}"
     ARBOR_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp"

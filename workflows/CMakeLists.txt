@@ -12,6 +12,6 @@ target_compile_definitions(arbor_workflows PRIVATE ARBOR_VERSION="${PROJECT_VERS
 target_compile_options(arbor_workflows PRIVATE -Wall -Wextra)
 
 add_executable(arbormesh main.cpp)
-target_link_libraries(arbormesh PRIVATE arbor::workflows CLI11::CLI11)
+target_link_libraries(arbormesh PRIVATE arbor::workflows CLI11::CLI11 arbor::huge_page_new)
 # The executable sits at the top of the build tree: build/arbormesh.
 set_target_properties(arbormesh PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

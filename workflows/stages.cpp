@@ -137,10 +137,11 @@ nlohmann::json run_outlets(const OutletsConfig& cfg) {
                            {"input", {{"path", cfg.input}, {"vertices", mesh.num_vertices()},
                                       {"triangles", mesh.num_triangles()}}},
                            {"wall_id", 1}};
-  nlohmann::json timings = {{"curvature", found.timings.curvature},
+  nlohmann::json timings = {{"prepare", found.timings.prepare},
+                            {"curvature", found.timings.curvature},
                             {"seeds", found.timings.seeds},
-                            {"growth", found.timings.growth},
-                            {"planes", found.timings.planes}};
+                            {"flat_ends", found.timings.flat_ends},
+                            {"growth", found.timings.growth}};
   double min_plane_angle = 90.0;
   for (const Tip& t : found.tips) min_plane_angle = std::min(min_plane_angle, t.min_angle_deg);
   nlohmann::json outlets = nlohmann::json::array();

@@ -37,9 +37,9 @@ static void time_surface(const char* what, const TriMesh& m) {
     const double wall = w.seconds(), cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
     const int64_t peak = peak_rss_bytes();
     std::printf("%s: find_outlets, %d thread(s): %d triangles, %zu tips, %.3f s wall, %.3f s CPU "
-                "(curvature %.3f, seeds %.3f, growth %.3f, planes %.3f); peak RSS growth %.1f MB = %.0f B/triangle\n",
+                "(curvature %.3f, seeds %.3f, growth %.3f, flat ends %.3f); peak RSS growth %.1f MB = %.0f B/triangle\n",
                 what, threads, m.num_triangles(), r.tips.size(), wall, cpu, r.timings.curvature,
-                r.timings.seeds, r.timings.growth, r.timings.planes, (peak - before) / 1e6,
+                r.timings.seeds, r.timings.growth, r.timings.flat_ends, (peak - before) / 1e6,
                 double(peak - before) / m.num_triangles());
   }
 }
