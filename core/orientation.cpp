@@ -19,8 +19,11 @@ std::vector<double> component_volumes(const TriMesh& mesh, const Components& c) 
 }  // namespace
 
 bool is_outward(const TriMesh& mesh, const Topology& topo) {
-  const Components c = connected_components(mesh, topo);
-  for (double v : component_volumes(mesh, c))
+  return is_outward(mesh, connected_components(mesh, topo));
+}
+
+bool is_outward(const TriMesh& mesh, const Components& components) {
+  for (double v : component_volumes(mesh, components))
     if (!(v > 0)) return false;
   return true;
 }

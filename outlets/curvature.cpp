@@ -218,7 +218,8 @@ std::vector<Vec3> area_weighted_normals(const TriMesh& mesh, const Topology& top
   return n;
 }
 
-Curvatures compute_curvatures(const TriMesh& mesh, const Topology& topo, int threads) {
+Curvatures compute_curvatures(const TriMesh& mesh, const Topology& topo, int threads,
+                              bool with_directions) {
   const int32_t nv = mesh.num_vertices();
   const std::vector<Vec3> wn = area_weighted_normals(mesh, topo, threads);
   Curvatures c;
@@ -226,8 +227,10 @@ Curvatures compute_curvatures(const TriMesh& mesh, const Topology& topo, int thr
   c.normals.resize(nv);
   c.k1.resize(nv);
   c.k2.resize(nv);
-  c.d1.resize(nv);
-  c.d2.resize(nv);
+  if (with_directions) {
+    c.d1.resize(nv);
+    c.d2.resize(nv);
+  }
   const int nt = thread_count(threads);
   const OneRings rings = one_rings(mesh, topo, nt);
 #pragma omp parallel num_threads(nt)
@@ -241,7 +244,8 @@ Curvatures compute_curvatures(const TriMesh& mesh, const Topology& topo, int thr
 #pragma omp for schedule(dynamic, 4096)
     for (int32_t v = 0; v < nv; ++v) {
       if (topo.vertex_out[v] < 0 || wn[v].squaredNorm() == 0) {
-        c.normals[v] = c.d1[v] = c.d2[v] = Vec3::Zero();
+        c.normals[v] = Vec3::Zero();
+        if (with_directions) c.d1[v] = c.d2[v] = Vec3::Zero();
         c.k1[v] = c.k2[v] = 0.0;
         continue;
       }
@@ -283,7 +287,7 @@ Curvatures compute_curvatures(const TriMesh& mesh, const Topology& topo, int thr
       c.normals[v] = nn;
       if (!f.quadratic) {
         c.k1[v] = c.k2[v] = 0.0;
-        c.d1[v] = t1, c.d2[v] = t2;
+        if (with_directions) c.d1[v] = t1, c.d2[v] = t2;
         continue;
       }
       // First and second fundamental forms of the graph h(u, v) at the origin.
@@ -296,6 +300,7 @@ Curvatures compute_curvatures(const TriMesh& mesh, const Topology& topo, int thr
       const double disc = std::sqrt(std::max(0.0, H * H - K));
       const double ka = H - disc, kb = H + disc;
       c.k1[v] = ka, c.k2[v] = kb;
+      if (!with_directions) continue;
       // Eigenvector of (II − κ I) x = 0 for κ = ka, in parameter coordinates.
       const Eigen::Vector2d x1(M - ka * F, -(L - ka * E)), x2(N - ka * G, -(M - ka * F));
       Eigen::Vector2d x = x1.squaredNorm() >= x2.squaredNorm() ? x1 : x2;

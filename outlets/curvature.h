@@ -13,7 +13,7 @@ namespace arbor {
 struct Curvatures {
   std::vector<Vec3> normals;    ///< refined unit normal (gradient of the fit)
   std::vector<double> k1, k2;   ///< principal curvatures, k1 <= k2
-  std::vector<Vec3> d1, d2;     ///< unit principal directions of k1, k2 (tangent)
+  std::vector<Vec3> d1, d2;     ///< unit principal directions of k1, k2 (tangent); empty without with_directions
 };
 
 /// Area-weighted unit vertex normals, summed around each vertex fan (deterministic).
@@ -29,7 +29,9 @@ std::vector<Vec3> area_weighted_normals(const TriMesh& mesh, const Topology& top
 /// rank-deficient fit lowers the degree (then the curvatures are 0), so every vertex
 /// used by a triangle gets a value. Works on open and closed manifold surfaces.
 /// Precondition: `topo` built from `mesh`. `threads` 0 = all. Deterministic for any
-/// thread count. O(V · ring size).
-Curvatures compute_curvatures(const TriMesh& mesh, const Topology& topo, int threads = 0);
+/// thread count. The principal directions are filled only `with_directions` (the outlet
+/// search does not need them). O(V · ring size).
+Curvatures compute_curvatures(const TriMesh& mesh, const Topology& topo, int threads = 0,
+                              bool with_directions = true);
 
 }  // namespace arbor

@@ -189,7 +189,8 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const Ou
   }
   // Inward-oriented components (some marching-cubes outputs) are flipped on a copy: the
   // curvature signs and the plane normals need outward normals. Triangle ids are kept.
-  if (!is_outward(*mp, *tp)) {
+  Components comp = connected_components(*mp, *tp);
+  if (!is_outward(*mp, comp)) {
     if (!params.canonical_order) {
       reordered = mesh;
       topo_re = topo_in;
@@ -206,7 +207,7 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const Ou
   result.timings.prepare = total.seconds();
 
   Stopwatch clock;
-  const TipContext ctx = make_tip_context(m, topo, params.threads, params.smooth_cut_normals);
+  const TipContext ctx = make_tip_context(m, topo, comp, params.threads, params.smooth_cut_normals);
   result.timings.curvature = clock.seconds();
   clock.restart();
   const std::vector<int32_t> seeds = select_seeds(ctx, params.seed_curvature_ratio);

@@ -9,13 +9,17 @@ namespace arbor {
 
 TipContext make_tip_context(const TriMesh& mesh, const Topology& topo, int threads,
                             bool smooth_cut_normals) {
+  return make_tip_context(mesh, topo, connected_components(mesh, topo), threads, smooth_cut_normals);
+}
+
+TipContext make_tip_context(const TriMesh& mesh, const Topology& topo, const Components& comp,
+                            int threads, bool smooth_cut_normals) {
   TipContext c;
   c.mesh = &mesh;
   c.topo = &topo;
-  c.curv = compute_curvatures(mesh, topo, threads);
+  c.curv = compute_curvatures(mesh, topo, threads, /*with_directions=*/false);
   c.icc = compute_icc(mesh, c.curv);
   c.smooth_cut_normals = smooth_cut_normals;
-  const Components comp = connected_components(mesh, topo);
   c.vertex_component.assign(mesh.points.size(), -1);
   std::vector<BoundingBox> box(comp.count);
   for (int32_t t = 0; t < mesh.num_triangles(); ++t)

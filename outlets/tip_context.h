@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/components.h"
 #include "core/topology.h"
 #include "outlets/aicc.h"
 #include "outlets/curvature.h"
@@ -36,6 +37,10 @@ Vec3 cut_face_normal(const TipContext& ctx, int32_t t);
 /// manifold `mesh` with `topo`. O(V + T).
 TipContext make_tip_context(const TriMesh& mesh, const Topology& topo, int threads,
                             bool smooth_cut_normals = true);
+
+/// The same with the components already computed (connected_components(mesh, topo)).
+TipContext make_tip_context(const TriMesh& mesh, const Topology& topo, const Components& comp,
+                            int threads, bool smooth_cut_normals = true);
 
 /// Stamp arrays so that a walk over a patch costs time proportional to the patch.
 struct Workspace {
