@@ -40,17 +40,24 @@ struct SurfaceSpec {
   double length_factor = 7.0;  ///< PhantomParams::length_factor (segment length / radius)
 };
 
-/// The sizes of the table (triangle counts measured: see docs/performance.md). All trees
-/// are asymmetric (0.3), Murray's law, smallest tip radius / voxel = 2.5.
+/// The sizes of the table (triangle counts and tips measured: see docs/performance.md).
+/// All trees are asymmetric (0.3), Murray's law, segments 5 radii long, smallest tip
+/// radius 0.4 mm = 2 voxels of 0.2 mm: about 2,000 triangles per tip (55 tips at 100 k,
+/// 880 at 2 M).
 inline std::vector<SurfaceSpec> default_specs() {
-  return {
-      {"100k", 12, 1.75, 0.5, 0.2},
-      {"250k", 12, 2.34, 0.5, 0.2},
-      {"250k-raw", 12, 2.34, 0.5, 0.2, true},
-      {"500k", 12, 2.91, 0.5, 0.2},
-      {"1M", 12, 3.63, 0.5, 0.2},
-      {"2M", 12, 4.45, 0.5, 0.2},
+  auto spec = [](const char* name, double root_radius, bool raw = false) {
+    SurfaceSpec s;
+    s.name = name;
+    s.generations = 12;
+    s.root_radius = root_radius;
+    s.min_radius = 0.4;
+    s.spacing = 0.2;
+    s.raw = raw;
+    s.length_factor = 5.0;
+    return s;
   };
+  return {spec("100k", 1.75), spec("250k", 2.4), spec("250k-raw", 2.4, true),
+          spec("500k", 3.0),  spec("1M", 3.8),   spec("2M", 4.6)};
 }
 
 struct TruthTip {

@@ -3,6 +3,9 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
+#include <exception>
+#include <thread>
 #include <map>
 #include <cmath>
 #include <numeric>
@@ -229,9 +232,9 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const Ou
     const int32_t id = static_cast<int32_t>(found.size());
     for (int32_t t : plane.cut.region) {
       owner[t] = id;
-      for (int32_t v : m.triangles[t]) grown[v] = 1;
+      for (int32_t v : m.triangles[t]) __atomic_store_n(&grown[v], char(1), __ATOMIC_RELAXED);
     }
-    for (int32_t v : extra_grown) grown[v] = 1;
+    for (int32_t v : extra_grown) __atomic_store_n(&grown[v], char(1), __ATOMIC_RELAXED);
     found.push_back({std::move(plane), seed});
     return true;
   };
@@ -248,78 +251,132 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const Ou
 
   int64_t rejected = 0, merged = 0, grow_iters = 0, grow_tris = 0, wasted = 0;
   std::map<std::string, int64_t> reasons;  // statistics only, outside the hot loops
-  // Seeds are grown speculatively in parallel batches, then committed one by one in seed
-  // order. grow_tip and orient_cut_plane depend only on the context and the seed, and the
-  // grown/tried marks only ever get set, so committing a batch in order gives exactly the
-  // sequential result; a seed marked by an earlier commit of its batch is discarded.
+  // Seeds are grown speculatively by all threads, a bounded window ahead, and committed
+  // one by one in seed order by the first thread. grow_tip and orient_cut_plane depend
+  // only on the context and the seed, and the grown/tried marks only ever get set, so the
+  // in-order commit gives exactly the sequential result; a seed marked by an earlier
+  // commit is discarded (or, when a thread sees the mark first, not grown at all).
   struct Attempt {
     int32_t seed = -1;
+    bool computed = false;
     GrowResult grow;
     CutPlaneResult plane;
+    std::exception_ptr error;
   };
-  const int nthreads = params.threads > 0 ? params.threads : omp_get_max_threads();
+  const int nthreads = std::max(1, params.threads > 0 ? params.threads : omp_get_max_threads());
   std::vector<Workspace> spare;  // one more workspace per extra thread
   for (int i = 1; i < nthreads; ++i) spare.emplace_back(m);
-  const size_t batch_size = nthreads > 1 ? 16 * static_cast<size_t>(nthreads) : 1;
-  std::vector<Attempt> batch;
-  size_t next_seed = 0;
-  while (next_seed < seeds.size()) {
-    batch.clear();
-    while (batch.size() < batch_size && next_seed < seeds.size()) {
-      const int32_t seed = seeds[next_seed++];
-      if (!grown[seed] && !tried[seed]) batch.emplace_back().seed = seed;
-    }
-    clock.restart();
-    const int nb = static_cast<int>(batch.size());
-#pragma omp parallel for schedule(dynamic, 1) num_threads(nthreads) if (nb > 1)
-    for (int i = 0; i < nb; ++i) {
-      const int tid = omp_get_thread_num();
-      Workspace& w = tid == 0 ? ws : spare[tid - 1];
-      Attempt& at = batch[i];
-      at.grow = grow_tip(ctx, w, at.seed, params);
-      if (at.grow.accepted) at.plane = orient_cut_plane(ctx, w, at.seed, at.grow, params);
-    }
-    result.timings.growth += clock.seconds();
-    for (Attempt& at : batch) {
-      const int32_t seed = at.seed;
-      if (grown[seed] || tried[seed]) {
-        ++wasted;
+  const size_t n_seeds = seeds.size();
+  const size_t window = nthreads > 1 ? 64 * static_cast<size_t>(nthreads) : 1;
+  std::vector<Attempt> slot(window);
+  std::vector<std::atomic<int>> ready(window);  // 1 when slot i % window holds seed i
+  for (auto& r : ready) r.store(0, std::memory_order_relaxed);
+  std::atomic<size_t> next_claim{0}, committed{0};
+  std::atomic<bool> stop{false};
+  std::exception_ptr failure;
+  auto marked = [&](int32_t v) {
+    return __atomic_load_n(&grown[v], __ATOMIC_RELAXED) || __atomic_load_n(&tried[v], __ATOMIC_RELAXED);
+  };
+  auto set_tried = [&](int32_t v) { __atomic_store_n(&tried[v], char(1), __ATOMIC_RELAXED); };
+  // Claims the next seed and grows it (unless already marked); false when none is left or
+  // the window is full.
+  auto work_one = [&](Workspace& w, bool wait_for_window) {
+    size_t i = next_claim.load(std::memory_order_relaxed);
+    for (;;) {
+      if (i >= n_seeds || stop.load(std::memory_order_relaxed)) return false;
+      if (i >= committed.load(std::memory_order_acquire) + window) {
+        if (!wait_for_window) return false;
+        std::this_thread::yield();
+        i = next_claim.load(std::memory_order_relaxed);
         continue;
       }
-      GrowResult& g = at.grow;
-      if (!g.accepted) {
-        ++rejected;
-        ++reasons[g.reason];
-        grow_iters += g.iterations;
-        grow_tris += static_cast<int64_t>(g.patch.triangles.size());
-        // A rejected seed's 1-ring would grow the same way: skip it. A tube band (χ = 0)
-        // or a junction patch (χ < 0) cannot hold a tip end (it would then be a disc), and
-        // its seeds grow similar patches: skip them too, so a tube costs a few bands.
-        tried[seed] = 1;
-        for_each_outgoing(m, topo, seed, [&](int32_t h) { tried[he_target(m, h)] = 1; });
-        if (g.chi <= 0) {
-          // The central half of a band (closer to its centre than the mean of the nearest
-          // patch distance and the sphere radius) is far from any tip end: its seeds would
-          // grow the same band. Vertices near the band's rims may still reach a tip end.
-          double dmin2 = 1e300;
-          for (int32_t v : g.patch.vertices) dmin2 = std::min(dmin2, (m.points[v] - g.center).squaredNorm());
-          const double lim = 0.5 * (std::sqrt(dmin2) + g.radius), lim2 = lim * lim;
-          for (int32_t v : g.patch.vertices)
-            if ((m.points[v] - g.center).squaredNorm() <= lim2) tried[v] = 1;
+      if (next_claim.compare_exchange_weak(i, i + 1, std::memory_order_relaxed)) break;
+    }
+    Attempt& at = slot[i % window];
+    at.seed = seeds[i];
+    at.computed = false;
+    at.error = nullptr;
+    if (!marked(at.seed)) {
+      try {
+        at.grow = grow_tip(ctx, w, at.seed, params);
+        if (at.grow.accepted) at.plane = orient_cut_plane(ctx, w, at.seed, at.grow, params);
+        at.computed = true;
+      } catch (...) {
+        at.error = std::current_exception();
+      }
+    }
+    ready[i % window].store(1, std::memory_order_release);
+    return true;
+  };
+  auto commit = [&](Attempt& at) {
+    const int32_t seed = at.seed;
+    if (marked(seed)) {
+      wasted += at.computed;
+      return;
+    }
+    GrowResult& g = at.grow;
+    if (!g.accepted) {
+      ++rejected;
+      ++reasons[g.reason];
+      grow_iters += g.iterations;
+      grow_tris += static_cast<int64_t>(g.patch.triangles.size());
+      // A rejected seed's 1-ring would grow the same way: skip it. A tube band (χ = 0)
+      // or a junction patch (χ < 0) cannot hold a tip end (it would then be a disc), and
+      // its seeds grow similar patches: skip them too, so a tube costs a few bands.
+      set_tried(seed);
+      for_each_outgoing(m, topo, seed, [&](int32_t h) { set_tried(he_target(m, h)); });
+      if (g.chi <= 0) {
+        // The central half of a band (closer to its centre than the mean of the nearest
+        // patch distance and the sphere radius) is far from any tip end: its seeds would
+        // grow the same band. Vertices near the band's rims may still reach a tip end.
+        double dmin2 = 1e300;
+        for (int32_t v : g.patch.vertices) dmin2 = std::min(dmin2, (m.points[v] - g.center).squaredNorm());
+        const double lim = 0.5 * (std::sqrt(dmin2) + g.radius), lim2 = lim * lim;
+        for (int32_t v : g.patch.vertices)
+          if ((m.points[v] - g.center).squaredNorm() <= lim2) set_tried(v);
+      }
+      return;
+    }
+    if (!at.plane.ok || at.plane.radius < min_radius) {
+      ++rejected;
+      set_tried(seed);
+      return;
+    }
+    if (!add_tip(std::move(at.plane), seed, g.patch.vertices)) {
+      ++merged;
+      for (int32_t v : g.patch.vertices) set_tried(v);
+    }
+  };
+  clock.restart();
+#pragma omp parallel num_threads(nthreads)
+  {
+    const int tid = omp_get_thread_num();
+    Workspace& w = tid == 0 ? ws : spare[tid - 1];
+    if (tid != 0) {
+      while (work_one(w, true)) {
+      }
+    } else {
+      for (size_t c = 0; c < n_seeds && !stop.load(std::memory_order_relaxed); ++c) {
+        // Grow ahead while the seed to commit is not ready; wait only when nothing is left.
+        while (!ready[c % window].load(std::memory_order_acquire))
+          if (!work_one(w, false)) std::this_thread::yield();
+        Attempt& at = slot[c % window];
+        if (at.error) {
+          failure = at.error;
+          stop.store(true);
+        } else {
+          commit(at);
         }
-        continue;
+        at.grow = GrowResult();
+        at.plane = CutPlaneResult();
+        ready[c % window].store(0, std::memory_order_relaxed);
+        committed.store(c + 1, std::memory_order_release);
       }
-      if (!at.plane.ok || at.plane.radius < min_radius) {
-        ++rejected;
-        tried[seed] = 1;
-        continue;
-      }
-      if (!add_tip(std::move(at.plane), seed, g.patch.vertices)) {
-        ++merged;
-        for (int32_t v : g.patch.vertices) tried[v] = 1;
-      }
+      stop.store(true);
     }
   }
+  result.timings.growth = clock.seconds();
+  if (failure) std::rethrow_exception(failure);
 
   // Results in input numbering, in a deterministic order.
   const double diag = bounding_box(m).diagonal();
