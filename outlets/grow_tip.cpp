@@ -49,6 +49,12 @@ std::vector<int32_t> select_seeds(const TipContext& ctx, double min_curvature_ra
 
 void extract_sphere_patch(const TipContext& ctx, Workspace& ws, int32_t seed,
                           const Vec3& center, double radius, SpherePatch& out) {
+  PatchGrowth fresh;
+  extract_sphere_patch(ctx, ws, seed, center, radius, out, fresh);
+}
+
+void extract_sphere_patch(const TipContext& ctx, Workspace& ws, int32_t seed,
+                          const Vec3& center, double radius, SpherePatch& out, PatchGrowth& grow) {
   const TriMesh& m = *ctx.mesh;
   const Topology& topo = *ctx.topo;
   const double r2 = radius * radius;
@@ -57,49 +63,68 @@ void extract_sphere_patch(const TipContext& ctx, Workspace& ws, int32_t seed,
     const Tri& f = m.triangles[t];
     return inside(f[0]) && inside(f[1]) && inside(f[2]);
   };
-  out.triangles.clear();
-  out.vertices.clear();
+  const bool continuing = grow.stamp != 0;
+  if (!continuing) {
+    out.triangles.clear();
+    out.vertices.clear();
+    grow.frontier.clear();
+    grow.boundary = 0;
+  }
   out.rim = Rim();
   out.euler = 0;
   out.noise_holes = 0;
-  const uint32_t s = ws.next();  // tmark: patch, tmark2: rim, vmark: patch vertex
-  int64_t boundary = 0;
+  // tmark/vmark: patch membership (stamp kept while the patch grows); tmark2: frontier
+  // and rim triangles of this sphere; vmark2/vcount: noise-hole classification.
+  const uint32_t s = ws.next();
+  if (!continuing) grow.stamp = s;
+  const uint32_t sp = grow.stamp;
   std::vector<int32_t>& rim_tris = ws.queue;
   rim_tris.clear();
-  if (!inside(seed)) return;
-  for_each_outgoing(m, topo, seed, [&](int32_t h) {
-    const int32_t t = he_face(h);
-    if (ws.tmark[t] != s && tri_inside(t)) {
-      ws.tmark[t] = s;
-      out.triangles.push_back(t);
+  if (!continuing && !inside(seed)) {
+    grow.stamp = 0;
+    return;
+  }
+  const size_t first_new = out.triangles.size();
+  auto add = [&](int32_t t) {  // t joins the patch: its edges to the patch stop being border
+    ws.tmark[t] = sp;
+    out.triangles.push_back(t);
+    for (int k = 0; k < 3; ++k) {
+      const int32_t o = topo.opposite[3 * t + k];
+      grow.boundary += (o >= 0 && ws.tmark[he_face(o)] == sp) ? -1 : 1;
     }
-  });
-  for (size_t q = 0; q < out.triangles.size(); ++q) {
+  };
+  auto classify = [&](int32_t n) {  // a triangle next to the patch, not yet in it
+    if (ws.tmark[n] == sp || ws.tmark2[n] == s) return;
+    if (tri_inside(n)) {
+      add(n);
+    } else {
+      ws.tmark2[n] = s;
+      rim_tris.push_back(n);
+    }
+  };
+  if (!continuing) {
+    for_each_outgoing(m, topo, seed, [&](int32_t h) {
+      const int32_t t = he_face(h);
+      if (ws.tmark[t] != sp && tri_inside(t)) add(t);
+    });
+  } else {
+    // The sphere contains every vertex of the previous patch, so the patch only grows:
+    // continue from the previous frontier.
+    for (int32_t n : grow.frontier) classify(n);
+  }
+  for (size_t q = first_new; q < out.triangles.size(); ++q) {
     const int32_t t = out.triangles[q];
     for (int k = 0; k < 3; ++k) {
       const int32_t v = m.triangles[t][k];
-      if (ws.vmark[v] != s) ws.vmark[v] = s, out.vertices.push_back(v);
+      if (ws.vmark[v] != sp) ws.vmark[v] = sp, out.vertices.push_back(v);
       const int32_t o = topo.opposite[3 * t + k];
-      if (o < 0) {
-        ++boundary;
-        continue;
-      }
-      const int32_t n = he_face(o);
-      if (ws.tmark[n] == s) continue;
-      if (ws.tmark2[n] == s) {
-        ++boundary;
-        continue;
-      }
-      if (tri_inside(n)) {
-        ws.tmark[n] = s;
-        out.triangles.push_back(n);
-      } else {
-        ws.tmark2[n] = s;
-        rim_tris.push_back(n);
-        ++boundary;
-      }
+      if (o >= 0) classify(he_face(o));
     }
   }
+  // The triangles next to the patch and not inside this sphere (none of them can join
+  // later: being inside is a property of the triangle and the sphere alone).
+  grow.frontier.assign(rim_tris.begin(), rim_tris.end());
+  const int64_t boundary = grow.boundary;
   const int64_t F = static_cast<int64_t>(out.triangles.size());
   out.euler = static_cast<int64_t>(out.vertices.size()) - (3 * F + boundary) / 2 + F;
   // Noise holes: an outside vertex whose whole fan consists of rim triangles.
@@ -205,6 +230,10 @@ GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed, const Ou
       from = end;
     }
   }
+  // The sphere of each step contains the previous patch (R = growth_factor × its farthest
+  // vertex from the new centre), so the patch is grown on from the previous frontier.
+  PatchGrowth growth;
+  ws.reserve_stamps(4 * params.max_iterations + 8);
   Vec3 prev_center = Vec3::Zero();
   bool have_prev = false, disc_before = false;
   double prev_radius = 0;
@@ -221,7 +250,7 @@ GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed, const Ou
       res.reason = "sphere outgrew the component";
       return res;
     }
-    extract_sphere_patch(ctx, ws, seed, c, R, res.patch);
+    extract_sphere_patch(ctx, ws, seed, c, R, res.patch, growth);
     res.iterations = it + 1;
     res.center = c;
     res.radius = R;

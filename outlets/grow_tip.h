@@ -33,7 +33,7 @@ bool append_rim_segment(const TriMesh& m, int32_t t, const double d[3], bool zer
 /// Surface region inside a sphere connected to a seed: the triangles whose three
 /// vertices lie inside, reached from the seed through shared edges.
 struct SpherePatch {
-  std::vector<int32_t> triangles;  ///< inside triangles, breadth-first order
+  std::vector<int32_t> triangles;  ///< inside triangles, in order of discovery
   std::vector<int32_t> vertices;   ///< their vertices
   Rim rim;                         ///< sphere ∩ surface along the patch border (noise holes excluded)
   int64_t euler = 0;               ///< V − E + F of the patch
@@ -46,6 +46,21 @@ struct SpherePatch {
 /// edge cannot be missing alone), so that is the noise hole counted.
 void extract_sphere_patch(const TipContext& ctx, Workspace& ws, int32_t seed,
                           const Vec3& center, double radius, SpherePatch& out);
+
+/// State of a patch grown by successive spheres (see the overload below).
+struct PatchGrowth {
+  uint32_t stamp = 0;              ///< Workspace stamp marking the patch (0: no patch yet)
+  std::vector<int32_t> frontier;   ///< triangles next to the patch, outside the last sphere
+  int64_t boundary = 0;            ///< patch half-edges whose triangle across is not in the patch
+};
+
+/// The same, continued from the patch of the previous call when `grow.stamp` is set:
+/// then `out` must hold that patch, the sphere must contain all of its vertices, and the
+/// Workspace must not have been used in between; the result equals a fresh extraction
+/// (the triangles in order of discovery), at the cost of the new triangles plus the
+/// frontier and rim. A fresh `grow` (stamp 0) extracts from scratch.
+void extract_sphere_patch(const TipContext& ctx, Workspace& ws, int32_t seed,
+                          const Vec3& center, double radius, SpherePatch& out, PatchGrowth& grow);
 
 /// Outcome of growing one seed.
 struct GrowResult {

@@ -52,6 +52,14 @@ struct Workspace {
   explicit Workspace(const TriMesh& m)
       : vmark(m.points.size(), 0), vmark2(m.points.size(), 0), tmark(m.triangles.size(), 0),
         tmark2(m.triangles.size(), 0), vcount(m.points.size(), 0) {}
+  /// Makes sure `count` fresh stamps follow without a wrap-around (which clears the
+  /// arrays, and with them marks a caller keeps across calls).
+  void reserve_stamps(uint32_t count) {
+    if (epoch > UINT32_MAX - count) {
+      epoch = UINT32_MAX;
+      next();
+    }
+  }
   /// A fresh stamp value (clears the arrays on wrap-around).
   uint32_t next() {
     if (++epoch == 0) {
