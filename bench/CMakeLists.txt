@@ -15,8 +15,3 @@ add_executable(skeleton_bench skeleton_bench.cpp)
 target_include_directories(skeleton_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(skeleton_bench PRIVATE arbor::workflows arbor::surface CGAL::CGAL
                       CGAL::Eigen3_support Eigen3::Eigen arbor::huge_page_new)
-if(EXISTS /tmp/prof/prof.cpp)
-  add_executable(prof_tmp /tmp/prof/prof.cpp)
-  target_include_directories(prof_tmp PRIVATE ${PROJECT_SOURCE_DIR})
-  target_link_libraries(prof_tmp PRIVATE arbor::workflows arbor::outlets arbor::outlets_capping arbor::surface OpenMP::OpenMP_CXX arbor::huge_page_new)
-endif()

@@ -1,6 +1,9 @@
 // Times automatic outlet identification (find_outlets) and the whole outlet stage
 // (find_outlets + truncate_and_cap) on lung-like phantom surfaces of ~100 k to ~2 M
-// triangles, with 1 and 2 threads; counts the tips found against the phantom's truth.
+// triangles (55 to 880 tips), with 1 and 2 threads; counts the tips found against the
+// phantom truth. Columns: prep/curv/seeds/flat/growth = OutletTimings; trunc/cap/check =
+// truncation, capping and the rest of truncate_and_cap (labels and the closed / manifold /
+// outward / self-intersection checks).
 // Prints one table (median of --runs runs per cell) and the fitted growth exponent of
 // time against triangles; writes the figures as JSON for skeleton_bench.
 //   outlets_bench [--cache DIR] [--runs N] [--sizes 100k,250k,...] [--threads 1,2]
@@ -55,7 +58,7 @@ Match match_tips(const std::vector<TruthTip>& truth, const std::vector<Tip>& tip
 }
 
 struct Cell {  // medians over the runs for one surface and thread count
-  double prepare, curvature, seeds, flat_ends, growth, truncation, capping, tips_only, outlets;
+  double prepare, curvature, seeds, flat_ends, growth, truncation, capping, checks, tips_only, outlets;
   double peak_mib, bytes_per_tri, added_bytes_per_tri;
 };
 
@@ -116,9 +119,9 @@ int main(int argc, char** argv) {
   std::printf("outlets_bench: median of %d runs; times in seconds; tips-only = find_outlets, "
               "outlets = find_outlets + truncate_and_cap\n",
               runs);
-  std::printf("%-9s %9s %3s %5s %5s %5s %5s %7s %7s %7s %7s %7s %7s %7s %8s %8s %10s %8s %7s %7s\n",
+  std::printf("%-9s %9s %3s %5s %5s %5s %5s %6s %6s %6s %6s %6s %6s %6s %6s %7s %7s %9s %7s %6s %6s\n",
               "size", "triangles", "thr", "true", "found", "sens", "prec", "prep", "curv", "seeds",
-              "flat", "growth", "trunc", "cap", "tips_s", "outl_s", "tri_per_s", "peakMiB",
+              "flat", "growth", "trunc", "cap", "check", "tips_s", "outl_s", "tri_per_s", "peakMiB",
               "B/tri", "+B/tri");
   nlohmann::json out = nlohmann::json::array();
   // For the fitted exponent: smoothed surfaces only (the raw one has the same size as one).
@@ -136,7 +139,7 @@ int main(int argc, char** argv) {
       omp_set_num_threads(nt);
       OutletParams op;
       op.threads = nt;
-      std::vector<double> pr, cu, se, fl, gr, tr, ca, tt, to, pk, add;
+      std::vector<double> pr, cu, se, fl, gr, tr, ca, ch, tt, to, pk, add;
       Match m;
       for (int r = 0; r < runs; ++r) {
         const int64_t base_rss = current_rss_bytes();
@@ -158,28 +161,30 @@ int main(int argc, char** argv) {
         gr.push_back(res.timings.growth);
         tr.push_back(capped.seconds_truncation);
         ca.push_back(capped.seconds_capping);
+        ch.push_back(t_cap - capped.seconds_truncation - capped.seconds_capping);
         tt.push_back(t_find);
         to.push_back(t_find + t_cap);
         pk.push_back(static_cast<double>(peak));
         add.push_back(static_cast<double>(peak - base_rss));
         if (r == 0) m = match_tips(bs.truth, res.tips);
       }
-      const Cell c{median(pr), median(cu), median(se), median(fl), median(gr), median(tr), median(ca),
+      const Cell c{median(pr), median(cu), median(se), median(fl), median(gr), median(tr), median(ca), median(ch),
                    median(tt), median(to), median(pk) / 1048576.0, median(pk) / T,
                    median(add) / T};
       const double sens = m.truth ? double(m.found) / m.truth : 0;
       const double prec = m.reported ? double(m.reported_ok) / m.reported : 0;
-      std::printf("%-9s %9lld %3d %5d %5d %5.3f %5.3f %7.3f %7.3f %7.3f %7.3f %7.3f %7.3f %7.3f %8.3f "
-                  "%8.3f %10.0f %8.1f %7.0f %7.0f\n",
+      std::printf("%-9s %9lld %3d %5d %5d %5.3f %5.3f %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f "
+                  "%7.3f %7.3f %9.0f %7.1f %6.0f %6.0f\n",
                   s.name.c_str(), static_cast<long long>(T), nt, m.truth, m.reported, sens, prec,
-                  c.prepare, c.curvature, c.seeds, c.flat_ends, c.growth, c.truncation, c.capping, c.tips_only,
+                  c.prepare, c.curvature, c.seeds, c.flat_ends, c.growth, c.truncation, c.capping,
+                  c.checks, c.tips_only,
                   c.outlets, T / c.outlets, c.peak_mib, c.bytes_per_tri, c.added_bytes_per_tri);
       std::fflush(stdout);
       row["threads_" + std::to_string(nt)] = {
           {"found", m.reported},       {"matched_truth", m.found},    {"sensitivity", sens},
           {"precision", prec},         {"prepare_s", c.prepare},      {"curvature_s", c.curvature},
           {"seeds_s", c.seeds},        {"flat_ends_s", c.flat_ends},  {"growth_s", c.growth},
-          {"truncation_s", c.truncation},
+          {"truncation_s", c.truncation}, {"checks_s", c.checks},
           {"capping_s", c.capping},    {"tips_only_s", c.tips_only},  {"outlets_s", c.outlets},
           {"peak_mib", c.peak_mib},    {"bytes_per_triangle", c.bytes_per_tri},
           {"added_bytes_per_triangle", c.added_bytes_per_tri}};

@@ -118,10 +118,15 @@ TriMesh reorder_impl(const TriMesh& mesh, const Topology* topo_in, std::vector<i
     std::vector<int32_t> fill(start.begin(), start.end() - 1);
     for (int32_t t = 0; t < nt; ++t) order[fill[rot[t][0]]++] = t;
   }
+  // Buckets hold about two triangles each: insertion sort, no std::sort call per bucket.
 #pragma omp parallel for schedule(static, 4096)
   for (int32_t v = 0; v < nv; ++v)
-    std::sort(order.begin() + start[v], order.begin() + start[v + 1],
-              [&](int32_t a, int32_t b) { return rot[a] < rot[b]; });
+    for (int32_t i = start[v] + 1; i < start[v + 1]; ++i) {
+      const int32_t t = order[i];
+      int32_t j = i;
+      for (; j > start[v] && rot[t] < rot[order[j - 1]]; --j) order[j] = order[j - 1];
+      order[j] = t;
+    }
   out.triangles.resize(nt);
 #pragma omp parallel for schedule(static)
   for (int32_t i = 0; i < nt; ++i) out.triangles[i] = rot[order[i]];
