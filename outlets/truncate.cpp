@@ -68,6 +68,18 @@ double min_angle_deg(const Vec3& a, const Vec3& b, const Vec3& c) {
   return best;
 }
 
+// The smallest angle (degrees) from the law of cosines at the vertex opposite the shortest
+// edge: one acos instead of three atan2 (the band loops evaluate many candidates).
+double fast_min_angle_deg(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const double l0 = (b - c).squaredNorm(), l1 = (c - a).squaredNorm(), l2 = (a - b).squaredNorm();
+  double s = l0, p = l1, q = l2;
+  if (l1 < s) s = l1, p = l0, q = l2;
+  if (l2 < s) s = l2, p = l0, q = l1;
+  if (!(s > 0.0)) return 0.0;
+  const double cs = std::min(1.0, std::max(-1.0, (p + q - s) / (2.0 * std::sqrt(p * q))));
+  return std::acos(cs) * (180.0 / M_PI);
+}
+
 std::string fmt_point(const Vec3& p) {
   std::ostringstream os;
   os << "(" << p.x() << ", " << p.y() << ", " << p.z() << ")";
@@ -162,6 +174,50 @@ class Truncator {
   int fragments(int32_t k, int32_t i, std::array<int32_t, 6>& out) const;
   Vec3 ref_pos(int32_t r) const { return r >= 0 ? pos_[r] : xpt_[-r - 1]; }
   double fan_quality(int32_t k, int32_t v) const;
+
+  // --- band improvement next to the rims (after every cut is committed)
+  void improve_bands(const std::vector<CutPlane>& cuts);
+  bool improve_band(int32_t a, const CutPlane& cut);
+  Vec3 gpos(int32_t g) const {
+    return g < m_.num_vertices() ? pos_[g] : new_points_[g - m_.num_vertices()];
+  }
+  int32_t band_local(int32_t g);
+  void band_add_tri(const Tri& f, int32_t label, int32_t src);
+  void band_build_fans();
+  int32_t band_twin(int32_t t, int32_t a, int32_t b) const;
+  bool band_edge_exists(int32_t a, int32_t b) const;
+  double band_min_angle(int32_t t) const;
+  Vec3 band_normal(int32_t t) const;
+  bool band_rim_simple_after(int32_t x, int32_t y, const Vec3& p) const;
+  bool band_try_collapse(int32_t x, int32_t y, const Vec3& p);
+  bool band_try_flip(int32_t t, int i);
+  bool band_try_move(int32_t v, const Vec3& p);
+  bool band_try_split_rim_edge(int32_t x, int32_t y);
+  bool band_on_any_rim(int32_t v) const {
+    return brim_[v] || (bg_[v] >= 0 && static_cast<size_t>(bg_[v]) < rim_owner_.size() &&
+                        rim_owner_[bg_[v]] >= 0);
+  }
+
+  std::vector<int32_t> lid_, rim_owner_, bstamp_;
+  std::vector<int32_t> nt_begin_, nt_end_;  // per rim: its range in new_tris_
+  std::vector<char> new_dead_;
+  // The band of the current rim: local vertices and triangles.
+  Vec3 bn_ = Vec3::UnitZ(), bc_ = Vec3::Zero();
+  double bh_ = 0.0;          // mean rim edge length of the band's rim
+  std::vector<int32_t> bg_;  // local → combined vertex id
+  std::vector<Vec3> bx_;
+  std::vector<char> brim_, bfrozen_, bvdead_;
+  std::vector<int32_t> bvstamp_, btouch_;
+  int32_t bvstamp_next_ = 0, btouch_next_ = 0;
+  std::vector<Tri> bt_;
+  std::vector<int32_t> blab_, bsrc_;
+  std::vector<char> bdead_;
+  std::vector<int32_t> vt_start_, vt_items_;
+  std::vector<int32_t> brimring_, brimpos_;
+  std::vector<int32_t> bscratch_;
+  std::vector<double> bq_;           // smallest angle per band triangle, refreshed once per pass
+  std::vector<char> bmod_, bmoved_;  // triangle rewritten / vertex moved (written back)
+  int64_t band_ops_ = 0;
 
   const TriMesh& m_;
   const Topology& topo_;
@@ -713,6 +769,642 @@ bool Truncator::shape_rim(int32_t k, std::string& why) {
   return false;
 }
 
+// ---------------------------------------------------------------------------------------
+// Band improvement. Each rim's band (its cut triangles plus band_rings rings of the kept
+// wall) is copied into small local arrays, improved there, and written back: the band's
+// old triangles are dropped and its new ones appended before the final compaction. A
+// band vertex with a triangle outside the band (on the band's outer border, or shared
+// with another rim's band) is frozen: it neither moves nor disappears, so nothing outside
+// the band changes.
+
+int32_t Truncator::band_local(int32_t g) {
+  if (lid_[g] < 0) {
+    lid_[g] = static_cast<int32_t>(bg_.size());
+    bg_.push_back(g);
+    bx_.push_back(gpos(g));
+  }
+  return lid_[g];
+}
+
+void Truncator::band_add_tri(const Tri& f, int32_t label, int32_t src) {
+  bt_.push_back({band_local(f[0]), band_local(f[1]), band_local(f[2])});
+  blab_.push_back(label);
+  bsrc_.push_back(src);
+  bdead_.push_back(0);
+  bmod_.push_back(0);
+}
+
+void Truncator::band_build_fans() {
+  const size_t nvl = bg_.size();
+  vt_start_.assign(nvl + 1, 0);
+  for (size_t t = 0; t < bt_.size(); ++t)
+    if (!bdead_[t])
+      for (int32_t v : bt_[t]) ++vt_start_[v + 1];
+  for (size_t v = 0; v < nvl; ++v) vt_start_[v + 1] += vt_start_[v];
+  vt_items_.resize(vt_start_[nvl]);
+  bscratch_.assign(vt_start_.begin(), vt_start_.end() - 1);
+  for (size_t t = 0; t < bt_.size(); ++t)
+    if (!bdead_[t])
+      for (int32_t v : bt_[t]) vt_items_[bscratch_[v]++] = static_cast<int32_t>(t);
+  ++btouch_next_;
+}
+
+// The live triangle other than t holding the half-edge b → a, or -1.
+int32_t Truncator::band_twin(int32_t t, int32_t a, int32_t b) const {
+  for (int32_t s = vt_start_[a]; s < vt_start_[a + 1]; ++s) {
+    const int32_t u = vt_items_[s];
+    if (u == t || bdead_[u]) continue;
+    const Tri& f = bt_[u];
+    for (int i = 0; i < 3; ++i)
+      if (f[i] == b && f[(i + 1) % 3] == a) return u;
+  }
+  return -1;
+}
+
+bool Truncator::band_edge_exists(int32_t a, int32_t b) const {
+  for (int32_t s = vt_start_[a]; s < vt_start_[a + 1]; ++s) {
+    const int32_t u = vt_items_[s];
+    if (bdead_[u]) continue;
+    const Tri& f = bt_[u];
+    if (f[0] == b || f[1] == b || f[2] == b) return true;
+  }
+  return false;
+}
+
+double Truncator::band_min_angle(int32_t t) const {
+  const Tri& f = bt_[t];
+  return fast_min_angle_deg(bx_[f[0]], bx_[f[1]], bx_[f[2]]);
+}
+
+Vec3 Truncator::band_normal(int32_t t) const {
+  const Tri& f = bt_[t];
+  return (bx_[f[1]] - bx_[f[0]]).cross(bx_[f[2]] - bx_[f[0]]);
+}
+
+// Whether the rim stays a simple polygon when rim vertex x leaves it (y != -1: x merges
+// into its rim neighbour y) and y (or x itself when y == -1) moves to p.
+bool Truncator::band_rim_simple_after(int32_t x, int32_t y, const Vec3& p) const {
+  const int32_t nr = static_cast<int32_t>(brimring_.size());
+  Vec3 e1, e2;
+  plane_basis(bn_, e1, e2);
+  auto q = [&](int32_t v, bool moved) {
+    const Vec3 d = (moved ? p : bx_[v]) - bc_;
+    return Eigen::Vector2d(e1.dot(d), e2.dot(d));
+  };
+  const int32_t moved = y >= 0 ? y : x;
+  // The new ring: skip x when it merges; the moved vertex at p.
+  std::vector<Eigen::Vector2d> ring;
+  std::vector<char> changed;
+  ring.reserve(nr);
+  for (int32_t s = 0; s < nr; ++s) {
+    const int32_t v = brimring_[s];
+    if (y >= 0 && v == x) continue;
+    ring.push_back(q(v, v == moved));
+    changed.push_back(v == moved);
+  }
+  const int32_t m = static_cast<int32_t>(ring.size());
+  for (int32_t s = 0; s < m; ++s) {
+    // Only the segments next to the moved vertex are new.
+    const int32_t s1 = (s + 1) % m;
+    if (!changed[s] && !changed[s1]) continue;
+    for (int32_t u = 0; u < m; ++u) {
+      const int32_t u1 = (u + 1) % m;
+      if (u == s || u1 == s || u == s1) continue;
+      if (segments_meet(ring[s], ring[s1], ring[u], ring[u1])) return false;
+    }
+  }
+  return true;
+}
+
+// Collapse of edge x–y: x disappears, y (at p) takes its triangles.
+bool Truncator::band_try_collapse(int32_t x, int32_t y, const Vec3& p) {
+  if (bfrozen_[x] || bvdead_[x] || bvdead_[y]) return false;
+  const bool moves_y = p != bx_[y];
+  if (moves_y && bfrozen_[y]) return false;
+  if (btouch_[x] == btouch_next_ || btouch_[y] == btouch_next_) return false;
+  if (brim_[x] && !brim_[y]) return false;  // a rim vertex stays on the rim
+  const bool rim_edge = brim_[x] && brim_[y];
+  if (rim_edge) {
+    const int32_t nr = static_cast<int32_t>(brimring_.size());
+    if (nr <= 8) return false;
+    const int32_t px = brimpos_[x], py = brimpos_[y];
+    if ((px + 1) % nr != py && (py + 1) % nr != px) return false;  // a chord: would pinch
+  }
+  // Neighbours of x (stamped), and the triangles on the edge x–y.
+  ++bvstamp_next_;
+  int32_t lab = INT32_MIN;
+  for (int32_t s = vt_start_[x]; s < vt_start_[x + 1]; ++s) {
+    const int32_t t = vt_items_[s];
+    if (bdead_[t]) continue;
+    if (lab == INT32_MIN) lab = blab_[t];
+    if (blab_[t] != lab) return false;
+    for (int32_t w : bt_[t])
+      if (w != x) bvstamp_[w] = bvstamp_next_;
+  }
+  if (bvstamp_[y] != bvstamp_next_) return false;
+  // Link condition: the common neighbours of x and y are the apexes of the edge's
+  // triangles (one on the rim, two inside).
+  int32_t shared = 0, apex[2] = {-1, -1};
+  for (int32_t s = vt_start_[x]; s < vt_start_[x + 1]; ++s) {
+    const int32_t t = vt_items_[s];
+    if (bdead_[t]) continue;
+    const Tri& f = bt_[t];
+    if (f[0] != y && f[1] != y && f[2] != y) continue;
+    if (shared == 2) return false;
+    for (int32_t w : f)
+      if (w != x && w != y) apex[shared] = w;
+    ++shared;
+  }
+  if (shared != (rim_edge ? 1 : 2)) return false;
+  int32_t common = 0;
+  for (int32_t s = vt_start_[y]; s < vt_start_[y + 1]; ++s) {
+    const int32_t t = vt_items_[s];
+    if (bdead_[t]) continue;
+    if (blab_[t] != lab) return false;
+    for (int32_t w : bt_[t]) {
+      if (w == x || w == y || bvstamp_[w] != bvstamp_next_) continue;
+      if (w != apex[0] && w != apex[1]) return false;
+      bvstamp_[w] = bvstamp_next_ - 1;  // counted once
+      ++common;
+    }
+  }
+  if (common != shared) return false;
+  // No chord and no triangle between rim vertices (x's other rim neighbour becomes y's
+  // rim neighbour); inner vertices stay off the plane.
+  int32_t x_prev = -1, x_next = -1;
+  if (rim_edge) {
+    const int32_t nr = static_cast<int32_t>(brimring_.size());
+    x_prev = brimring_[(brimpos_[x] + nr - 1) % nr];
+    x_next = brimring_[(brimpos_[x] + 1) % nr];
+  }
+  if (band_on_any_rim(y))
+    for (int32_t s = vt_start_[x]; s < vt_start_[x + 1]; ++s) {
+      const int32_t t = vt_items_[s];
+      if (bdead_[t]) continue;
+      for (int32_t w : bt_[t]) {
+        if (w == x || w == y || w == apex[0] || w == apex[1] || w == x_prev || w == x_next)
+          continue;
+        if (band_on_any_rim(w)) return false;
+      }
+    }
+  if (!brim_[y]) {
+    const double dp = bn_.dot(p - bc_);
+    if (dp > -0.05 * bh_ && dp > bn_.dot(bx_[y] - bc_) && dp > bn_.dot(bx_[x] - bc_)) return false;
+  }
+  // Geometry: no triangle turns over or degenerates; the smallest angle does not drop
+  // below min(before, good).
+  const double cmax = std::cos(p_.band_normal_change_deg * M_PI / 180.0);
+  double before = 180.0, after = 180.0;
+  auto check_fan = [&](int32_t v) {
+    for (int32_t s = vt_start_[v]; s < vt_start_[v + 1]; ++s) {
+      const int32_t t = vt_items_[s];
+      if (bdead_[t]) continue;
+      const Tri& f = bt_[t];
+      const bool has_x = f[0] == x || f[1] == x || f[2] == x;
+      const bool has_y = f[0] == y || f[1] == y || f[2] == y;
+      if (v == y && has_x) continue;  // seen from x
+      before = std::min(before, band_min_angle(t));
+      if (has_x && has_y) continue;  // disappears
+      Vec3 q[3];
+      for (int c = 0; c < 3; ++c) q[c] = (f[c] == x || f[c] == y) ? p : bx_[f[c]];
+      const Vec3 n_old = band_normal(t), n_new = (q[1] - q[0]).cross(q[2] - q[0]);
+      const double nn = n_old.norm() * n_new.norm();
+      if (!(nn > 0.0) || n_old.dot(n_new) < cmax * nn) return false;
+      after = std::min(after, fast_min_angle_deg(q[0], q[1], q[2]));
+    }
+    return true;
+  };
+  if (!check_fan(x)) return false;
+  if (moves_y && !check_fan(y)) return false;
+  if (!(after >= std::min(before, p_.band_good_angle_deg))) return false;
+  if (rim_edge) {
+    // The merged rim edges stay shorter than the split bound (no collapse–split cycle).
+    const Vec3& far = bx_[x_prev == y ? x_next : x_prev];
+    const int32_t nr = static_cast<int32_t>(brimring_.size());
+    const int32_t y_other = brimring_[(brimpos_[y] + (x_prev == y ? nr - 1 : 1)) % nr];
+    if ((far - p).norm() > p_.band_long_rim_edge * bh_ ||
+        (moves_y && (bx_[y_other] - p).norm() > p_.band_long_rim_edge * bh_))
+      return false;
+  }
+  if (brim_[x] && !band_rim_simple_after(x, y, p)) return false;
+  // Apply.
+  for (int32_t v : {x, y})
+    for (int32_t s = vt_start_[v]; s < vt_start_[v + 1]; ++s) {
+      const int32_t t = vt_items_[s];
+      if (bdead_[t]) continue;
+      for (int32_t w : bt_[t]) btouch_[w] = btouch_next_;
+    }
+  for (int32_t s = vt_start_[x]; s < vt_start_[x + 1]; ++s) {
+    const int32_t t = vt_items_[s];
+    if (bdead_[t]) continue;
+    Tri& f = bt_[t];
+    if (f[0] == y || f[1] == y || f[2] == y) {
+      bdead_[t] = 1;
+      continue;
+    }
+    for (int32_t& w : f)
+      if (w == x) w = y;
+    bmod_[t] = 1;
+  }
+  if (moves_y) bmoved_[y] = 1;
+  bx_[y] = p;
+  bvdead_[x] = 1;
+  if (brim_[x]) {
+    brimring_.erase(brimring_.begin() + brimpos_[x]);
+    brimpos_[x] = -1;
+    for (size_t s = 0; s < brimring_.size(); ++s) brimpos_[brimring_[s]] = static_cast<int32_t>(s);
+  }
+  ++band_ops_;
+  return true;
+}
+
+// Flip of the edge t[i] – t[i+1] between t and its twin.
+bool Truncator::band_try_flip(int32_t t, int i) {
+  if (bdead_[t]) return false;
+  const Tri f = bt_[t];
+  const int32_t a = f[i], b = f[(i + 1) % 3], c = f[(i + 2) % 3];
+  for (int32_t v : f)
+    if (btouch_[v] == btouch_next_) return false;
+  const int32_t u = band_twin(t, a, b);
+  if (u < 0 || blab_[u] != blab_[t]) return false;
+  int32_t d = -1;
+  for (int32_t w : bt_[u])
+    if (w != a && w != b) d = w;
+  if (d < 0 || d == c || btouch_[d] == btouch_next_) return false;
+  if (band_on_any_rim(c) && band_on_any_rim(d)) return false;  // a chord between rim vertices
+  if (band_edge_exists(c, d)) return false;
+  // An inner vertex keeps at least three triangles.
+  for (int32_t v : {a, b}) {
+    int32_t val = 0;
+    for (int32_t s = vt_start_[v]; s < vt_start_[v + 1]; ++s) val += !bdead_[vt_items_[s]];
+    if (!brim_[v] && !bfrozen_[v] && val <= 3) return false;
+  }
+  const Vec3 nt = band_normal(t), nu = band_normal(u);
+  const double cmax = std::cos(p_.band_flip_normal_deg * M_PI / 180.0);
+  if (nt.dot(nu) < cmax * nt.norm() * nu.norm()) return false;
+  const Vec3 n1 = (bx_[d] - bx_[a]).cross(bx_[c] - bx_[a]);
+  const Vec3 n2 = (bx_[b] - bx_[d]).cross(bx_[c] - bx_[d]);
+  for (const Vec3* nn : {&n1, &n2})
+    for (const Vec3* no : {&nt, &nu}) {
+      const double l = nn->norm() * no->norm();
+      if (!(l > 0.0) || nn->dot(*no) < cmax * l) return false;
+    }
+  const double before = std::min(band_min_angle(t), band_min_angle(u));
+  const double after = std::min(fast_min_angle_deg(bx_[a], bx_[d], bx_[c]),
+                                fast_min_angle_deg(bx_[d], bx_[b], bx_[c]));
+  if (!(after > before + 0.1)) return false;
+  bt_[t] = {a, d, c};
+  bt_[u] = {d, b, c};
+  bmod_[t] = bmod_[u] = 1;
+  for (int32_t v : {a, b, c, d}) btouch_[v] = btouch_next_;
+  ++band_ops_;
+  return true;
+}
+
+// Move of band vertex v to p (inner vertices anywhere off the plane, rim vertices in it).
+bool Truncator::band_try_move(int32_t v, const Vec3& p) {
+  if (bfrozen_[v] || bvdead_[v]) return false;
+  if (!brim_[v]) {
+    const double dp = bn_.dot(p - bc_);
+    if (dp > -0.05 * bh_ && dp > bn_.dot(bx_[v] - bc_)) return false;
+  }
+  const double cmax = std::cos(p_.band_normal_change_deg * M_PI / 180.0);
+  double before = 180.0, after = 180.0;
+  for (int32_t s = vt_start_[v]; s < vt_start_[v + 1]; ++s) {
+    const int32_t t = vt_items_[s];
+    if (bdead_[t]) continue;
+    const Tri& f = bt_[t];
+    before = std::min(before, band_min_angle(t));
+    Vec3 q[3];
+    for (int c = 0; c < 3; ++c) q[c] = f[c] == v ? p : bx_[f[c]];
+    const Vec3 n_old = band_normal(t), n_new = (q[1] - q[0]).cross(q[2] - q[0]);
+    const double nn = n_old.norm() * n_new.norm();
+    if (!(nn > 0.0) || n_old.dot(n_new) < cmax * nn) return false;
+    after = std::min(after, fast_min_angle_deg(q[0], q[1], q[2]));
+  }
+  if (!(after > before + 1e-9)) return false;
+  if (brim_[v] && !band_rim_simple_after(v, -1, p)) return false;
+  bx_[v] = p;
+  bmoved_[v] = 1;
+  ++band_ops_;
+  return true;
+}
+
+// Split of the long rim edge x → y (consecutive in the rim ring) at its midpoint, which
+// lies in the plane: the wall triangle on it becomes two.
+bool Truncator::band_try_split_rim_edge(int32_t x, int32_t y) {
+  if (btouch_[x] == btouch_next_ || btouch_[y] == btouch_next_) return false;
+  int32_t t = -1;
+  for (int32_t s = vt_start_[x]; s < vt_start_[x + 1]; ++s) {
+    const int32_t u = vt_items_[s];
+    if (bdead_[u]) continue;
+    const Tri& f = bt_[u];
+    if (f[0] == y || f[1] == y || f[2] == y) {
+      if (t >= 0) return false;  // not a border edge
+      t = u;
+    }
+  }
+  if (t < 0) return false;
+  const Tri f = bt_[t];
+  int i = 0;
+  while (!((f[i] == x && f[(i + 1) % 3] == y) || (f[i] == y && f[(i + 1) % 3] == x))) ++i;
+  const int32_t a = f[i], b = f[(i + 1) % 3], v = f[(i + 2) % 3];
+  if (btouch_[v] == btouch_next_) return false;
+  const Vec3 m = 0.5 * (bx_[a] + bx_[b]);
+  const double before = band_min_angle(t);
+  const double after =
+      std::min(fast_min_angle_deg(bx_[a], m, bx_[v]), fast_min_angle_deg(m, bx_[b], bx_[v]));
+  if (!(after >= std::min(before, p_.band_good_angle_deg))) return false;
+  const int32_t nm = static_cast<int32_t>(bg_.size());
+  bg_.push_back(-1);
+  bx_.push_back(m);
+  brim_.push_back(1);
+  bfrozen_.push_back(0);
+  bvdead_.push_back(0);
+  bvstamp_.push_back(0);
+  bmoved_.push_back(1);
+  btouch_.push_back(btouch_next_);
+  brimpos_.push_back(-1);
+  bt_[t] = {a, nm, v};
+  bmod_[t] = 1;
+  bt_.push_back({nm, b, v});
+  blab_.push_back(blab_[t]);
+  bsrc_.push_back(INT32_MIN);  // new: nothing to drop on write-back
+  bdead_.push_back(0);
+  bmod_.push_back(1);
+  // Into the ring between x and y.
+  const int32_t nr = static_cast<int32_t>(brimring_.size());
+  const int32_t px = brimpos_[x], py = brimpos_[y];
+  const int32_t at = (px + 1) % nr == py ? px + 1 : py + 1;
+  brimring_.insert(brimring_.begin() + at, nm);
+  for (size_t s = 0; s < brimring_.size(); ++s) brimpos_[brimring_[s]] = static_cast<int32_t>(s);
+  for (int32_t w : {x, y, v}) btouch_[w] = btouch_next_;
+  ++band_ops_;
+  return true;
+}
+
+bool Truncator::improve_band(int32_t a, const CutPlane& cut) {
+  bc_ = cut.point;
+  bn_ = cut.normal;
+  bg_.clear(), bx_.clear(), bt_.clear(), blab_.clear(), bsrc_.clear(), bdead_.clear();
+  bmod_.clear();
+  const int32_t nv = m_.num_vertices();
+  for (int32_t g : rims_[a]) band_local(g);
+  for (int32_t q = nt_begin_[a]; q < nt_end_[a]; ++q)
+    if (!new_dead_[q]) band_add_tri(new_tris_[q], new_labels_[q], -1 - q);
+  // Rings of kept original triangles around the band's original vertices.
+  size_t f0 = 0;
+  for (int ring = 0; ring < p_.band_rings; ++ring) {
+    const size_t f1 = bg_.size();
+    for (size_t v = f0; v < f1; ++v) {
+      const int32_t g = bg_[v];
+      if (g >= nv) continue;
+      for_each_outgoing(m_, topo_, g, [&](int32_t h) {
+        const int32_t t = he_face(h);
+        if (removed_[t] || bstamp_[t] == a) return;
+        bstamp_[t] = a;
+        band_add_tri(m_.triangles[t], m_.has_labels() ? m_.face_labels[t] : 1, t);
+      });
+    }
+    f0 = f1;
+  }
+  const size_t nvl = bg_.size();
+  brim_.assign(nvl, 0);
+  bfrozen_.assign(nvl, 0);
+  bvdead_.assign(nvl, 0);
+  bvstamp_.assign(nvl, 0);
+  btouch_.assign(nvl, -1);
+  bmoved_.assign(nvl, 0);
+  bvstamp_next_ = 0;
+  btouch_next_ = 0;
+  brimring_.clear();
+  brimpos_.assign(nvl, -1);
+  for (int32_t g : rims_[a]) {
+    brim_[lid_[g]] = 1;
+    brimpos_[lid_[g]] = static_cast<int32_t>(brimring_.size());
+    brimring_.push_back(lid_[g]);
+  }
+  double perim = 0.0;
+  for (size_t s = 0; s < brimring_.size(); ++s)
+    perim += (bx_[brimring_[s]] - bx_[brimring_[(s + 1) % brimring_.size()]]).norm();
+  bh_ = perim / static_cast<double>(brimring_.size());
+  band_build_fans();
+  // Frozen: on the band's outer border (a border edge that is not a rim edge), on another
+  // rim, or between triangles of different labels.
+  for (size_t t = 0; t < bt_.size(); ++t) {
+    const Tri& f = bt_[t];
+    for (int i = 0; i < 3; ++i) {
+      const int32_t x = f[i], y = f[(i + 1) % 3];
+      if (band_twin(static_cast<int32_t>(t), x, y) >= 0) continue;
+      if (brim_[x] && brim_[y]) continue;
+      bfrozen_[x] = bfrozen_[y] = 1;
+    }
+  }
+  for (size_t v = 0; v < nvl; ++v) {
+    if (rim_owner_[bg_[v]] >= 0 && rim_owner_[bg_[v]] != a) bfrozen_[v] = 1;
+    for (int32_t s = vt_start_[v]; s + 1 < vt_start_[v + 1]; ++s)
+      if (blab_[vt_items_[s]] != blab_[vt_items_[s + 1]]) bfrozen_[v] = 1;
+  }
+  const int64_t ops0 = band_ops_;
+  auto lex_less = [](const Vec3& p, const Vec3& q) {
+    return std::lexicographical_compare(p.data(), p.data() + 3, q.data(), q.data() + 3);
+  };
+  struct Cand {
+    double key;
+    Vec3 where;
+    int32_t x, y;
+  };
+  std::vector<Cand> cands;
+  auto sort_cands = [&] {
+    std::sort(cands.begin(), cands.end(), [&](const Cand& p, const Cand& q) {
+      if (p.key != q.key) return p.key < q.key;
+      return lex_less(p.where, q.where);
+    });
+  };
+  for (int pass = 0; pass < p_.band_passes; ++pass) {
+    const int64_t pass_ops = band_ops_;
+    // 1. Short rim edges, shortest first; the merged vertex at the midpoint (on the plane),
+    // else at one end.
+    cands.clear();
+    const int32_t nr = static_cast<int32_t>(brimring_.size());
+    for (int32_t s = 0; s < nr; ++s) {
+      const int32_t x = brimring_[s], y = brimring_[(s + 1) % nr];
+      const double l = (bx_[x] - bx_[y]).norm();
+      if (l < p_.band_rim_edge * bh_) cands.push_back({l, 0.5 * (bx_[x] + bx_[y]), x, y});
+    }
+    sort_cands();
+    for (const Cand& c : cands) {
+      if (bvdead_[c.x] || bvdead_[c.y] || brimpos_[c.x] < 0 || brimpos_[c.y] < 0) continue;
+      const Vec3 mid = 0.5 * (bx_[c.x] + bx_[c.y]);
+      if (band_try_collapse(c.x, c.y, mid) || band_try_collapse(c.y, c.x, mid)) continue;
+      if (lex_less(bx_[c.x], bx_[c.y])) {
+        if (band_try_collapse(c.x, c.y, bx_[c.y]) || band_try_collapse(c.y, c.x, bx_[c.x]))
+          continue;
+      } else {
+        if (band_try_collapse(c.y, c.x, bx_[c.x]) || band_try_collapse(c.x, c.y, bx_[c.y]))
+          continue;
+      }
+    }
+    band_build_fans();
+    // 1b. Long rim edges, longest first, split at their midpoint.
+    cands.clear();
+    for (int32_t s = 0, m = static_cast<int32_t>(brimring_.size()); s < m; ++s) {
+      const int32_t x = brimring_[s], y = brimring_[(s + 1) % m];
+      const double l = (bx_[x] - bx_[y]).norm();
+      if (l > p_.band_long_rim_edge * bh_) cands.push_back({-l, 0.5 * (bx_[x] + bx_[y]), x, y});
+    }
+    sort_cands();
+    for (const Cand& c : cands) band_try_split_rim_edge(c.x, c.y);
+    band_build_fans();
+    // 2. Short inner edges: into the rim vertex when one end is on the rim, else to the
+    // midpoint (or into a frozen end).
+    cands.clear();
+    for (size_t t = 0; t < bt_.size(); ++t) {
+      if (bdead_[t]) continue;
+      const Tri& f = bt_[t];
+      for (int i = 0; i < 3; ++i) {
+        const int32_t x = f[i], y = f[(i + 1) % 3];
+        if (x > y && band_twin(static_cast<int32_t>(t), x, y) >= 0) continue;  // once per edge
+        if (brim_[x] && brim_[y]) continue;
+        const double l = (bx_[x] - bx_[y]).norm();
+        if (l < p_.band_short_edge * bh_) cands.push_back({l, 0.5 * (bx_[x] + bx_[y]), x, y});
+      }
+    }
+    sort_cands();
+    for (const Cand& c : cands) {
+      int32_t x = c.x, y = c.y;
+      if (bvdead_[x] || bvdead_[y]) continue;
+      if (brim_[x] || (bfrozen_[x] && !bfrozen_[y])) std::swap(x, y);  // y stays
+      if (brim_[y] || bfrozen_[y]) {
+        band_try_collapse(x, y, bx_[y]);
+        continue;
+      }
+      const Vec3 mid = 0.5 * (bx_[x] + bx_[y]);
+      if (!band_try_collapse(x, y, mid) && !band_try_collapse(y, x, mid)) {
+        if (lex_less(bx_[x], bx_[y])) std::swap(x, y);
+        if (!band_try_collapse(x, y, bx_[y])) band_try_collapse(y, x, bx_[x]);
+      }
+    }
+    band_build_fans();
+    // 3. Flips, worst pairs first.
+    cands.clear();
+    bq_.resize(bt_.size());
+    for (size_t t = 0; t < bt_.size(); ++t)
+      bq_[t] = bdead_[t] ? 180.0 : band_min_angle(static_cast<int32_t>(t));
+    for (size_t t = 0; t < bt_.size(); ++t) {
+      if (bdead_[t]) continue;
+      const double q = bq_[t];
+      if (q >= p_.band_work_below_deg) continue;
+      const Tri& f = bt_[t];
+      for (int i = 0; i < 3; ++i) {
+        const int32_t x = f[i], y = f[(i + 1) % 3];
+        if (brim_[x] && brim_[y]) continue;
+        cands.push_back({q, 0.5 * (bx_[x] + bx_[y]), static_cast<int32_t>(t), i});
+      }
+    }
+    sort_cands();
+    for (const Cand& c : cands) band_try_flip(c.x, c.y);
+    band_build_fans();
+    // 4. Relaxation: inner vertices towards the centroid of their neighbours in their
+    // tangent plane; rim vertices along the rim to the middle of their two rim edges.
+    cands.clear();
+    for (size_t v = 0; v < bg_.size(); ++v) {
+      if (bvdead_[v] || bfrozen_[v]) continue;
+      // (Qualities from before the flips: a flipped pair only got better.)
+      double q = 180.0;
+      for (int32_t s = vt_start_[v]; s < vt_start_[v + 1]; ++s) q = std::min(q, bq_[vt_items_[s]]);
+      if (q < p_.band_work_below_deg) cands.push_back({0.0, bx_[v], static_cast<int32_t>(v), 0});
+    }
+    sort_cands();
+    for (const Cand& c : cands) {
+      const int32_t v = c.x;
+      if (brim_[v]) {
+        const int32_t m = static_cast<int32_t>(brimring_.size());
+        const int32_t s = brimpos_[v];
+        const Vec3 &pv = bx_[brimring_[(s + m - 1) % m]], &nx = bx_[brimring_[(s + 1) % m]];
+        const double l1 = (bx_[v] - pv).norm(), l2 = (nx - bx_[v]).norm();
+        const double target = 0.25 * (l2 - l1);
+        // Move by half the way towards the arc-length middle, along the rim polygon.
+        Vec3 p;
+        if (target < 0.0)
+          p = bx_[v] + (pv - bx_[v]) * (-target / l1);
+        else
+          p = bx_[v] + (nx - bx_[v]) * (target / l2);
+        if (std::abs(target) > 1e-3 * bh_) band_try_move(v, p);
+        continue;
+      }
+      Vec3 centroid = Vec3::Zero(), normal = Vec3::Zero();
+      int32_t cnt = 0;
+      for (int32_t s = vt_start_[v]; s < vt_start_[v + 1]; ++s) {
+        const int32_t t = vt_items_[s];
+        if (bdead_[t]) continue;
+        normal += band_normal(t);
+        for (int32_t w : bt_[t])
+          if (w != v) centroid += bx_[w], ++cnt;
+      }
+      if (cnt == 0 || !(normal.norm() > 0.0)) continue;
+      centroid /= cnt;  // each neighbour counted twice: the mean is unchanged
+      normal.normalize();
+      Vec3 delta = centroid - bx_[v];
+      delta -= normal * normal.dot(delta);
+      if (delta.norm() < 1e-3 * bh_) continue;
+      if (!band_try_move(v, bx_[v] + delta)) band_try_move(v, bx_[v] + 0.5 * delta);
+    }
+    if (band_ops_ == pass_ops) break;
+  }
+  const bool changed = band_ops_ != ops0;
+  if (changed) {
+    // Only the triangles that changed (rewritten, or a vertex moved) are replaced: the
+    // others stay where they are in the mesh (memory order for the later passes).
+    for (size_t t = 0; t < bt_.size(); ++t) {
+      const Tri& f = bt_[t];
+      if (bdead_[t] || bmoved_[f[0]] || bmoved_[f[1]] || bmoved_[f[2]]) bmod_[t] = 1;
+      if (!bmod_[t]) continue;
+      if (bsrc_[t] >= 0)
+        removed_[bsrc_[t]] = 1;
+      else if (bsrc_[t] != INT32_MIN)
+        new_dead_[-1 - bsrc_[t]] = 1;
+    }
+    for (size_t v = 0; v < bg_.size(); ++v)
+      if (bg_[v] < 0 && !bvdead_[v]) {
+        bg_[v] = nv + static_cast<int32_t>(new_points_.size());
+        new_points_.push_back(bx_[v]);
+      }
+    for (size_t t = 0; t < bt_.size(); ++t) {
+      if (bdead_[t] || !bmod_[t]) continue;
+      const Tri& f = bt_[t];
+      new_tris_.push_back({bg_[f[0]], bg_[f[1]], bg_[f[2]]});
+      new_labels_.push_back(blab_[t]);
+      new_dead_.push_back(0);
+    }
+    for (size_t v = 0; v < bg_.size(); ++v) {
+      if (bvdead_[v] || bfrozen_[v]) continue;
+      const int32_t g = bg_[v];
+      if (g < nv)
+        pos_[g] = bx_[v];
+      else
+        new_points_[g - nv] = bx_[v];
+    }
+    rims_[a].clear();
+    for (int32_t v : brimring_) rims_[a].push_back(bg_[v]);
+  }
+  for (int32_t g : bg_)
+    if (g >= 0 && static_cast<size_t>(g) < lid_.size()) lid_[g] = -1;
+  return changed;
+}
+
+void Truncator::improve_bands(const std::vector<CutPlane>& cuts) {
+  if (p_.band_passes <= 0 || rims_.empty()) return;
+  const int32_t nall = m_.num_vertices() + static_cast<int32_t>(new_points_.size());
+  lid_.assign(nall, -1);
+  rim_owner_.assign(nall, -1);
+  for (size_t a = 0; a < rims_.size(); ++a)
+    for (int32_t g : rims_[a]) rim_owner_[g] = static_cast<int32_t>(a);
+  bstamp_.assign(m_.num_triangles(), -1);
+  for (size_t a = 0; a < rims_.size(); ++a)
+    improve_band(static_cast<int32_t>(a), cuts[accepted_[a]]);
+}
+
 CutResult Truncator::run(const std::vector<CutPlane>& cuts_in) {
   const int32_t nc = static_cast<int32_t>(cuts_in.size());
   std::vector<CutPlane> cuts = cuts_in;
@@ -803,10 +1495,13 @@ CutResult Truncator::run(const std::vector<CutPlane>& cuts_in) {
       }
       return xid[j];
     };
+    nt_begin_.push_back(static_cast<int32_t>(new_tris_.size()));
     for (const auto& f : frag_) {
       new_tris_.push_back({ref_id(f[0]), ref_id(f[1]), ref_id(f[2])});
       new_labels_.push_back(m_.has_labels() ? m_.face_labels[f[3]] : 1);
+      new_dead_.push_back(0);
     }
+    nt_end_.push_back(static_cast<int32_t>(new_tris_.size()));
     for (int32_t i = 0; i < m; ++i) removed_[lt_[i]] = 1;
     for (int32_t t : replaced_list_) removed_[t] = 1;
     std::vector<int32_t> rim;
@@ -818,6 +1513,7 @@ CutResult Truncator::run(const std::vector<CutPlane>& cuts_in) {
   }
   for (int32_t k = 0; k < nc; ++k)
     if (!status[k]) reject(k, reasons[k]);
+  improve_bands(cuts);
 
   // Build the result as a new mesh: kept triangles, then the fragments; vertices
   // compacted in their original order, new points after them.
@@ -827,8 +1523,9 @@ CutResult Truncator::run(const std::vector<CutPlane>& cuts_in) {
   for (int32_t t = 0; t < nt; ++t)
     if (!removed_[t])
       for (int32_t v : m_.triangles[t]) map[v] = 0;
-  for (const Tri& f : new_tris_)
-    for (int32_t v : f) map[v] = 0;
+  for (size_t i = 0; i < new_tris_.size(); ++i)
+    if (!new_dead_[i])
+      for (int32_t v : new_tris_[i]) map[v] = 0;
   CutResult res;
   int32_t next = 0;
   for (int32_t v = 0; v < nall; ++v)
@@ -845,6 +1542,7 @@ CutResult Truncator::run(const std::vector<CutPlane>& cuts_in) {
     res.mesh.face_labels.push_back(m_.has_labels() ? m_.face_labels[t] : 1);
   }
   for (size_t i = 0; i < new_tris_.size(); ++i) {
+    if (new_dead_[i]) continue;
     const Tri& f = new_tris_[i];
     res.mesh.triangles.push_back({map[f[0]], map[f[1]], map[f[2]]});
     res.mesh.face_labels.push_back(new_labels_[i]);
@@ -873,6 +1571,21 @@ CutResult truncate_surface(const TriMesh& closed, const Topology& topo,
       throw InvalidInput("truncate_surface: the surface is open at vertex " + std::to_string(v) +
                          " " + fmt_point(closed.points[v]));
     }
+  if (p.band_rings < 0 || p.band_passes < 0)
+    throw InvalidInput("truncate_surface: band_rings and band_passes must be >= 0, got " +
+                       std::to_string(p.band_rings) + " and " + std::to_string(p.band_passes));
+  if (!(p.band_rim_edge >= 0.0) || !(p.band_short_edge >= 0.0) ||
+      !(p.band_long_rim_edge > 2.0 * p.band_rim_edge))
+    throw InvalidInput(
+        "truncate_surface: band edge bounds must satisfy band_rim_edge >= 0, band_short_edge >= 0 "
+        "and band_long_rim_edge > 2 band_rim_edge (got " +
+        std::to_string(p.band_rim_edge) + ", " + std::to_string(p.band_short_edge) + ", " +
+        std::to_string(p.band_long_rim_edge) + ")");
+  for (const double deg : {p.band_good_angle_deg, p.band_work_below_deg, p.band_flip_normal_deg,
+                           p.band_normal_change_deg})
+    if (!(deg > 0.0 && deg <= 90.0))
+      throw InvalidInput("truncate_surface: band angles must be in (0, 90] degrees, got " +
+                         std::to_string(deg));
   Truncator tr(closed, topo, p);
   return tr.run(cuts);
 }

@@ -52,6 +52,29 @@ struct TruncateParams {
   double max_tip_length = 8.0;
   /// Tracing of a candidate loop stops beyond this many radii from `point`.
   double trace_radius_factor = 3.0;
+  /// Rings of wall triangles, beyond the cut triangles, improved next to each rim after
+  /// the cut (0 = no band improvement).
+  int band_rings = 2;
+  /// Rounds of collapse, flip and relaxation passes over each band.
+  int band_passes = 4;
+  /// Rim edges shorter than this × the mean rim edge are collapsed where that is safe.
+  double band_rim_edge = 0.5;
+  /// Rim edges longer than this × the mean rim edge are split at their midpoint (so the
+  /// cap meets no edge much longer than its own).
+  double band_long_rim_edge = 1.6;
+  /// Band edges shorter than this × the mean rim edge are collapsed where that is safe.
+  double band_short_edge = 0.4;
+  /// Smallest angle a band operation may leave when it does not improve on what it
+  /// replaces (degrees).
+  double band_good_angle_deg = 20.0;
+  /// Band edges are flipped, and band vertices relaxed, only at triangles whose smallest
+  /// angle is below this (degrees): good triangles are left as they are.
+  double band_work_below_deg = 30.0;
+  /// Edges are flipped only between triangles whose normals differ by at most this, and
+  /// the new triangles stay within it of both (degrees).
+  double band_flip_normal_deg = 15.0;
+  /// Collapses and vertex moves turn no triangle's normal by more than this (degrees).
+  double band_normal_change_deg = 25.0;
 };
 
 /// Cuts the tips off a closed surface, one plane per cut.
@@ -65,6 +88,17 @@ struct TruncateParams {
 /// below always_move), else the cut triangles are split (one or two new triangles per cut
 /// triangle, quads along the better diagonal). Rim edges shorter than min_rim_edge × the
 /// mean rim edge are then collapsed where the link condition holds and no triangle flips.
+/// Then the wall band next to each rim (the cut triangles and band_rings rings beyond) is
+/// improved by local operations: short rim edges collapsed (the merged vertex on the
+/// plane, the rim kept a simple polygon), short band edges collapsed (into the rim vertex
+/// when one end is on the rim), edges flipped between nearly coplanar triangles where that
+/// raises the smaller angle, and band vertices relaxed (inner ones tangentially, rim ones
+/// along the rim in the plane). Every operation keeps the surface manifold (link
+/// condition), turns no triangle over, makes no triangle or chord between rim vertices,
+/// keeps inner vertices off the plane, changes labels nowhere, and is taken only when the
+/// smallest angle it leaves is at least the smaller of what it replaces and
+/// band_good_angle_deg. Candidates are ordered by geometry (lengths, angles, positions),
+/// never by index, so the result does not depend on the input's numbering.
 /// The result is built as a new mesh (kept triangles and the new ones, vertices compacted);
 /// each rim is one closed simple polygon whose vertices lie on the plane to rounding
 /// (≤ 1e-12 × bounding box).
@@ -81,12 +115,14 @@ struct TruncateParams {
 ///
 /// Preconditions (InvalidInput when violated): `topo` is build_topology(closed) and the
 /// surface is closed; each cut has a finite point, a non-zero normal (normalised here)
-/// and a positive radius.
+/// and a positive radius; band_rings, band_passes, band_rim_edge, band_short_edge ≥ 0,
+/// band_long_rim_edge > 2 band_rim_edge (a split half is never collapsed again), band
+/// angles in (0°, 90°].
 ///
 /// Complexity: O(V + T) once (a vertex grid and the final compaction), then per cut
 /// O(vertices near the plane within the search ball + loop + removed region): the removed
 /// side and the kept side are flooded in lockstep, so a wrong-way cut costs no more than
-/// its tip.
+/// its tip. The band improvement costs O(band size) per rim (local arrays, stamps).
 CutResult truncate_surface(const TriMesh& closed, const Topology& topo,
                            const std::vector<CutPlane>& cuts, const TruncateParams& p = {});
 

@@ -8,6 +8,7 @@
 #include <ctime>
 #include <sstream>
 
+#include "capsule_cuts.h"
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/log.h"
@@ -15,7 +16,6 @@
 #include "core/orientation.h"
 #include "core/shapes.h"
 #include "core/topology.h"
-#include "capsule_cuts.h"
 #include "outlets/self_intersection.h"
 
 namespace arbor {
@@ -319,11 +319,11 @@ void check_phantom(const PhantomTree& tree, const char* name) {
   const double expected = phantom_volume(tree, r / 10.0) - removed;
   EXPECT_NEAR(rep.volume, expected, 0.02 * expected) << name;
   // Marching cubes leaves rim edges far shorter than the mean where the plane meets its
-  // tiny triangles; the truncation merges most away, but one left on the Y (1/18 of the
-  // mean edge) bounds the cap angles there (measured 5.9° on the Y, 20.5° on the
-  // trifurcation; ≥ 20° on the capsules above).
-  EXPECT_GE(s.min_rim_angle_deg, 5.0) << name;
-  // The cut does not make the wall next to the rims much worse than the input was there.
+  // tiny triangles, and slivers (input_near, below 0.3°) next to the cuts; the band
+  // improvement after the cut collapses, splits, flips and relaxes them away (measured
+  // 28.7° / 17.4° on the Y and 23.7° / 22.9° on the trifurcation, cap / wall next to rims).
+  EXPECT_GE(s.min_rim_angle_deg, 20.0) << name;
+  EXPECT_GE(s.min_triangle_angle_near_rims_deg, 10.0) << name;
   EXPECT_GE(s.min_triangle_angle_near_rims_deg, 0.5 * input_near) << name;
   log_info(std::string(name) + ": " + std::to_string(surf.num_triangles()) + " triangles, " +
            std::to_string(s.outlets.size()) + " outlets, volume " + std::to_string(rep.volume) +
@@ -426,7 +426,9 @@ TEST(TruncateAndCap, CapThroughAnotherSurfaceIsAStageErrorNamingTheOutlet) {
     const std::string msg = e.what();
     // Names the outlet at z = 8 (its centre) and a location on the plane z = 8.
     EXPECT_EQ(msg.rfind("truncate_and_cap: outlet ", 0), 0u) << msg;
-    EXPECT_NE(msg.find(", 8)): the capped surface: input surface self-intersects near ("), std::string::npos) << msg;
+    EXPECT_NE(msg.find(", 8)): the capped surface: input surface self-intersects near ("),
+              std::string::npos)
+        << msg;
     const size_t at = msg.find("intersects near (");
     ASSERT_NE(at, std::string::npos) << msg;
     const std::string loc = msg.substr(at + 17, msg.find(')', at) - at - 17);

@@ -3,10 +3,15 @@ arbor_add_test_runner(outlets_capping_tests
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/truncate_test.cpp
           ${CMAKE_CURRENT_LIST_DIR}/cap_test.cpp
           ${CMAKE_CURRENT_LIST_DIR}/label_outlets_test.cpp
+          ${CMAKE_CURRENT_LIST_DIR}/capping_tree_test.cpp
   LIBS arbor::outlets_capping arbor::core)
 # Phantom trees (Y, trifurcation) through marching cubes, when those modules are built.
 if(TARGET arbor::workflows AND TARGET arbor::surface
    AND EXISTS "${ARBOR_SOURCE_ROOT}/workflows/phantom.h" AND EXISTS "${ARBOR_SOURCE_ROOT}/surface/extract.h")
   target_link_libraries(outlets_capping_tests PRIVATE arbor::workflows arbor::surface)
+  # The phantom trees with a hundred tips find their tips with find_outlets.
+  if(TARGET arbor::outlets)
+    target_link_libraries(outlets_capping_tests PRIVATE arbor::outlets)
+  endif()
   target_compile_definitions(outlets_capping_tests PRIVATE ARBOR_CAPPING_PHANTOM_TESTS=1)
 endif()

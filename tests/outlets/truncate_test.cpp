@@ -5,13 +5,13 @@
 
 #include <cmath>
 
+#include "capsule_cuts.h"
 #include "core/boundary_loops.h"
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/mesh_check.h"
 #include "core/shapes.h"
 #include "core/topology.h"
-#include "capsule_cuts.h"
 
 namespace arbor {
 namespace {
@@ -210,6 +210,38 @@ TEST(Truncate, BadInput) {
   const TriMesh other = make_capsule(kR, kL, 8);
   EXPECT_THROW(truncate_surface(caps, build_topology(other), {plane_at(8.0, 0.0, true)}),
                InvalidInput);
+}
+
+TEST(Truncate, BadBandParams) {
+  const TriMesh caps = make_capsule(kR, kL, 16);
+  const Topology topo = build_topology(caps);
+  const std::vector<CutPlane> cuts = {plane_at(8.0, 0.0, true)};
+  auto with = [](auto set) {
+    TruncateParams p;
+    set(p);
+    return p;
+  };
+  EXPECT_THROW(truncate_surface(caps, topo, cuts, with([](auto& p) { p.band_rings = -1; })),
+               InvalidInput);
+  EXPECT_THROW(truncate_surface(caps, topo, cuts, with([](auto& p) { p.band_passes = -2; })),
+               InvalidInput);
+  EXPECT_THROW(truncate_surface(caps, topo, cuts, with([](auto& p) { p.band_short_edge = -0.1; })),
+               InvalidInput);
+  // A split half would be collapsed again.
+  EXPECT_THROW(truncate_surface(caps, topo, cuts, with([](auto& p) {
+                                  p.band_rim_edge = 0.5;
+                                  p.band_long_rim_edge = 0.9;
+                                })),
+               InvalidInput);
+  EXPECT_THROW(
+      truncate_surface(caps, topo, cuts, with([](auto& p) { p.band_flip_normal_deg = 0; })),
+      InvalidInput);
+  EXPECT_THROW(
+      truncate_surface(caps, topo, cuts, with([](auto& p) { p.band_good_angle_deg = 95; })),
+      InvalidInput);
+  // No band improvement at all is valid: the rim is the cut's.
+  const CutResult r = truncate_surface(caps, topo, cuts, with([](auto& p) { p.band_passes = 0; }));
+  EXPECT_EQ(r.rims.size(), 1u);
 }
 
 TEST(Truncate, NonUnitNormalIsNormalised) {
