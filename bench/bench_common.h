@@ -12,6 +12,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -187,14 +188,37 @@ inline int64_t current_rss_bytes() {
 }
 
 /// Comma-separated names → the default specs whose name is listed (all when empty).
+/// The named default surfaces of `list` (comma-separated; empty: all). An item
+/// "tree:R:m:h:g:L[:raw]" is a custom tree (root radius, smallest radius, voxel,
+/// generations, length factor; e.g. tree:4.45:0.5:0.2:12:7 is the 2 M tree of the
+/// first benchmark session).
 inline std::vector<SurfaceSpec> select_specs(const std::string& list) {
   std::vector<SurfaceSpec> all = default_specs();
   if (list.empty()) return all;
   std::vector<SurfaceSpec> out;
   std::stringstream ss(list);
-  for (std::string item; std::getline(ss, item, ',');)
+  for (std::string item; std::getline(ss, item, ',');) {
+    if (item.rfind("tree:", 0) == 0) {
+      std::vector<std::string> f;
+      std::stringstream fs(item.substr(5));
+      for (std::string x; std::getline(fs, x, ':');) f.push_back(x);
+      if (f.size() < 5) throw std::runtime_error("bench: " + item + ": expected tree:R:m:h:g:L[:raw]");
+      SurfaceSpec c;
+      c.name = "tree";
+      c.root_radius = std::stod(f[0]);
+      c.min_radius = std::stod(f[1]);
+      c.spacing = std::stod(f[2]);
+      c.generations = std::stoi(f[3]);
+      c.length_factor = std::stod(f[4]);
+      c.raw = f.size() > 5 && f[5] == "raw";
+      out.push_back(c);
+      continue;
+    }
+    bool known = false;
     for (const SurfaceSpec& s : all)
-      if (s.name == item) out.push_back(s);
+      if (s.name == item) out.push_back(s), known = true;
+    if (!known) throw std::runtime_error("bench: unknown size " + item);
+  }
   return out;
 }
 

@@ -22,8 +22,9 @@ struct OutletParams {
   /// least this share of the larger. A rounded tip end is close to umbilic (≈ 1); a tube
   /// has κ2 ≈ 0, and its vertices, half of a tree's surface, would only grow tube bands
   /// to be rejected. 0 accepts every doubly convex vertex (DESIGN.md §3 step 4). On the
-  /// benchmark trees 0.15 cuts the seeds grown by about a third and finds the same tips;
-  /// 0.25 halves them but picks worse first seeds on raw staircase surfaces.
+  /// first benchmark session's 2 M tree 0.15 cut the seeds from 479 k to 166 k and the
+  /// rejected growths by a quarter, with the same tips found; 0.25 cuts more but picks worse
+  /// first seeds on raw staircase surfaces.
   double seed_curvature_ratio = 0.15;
   /// Maximum number of sphere-growth iterations per seed.
   int max_iterations = 40;
