@@ -47,6 +47,7 @@ const std::vector<KeySpec>& workflow_schema() {
       {"outlets.orthogonality_deg", K::number, 50.0, "minimum angle between a cut plane and the surface", 0, 90},
       {"outlets.rho_max", K::number, 0.6, "largest sigma3/sigma2 of a tube-like cut", 0, 1},
       {"outlets.max_iterations", K::integer, 40, "sphere-growth iterations per seed", 1, 1000},
+      {"outlets.seed_curvature_ratio", K::number, 0.15, "a seed needs kappa2 <= ratio * kappa1 (0: every doubly convex vertex)", 0, 1},
       {"outlets.detect_flat_ends", K::boolean, true, "also take planar (image-border) ends as tips"},
       {"volume.enabled", K::boolean, true, "make the tetrahedral mesh (false: stop after the outlets)"},
       {"volume.edge_length", K::number, 0.0, "target edge length in mm (0: the surface's median edge length)", 0, 1e6},

@@ -185,6 +185,7 @@ json run_workflow(const json& cfg, const RunOptions& options) {
   out.params.orthogonality_deg = oj["orthogonality_deg"];
   out.params.rho_max = oj["rho_max"];
   out.params.max_iterations = oj["max_iterations"];
+  out.params.seed_curvature_ratio = oj["seed_curvature_ratio"];
   out.params.detect_flat_ends = oj["detect_flat_ends"];
   out.params.threads = cfg["threads"];
   std::vector<std::string> out_files = {out.report};

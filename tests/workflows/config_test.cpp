@@ -91,3 +91,13 @@ TEST(WorkflowConfig, DidYouMean) {
   EXPECT_EQ(did_you_mean("outptu_dir", {"input", "output_dir"}), "output_dir");
   EXPECT_EQ(did_you_mean("zzzzzz", {"input", "output_dir"}), "");
 }
+
+TEST(WorkflowConfig, SeedCurvatureRatioDefaultAndRange) {
+  const json c = load_workflow_text("input: scan.nii.gz\n", dir().string(), "wf.yaml");
+  EXPECT_DOUBLE_EQ(c["outlets"]["seed_curvature_ratio"].get<double>(), 0.15);
+  const json d = load_workflow_text("input: scan.nii.gz\noutlets: {seed_curvature_ratio: 0}\n",
+                                    dir().string(), "wf.yaml");
+  EXPECT_DOUBLE_EQ(d["outlets"]["seed_curvature_ratio"].get<double>(), 0.0);
+  const std::string e = error_of("input: scan.nii.gz\noutlets: {seed_curvature_ratio: 1.5}\n");
+  EXPECT_NE(e.find("wf.yaml:2: outlets.seed_curvature_ratio: value 1.5 is out of range"), std::string::npos) << e;
+}
