@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
 #include <sstream>
 
 #include "core/errors.h"
@@ -226,6 +227,12 @@ CappedSurface truncate_and_cap(const TriMesh& closed, const Topology& topo,
       os << "outlet " << best << " (centre " << fmt_point(res.outlets[best - 2].center) << "): ";
     return os.str();
   };
+  // The self-intersection test (CGAL, mostly one thread) runs beside the closed /
+  // manifold / outward checks; failures are reported in that order. The future's
+  // destructor waits, so no exit path leaves the test running.
+  std::future<SelfIntersection> crossing_test = std::async(std::launch::async, [&] {
+    return find_self_intersection_near(res.mesh, focus, "the capped surface");
+  });
   Topology t2;
   try {
     t2 = require_closed_manifold(res.mesh, "the capped surface");
@@ -244,7 +251,7 @@ CappedSurface truncate_and_cap(const TriMesh& closed, const Topology& topo,
   if (!is_outward(res.mesh, t2))
     throw StageError("truncate_and_cap: the capped surface is not oriented outward (" +
                      std::to_string(signed_volume(res.mesh)) + " signed volume)");
-  const SelfIntersection crossing = find_self_intersection_near(res.mesh, focus, "the capped surface");
+  const SelfIntersection crossing = crossing_test.get();
   if (crossing.found)
     throw StageError(near_outlet(crossing.where) + describe_self_intersection(crossing, "the capped surface"));
   for (const std::string& r : res.rejected) log_warning(r);
