@@ -1,5 +1,7 @@
 #include "outlets/cap.h"
 
+#include <omp.h>
+
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
 #include <CGAL/Delaunay_mesh_face_base_2.h>
 #include <CGAL/Delaunay_mesh_size_criteria_2.h>
@@ -227,10 +229,12 @@ CappedSurface truncate_and_cap(const TriMesh& closed, const Topology& topo,
       os << "outlet " << best << " (centre " << fmt_point(res.outlets[best - 2].center) << "): ";
     return os.str();
   };
-  // The self-intersection test (CGAL, mostly one thread) runs beside the closed /
-  // manifold / outward checks; failures are reported in that order. The future's
-  // destructor waits, so no exit path leaves the test running.
-  std::future<SelfIntersection> crossing_test = std::async(std::launch::async, [&] {
+  // With more than one OpenMP thread allowed, the self-intersection test (CGAL, mostly
+  // one thread) runs beside the closed / manifold / outward checks; failures are
+  // reported in that order. The future's destructor waits, so no exit path leaves the
+  // test running.
+  const auto policy = omp_get_max_threads() > 1 ? std::launch::async : std::launch::deferred;
+  std::future<SelfIntersection> crossing_test = std::async(policy, [&] {
     return find_self_intersection_near(res.mesh, focus, "the capped surface");
   });
   Topology t2;

@@ -1,5 +1,7 @@
 #include "workflows/stages.h"
 
+#include <omp.h>
+
 #include <cmath>
 #include <filesystem>
 
@@ -118,7 +120,20 @@ nlohmann::json vec_json(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
 }  // namespace
 
+namespace {
+// `threads` > 0 limits every parallel loop of the stage (also those in core/ and the
+// capping checks, which have no thread parameter), restored on exit.
+struct ThreadLimit {
+  int saved = omp_get_max_threads();
+  explicit ThreadLimit(int threads) {
+    if (threads > 0) omp_set_num_threads(threads);
+  }
+  ~ThreadLimit() { omp_set_num_threads(saved); }
+};
+}  // namespace
+
 nlohmann::json run_outlets(const OutletsConfig& cfg) {
+  const ThreadLimit limit(cfg.params.threads);
   if (!cfg.tips_only) check_in_out(cfg.input, cfg.output, "-o");
   if (!cfg.report.empty()) check_in_out(cfg.input, cfg.report, "--report");
   if (cfg.tips_only && !fs::exists(cfg.input)) throw IoError(cfg.input + ": no such file or folder");
