@@ -23,15 +23,32 @@ struct OneRings {
   std::vector<int32_t> offset, vertex;
 };
 
-OneRings one_rings(const TriMesh& m, const Topology& topo, int threads) {
+// Unit area-weighted normal of vertex v, summed around its fan. Face normals are
+// recomputed per fan (three cross products per triangle) rather than stored: a T-sized
+// array costs more in first-touch page faults than it saves.
+Vec3 fan_normal(const TriMesh& m, const Topology& topo, int32_t v) {
+  Vec3 s = Vec3::Zero();
+  for_each_outgoing(m, topo, v, [&](int32_t h) {
+    const Tri& f = m.triangles[he_face(h)];
+    const Vec3& a = m.points[f[0]];
+    s += (m.points[f[1]] - a).cross(m.points[f[2]] - a);
+  });
+  const double len = s.norm();
+  return len > 0 ? Vec3(s / len) : Vec3::Zero();
+}
+
+// The rows, and the area-weighted normals while each fan is in cache.
+OneRings one_rings(const TriMesh& m, const Topology& topo, int threads, std::vector<Vec3>& normals) {
   const int32_t nv = m.num_vertices();
   OneRings r;
   r.offset.assign(nv + 1, 0);
+  normals.resize(nv);
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (int32_t v = 0; v < nv; ++v) {
     int32_t n = 0;
     for_each_outgoing(m, topo, v, [&](int32_t h) { n += 1 + (topo.opposite[he_prev(h)] < 0); });
     r.offset[v + 1] = n;
+    normals[v] = fan_normal(m, topo, v);
   }
   for (int32_t v = 0; v < nv; ++v) r.offset[v + 1] += r.offset[v];
   r.vertex.resize(r.offset[nv]);
@@ -200,28 +217,18 @@ Fit fit_height(const std::vector<Vec3>& dlt, const std::vector<Vec3>& nrm, const
 
 std::vector<Vec3> area_weighted_normals(const TriMesh& mesh, const Topology& topo, int threads) {
   const int32_t nv = mesh.num_vertices();
-  // Face normals are recomputed per fan (three cross products per triangle) rather than
-  // stored: a T-sized array costs more in first-touch page faults than it saves.
-  auto fn = [&](int32_t t) {
-    const Tri& f = mesh.triangles[t];
-    const Vec3& a = mesh.points[f[0]];
-    return Vec3((mesh.points[f[1]] - a).cross(mesh.points[f[2]] - a));
-  };
   std::vector<Vec3> n(nv);
 #pragma omp parallel for schedule(static) num_threads(thread_count(threads))
-  for (int32_t v = 0; v < nv; ++v) {
-    Vec3 s = Vec3::Zero();
-    for_each_outgoing(mesh, topo, v, [&](int32_t h) { s += fn(he_face(h)); });
-    const double len = s.norm();
-    n[v] = len > 0 ? Vec3(s / len) : Vec3::Zero();
-  }
+  for (int32_t v = 0; v < nv; ++v) n[v] = fan_normal(mesh, topo, v);
   return n;
 }
 
 Curvatures compute_curvatures(const TriMesh& mesh, const Topology& topo, int threads,
                               bool with_directions) {
   const int32_t nv = mesh.num_vertices();
-  const std::vector<Vec3> wn = area_weighted_normals(mesh, topo, threads);
+  const int nt = thread_count(threads);
+  std::vector<Vec3> wn;  // area-weighted normals, from the same fan walk as the rows
+  const OneRings rings = one_rings(mesh, topo, nt, wn);
   Curvatures c;
   // Filled by the parallel loop (first touch there, no zero-fill pass).
   c.normals.resize(nv);
@@ -231,8 +238,6 @@ Curvatures compute_curvatures(const TriMesh& mesh, const Topology& topo, int thr
     c.d1.resize(nv);
     c.d2.resize(nv);
   }
-  const int nt = thread_count(threads);
-  const OneRings rings = one_rings(mesh, topo, nt);
 #pragma omp parallel num_threads(nt)
   {
     RingCollector rc;

@@ -197,7 +197,7 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const Ou
   }
   // Inward-oriented components (some marching-cubes outputs) are flipped on a copy: the
   // curvature signs and the plane normals need outward normals. Triangle ids are kept.
-  Components comp = connected_components(*mp, *tp);
+  const Components comp = connected_components(*mp, *tp);
   if (!is_outward(*mp, comp)) {
     if (!params.canonical_order) {
       reordered = mesh;

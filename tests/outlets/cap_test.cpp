@@ -26,6 +26,7 @@ using test::kL;
 using test::kR;
 using test::plane_at;
 using test::ring_z;
+using test::capsule_with_inner_ball;
 
 class CapCapsule : public ::testing::TestWithParam<Case> {};
 
@@ -412,11 +413,7 @@ namespace {
 TEST(TruncateAndCap, CapThroughAnotherSurfaceIsAStageErrorNamingTheOutlet) {
   // A small sphere floats inside the tube right where the cap will be: valid input (two
   // disjoint closed surfaces), but the cap cuts through the sphere.
-  TriMesh m = make_capsule(kR, kL, 48);
-  const TriMesh ball = make_icosphere(0.3, 2, Vec3(0, 0, 8.0));
-  const int32_t off = m.num_vertices();
-  for (const Vec3& p : ball.points) m.points.push_back(p);
-  for (const Tri& f : ball.triangles) m.triangles.push_back({f[0] + off, f[1] + off, f[2] + off});
+  const TriMesh m = capsule_with_inner_ball(48);
   EXPECT_NO_THROW(require_no_self_intersection(m, "input"));
   const std::vector<CutPlane> cuts = {plane_at(2.0, 0.0, false), plane_at(8.0, 0.0, true)};
   try {

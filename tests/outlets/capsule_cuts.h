@@ -28,6 +28,17 @@ inline double ring_z(double target) {
   return best;
 }
 
+/// The capsule with a small sphere (radius 0.3) floating on its axis at z = 8: two
+/// disjoint closed surfaces, the sphere inside the tube where a cut at z = 8 lies.
+inline TriMesh capsule_with_inner_ball(int segments) {
+  TriMesh m = make_capsule(kR, kL, segments);
+  const TriMesh ball = make_icosphere(0.3, 2, Vec3(0, 0, 8.0));
+  const int32_t off = m.num_vertices();
+  for (const Vec3& p : ball.points) m.points.push_back(p);
+  for (const Tri& f : ball.triangles) m.triangles.push_back({f[0] + off, f[1] + off, f[2] + off});
+  return m;
+}
+
 /// One parameterised cut: planes at z_low (down) and z_high (up, tilted).
 struct Case {
   const char* name;

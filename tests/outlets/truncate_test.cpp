@@ -21,6 +21,7 @@ using test::kL;
 using test::kR;
 using test::plane_at;
 using test::ring_z;
+using test::capsule_with_inner_ball;
 
 // Signed area of a rim polygon about the plane normal (positive = counter-clockwise).
 double rim_area(const TriMesh& m, const std::vector<int32_t>& rim, const Vec3& n) {
@@ -169,11 +170,7 @@ TEST(Truncate, LoopAroundThePointIsChosen) {
 TEST(Truncate, LoopOfTheGivenRadiusIsChosen) {
   // A small sphere inside the tube is cut by the same plane: its loop encircles the point
   // too, but the tube's loop matches the radius.
-  TriMesh m = make_capsule(kR, kL, 32);
-  const TriMesh ball = make_icosphere(0.3, 2, Vec3(0, 0, 8.0));
-  const int32_t off = m.num_vertices();
-  for (const Vec3& p : ball.points) m.points.push_back(p);
-  for (const Tri& f : ball.triangles) m.triangles.push_back({f[0] + off, f[1] + off, f[2] + off});
+  const TriMesh m = capsule_with_inner_ball(32);
   const CutResult r = truncate_surface(m, build_topology(m), {plane_at(8.0, 0.0, true)});
   ASSERT_EQ(r.rims.size(), 1u);
   for (int32_t v : r.rims[0])
