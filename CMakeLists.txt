@@ -25,6 +25,7 @@ set(ARBOR_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Real data used by tests that skip when it is absent")
 
 add_subdirectory(core)
+add_subdirectory(checks)
 add_subdirectory(segmentation)
 add_subdirectory(surface)
 add_subdirectory(outlets)

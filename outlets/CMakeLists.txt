@@ -12,5 +12,5 @@ target_include_directories(arbor_outlets PUBLIC ${ARBOR_SOURCE_ROOT})
 target_link_libraries(arbor_outlets PUBLIC arbor::core Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX)
 target_compile_options(arbor_outlets PRIVATE -Wall -Wextra)
 
-# Truncation, capping, labels and self-intersection checks (CGAL confined there).
+# Truncation, capping and labels (CGAL confined there).
 include(${CMAKE_CURRENT_LIST_DIR}/capping.cmake)

@@ -22,7 +22,7 @@
 #include "core/mesh_check.h"
 #include "core/orientation.h"
 #include "core/topology.h"
-#include "outlets/self_intersection.h"
+#include "checks/self_intersection.h"
 
 namespace arbor {
 namespace {

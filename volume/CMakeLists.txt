@@ -18,7 +18,8 @@ add_library(arbor_volume STATIC
 add_library(arbor::volume ALIAS arbor_volume)
 target_include_directories(arbor_volume PUBLIC ${ARBOR_SOURCE_ROOT})
 target_link_libraries(arbor_volume
-  PUBLIC arbor::core arbor::outlets_capping nlohmann_json::nlohmann_json
-  PRIVATE TetGen::TetGen VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
+  PUBLIC arbor::core nlohmann_json::nlohmann_json
+  PRIVATE arbor::checks
+  TetGen::TetGen VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 target_compile_options(arbor_volume PRIVATE -Wall -Wextra)
 vtk_module_autoinit(TARGETS arbor_volume MODULES VTK::CommonCore VTK::CommonDataModel VTK::IOXML)

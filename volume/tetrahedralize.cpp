@@ -17,7 +17,7 @@
 #include "core/log.h"
 #include "core/mesh_check.h"
 #include "volume/internal/tetgen_terminate.h"
-#include "outlets/self_intersection.h"
+#include "checks/self_intersection.h"
 
 namespace arbor {
 namespace {

@@ -16,7 +16,7 @@
 #include "core/orientation.h"
 #include "core/shapes.h"
 #include "core/topology.h"
-#include "outlets/self_intersection.h"
+#include "checks/self_intersection.h"
 
 namespace arbor {
 namespace {

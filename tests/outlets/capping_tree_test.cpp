@@ -18,7 +18,7 @@
 #include "core/topology.h"
 #include "outlets/cap.h"
 #include "outlets/find_outlets.h"
-#include "outlets/self_intersection.h"
+#include "checks/self_intersection.h"
 #include "surface/extract.h"
 #include "surface/smooth.h"
 #include "workflows/phantom.h"

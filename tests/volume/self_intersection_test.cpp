@@ -1,4 +1,4 @@
-#include "outlets/self_intersection.h"
+#include "checks/self_intersection.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,10 @@
-// Self-intersection checks (CGAL Polygon_mesh_processing on a Surface_mesh).
+// Self-intersection checks (CGAL Polygon_mesh_processing on a Surface_mesh), shared by the
+// smoothing, the outlet capping and the volume stage.
 #pragma once
 
+#include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/tri_mesh.h"
@@ -14,6 +17,9 @@ struct SelfIntersection {
   int32_t triangle_a = -1, triangle_b = -1;  ///< a == b: a degenerate (zero-area) triangle
   Vec3 where = Vec3::Zero();                 ///< a point of the intersection (approximate)
 };
+
+/// Two triangle indices (a <= b; a == b: triangle a is degenerate).
+using TrianglePair = std::pair<int32_t, int32_t>;
 
 /// Finds one pair of triangles that intersect other than in a shared edge or vertex
 /// (exact predicates: CGAL Polygon_mesh_processing::self_intersections with a box
@@ -39,6 +45,18 @@ void require_no_self_intersection_near(const TriMesh& mesh, const std::vector<ch
 /// mesh if a triangle cannot be added). Same cost.
 SelfIntersection find_self_intersection_near(const TriMesh& mesh, const std::vector<char>& focus,
                                              const std::string& what);
+
+/// Every intersecting pair that involves a focus triangle (selected as for
+/// find_self_intersection_near), sorted and without repeats. Used where each offending
+/// part must be named (a cap that fails is retried or left out, not fatal). Same cost.
+std::vector<TrianglePair> find_self_intersections_near(const TriMesh& mesh,
+                                                       const std::vector<char>& focus,
+                                                       const std::string& what);
+
+/// Every intersecting pair of the whole surface, sorted and without repeats (throws
+/// InvalidInput naming `what` and a triangle when the surface is not manifold).
+/// O(T log T + pairs).
+std::vector<TrianglePair> find_self_intersections(const TriMesh& mesh, const std::string& what);
 
 /// The one-line message for a found pair: "<what>: input surface self-intersects near
 /// (x, y, z) (triangles a and b)" or "<what>: triangle t is degenerate (zero area) at …".

@@ -1,4 +1,4 @@
-#include "outlets/self_intersection.h"
+#include "checks/self_intersection.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
@@ -123,8 +123,10 @@ bool build_sm(const TriMesh& mesh, const std::vector<int32_t>& faces, SM& sm, in
   return true;
 }
 
-// Runs CGAL on the faces (all when empty) and returns the first pair in original indices.
-SelfIntersection check(const TriMesh& mesh, const std::vector<int32_t>& faces, const std::string& what) {
+// Runs CGAL on the faces (all when empty): every intersecting pair in original indices,
+// each as (min, max), sorted and without repeats.
+std::vector<TrianglePair> collect_pairs(const TriMesh& mesh, const std::vector<int32_t>& faces,
+                                        const std::string& what) {
   SM sm;
   int32_t bad = -1;
   std::vector<std::pair<SM::Face_index, SM::Face_index>> pairs;
@@ -145,21 +147,33 @@ SelfIntersection check(const TriMesh& mesh, const std::vector<int32_t>& faces, c
     for (int32_t t : faces) range.push_back(SM::Face_index(t));
     PMP::self_intersections(range, whole, std::back_inserter(pairs));
   }
-  SelfIntersection r;
-  if (pairs.empty()) return r;
-  std::pair<int32_t, int32_t> first(INT32_MAX, INT32_MAX);
+  std::vector<TrianglePair> out;
+  out.reserve(pairs.size());
   for (const auto& [f, g] : pairs) {
     int32_t a = static_cast<int32_t>(f), b = static_cast<int32_t>(g);
     if (!index.empty()) a = index[a], b = index[b];
-    first = std::min(first, std::make_pair(std::min(a, b), std::max(a, b)));
+    out.emplace_back(std::min(a, b), std::max(a, b));
   }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+SelfIntersection first_pair(const TriMesh& mesh, const std::vector<TrianglePair>& pairs) {
+  SelfIntersection r;
+  if (pairs.empty()) return r;
   r.found = true;
-  r.triangle_a = first.first;
-  r.triangle_b = first.second;
+  r.triangle_a = pairs.front().first;
+  r.triangle_b = pairs.front().second;
   r.where = r.triangle_a == r.triangle_b ? centroid(mesh, r.triangle_a)
                                          : intersection_point(mesh, r.triangle_a, r.triangle_b);
   return r;
 }
+
+// The focus triangles and every triangle whose bounding box meets a grid cell that a
+// focus triangle's box meets, in index order.
+std::vector<int32_t> select_near(const TriMesh& mesh, const std::vector<char>& focus,
+                                 const std::string& what);
 
 }  // namespace
 
@@ -217,8 +231,10 @@ void require_no_self_intersection_near(const TriMesh& mesh, const std::vector<ch
   if (s.found) throw InvalidInput(describe_self_intersection(s, what));
 }
 
-SelfIntersection find_self_intersection_near(const TriMesh& mesh, const std::vector<char>& focus,
-                                             const std::string& what) {
+namespace {
+
+std::vector<int32_t> select_near(const TriMesh& mesh, const std::vector<char>& focus,
+                                 const std::string& what) {
   if (focus.size() != mesh.triangles.size())
     throw InvalidInput(what + ": focus has " + std::to_string(focus.size()) + " entries for " +
                        std::to_string(mesh.triangles.size()) + " triangles");
@@ -290,7 +306,26 @@ SelfIntersection find_self_intersection_near(const TriMesh& mesh, const std::vec
   std::vector<int32_t> faces;
   for (int32_t t = 0; t < nt; ++t)
     if (selected[t]) faces.push_back(t);
-  return check(mesh, faces, what);
+  return faces;
+}
+
+}  // namespace
+
+SelfIntersection find_self_intersection_near(const TriMesh& mesh, const std::vector<char>& focus,
+                                             const std::string& what) {
+  return first_pair(mesh, find_self_intersections_near(mesh, focus, what));
+}
+
+std::vector<TrianglePair> find_self_intersections(const TriMesh& mesh, const std::string& what) {
+  return collect_pairs(mesh, {}, what);
+}
+
+std::vector<TrianglePair> find_self_intersections_near(const TriMesh& mesh,
+                                                       const std::vector<char>& focus,
+                                                       const std::string& what) {
+  const std::vector<int32_t> faces = select_near(mesh, focus, what);
+  if (faces.empty()) return {};
+  return collect_pairs(mesh, faces, what);
 }
 
 }  // namespace arbor
