@@ -15,7 +15,7 @@
 #include <optional>
 
 #include "bench/bench_common.h"
-#include "outlets/cap.h"
+#include "outlets/truncate_and_cap.h"
 #include "outlets/find_outlets.h"
 
 using namespace arbor;

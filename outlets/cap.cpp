@@ -1,7 +1,5 @@
 #include "outlets/cap.h"
 
-#include <omp.h>
-
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
 #include <CGAL/Delaunay_mesh_face_base_2.h>
 #include <CGAL/Delaunay_mesh_size_criteria_2.h>
@@ -11,18 +9,11 @@
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 #include <CGAL/lloyd_optimize_mesh_2.h>
 
-#include <algorithm>
 #include <cmath>
-#include <future>
 #include <sstream>
 
 #include "core/errors.h"
 #include "core/geometry.h"
-#include "core/log.h"
-#include "core/mesh_check.h"
-#include "core/orientation.h"
-#include "core/topology.h"
-#include "checks/self_intersection.h"
 
 namespace arbor {
 namespace {
@@ -112,6 +103,19 @@ void cap_one(const std::vector<Vec3>& pts, const std::vector<int32_t>& rim, cons
 
 }  // namespace
 
+RimCap triangulate_rim(const std::vector<Vec3>& points, const std::vector<int32_t>& rim,
+                       const CutPlane& plane, int32_t first_new_id, const CapParams& p,
+                       const std::string& where) {
+  RimCap out;
+  try {
+    cap_one(points, rim, plane.point, plane.normal, p, where, out.points, first_new_id,
+            out.triangles);
+  } catch (const CGAL::Failure_exception& e) {
+    throw StageError(where + ": CGAL failed near " + fmt_point(points[rim[0]]) + ": " + e.what());
+  }
+  return out;
+}
+
 TriMesh cap_rims(const TriMesh& truncated, const std::vector<std::vector<int32_t>>& rims,
                  const std::vector<CutPlane>& planes, const std::vector<int32_t>& cap_labels,
                  const CapParams& p) {
@@ -149,121 +153,14 @@ TriMesh cap_rims(const TriMesh& truncated, const std::vector<std::vector<int32_t
         throw InvalidInput(os.str());
       }
     }
-    std::vector<Vec3> pts;
-    std::vector<Tri> tris;
-    const int32_t first = out.num_vertices();
-    try {
-      cap_one(out.points, rim, planes[k].point, n, p, where, pts, first, tris);
-    } catch (const CGAL::Failure_exception& e) {
-      throw StageError(where + ": CGAL failed near " + fmt_point(truncated.points[rim[0]]) + ": " +
-                       e.what());
-    }
-    out.points.insert(out.points.end(), pts.begin(), pts.end());
-    out.triangles.insert(out.triangles.end(), tris.begin(), tris.end());
-    out.face_labels.insert(out.face_labels.end(), tris.size(), cap_labels[k]);
+    CutPlane plane = planes[k];
+    plane.normal = n;
+    RimCap cap = triangulate_rim(out.points, rim, plane, out.num_vertices(), p, where);
+    out.points.insert(out.points.end(), cap.points.begin(), cap.points.end());
+    out.triangles.insert(out.triangles.end(), cap.triangles.begin(), cap.triangles.end());
+    out.face_labels.insert(out.face_labels.end(), cap.triangles.size(), cap_labels[k]);
   }
   return out;
-}
-
-std::vector<int32_t> existing_cap_labels(const TriMesh& mesh) {
-  std::vector<int32_t> labels;
-  for (int32_t l : mesh.face_labels)
-    if (l >= 2) labels.push_back(l);
-  std::sort(labels.begin(), labels.end());
-  labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
-  return labels;
-}
-
-CappedSurface truncate_and_cap(const TriMesh& closed, const Topology& topo,
-                               const std::vector<CutPlane>& cuts, std::optional<Vec3> inlet,
-                               const CapParams& p) {
-  CappedSurface res;
-  StageLog stage("truncation and capping");
-  Stopwatch clock;
-  CutResult cut = truncate_surface(closed, topo, cuts);
-  res.seconds_truncation = clock.seconds();
-  res.rejected = cut.rejected;
-  clock.restart();
-  std::vector<CutPlane> planes;
-  std::vector<int32_t> labels;
-  for (size_t k = 0; k < cut.accepted.size(); ++k) {
-    planes.push_back(cuts[cut.accepted[k]]);
-    planes.back().normal.normalize();
-    labels.push_back(-1 - static_cast<int32_t>(k));  // provisional, distinct from the wall
-  }
-  // Wall triangles touching a rim: measured before capping (cap triangles come after).
-  std::vector<char> on_rim(cut.mesh.points.size(), 0);
-  for (const auto& rim : cut.rims)
-    for (int32_t v : rim) on_rim[v] = 1;
-  res.mesh = cap_rims(cut.mesh, cut.rims, planes, labels, p);
-  res.seconds_capping = clock.seconds();
-  const int32_t n_wall = cut.mesh.num_triangles();
-  res.min_rim_angle_deg = 180.0;
-  res.min_triangle_angle_near_rims_deg = 180.0;
-  std::vector<char> focus(res.mesh.triangles.size(), 0);
-  for (int32_t t = 0; t < res.mesh.num_triangles(); ++t) {
-    const Tri& f = res.mesh.triangles[t];
-    if (t >= n_wall) {
-      res.min_rim_angle_deg = std::min(res.min_rim_angle_deg, min_triangle_angle_deg(res.mesh, t));
-      focus[t] = 1;
-    } else if (on_rim[f[0]] || on_rim[f[1]] || on_rim[f[2]]) {
-      res.min_triangle_angle_near_rims_deg =
-          std::min(res.min_triangle_angle_near_rims_deg, min_triangle_angle_deg(res.mesh, t));
-      focus[t] = 1;
-    }
-  }
-  if (cut.rims.empty()) res.min_rim_angle_deg = res.min_triangle_angle_near_rims_deg = 0.0;
-  // Caps the input already has (labels ≥ 2, e.g. a surface capped by an earlier run) stay
-  // outlets: they are ordered and numbered together with the new caps.
-  for (int32_t l : existing_cap_labels(closed)) labels.push_back(l);
-  res.outlets = order_and_label(res.mesh, labels, inlet);
-  // The outlet nearest a location, for messages.
-  auto near_outlet = [&](const Vec3& x) {
-    int32_t best = -1;
-    double bd = 1e300;
-    for (const auto& o : res.outlets)
-      if ((o.center - x).norm() < bd) bd = (o.center - x).norm(), best = o.id;
-    std::ostringstream os;
-    os << "truncate_and_cap: ";
-    if (best >= 0)
-      os << "outlet " << best << " (centre " << fmt_point(res.outlets[best - 2].center) << "): ";
-    return os.str();
-  };
-  // With more than one OpenMP thread allowed, the self-intersection test (CGAL, mostly
-  // one thread) runs beside the closed / manifold / outward checks; failures are
-  // reported in that order. The future's destructor waits, so no exit path leaves the
-  // test running.
-  const auto policy = omp_get_max_threads() > 1 ? std::launch::async : std::launch::deferred;
-  std::future<SelfIntersection> crossing_test = std::async(policy, [&] {
-    return find_self_intersection_near(res.mesh, focus, "the capped surface");
-  });
-  Topology t2;
-  try {
-    t2 = require_closed_manifold(res.mesh, "the capped surface");
-  } catch (const InvalidInput& e) {
-    // Find a location in the message if there is one; name the nearest outlet.
-    const std::string msg = e.what();
-    Vec3 where = Vec3::Zero();
-    const size_t a = msg.rfind('('), b = msg.rfind(')');
-    if (a != std::string::npos && b != std::string::npos && b > a) {
-      std::istringstream is(msg.substr(a + 1, b - a - 1));
-      char comma;
-      is >> where.x() >> comma >> where.y() >> comma >> where.z();
-    }
-    throw StageError(near_outlet(where) + msg);
-  }
-  if (!is_outward(res.mesh, t2))
-    throw StageError("truncate_and_cap: the capped surface is not oriented outward (" +
-                     std::to_string(signed_volume(res.mesh)) + " signed volume)");
-  const SelfIntersection crossing = crossing_test.get();
-  if (crossing.found)
-    throw StageError(near_outlet(crossing.where) + describe_self_intersection(crossing, "the capped surface"));
-  for (const std::string& r : res.rejected) log_warning(r);
-  std::ostringstream os;
-  os << res.outlets.size() << " outlets, " << res.rejected.size()
-     << " cuts rejected, min cap angle " << res.min_rim_angle_deg << "°";
-  stage.finish(os.str());
-  return res;
 }
 
 }  // namespace arbor

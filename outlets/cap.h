@@ -1,15 +1,11 @@
 // Capping of planar rims by constrained Delaunay triangulation with refinement
-// (DESIGN.md §3 step 9), and the truncate → cap → label convenience the CLI calls.
-// CGAL is confined to cap.cpp and self_intersection.cpp.
+// (DESIGN.md §3 step 9). CGAL's 2-D triangulation is confined to cap.cpp.
 #pragma once
 
-#include <optional>
 #include <string>
 #include <vector>
 
-#include "core/topology.h"
 #include "core/tri_mesh.h"
-#include "outlets/label_outlets.h"
 #include "outlets/truncate.h"
 
 namespace arbor {
@@ -44,29 +40,19 @@ TriMesh cap_rims(const TriMesh& truncated, const std::vector<std::vector<int32_t
                  const std::vector<CutPlane>& planes, const std::vector<int32_t>& cap_labels,
                  const CapParams& p = {});
 
-/// The truncated and capped surface with its outlet report.
-struct CappedSurface {
-  TriMesh mesh;                       ///< closed, manifold, outward; labels 1 (wall), 2…N+1
-  std::vector<OutletInfo> outlets;    ///< ordered by id
-  std::vector<std::string> rejected;  ///< cuts not made (from truncate_surface)
-  double min_rim_angle_deg = 0.0;     ///< smallest angle of the cap triangles
-  double min_triangle_angle_near_rims_deg =
-      0.0;  ///< smallest angle of wall triangles touching a rim
-  double seconds_truncation = 0.0, seconds_capping = 0.0;
+/// The triangles of one cap, as cap_rims makes them (same method and preconditions, not
+/// checked here: the rim's vertices lie on the plane, whose normal is a unit vector).
+struct RimCap {
+  std::vector<Vec3> points;        ///< new points inside the rim (ids first_new_id, …)
+  std::vector<Tri> triangles;      ///< facing plane.normal; rim vertices keep their ids
 };
 
-/// The distinct labels ≥ 2 of a labelled surface (caps of an earlier run), sorted. O(T).
-std::vector<int32_t> existing_cap_labels(const TriMesh& mesh);
-
-/// truncate_surface → cap_rims → order_and_label (caps already in the input, labels ≥ 2,
-/// are kept and numbered with the new ones), then checks the result: closed,
-/// manifold, outward and free of self-intersections near the caps (the caps and every
-/// triangle touching a rim, against all triangles near them). Throws StageError naming
-/// the outlet id and a location when a check fails; InvalidInput for bad input (as
-/// truncate_surface). Complexity: O(V + T) plus the per-cut costs of truncate_surface and
-/// cap_rims.
-CappedSurface truncate_and_cap(const TriMesh& closed, const Topology& topo,
-                               const std::vector<CutPlane>& cuts,
-                               std::optional<Vec3> inlet = std::nullopt, const CapParams& p = {});
+/// Triangulates the rim `rim` (ids into `points`) in its plane; the new points get ids from
+/// first_new_id on. Throws StageError starting with `where` when the rim is not a simple
+/// polygon in its plane, when the refinement would split a rim edge or CGAL fails, and
+/// InvalidInput when two rim vertices coincide in the plane. O(n log n), n the rim size.
+RimCap triangulate_rim(const std::vector<Vec3>& points, const std::vector<int32_t>& rim,
+                       const CutPlane& plane, int32_t first_new_id, const CapParams& p,
+                       const std::string& where);
 
 }  // namespace arbor

@@ -254,6 +254,8 @@ class Truncator {
   std::vector<std::vector<int32_t>> rims_;  // refs into the combined mesh
   std::vector<int32_t> accepted_;
   std::vector<std::string> rejected_;
+  std::vector<int32_t> rejected_index_;
+  std::vector<std::string> rejected_reason_;
 };
 
 bool Truncator::find_loop(int32_t k, const CutPlane& cut, std::string& why) {
@@ -414,6 +416,21 @@ bool Truncator::flood(int32_t k, double radius, std::string& why) {
         if (const int code = visit(he_face(o), rem)) return fail(code);
       }
     }
+  }
+  // Caps of an earlier run (labels >= 2) are outlets already: never cut or removed.
+  if (m_.has_labels()) {
+    for (int32_t q = loop_begin_[k]; q < loop_end_[k]; ++q)
+      if (m_.face_labels[he_face(loop_he_[q])] >= 2) {
+        why = "the plane cuts the cap labelled " +
+              std::to_string(m_.face_labels[he_face(loop_he_[q])]) + " of the input";
+        return false;
+      }
+    for (int32_t t : qr_)
+      if (m_.face_labels[t] >= 2) {
+        why = "the part beyond the plane holds the cap labelled " +
+              std::to_string(m_.face_labels[t]) + " of the input";
+        return false;
+      }
   }
   region_tris_ = qr_;
   return true;
@@ -1402,7 +1419,7 @@ void Truncator::improve_bands(const std::vector<CutPlane>& cuts) {
     for (int32_t g : rims_[a]) rim_owner_[g] = static_cast<int32_t>(a);
   bstamp_.assign(m_.num_triangles(), -1);
   for (size_t a = 0; a < rims_.size(); ++a)
-    improve_band(static_cast<int32_t>(a), cuts[accepted_[a]]);
+    if (cuts[accepted_[a]].improve_band) improve_band(static_cast<int32_t>(a), cuts[accepted_[a]]);
 }
 
 CutResult Truncator::run(const std::vector<CutPlane>& cuts_in) {
@@ -1444,6 +1461,8 @@ CutResult Truncator::run(const std::vector<CutPlane>& cuts_in) {
   auto reject = [&](int32_t k, const std::string& why) {
     rejected_.push_back("cut " + std::to_string(k) + " at " + fmt_point(cuts[k].point) + ": " +
                         why);
+    rejected_index_.push_back(k);
+    rejected_reason_.push_back(why);
   };
   std::vector<std::string> reasons(nc);
   // Phase 1: the loop of every cut, and conflicts between loops.
@@ -1552,6 +1571,8 @@ CutResult Truncator::run(const std::vector<CutPlane>& cuts_in) {
   res.rims = std::move(rims_);
   res.accepted = std::move(accepted_);
   res.rejected = std::move(rejected_);
+  res.rejected_index = std::move(rejected_index_);
+  res.rejected_reason = std::move(rejected_reason_);
   return res;
 }
 

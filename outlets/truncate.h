@@ -16,6 +16,7 @@ struct CutPlane {
   Vec3 point;     ///< a point of the plane on the tube axis
   Vec3 normal;    ///< unit normal pointing out of the kept domain (towards the tip end)
   double radius;  ///< tube radius estimate at the cut; picks the loop around `point`
+  bool improve_band = true;  ///< improve the wall band next to this rim (TruncateParams::band_*)
 };
 
 /// Result of truncate_surface.
@@ -27,6 +28,8 @@ struct CutResult {
   std::vector<std::vector<int32_t>> rims;
   std::vector<int32_t> accepted;      ///< index into the input cuts for each rim
   std::vector<std::string> rejected;  ///< "cut k at (x, y, z): <reason>" per cut not made
+  std::vector<int32_t> rejected_index;       ///< per entry of `rejected`: k, its input cut
+  std::vector<std::string> rejected_reason;  ///< per entry of `rejected`: the reason alone
 };
 
 /// Parameters of truncate_surface (defaults suit marching-cubes surfaces).
@@ -108,7 +111,9 @@ struct TruncateParams {
 /// an earlier cut; the part beyond the plane contains another cut's loop, is larger than
 /// the part kept (the normal points the wrong way, or the plane cuts the trunk), or has
 /// more area than a tube of max_tip_length radii with a hemispherical end (a junction or a
-/// whole branch beyond the plane); the rim would touch itself or not be a simple polygon.
+/// whole branch beyond the plane); the plane cuts, or the part beyond it holds, a triangle
+/// labelled ≥ 2 (a cap of an earlier run); the rim would touch itself or not be a simple
+/// polygon.
 ///
 /// Labels: input face_labels are carried (split triangles keep their label); without
 /// labels every triangle of the result gets 1 (wall).

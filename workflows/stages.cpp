@@ -13,9 +13,8 @@
 #include "core/orientation.h"
 #include "core/select.h"
 #include "segmentation/image_io.h"
-#include "outlets/cap.h"
+#include "outlets/truncate_and_cap.h"
 #include "outlets/find_outlets.h"
-#include "outlets/label_outlets.h"
 #include "surface/mesh_io.h"
 #include "volume/quality.h"
 #include "volume/write_gmsh.h"
@@ -177,29 +176,31 @@ nlohmann::json run_outlets(const OutletsConfig& cfg) {
     }
     report["summary"] = {{"n_outlets", found.tips.size()}, {"min_plane_surface_angle_deg", min_plane_angle}};
   } else {
-    // A surface capped before (by an earlier run) has its caps labelled ≥ 2: a tip found
-    // at such a flat cap is that outlet already and is not cut again.
-    std::vector<OutletInfo> existing;
-    const std::vector<int32_t> old_caps = existing_cap_labels(mesh);
-    if (!old_caps.empty()) {
-      TriMesh copy = mesh;
-      existing = order_and_label(copy, old_caps);
-    }
+    // A surface capped before (by an earlier run) has its caps labelled ≥ 2: a tip whose
+    // region reaches such a cap is that outlet already and is not cut again.
     std::vector<CutPlane> cuts;
     int32_t kept_caps = 0;
     for (const Tip& t : found.tips) {
       bool at_cap = false;
-      for (const OutletInfo& o : existing)
-        at_cap = at_cap || ((t.center - o.center).norm() < o.radius && t.normal.dot(o.normal) > std::cos(M_PI / 6));
+      if (mesh.has_labels())
+        for (int32_t tri : t.triangles) at_cap = at_cap || mesh.face_labels[tri] >= 2;
       if (at_cap) ++kept_caps;
       else cuts.push_back({t.center, t.normal, t.radius});
     }
     if (kept_caps > 0)
       log_info(cfg.input + ": " + std::to_string(kept_caps) + " tips are caps of the input, kept as they are");
     const CappedSurface capped = truncate_and_cap(mesh, topo, cuts, cfg.inlet);
-    for (const auto& r : capped.rejected) log_warning(cfg.input + ": " + r);
+    const size_t n_old_caps = existing_cap_labels(mesh).size();
+    const size_t n_cut = capped.outlets.size() - n_old_caps;
+    nlohmann::json rejected = nlohmann::json::array();
+    for (const RejectedCut& r : capped.rejected) {
+      log_warning(cfg.input + ": " + r.message());
+      rejected.push_back({{"center", vec_json(r.center)}, {"radius", r.radius}, {"reason", r.reason},
+                          {"tries", r.tries}});
+    }
     timings["truncation"] = capped.seconds_truncation;
     timings["capping"] = capped.seconds_capping;
+    timings["checks"] = capped.seconds_checks;
     for (const OutletInfo& o : capped.outlets)
       outlets.push_back({{"id", o.id},
                          {"role", o.role},
@@ -210,10 +211,16 @@ nlohmann::json run_outlets(const OutletsConfig& cfg) {
                          {"perimeter", o.perimeter}});
     report["summary"] = {{"n_outlets", capped.outlets.size()},
                          {"n_tips_found", found.tips.size()},
-                         {"rejected", capped.rejected},
+                         {"n_caps_of_input", n_old_caps},
+                         {"n_cut", n_cut},
+                         {"n_retried", capped.retried},
+                         {"rejected", rejected},
                          {"min_plane_surface_angle_deg", min_plane_angle},
-                         {"min_cap_triangle_angle_deg", capped.min_rim_angle_deg},
-                         {"min_triangle_angle_near_rims_deg", capped.min_triangle_angle_near_rims_deg}};
+                         // Over the caps made by this run (null when it made none).
+                         {"min_cap_triangle_angle_deg",
+                          n_cut > 0 ? nlohmann::json(capped.min_rim_angle_deg) : nlohmann::json(nullptr)},
+                         {"min_triangle_angle_near_rims_deg",
+                          n_cut > 0 ? nlohmann::json(capped.min_triangle_angle_near_rims_deg) : nlohmann::json(nullptr)}};
     write_surface(capped.mesh, cfg.output);
     if (!cfg.split_caps_dir.empty()) {
       ensure_directory(cfg.split_caps_dir);

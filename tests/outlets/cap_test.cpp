@@ -1,6 +1,7 @@
 // Tests of cap_rims, truncate_and_cap and the self-intersection checks on capsules whose
 // truncated volume, cap areas and angles are known in closed form.
 #include "outlets/cap.h"
+#include "outlets/truncate_and_cap.h"
 
 #include <gtest/gtest.h>
 
@@ -127,7 +128,11 @@ TEST(TruncateAndCap, RejectedCutIsReported) {
   const CappedSurface s = truncate_and_cap(caps, build_topology(caps), cuts);
   EXPECT_EQ(s.outlets.size(), 1u);
   ASSERT_EQ(s.rejected.size(), 1u);
-  EXPECT_NE(s.rejected[0].find("cut 1"), std::string::npos);
+  EXPECT_EQ(s.rejected[0].cut, 1);
+  EXPECT_EQ(s.rejected[0].center, Vec3(40, 0, 0));
+  EXPECT_NE(s.rejected[0].reason.find("does not meet the surface"), std::string::npos)
+      << s.rejected[0].reason;
+  EXPECT_EQ(s.rejected[0].tries, 6);  // as given, 4 shifts, without the band
 }
 
 TEST(CapRims, BadInput) {
@@ -248,7 +253,7 @@ TEST(TruncateAndCap, ThousandsOfCutsOnTwoMillionTriangles) {
   c0 = cpu();
   const CappedSurface s = truncate_and_cap(all, topo, cuts);
   const double t_total = clock.seconds(), c_total = cpu() - c0;
-  EXPECT_TRUE(s.rejected.empty()) << s.rejected.front();
+  EXPECT_TRUE(s.rejected.empty()) << s.rejected.front().message();
   EXPECT_EQ(s.outlets.size(), cuts.size());
   EXPECT_GE(s.min_rim_angle_deg, 20.0);
   EXPECT_GE(s.min_triangle_angle_near_rims_deg, 10.0);
@@ -291,7 +296,7 @@ void check_phantom(const PhantomTree& tree, const char* name) {
         input_near = std::min(input_near, min_triangle_angle_deg(surf, t));
   }
   const CappedSurface s = truncate_and_cap(surf, build_topology(surf), cuts);
-  EXPECT_TRUE(s.rejected.empty()) << name << ": " << s.rejected.front();
+  EXPECT_TRUE(s.rejected.empty()) << name << ": " << s.rejected.front().message();
   ASSERT_EQ(s.outlets.size(), tree.tips.size()) << name;
   const MeshReport rep = check_mesh(s.mesh, name);
   EXPECT_TRUE(rep.closed && rep.outward) << name;
@@ -410,28 +415,54 @@ TEST(TruncateAndCapPhantom, TrifurcationFourCuts) {
 namespace arbor {
 namespace {
 
-TEST(TruncateAndCap, CapThroughAnotherSurfaceIsAStageErrorNamingTheOutlet) {
-  // A small sphere floats inside the tube right where the cap will be: valid input (two
-  // disjoint closed surfaces), but the cap cuts through the sphere.
+TEST(TruncateAndCap, CapThroughAnotherSurfaceIsRetriedWithAMovedPlane) {
+  // A small sphere (r = 0.3) floats inside the tube right where the cap at z = 8 would be:
+  // valid input (two disjoint closed surfaces), but that cap would cut through the sphere.
+  // The planes 0.25 r above and below still meet it; 0.5 r towards the tip is clear.
   const TriMesh m = capsule_with_inner_ball(48);
   EXPECT_NO_THROW(require_no_self_intersection(m, "input"));
   const std::vector<CutPlane> cuts = {plane_at(2.0, 0.0, false), plane_at(8.0, 0.0, true)};
-  try {
-    truncate_and_cap(m, build_topology(m), cuts);
-    FAIL() << "no error";
-  } catch (const StageError& e) {
-    const std::string msg = e.what();
-    // Names the outlet at z = 8 (its centre) and a location on the plane z = 8.
-    EXPECT_EQ(msg.rfind("truncate_and_cap: outlet ", 0), 0u) << msg;
-    EXPECT_NE(msg.find(", 8)): the capped surface: input surface self-intersects near ("),
-              std::string::npos)
-        << msg;
-    const size_t at = msg.find("intersects near (");
-    ASSERT_NE(at, std::string::npos) << msg;
-    const std::string loc = msg.substr(at + 17, msg.find(')', at) - at - 17);
-    const double z = std::stod(loc.substr(loc.rfind(',') + 1));
-    EXPECT_NEAR(z, 8.0, 0.15) << msg;
-  }
+  const CappedSurface s = truncate_and_cap(m, build_topology(m), cuts);
+  EXPECT_TRUE(s.rejected.empty());
+  ASSERT_EQ(s.outlets.size(), 2u);
+  EXPECT_EQ(s.retried, 1);
+  EXPECT_EQ(s.passes, 4);  // as given, +0.25 r, -0.25 r, +0.5 r
+  const int top = s.outlets[0].center.z() > s.outlets[1].center.z() ? 0 : 1;
+  EXPECT_EQ(s.outlet_cut[top], 1);
+  EXPECT_DOUBLE_EQ(s.outlet_shift[top], 0.5 * kR);
+  EXPECT_NEAR(s.outlets[top].center.z(), 8.5, 1e-9);
+  EXPECT_EQ(s.outlet_cut[1 - top], 0);
+  EXPECT_DOUBLE_EQ(s.outlet_shift[1 - top], 0.0);
+  EXPECT_FALSE(find_self_intersection(s.mesh).found);
+}
+
+TEST(TruncateAndCap, CutThatFailsEveryTryIsLeftOutAndTheRestKept) {
+  // A rod (a thin capsule along the axis, z 6.5…9.5) inside the tube: every plane tried
+  // for the cut at z = 8 (7.5 … 8.5) would cap through it. The cut is left out with its
+  // reason; the other outlet is made; the result is closed and free of crossings.
+  TriMesh m = make_capsule(kR, kL, 48);
+  const TriMesh rod = make_capsule(0.25, 3.0, 16);
+  const int32_t off = m.num_vertices();
+  for (const Vec3& p : rod.points) m.points.push_back(p + Vec3(0, 0, 6.5));
+  for (const Tri& f : rod.triangles) m.triangles.push_back({f[0] + off, f[1] + off, f[2] + off});
+  ASSERT_NO_THROW(require_no_self_intersection(m, "input"));
+  const std::vector<CutPlane> cuts = {plane_at(2.0, 0.0, false), plane_at(8.0, 0.0, true)};
+  const CappedSurface s = truncate_and_cap(m, build_topology(m), cuts);
+  ASSERT_EQ(s.rejected.size(), 1u);
+  EXPECT_EQ(s.rejected[0].cut, 1);
+  EXPECT_EQ(s.rejected[0].center, Vec3(0, 0, 8));
+  EXPECT_EQ(s.rejected[0].radius, kR);
+  EXPECT_EQ(s.rejected[0].tries, 6);
+  EXPECT_NE(s.rejected[0].reason.find("crosses the surface near ("), std::string::npos)
+      << s.rejected[0].reason;
+  ASSERT_EQ(s.outlets.size(), 1u);
+  EXPECT_NEAR(s.outlets[0].center.z(), 2.0, 1e-9);
+  EXPECT_EQ(s.outlet_cut[0], 0);
+  const Topology t = build_topology(s.mesh);
+  EXPECT_TRUE(is_closed(t));
+  EXPECT_FALSE(find_self_intersection(s.mesh).found);
+  // Labels: wall 1, the one outlet 2.
+  for (int32_t l : s.mesh.face_labels) EXPECT_TRUE(l == 1 || l == 2) << l;
 }
 
 }  // namespace

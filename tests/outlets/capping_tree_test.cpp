@@ -16,7 +16,7 @@
 #include "core/orientation.h"
 #include "core/select.h"
 #include "core/topology.h"
-#include "outlets/cap.h"
+#include "outlets/truncate_and_cap.h"
 #include "outlets/find_outlets.h"
 #include "checks/self_intersection.h"
 #include "surface/extract.h"
@@ -63,7 +63,7 @@ void check_tree(bool smooth, const char* name) {
 
   // Every tip found is cut, and they are (nearly) all the tree's tips: a cut plane point
   // on the terminal tube's axis, between where it leaves its junction and its end.
-  EXPECT_TRUE(s.rejected.empty()) << name << ": " << s.rejected.front();
+  EXPECT_TRUE(s.rejected.empty()) << name << ": " << s.rejected.front().message();
   EXPECT_EQ(s.outlets.size(), cuts.size()) << name;
   std::vector<char> used(cuts.size(), 0);
   size_t matched = 0;

@@ -11,7 +11,7 @@
 #include "core/errors.h"
 #include "core/shapes.h"
 #include "core/topology.h"
-#include "outlets/cap.h"
+#include "outlets/truncate_and_cap.h"
 
 namespace arbor {
 namespace {

@@ -184,12 +184,56 @@ TEST(Truncate, LoopOfTheGivenRadiusIsChosen) {
 }
 
 TEST(Truncate, InputLabelsAreCarried) {
+  // The lower hemisphere (z < 0) carries cap label 7, the rest is wall (1); the cut near
+  // the upper end keeps both, triangle for triangle below it.
   TriMesh caps = make_capsule(kR, kL, 32);
-  caps.face_labels.assign(caps.triangles.size(), 7);
+  caps.face_labels.assign(caps.triangles.size(), 1);
+  int32_t n7 = 0;
+  for (int32_t t = 0; t < caps.num_triangles(); ++t) {
+    const Tri& f = caps.triangles[t];
+    if ((caps.points[f[0]] + caps.points[f[1]] + caps.points[f[2]]).z() < 0) caps.face_labels[t] = 7, ++n7;
+  }
+  ASSERT_GT(n7, 0);
   const CutResult r = truncate_surface(caps, build_topology(caps), {plane_at(8.3, 10.0, true)});
   ASSERT_EQ(r.rims.size(), 1u);
   ASSERT_EQ(r.mesh.face_labels.size(), r.mesh.triangles.size());
-  for (int32_t l : r.mesh.face_labels) EXPECT_EQ(l, 7);
+  int32_t m7 = 0;
+  for (int32_t t = 0; t < r.mesh.num_triangles(); ++t) {
+    const int32_t l = r.mesh.face_labels[t];
+    ASSERT_TRUE(l == 1 || l == 7) << l;
+    const Tri& f = r.mesh.triangles[t];
+    const double z = (r.mesh.points[f[0]] + r.mesh.points[f[1]] + r.mesh.points[f[2]]).z() / 3.0;
+    EXPECT_EQ(l == 7, z < 0) << "triangle " << t << " at z " << z;
+    m7 += l == 7;
+  }
+  EXPECT_EQ(m7, n7);
+}
+
+TEST(Truncate, CapsOfTheInputAreNeverCut) {
+  // Labels >= 2 are caps of an earlier run: a plane through one, or one that would remove
+  // it, is rejected with the label named.
+  TriMesh caps = make_capsule(kR, kL, 32);
+  caps.face_labels.assign(caps.triangles.size(), 1);
+  for (int32_t t = 0; t < caps.num_triangles(); ++t) {
+    const Tri& f = caps.triangles[t];
+    if ((caps.points[f[0]] + caps.points[f[1]] + caps.points[f[2]]).z() > 3 * (kL + 0.5 * kR))
+      caps.face_labels[t] = 4;
+  }
+  const Topology topo = build_topology(caps);
+  const CutResult r = truncate_surface(caps, topo, {plane_at(8.0, 0.0, true)});
+  EXPECT_EQ(r.rims.size(), 0u);
+  ASSERT_EQ(r.rejected.size(), 1u);
+  EXPECT_EQ(r.rejected_index, (std::vector<int32_t>{0}));
+  EXPECT_NE(r.rejected_reason[0].find("the part beyond the plane holds the cap labelled 4 of the input"),
+            std::string::npos) << r.rejected_reason[0];
+  const CutResult q = truncate_surface(caps, topo, {plane_at(kL + 0.7 * kR, 0.0, true)});
+  EXPECT_EQ(q.rims.size(), 0u);
+  ASSERT_EQ(q.rejected.size(), 1u);
+  EXPECT_NE(q.rejected_reason[0].find("the plane cuts the cap labelled 4 of the input"), std::string::npos)
+      << q.rejected_reason[0];
+  // Without the labels both cuts are made.
+  caps.face_labels.clear();
+  EXPECT_EQ(truncate_surface(caps, topo, {plane_at(8.0, 0.0, true)}).rims.size(), 1u);
 }
 
 TEST(Truncate, BadInput) {

@@ -420,7 +420,7 @@ TEST(VolumeBenchmark, DISABLED_MillionTetCylinder) {
 // into TetGen: the checks of the cylinder tests, on caps cut by the outlet stage.
 
 #include "core/mesh_check.h"
-#include "outlets/cap.h"
+#include "outlets/truncate_and_cap.h"
 #include "outlets/find_outlets.h"
 #include "surface/extract.h"
 #include "surface/smooth.h"
