@@ -14,6 +14,7 @@ add_library(arbor_surface STATIC
   mesh_io.cpp
   ply_io.cpp
   smooth.cpp
+  undo_crossings.cpp
   vtk_convert.cpp)
 add_library(arbor::surface ALIAS arbor_surface)
 target_include_directories(arbor_surface PUBLIC ${ARBOR_SOURCE_ROOT})
@@ -21,6 +22,6 @@ target_include_directories(arbor_surface PUBLIC ${ARBOR_SOURCE_ROOT})
 # readers, writers and filters stay private.
 target_link_libraries(arbor_surface
   PUBLIC arbor::core VTK::CommonCore VTK::CommonDataModel
-  PRIVATE VTK::CommonExecutionModel VTK::FiltersCore VTK::IOGeometry VTK::IOLegacy VTK::IOXML)
+  PRIVATE arbor::checks VTK::CommonExecutionModel VTK::FiltersCore VTK::IOGeometry VTK::IOLegacy VTK::IOXML)
 target_compile_options(arbor_surface PRIVATE -Wall -Wextra)
 vtk_module_autoinit(TARGETS arbor_surface MODULES ${VTK_LIBRARIES})

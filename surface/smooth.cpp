@@ -10,6 +10,7 @@
 
 #include "core/errors.h"
 #include "core/log.h"
+#include "surface/undo_crossings.h"
 #include "surface/vtk_convert.h"
 
 namespace arbor {
@@ -224,7 +225,7 @@ SmoothReport volume_conserving_smooth(TriMesh& mesh, const Topology& topo, int i
   return rep;
 }
 
-void smooth_surface(TriMesh& mesh, const SmoothParams& p) {
+SmoothSummary smooth_surface(TriMesh& mesh, const SmoothParams& p) {
   if (p.iterations < 0)
     throw InvalidInput("smoothing: iterations " + std::to_string(p.iterations) +
                        " is negative");
@@ -234,18 +235,33 @@ void smooth_surface(TriMesh& mesh, const SmoothParams& p) {
   if (!(p.passband > 0 && p.passband <= 2))
     throw InvalidInput("smoothing: passband " + std::to_string(p.passband) +
                        " is not in (0, 2]");
-  if (p.method == SmoothingMethod::none || p.iterations == 0) return;
+  SmoothSummary out;
+  if (p.method == SmoothingMethod::none || p.iterations == 0) return out;
   validate_mesh(mesh, "smoothing");
   StageLog log("smoothing (" + smoothing_method_name(p.method) + ")");
-
+  const Topology topo = build_topology(mesh);
+  const std::vector<Vec3> before = mesh.points;
+  std::string detail;
   if (p.method == SmoothingMethod::volume_conserving) {
-    const Topology topo = build_topology(mesh);
-    const SmoothReport r = volume_conserving_smooth(mesh, topo, p.iterations, p.relaxation);
-    log.finish(std::to_string(p.iterations) + " sweeps over " + std::to_string(r.edges) +
-               " edges, " + std::to_string(r.undone) + " moves undone");
-    return;
+    out.moves = volume_conserving_smooth(mesh, topo, p.iterations, p.relaxation);
+    detail = std::to_string(p.iterations) + " sweeps over " + std::to_string(out.moves.edges) +
+             " edges, " + std::to_string(out.moves.undone) + " moves undone";
+  } else {
+    windowed_sinc_smooth(mesh, p);
+    detail = std::to_string(p.iterations) + " iterations, pass band " + std::to_string(p.passband);
   }
+  if (p.undo_crossings) {
+    out.crossings = undo_crossings(mesh, topo, before, "smoothed surface");
+    if (out.crossings.crossings > 0)
+      detail += "; " + std::to_string(out.crossings.crossings) +
+                " crossing triangle pairs undone by restoring " +
+                std::to_string(out.crossings.vertices_restored) + " vertices";
+  }
+  log.finish(detail);
+  return out;
+}
 
+void windowed_sinc_smooth(TriMesh& mesh, const SmoothParams& p) {
   vtkSmartPointer<vtkPolyData> poly = to_vtk(mesh);
   auto f = vtkSmartPointer<vtkWindowedSincPolyDataFilter>::New();
   auto obs = vtkSmartPointer<VtkErrorObserver>::New();
@@ -267,8 +283,6 @@ void smooth_surface(TriMesh& mesh, const SmoothParams& p) {
     pts->GetPoint(i, x);
     mesh.points[i] = Vec3(x[0], x[1], x[2]);
   }
-  log.finish(std::to_string(p.iterations) + " iterations, pass band " +
-             std::to_string(p.passband));
 }
 
 }  // namespace arbor

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/topology.h"
+#include "surface/undo_crossings.h"
 
 namespace arbor {
 
@@ -21,22 +22,35 @@ struct SmoothParams {
   int iterations = 20;      ///< sweeps (volume_conserving) or filter iterations (windowed_sinc); ≥ 0
   double relaxation = 0.5;  ///< predictor step factor in (0, 1] (volume_conserving)
   double passband = 0.1;    ///< windowed_sinc pass band in (0, 2]
+  /// Afterwards, move vertices back where smoothing made two parts of the surface cross
+  /// (undo_crossings): vessels that nearly touch stay apart.
+  bool undo_crossings = true;
 };
-
-/// Moves the points of `mesh` (connectivity and labels unchanged) with the chosen method.
-/// volume_conserving: see volume_conserving_smooth; the enclosed volume of a closed
-/// surface is unchanged to round-off. windowed_sinc: vtkWindowedSincPolyDataFilter with
-/// normalized coordinates, border and feature edges not smoothed (it shrinks volume a
-/// little). none: leaves the mesh untouched.
-/// Throws InvalidInput for a parameter out of range or a mesh failing validate_mesh,
-/// TopologyError for a non-manifold mesh. O(iterations · T).
-void smooth_surface(TriMesh& mesh, const SmoothParams& p);
 
 struct SmoothReport {
   int64_t edges = 0;   ///< interior edges visited per sweep
   int64_t moves = 0;   ///< accepted edge moves over all sweeps
   int64_t undone = 0;  ///< edge moves undone (would invert or nearly degenerate a triangle)
 };
+
+struct SmoothSummary {
+  SmoothReport moves;              ///< volume_conserving's sweeps (zeros otherwise)
+  UndoCrossingsReport crossings;   ///< what undo_crossings restored
+};
+
+/// Moves the points of `mesh` (connectivity and labels unchanged) with the chosen method.
+/// volume_conserving: see volume_conserving_smooth; the enclosed volume of a closed
+/// surface is unchanged to round-off (unless crossings were undone, which moves their
+/// vertices back towards the input). windowed_sinc: vtkWindowedSincPolyDataFilter with
+/// normalized coordinates, border and feature edges not smoothed (it shrinks volume a
+/// little). none: leaves the mesh untouched. Then, with p.undo_crossings, undo_crossings
+/// against the input positions, so the result never crosses itself where the input did
+/// not. Throws InvalidInput for a parameter out of range or a mesh failing validate_mesh,
+/// TopologyError for a non-manifold mesh. O(iterations · T + T log T).
+SmoothSummary smooth_surface(TriMesh& mesh, const SmoothParams& p);
+
+/// VTK's windowed-sinc filter as smooth_surface uses it (no crossing check). O(iterations · T).
+void windowed_sinc_smooth(TriMesh& mesh, const SmoothParams& p);
 
 /// Volume-conserving smoothing after Kuprat, Khamayseh, George & Larkey, "Volume
 /// conserving smoothing for piecewise linear curves, surfaces, and triple lines",

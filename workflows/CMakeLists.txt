@@ -7,7 +7,7 @@ add_library(arbor::workflows ALIAS arbor_workflows)
 target_link_libraries(arbor_workflows
   PUBLIC arbor::core arbor::segmentation arbor::surface arbor::outlets arbor::outlets_capping
          arbor::volume nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp OpenMP::OpenMP_CXX)
+  PRIVATE arbor::checks yaml-cpp OpenMP::OpenMP_CXX)
 target_compile_definitions(arbor_workflows PRIVATE ARBOR_VERSION="${PROJECT_VERSION}")
 target_compile_options(arbor_workflows PRIVATE -Wall -Wextra)
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "checks/self_intersection.h"
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/geometry.h"
@@ -60,9 +61,14 @@ nlohmann::json run_surface(const SurfaceConfig& cfg) {
   const double t_extract = clock.seconds();
   clock.restart();
   const MeshReport before = check_mesh(mesh, "marching cubes of " + cfg.input);
-  smooth_surface(mesh, cfg.smooth);
+  const SmoothSummary smoothed = smooth_surface(mesh, cfg.smooth);
   const double t_smooth = clock.seconds();
   const MeshReport after = check_mesh(mesh, "smoothed surface of " + cfg.input);
+  // undo_crossings ends with a surface free of crossings (or throws); otherwise test here.
+  const bool smoothing_checked = cfg.smooth.undo_crossings && cfg.smooth.method != SmoothingMethod::none &&
+                                 cfg.smooth.iterations > 0;
+  const bool crossing_free = smoothing_checked || !find_self_intersection(mesh).found;
+  if (!crossing_free) log_warning("surface " + cfg.input + ": the surface crosses itself (the volume stage will refuse it)");
   if (!after.closed || after.components != 1 || !after.outward)
     throw StageError("surface " + cfg.input + ": extracted surface is not one closed outward component");
   write_surface(mesh, cfg.output);
@@ -75,6 +81,10 @@ nlohmann::json run_surface(const SurfaceConfig& cfg) {
           {"area_mm2", after.area},
           {"seconds_extract", t_extract},
           {"seconds_smooth", t_smooth},
+          // Smoothing never leaves two parts of the surface crossing (undo_crossings).
+          {"crossings_after_smoothing", smoothed.crossings.crossings},
+          {"vertices_restored", smoothed.crossings.vertices_restored},
+          {"crossing_free", crossing_free},
           {"output", cfg.output},
           {"seconds", seconds}};
 }

@@ -225,3 +225,29 @@ TEST(Workflow, RealAortaLevelSetGivesInletAndTwoOutlets) {
   for (const char* name : {"\"wall\"", "\"inlet\"", "\"outlet_3\"", "\"outlet_4\"", "\"fluid\""})
     EXPECT_NE(msh.find(name), std::string::npos) << name;
 }
+
+// The real CT itself, thresholded to the whole visible arterial tree (renal and iliac
+// branches): the smoothed surface has vessels that nearly touch, where plain smoothing made
+// it cross itself and TetGen refused it. Every stage now completes.
+TEST(Workflow, RealAortaCtWholeArterialTreeMeshes) {
+  const fs::path data = fs::path(ARBOR_DATA_DIR) / "vmtk-aorta" / "aorta.mha";
+  if (!fs::exists(data)) GTEST_SKIP() << "no real data at " << data << " (../shared/data is absent)";
+  const fs::path d = fresh("aorta-ct");
+  const json rep = run_workflow(load(d / "ct.yaml",
+                                     "input: " + data.string() + "\n"
+                                     "segmentation: {lower: 1100, upper: 4000, seeds: [[-218.85, -174.03, 18.0]]}\n"
+                                     "volume: {edge_length: 1.5, formats: [msh]}\n"));
+  EXPECT_EQ(rep["status"], "done");
+  const json& surf = rep["stages"]["surface"];
+  EXPECT_TRUE(surf["crossing_free"].get<bool>());
+  EXPECT_GT(surf["crossings_after_smoothing"].get<int64_t>(), 0);  // the case this guards
+  EXPECT_GT(surf["vertices_restored"].get<int>(), 0);
+  EXPECT_LT(surf["vertices_restored"].get<int>(), 1000);
+  const double v0 = surf["volume_before_smoothing_mm3"], v1 = surf["volume_mm3"];
+  EXPECT_NEAR(v1, v0, 1e-4 * v0);
+  std::ifstream oin(d / "ct-out" / "outlets.json");
+  const json o = json::parse(oin);
+  EXPECT_GE(o["outlets"].size(), 8u);
+  EXPECT_TRUE(o["summary"]["rejected"].empty()) << o["summary"]["rejected"].dump();
+  EXPECT_GT(rep["stages"]["volume"]["tets"].get<int64_t>(), 10000);
+}
