@@ -41,6 +41,10 @@ MeshReport check_mesh(const TriMesh& mesh, const std::string& what) {
   return r;
 }
 
+Topology require_manifold(const TriMesh& mesh, const std::string& what) {
+  return checked_topology(mesh, what);
+}
+
 Topology require_closed_manifold(const TriMesh& mesh, const std::string& what) {
   Topology topo = checked_topology(mesh, what);
   for (size_t h = 0; h < topo.opposite.size(); ++h) {

@@ -22,6 +22,10 @@ struct MeshReport {
 /// input) and measures the rest. `what` names the surface in messages. O(V + T).
 MeshReport check_mesh(const TriMesh& mesh, const std::string& what);
 
+/// Validates the arrays and builds the topology; TopologyError (prefixed with `what`) for
+/// non-manifold input. Open surfaces pass. O(V + T).
+Topology require_manifold(const TriMesh& mesh, const std::string& what);
+
 /// check_mesh, then throws InvalidInput naming `what` and a border vertex (index and
 /// position) when the surface is open; returns the topology for reuse.
 Topology require_closed_manifold(const TriMesh& mesh, const std::string& what);

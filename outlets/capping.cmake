@@ -5,7 +5,9 @@ add_library(arbor_outlets_capping
   ${CMAKE_CURRENT_LIST_DIR}/truncate.cpp
   ${CMAKE_CURRENT_LIST_DIR}/cap.cpp
   ${CMAKE_CURRENT_LIST_DIR}/label_outlets.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/outlet_stage.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/plan_cuts.cpp
   ${CMAKE_CURRENT_LIST_DIR}/truncate_and_cap.cpp)
 add_library(arbor::outlets_capping ALIAS arbor_outlets_capping)
-target_link_libraries(arbor_outlets_capping PUBLIC arbor::core PRIVATE arbor::checks CGAL::CGAL OpenMP::OpenMP_CXX)
+target_link_libraries(arbor_outlets_capping PUBLIC arbor::core arbor::outlets PRIVATE arbor::checks CGAL::CGAL OpenMP::OpenMP_CXX)
 target_compile_options(arbor_outlets_capping PRIVATE -Wall -Wextra)

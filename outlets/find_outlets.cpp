@@ -418,7 +418,7 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const Ou
   for (const auto& [why, count] : reasons) log_detail("  rejected seeds: " + std::to_string(count) + " " + why);
   log_detail("  rejected growth: " + std::to_string(grow_iters) + " iterations, last patches " +
              std::to_string(grow_tris) + " triangles");
-  if (result.tips.empty())
+  if (result.tips.empty() && params.fail_without_tips)
     throw StageError("find_outlets: no tips found (" + std::to_string(seeds.size()) +
                      " seeds, none grew into a tip; a surface without tips such as a sphere or torus?)");
   return result;

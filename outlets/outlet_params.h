@@ -48,6 +48,9 @@ struct OutletParams {
   bool canonical_order = true;
   /// OpenMP threads for the parallel loops (0 = all available).
   int threads = 0;
+  /// Throw StageError when no tip is found (false: return an empty result, e.g. when the
+  /// surface's open ends or caps are outlets already).
+  bool fail_without_tips = true;
 };
 
 }  // namespace arbor

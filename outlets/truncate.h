@@ -17,6 +17,7 @@ struct CutPlane {
   Vec3 normal;    ///< unit normal pointing out of the kept domain (towards the tip end)
   double radius;  ///< tube radius estimate at the cut; picks the loop around `point`
   bool improve_band = true;  ///< improve the wall band next to this rim (TruncateParams::band_*)
+  bool may_move_out = true;  ///< a retry may move the plane towards the tip end (false: only deeper)
 };
 
 /// Result of truncate_surface.

@@ -55,7 +55,8 @@ struct Variants {
     out.normal.normalize();
     *shift = 0.0;
     if (v >= 1 && v <= static_cast<int>(p.retry_shifts.size())) {
-      *shift = p.retry_shifts[v - 1] * c.radius;
+      const double k = c.may_move_out ? p.retry_shifts[v - 1] : -std::abs(p.retry_shifts[v - 1]);
+      *shift = k * c.radius;
       out.point += *shift * out.normal;
     } else if (v > static_cast<int>(p.retry_shifts.size())) {
       out.improve_band = false;

@@ -25,7 +25,8 @@ struct CappingParams {
   /// then left out.
   double min_wall_angle_deg = 10.0;
   /// Plane moves tried in turn for a failed cut, in radii along its normal (> 0 towards
-  /// the tip end, < 0 deeper into the vessel); each with the band improvement.
+  /// the tip end, < 0 deeper into the vessel; only deeper for a cut that may not move
+  /// out, CutPlane::may_move_out); each with the band improvement.
   std::vector<double> retry_shifts = {0.25, -0.25, 0.5, -0.5};
   /// After the shifts, the original plane once more without the band improvement.
   bool retry_without_band = true;

@@ -14,8 +14,7 @@
 #include "core/orientation.h"
 #include "core/select.h"
 #include "segmentation/image_io.h"
-#include "outlets/truncate_and_cap.h"
-#include "outlets/find_outlets.h"
+#include "outlets/outlet_stage.h"
 #include "surface/mesh_io.h"
 #include "volume/quality.h"
 #include "volume/write_gmsh.h"
@@ -148,14 +147,15 @@ nlohmann::json run_outlets(const OutletsConfig& cfg) {
   if (cfg.tips_only && !fs::exists(cfg.input)) throw IoError(cfg.input + ": no such file or folder");
   StageLog log(std::string(cfg.tips_only ? "outlets (tips only) " : "outlets ") + cfg.input);
   Stopwatch total;
-  TriMesh mesh = read_surface(cfg.input);
-  Topology topo = require_closed_manifold(mesh, cfg.input);
-  // Surfaces from other tools may be inward-oriented (normals into the vessel): the
-  // outlet step and the caps need outward triangles, so flip such components once here.
-  if (const int32_t flipped = orient_outward(mesh, topo))
-    log_warning(cfg.input + ": " + std::to_string(flipped) + " inward-oriented component(s) reversed to face outward");
-  const OutletResult found = find_outlets(mesh, topo, cfg.params);
-  for (const auto& w : found.warnings) log_warning(cfg.input + ": " + w);
+  OutletStageParams sp;
+  sp.find = cfg.params;
+  sp.tips_only = cfg.tips_only;
+  sp.inlet = cfg.inlet;
+  const OutletStageResult res = find_and_cap_outlets(read_surface(cfg.input), sp, cfg.input);
+  const TriMesh& mesh = res.searched;
+  const OutletResult& found = res.found;
+  const CutPlan& plan = res.plan;
+  const std::vector<OpenEnd>& open_ends = res.open_ends;
 
   nlohmann::json report = {{"format", "arbormesh.outlets/1"},
                            {"input", {{"path", cfg.input}, {"vertices", mesh.num_vertices()},
@@ -170,41 +170,34 @@ nlohmann::json run_outlets(const OutletsConfig& cfg) {
   for (const Tip& t : found.tips) min_plane_angle = std::min(min_plane_angle, t.min_angle_deg);
   nlohmann::json outlets = nlohmann::json::array();
   if (cfg.tips_only) {
-    // Tips are ordered by radius (largest first); the inlet is the largest or the nearest.
+    // The open ends, then the tips ordered by radius (largest first), without those at a
+    // cap or an open end; the inlet is the largest or the nearest.
     size_t inlet = 0;
-    if (cfg.inlet)
-      for (size_t i = 1; i < found.tips.size(); ++i)
-        if ((found.tips[i].center - *cfg.inlet).norm() < (found.tips[inlet].center - *cfg.inlet).norm()) inlet = i;
-    for (size_t i = 0; i < found.tips.size(); ++i) {
-      const Tip& t = found.tips[i];
+    for (size_t i = 1; i < plan.cuts.size(); ++i) {
+      const bool nearer = cfg.inlet && (plan.cuts[i].point - *cfg.inlet).norm() < (plan.cuts[inlet].point - *cfg.inlet).norm();
+      const bool larger = !cfg.inlet && plan.cuts[i].radius > plan.cuts[inlet].radius;
+      if (nearer || larger) inlet = i;
+    }
+    for (size_t i = 0; i < plan.cuts.size(); ++i) {
+      const CutPlane& c = plan.cuts[i];
+      const int32_t t = plan.tip_of_cut[i];
       outlets.push_back({{"id", static_cast<int>(i) + 2},
                          {"role", i == inlet ? "inlet" : "outlet"},
-                         {"center", vec_json(t.center)},
-                         {"normal", vec_json(t.normal)},
-                         {"radius", t.radius},
-                         {"min_plane_surface_angle_deg", t.min_angle_deg}});
+                         {"kind", t >= 0 ? "tip" : "open_end"},
+                         {"center", vec_json(c.point)},
+                         {"normal", vec_json(c.normal.normalized())},
+                         {"radius", c.radius}});
+      if (t >= 0) outlets.back()["min_plane_surface_angle_deg"] = found.tips[t].min_angle_deg;
     }
-    report["summary"] = {{"n_outlets", found.tips.size()}, {"min_plane_surface_angle_deg", min_plane_angle}};
+    report["summary"] = {{"n_outlets", plan.cuts.size()},
+                         {"n_open_ends", open_ends.size()},
+                         {"min_plane_surface_angle_deg", min_plane_angle}};
   } else {
-    // A surface capped before (by an earlier run) has its caps labelled ≥ 2: a tip whose
-    // region reaches such a cap is that outlet already and is not cut again.
-    std::vector<CutPlane> cuts;
-    int32_t kept_caps = 0;
-    for (const Tip& t : found.tips) {
-      bool at_cap = false;
-      if (mesh.has_labels())
-        for (int32_t tri : t.triangles) at_cap = at_cap || mesh.face_labels[tri] >= 2;
-      if (at_cap) ++kept_caps;
-      else cuts.push_back({t.center, t.normal, t.radius});
-    }
-    if (kept_caps > 0)
-      log_info(cfg.input + ": " + std::to_string(kept_caps) + " tips are caps of the input, kept as they are");
-    const CappedSurface capped = truncate_and_cap(mesh, topo, cuts, cfg.inlet);
-    const size_t n_old_caps = existing_cap_labels(mesh).size();
+    const CappedSurface& capped = res.capped;
+    const size_t n_old_caps = static_cast<size_t>(res.caps_of_input);
     const size_t n_cut = capped.outlets.size() - n_old_caps;
     nlohmann::json rejected = nlohmann::json::array();
     for (const RejectedCut& r : capped.rejected) {
-      log_warning(cfg.input + ": " + r.message());
       rejected.push_back({{"center", vec_json(r.center)}, {"radius", r.radius}, {"reason", r.reason},
                           {"tries", r.tries}});
     }
@@ -222,6 +215,7 @@ nlohmann::json run_outlets(const OutletsConfig& cfg) {
     report["summary"] = {{"n_outlets", capped.outlets.size()},
                          {"n_tips_found", found.tips.size()},
                          {"n_caps_of_input", n_old_caps},
+                         {"n_open_ends", open_ends.size()},
                          {"n_cut", n_cut},
                          {"n_retried", capped.retried},
                          {"rejected", rejected},
@@ -246,7 +240,7 @@ nlohmann::json run_outlets(const OutletsConfig& cfg) {
   report["outlets"] = outlets;
   timings["total"] = total.seconds();
   report["timings_s"] = timings;
-  report["warnings"] = found.warnings;
+  report["warnings"] = res.warnings;
   if (!cfg.report.empty()) write_text_file(cfg.report, report.dump(2) + "\n");
   log.finish(std::to_string(outlets.size()) + " outlets");
   return report;

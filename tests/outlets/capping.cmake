@@ -4,6 +4,7 @@ arbor_add_test_runner(outlets_capping_tests
           ${CMAKE_CURRENT_LIST_DIR}/cap_test.cpp
           ${CMAKE_CURRENT_LIST_DIR}/label_outlets_test.cpp
           ${CMAKE_CURRENT_LIST_DIR}/capping_tree_test.cpp
+          ${CMAKE_CURRENT_LIST_DIR}/open_ends_test.cpp
   LIBS arbor::outlets_capping arbor::checks arbor::core)
 # Phantom trees (Y, trifurcation) through marching cubes, when those modules are built.
 if(TARGET arbor::workflows AND TARGET arbor::surface

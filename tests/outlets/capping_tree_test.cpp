@@ -18,6 +18,7 @@
 #include "core/topology.h"
 #include "outlets/truncate_and_cap.h"
 #include "outlets/find_outlets.h"
+#include "outlets/plan_cuts.h"
 #include "checks/self_intersection.h"
 #include "surface/extract.h"
 #include "surface/smooth.h"
@@ -40,13 +41,49 @@ PhantomParams tree_params() {
   return p;
 }
 
-void check_tree(bool smooth, const char* name) {
-  const PhantomParams pp = tree_params();
+// More than a thousand tips of 2 voxels radius (the benchmark trees' make: segments 5
+// radii long, asymmetric split).
+PhantomParams thousand_tip_params() {
+  PhantomParams p;
+  p.seed = 2;
+  p.generations = 12;
+  p.root_radius = 5.15;
+  p.min_radius = 0.4;
+  p.asymmetry = 0.3;
+  p.length_factor = 5.0;
+  p.spacing = 0.2;
+  return p;
+}
+
+// Runs find_outlets on the capped surface again: every tip it finds is a cap already, so
+// nothing is cut, and the outlets are the same (ids, centres, areas).
+void check_rerun(const CappedSurface& s, const char* name) {
+  const Topology t = build_topology(s.mesh);
+  const OutletResult again = find_outlets(s.mesh, t);
+  const CutPlan plan = plan_cuts(s.mesh, again.tips);
+  EXPECT_TRUE(plan.cuts.empty()) << name << ": the rerun would cut " << plan.cuts.size() << " tips again";
+  const CappedSurface r = truncate_and_cap(s.mesh, t, plan.cuts);
+  ASSERT_EQ(r.outlets.size(), s.outlets.size()) << name;
+  const double q = 1e-9 * bounding_box(s.mesh).diagonal();
+  for (size_t i = 0; i < r.outlets.size(); ++i) {
+    EXPECT_EQ(r.outlets[i].id, s.outlets[i].id) << name;
+    EXPECT_LE((r.outlets[i].center - s.outlets[i].center).norm(), q) << name << " outlet " << i;
+    EXPECT_NEAR(r.outlets[i].area, s.outlets[i].area, 1e-9 * s.outlets[i].area) << name;
+  }
+  EXPECT_EQ(r.mesh.triangles, s.mesh.triangles) << name;
+  std::printf("[capping tree %s] rerun: %zu tips found, %d of them at caps, %zu cut; %zu outlets\n", name,
+              again.tips.size(), plan.tips_at_caps, plan.cuts.size(), r.outlets.size());
+}
+
+// `min_cut_share` of the true tips must be cut (a cut plane point on the terminal tube's
+// axis between its junction and its end); with `none_rejected` no cut may be left out.
+void check_tree(const PhantomParams& pp, bool smooth, const char* name, size_t min_tips,
+                double tip_radius_voxels, double min_cut_share, bool none_rejected) {
   const PhantomTree tree = make_phantom_tree(pp);
-  ASSERT_GE(tree.tips.size(), 100u);
+  ASSERT_GE(tree.tips.size(), min_tips);
   double rmin = 1e300;
   for (const PhantomTip& t : tree.tips) rmin = std::min(rmin, t.radius);
-  EXPECT_NEAR(rmin / pp.spacing, 2.5, 0.1);
+  EXPECT_NEAR(rmin / pp.spacing, tip_radius_voxels, 0.1);
   const ImageGeometry g = phantom_geometry(tree, pp.spacing);
   TriMesh surf = extract_surface(rasterize_mask(tree, g));
   if (smooth) smooth_surface(surf, SmoothParams{});
@@ -61,11 +98,13 @@ void check_tree(bool smooth, const char* name) {
   const CappedSurface s = truncate_and_cap(surf, topo, cuts);
   const double t_cap = clock.seconds();
 
-  // Every tip found is cut, and they are (nearly) all the tree's tips: a cut plane point
-  // on the terminal tube's axis, between where it leaves its junction and its end.
-  EXPECT_TRUE(s.rejected.empty()) << name << ": " << s.rejected.front().message();
-  EXPECT_EQ(s.outlets.size(), cuts.size()) << name;
+  // Every tip found is cut (or, for the largest trees, all but a few left out with their
+  // reason), and they are (nearly) all the tree's tips.
+  if (none_rejected) EXPECT_TRUE(s.rejected.empty()) << name << ": " << s.rejected.front().message();
+  for (const RejectedCut& r : s.rejected) std::printf("[capping tree %s] %s\n", name, r.message().c_str());
+  EXPECT_EQ(s.outlets.size() + s.rejected.size(), cuts.size()) << name;
   std::vector<char> used(cuts.size(), 0);
+  for (const RejectedCut& r : s.rejected) used[r.cut] = 1;  // only cuts made count
   size_t matched = 0;
   for (const PhantomTip& tip : tree.tips) {
     const Vec3 ax = tip.end - tip.base;
@@ -79,7 +118,7 @@ void check_tree(bool smooth, const char* name) {
       break;
     }
   }
-  EXPECT_GE(matched, static_cast<size_t>(std::ceil(0.95 * tree.tips.size())))
+  EXPECT_GE(matched, static_cast<size_t>(std::ceil(min_cut_share * tree.tips.size())))
       << name << ": " << matched << " of " << tree.tips.size() << " true tips cut";
 
   // Closed, manifold, outward, no self-intersection anywhere.
@@ -118,17 +157,13 @@ void check_tree(bool smooth, const char* name) {
     const Topology ct = build_topology(cap);
     EXPECT_EQ(euler_characteristic(cap, ct), 1) << name << " cap " << o.id;
     EXPECT_EQ(boundary_loops(cap, ct).size(), 1u) << name << " cap " << o.id;
-    size_t best = 0;
-    for (size_t k = 1; k < cuts.size(); ++k)
-      if (std::abs(cuts[k].normal.dot(o.center - cuts[k].point)) +
-              (o.center - cuts[k].point).norm() <
-          std::abs(cuts[best].normal.dot(o.center - cuts[best].point)) +
-              (o.center - cuts[best].point).norm())
-        best = k;
-    const Vec3 nrm = cuts[best].normal.normalized();
+    // In the plane of its cut (moved along its normal if it was made on a later try).
+    const int32_t k = s.outlet_cut[o.id - 2];
+    ASSERT_GE(k, 0) << name;
+    const Vec3 nrm = cuts[k].normal.normalized();
+    const Vec3 pt = cuts[k].point + s.outlet_shift[o.id - 2] * nrm;
     EXPECT_GT(o.normal.dot(nrm), 1.0 - 1e-9) << name << " cap " << o.id;
-    for (const Vec3& p : cap.points)
-      max_off = std::max(max_off, std::abs(nrm.dot(p - cuts[best].point)));
+    for (const Vec3& p : cap.points) max_off = std::max(max_off, std::abs(nrm.dot(p - pt)));
   }
   EXPECT_LE(max_off, 1e-9 * bbox) << name;
 
@@ -148,10 +183,12 @@ void check_tree(bool smooth, const char* name) {
   std::printf(
       "[capping tree %s] %d triangles, %zu true tips, %zu found, %zu outlets (%zu matched), "
       "min cap angle %.2f deg, min wall angle next to rims %.2f deg, max off-plane %.2e "
-      "bbox; find_outlets %.2f s, truncate_and_cap %.2f s (truncation %.3f, capping %.3f)\n",
+      "bbox; %zu left out, %d made on a later try, %d passes; find_outlets %.2f s, "
+      "truncate_and_cap %.2f s (truncation %.3f, capping %.3f, checks %.3f)\n",
       name, surf.num_triangles(), tree.tips.size(), found.tips.size(), s.outlets.size(), matched,
-      cap_angle, wall_angle, max_off / bbox, t_find, t_cap, s.seconds_truncation,
-      s.seconds_capping);
+      cap_angle, wall_angle, max_off / bbox, s.rejected.size(), s.retried, s.passes, t_find, t_cap,
+      s.seconds_truncation, s.seconds_capping, s.seconds_checks);
+  check_rerun(s, name);
 }
 
 // The band improvement alone, on the Y's marching-cubes isosurface of the exact distance
@@ -240,9 +277,21 @@ TEST(CappingTree, BandImprovementOnTheY) {
       volume[1]);
 }
 
-TEST(CappingTree, SmoothedHundredTips) { check_tree(true, "smoothed"); }
+TEST(CappingTree, SmoothedHundredTips) {
+  check_tree(tree_params(), true, "smoothed", 100, 2.5, 0.95, true);
+}
 
-TEST(CappingTree, RawStaircaseHundredTips) { check_tree(false, "raw"); }
+TEST(CappingTree, RawStaircaseHundredTips) {
+  check_tree(tree_params(), false, "raw", 100, 2.5, 0.95, true);
+}
+
+TEST(CappingTree, SmoothedThousandTips) {
+  check_tree(thousand_tip_params(), true, "smoothed-1000", 1000, 2.0, 0.99, false);
+}
+
+TEST(CappingTree, RawStaircaseThousandTips) {
+  check_tree(thousand_tip_params(), false, "raw-1000", 1000, 2.0, 0.99, false);
+}
 
 }  // namespace
 }  // namespace arbor

@@ -13,6 +13,8 @@
 #include <string>
 
 #include "core/mesh_check.h"
+#include "core/select.h"
+#include "core/shapes.h"
 #include "segmentation/image_io.h"
 #include "surface/mesh_io.h"
 
@@ -203,4 +205,49 @@ TEST(Cli, OutletsOnItsOwnOutputFindsTheSameOutlets) {
     EXPECT_NEAR(o["area"].get<double>(), p["area"].get<double>(), 1e-9 * o["area"].get<double>());
   }
   EXPECT_EQ(read_surface(cap1).num_triangles(), read_surface(cap2).num_triangles());
+}
+
+// Open-ended input (the shared VMTK aorta with its three ends clipped open): `outlets`
+// caps each hole, and `run` from that surface meshes it.
+TEST(Cli, OpenEndedSurfaceBecomesOutletsAndAMesh) {
+  const fs::path data = fs::path(ARBOR_DATA_DIR) / "vmtk-aorta" / "aorta-surface-open-ends.stl";
+  if (!fs::exists(data)) GTEST_SKIP() << "no real data at " << data << " (../shared/data is absent)";
+  const fs::path d = scratch("open-ends");
+  const CliRun r = run("--quiet outlets " + data.string() + " -o " + (d / "c.vtp").string() + " --report " +
+                       (d / "o.json").string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::ifstream in(d / "o.json");
+  const auto o = nlohmann::json::parse(in);
+  EXPECT_EQ(o["outlets"].size(), 3u);
+  EXPECT_EQ(o["summary"]["n_open_ends"], 3);
+  EXPECT_TRUE(check_mesh(read_surface((d / "c.vtp").string()), "capped").closed);
+  std::ofstream(d / "w.yaml") << "surface: {input: " << data.string() << "}\n"
+                              << "output_dir: " << (d / "out").string() << "\n"
+                              << "volume: {edge_length: 1.5, formats: [msh]}\n";
+  const CliRun w = run("--quiet run " + (d / "w.yaml").string());
+  ASSERT_EQ(w.status, 0) << w.err;
+  std::ifstream min(d / "out" / "mesh.msh");
+  const std::string msh((std::istreambuf_iterator<char>(min)), std::istreambuf_iterator<char>());
+  for (const char* name : {"\"wall\"", "\"inlet\"", "\"outlet_3\"", "\"outlet_4\"", "\"fluid\""})
+    EXPECT_NE(msh.find(name), std::string::npos) << name;
+}
+
+// A hole in the side of a wall cannot be an outlet: exit 2, one line naming its position,
+// no output written.
+TEST(Cli, HoleInTheSideOfAWallIsExit2NamingIt) {
+  const fs::path d = scratch("wall-hole");
+  TriMesh caps = make_capsule(1.0, 10.0, 32);
+  std::vector<char> keep(caps.triangles.size(), 1);
+  for (int32_t t = 0; t < caps.num_triangles(); ++t) {
+    const Tri& f = caps.triangles[t];
+    const Vec3 c = (caps.points[f[0]] + caps.points[f[1]] + caps.points[f[2]]) / 3.0;
+    keep[t] = (c - Vec3(1.0, 0, 5.0)).norm() > 0.4;
+  }
+  write_surface(select_triangles(caps, keep), (d / "holed.stl").string());
+  const CliRun r = run("outlets " + (d / "holed.stl").string() + " -o " + (d / "c.vtp").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(count_error_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("holed.stl: hole at (0.96"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("a hole in the side of a wall"), std::string::npos) << r.err;
+  EXPECT_EQ(files_in(d), std::vector<std::string>{"holed.stl"});
 }

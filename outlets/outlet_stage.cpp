@@ -1,0 +1,65 @@
+#include "outlets/outlet_stage.h"
+
+#include <sstream>
+
+#include "core/errors.h"
+#include "core/log.h"
+#include "core/mesh_check.h"
+#include "core/orientation.h"
+
+namespace arbor {
+
+OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
+                                       const std::string& what) {
+  OutletStageResult r;
+  Topology topo = require_manifold(mesh, what);
+  // An open surface (ends clipped in another tool): every hole is an outlet, closed by a
+  // fan for the search and cut just inside it afterwards.
+  if (!is_closed(topo)) {
+    ClosedSurface closed = close_open_ends(mesh, topo, what, p.open_ends);
+    r.open_ends = std::move(closed.ends);
+    mesh = std::move(closed.mesh);
+    topo = require_closed_manifold(mesh, what + " with its holes closed");
+    log_info(what + ": " + std::to_string(r.open_ends.size()) + " open ends, each an outlet");
+  }
+  // Surfaces from other tools may be inward-oriented (normals into the vessel): the
+  // outlet step and the caps need outward triangles, so flip such components once here.
+  r.flipped_components = orient_outward(mesh, topo);
+  if (r.flipped_components > 0)
+    r.warnings.push_back(what + ": " + std::to_string(r.flipped_components) +
+                         " inward-oriented component(s) reversed to face outward");
+  r.caps_of_input = static_cast<int32_t>(existing_cap_labels(mesh).size());
+  OutletParams fp = p.find;
+  fp.fail_without_tips = fp.fail_without_tips && r.open_ends.empty() && r.caps_of_input == 0;
+  r.found = find_outlets(mesh, topo, fp);
+  for (const std::string& w : r.found.warnings) r.warnings.push_back(what + ": " + w);
+  r.plan = plan_cuts(mesh, r.found.tips, r.open_ends);
+  if (r.plan.tips_at_caps > 0)
+    log_info(what + ": " + std::to_string(r.plan.tips_at_caps) +
+             " tips are caps of the input, kept as they are");
+  if (!p.tips_only) {
+    r.capped = truncate_and_cap(mesh, topo, r.plan.cuts, p.inlet, p.capping);
+    // An open end that cannot be made a planar rim would leave the surface open.
+    std::string unmade;
+    for (const RejectedCut& c : r.capped.rejected) {
+      const int32_t t = r.plan.tip_of_cut[c.cut];
+      if (t >= 0) {
+        r.warnings.push_back(what + ": " + c.message());
+        continue;
+      }
+      std::ostringstream os;
+      const Vec3& x = r.open_ends[-1 - t].center;
+      os << what << ": the open end at (" << x.x() << ", " << x.y() << ", " << x.z()
+         << ") cannot be made a planar rim: " << c.reason;
+      unmade += (unmade.empty() ? "" : "\n") + os.str();
+    }
+    if (!unmade.empty()) throw InvalidInput(unmade);
+    for (int32_t l : r.capped.mesh.face_labels)
+      if (l == kHoleFanLabel) throw StageError(what + ": a hole's fan survived its cut");
+  }
+  for (const std::string& w : r.warnings) log_warning(w);
+  r.searched = std::move(mesh);
+  return r;
+}
+
+}  // namespace arbor
