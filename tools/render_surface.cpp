@@ -1,26 +1,18 @@
 // Renders a surface (.vtp/.stl/...) to a PNG, coloured by CellEntityIds when present,
 // for looking at what the pipeline produced: tools/render_surface IN.vtp OUT.png [az el].
-// Needs a display: run under `xvfb-run -a`.
-#include <vtkActor.h>
-#include <vtkCamera.h>
-#include <vtkCellData.h>
-#include <vtkLookupTable.h>
+// Draws on $DISPLAY when it works, else on a private Xvfb (surface/headless_render.h).
 #include <vtkNew.h>
-#include <vtkPNGWriter.h>
 #include <vtkPolyData.h>
-#include <vtkPolyDataMapper.h>
-#include <vtkProperty.h>
-#include <vtkRenderWindow.h>
-#include <vtkRenderer.h>
 #include <vtkSTLReader.h>
-#include <vtkWindowToImageFilter.h>
 #include <vtkXMLPolyDataReader.h>
 
 #include <cstdio>
 #include <string>
 
+#include "surface/headless_render.h"
+
 int main(int argc, char** argv) {
-  if (argc < 3) {
+  if (argc != 3 && argc != 5) {
     std::fprintf(stderr, "usage: render_surface IN.vtp|IN.stl OUT.png [azimuth elevation]\n");
     return 2;
   }
@@ -41,56 +33,15 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "render_surface: %s: no cells\n", in.c_str());
     return 2;
   }
-  vtkNew<vtkPolyDataMapper> mapper;
-  mapper->SetInputData(poly);
-  if (auto* ids = poly->GetCellData()->GetArray("CellEntityIds")) {
-    double range[2];
-    ids->GetRange(range);
-    vtkNew<vtkLookupTable> lut;
-    const int n = static_cast<int>(range[1] - range[0]) + 1;
-    lut->SetNumberOfTableValues(n);
-    for (int i = 0; i < n; ++i) {
-      const int id = static_cast<int>(range[0]) + i;
-      if (id == 1) lut->SetTableValue(i, 0.85, 0.85, 0.85);
-      else lut->SetTableValue(i, 0.5 + 0.5 * ((id * 37) % 11) / 10.0, ((id * 53) % 13) / 13.0,
-                              ((id * 29) % 7) / 7.0);
-    }
-    lut->SetTableRange(range);
-    lut->Build();
-    mapper->SetLookupTable(lut);
-    mapper->SetScalarModeToUseCellFieldData();
-    mapper->SelectColorArray("CellEntityIds");
-    mapper->SetScalarRange(range);
-    mapper->ScalarVisibilityOn();
-  } else {
-    mapper->ScalarVisibilityOff();
+  arbor::RenderParams params;
+  if (argc == 5) {
+    params.views[0].azimuth_deg = std::stod(argv[3]);
+    params.views[0].elevation_deg = std::stod(argv[4]);
   }
-  vtkNew<vtkActor> actor;
-  actor->SetMapper(mapper);
-  if (poly->GetNumberOfCells() < 30000) actor->GetProperty()->EdgeVisibilityOn();
-  actor->GetProperty()->SetEdgeColor(0.2, 0.2, 0.3);
-  actor->GetProperty()->SetLineWidth(0.5);
-  vtkNew<vtkRenderer> ren;
-  ren->AddActor(actor);
-  ren->SetBackground(1, 1, 1);
-  vtkNew<vtkRenderWindow> win;
-  win->SetOffScreenRendering(1);
-  win->AddRenderer(ren);
-  win->SetSize(1200, 1000);
-  ren->ResetCamera();
-  if (argc >= 5) {
-    ren->GetActiveCamera()->Azimuth(std::stod(argv[3]));
-    ren->GetActiveCamera()->Elevation(std::stod(argv[4]));
-    ren->ResetCamera();
+  const std::string why = arbor::render_png_headless(*poly, argv[2], params);
+  if (!why.empty()) {
+    std::fprintf(stderr, "render_surface: %s: %s\n", argv[2], why.c_str());
+    return 3;
   }
-  ren->GetActiveCamera()->Zoom(1.5);
-  win->Render();
-  vtkNew<vtkWindowToImageFilter> grab;
-  grab->SetInput(win);
-  grab->Update();
-  vtkNew<vtkPNGWriter> w;
-  w->SetFileName(argv[2]);
-  w->SetInputConnection(grab->GetOutputPort());
-  w->Write();
   return 0;
 }
