@@ -2,14 +2,17 @@
 # the arbormesh executable (a thin CLI over the same config structs).
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
-add_library(arbor_workflows STATIC config.cpp phantom.cpp runner.cpp stages.cpp version.cpp)
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
+add_library(arbor_workflows STATIC config.cpp dihedral_histogram.cpp phantom.cpp report_html.cpp runner.cpp
+            stages.cpp version.cpp)
 add_library(arbor::workflows ALIAS arbor_workflows)
 target_link_libraries(arbor_workflows
   PUBLIC arbor::core arbor::segmentation arbor::surface arbor::outlets arbor::outlets_capping
          arbor::volume nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp OpenMP::OpenMP_CXX)
+  PRIVATE yaml-cpp OpenMP::OpenMP_CXX arbor::render VTK::IOXML)
 target_compile_definitions(arbor_workflows PRIVATE ARBOR_VERSION="${PROJECT_VERSION}")
 target_compile_options(arbor_workflows PRIVATE -Wall -Wextra)
+vtk_module_autoinit(TARGETS arbor_workflows MODULES VTK::IOXML)
 
 add_executable(arbormesh main.cpp)
 target_link_libraries(arbormesh PRIVATE arbor::workflows CLI11::CLI11 arbor::huge_page_new)

@@ -9,6 +9,7 @@
 #include "core/errors.h"
 #include "core/log.h"
 #include "workflows/config.h"
+#include "workflows/report_html.h"
 #include "workflows/stages.h"
 #include "workflows/version.h"
 
@@ -171,6 +172,7 @@ json run_workflow(const json& cfg, const RunOptions& options) {
   if (!oj["enabled"].get<bool>()) {
     report["status"] = "done";
     report["seconds_total"] = total.seconds();
+    write_report_html(report, out_dir);
     save();
     return report;
   }
@@ -226,6 +228,7 @@ json run_workflow(const json& cfg, const RunOptions& options) {
   report["status"] = "done";
   report["seconds_total"] = total.seconds();
   report["peak_rss_bytes"] = peak_rss_bytes();
+  write_report_html(report, out_dir);
   save();
   return report;
 }
