@@ -13,8 +13,11 @@ packages=(
   libgdcm-dev libfftw3-dev uuid-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
-  # offscreen rendering of surfaces for inspection (scripts/render.sh)
+  # offscreen rendering of surfaces for inspection (scripts/render.sh) and report.html
   xvfb xauth
+  # cohorts: workflows/snakemake (Snakemake 7) and the single-node Slurm that
+  # scripts/test-slurm.sh starts in a temporary folder (no system service is used)
+  snakemake slurm-wlm munge
 )
 
 missing=()

@@ -3,3 +3,15 @@ arbor_add_test_runner(config_tests SOURCES config_test.cpp LIBS arbor::workflows
 arbor_add_test_runner(workflow_tests SOURCES workflow_test.cpp LIBS arbor::workflows)
 arbor_add_test_runner(cli_tests SOURCES cli_test.cpp LIBS arbor::workflows)
 add_dependencies(cli_tests arbormesh)
+
+# Cohorts through snakemake (and Slurm), report.html. The snakemake tests run the
+# arbormesh under test from PATH and read the Snakefile from the source tree.
+find_package(VTK 9.1 REQUIRED COMPONENTS IOImage)
+arbor_add_test_runner(cohort_tests SOURCES cohort_test.cpp LIBS arbor::workflows arbor::segmentation)
+target_compile_definitions(cohort_tests PRIVATE ARBOR_SOURCE_DIR="${ARBOR_SOURCE_ROOT}")
+add_dependencies(cohort_tests arbormesh)
+arbor_add_test_runner(slurm_tests SOURCES slurm_test.cpp LIBS)
+target_compile_definitions(slurm_tests PRIVATE ARBOR_SOURCE_DIR="${ARBOR_SOURCE_ROOT}")
+add_dependencies(slurm_tests arbormesh)
+arbor_add_test_runner(report_html_tests SOURCES report_html_test.cpp LIBS arbor::workflows arbor::render VTK::IOImage)
+vtk_module_autoinit(TARGETS report_html_tests MODULES VTK::IOImage)
