@@ -80,9 +80,12 @@ std::vector<RenderView> principal_views(const vtkPolyData& surface) {
   const Eigen::Vector3d e0 = canonical(eig.eigenvectors().col(0));
   const Eigen::Vector3d e1 = canonical(eig.eigenvectors().col(1));
   const Eigen::Vector3d e2 = canonical(eig.eigenvectors().col(2));
-  a.direction = e0;
+  // Tilted by 25 degrees along the long axis, one view from each end: caps at the ends of
+  // tubes that run along that axis show as ellipses instead of edge-on lines.
+  const double t = 25.0 * M_PI / 180.0;
+  a.direction = std::cos(t) * e0 + std::sin(t) * e2;
   a.up = e2;
-  b.direction = e1;
+  b.direction = std::cos(t) * e1 - std::sin(t) * e2;
   b.up = e2;
   return {a, b};
 }
@@ -140,8 +143,8 @@ void render_png_direct(vtkPolyData& surface, const std::string& png_path, const 
     actor->SetMapper(mapper);
     auto* prop = actor->GetProperty();
     if (!ids) prop->SetColor(0.82, 0.82, 0.82);
-    prop->SetAmbient(0.15);
-    prop->SetDiffuse(0.85);
+    prop->SetAmbient(0.3);  // caps facing away from the light keep a recognisable colour
+    prop->SetDiffuse(0.75);
     if (surface.GetNumberOfCells() < params.max_cells_with_edges) {
       prop->EdgeVisibilityOn();
       prop->SetEdgeColor(0.25, 0.25, 0.32);

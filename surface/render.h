@@ -51,7 +51,8 @@ struct RenderParams {
 };
 
 /// Two views in which a tree shows the most: looking along the smallest, then along the
-/// middle principal axis of the points, view-up the largest axis. O(V).
+/// middle principal axis of the points, each tilted by 25° about the largest axis's
+/// normal (first from one end, then from the other), view-up the largest axis. O(V).
 std::vector<RenderView> principal_views(const vtkPolyData& surface);
 
 /// Renders `surface` offscreen and writes the PNG atomically. Needs a working X display

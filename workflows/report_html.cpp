@@ -358,7 +358,7 @@ void write_report_html(json& report, const std::string& output_dir, const Report
     h << "<p><img class=\"surface\" src=\"" << html_escape(picture)
       << "\" alt=\"the labelled surface from two directions\"></p>\n<p class=\"note\">Wall grey, each outlet in its "
          "colour and numbered with its id (the numbers sit just beyond the caps); left: looking along the shortest "
-         "principal axis of the surface, right: along the middle one.</p>\n";
+         "principal axis of the surface, right: along the middle one, both tilted by 25&#176; along the longest.</p>\n";
   else
     h << "<p class=\"note\">No picture (see the warnings).</p>\n";
 
