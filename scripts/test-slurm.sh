@@ -15,6 +15,7 @@ set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 build="$(cd "${1:-$here/build}" && pwd)"
 [[ -x "$build/arbormesh" ]] || { echo "test-slurm: $build/arbormesh: not built" >&2; exit 2; }
+[[ $(id -u) -eq 0 ]] || { echo "test-slurm: run as root (slurmctld and slurmd run as root here)" >&2; exit 2; }
 for tool in munged mungekey slurmctld slurmd sbatch scontrol squeue scancel snakemake python3; do
   command -v "$tool" >/dev/null || { echo "test-slurm: $tool not found (scripts/install-deps.sh installs it)" >&2; exit 2; }
 done
@@ -23,18 +24,42 @@ tmp="$(mktemp -d /tmp/arbormesh-slurm.XXXXXX)"
 chmod 700 "$tmp"
 mkdir -p "$tmp/munge" "$tmp/state" "$tmp/spool" "$tmp/log" "$tmp/run" "$tmp/work/scans"
 pids=()       # every daemon started here, stopped in reverse order
+snakemake_pid=
 names=()
 log() { echo "test-slurm: $*" >&2; }
 log "folder $tmp"
 
+# Processes whose environment holds `want` (our SLURM_CONF: job steps and job processes
+# carry it, since slurmd and sbatch were started after it was exported).
+find_by_env() {
+  local want=$1 p
+  for p in /proc/[0-9]*; do
+    [[ "${p#/proc/}" == "$$" ]] && continue
+    if tr '\0' '\n' <"$p/environ" 2>/dev/null | grep -qxF "$want"; then echo "${p#/proc/}"; fi
+  done
+}
+
 stop_daemons() {
   local rc=$?
   set +e
-  if [[ -n "${SLURM_CONF:-}" && -S "$tmp/munge/munge.socket.2" ]]; then
+  if [[ -n "${snakemake_pid:-}" ]] && kill -0 "$snakemake_pid" 2>/dev/null; then
+    # INT, as Ctrl-C: timeout passes it on, snakemake cancels its Slurm jobs (scancel).
+    kill -INT "$snakemake_pid"
+    for _ in $(seq 1 120); do kill -0 "$snakemake_pid" 2>/dev/null || break; sleep 0.5; done
+    kill -KILL "$snakemake_pid" 2>/dev/null
+    wait "$snakemake_pid" 2>/dev/null
+  fi
+  local conf="${SLURM_CONF:-}"
+  if [[ -n "$conf" && ${#pids[@]} -ge 3 ]] && kill -0 "${pids[1]}" 2>/dev/null; then
     local jobs
     jobs=$(squeue -h -o %i 2>/dev/null)
-    [[ -n "$jobs" ]] && scancel $jobs 2>/dev/null && sleep 2
+    if [[ -n "$jobs" ]]; then
+      log "cancelling jobs $jobs"
+      scancel $jobs 2>/dev/null
+      for _ in $(seq 1 40); do [[ -z "$(squeue -h -o %i 2>/dev/null)" ]] && break; sleep 0.5; done
+    fi
   fi
+  export -n SLURM_CONF  # from here on our own helpers do not carry it
   local i
   for ((i = ${#pids[@]} - 1; i >= 0; i--)); do
     local pid=${pids[$i]}
@@ -47,9 +72,18 @@ stop_daemons() {
     fi
     wait "$pid" 2>/dev/null
   done
-  # Job steps (slurmstepd) detach from slurmd; any left would name our spool folder.
+  if [[ -n "$conf" ]]; then
+    local stray
+    stray=$(find_by_env "SLURM_CONF=$conf")
+    if [[ -n "$stray" ]]; then
+      log "stopping what our Slurm left running: $stray"
+      kill -TERM $stray 2>/dev/null
+      sleep 2
+      kill -KILL $stray 2>/dev/null
+    fi
+  fi
   local left
-  left=$(pgrep -f "$tmp" || true)
+  left=$(pgrep -f "$tmp"; [[ -n "$conf" ]] && find_by_env "SLURM_CONF=$conf")
   if [[ -n "$left" ]]; then
     log "processes still running from $tmp: $left"
     [[ $rc -eq 0 ]] && rc=1
@@ -173,12 +207,17 @@ segmentation: {lower: 200}
 volume: {edge_length: 0.6, formats: [vtu]}
 EOF
 clock=$SECONDS
-set +e
-(cd "$work" && timeout 480 snakemake -s "$here/workflows/snakemake/Snakefile" \
+cd "$work"
+# In the background, so that a signal to this script is handled at once (wait returns).
+timeout 480 snakemake -s "$here/workflows/snakemake/Snakefile" \
   --profile "$here/workflows/snakemake/profiles/slurm" \
-  --config scans=scans results=results template=template.yaml >"$tmp/log/snakemake.log" 2>&1)
+  --config scans=scans results=results template=template.yaml >"$tmp/log/snakemake.log" 2>&1 &
+snakemake_pid=$!
+set +e
+wait "$snakemake_pid"
 status=$?
 set -e
+snakemake_pid=
 log "snakemake through Slurm: exit status $status in $((SECONDS - clock)) s"
 [[ $status -eq 0 ]] || { tail -n 40 "$tmp/log/snakemake.log" >&2; exit 1; }
 
