@@ -80,8 +80,13 @@ class ReportHtml : public ::testing::Test {
     EnvVar no_display("DISPLAY", nullptr);
     RunOptions opt;
     opt.force = true;
-    report_ = new json(run_workflow(load_workflow((dir() / "w.yaml").string()), opt));
+    try {
+      report_ = new json(run_workflow(load_workflow((dir() / "w.yaml").string()), opt));
+    } catch (const std::exception& e) {
+      error_ = e.what();
+    }
   }
+  void SetUp() override { ASSERT_NE(report_, nullptr) << "the shared run failed: " << error_; }
   static void TearDownTestSuite() {
     std::error_code ec;
     fs::remove_all(dir(), ec);
@@ -90,8 +95,10 @@ class ReportHtml : public ::testing::Test {
     report_ = nullptr;
   }
   static json* report_;
+  static std::string error_;
 };
 json* ReportHtml::report_ = nullptr;
+std::string ReportHtml::error_;
 
 }  // namespace
 

@@ -136,9 +136,10 @@ def scan_voxels(path):
 
 
 # Job size from the image size. Measured on the 2-core development machine (README,
-# "Cohorts"): peak memory 80-280 MB and 5-60 s for phantoms of 0.3-1.2 million voxels at
-# the default settings; the estimate keeps a wide margin since the tetrahedra, not the
-# voxels, set the cost, and a real scan's vessel fraction is unknown before segmenting.
+# "Cohorts"): peak memory 80-280 MB and 5-60 s for phantoms of 0.3-1.2 million voxels,
+# 210 MB and 7 s for the vmtk aorta level set (2.1 million voxels). The estimate keeps a
+# wide margin: the tetrahedra, not the voxels, set the cost, and a real scan's vessel
+# fraction is unknown before segmenting.
 MEM_MB_BASE = 1024          # MB for any scan
 MEM_BYTES_PER_VOXEL = 64    # plus this per voxel
 MINUTES_BASE = 10           # minutes for any scan
