@@ -7,6 +7,7 @@ add_library(arbor_outlets
   flat_end.cpp
   grow_tip.cpp
   open_ends.cpp
+  refine_coarse.cpp
   tip_context.cpp)
 add_library(arbor::outlets ALIAS arbor_outlets)
 target_include_directories(arbor_outlets PUBLIC ${ARBOR_SOURCE_ROOT})

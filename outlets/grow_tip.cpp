@@ -237,6 +237,19 @@ GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed, const Ou
   Vec3 prev_center = Vec3::Zero();
   bool have_prev = false, disc_before = false;
   double prev_radius = 0;
+  // The last state that met every criterion but the steady radius: a short stub reaches
+  // its junction before the radius settles, and that state is its tip.
+  GrowResult last_good;
+  bool have_good = false;
+  auto fallback = [&](const char* why) {
+    if (have_good && params.accept_unsteady_before_junction) {
+      last_good.accepted = true;
+      last_good.reason = std::string("accepted before ") + why + " (radius not yet steady)";
+      return std::move(last_good);
+    }
+    res.reason = why;
+    return std::move(res);
+  };
   for (int it = 0; it < params.max_iterations; ++it) {
     Vec3 c;
     if (!average_icc(m, ctx.curv, ctx.icc, verts, have_prev ? &prev_center : nullptr, &c)) {
@@ -246,20 +259,15 @@ GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed, const Ou
     double rmax = 0;
     for (int32_t v : verts) rmax = std::max(rmax, (m.points[v] - c).squaredNorm());
     const double R = params.growth_factor * std::sqrt(rmax);
-    if (!(R < max_radius)) {
-      res.reason = "sphere outgrew the component";
-      return res;
-    }
+    if (!(R < max_radius)) return fallback("sphere outgrew the component");
     extract_sphere_patch(ctx, ws, seed, c, R, res.patch, growth);
     res.iterations = it + 1;
     res.center = c;
     res.radius = R;
     const int64_t chi = res.patch.euler + res.patch.noise_holes;
     res.chi = chi;
-    if (res.patch.triangles.empty() || chi != 1) {
-      res.reason = chi < 0 ? "junction (chi < 0)" : (chi == 0 ? "tube segment (chi = 0)" : "not a disc");
-      return res;
-    }
+    if (res.patch.triangles.empty() || chi != 1)
+      return fallback(chi < 0 ? "junction (chi < 0)" : (chi == 0 ? "tube segment (chi = 0)" : "not a disc"));
     Vec3 n;
     double planarity = 1;
     const bool has_rim = rim_plane(res.patch.rim, &n, &planarity);
@@ -271,14 +279,17 @@ GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed, const Ou
       res.accepted = true;
       return res;
     }
+    if (planar && orthogonal && disc_before && params.accept_unsteady_before_junction) {
+      last_good = res;
+      have_good = true;
+    }
     disc_before = true;
     prev_center = c;
     prev_radius = R;
     have_prev = true;
     verts = res.patch.vertices;
   }
-  res.reason = "no steady state";
-  return res;
+  return fallback("no steady state");
 }
 
 }  // namespace arbor

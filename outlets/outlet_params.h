@@ -26,10 +26,19 @@ struct OutletParams {
   /// rejected growths by a quarter, with the same tips found; 0.25 cuts more but picks worse
   /// first seeds on raw staircase surfaces.
   double seed_curvature_ratio = 0.15;
+  /// Before the search, split edges where the surface turns more than this between
+  /// neighbouring vertices (degrees; thin tubes of 6–10 triangles around; 0 = never):
+  /// refine_coarse_regions, applied by find_and_cap_outlets.
+  double refine_coarse_deg = 30.0;
   /// Maximum number of sphere-growth iterations per seed.
   int max_iterations = 40;
   /// Relative change of the sphere radius below which it counts as steady.
   double radius_steady_tol = 0.15;
+  /// When the growth stops at a junction (or outgrows the component, or runs out of
+  /// iterations) after a disc whose rim was planar and orthogonal but whose radius was
+  /// still changing, take that disc as the tip: short terminal stubs (1–3 radii) reach
+  /// their junction before the radius settles (the paper's steady-radius criterion).
+  bool accept_unsteady_before_junction = true;
   /// Number of cut-plane refinements (step 6).
   int refinements = 4;
   /// Number of fine-tuning moves of the plane through the AICC beyond it (step 7).

@@ -5,7 +5,9 @@
 #include "core/errors.h"
 #include "core/log.h"
 #include "core/mesh_check.h"
+#include "checks/self_intersection.h"
 #include "core/orientation.h"
+#include "outlets/refine_coarse.h"
 
 namespace arbor {
 
@@ -28,6 +30,32 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
   if (r.flipped_components > 0)
     r.warnings.push_back(what + ": " + std::to_string(r.flipped_components) +
                          " inward-oriented component(s) reversed to face outward");
+  // Thin tubes with few triangles around are refined first: the curvature fit needs more
+  // than half a tube in its 2-ring.
+  if (p.find.refine_coarse_deg > 0) {
+    RefineCoarseParams rp;
+    rp.max_normal_turn_deg = p.find.refine_coarse_deg;
+    TriMesh refined = refine_coarse_regions(mesh, topo, rp, &r.refined);
+    if (r.refined.levels > 0) {
+      // Rounder tubes must not come to cross another part of the surface (vessels that
+      // nearly touch): where they would, refine at the edge midpoints instead.
+      std::vector<char> focus(refined.triangles.size(), 0);
+      for (int32_t t = 0; t < refined.num_triangles(); ++t)
+        for (int32_t v : refined.triangles[t]) focus[t] = focus[t] || v >= mesh.num_vertices();
+      const auto crossing = find_self_intersections_near(refined, focus, what + " refined");
+      if (!crossing.empty()) {
+        rp.curved = false;
+        refined = refine_coarse_regions(mesh, topo, rp, &r.refined);
+        r.warnings.push_back(what + ": rounding the coarse tubes would make the surface cross itself; "
+                             "refined without rounding");
+      }
+      mesh = std::move(refined);
+      topo = build_topology(mesh);
+      log_info(what + ": refined where too coarse for the curvature fit (" +
+               std::to_string(r.refined.split_edges) + " edges split, " +
+               std::to_string(r.refined.added_triangles) + " triangles added)");
+    }
+  }
   r.caps_of_input = static_cast<int32_t>(existing_cap_labels(mesh).size());
   OutletParams fp = p.find;
   fp.fail_without_tips = fp.fail_without_tips && r.open_ends.empty() && r.caps_of_input == 0;

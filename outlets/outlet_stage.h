@@ -10,6 +10,7 @@
 #include "core/tri_mesh.h"
 #include "outlets/find_outlets.h"
 #include "outlets/open_ends.h"
+#include "outlets/refine_coarse.h"
 #include "outlets/plan_cuts.h"
 #include "outlets/truncate_and_cap.h"
 
@@ -27,6 +28,7 @@ struct OutletStageResult {
   TriMesh searched;                 ///< the input oriented outward, its holes closed by fans
   std::vector<OpenEnd> open_ends;   ///< the holes of the input, each an outlet
   int32_t flipped_components = 0;   ///< inward-oriented components reversed
+  RefineCoarseReport refined;       ///< what refine_coarse_regions split
   OutletResult found;               ///< the tips found on `searched`
   CutPlan plan;                     ///< the cuts: open ends, then tips not at caps or open ends
   CappedSurface capped;             ///< the result (empty unless tips_only is false)
@@ -37,7 +39,8 @@ struct OutletStageResult {
 /// Runs the outlet step on `mesh` (`what` names it in messages and warnings):
 /// 1. a manifold check (TopologyError naming a vertex otherwise); when the surface is
 ///    open, close_open_ends (InvalidInput listing the holes that cannot be outlets);
-/// 2. inward-oriented components are reversed (a warning says how many);
+/// 2. inward-oriented components are reversed (a warning says how many), and the surface
+///    is refined where it is too coarse (OutletParams::refine_coarse_deg);
 /// 3. find_outlets (no tips is an error only when the input has neither open ends nor
 ///    caps), plan_cuts, and unless tips_only, truncate_and_cap.
 /// An open end whose cut fails every try leaves the surface open: InvalidInput naming its

@@ -3,7 +3,7 @@
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
-add_library(arbor_workflows STATIC config.cpp dihedral_histogram.cpp phantom.cpp report_html.cpp runner.cpp
+add_library(arbor_workflows STATIC config.cpp dihedral_histogram.cpp phantom.cpp phantom_score.cpp report_html.cpp runner.cpp
             stages.cpp version.cpp)
 add_library(arbor::workflows ALIAS arbor_workflows)
 target_link_libraries(arbor_workflows

@@ -1,0 +1,132 @@
+#include "outlets/refine_coarse.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/errors.h"
+#include "core/geometry.h"
+
+namespace arbor {
+namespace {
+
+// One round; returns the number of split edges (0: `out` untouched).
+int32_t refine_once(const TriMesh& m, const Topology& topo, const RefineCoarseParams& p, TriMesh& out) {
+  const int32_t nv = m.num_vertices(), nt = m.num_triangles();
+  auto wall = [&](int32_t t) { return !m.has_labels() || m.face_labels[t] == 1; };
+  const double cos_turn = std::cos(p.max_normal_turn_deg * M_PI / 180.0);
+  const double cos_crease = std::cos(p.crease_deg * M_PI / 180.0);
+  // Vertex normals from the wall alone (caps and the fans of open ends are not wall).
+  std::vector<Vec3> fn(nt), vn(nv, Vec3::Zero());
+  for (int32_t t = 0; t < nt; ++t) {
+    fn[t] = triangle_normal2(m, t);
+    if (wall(t))
+      for (int32_t v : m.triangles[t]) vn[v] += fn[t];
+  }
+  for (Vec3& n : vn) n = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::Zero();
+  for (Vec3& n : fn) n = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::Zero();
+  // Vertices on a crease or next to a triangle that is not wall: their normals mix two
+  // faces of a feature, so nothing next to them is split.
+  std::vector<char> feature(nv, 0);
+  for (int32_t h = 0; h < 3 * nt; ++h) {
+    const int32_t o = topo.opposite[h];
+    const int32_t ta = he_face(h), tb = he_face(o);
+    if (!wall(ta) || !wall(tb) || fn[ta].dot(fn[tb]) < cos_crease)
+      feature[he_origin(m, h)] = feature[he_target(m, h)] = 1;
+  }
+  // Normals averaged over each 1-ring: a staircase's corners average out, a coarse tube's
+  // facets do not.
+  std::vector<Vec3> sn(nv, Vec3::Zero());
+  for (int32_t v = 0; v < nv; ++v) {
+    Vec3 s = vn[v];
+    for_each_outgoing(m, topo, v, [&](int32_t h) { s += vn[he_target(m, h)]; });
+    sn[v] = s.norm() > 0 ? Vec3(s.normalized()) : vn[v];
+  }
+  std::vector<int32_t> mid(3 * static_cast<size_t>(nt), -1);
+  out.points = m.points;
+  int32_t split = 0;
+  for (int32_t h = 0; h < 3 * nt; ++h) {
+    const int32_t o = topo.opposite[h];
+    if (o < h) continue;  // each edge once (closed: o >= 0)
+    const int32_t a = he_origin(m, h), b = he_target(m, h);
+    if (feature[a] || feature[b]) continue;
+    if (sn[a].dot(sn[b]) >= cos_turn) continue;
+    const Vec3 &pa = m.points[a], &pb = m.points[b];
+    const Vec3 e = pb - pa;
+    Vec3 x = 0.5 * (pa + pb);
+    if (p.curved) x -= (e.dot(vn[a]) * vn[a] - e.dot(vn[b]) * vn[b]) / 8.0;
+    mid[h] = mid[o] = static_cast<int32_t>(out.points.size());
+    out.points.push_back(x);
+    ++split;
+  }
+  if (split == 0) return 0;
+  out.triangles.clear();
+  out.face_labels.clear();
+  auto emit = [&](int32_t t, int32_t x, int32_t y, int32_t z) {
+    out.triangles.push_back({x, y, z});
+    if (m.has_labels()) out.face_labels.push_back(m.face_labels[t]);
+  };
+  for (int32_t t = 0; t < nt; ++t) {
+    const Tri& f = m.triangles[t];
+    const int32_t e[3] = {mid[3 * t], mid[3 * t + 1], mid[3 * t + 2]};  // on edge f[i] → f[i+1]
+    const int n_split = (e[0] >= 0) + (e[1] >= 0) + (e[2] >= 0);
+    if (n_split == 0) {
+      emit(t, f[0], f[1], f[2]);
+    } else if (n_split == 3) {
+      emit(t, f[0], e[0], e[2]);
+      emit(t, e[0], f[1], e[1]);
+      emit(t, e[2], e[1], f[2]);
+      emit(t, e[0], e[1], e[2]);
+    } else if (n_split == 1) {
+      const int i = e[0] >= 0 ? 0 : (e[1] >= 0 ? 1 : 2);
+      const int32_t a = f[i], b = f[(i + 1) % 3], c = f[(i + 2) % 3];
+      emit(t, a, e[i], c);
+      emit(t, e[i], b, c);
+    } else {
+      // Two split edges: the corner between them, then the quad left along its shorter
+      // diagonal.
+      const int i = e[0] < 0 ? 1 : (e[1] < 0 ? 2 : 0);  // edges i and i+1 are split
+      const int32_t a = f[i], b = f[(i + 1) % 3], c = f[(i + 2) % 3];
+      const int32_t mab = e[i], mbc = e[(i + 1) % 3];
+      emit(t, mab, b, mbc);
+      const double d1 = (out.points[a] - out.points[mbc]).squaredNorm();
+      const double d2 = (out.points[mab] - out.points[c]).squaredNorm();
+      if (d1 <= d2) {
+        emit(t, a, mab, mbc);
+        emit(t, a, mbc, c);
+      } else {
+        emit(t, a, mab, c);
+        emit(t, mab, mbc, c);
+      }
+    }
+  }
+  return split;
+}
+
+}  // namespace
+
+TriMesh refine_coarse_regions(const TriMesh& mesh, const Topology& topo, const RefineCoarseParams& p,
+                              RefineCoarseReport* report) {
+  if (!(p.max_normal_turn_deg >= 0 && p.max_normal_turn_deg < 180) || !(p.crease_deg > 0 && p.crease_deg <= 180) ||
+      p.max_levels < 0)
+    throw InvalidInput("refine_coarse_regions: max_normal_turn_deg in [0, 180), crease_deg in (0, 180], "
+                       "max_levels >= 0");
+  RefineCoarseReport rep;
+  TriMesh cur = mesh;
+  if (p.max_normal_turn_deg > 0) {
+    Topology t = topo;
+    for (int level = 0; level < p.max_levels; ++level) {
+      TriMesh next;
+      const int32_t split = refine_once(cur, t, p, next);
+      if (split == 0) break;
+      rep.levels = level + 1;
+      rep.split_edges += split;
+      rep.added_triangles += next.num_triangles() - cur.num_triangles();
+      cur = std::move(next);
+      if (level + 1 < p.max_levels) t = build_topology(cur);
+    }
+  }
+  if (report) *report = rep;
+  return cur;
+}
+
+}  // namespace arbor

@@ -1,0 +1,38 @@
+// Scoring outlets found on a phantom against its truth: sensitivity and precision.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/geometry.h"
+#include "workflows/phantom.h"
+
+namespace arbor {
+
+/// A found outlet, as a cut plane (the point on the axis and the outward normal).
+struct FoundPlane {
+  Vec3 point = Vec3::Zero();
+  Vec3 normal = Vec3::UnitZ();
+};
+
+struct PhantomScore {
+  int32_t truth = 0, found = 0, matched = 0;
+  std::vector<int32_t> truth_of_found;  ///< per found plane: the truth tip it matched, or −1
+  std::vector<int32_t> found_of_truth;  ///< per truth tip: the found plane that matched it, or −1
+  double sensitivity() const { return truth > 0 ? static_cast<double>(matched) / truth : 1.0; }
+  double precision() const { return found > 0 ? static_cast<double>(matched) / found : 1.0; }
+};
+
+/// Matches found planes to true tips one to one. A plane matches a tip when its point lies
+/// on the tip's terminal tube, between `base` (where it leaves its junction) and `end`
+/// (parameter along base → end in [−0.1, 1.05]), within the tip's radius × radius_factor of
+/// that axis (measured in the plane's own scale: `scale` multiplies every truth length,
+/// for surfaces in other units), and its normal is within max_angle_deg of the tip's
+/// axis. Pairs are taken in order of increasing distance from the end, so each tip takes
+/// the nearest plane. O(found · truth).
+PhantomScore score_against_truth(const std::vector<PhantomTip>& truth,
+                                 const std::vector<FoundPlane>& found, double scale = 1.0,
+                                 double radius_factor = 1.0, double max_angle_deg = 35.0);
+
+}  // namespace arbor
