@@ -31,7 +31,10 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
     r.warnings.push_back(what + ": " + std::to_string(r.flipped_components) +
                          " inward-oriented component(s) reversed to face outward");
   // Thin tubes with few triangles around are refined first: the curvature fit needs more
-  // than half a tube in its 2-ring.
+  // than half a tube in its 2-ring. When nothing is then cut (a rerun on our own output),
+  // the surface is handed on as it came.
+  TriMesh unrefined;
+  Topology unrefined_topo;
   if (p.find.refine_coarse_deg > 0) {
     RefineCoarseParams rp;
     rp.max_normal_turn_deg = p.find.refine_coarse_deg;
@@ -49,6 +52,8 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
         r.warnings.push_back(what + ": rounding the coarse tubes would make the surface cross itself; "
                              "refined without rounding");
       }
+      unrefined = std::move(mesh);
+      unrefined_topo = std::move(topo);
       mesh = std::move(refined);
       topo = build_topology(mesh);
       log_info(what + ": refined where too coarse for the curvature fit (" +
@@ -66,6 +71,10 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
     log_info(what + ": " + std::to_string(r.plan.tips_at_caps) +
              " tips are caps of the input, kept as they are");
   if (!p.tips_only) {
+    if (r.plan.cuts.empty() && r.refined.levels > 0) {
+      mesh = std::move(unrefined);
+      topo = std::move(unrefined_topo);
+    }
     r.capped = truncate_and_cap(mesh, topo, r.plan.cuts, p.inlet, p.capping);
     // An open end that cannot be made a planar rim would leave the surface open.
     std::string unmade;

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "capsule_cuts.h"
+#include "rerun_check.h"
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/log.h"
@@ -100,6 +101,7 @@ TEST(TruncateAndCap, ReportsOutletsAndQuality) {
   EXPECT_EQ(s.outlets[0].role, "inlet");
   EXPECT_NEAR(s.outlets[0].center.z(), 8.0, 1e-3);
   EXPECT_NEAR(s.outlets[0].area, M_PI / std::cos(20 * M_PI / 180), 0.02 * M_PI);
+  test::expect_rerun_unchanged(s, "capsule");
   EXPECT_EQ(s.outlets[1].id, 3);
   EXPECT_EQ(s.outlets[1].role, "outlet");
   EXPECT_NEAR(s.outlets[1].normal.z(), -1.0, 1e-9);
@@ -331,6 +333,7 @@ void check_phantom(const PhantomTree& tree, const char* name) {
   EXPECT_GE(s.min_rim_angle_deg, 20.0) << name;
   EXPECT_GE(s.min_triangle_angle_near_rims_deg, 10.0) << name;
   EXPECT_GE(s.min_triangle_angle_near_rims_deg, 0.5 * input_near) << name;
+  test::expect_rerun_unchanged(s, name);
   log_info(std::string(name) + ": " + std::to_string(surf.num_triangles()) + " triangles, " +
            std::to_string(s.outlets.size()) + " outlets, volume " + std::to_string(rep.volume) +
            " vs " + std::to_string(expected) + ", min cap angle " +

@@ -18,7 +18,7 @@
 #include "core/topology.h"
 #include "outlets/truncate_and_cap.h"
 #include "outlets/find_outlets.h"
-#include "outlets/plan_cuts.h"
+#include "rerun_check.h"
 #include "checks/self_intersection.h"
 #include "surface/extract.h"
 #include "surface/smooth.h"
@@ -53,26 +53,6 @@ PhantomParams thousand_tip_params() {
   p.length_factor = 5.0;
   p.spacing = 0.2;
   return p;
-}
-
-// Runs find_outlets on the capped surface again: every tip it finds is a cap already, so
-// nothing is cut, and the outlets are the same (ids, centres, areas).
-void check_rerun(const CappedSurface& s, const char* name) {
-  const Topology t = build_topology(s.mesh);
-  const OutletResult again = find_outlets(s.mesh, t);
-  const CutPlan plan = plan_cuts(s.mesh, again.tips);
-  EXPECT_TRUE(plan.cuts.empty()) << name << ": the rerun would cut " << plan.cuts.size() << " tips again";
-  const CappedSurface r = truncate_and_cap(s.mesh, t, plan.cuts);
-  ASSERT_EQ(r.outlets.size(), s.outlets.size()) << name;
-  const double q = 1e-9 * bounding_box(s.mesh).diagonal();
-  for (size_t i = 0; i < r.outlets.size(); ++i) {
-    EXPECT_EQ(r.outlets[i].id, s.outlets[i].id) << name;
-    EXPECT_LE((r.outlets[i].center - s.outlets[i].center).norm(), q) << name << " outlet " << i;
-    EXPECT_NEAR(r.outlets[i].area, s.outlets[i].area, 1e-9 * s.outlets[i].area) << name;
-  }
-  EXPECT_EQ(r.mesh.triangles, s.mesh.triangles) << name;
-  std::printf("[capping tree %s] rerun: %zu tips found, %d of them at caps, %zu cut; %zu outlets\n", name,
-              again.tips.size(), plan.tips_at_caps, plan.cuts.size(), r.outlets.size());
 }
 
 // `min_cut_share` of the true tips must be cut (a cut plane point on the terminal tube's
@@ -188,7 +168,7 @@ void check_tree(const PhantomParams& pp, bool smooth, const char* name, size_t m
       name, surf.num_triangles(), tree.tips.size(), found.tips.size(), s.outlets.size(), matched,
       cap_angle, wall_angle, max_off / bbox, s.rejected.size(), s.retried, s.passes, t_find, t_cap,
       s.seconds_truncation, s.seconds_capping, s.seconds_checks);
-  check_rerun(s, name);
+  test::expect_rerun_unchanged(s, std::string("capping tree ") + name);
 }
 
 // The band improvement alone, on the Y's marching-cubes isosurface of the exact distance

@@ -20,6 +20,7 @@
 #include "core/shapes.h"
 #include "core/topology.h"
 #include "outlets/outlet_stage.h"
+#include "rerun_check.h"
 #ifdef ARBOR_CAPPING_PHANTOM_TESTS
 #include "surface/mesh_io.h"
 #endif
@@ -82,6 +83,7 @@ TEST(OpenEnds, OpenTubeBecomesTwoOutletsWithoutAnyTip) {
   }
   EXPECT_EQ(res.plan.cuts.size(), 2u);  // the flat fans are not cut a second time
   expect_capped(res, 2, "tube");
+  test::expect_rerun_unchanged(res.capped, "tube");
   // The caps lie just inside the holes; a cross-section of the faceted tube (a 48-gon of
   // radius r) has at most the 48-gon's area, and within 1 % of the circle's.
   const double area = 0.5 * 48 * r * r * std::sin(2 * M_PI / 48);
@@ -119,16 +121,7 @@ TEST(OpenEnds, ClippedEndAndRoundedTipOnOneSurface) {
   }
   EXPECT_EQ(at_top, 1);
   EXPECT_EQ(at_bottom, 1);
-  // A rerun on the result cuts nothing and gives the same outlets.
-  const OutletStageResult again = find_and_cap_outlets(res.capped.mesh, {}, "rerun");
-  EXPECT_TRUE(again.open_ends.empty());
-  EXPECT_TRUE(again.plan.cuts.empty());
-  ASSERT_EQ(again.capped.outlets.size(), 2u);
-  for (size_t i = 0; i < 2; ++i) {
-    EXPECT_EQ(again.capped.outlets[i].id, res.capped.outlets[i].id);
-    EXPECT_LE((again.capped.outlets[i].center - res.capped.outlets[i].center).norm(), 1e-12);
-    EXPECT_NEAR(again.capped.outlets[i].area, res.capped.outlets[i].area, 1e-12);
-  }
+  test::expect_rerun_unchanged(res.capped, "clipped capsule");
 }
 
 TEST(OpenEnds, HoleInTheSideOfAWallIsRefusedByPosition) {
@@ -225,6 +218,7 @@ TEST(OpenEnds, SharedOpenEndedAortaGivesItsThreeOutlets) {
     used[best] = 1;
   }
   EXPECT_EQ(res.capped.outlets[0].role, "inlet");  // the largest: the aorta
+  test::expect_rerun_unchanged(res.capped, "open-ended aorta");
 }
 #endif
 
