@@ -15,3 +15,10 @@ add_executable(skeleton_bench skeleton_bench.cpp)
 target_include_directories(skeleton_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(skeleton_bench PRIVATE arbor::workflows arbor::surface CGAL::CGAL
                       CGAL::Eigen3_support Eigen3::Eigen arbor::huge_page_new)
+
+# Sensitivity / precision on the phantom families of real anatomy, through the CLI.
+if(EXISTS "${ARBOR_SOURCE_ROOT}/workflows/phantom_families.h")
+  add_executable(anatomy_bench anatomy_bench.cpp)
+  target_link_libraries(anatomy_bench PRIVATE arbor::workflows arbor::surface arbor::huge_page_new)
+  add_dependencies(anatomy_bench arbormesh)
+endif()

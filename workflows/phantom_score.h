@@ -33,6 +33,6 @@ struct PhantomScore {
 /// the nearest plane. O(found · truth).
 PhantomScore score_against_truth(const std::vector<PhantomTip>& truth,
                                  const std::vector<FoundPlane>& found, double scale = 1.0,
-                                 double radius_factor = 1.0, double max_angle_deg = 35.0);
+                                 double radius_factor = 1.0, double max_angle_deg = 30.0);
 
 }  // namespace arbor

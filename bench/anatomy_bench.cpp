@@ -1,0 +1,167 @@
+// Sensitivity and precision of the outlet finder on the phantom families that look like
+// real anatomy (workflows/phantom_families.h: short stubs, flat/flared/bulbous ends, the
+// same left open, thin ridged vessels from noisy labels, coarse decimated tubes), per
+// family and pooled, as `arbormesh outlets SURFACE --tips-only` sees them.
+//   anatomy_bench [--exe ARBORMESH] [--families stubs,flared,...] [--seeds 1,2,3]
+//                 [--scale S] [--cache DIR]
+// The surfaces are written once to DIR (default /tmp/arbormesh-anatomy) and each is run
+// through the executable (default: the one built beside this program), so an older build
+// can be measured on the same files (--exe). A run that fails finds nothing (its error is
+// printed). --scale multiplies every coordinate (models in metres: 0.001, in cm: 0.1).
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/log.h"
+#include "surface/mesh_io.h"
+#include "workflows/phantom_families.h"
+#include "workflows/phantom_score.h"
+
+namespace fs = std::filesystem;
+using namespace arbor;
+
+namespace {
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string x; std::getline(ss, x, ',');)
+    if (!x.empty()) out.push_back(x);
+  return out;
+}
+
+std::string shell_quote(const std::string& s) { return "'" + s + "'"; }
+
+struct Row {
+  int truth = 0, found = 0, matched = 0, failed = 0;
+  double seconds = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string exe = (fs::path(argv[0]).parent_path().parent_path() / "arbormesh").string();
+  std::string cache = "/tmp/arbormesh-anatomy";
+  std::vector<std::string> families = {"stubs", "flared", "flared_open", "thin_ridged", "coarse"};
+  std::vector<std::string> seeds = {"1", "2", "3"};
+  double scale = 1.0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "anatomy_bench: %s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--exe") exe = next();
+    else if (a == "--cache") cache = next();
+    else if (a == "--families") families = split(next());
+    else if (a == "--seeds") seeds = split(next());
+    else if (a == "--scale") scale = std::stod(next());
+    else {
+      std::fprintf(stderr,
+                   "usage: anatomy_bench [--exe ARBORMESH] [--families stubs,flared,flared_open,"
+                   "thin_ridged,coarse] [--seeds 1,2,3] [--scale S] [--cache DIR]\n");
+      return a == "--help" ? 0 : 2;
+    }
+  }
+  set_verbosity(Verbosity::quiet);
+  fs::create_directories(cache);
+  std::map<std::string, Row> rows;
+  Row pooled;
+  for (const std::string& fam : families) {
+    const PhantomFamily f = parse_phantom_family(fam);
+    for (const std::string& sd : seeds) {
+      const uint32_t seed = static_cast<uint32_t>(std::stoul(sd));
+      const PhantomParams p = family_params(f, seed);
+      const PhantomTree tree = make_phantom_tree(p);
+      std::vector<PhantomTip> openings;
+      std::vector<PhantomTip> truth = tree.tips;
+      std::ostringstream name;
+      name << fam << "_s" << seed << "_x" << scale;
+      const fs::path surf = fs::path(cache) / (name.str() + (f == PhantomFamily::flared_open ? ".stl" : ".vtp"));
+      const fs::path truth_file = fs::path(cache) / (name.str() + ".truth.json");
+      if (!fs::exists(surf) || !fs::exists(truth_file)) {
+        TriMesh m = family_surface(f, tree, p, &openings);
+        for (Vec3& x : m.points) x *= scale;
+        write_surface(m, surf.string());
+        nlohmann::json tj = nlohmann::json::array();
+        for (const PhantomTip& t : f == PhantomFamily::flared_open ? openings : tree.tips)
+          tj.push_back({{"end", {t.end.x(), t.end.y(), t.end.z()}},
+                        {"axis", {t.axis.x(), t.axis.y(), t.axis.z()}},
+                        {"base", {t.base.x(), t.base.y(), t.base.z()}},
+                        {"radius", t.radius}});
+        std::ofstream(truth_file) << tj.dump(1) << "\n";
+      }
+      {
+        std::ifstream in(truth_file);
+        const nlohmann::json tj = nlohmann::json::parse(in);
+        truth.clear();
+        for (const auto& t : tj) {
+          PhantomTip tip;
+          tip.end = Vec3(t["end"][0], t["end"][1], t["end"][2]);
+          tip.axis = Vec3(t["axis"][0], t["axis"][1], t["axis"][2]);
+          tip.base = Vec3(t["base"][0], t["base"][1], t["base"][2]);
+          tip.radius = t["radius"];
+          truth.push_back(tip);
+        }
+      }
+      const fs::path report = fs::path(cache) / (name.str() + ".tips.json");
+      fs::remove(report);
+      const fs::path err = fs::path(cache) / (name.str() + ".err");
+      const std::string cmd = shell_quote(exe) + " --quiet outlets " + shell_quote(surf.string()) +
+                              " --tips-only --report " + shell_quote(report.string()) + " 2> " +
+                              shell_quote(err.string());
+      Stopwatch clock;
+      const int rc = std::system(cmd.c_str());
+      const double seconds = clock.seconds();
+      std::vector<FoundPlane> found;
+      Row& row = rows[fam];
+      if (rc == 0 && fs::exists(report)) {
+        std::ifstream in(report);
+        const nlohmann::json r = nlohmann::json::parse(in);
+        for (const auto& o : r["outlets"])
+          found.push_back({Vec3(o["center"][0], o["center"][1], o["center"][2]),
+                           Vec3(o["normal"][0], o["normal"][1], o["normal"][2])});
+      } else {
+        std::ifstream in(err);
+        std::string line, last;
+        while (std::getline(in, line)) last = line;
+        std::printf("  %s: exit %d: %s\n", name.str().c_str(), WIFEXITED(rc) ? WEXITSTATUS(rc) : -1,
+                    last.c_str());
+        ++row.failed;
+      }
+      const PhantomScore s = score_against_truth(truth, found, scale);
+      row.truth += s.truth, row.found += s.found, row.matched += s.matched, row.seconds += seconds;
+      std::printf("  %-24s ends %3d  found %3d  matched %3d  (%.2f s)\n", name.str().c_str(), s.truth,
+                  s.found, s.matched, seconds);
+    }
+  }
+  std::printf("\n| family | ends | found | matched | sensitivity | precision | failed runs | seconds |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
+  for (const std::string& fam : families) {
+    const Row& r = rows[fam];
+    pooled.truth += r.truth, pooled.found += r.found, pooled.matched += r.matched;
+    pooled.failed += r.failed, pooled.seconds += r.seconds;
+    std::printf("| %s | %d | %d | %d | %.3f | %.3f | %d | %.1f |\n", fam.c_str(), r.truth, r.found, r.matched,
+                r.truth ? double(r.matched) / r.truth : 1.0, r.found ? double(r.matched) / r.found : 1.0,
+                r.failed, r.seconds);
+  }
+  std::printf("| pooled | %d | %d | %d | %.3f | %.3f | %d | %.1f |\n", pooled.truth, pooled.found, pooled.matched,
+              pooled.truth ? double(pooled.matched) / pooled.truth : 1.0,
+              pooled.found ? double(pooled.matched) / pooled.found : 1.0, pooled.failed, pooled.seconds);
+  std::printf("(executable: %s; scale %g; seeds", exe.c_str(), scale);
+  for (const auto& s : seeds) std::printf(" %s", s.c_str());
+  std::printf(")\n");
+  return 0;
+}
