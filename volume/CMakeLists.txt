@@ -7,7 +7,11 @@ find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
 add_library(arbor_volume STATIC
   internal/tetgen_terminate.cpp
   internal/vtk_xml.cpp
+  mesh_volume.cpp
   quality.cpp
+  remesh.cpp
+  sizing.cpp
+  sliver.cpp
   surface_names.cpp
   tet_mesh.cpp
   tetrahedralize.cpp
@@ -19,6 +23,6 @@ add_library(arbor::volume ALIAS arbor_volume)
 target_include_directories(arbor_volume PUBLIC ${ARBOR_SOURCE_ROOT})
 target_link_libraries(arbor_volume
   PUBLIC arbor::core arbor::outlets_capping nlohmann_json::nlohmann_json
-  PRIVATE TetGen::TetGen VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
+  PRIVATE TetGen::TetGen CGAL::CGAL OpenMP::OpenMP_CXX VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 target_compile_options(arbor_volume PRIVATE -Wall -Wextra)
 vtk_module_autoinit(TARGETS arbor_volume MODULES VTK::CommonCore VTK::CommonDataModel VTK::IOXML)

@@ -72,6 +72,9 @@ MeshQuality mesh_quality(const TetMesh& mesh, const TriMesh& surface) {
   q.min_dihedral_deg = 180.0;
   q.max_dihedral_deg = 0.0;
   double volume = 0.0;
+  std::vector<char> on_surface(mesh.points.size(), 0);
+  for (const Tri& f : mesh.boundary_faces)
+    for (int32_t v : f) on_surface[v] = 1;
   for (size_t t = 0; t < mesh.tets.size(); ++t) {
     const auto& k = mesh.tets[t];
     const Vec3 &a = mesh.points[k[0]], &b = mesh.points[k[1]], &c = mesh.points[k[2]],
@@ -79,6 +82,11 @@ MeshQuality mesh_quality(const TetMesh& mesh, const TriMesh& surface) {
     double lo, hi;
     tet_dihedral_range_deg(a, b, c, d, lo, hi);
     min_dihedral[t] = lo;
+    if (lo < 10.0) {
+      ++q.tets_below_10_deg;
+      q.tets_below_10_deg_all_on_surface +=
+          on_surface[k[0]] && on_surface[k[1]] && on_surface[k[2]] && on_surface[k[3]];
+    }
     q.min_dihedral_deg = std::min(q.min_dihedral_deg, lo);
     q.max_dihedral_deg = std::max(q.max_dihedral_deg, hi);
     radius_edge[t] = tet_radius_edge(a, b, c, d);
@@ -112,6 +120,8 @@ nlohmann::json quality_json(const MeshQuality& q) {
   j["min_dihedral_deg"] = q.min_dihedral_deg;
   j["median_dihedral_deg"] = q.median_dihedral_deg;
   j["max_dihedral_deg"] = q.max_dihedral_deg;
+  j["tets_below_10_deg"] = q.tets_below_10_deg;
+  j["tets_below_10_deg_all_on_surface"] = q.tets_below_10_deg_all_on_surface;
   nlohmann::json re = nlohmann::json::object();
   static const char* keys[] = {"p50", "p90", "p99", "p99.9", "max"};
   for (size_t i = 0; i < q.radius_edge_percentiles.size() && i < 5; ++i)

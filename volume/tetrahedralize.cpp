@@ -7,9 +7,14 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <new>
+#include <cerrno>
+#include <functional>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "core/errors.h"
@@ -39,46 +44,84 @@ std::string at(const Vec3& p) {
 
 // TetGen prints its report and its error explanations with printf. Our rule is that
 // nothing goes to stdout, and the explanation belongs in the StageError message, so
-// file descriptor 1 points at a temporary file while TetGen runs.
-class StdoutCapture {
+// file descriptor 1 points at a pipe while TetGen runs; a reader thread collects the text
+// and hands each complete line to `on_line` as it arrives (progress during long runs).
+class StdoutPipe {
  public:
-  StdoutCapture() {
+  explicit StdoutPipe(std::function<void(const std::string&)> on_line) : on_line_(std::move(on_line)) {
     std::fflush(stdout);
-    file_ = std::tmpfile();
+    int fds[2];
+    if (::pipe(fds) != 0) return;  // without a pipe TetGen prints to stdout; meshing still works
     saved_ = ::dup(1);
-    if (file_ == nullptr || saved_ < 0 || ::dup2(::fileno(file_), 1) < 0) {
-      // Without a capture TetGen would print to stdout; meshing still works.
+    if (saved_ < 0 || ::dup2(fds[1], 1) < 0) {
       if (saved_ >= 0) ::close(saved_);
       saved_ = -1;
+      ::close(fds[0]);
+      ::close(fds[1]);
+      return;
     }
+    ::close(fds[1]);
+    read_fd_ = fds[0];
+    // Line buffering, so each printf line reaches the reader when TetGen prints it.
+    std::setvbuf(stdout, nullptr, _IOLBF, BUFSIZ);
+    reader_ = std::thread([this] {
+      char buf[4096];
+      std::string line;
+      for (;;) {
+        const ssize_t n = ::read(read_fd_, buf, sizeof buf);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) break;
+        text_.append(buf, static_cast<size_t>(n));
+        for (ssize_t i = 0; i < n; ++i) {
+          if (buf[i] == '\n') {
+            if (on_line_) on_line_(line);
+            line.clear();
+          } else {
+            line.push_back(buf[i]);
+          }
+        }
+      }
+      if (!line.empty() && on_line_) on_line_(line);
+    });
   }
-  ~StdoutCapture() {
-    restore();
-    if (file_ != nullptr) std::fclose(file_);
-  }
-  StdoutCapture(const StdoutCapture&) = delete;
-  StdoutCapture& operator=(const StdoutCapture&) = delete;
+  ~StdoutPipe() { restore(); }
+  StdoutPipe(const StdoutPipe&) = delete;
+  StdoutPipe& operator=(const StdoutPipe&) = delete;
 
   /// Restores stdout and returns everything TetGen printed.
   std::string restore() {
     if (saved_ >= 0) {
       std::fflush(stdout);
-      ::dup2(saved_, 1);
+      ::dup2(saved_, 1);  // closes the pipe's last write end: the reader sees end of file
       ::close(saved_);
       saved_ = -1;
-      std::rewind(file_);
-      char buf[4096];
-      size_t n;
-      while ((n = std::fread(buf, 1, sizeof buf, file_)) > 0) text_.append(buf, n);
+      if (reader_.joinable()) reader_.join();
+      ::close(read_fd_);
+      std::setvbuf(stdout, nullptr, ::isatty(1) ? _IOLBF : _IOFBF, BUFSIZ);
     }
     return text_;
   }
 
  private:
-  std::FILE* file_ = nullptr;
-  int saved_ = -1;
+  std::function<void(const std::string&)> on_line_;
+  int saved_ = -1, read_fd_ = -1;
+  std::thread reader_;
   std::string text_;
 };
+
+// TetGen 1.5's timing lines ("Delaunay seconds:  0.51") and the phase each one ends.
+struct Phase {
+  const char* key;
+  const char* name;
+};
+const Phase kPhases[] = {{"Delaunay seconds:", "Delaunay tetrahedralization"},
+                         {"Surface mesh seconds:", "surface mesh"},
+                         {"Segment recovery seconds:", "boundary recovery (segments)"},
+                         {"Facet recovery seconds:", "boundary recovery (facets)"},
+                         {"Exterior tets removal seconds:", "exterior removal"},
+                         {"Delaunay recovery seconds:", "Delaunay recovery"},
+                         {"Refinement seconds:", "refinement"},
+                         {"Optimization seconds:", "optimisation"}};
 
 // The last non-empty lines TetGen printed (its explanation of a failure).
 std::string last_lines(const std::string& text, int count) {
@@ -154,28 +197,44 @@ double signed_tet_volume(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3
 
 }  // namespace
 
-std::string tetgen_switches(const VolumeParams& p, double max_volume) {
+std::string tetgen_switches(const VolumeParams& p, double max_volume, bool sized) {
   std::string s = "pq" + fmt(p.radius_edge) + "/" + fmt(p.min_dihedral_deg);
   char buf[64];
   std::snprintf(buf, sizeof buf, "a%.6e", max_volume);
   s += buf;
+  if (sized) s += "m";
+  s += "O" + std::to_string(p.optimize_level) + "/7";  // TetGen reads one digit
+  s += "o/" + fmt(p.optimize_max_dihedral_deg);
   if (p.preserve_surface) s += "YM";
   s += "nz";
-  if (p.quiet) s += "Q";
   return s;
 }
 
-TetMesh tetrahedralize_surface(const TriMesh& capped, const VolumeParams& p) {
+TetMesh tetrahedralize_surface(const TriMesh& capped, const VolumeParams& p,
+                               const std::vector<double>& sizes) {
   if (detail::tetgen_terminate_replaced() != 1) throw StageError("volume: TetGen not set up");
   check_params(p);
   require_closed_manifold(capped, kWhat);
   check_labels(capped);
   require_no_self_intersection(capped, kWhat);
 
-  const double h = p.edge_length > 0 ? p.edge_length : median_edge_length(capped);
+  const bool sized = !sizes.empty();
+  if (sized && static_cast<int32_t>(sizes.size()) != capped.num_vertices())
+    throw InvalidInput("volume: " + std::to_string(sizes.size()) + " point sizes for " +
+                       std::to_string(capped.num_vertices()) + " vertices");
+  double h = p.edge_length > 0 ? p.edge_length : median_edge_length(capped);
+  double h_min = h;
+  if (sized) {
+    h = 0, h_min = 1e300;
+    for (double s : sizes) {
+      if (!(s > 0) || !std::isfinite(s)) throw InvalidInput("volume: a point size is not a number > 0");
+      h = std::max(h, s), h_min = std::min(h_min, s);
+    }
+  }
   const double max_volume = h * h * h / (6.0 * std::sqrt(2.0));
-  const std::string switches = tetgen_switches(p, max_volume);
-  StageLog log("volume: tetrahedralize (TetGen -" + switches + ", H = " + fmt(h) + " mm)");
+  const std::string switches = tetgen_switches(p, max_volume, sized);
+  StageLog log("volume: tetrahedralize (TetGen -" + switches +
+               (sized ? ", h = " + fmt(h_min) + " … " + fmt(h) + " mm)" : ", H = " + fmt(h) + " mm)"));
 
   tetgenio in, out;
   in.firstnumber = 0;
@@ -197,20 +256,40 @@ TetMesh tetrahedralize_surface(const TriMesh& capped, const VolumeParams& p) {
     for (int k = 0; k < 3; ++k) f.polygonlist[0].vertexlist[k] = capped.triangles[t][k];
     in.facetmarkerlist[t] = capped.face_labels[t];
   }
+  if (sized) {
+    in.numberofpointmtrs = 1;
+    in.pointmtrlist = new REAL[sizes.size()];
+    for (size_t v = 0; v < sizes.size(); ++v) in.pointmtrlist[v] = sizes[v];
+  }
 
   // Quality refinement with a high dihedral bound may never converge (TetGen then adds
   // points until memory runs out), so the number of added points is capped far above
   // what a converging run needs (measured: up to ~10 tets per H³/(6√2) of volume).
   const double enclosed = std::abs(signed_volume(capped));
-  const double steiner_cap =
-      std::min(1.5e9, std::max(1e5, 20.0 * enclosed / max_volume + 4.0 * capped.num_vertices()));
+  const double ideal = sized ? enclosed / (h_min * h_min * h_min / (6.0 * std::sqrt(2.0)))
+                             : enclosed / max_volume;
+  const double steiner_cap = std::min(1.5e9, std::max(1e5, 20.0 * ideal + 4.0 * capped.num_vertices()));
 
   tetgenbehavior b;
   std::vector<char> sw(switches.begin(), switches.end());
   sw.push_back('\0');
   std::string printed;
   {
-    StdoutCapture capture;
+    // Phase lines as TetGen reaches them; its whole report only when not quiet.
+    Stopwatch phase_clock;
+    const bool pass_all = !p.quiet;
+    StdoutPipe capture([&](const std::string& line) {
+      if (line.empty()) return;
+      if (pass_all) log_info("tetgen: " + line);
+      for (const Phase& ph : kPhases) {
+        const size_t at_key = line.find(ph.key);
+        if (at_key == std::string::npos) continue;
+        const std::string secs = line.substr(at_key + std::strlen(ph.key));
+        log_info("volume: TetGen " + std::string(ph.name) + ": " +
+                 fmt(std::atof(secs.c_str())) + " s (" + fmt(phase_clock.seconds()) + " s in TetGen)");
+      }
+      if (!pass_all && line.find("Warning") != std::string::npos) log_warning("tetgen: " + line);
+    });
     try {
       if (!b.parse_commandline(sw.data()))
         throw StageError("volume: TetGen refused the switches -" + switches + ": " +
@@ -240,18 +319,6 @@ TetMesh tetrahedralize_surface(const TriMesh& capped, const VolumeParams& p) {
                      " added points without meeting radius_edge " + fmt(p.radius_edge) +
                      " and min_dihedral_deg " + fmt(p.min_dihedral_deg) +
                      "; lower min_dihedral_deg (values above ~18 often fail) or raise radius_edge");
-  if (!printed.empty()) {
-    // Verbose runs pass TetGen's report on; quiet ones still pass on its warnings.
-    std::istringstream is(printed);
-    std::string line;
-    while (std::getline(is, line)) {
-      if (line.empty()) continue;
-      if (!p.quiet)
-        log_info("tetgen: " + line);
-      else if (line.find("Warning") != std::string::npos)
-        log_warning("tetgen: " + line);
-    }
-  }
 
   if (out.numberoftetrahedra <= 0 || out.tetrahedronlist == nullptr)
     throw StageError("volume: TetGen produced no tetrahedra (-" + switches + ")");

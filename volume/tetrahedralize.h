@@ -2,14 +2,28 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "core/tri_mesh.h"
+#include "volume/sizing.h"
 #include "volume/tet_mesh.h"
 
 namespace arbor {
 
 struct VolumeParams {
-  double edge_length = 0;    ///< target edge length H in mm; 0 = the surface's median edge length
+  /// Uniform target edge length H in mm (> 0 forces one size everywhere). 0: mesh_volume
+  /// sizes from the anatomy (`sizing`); tetrahedralize_surface without sizes then takes
+  /// the surface's median edge length.
+  double edge_length = 0;
+  SizingParams sizing;       ///< h = r / k from the local vessel radius (edge_length 0)
+  bool remesh = true;        ///< mesh_volume remeshes the wall to the size before TetGen
+  double max_tets = 20e6;    ///< mesh_volume warns when it expects more tets than this
+  /// TetGen -O level (0 … 9, one digit; its default is 2) of the optimisation after
+  /// refinement: edge/face flips, vertex smoothing, vertex insertion and deletion (-O<level>/7).
+  int optimize_level = 9;
+  /// TetGen -o/ bound: the optimisation works on tets whose largest dihedral angle
+  /// exceeds this (TetGen's default 165°; slivers have theirs near 180°).
+  double optimize_max_dihedral_deg = 150;
   double radius_edge = 1.4;  ///< TetGen -q radius-edge bound (circumradius / shortest edge), ≥ 1
   /// TetGen -q/# dihedral bound in degrees, 0 … 30. TetGen 1.5.0 does test it: a tet whose
   /// smallest dihedral angle is below it is queued for splitting at its circumcentre, like
@@ -26,11 +40,17 @@ struct VolumeParams {
   /// -Y; with -Y 1–12 % of tets exceed it, all but a handful touching the surface.
   double min_dihedral_deg = 10;
   bool preserve_surface = true;  ///< -Y (and -M): keep the surface triangulation exactly
-  bool quiet = true;             ///< -Q; otherwise TetGen's report goes to stderr (never stdout)
+  bool quiet = true;  ///< only the phase progress lines; false: TetGen's whole report on stderr (never stdout)
 };
 
 /// Tetrahedralizes the region enclosed by `capped` (TetGen switches p, q<radius_edge>/<dihedral>,
-/// a<H³/(6√2)>, n, z, and Y, M with preserve_surface, Q when quiet).
+/// a<H³/(6√2)>, O<level>/7, o/<angle>, n, z, and Y, M with preserve_surface). With
+/// `sizes` (one target edge length per vertex of `capped`) TetGen gets them as its point
+/// metric (-m, tetgenio::pointmtrlist, interpolated at the points it adds) and -a is the
+/// volume of the largest size; otherwise H is uniform. TetGen always runs with its report
+/// on; the report goes through a pipe read by a second thread, which turns each phase's
+/// timing line into a progress line ("volume: TetGen Delaunay tetrahedralization: 0.8 s")
+/// and, when quiet is false, passes every line on as "tetgen: ...".
 ///
 /// Preconditions (InvalidInput / TopologyError naming the vertex, triangle or value):
 /// the surface is valid (validate_mesh), closed and manifold (require_closed_manifold);
@@ -53,10 +73,12 @@ struct VolumeParams {
 /// added points and reported as StageError "did not converge". Redirects file descriptor 1 to a
 /// temporary file while TetGen runs, so it is not safe to call from two threads at once.
 /// Complexity: O(T log T) for the checks, TetGen's near-linear refinement after.
-TetMesh tetrahedralize_surface(const TriMesh& capped, const VolumeParams& p = {});
+TetMesh tetrahedralize_surface(const TriMesh& capped, const VolumeParams& p = {},
+                               const std::vector<double>& sizes = {});
 
 /// The TetGen switch string tetrahedralize_surface uses for these parameters and target
-/// tet volume (for logs and reports), e.g. "pq1.4/10a1.178511e-04YMnzQ".
-std::string tetgen_switches(const VolumeParams& p, double max_volume);
+/// tet volume (for logs and reports), e.g. "pq1.4/10a1.178511e-04O10/7o/150YMnz"; with
+/// `sized` the point metric switch m follows a.
+std::string tetgen_switches(const VolumeParams& p, double max_volume, bool sized = false);
 
 }  // namespace arbor

@@ -17,6 +17,7 @@
 #include "outlets/find_outlets.h"
 #include "outlets/label_outlets.h"
 #include "surface/mesh_io.h"
+#include "volume/mesh_volume.h"
 #include "volume/quality.h"
 #include "volume/write_gmsh.h"
 #include "volume/write_simvascular.h"
@@ -251,9 +252,20 @@ nlohmann::json run_volume(const VolumeConfig& cfg) {
   const TriMesh surface = read_surface(cfg.input);
   if (!surface.has_labels())
     throw InvalidInput(cfg.input + ": the surface has no CellEntityIds (run `arbormesh outlets` first)");
-  const TetMesh tets = tetrahedralize_surface(surface, cfg.params);
-  const MeshQuality q = mesh_quality(tets, surface);
+  const VolumeResult vr = mesh_volume(surface, cfg.params);
+  const TetMesh& tets = vr.mesh;
+  const MeshQuality q = mesh_quality(tets, vr.surface);
   nlohmann::json out = quality_json(q);
+  out["input_surface_volume"] = signed_volume(surface);
+  out["sizing"] = {{"uniform", cfg.params.edge_length > 0},
+                   {"cells_per_radius", cfg.params.sizing.cells_per_radius},
+                   {"min_edge", vr.min_edge},
+                   {"max_edge", vr.max_edge},
+                   {"expected_tets", vr.expected_tets},
+                   {"remeshed", cfg.params.remesh},
+                   {"surface_triangles", vr.surface.num_triangles()},
+                   {"min_wall_angle_deg", vr.min_wall_angle_deg}};
+  out["timings_s"] = {{"sizing", vr.seconds_sizing}, {"remesh", vr.seconds_remesh}, {"tetgen", vr.seconds_tetgen}};
   const fs::path d(cfg.output_dir);
   nlohmann::json files = nlohmann::json::array();
   for (VolumeFormat f : cfg.formats) {

@@ -1,0 +1,106 @@
+#include "volume/mesh_volume.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "core/errors.h"
+#include "core/geometry.h"
+#include "core/log.h"
+#include "volume/remesh.h"
+#include "volume/sizing.h"
+#include "volume/sliver.h"
+
+namespace arbor {
+namespace {
+
+std::string fmt(double v, const char* f = "%.4g") {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+std::string count(double n) {
+  if (n >= 1e6) return fmt(n / 1e6, "%.1f") + " M";
+  if (n >= 1e3) return fmt(n / 1e3, "%.0f") + " k";
+  return fmt(n, "%.0f");
+}
+
+}  // namespace
+
+VolumeResult mesh_volume(const TriMesh& capped, const VolumeParams& p) {
+  if (!(p.max_tets > 0)) throw InvalidInput("volume.max_tets: must be > 0");
+  VolumeResult r;
+  Stopwatch clock;
+  SizingField sizing;
+  const bool uniform = p.edge_length > 0;
+  if (uniform) {
+    sizing.edge.assign(capped.points.size(), p.edge_length);
+  } else {
+    StageLog log("volume: sizing from the local radius (h = r / " + fmt(p.sizing.cells_per_radius) + ")");
+    sizing = anatomy_sizing(capped, p.sizing);
+    const auto [lo, hi] = std::minmax_element(sizing.radius.begin(), sizing.radius.end());
+    const auto [hlo, hhi] = std::minmax_element(sizing.edge.begin(), sizing.edge.end());
+    log.finish("radius " + fmt(*lo) + " … " + fmt(*hi) + " mm, h " + fmt(*hlo) + " … " + fmt(*hhi) + " mm");
+  }
+  r.seconds_sizing = clock.seconds();
+
+  clock.restart();
+  std::vector<double> sizes = sizing.edge;
+  if (p.remesh) {
+    StageLog log("volume: remesh the wall to size");
+    RemeshResult rm = remesh_wall(capped, sizing.edge);
+    r.surface = std::move(rm.mesh);
+    sizes = std::move(rm.edge);
+    r.min_wall_angle_deg = rm.min_wall_angle_deg;
+    log.finish(std::to_string(capped.num_triangles()) + " → " + std::to_string(r.surface.num_triangles()) +
+               " triangles, smallest wall angle " + fmt(r.min_wall_angle_deg, "%.1f") + " deg");
+  } else {
+    r.surface = capped;
+    r.min_wall_angle_deg = 180;
+    for (int32_t t = 0; t < capped.num_triangles(); ++t)
+      if (capped.face_labels.empty() || capped.face_labels[t] == 1)
+        r.min_wall_angle_deg = std::min(r.min_wall_angle_deg, min_triangle_angle_deg(capped, t));
+  }
+  r.seconds_remesh = clock.seconds();
+  const auto [hlo, hhi] = std::minmax_element(sizes.begin(), sizes.end());
+  r.min_edge = *hlo, r.max_edge = *hhi;
+
+  // The expected size of the run, before it starts.
+  if (uniform) {
+    r.expected_tets = estimate_tets_uniform(signed_volume(r.surface), p.edge_length);
+  } else {
+    r.expected_tets = estimate_tets(capped, sizing);
+  }
+  log_info("volume: expecting about " + count(r.expected_tets) + " tets (" +
+           fmt(signed_volume(r.surface), "%.4g") + " mm3 at h = " + fmt(r.min_edge) + " … " +
+           fmt(r.max_edge) + " mm)");
+  if (r.expected_tets > p.max_tets)
+    log_warning("volume: about " + count(r.expected_tets) + " tets expected, more than volume.max_tets = " +
+                count(p.max_tets) + "; this may take long and need much memory: " +
+                (uniform ? std::string("raise volume.edge_length (or set it to 0 to size from the radius)")
+                         : std::string("lower volume.cells_per_radius or raise volume.min_edge")));
+
+  clock.restart();
+  VolumeParams tp = p;
+  r.mesh = tetrahedralize_surface(r.surface, tp, sizes);
+  r.seconds_tetgen = clock.seconds();
+  if (p.min_dihedral_deg > 0) {
+    clock.restart();
+    StageLog log("volume: sliver removal (interior vertices, target " + fmt(p.min_dihedral_deg) + " deg)");
+    SliverParams sp;
+    sp.target_deg = p.min_dihedral_deg;
+    const SliverResult s = improve_slivers(r.mesh, sp);
+    r.slivers_before = s.bad_before, r.slivers_after = s.bad_after;
+    log.finish(std::to_string(s.bad_before) + " → " + std::to_string(s.bad_after) + " tets below " +
+               fmt(p.min_dihedral_deg) + " deg, " + std::to_string(s.moved) + " vertex moves");
+    if (s.bad_after > 0)
+      log_warning("volume: " + std::to_string(s.bad_after) + " tets keep a dihedral angle below " +
+                  fmt(p.min_dihedral_deg) + " deg (see mesh-quality.json)");
+    r.seconds_slivers = clock.seconds();
+  }
+  return r;
+}
+
+}  // namespace arbor

@@ -1,0 +1,32 @@
+// The volume stage's meshing: sizing from the anatomy, wall remeshing, TetGen.
+#pragma once
+
+#include "core/tri_mesh.h"
+#include "volume/tet_mesh.h"
+#include "volume/tetrahedralize.h"
+
+namespace arbor {
+
+/// What mesh_volume did besides the mesh.
+struct VolumeResult {
+  TetMesh mesh;
+  TriMesh surface;          ///< the surface TetGen meshed (the remeshed wall and the caps)
+  double expected_tets = 0;  ///< the estimate printed before TetGen ran
+  double min_edge = 0, max_edge = 0;  ///< range of the target edge length (mm)
+  double min_wall_angle_deg = 0;      ///< smallest wall triangle angle of `surface`
+  int64_t slivers_before = 0, slivers_after = 0;  ///< tets below min_dihedral_deg around the sliver pass
+  double seconds_sizing = 0, seconds_remesh = 0, seconds_tetgen = 0, seconds_slivers = 0;
+};
+
+/// Sizes, remeshes and tetrahedralizes `capped` (closed, labelled: wall 1, caps ≥ 2):
+///  1. target edge length: p.edge_length when > 0, else anatomy_sizing (h = r / k);
+///  2. with p.remesh, remesh_wall to that size (caps and rims untouched);
+///  3. logs the expected number of tets (estimate_tets) and warns, naming
+///     volume.cells_per_radius / volume.min_edge / volume.edge_length, when it exceeds
+///     p.max_tets;
+///  4. tetrahedralize_surface with the sizes as TetGen's point metric;
+///  5. improve_slivers towards p.min_dihedral_deg (interior vertices only).
+/// Throws what those throw. Deterministic. O(T log T) before TetGen.
+VolumeResult mesh_volume(const TriMesh& capped, const VolumeParams& p = {});
+
+}  // namespace arbor

@@ -1,0 +1,184 @@
+#include "volume/sizing.h"
+
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+
+#include <algorithm>
+#include <cmath>
+#include <queue>
+#include <string>
+
+#include "core/errors.h"
+#include "core/geometry.h"
+#include "core/topology.h"
+
+namespace arbor {
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Triangle = K::Triangle_3;
+using TriIt = std::vector<Triangle>::const_iterator;
+using Primitive = CGAL::AABB_triangle_primitive<K, TriIt>;
+using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
+
+K::Point_3 pt(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+// Vertex 1-rings as a flat CSR array (neighbour lists built once).
+struct Rings {
+  std::vector<int32_t> start, nbr;
+};
+Rings one_rings(const TriMesh& m) {
+  Rings r;
+  const int32_t nv = m.num_vertices();
+  std::vector<int32_t> count(nv + 1, 0);
+  for (const Tri& t : m.triangles)
+    for (int k = 0; k < 3; ++k) ++count[t[k] + 1];  // each triangle gives the edge v -> next
+  r.start.assign(nv + 1, 0);
+  for (int32_t v = 0; v < nv; ++v) r.start[v + 1] = r.start[v] + count[v + 1];
+  r.nbr.resize(r.start[nv]);
+  std::vector<int32_t> fill(r.start.begin(), r.start.end() - 1);
+  // On a closed manifold surface each outgoing edge v -> w appears once: the ring.
+  for (const Tri& t : m.triangles)
+    for (int k = 0; k < 3; ++k) r.nbr[fill[t[k]]++] = t[(k + 1) % 3];
+  return r;
+}
+
+}  // namespace
+
+SizingField anatomy_sizing(const TriMesh& m, const SizingParams& p) {
+  if (!m.has_labels()) throw InvalidInput("volume sizing: the surface has no face labels");
+  if (!(p.cells_per_radius > 0) || !std::isfinite(p.cells_per_radius))
+    throw InvalidInput("volume.cells_per_radius: must be > 0, got " + std::to_string(p.cells_per_radius));
+  if (!(p.min_edge >= 0) || !(p.max_edge >= 0) || (p.max_edge > 0 && p.min_edge > p.max_edge))
+    throw InvalidInput("volume.min_edge / volume.max_edge: need 0 ≤ min_edge ≤ max_edge (0 = unbounded)");
+  if (!(p.gradation > 0)) throw InvalidInput("volume sizing: gradation must be > 0");
+
+  const int32_t nv = m.num_vertices(), nt = m.num_triangles();
+  std::vector<Triangle> tris;
+  tris.reserve(nt);
+  for (const Tri& t : m.triangles) tris.emplace_back(pt(m.points[t[0]]), pt(m.points[t[1]]), pt(m.points[t[2]]));
+
+  // Cap radii from cap areas; a vertex on a cap (or its rim) takes the cap's radius.
+  int32_t max_label = 1;
+  for (int32_t l : m.face_labels) max_label = std::max(max_label, l);
+  std::vector<double> cap_area(max_label + 1, 0.0);
+  for (int32_t t = 0; t < nt; ++t)
+    if (m.face_labels[t] >= 2) cap_area[m.face_labels[t]] += triangle_area(m, t);
+  double largest_cap = 0;
+  for (int32_t l = 2; l <= max_label; ++l) largest_cap = std::max(largest_cap, std::sqrt(cap_area[l] / M_PI));
+  std::vector<double> cap_r(nv, 0.0);
+  std::vector<Vec3> normal(nv, Vec3::Zero());
+  for (int32_t t = 0; t < nt; ++t) {
+    const Vec3 n2 = triangle_normal2(m, t);
+    for (int32_t v : m.triangles[t]) {
+      if (m.face_labels[t] >= 2) {
+        const double r = std::sqrt(cap_area[m.face_labels[t]] / M_PI);
+        cap_r[v] = cap_r[v] > 0 ? std::min(cap_r[v], r) : r;
+      } else {
+        normal[v] += n2;
+      }
+    }
+  }
+
+  Tree tree(tris.begin(), tris.end());
+  tree.accelerate_distance_queries();
+  const double diag = bounding_box(m).diagonal();
+  const double ceiling = largest_cap > 0 ? 1.5 * largest_cap : 0.25 * diag;
+  std::vector<double> raw(nv, ceiling);
+  const Rings rings = one_rings(m);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (int32_t v = 0; v < nv; ++v) {
+    if (cap_r[v] > 0) {
+      raw[v] = cap_r[v];
+      continue;
+    }
+    const double len = normal[v].norm();
+    if (len == 0) continue;
+    const Vec3 dir = -normal[v] / len;
+    const Vec3& o = m.points[v];
+    const K::Ray_3 ray(pt(o), K::Vector_3(dir.x(), dir.y(), dir.z()));
+    // Skip the triangles that touch v (the ray starts on them).
+    const auto skip = [&](const TriIt& it) {
+      const Tri& t = m.triangles[static_cast<size_t>(it - tris.begin())];
+      return t[0] == v || t[1] == v || t[2] == v;
+    };
+    const auto hit = tree.first_intersection(ray, skip);
+    if (!hit) continue;
+    if (const K::Point_3* q = boost::get<K::Point_3>(&hit->first)) {
+      const double d = (Vec3(q->x(), q->y(), q->z()) - o).norm();
+      raw[v] = std::min(ceiling, 0.5 * d);
+    }
+  }
+  // Median over the 1-ring, three passes (outliers from rays that slip along junctions).
+  std::vector<double> r = raw, next(nv);
+  std::vector<double> buf;
+  for (int pass = 0; pass < 3; ++pass) {
+    for (int32_t v = 0; v < nv; ++v) {
+      if (cap_r[v] > 0) {
+        next[v] = r[v];
+        continue;
+      }
+      buf.assign(1, r[v]);
+      for (int32_t i = rings.start[v]; i < rings.start[v + 1]; ++i) buf.push_back(r[rings.nbr[i]]);
+      std::nth_element(buf.begin(), buf.begin() + buf.size() / 2, buf.end());
+      next[v] = buf[buf.size() / 2];
+    }
+    std::swap(r, next);
+  }
+
+  SizingField out;
+  out.radius = r;
+  out.edge.resize(nv);
+  for (int32_t v = 0; v < nv; ++v) {
+    double h = r[v] / p.cells_per_radius;
+    if (p.min_edge > 0) h = std::max(h, p.min_edge);
+    if (p.max_edge > 0) h = std::min(h, p.max_edge);
+    out.edge[v] = h;
+  }
+  // Gradation: h_v ≤ h_w + g·|v − w| for every pair, by a Dijkstra sweep from small h
+  // (each vertex is settled once, at its smallest reachable bound).
+  using Item = std::pair<double, int32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  for (int32_t v = 0; v < nv; ++v) queue.push({out.edge[v], v});
+  std::vector<char> done(nv, 0);
+  while (!queue.empty()) {
+    const auto [h, v] = queue.top();
+    queue.pop();
+    if (done[v] || h > out.edge[v]) continue;
+    done[v] = 1;
+    for (int32_t i = rings.start[v]; i < rings.start[v + 1]; ++i) {
+      const int32_t w = rings.nbr[i];
+      const double bound = h + p.gradation * (m.points[w] - m.points[v]).norm();
+      if (bound < out.edge[w]) {
+        out.edge[w] = bound;
+        queue.push({bound, w});
+      }
+    }
+  }
+  return out;
+}
+
+namespace {
+constexpr double kTetGenRatio = 1.9;  // TetGen tets per ideal regular-tet count (measured)
+double regular_tet_volume(double h) { return h * h * h / (6.0 * std::sqrt(2.0)); }
+}  // namespace
+
+double estimate_tets(const TriMesh& m, const SizingField& s) {
+  double n = 0;
+  for (int32_t t = 0; t < m.num_triangles(); ++t) {
+    if (m.has_labels() && m.face_labels[t] != 1) continue;
+    const Tri& f = m.triangles[t];
+    const double r = (s.radius[f[0]] + s.radius[f[1]] + s.radius[f[2]]) / 3.0;
+    const double h = (s.edge[f[0]] + s.edge[f[1]] + s.edge[f[2]]) / 3.0;
+    n += triangle_area(m, t) * 0.5 * r / regular_tet_volume(h);
+  }
+  return kTetGenRatio * n;
+}
+
+double estimate_tets_uniform(double volume, double h) {
+  return kTetGenRatio * std::abs(volume) / regular_tet_volume(h);
+}
+
+}  // namespace arbor

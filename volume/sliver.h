@@ -1,0 +1,31 @@
+// Removal of the last slivers TetGen leaves: interior vertices moved to raise the
+// smallest dihedral angle of the tets around them.
+#pragma once
+
+#include <cstdint>
+
+#include "volume/tet_mesh.h"
+
+namespace arbor {
+
+struct SliverParams {
+  double target_deg = 10.0;  ///< tets whose smallest dihedral angle is below this are worked on
+  int rounds = 6;            ///< passes over the remaining bad tets
+};
+
+/// What improve_slivers did.
+struct SliverResult {
+  int64_t bad_before = 0, bad_after = 0;  ///< tets below the target before and after
+  int64_t moved = 0;                      ///< vertex moves accepted
+};
+
+/// For every tet below the target, each of its corners that is not on the boundary is
+/// moved by a deterministic pattern search (26 directions, step from a third of the
+/// shortest edge around it, halved four times) to the position that maximises the
+/// smallest dihedral angle over all the tets around it; a move is kept only when that
+/// minimum grows and every tet stays positively oriented. Boundary vertices (and so the
+/// surface, the caps and their areas) never move; connectivity never changes, so the
+/// boundary faces and their owners stay valid. Deterministic. O(bad tets · star size).
+SliverResult improve_slivers(TetMesh& mesh, const SliverParams& p = {});
+
+}  // namespace arbor
