@@ -17,6 +17,7 @@ add_library(arbor_volume STATIC
   tetrahedralize.cpp
   volume_formats.cpp
   write_gmsh.cpp
+  write_openfoam.cpp
   write_simvascular.cpp
   write_vtu.cpp)
 add_library(arbor::volume ALIAS arbor_volume)

@@ -6,6 +6,7 @@
 
 #include "core/geometry.h"
 #include "core/log.h"
+#include "volume/write_openfoam.h"
 
 namespace arbor {
 namespace {
@@ -98,6 +99,40 @@ MeshQuality mesh_quality(const TetMesh& mesh, const TriMesh& surface) {
     q.radius_edge_percentiles.push_back(percentile(radius_edge, level));
   q.surface_volume = surface.triangles.empty() ? 0.0 : signed_volume(surface);
 
+  {
+    // OpenFOAM's face measures on the same faces write_openfoam writes.
+    const FoamMesh fm = foam_mesh(mesh, -1);
+    std::vector<Vec3> centre(mesh.tets.size());
+    for (size_t t = 0; t < mesh.tets.size(); ++t) {
+      const auto& k = mesh.tets[t];
+      centre[t] = 0.25 * (mesh.points[k[0]] + mesh.points[k[1]] + mesh.points[k[2]] + mesh.points[k[3]]);
+    }
+    const double tiny = 1e-300;
+    for (size_t f = 0; f < fm.faces.size(); ++f) {
+      const auto& tri = fm.faces[f];
+      const Vec3 &a = mesh.points[tri[0]], &b = mesh.points[tri[1]], &c = mesh.points[tri[2]];
+      const Vec3 sf = 0.5 * (b - a).cross(c - a), cf = (a + b + c) / 3.0;
+      const Vec3 cpf = cf - centre[fm.owner[f]];
+      Vec3 d;
+      if (f < fm.neighbour.size()) {
+        d = centre[fm.neighbour[f]] - centre[fm.owner[f]];
+        const double ortho = std::clamp(d.dot(sf) / (d.norm() * sf.norm() + tiny), -1.0, 1.0);
+        const double deg = std::acos(ortho) * 180.0 / M_PI;
+        q.max_non_orthogonality_deg = std::max(q.max_non_orthogonality_deg, deg);
+        q.faces_non_orthogonal_over_70 += deg > 70.0;
+      } else {
+        const Vec3 n = sf / (sf.norm() + tiny);
+        d = n * n.dot(cpf);
+      }
+      // primitiveMeshTools::faceSkewness.
+      const Vec3 sv = cpf - (sf.dot(cpf) / (sf.dot(d) + tiny)) * d;
+      const Vec3 sv_hat = sv / (sv.norm() + tiny);
+      double fd = 0.2 * d.norm() + tiny;
+      for (int32_t v : tri) fd = std::max(fd, std::abs(sv_hat.dot(mesh.points[v] - cf)));
+      q.max_skewness = std::max(q.max_skewness, sv.norm() / fd);
+    }
+  }
+
   const std::vector<int32_t> ids = boundary_ids(mesh);
   for (int32_t id : ids) q.per_id.push_back({id, 0, 0.0});
   for (size_t f = 0; f < mesh.boundary_faces.size(); ++f) {
@@ -122,6 +157,9 @@ nlohmann::json quality_json(const MeshQuality& q) {
   j["max_dihedral_deg"] = q.max_dihedral_deg;
   j["tets_below_10_deg"] = q.tets_below_10_deg;
   j["tets_below_10_deg_all_on_surface"] = q.tets_below_10_deg_all_on_surface;
+  j["openfoam"] = {{"max_non_orthogonality_deg", q.max_non_orthogonality_deg},
+                   {"severely_non_orthogonal_faces", q.faces_non_orthogonal_over_70},
+                   {"max_skewness", q.max_skewness}};
   nlohmann::json re = nlohmann::json::object();
   static const char* keys[] = {"p50", "p90", "p99", "p99.9", "max"};
   for (size_t i = 0; i < q.radius_edge_percentiles.size() && i < 5; ++i)

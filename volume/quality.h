@@ -20,6 +20,13 @@ struct MeshQuality {
   /// Circumradius / shortest edge (regular tet: √6/4 ≈ 0.612) at the 50th, 90th, 99th,
   /// 99.9th percentile and the maximum (nearest-rank percentiles).
   std::vector<double> radius_edge_percentiles;
+  /// OpenFOAM's measures (checkMesh, primitiveMeshTools), cell centre = tet centroid:
+  /// non-orthogonality of an internal face = angle between its area vector and the line
+  /// from owner to neighbour centre; skewness as OpenFOAM defines it (internal and
+  /// boundary faces, checkMesh fails above 4).
+  double max_non_orthogonality_deg = 0;
+  int64_t faces_non_orthogonal_over_70 = 0;  ///< checkMesh's "severely non-orthogonal" faces
+  double max_skewness = 0;
   double volume = 0;          ///< sum of the tet volumes
   double surface_volume = 0;  ///< volume enclosed by the input surface (divergence theorem)
   struct Face {
@@ -49,7 +56,10 @@ double tet_radius_edge(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& 
 MeshQuality mesh_quality(const TetMesh& mesh, const TriMesh& surface);
 
 /// {"format": "arbormesh.mesh-quality/1", "tets", "points", "min_dihedral_deg",
-///  "median_dihedral_deg", "max_dihedral_deg", "radius_edge": {"p50", "p90", "p99",
+///  "median_dihedral_deg", "max_dihedral_deg", "tets_below_10_deg",
+///  "tets_below_10_deg_all_on_surface", "openfoam": {"max_non_orthogonality_deg",
+///  "severely_non_orthogonal_faces", "max_skewness"},
+///  "radius_edge": {"p50", "p90", "p99",
 ///  "p99.9", "max"}, "volume", "surface_volume", "volume_relative_difference",
 ///  "surfaces": [{"id", "faces", "area"}]}
 nlohmann::json quality_json(const MeshQuality& q);

@@ -15,13 +15,15 @@ std::string volume_format_name(VolumeFormat f) {
       return "msh";
     case VolumeFormat::simvascular:
       return "simvascular";
+    case VolumeFormat::openfoam:
+      return "openfoam";
   }
   return "?";
 }
 
 std::vector<VolumeFormat> parse_volume_formats(const std::string& csv) {
   static const VolumeFormat all[] = {VolumeFormat::vtu, VolumeFormat::msh,
-                                     VolumeFormat::simvascular};
+                                     VolumeFormat::simvascular, VolumeFormat::openfoam};
   std::vector<VolumeFormat> out;
   size_t start = 0;
   while (true) {
@@ -35,7 +37,7 @@ std::vector<VolumeFormat> parse_volume_formats(const std::string& csv) {
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     if (name.empty())
       throw InvalidInput("formats: empty format name in '" + csv +
-                         "' (known: vtu, msh, simvascular)");
+                         "' (known: vtu, msh, simvascular, openfoam)");
     bool known = false;
     for (VolumeFormat f : all)
       if (name == volume_format_name(f)) {
@@ -44,7 +46,7 @@ std::vector<VolumeFormat> parse_volume_formats(const std::string& csv) {
       }
     if (!known)
       throw InvalidInput("formats: unknown volume format '" + name +
-                         "' (known: vtu, msh, simvascular)");
+                         "' (known: vtu, msh, simvascular, openfoam)");
     if (comma == std::string::npos) break;
     start = comma + 1;
   }

@@ -127,11 +127,16 @@ int main(int argc, char** argv) {
   auto* c_vol = app.add_subcommand("volume", "tetrahedral mesh of a capped surface, boundary faces tagged");
   c_vol->add_option("CAPPED", vol.input, "capped surface with CellEntityIds (from `arbormesh outlets`)")->required();
   c_vol->add_option("-o,--output", vol.output_dir, "output folder")->required();
-  c_vol->add_option("--edge-length", vol.params.edge_length, "target edge length in mm (0 = the surface's median)")->capture_default_str();
+  c_vol->add_option("--edge-length", vol.params.edge_length, "uniform target edge length in mm (0 = sized from the local radius)")->capture_default_str();
+  c_vol->add_option("--cells-per-radius", vol.params.sizing.cells_per_radius, "edges per local vessel radius (h = r / k)")->capture_default_str();
+  c_vol->add_option("--min-edge", vol.params.sizing.min_edge, "smallest radius-sized edge in mm (0 = no bound)")->capture_default_str();
+  c_vol->add_option("--max-edge", vol.params.sizing.max_edge, "largest radius-sized edge in mm (0 = no bound)")->capture_default_str();
+  c_vol->add_flag("!--no-remesh", vol.params.remesh, "keep the wall triangles as they are (default: remesh to size)");
+  c_vol->add_option("--max-tets", vol.params.max_tets, "warn when more tets than this are expected")->capture_default_str();
   c_vol->add_option("--radius-edge", vol.params.radius_edge, "TetGen radius-edge bound")->capture_default_str();
   c_vol->add_option("--min-dihedral", vol.params.min_dihedral_deg, "TetGen dihedral target (deg)")->capture_default_str();
   c_vol->add_flag("!--no-preserve-surface", vol.params.preserve_surface, "let TetGen split surface triangles (default: keep them, -Y)");
-  c_vol->add_option("--formats", formats, "comma-separated: vtu, msh, simvascular")->capture_default_str();
+  c_vol->add_option("--formats", formats, "comma-separated: vtu, msh, simvascular, openfoam")->capture_default_str();
   c_vol->add_option("--inlet-id", vol.inlet_id, "surface id named inlet in msh / SimVascular outputs")->capture_default_str();
 
   // demo

@@ -204,6 +204,11 @@ json run_workflow(const json& cfg, const RunOptions& options) {
     vol.input = out.output;
     vol.output_dir = out_dir;
     vol.params.edge_length = vj["edge_length"];
+    vol.params.sizing.cells_per_radius = vj["cells_per_radius"];
+    vol.params.sizing.min_edge = vj["min_edge"];
+    vol.params.sizing.max_edge = vj["max_edge"];
+    vol.params.remesh = vj["remesh"];
+    vol.params.max_tets = vj["max_tets"];
     vol.params.radius_edge = vj["radius_edge"];
     vol.params.min_dihedral_deg = vj["min_dihedral"];
     vol.params.preserve_surface = vj["preserve_surface"];
@@ -245,14 +250,14 @@ json run_demo(const std::string& dir) {
       "output_dir: .\n"
       "segmentation: {lower: 200}\n"
       "surface: {smoothing: {method: volume_conserving, iterations: 20, relaxation: 0.5}}\n"
-      "volume: {edge_length: 0.35, formats: [vtu, msh, simvascular]}\n";
+      "volume: {formats: [vtu, msh, simvascular, openfoam]}\n";
   write_text_file((d / "demo.yaml").string(), yaml);
   RunOptions opt;
   opt.force = true;
   json rep = run_workflow(load_workflow((d / "demo.yaml").string()), opt);
   log_info("demo outputs in " + d.string() +
            ": phantom.nii.gz, phantom-truth.json, demo.yaml, mask.nii.gz, surface.vtp, capped.vtp, "
-           "outlets.json, mesh.vtu, mesh.msh, mesh-complete/, mesh-quality.json, report.json");
+           "outlets.json, mesh.vtu, mesh.msh, mesh-complete/, openfoam/, mesh-quality.json, report.json");
   return rep;
 }
 

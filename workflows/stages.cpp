@@ -20,6 +20,7 @@
 #include "volume/mesh_volume.h"
 #include "volume/quality.h"
 #include "volume/write_gmsh.h"
+#include "volume/write_openfoam.h"
 #include "volume/write_simvascular.h"
 #include "volume/write_vtu.h"
 
@@ -241,6 +242,7 @@ std::string volume_output_name(VolumeFormat f) {
     case VolumeFormat::vtu: return "mesh.vtu";
     case VolumeFormat::msh: return "mesh.msh";
     case VolumeFormat::simvascular: return "mesh-complete";
+    case VolumeFormat::openfoam: return "openfoam";
   }
   return "";
 }
@@ -274,6 +276,7 @@ nlohmann::json run_volume(const VolumeConfig& cfg) {
       case VolumeFormat::vtu: write_vtu(tets, path); break;
       case VolumeFormat::msh: write_gmsh(tets, path, cfg.inlet_id); break;
       case VolumeFormat::simvascular: write_simvascular(tets, path, cfg.inlet_id); break;
+      case VolumeFormat::openfoam: write_openfoam(tets, path, cfg.inlet_id); break;
     }
     files.push_back(volume_output_name(f));
   }
