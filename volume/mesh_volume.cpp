@@ -48,9 +48,10 @@ VolumeResult mesh_volume(const TriMesh& capped, const VolumeParams& p) {
 
   clock.restart();
   std::vector<double> sizes = sizing.edge;
+  match_rims(capped, sizes, p.sizing.gradation);
   if (p.remesh) {
     StageLog log("volume: remesh the wall to size");
-    RemeshResult rm = remesh_wall(capped, sizing.edge);
+    RemeshResult rm = remesh_wall(capped, sizes);
     r.surface = std::move(rm.mesh);
     sizes = std::move(rm.edge);
     r.min_wall_angle_deg = rm.min_wall_angle_deg;
@@ -94,7 +95,9 @@ VolumeResult mesh_volume(const TriMesh& capped, const VolumeParams& p) {
     const SliverResult s = improve_slivers(r.mesh, sp);
     r.slivers_before = s.bad_before, r.slivers_after = s.bad_after;
     log.finish(std::to_string(s.bad_before) + " → " + std::to_string(s.bad_after) + " tets below " +
-               fmt(p.min_dihedral_deg) + " deg, " + std::to_string(s.moved) + " vertex moves");
+               fmt(p.min_dihedral_deg) + " deg, " + std::to_string(s.non_orthogonal_before) + " → " +
+               std::to_string(s.non_orthogonal_after) + " faces over " + fmt(sp.max_non_orthogonality_deg) +
+               " deg non-orthogonality, " + std::to_string(s.moved) + " vertex moves");
     if (s.bad_after > 0)
       log_warning("volume: " + std::to_string(s.bad_after) + " tets keep a dihedral angle below " +
                   fmt(p.min_dihedral_deg) + " deg (see mesh-quality.json)");

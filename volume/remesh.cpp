@@ -12,6 +12,7 @@
 #include <string>
 
 #include "core/errors.h"
+#include "core/log.h"
 
 namespace arbor {
 namespace {
@@ -203,6 +204,10 @@ class Remesher {
       if (label_[f] == 1 && face_min_angle(f) < min_angle) bad.push_back(f);
     for (F f : bad) {
       if (sm_.is_removed(f) || label_[f] != 1 || face_min_angle(f) >= min_angle) continue;
+      std::vector<V> corners;
+      for (V v : CGAL::vertices_around_face(sm_.halfedge(f), sm_)) corners.push_back(v);
+      for (V v : corners) fixed_count += optimize_vertex(v);
+      if (face_min_angle(f) >= min_angle) continue;
       // Edges of f by length.
       H hs[3];
       int k = 0;
@@ -244,6 +249,19 @@ class Remesher {
       }
       if (flips == 0) break;
     }
+  }
+
+  // Bad wall triangles (< 10°) by their number of fixed corners, for --verbose.
+  std::string bad_census() const {
+    int n[4] = {0, 0, 0, 0};
+    for (F f : sm_.faces()) {
+      if (label_[f] != 1 || face_min_angle(f) >= 10.0) continue;
+      int k = 0;
+      for (V v : CGAL::vertices_around_face(sm_.halfedge(f), sm_)) k += fixed_[v];
+      ++n[k];
+    }
+    return std::to_string(n[0]) + "/" + std::to_string(n[1]) + "/" + std::to_string(n[2]) + "/" +
+           std::to_string(n[3]);
   }
 
   double min_wall_angle() const {
@@ -314,7 +332,17 @@ class Remesher {
     return after >= 0.5 * before && after > 5.0;
   }
 
-  // Would moving v to q flip or degenerate a triangle around it?
+  // Smallest angle of the triangles around v (v at q when given).
+  double star_min_angle(V v, const Vec3* q = nullptr) const {
+    double lo = 180;
+    const Vec3 o = q ? *q : p(v);
+    for (H h : CGAL::halfedges_around_target(sm_.halfedge(v), sm_))
+      lo = std::min(lo, min_angle_deg(p(sm_.source(h)), o, p(sm_.target(sm_.next(h)))));
+    return lo;
+  }
+
+  // Would moving v to q flip or degenerate a triangle around it, or take the smallest
+  // angle around it below min(its current value, 15°)?
   bool star_stays_valid(V v, const Vec3& q) const {
     for (H h : CGAL::halfedges_around_target(sm_.halfedge(v), sm_)) {
       const Vec3 a = p(sm_.source(h)), b = p(sm_.target(sm_.next(h))), o = p(v);
@@ -322,6 +350,52 @@ class Remesher {
       if (n_new.norm() < 1e-3 * n_old.norm() || n_new.dot(n_old) <= 0.5 * n_old.norm() * n_new.norm())
         return false;
     }
+    return star_min_angle(v, &q) >= std::min(star_min_angle(v), 15.0);
+  }
+
+  // Pattern search of a free vertex's position on the input wall for the largest
+  // smallest angle around it (8 tangent directions, 5 step sizes).
+  bool optimize_vertex(V v) {
+    if (fixed_[v]) return false;
+    Vec3 n = Vec3::Zero();
+    double shortest = 1e300;
+    for (H h : CGAL::halfedges_around_target(sm_.halfedge(v), sm_)) {
+      const Vec3 a = p(sm_.source(h)), b = p(sm_.target(sm_.next(h))), o = p(v);
+      n += (a - o).cross(b - o);
+      shortest = std::min(shortest, (a - o).norm());
+    }
+    if (n.norm() == 0) return false;
+    n.normalize();
+    const Vec3 t1 = n.unitOrthogonal(), t2 = n.cross(t1);
+    Vec3 best = p(v);
+    double best_val = star_min_angle(v), size = size_[v];
+    const double start = best_val;
+    double step = 0.3 * shortest;
+    for (int shrink = 0; shrink < 5; ++shrink, step *= 0.5) {
+      bool improved = true;
+      for (int guard = 0; improved && guard < 20; ++guard) {
+        improved = false;
+        const Vec3 base = best;
+        for (int k = 0; k < 8; ++k) {
+          const double phi = k * M_PI / 4;
+          Vec3 c = base + step * (std::cos(phi) * t1 + std::sin(phi) * t2), onto;
+          double hs;
+          target_.project(c, onto, hs);
+          bool valid = true;
+          for (H h : CGAL::halfedges_around_target(sm_.halfedge(v), sm_)) {
+            const Vec3 a = p(sm_.source(h)), b = p(sm_.target(sm_.next(h))), o = p(v);
+            const Vec3 n_old = (a - o).cross(b - o), n_new = (a - onto).cross(b - onto);
+            if (n_new.dot(n_old) <= 0.5 * n_old.norm() * n_new.norm()) valid = false;
+          }
+          if (!valid) continue;
+          const double val = star_min_angle(v, &onto);
+          if (val > best_val + 1e-9) best_val = val, best = onto, size = hs, improved = true;
+        }
+      }
+    }
+    if (best_val <= start) return false;
+    sm_.point(v) = pt(best);
+    size_[v] = size;
     return true;
   }
 
@@ -340,6 +414,7 @@ class Remesher {
     if (!CGAL::Euler::does_satisfy_link_condition(e, sm_)) return false;
     const double hq = 0.5 * (size_[v0] + size_[v1]);
     const F fa = sm_.face(h), fb = sm_.face(sm_.opposite(h));
+    const double star_min_before = std::min(star_min_angle(v0), star_min_angle(v1));
     for (V moved : {v0, v1}) {
       for (H g : CGAL::halfedges_around_target(sm_.halfedge(moved), sm_)) {
         const F f = sm_.face(g);
@@ -350,7 +425,8 @@ class Remesher {
         const Vec3 n_old = (a - o).cross(b - o), n_new = (a - q).cross(b - q);
         const double no = n_old.norm(), nn = n_new.norm();
         if (nn < 1e-6 * no || n_old.dot(n_new) < std::cos(M_PI / 4) * no * nn) return false;
-        if (min_angle > 0 && min_angle_deg(q, a, b) < min_angle) return false;
+        const double need = fixed_[v1] ? std::max(min_angle, 15.0) : min_angle;
+        if (need > 0 && min_angle_deg(q, a, b) < std::min(need, star_min_before)) return false;
       }
     }
     const bool fix = fixed_[v0] || fixed_[v1];
@@ -402,6 +478,7 @@ RemeshResult remesh_wall(const TriMesh& capped, const std::vector<double>& edge,
   for (int pass = 0; pass < 5; ++pass)
     if (rm.repair(p.repair_angle_deg) == 0) break;
   rm.improve_angles();
+  log_detail("volume remeshing: wall triangles below 10 deg with 0/1/2/3 cap-rim corners: " + rm.bad_census());
   RemeshResult r = rm.result();
   r.iterations = p.iterations;
   return r;

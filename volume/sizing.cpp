@@ -137,27 +137,51 @@ SizingField anatomy_sizing(const TriMesh& m, const SizingParams& p) {
     if (p.max_edge > 0) h = std::min(h, p.max_edge);
     out.edge[v] = h;
   }
-  // Gradation: h_v ≤ h_w + g·|v − w| for every pair, by a Dijkstra sweep from small h
-  // (each vertex is settled once, at its smallest reachable bound).
+  limit_gradation(m, out.edge, p.gradation);
+  return out;
+}
+
+void limit_gradation(const TriMesh& m, std::vector<double>& edge, double gradation) {
+  const int32_t nv = m.num_vertices();
+  const Rings rings = one_rings(m);
+  // Each vertex is settled once, at its smallest reachable bound.
   using Item = std::pair<double, int32_t>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-  for (int32_t v = 0; v < nv; ++v) queue.push({out.edge[v], v});
+  for (int32_t v = 0; v < nv; ++v) queue.push({edge[v], v});
   std::vector<char> done(nv, 0);
   while (!queue.empty()) {
     const auto [h, v] = queue.top();
     queue.pop();
-    if (done[v] || h > out.edge[v]) continue;
+    if (done[v] || h > edge[v]) continue;
     done[v] = 1;
     for (int32_t i = rings.start[v]; i < rings.start[v + 1]; ++i) {
       const int32_t w = rings.nbr[i];
-      const double bound = h + p.gradation * (m.points[w] - m.points[v]).norm();
-      if (bound < out.edge[w]) {
-        out.edge[w] = bound;
+      const double bound = h + gradation * (m.points[w] - m.points[v]).norm();
+      if (bound < edge[w]) {
+        edge[w] = bound;
         queue.push({bound, w});
       }
     }
   }
-  return out;
+}
+
+void match_rims(const TriMesh& m, std::vector<double>& edge, double gradation) {
+  const int32_t nv = m.num_vertices();
+  // Rim edges: a wall triangle's edge whose other side is a cap triangle. Each rim edge
+  // is seen once from its wall side (the half-edge v -> w of the wall triangle).
+  const Topology topo = build_topology(m);
+  std::vector<double> sum(nv, 0.0);
+  std::vector<int32_t> cnt(nv, 0);
+  for (int32_t h = 0; h < 3 * m.num_triangles(); ++h) {
+    const int32_t o = topo.opposite[h];
+    if (o < 0 || m.face_labels[he_face(h)] != 1 || m.face_labels[he_face(o)] == 1) continue;
+    const int32_t a = he_origin(m, h), b = he_target(m, h);
+    const double len = (m.points[a] - m.points[b]).norm();
+    sum[a] += len, sum[b] += len, ++cnt[a], ++cnt[b];
+  }
+  for (int32_t v = 0; v < nv; ++v)
+    if (cnt[v] > 0) edge[v] = std::min(edge[v], sum[v] / cnt[v]);
+  limit_gradation(m, edge, gradation);
 }
 
 namespace {

@@ -34,6 +34,15 @@ struct SizingField {
 /// the parameters are out of range. O(T log T).
 SizingField anatomy_sizing(const TriMesh& capped, const SizingParams& p = {});
 
+/// Lowers `edge` (one value per vertex of `m`) so that h_v ≤ h_w + gradation·|v − w|
+/// along every edge (a Dijkstra sweep from the smallest values). O(T log T).
+void limit_gradation(const TriMesh& m, std::vector<double>& edge, double gradation);
+
+/// Caps' rims fix the wall's edge length next to them: the target at each rim vertex
+/// (a vertex of both a wall and a cap triangle) is lowered to the mean length of its rim
+/// edges, then limit_gradation spreads that onto the wall. O(T log T).
+void match_rims(const TriMesh& m, std::vector<double>& edge, double gradation);
+
 /// Expected number of TetGen tetrahedra for the sizing: each wall triangle stands for the
 /// slice of tube under it (area · r / 2) filled with regular tets of edge h, times the
 /// ratio TetGen's quality mesh has to that ideal count (measured 1.9 on phantom trees).
