@@ -11,6 +11,7 @@ find_package(VTK 9.1 REQUIRED COMPONENTS
 
 add_library(arbor_surface STATIC
   extract.cpp
+  frame.cpp
   mesh_io.cpp
   ply_io.cpp
   smooth.cpp

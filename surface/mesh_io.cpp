@@ -8,6 +8,8 @@
 #include <vtkSTLWriter.h>
 #include <vtkXMLPolyDataReader.h>
 #include <vtkXMLPolyDataWriter.h>
+#include <vtkFieldData.h>
+#include <vtkStringArray.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -16,6 +18,7 @@
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/log.h"
+#include "surface/frame.h"
 #include "surface/ply_io.h"
 #include "surface/vtk_convert.h"
 
@@ -25,6 +28,14 @@ namespace arbor {
 namespace {
 
 const char* kFormats = ".stl, .vtp, .vtk, .obj or .ply";
+
+// The string field array "Frame" = "LPS" / "RAS" (surface/frame.h).
+void add_frame_field(vtkPolyData* poly, Frame f) {
+  auto a = vtkSmartPointer<vtkStringArray>::New();
+  a->SetName("Frame");
+  a->InsertNextValue(frame_name(f));
+  poly->GetFieldData()->AddArray(a);
+}
 
 // Runs a VTK reader and returns its output, rethrowing VTK error events as IoError.
 template <class ReaderT>
@@ -173,6 +184,7 @@ void write_surface(const TriMesh& mesh, const std::string& path) {
     write_ply(mesh, tmp);
   } else {
     vtkSmartPointer<vtkPolyData> poly = to_vtk(mesh);
+    if (ext == ".vtp" || ext == ".vtk") add_frame_field(poly, output_frame());
     if (ext == ".stl") {
       auto w = vtkSmartPointer<vtkSTLWriter>::New();
       w->SetFileTypeToBinary();

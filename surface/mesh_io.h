@@ -22,7 +22,8 @@ TriMesh read_surface(const std::string& path);
 
 /// Writes a surface, choosing the format by extension: binary STL, VTP (appended,
 /// compressed binary), binary legacy VTK, OBJ, binary PLY. CellEntityIds (Int32) is
-/// written for VTP, VTK and PLY when the mesh has labels (STL and OBJ cannot hold them).
+/// written for VTP, VTK and PLY when the mesh has labels (STL and OBJ cannot hold them);
+/// VTP and VTK also get the string field array "Frame" = output_frame() (surface/frame.h).
 /// The file appears atomically (core/atomic_file.h): no partial file is ever left.
 /// Throws InvalidInput when the mesh fails validate_mesh, IoError naming `path` for an
 /// unsupported extension, a missing output folder or a failed write. O(V + T).

@@ -185,7 +185,7 @@ void match_rims(const TriMesh& m, std::vector<double>& edge, double gradation) {
 }
 
 namespace {
-constexpr double kTetGenRatio = 1.9;  // TetGen tets per ideal regular-tet count (measured)
+constexpr double kTetGenRatio = 0.7;  // TetGen tets per ideal regular-tet count (measured 0.66–0.72)
 double regular_tet_volume(double h) { return h * h * h / (6.0 * std::sqrt(2.0)); }
 }  // namespace
 

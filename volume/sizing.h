@@ -45,11 +45,12 @@ void match_rims(const TriMesh& m, std::vector<double>& edge, double gradation);
 
 /// Expected number of TetGen tetrahedra for the sizing: each wall triangle stands for the
 /// slice of tube under it (area · r / 2) filled with regular tets of edge h, times the
-/// ratio TetGen's quality mesh has to that ideal count (measured 1.9 on phantom trees).
+/// ratio TetGen's quality mesh has to that ideal count (0.7: measured 0.72 on the
+/// demo, 0.66 on a 108-outlet phantom).
 /// O(T).
 double estimate_tets(const TriMesh& capped, const SizingField& sizing);
 
-/// The same for one uniform edge length h over the enclosed volume V: 1.9·V / (h³/(6√2)).
+/// The same for one uniform edge length h over the enclosed volume V: 0.7·V / (h³/(6√2)).
 double estimate_tets_uniform(double volume, double h);
 
 }  // namespace arbor

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "core/tri_mesh.h"
@@ -20,6 +21,9 @@ struct TetMesh {
   std::vector<int32_t> boundary_labels;
   /// The tet owning each boundary face (the one tet that has the face).
   std::vector<int32_t> boundary_face_tet;
+  /// Coordinate frame of the points, "LPS" (ITK's, the default) or "RAS"; the VTK
+  /// writers store it as the string field data array "Frame".
+  std::string frame = "LPS";
 
   int64_t num_points() const { return static_cast<int64_t>(points.size()); }
   int64_t num_tets() const { return static_cast<int64_t>(tets.size()); }

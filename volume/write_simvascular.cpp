@@ -58,9 +58,9 @@ vtkSmartPointer<vtkPolyData> face_set(const TetMesh& m, Keep keep) {
   return pd;
 }
 
-void write_polydata(vtkPolyData* pd, const fs::path& path) {
+void write_polydata(vtkPolyData* pd, const fs::path& path, const std::string& frame) {
   auto w = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
-  vtk_xml::write(w, pd, path.string());
+  vtk_xml::write(w, pd, path.string(), frame);
 }
 
 }  // namespace
@@ -90,15 +90,15 @@ void write_simvascular(const TetMesh& m, const std::string& dir, int32_t inlet_i
     grid->GetCellData()->AddArray(
         vtk_xml::int_array("ModelRegionID", std::vector<int32_t>(element_ids.size(), 1)));
     auto w = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
-    vtk_xml::write(w, grid, (tmp.path() / "mesh-complete.mesh.vtu").string());
+    vtk_xml::write(w, grid, (tmp.path() / "mesh-complete.mesh.vtu").string(), m.frame);
   }
   write_polydata(face_set(m, [](int64_t) { return true; }),
-                 tmp.path() / "mesh-complete.exterior.vtp");
+                 tmp.path() / "mesh-complete.exterior.vtp", m.frame);
   write_polydata(face_set(m, [&](int64_t f) { return m.boundary_labels[f] == 1; }),
-                 tmp.path() / "walls_combined.vtp");
+                 tmp.path() / "walls_combined.vtp", m.frame);
   for (int32_t id : ids)
     write_polydata(face_set(m, [&](int64_t f) { return m.boundary_labels[f] == id; }),
-                   tmp.path() / "mesh-surfaces" / (surface_name(id, inlet_id) + ".vtp"));
+                   tmp.path() / "mesh-surfaces" / (surface_name(id, inlet_id) + ".vtp"), m.frame);
   tmp.commit(final_dir);
   log.finish(std::to_string(ids.size()) + " surfaces");
 }

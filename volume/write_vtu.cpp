@@ -47,7 +47,7 @@ void write_vtu(const TetMesh& m, const std::string& path) {
   grid->SetCells(types, cells);
   grid->GetCellData()->AddArray(vtk_xml::int_array("CellEntityIds", ids));
   auto writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
-  vtk_xml::write(writer, grid, path);
+  vtk_xml::write(writer, grid, path, m.frame);
   log.finish(std::to_string(nt) + " tets, " + std::to_string(nf) + " boundary triangles");
 }
 

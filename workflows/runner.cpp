@@ -8,6 +8,7 @@
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/log.h"
+#include "surface/frame.h"
 #include "workflows/config.h"
 #include "workflows/stages.h"
 #include "workflows/version.h"
@@ -81,8 +82,12 @@ json run_workflow(const json& cfg, const RunOptions& options) {
   const fs::path report_path = d / "report.json";
   const json previous = read_previous_report(report_path);
 
+  // Every coordinate this run writes is in this frame (surface/frame.h).
+  const Frame frame = parse_frame(cfg["surface"]["frame"].get<std::string>());
+  const ScopedOutputFrame output_frame(frame);
   json report = {{"format", "arbormesh.report/1"},
                  {"arbormesh_version", version()},
+                 {"frame", frame_name(frame)},
                  {"config", cfg},
                  {"stages", json::object()},
                  {"warnings", json::array()},
@@ -164,6 +169,7 @@ json run_workflow(const json& cfg, const RunOptions& options) {
     surf.smooth.iterations = sj["smoothing"]["iterations"];
     surf.smooth.relaxation = sj["smoothing"]["relaxation"];
     surf.smooth.passband = sj["smoothing"]["passband"];
+    surf.frame = frame;
     stage("surface", surf.input, sj, {surf.output}, [&] { return run_surface(surf); });
     surface_path = surf.output;
   }

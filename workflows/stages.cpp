@@ -16,6 +16,7 @@
 #include "outlets/cap.h"
 #include "outlets/find_outlets.h"
 #include "outlets/label_outlets.h"
+#include "surface/frame.h"
 #include "surface/mesh_io.h"
 #include "volume/mesh_volume.h"
 #include "volume/quality.h"
@@ -68,6 +69,8 @@ nlohmann::json run_surface(const SurfaceConfig& cfg) {
   const MeshReport after = check_mesh(mesh, "smoothed surface of " + cfg.input);
   if (!after.closed || after.components != 1 || !after.outward)
     throw StageError("surface " + cfg.input + ": extracted surface is not one closed outward component");
+  convert_frame(mesh.points, Frame::lps, cfg.frame);  // the image gives LPS
+  const ScopedOutputFrame frame(cfg.frame);
   write_surface(mesh, cfg.output);
   const double seconds = log.finish(std::to_string(after.triangles) + " triangles, volume " +
                                     std::to_string(after.volume) + " mm3");
@@ -254,11 +257,13 @@ nlohmann::json run_volume(const VolumeConfig& cfg) {
   const TriMesh surface = read_surface(cfg.input);
   if (!surface.has_labels())
     throw InvalidInput(cfg.input + ": the surface has no CellEntityIds (run `arbormesh outlets` first)");
-  const VolumeResult vr = mesh_volume(surface, cfg.params);
+  VolumeResult vr = mesh_volume(surface, cfg.params);
+  vr.mesh.frame = frame_name(read_surface_frame(cfg.input));  // the input's frame carries over
   const TetMesh& tets = vr.mesh;
   const MeshQuality q = mesh_quality(tets, vr.surface);
   nlohmann::json out = quality_json(q);
   out["input_surface_volume"] = signed_volume(surface);
+  out["frame"] = tets.frame;
   out["sizing"] = {{"uniform", cfg.params.edge_length > 0},
                    {"cells_per_radius", cfg.params.sizing.cells_per_radius},
                    {"min_edge", vr.min_edge},

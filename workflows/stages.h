@@ -10,6 +10,7 @@
 #include "core/tri_mesh.h"
 #include "segmentation/segment.h"
 #include "surface/extract.h"
+#include "surface/frame.h"
 #include "surface/smooth.h"
 #include "outlets/outlet_params.h"
 #include "volume/tetrahedralize.h"
@@ -32,6 +33,7 @@ struct SurfaceConfig {
   std::string output;  ///< surface file (.vtp, .stl, …)
   ExtractParams extract;
   SmoothParams smooth;
+  Frame frame = Frame::lps;  ///< frame of the written coordinates (RAS: x and y negated)
 };
 /// Mask → closed surface → smoothing → checks → file.
 nlohmann::json run_surface(const SurfaceConfig& cfg);

@@ -1,5 +1,9 @@
 #include "volume/internal/vtk_xml.h"
 
+#include <vtkDataObject.h>
+#include <vtkFieldData.h>
+#include <vtkStringArray.h>
+
 #include <vtkCallbackCommand.h>
 #include <vtkCellArray.h>
 #include <vtkCommand.h>
@@ -61,7 +65,14 @@ vtkSmartPointer<vtkCellArray> cells(const int32_t* corners, int64_t count, int w
   return ca;
 }
 
-void write(vtkXMLWriter* writer, vtkDataObject* data, const std::string& path) {
+void write(vtkXMLWriter* writer, vtkDataObject* data, const std::string& path,
+           const std::string& frame) {
+  if (!frame.empty()) {
+    auto a = vtkSmartPointer<vtkStringArray>::New();
+    a->SetName("Frame");
+    a->InsertNextValue(frame);
+    data->GetFieldData()->AddArray(a);
+  }
   AtomicOutput out(path);
   ErrorSink sink;
   auto cb = vtkSmartPointer<vtkCallbackCommand>::New();

@@ -28,7 +28,9 @@ vtkSmartPointer<vtkIntArray> int_array(const char* name, const std::vector<int32
 vtkSmartPointer<vtkCellArray> cells(const int32_t* corners, int64_t count, int width);
 
 /// Writes `data` with `writer` (zlib-compressed appended binary) to a temporary name and
-/// renames it onto `path`. VTK's error events become IoError naming the path.
-void write(vtkXMLWriter* writer, vtkDataObject* data, const std::string& path);
+/// renames it onto `path`, with the string field data array "Frame" = `frame` unless
+/// empty. VTK's error events become IoError naming the path.
+void write(vtkXMLWriter* writer, vtkDataObject* data, const std::string& path,
+           const std::string& frame);
 
 }  // namespace arbor::vtk_xml
