@@ -242,12 +242,15 @@ TEST(Tetrahedralize, VerboseReportGoesToStderrNeverStdout) {
 
 TEST(Tetrahedralize, SwitchString) {
   VolumeParams p;
-  EXPECT_EQ(tetgen_switches(p, 0.5), "pq1.4/10a5.000000e-01YMnzQ");
+  EXPECT_EQ(tetgen_switches(p, 0.5), "pq1.4/10a5.000000e-01O9/7o/150YMnz");
+  EXPECT_EQ(tetgen_switches(p, 0.5, true), "pq1.4/10a5.000000e-01mO9/7o/150YMnz");
   p.preserve_surface = false;
   p.quiet = false;
   p.radius_edge = 2;
   p.min_dihedral_deg = 0;
-  EXPECT_EQ(tetgen_switches(p, 1e-3), "pq2/0a1.000000e-03nz");
+  p.optimize_level = 2;
+  p.optimize_max_dihedral_deg = 165;
+  EXPECT_EQ(tetgen_switches(p, 1e-3), "pq2/0a1.000000e-03O2/7o/165nz");
 }
 
 // ---- bad input -------------------------------------------------------------------------
@@ -424,6 +427,7 @@ TEST(VolumeBenchmark, DISABLED_MillionTetCylinder) {
 #include "outlets/find_outlets.h"
 #include "surface/extract.h"
 #include "surface/smooth.h"
+#include "volume/mesh_volume.h"
 #include "workflows/phantom.h"
 
 namespace arbor {
@@ -439,7 +443,7 @@ CappedSurface capped_phantom(const PhantomTree& tree, double spacing) {
   return truncate_and_cap(s, topo, cuts);
 }
 
-void expect_volume_mesh_of(const CappedSurface& c) {
+int64_t expect_volume_mesh_of(const CappedSurface& c) {
   const TetMesh m = tetrahedralize_surface(c.mesh);
   expect_consistent(m);
   EXPECT_NEAR(sum_volume(m) / signed_volume(c.mesh), 1.0, 1e-6);
@@ -457,6 +461,7 @@ void expect_volume_mesh_of(const CappedSurface& c) {
     EXPECT_NEAR(area, o.area, 1e-6 * o.area) << "outlet " << o.id;
   }
   expect_quality(m);
+  return m.num_tets();
 }
 
 TEST(TetrahedralizePhantom, YBifurcation) {
@@ -467,6 +472,8 @@ TEST(TetrahedralizePhantom, YBifurcation) {
 }
 
 TEST(TetrahedralizePhantom, TreeWithFiftyOutlets) {
+  // Also: the radius-sized mesh (mesh_volume defaults) of this lung-like tree has at most
+  // a quarter of the tets of the uniform median-edge mesh, same outlets, min dihedral ≥ 10°.
   PhantomParams p;  // a lung-like tree with 56 tips (the benchmarks' 250k surface)
   p.seed = 2;
   p.generations = 12;
@@ -478,7 +485,19 @@ TEST(TetrahedralizePhantom, TreeWithFiftyOutlets) {
   const CappedSurface c = capped_phantom(tree, p.spacing);
   EXPECT_GE(c.outlets.size(), 50u);
   EXPECT_EQ(c.outlets.size(), tree.tips.size());
-  expect_volume_mesh_of(c);
+  const int64_t uniform_tets = expect_volume_mesh_of(c);
+  const VolumeResult sized = mesh_volume(c.mesh);
+  expect_consistent(sized.mesh);
+  EXPECT_EQ(boundary_ids(sized.mesh).size(), c.outlets.size() + 1);
+  EXPECT_LE(4 * sized.mesh.num_tets(), uniform_tets)
+      << "radius-sized " << sized.mesh.num_tets() << " tets, uniform median edge " << uniform_tets;
+  const MeshQuality q = mesh_quality(sized.mesh, sized.surface);
+  EXPECT_GE(q.min_dihedral_deg, 10.0);
+  EXPECT_EQ(q.faces_non_orthogonal_over_70, 0);
+  RecordProperty("uniform_tets", std::to_string(uniform_tets));
+  RecordProperty("sized_tets", std::to_string(sized.mesh.num_tets()));
+  std::fprintf(stderr, "56-outlet tree: uniform median edge %lld tets, radius-sized %lld tets\n",
+               static_cast<long long>(uniform_tets), static_cast<long long>(sized.mesh.num_tets()));
 }
 
 }  // namespace
