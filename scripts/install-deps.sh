@@ -15,6 +15,11 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # offscreen rendering of surfaces for inspection (scripts/render.sh)
   xvfb xauth
+  # solver tools, used by the tests only (tests/volume/solver_tools_test.cpp): OpenFOAM's
+  # checkMesh and gmshToFoam (Debian's openfoam needs WM_PROJECT_DIR=/usr/share/openfoam,
+  # which the tests set), Gmsh and its Python module (libgmsh-dev brings libgmsh.so, which
+  # python3-gmsh loads), dolfinx reading mesh.msh through gmshio (run with /usr/bin/python3)
+  openfoam gmsh python3-gmsh libgmsh-dev python3-dolfinx
 )
 
 missing=()
