@@ -114,7 +114,12 @@ TEST_P(SolverCase, CheckMeshOnTheOpenFoamCase) {
   expect_check_mesh_ok(dir() / "openfoam", want.size());
 }
 
-TEST_P(SolverCase, GmshToFoamOfMeshMshThenCheckMesh) {
+// gmshToFoam and dolfinx read mesh.msh of the demo only: on the 1.6 M-tet phantom each
+// takes about two minutes (measured 117 s and 116 s beside the rest of the suite), which
+// the suite's time budget does not allow; checkMesh and the quality bars cover it.
+class MshCase : public SolverCase {};
+
+TEST_P(MshCase, GmshToFoamOfMeshMshThenCheckMesh) {
   if (!have_tool("gmshToFoam", "openfoam") || !have_tool("checkMesh", "openfoam")) return;
   openfoam_env();
   const fs::path c = fs::path(ARBOR_SOLVER_CASES) / ("gmshToFoam-" + GetParam());
@@ -129,7 +134,7 @@ TEST_P(SolverCase, GmshToFoamOfMeshMshThenCheckMesh) {
   expect_check_mesh_ok(c, want.size());
 }
 
-TEST_P(SolverCase, DolfinxReadsMeshMshFacetAreasEqualCapAreas) {
+TEST_P(MshCase, DolfinxReadsMeshMshFacetAreasEqualCapAreas) {
   if (!have_tool("/usr/bin/python3", "python3")) return;
   const Shell r = run("/usr/bin/python3 '" ARBOR_DOLFINX_SCRIPT "' '" + (dir() / "mesh.msh").string() + "'");
   ASSERT_EQ(r.status, 0) << "dolfinx (python3-dolfinx, python3-gmsh, libgmsh-dev) failed:\n" << r.out;
@@ -174,6 +179,8 @@ TEST(SolverCases, PhantomHasAtLeastAHundredOutlets) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, SolverCase, testing::Values("demo", "p108"),
+                         [](const testing::TestParamInfo<std::string>& i) { return i.param; });
+INSTANTIATE_TEST_SUITE_P(Cases, MshCase, testing::Values("demo"),
                          [](const testing::TestParamInfo<std::string>& i) { return i.param; });
 
 }  // namespace
