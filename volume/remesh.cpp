@@ -172,10 +172,8 @@ class Remesher {
       Vec3 c = Vec3::Zero(), n = Vec3::Zero();
       double wsum = 0;
       for (H h : CGAL::halfedges_around_target(sm_.halfedge(v), sm_)) {
-        const F f = sm_.face(h);
-        const Vec3 &a = p(sm_.source(h)), b = p(sm_.target(sm_.next(h))), o = p(v);
+        const Vec3 a = p(sm_.source(h)), b = p(sm_.target(sm_.next(h))), o = p(v);
         const Vec3 n2 = (a - o).cross(b - o);
-        (void)f;
         const double area = 0.5 * n2.norm();
         c += area * (o + a + b) / 3.0;
         wsum += area;

@@ -1,5 +1,6 @@
 // Sizing from the local radius, wall remeshing, the sliver pass and the tet estimate.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -240,6 +241,21 @@ TEST(MeshVolume, CylinderRadiusSizedMeetsTheBars) {
   const VolumeResult u = mesh_volume(s, p);
   EXPECT_DOUBLE_EQ(u.max_edge, 0.15);
   EXPECT_GT(u.mesh.num_tets(), 2 * v.mesh.num_tets());
+}
+
+TEST(MeshVolume, SameMeshForAnyThreadCount) {
+  const TriMesh s = test::make_capped_cylinder(1.0, 4.0, 48, 60);
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const VolumeResult a = mesh_volume(s);
+  omp_set_num_threads(2);
+  const VolumeResult b = mesh_volume(s);
+  omp_set_num_threads(saved);
+  EXPECT_EQ(a.surface.points, b.surface.points);
+  EXPECT_EQ(a.surface.triangles, b.surface.triangles);
+  EXPECT_EQ(a.mesh.points, b.mesh.points);
+  EXPECT_EQ(a.mesh.tets, b.mesh.tets);
+  EXPECT_EQ(a.mesh.boundary_faces, b.mesh.boundary_faces);
 }
 
 TEST(MeshVolume, WarnsWhenMoreTetsThanMaxTets) {
