@@ -18,6 +18,11 @@ packages=(
   # cohorts: workflows/snakemake (Snakemake 7) and the single-node Slurm that
   # scripts/test-slurm.sh starts in a temporary folder (no system service is used)
   snakemake slurm-wlm munge
+  # solver tools, used by the tests only (tests/volume/solver_tools_test.cpp): OpenFOAM's
+  # checkMesh and gmshToFoam (Debian's openfoam needs WM_PROJECT_DIR=/usr/share/openfoam,
+  # which the tests set), Gmsh and its Python module (libgmsh-dev brings libgmsh.so, which
+  # python3-gmsh loads), dolfinx reading mesh.msh through gmshio (run with /usr/bin/python3)
+  openfoam gmsh python3-gmsh libgmsh-dev python3-dolfinx
 )
 
 missing=()

@@ -8,6 +8,7 @@
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/log.h"
+#include "surface/frame.h"
 #include "workflows/config.h"
 #include "workflows/report_html.h"
 #include "workflows/stages.h"
@@ -82,8 +83,12 @@ json run_workflow(const json& cfg, const RunOptions& options) {
   const fs::path report_path = d / "report.json";
   const json previous = read_previous_report(report_path);
 
+  // Every coordinate this run writes is in this frame (surface/frame.h).
+  const Frame frame = parse_frame(cfg["surface"]["frame"].get<std::string>());
+  const ScopedOutputFrame output_frame(frame);
   json report = {{"format", "arbormesh.report/1"},
                  {"arbormesh_version", version()},
+                 {"frame", frame_name(frame)},
                  {"config", cfg},
                  {"stages", json::object()},
                  {"warnings", json::array()},
@@ -165,6 +170,7 @@ json run_workflow(const json& cfg, const RunOptions& options) {
     surf.smooth.iterations = sj["smoothing"]["iterations"];
     surf.smooth.relaxation = sj["smoothing"]["relaxation"];
     surf.smooth.passband = sj["smoothing"]["passband"];
+    surf.frame = frame;
     stage("surface", surf.input, sj, {surf.output}, [&] { return run_surface(surf); });
     surface_path = surf.output;
   }
@@ -206,6 +212,11 @@ json run_workflow(const json& cfg, const RunOptions& options) {
     vol.input = out.output;
     vol.output_dir = out_dir;
     vol.params.edge_length = vj["edge_length"];
+    vol.params.sizing.cells_per_radius = vj["cells_per_radius"];
+    vol.params.sizing.min_edge = vj["min_edge"];
+    vol.params.sizing.max_edge = vj["max_edge"];
+    vol.params.remesh = vj["remesh"];
+    vol.params.max_tets = vj["max_tets"];
     vol.params.radius_edge = vj["radius_edge"];
     vol.params.min_dihedral_deg = vj["min_dihedral"];
     vol.params.preserve_surface = vj["preserve_surface"];
@@ -248,14 +259,14 @@ json run_demo(const std::string& dir) {
       "output_dir: .\n"
       "segmentation: {lower: 200}\n"
       "surface: {smoothing: {method: volume_conserving, iterations: 20, relaxation: 0.5}}\n"
-      "volume: {edge_length: 0.35, formats: [vtu, msh, simvascular]}\n";
+      "volume: {formats: [vtu, msh, simvascular, openfoam]}\n";
   write_text_file((d / "demo.yaml").string(), yaml);
   RunOptions opt;
   opt.force = true;
   json rep = run_workflow(load_workflow((d / "demo.yaml").string()), opt);
   log_info("demo outputs in " + d.string() +
            ": phantom.nii.gz, phantom-truth.json, demo.yaml, mask.nii.gz, surface.vtp, capped.vtp, "
-           "outlets.json, mesh.vtu, mesh.msh, mesh-complete/, mesh-quality.json, report.json");
+           "outlets.json, mesh.vtu, mesh.msh, mesh-complete/, openfoam/, mesh-quality.json, report.json");
   return rep;
 }
 

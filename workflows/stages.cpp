@@ -15,9 +15,12 @@
 #include "core/select.h"
 #include "segmentation/image_io.h"
 #include "outlets/outlet_stage.h"
+#include "surface/frame.h"
 #include "surface/mesh_io.h"
+#include "volume/mesh_volume.h"
 #include "volume/quality.h"
 #include "volume/write_gmsh.h"
+#include "volume/write_openfoam.h"
 #include "volume/write_simvascular.h"
 #include "volume/write_vtu.h"
 
@@ -70,6 +73,8 @@ nlohmann::json run_surface(const SurfaceConfig& cfg) {
   if (!crossing_free) log_warning("surface " + cfg.input + ": the surface crosses itself (the volume stage will refuse it)");
   if (!after.closed || after.components != 1 || !after.outward)
     throw StageError("surface " + cfg.input + ": extracted surface is not one closed outward component");
+  convert_frame(mesh.points, Frame::lps, cfg.frame);  // the image gives LPS
+  const ScopedOutputFrame frame(cfg.frame);
   write_surface(mesh, cfg.output);
   const double seconds = log.finish(std::to_string(after.triangles) + " triangles, volume " +
                                     std::to_string(after.volume) + " mm3");
@@ -251,6 +256,7 @@ std::string volume_output_name(VolumeFormat f) {
     case VolumeFormat::vtu: return "mesh.vtu";
     case VolumeFormat::msh: return "mesh.msh";
     case VolumeFormat::simvascular: return "mesh-complete";
+    case VolumeFormat::openfoam: return "openfoam";
   }
   return "";
 }
@@ -262,9 +268,22 @@ nlohmann::json run_volume(const VolumeConfig& cfg) {
   const TriMesh surface = read_surface(cfg.input);
   if (!surface.has_labels())
     throw InvalidInput(cfg.input + ": the surface has no CellEntityIds (run `arbormesh outlets` first)");
-  const TetMesh tets = tetrahedralize_surface(surface, cfg.params);
-  const MeshQuality q = mesh_quality(tets, surface);
+  VolumeResult vr = mesh_volume(surface, cfg.params);
+  vr.mesh.frame = frame_name(read_surface_frame(cfg.input));  // the input's frame carries over
+  const TetMesh& tets = vr.mesh;
+  const MeshQuality q = mesh_quality(tets, vr.surface);
   nlohmann::json out = quality_json(q);
+  out["input_surface_volume"] = signed_volume(surface);
+  out["frame"] = tets.frame;
+  out["sizing"] = {{"uniform", cfg.params.edge_length > 0},
+                   {"cells_per_radius", cfg.params.sizing.cells_per_radius},
+                   {"min_edge", vr.min_edge},
+                   {"max_edge", vr.max_edge},
+                   {"expected_tets", vr.expected_tets},
+                   {"remeshed", cfg.params.remesh},
+                   {"surface_triangles", vr.surface.num_triangles()},
+                   {"min_wall_angle_deg", vr.min_wall_angle_deg}};
+  out["timings_s"] = {{"sizing", vr.seconds_sizing}, {"remesh", vr.seconds_remesh}, {"tetgen", vr.seconds_tetgen}};
   const fs::path d(cfg.output_dir);
   nlohmann::json files = nlohmann::json::array();
   for (VolumeFormat f : cfg.formats) {
@@ -273,6 +292,7 @@ nlohmann::json run_volume(const VolumeConfig& cfg) {
       case VolumeFormat::vtu: write_vtu(tets, path); break;
       case VolumeFormat::msh: write_gmsh(tets, path, cfg.inlet_id); break;
       case VolumeFormat::simvascular: write_simvascular(tets, path, cfg.inlet_id); break;
+      case VolumeFormat::openfoam: write_openfoam(tets, path, cfg.inlet_id); break;
     }
     files.push_back(volume_output_name(f));
   }
