@@ -10,6 +10,7 @@ find_package(VTK 9.1 REQUIRED COMPONENTS
   IOXML)
 
 add_library(arbor_surface STATIC
+  decimate.cpp
   extract.cpp
   mesh_io.cpp
   ply_io.cpp

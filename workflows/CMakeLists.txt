@@ -2,7 +2,7 @@
 # the arbormesh executable (a thin CLI over the same config structs).
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
-add_library(arbor_workflows STATIC config.cpp phantom.cpp runner.cpp stages.cpp version.cpp)
+add_library(arbor_workflows STATIC config.cpp phantom.cpp phantom_ends.cpp phantom_raster.cpp phantom_label_noise.cpp phantom_open_ends.cpp phantom_families.cpp runner.cpp stages.cpp version.cpp)
 add_library(arbor::workflows ALIAS arbor_workflows)
 target_link_libraries(arbor_workflows
   PUBLIC arbor::core arbor::segmentation arbor::surface arbor::outlets arbor::outlets_capping

@@ -17,7 +17,8 @@ using namespace arbor;
 
 namespace {
 
-Eigen::Vector3d parse_point(const std::string& text, const std::string& option) {
+// Comma-separated numbers; InvalidInput "<option>: '<text>' is not <what>" otherwise.
+std::vector<double> parse_numbers(const std::string& text, const std::string& option, const std::string& what) {
   std::stringstream ss(text);
   std::string item;
   std::vector<double> v;
@@ -27,9 +28,14 @@ Eigen::Vector3d parse_point(const std::string& text, const std::string& option) 
       v.push_back(std::stod(item, &used));
       if (used != item.size()) throw std::invalid_argument(item);
     } catch (const std::exception&) {
-      throw InvalidInput(option + ": '" + text + "' is not a point X,Y,Z");
+      throw InvalidInput(option + ": '" + text + "' is not " + what);
     }
   }
+  return v;
+}
+
+Eigen::Vector3d parse_point(const std::string& text, const std::string& option) {
+  const std::vector<double> v = parse_numbers(text, option, "a point X,Y,Z");
   if (v.size() != 3) throw InvalidInput(option + ": '" + text + "' is not a point X,Y,Z");
   return {v[0], v[1], v[2]};
 }
@@ -102,9 +108,24 @@ int main(int argc, char** argv) {
   c_ph->add_option("--asymmetry", ph.params.asymmetry, "unequal split of the children (0 = equal)")->capture_default_str();
   c_ph->add_option("--branch-angle", ph.params.branch_angle_deg, "half-angle between children (deg)")->capture_default_str();
   c_ph->add_option("--curvature", ph.params.curvature, "bending of segments (0 = straight)")->capture_default_str();
-  c_ph->add_option("--spacing", ph.params.spacing, "voxel size in mm")->capture_default_str();
+  std::string ph_spacing = "0.25", ph_root_end = "round";
+  c_ph->add_option("--spacing", ph_spacing, "voxel size in mm: X, or X,Y,Z for anisotropic voxels")->capture_default_str();
+  c_ph->add_option("--length-factor", ph.params.length_factor, "segment length / its radius")->capture_default_str();
   c_ph->add_option("--noise", ph.params.noise_sigma, "Gaussian noise sigma of the grayscale image")->capture_default_str();
   c_ph->add_flag("--cut-root", ph.params.cut_root_at_border, "the root runs into the image border (flat end)");
+  c_ph->add_option("--stub-share", ph.params.stub_share, "share of the leaves made short stubs (0..1)")->capture_default_str();
+  c_ph->add_option("--stub-min-radii", ph.params.stub_min_radii, "a stub's apex lies at least this many radii beyond its base")
+      ->capture_default_str();
+  c_ph->add_option("--stub-max-radii", ph.params.stub_max_radii, "... and at most this many")->capture_default_str();
+  c_ph->add_option("--stub-taper-share", ph.params.stub_taper_share, "share of the stubs that taper (0..1)")->capture_default_str();
+  c_ph->add_option("--stub-taper", ph.params.stub_taper, "a tapered stub ends at U[this, 1) x its start radius")->capture_default_str();
+  c_ph->add_option("--flat-end-share", ph.params.flat_end_share, "share of the leaves cut flat: plain, flared or bulbous (0..1)")
+      ->capture_default_str();
+  c_ph->add_option("--flare-ratio", ph.params.flare_ratio, "a flared end widens to this x r over its last 2 r")->capture_default_str();
+  c_ph->add_option("--bulb-ratio", ph.params.bulb_ratio, "a bulbous end swells to this x r, ends at ~1.25 r")->capture_default_str();
+  c_ph->add_option("--root-end", ph_root_end, "root end: round | flat | flared | bulbous")->capture_default_str();
+  c_ph->add_option("--label-noise", ph.params.label_noise, "--binary: probability that a boundary voxel flips (0..0.5)")
+      ->capture_default_str();
 
   // outlets
   OutletsConfig out;
@@ -176,6 +197,11 @@ int main(int argc, char** argv) {
     } else if (c_ph->parsed()) {
       if (ph.output.empty() && ph.truth.empty() && ph.surface.empty() && ph.dicom_dir.empty())
         throw InvalidInput("phantom: nothing to write (give -o, --truth, --surface or --dicom)");
+      const std::vector<double> sp = parse_numbers(ph_spacing, "--spacing", "a voxel size X or X,Y,Z");
+      if (sp.size() == 1) ph.params.spacing = sp[0];
+      else if (sp.size() == 3) ph.params.spacing_xyz = {sp[0], sp[1], sp[2]};
+      else throw InvalidInput("--spacing: '" + ph_spacing + "' is not a voxel size X or X,Y,Z");
+      ph.params.root_end = parse_phantom_end(ph_root_end, "--root-end");
       run_phantom(ph);
     } else if (c_out->parsed()) {
       if (!inlet.empty()) out.inlet = parse_point(inlet, "--inlet");

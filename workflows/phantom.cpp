@@ -8,13 +8,10 @@
 
 #include "core/errors.h"
 #include "core/log.h"
+#include "workflows/phantom_detail.h"
 
 namespace arbor {
-namespace {
-
-using Vec = Eigen::Vector3d;
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kInf = std::numeric_limits<double>::infinity();
+namespace phantom_detail {
 
 std::string num(double v) {
   char buf[40];
@@ -30,25 +27,11 @@ uint64_t mix64(uint64_t z) {
   return z ^ (z >> 31);
 }
 
-struct Rng {
-  uint64_t state;
-  explicit Rng(uint64_t seed) : state(mix64(seed + 0x632BE59BD9B4E019ULL)) {}
-  double uniform() {  // [0, 1)
-    state += 0x9E3779B97F4A7C15ULL;
-    return static_cast<double>(mix64(state) >> 11) * 0x1.0p-53;
-  }
-  double symmetric() { return 2.0 * uniform() - 1.0; }  // [-1, 1)
-};
-
-// ---------------------------------------------------------------------------------------
-// Round cone: convex hull of the sphere (a, ra) and the sphere (b, rb).
-struct Piece {
-  Vec a, b, u;          // u = unit axis a→b
-  double len = 0, ra = 0, rb = 0;
-  double ny = 0, nx = 1;  // outward normal of the cone side in (axial, radial) coordinates
-  bool degenerate = false;  // one sphere contains the other
-  int32_t seg = 0;
-};
+double counter_uniform(uint32_t seed, int64_t index, int slot) {
+  const uint64_t key = mix64(static_cast<uint64_t>(seed) * 0xA24BAED4963EE407ULL + 0x9FB21C651E98DF25ULL);
+  const uint64_t h = mix64(key ^ mix64(static_cast<uint64_t>(index) * 0x9E3779B97F4A7C15ULL + static_cast<uint64_t>(slot) + 1));
+  return static_cast<double>(h >> 11) * 0x1.0p-53;
+}
 
 Piece make_piece(const Vec& a, const Vec& b, double ra, double rb, int32_t seg) {
   Piece c;
@@ -69,7 +52,7 @@ Piece make_piece(const Vec& a, const Vec& b, double ra, double rb, int32_t seg) 
 // of the hull is the line tangent to both circles with unit normal n = (ny, nx); the
 // tangent points are at parameter s = 0 and s = len·nx along t = (nx, −ny). Points whose
 // projection falls before/after them are nearest to a sphere, the others to the side.
-double piece_distance(const Piece& c, const Vec& p) {
+double cone_distance(const Piece& c, const Vec& p) {
   if (c.degenerate) return std::min((p - c.a).norm() - c.ra, (p - c.b).norm() - c.rb);
   const Vec q = p - c.a;
   const double y = q.dot(c.u);
@@ -80,8 +63,22 @@ double piece_distance(const Piece& c, const Vec& p) {
   return c.ny * y + c.nx * x - c.ra;
 }
 
+// Intersection with the kept half-spaces: max of the signed distances (exact inside and
+// on the faces, a lower bound outside near a rim; the sign is exact everywhere).
+double piece_distance(const Piece& c, const Vec& p) {
+  double d = cone_distance(c, p);
+  for (int k = 0; k < c.nclip; ++k) d = std::max(d, (p - c.clip_q[k]).dot(c.clip_n[k]));
+  return d;
+}
+
 // Radius at the start of every polyline point, linear in arc length.
 std::vector<double> point_radii(const PhantomSegment& s) {
+  if (!s.radii.empty()) {
+    if (s.radii.size() != s.axis.size())
+      throw InvalidInput("phantom: a segment has " + std::to_string(s.radii.size()) + " radii for " +
+                         std::to_string(s.axis.size()) + " axis points");
+    return s.radii;
+  }
   std::vector<double> arc(s.axis.size(), 0.0);
   for (size_t i = 1; i < s.axis.size(); ++i) arc[i] = arc[i - 1] + (s.axis[i] - s.axis[i - 1]).norm();
   const double total = arc.back();
@@ -93,9 +90,20 @@ std::vector<double> point_radii(const PhantomSegment& s) {
   return r;
 }
 
+Vec end_direction(const PhantomSegment& s) {
+  return (s.axis[s.axis.size() - 1] - s.axis[s.axis.size() - 2]).normalized();
+}
+
 void append_pieces(const PhantomSegment& s, int32_t seg, std::vector<Piece>& out) {
   const std::vector<double> r = point_radii(s);
+  const size_t first = out.size();
   for (size_t i = 0; i + 1 < s.axis.size(); ++i) out.push_back(make_piece(s.axis[i], s.axis[i + 1], r[i], r[i + 1], seg));
+  if (!s.flat_start && !s.flat_end) return;
+  for (size_t i = first; i < out.size(); ++i) {
+    Piece& c = out[i];
+    if (s.flat_start) c.clip_q[c.nclip] = s.axis.front(), c.clip_n[c.nclip++] = (s.axis[0] - s.axis[1]).normalized();
+    if (s.flat_end) c.clip_q[c.nclip] = s.axis.back(), c.clip_n[c.nclip++] = end_direction(s);
+  }
 }
 
 std::vector<Piece> tree_pieces(const PhantomTree& t) {
@@ -105,150 +113,113 @@ std::vector<Piece> tree_pieces(const PhantomTree& t) {
 }
 
 double segment_distance(const PhantomSegment& s, const Vec& p) {
-  const std::vector<double> r = point_radii(s);
+  std::vector<Piece> pieces;
+  append_pieces(s, 0, pieces);
   double d = kInf;
-  for (size_t i = 0; i + 1 < s.axis.size(); ++i)
-    d = std::min(d, piece_distance(make_piece(s.axis[i], s.axis[i + 1], r[i], r[i + 1], 0), p));
+  for (const Piece& c : pieces) d = std::min(d, piece_distance(c, p));
   return d;
 }
 
-// Polynomial smooth minimum of width k (Quílez): equal to min when |a − b| ≥ k.
-double smooth_min(double a, double b, double k) {
-  if (k <= 0.0 || !(b < kInf)) return std::min(a, b);
-  const double h = std::max(k - std::abs(a - b), 0.0) / k;
-  return std::min(a, b) - 0.25 * h * h * k;
+namespace {
+
+// Radius of the cross-section of an unclipped round cone at axial coordinate y (from a,
+// along u): the upper envelope of its two circles and its side line; −1 when the plane
+// misses it.
+double cone_section_radius(const Piece& c, double y) {
+  double x = -1.0;
+  if (std::abs(y) <= c.ra) x = std::max(x, std::sqrt(c.ra * c.ra - y * y));
+  const double yb = c.degenerate ? y : y - c.len;
+  if (std::abs(yb) <= c.rb) x = std::max(x, std::sqrt(c.rb * c.rb - yb * yb));
+  if (!c.degenerate && y >= c.ra * c.ny && y <= c.len + c.rb * c.ny) x = std::max(x, (c.ra - c.ny * y) / c.nx);
+  return x;
 }
 
-// Keeps the two smallest per-segment distances of pieces visited in segment order.
-struct TwoNearest {
-  double d1 = kInf, d2 = kInf, cur = kInf;
-  int32_t seg = -1;
-  void add(const Piece& c, double d) {
-    if (c.seg != seg) flush(), seg = c.seg, cur = kInf;
-    cur = std::min(cur, d);
+// Box of the ball (m, R) ∩ {(x − q)·n ≤ 0}, extended into lo/hi.
+void extend_clipped_ball(const Vec& m, double R, const Vec& q, const Vec& n, Vec& lo, Vec& hi) {
+  const double delta = (m - q).dot(n);
+  if (delta >= R) return;  // wholly beyond the plane
+  const Vec centre = m - delta * n;
+  const double rho = std::sqrt(std::max(0.0, R * R - delta * delta));
+  for (int k = 0; k < 3; ++k) {
+    const double side = rho * std::sqrt(std::max(0.0, 1.0 - n[k] * n[k]));
+    // The pole m ± R e_k is kept when ±R n_k + delta ≤ 0, else the extreme lies on the disc.
+    hi[k] = std::max(hi[k], R * n[k] + delta <= 0.0 ? m[k] + R : centre[k] + side);
+    lo[k] = std::min(lo[k], -R * n[k] + delta <= 0.0 ? m[k] - R : centre[k] - side);
   }
-  void flush() {
-    if (cur < d1) d2 = d1, d1 = cur;
-    else if (cur < d2) d2 = cur;
-    cur = kInf;
-  }
-  double value(double k) {
-    flush();
-    return smooth_min(d1, d2, k);
-  }
-};
+}
 
-// ---------------------------------------------------------------------------------------
-// Coarse uniform grid of piece lists (CSR): a piece is listed in every cell that its box,
-// grown by `band`, touches; so every piece nearer than `band` to a point is in its cell.
-struct PieceGrid {
-  Vec lo = Vec::Zero();
-  double cell = 1.0;
-  int64_t n[3] = {1, 1, 1};
-  std::vector<int64_t> start;  // n0·n1·n2 + 1
-  std::vector<int32_t> items;
-  double band = 0.0;
+}  // namespace
 
-  int64_t cell_of(const Vec& p) const {
-    int64_t c[3];
-    for (int a = 0; a < 3; ++a) {
-      const double f = std::floor((p[a] - lo[a]) / cell);
-      if (!(f >= 0.0) || f >= static_cast<double>(n[a])) return -1;
-      c[a] = static_cast<int64_t>(f);
+void clipped_piece_box(const Piece& c0, const Eigen::Matrix3d& rot, Vec& lo, Vec& hi) {
+  const Vec a = rot * c0.a, b = rot * c0.b;
+  lo = (a.array() - c0.ra).min(b.array() - c0.rb).matrix();
+  hi = (a.array() + c0.ra).max(b.array() + c0.rb).matrix();
+  for (int k = 0; k < c0.nclip; ++k) {
+    const Vec q = rot * c0.clip_q[k], n = rot * c0.clip_n[k];
+    const double da = (a - q).dot(n), db = (b - q).dot(n);
+    if (da <= -c0.ra && db <= -c0.rb) continue;  // wholly kept by this plane
+    // Box of (cone ∩ half-space) ⊂ box of (kept parts of the two balls ∪ the section in
+    // the plane); the section is a disc when the cone runs along n.
+    Vec l = Vec::Constant(kInf), h = Vec::Constant(-kInf);
+    extend_clipped_ball(a, c0.ra, q, n, l, h);
+    extend_clipped_ball(b, c0.rb, q, n, l, h);
+    const Vec u = rot * c0.u;
+    if (!c0.degenerate && std::abs(std::abs(u.dot(n)) - 1.0) < 1e-9) {
+      const double y = (q - a).dot(u);
+      const double rho = cone_section_radius(c0, y);
+      if (rho >= 0) {
+        const Vec centre = a + u * y;
+        const double pad = 1e-9 * (c0.ra + c0.rb);
+        for (int i = 0; i < 3; ++i) {
+          const double side = (rho + pad) * std::sqrt(std::max(0.0, 1.0 - n[i] * n[i]));
+          l[i] = std::min(l[i], centre[i] - side), h[i] = std::max(h[i], centre[i] + side);
+        }
+      }
+    } else {
+      // Not along the normal: keep the unclipped box (it contains the solid).
+      continue;
     }
-    return c[0] + n[0] * (c[1] + n[1] * c[2]);
+    lo = lo.cwiseMax(l), hi = hi.cwiseMin(h);
   }
-};
+}
+
+double max_radius(const PhantomSegment& s) {
+  if (s.radii.empty()) return std::max(s.radius_start, s.radius_end);
+  return *std::max_element(s.radii.begin(), s.radii.end());
+}
+
+// A unit vector perpendicular to v.
+Vec any_perpendicular(const Vec& v) {
+  const Vec t = std::abs(v.x()) < 0.9 ? Vec::UnitX() : Vec::UnitY();
+  return (t - v * v.dot(t)).normalized();
+}
 
 void piece_box(const Piece& c, Vec& lo, Vec& hi) {
   lo = (c.a.array() - c.ra).min(c.b.array() - c.rb).matrix();
   hi = (c.a.array() + c.ra).max(c.b.array() + c.rb).matrix();
 }
 
-PieceGrid build_grid(const std::vector<Piece>& pieces, double band) {
-  PieceGrid g;
-  g.band = band;
-  Vec lo = Vec::Constant(kInf), hi = Vec::Constant(-kInf);
-  for (const Piece& c : pieces) {
-    Vec a, b;
-    piece_box(c, a, b);
-    lo = lo.cwiseMin(a), hi = hi.cwiseMax(b);
-  }
-  if (pieces.empty()) lo = hi = Vec::Zero();
-  lo.array() -= band;
-  hi.array() += band;
-  const Vec ext = (hi - lo).cwiseMax(1e-9);
-  // About 64 cells along the longest side, and cells no smaller than the band.
-  g.cell = std::max(ext.maxCoeff() / 64.0, band);
-  for (int a = 0; a < 3; ++a) g.n[a] = std::max<int64_t>(1, static_cast<int64_t>(std::ceil(ext[a] / g.cell)));
-  g.lo = lo;
-  const int64_t cells = g.n[0] * g.n[1] * g.n[2];
-  g.start.assign(static_cast<size_t>(cells + 1), 0);
-  auto range = [&](const Piece& c, int64_t r0[3], int64_t r1[3]) {
-    Vec a, b;
-    piece_box(c, a, b);
-    for (int k = 0; k < 3; ++k) {
-      r0[k] = std::clamp<int64_t>(static_cast<int64_t>(std::floor((a[k] - band - g.lo[k]) / g.cell)), 0, g.n[k] - 1);
-      r1[k] = std::clamp<int64_t>(static_cast<int64_t>(std::floor((b[k] + band - g.lo[k]) / g.cell)), 0, g.n[k] - 1);
-    }
-  };
-  for (int pass = 0; pass < 2; ++pass) {
-    std::vector<int64_t> fill;
-    if (pass == 1) {
-      for (int64_t i = 0; i < cells; ++i) g.start[i + 1] += g.start[i];
-      g.items.resize(static_cast<size_t>(g.start[cells]));
-      fill.assign(g.start.begin(), g.start.end() - 1);
-    }
-    for (size_t pi = 0; pi < pieces.size(); ++pi) {
-      int64_t r0[3], r1[3];
-      range(pieces[pi], r0, r1);
-      for (int64_t z = r0[2]; z <= r1[2]; ++z)
-        for (int64_t y = r0[1]; y <= r1[1]; ++y)
-          for (int64_t x = r0[0]; x <= r1[0]; ++x) {
-            const int64_t id = x + g.n[0] * (y + g.n[1] * z);
-            if (pass == 0) ++g.start[id + 1];
-            else g.items[static_cast<size_t>(fill[id]++)] = static_cast<int32_t>(pi);
-          }
-    }
-  }
-  return g;
+void solid_box(const Piece& c, Vec& lo, Vec& hi) {
+  if (c.nclip == 0) return piece_box(c, lo, hi);
+  clipped_piece_box(c, Eigen::Matrix3d::Identity(), lo, hi);
 }
 
-// Signed distance through the grid; `band` where no piece is listed.
-double grid_distance(const PieceGrid& g, const std::vector<Piece>& pieces, double blend, const Vec& p) {
-  const int64_t c = g.cell_of(p);
-  if (c < 0) return g.band;
-  const int64_t b = g.start[c], e = g.start[c + 1];
-  if (b == e) return g.band;
-  TwoNearest nn;
-  for (int64_t i = b; i < e; ++i) {
-    const Piece& pc = pieces[g.items[i]];
-    nn.add(pc, piece_distance(pc, p));
-  }
-  return std::min(nn.value(blend), g.band);
-}
+}  // namespace phantom_detail
 
-void check_geometry(const ImageGeometry& g, const char* who) {
-  for (int a = 0; a < 3; ++a) {
-    if (g.size[a] <= 0) throw InvalidInput(std::string(who) + ": empty image geometry");
-    if (!(g.spacing[a] > 0)) throw InvalidInput(std::string(who) + ": spacing must be positive");
-  }
-}
+using namespace phantom_detail;
 
-// Calls f(voxel index, world point) for every voxel, z slices in parallel.
-template <class F>
-void for_each_voxel(const ImageGeometry& g, F&& f) {
-  const int64_t nx = g.size[0], ny = g.size[1], nz = g.size[2];
-  const Eigen::Matrix3d m = g.direction * g.spacing.asDiagonal();
-#pragma omp parallel for schedule(dynamic, 1)
-  for (int64_t k = 0; k < nz; ++k) {
-    for (int64_t j = 0; j < ny; ++j) {
-      const Vec row = g.origin + m.col(1) * static_cast<double>(j) + m.col(2) * static_cast<double>(k);
-      const int64_t base = nx * (j + ny * k);
-      for (int64_t i = 0; i < nx; ++i) f(base + i, Vec(row + m.col(0) * static_cast<double>(i)));
-    }
+namespace {
+
+// The tree's sequential generator (SplitMix64).
+struct Rng {
+  uint64_t state;
+  explicit Rng(uint64_t seed) : state(mix64(seed + 0x632BE59BD9B4E019ULL)) {}
+  double uniform() {  // [0, 1)
+    state += 0x9E3779B97F4A7C15ULL;
+    return static_cast<double>(mix64(state) >> 11) * 0x1.0p-53;
   }
-}
+  double symmetric() { return 2.0 * uniform() - 1.0; }  // [-1, 1)
+};
 
 // ---------------------------------------------------------------------------------------
 // Tree construction.
@@ -289,17 +260,9 @@ double point_polyline_distance(const Vec& p, const std::vector<Vec>& b) {
   return d;
 }
 
-double max_radius(const PhantomSegment& s) { return std::max(s.radius_start, s.radius_end); }
-
 void axis_box(const PhantomSegment& s, Vec& lo, Vec& hi) {
   lo = Vec::Constant(kInf), hi = Vec::Constant(-kInf);
   for (const Vec& p : s.axis) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-}
-
-// A unit vector perpendicular to v.
-Vec any_perpendicular(const Vec& v) {
-  const Vec t = std::abs(v.x()) < 0.9 ? Vec::UnitX() : Vec::UnitY();
-  return (t - v * v.dot(t)).normalized();
 }
 
 Vec rotate_about(const Vec& v, const Vec& axis, double angle) {  // Rodrigues, |axis| = 1
@@ -318,10 +281,6 @@ std::vector<Vec> arc_polyline(const Vec& start, const Vec& dir, const Vec& bend,
     pts.push_back(start + dir * (R * std::sin(phi)) + bend * (R * (1.0 - std::cos(phi))));
   }
   return pts;
-}
-
-Vec end_direction(const PhantomSegment& s) {
-  return (s.axis[s.axis.size() - 1] - s.axis[s.axis.size() - 2]).normalized();
 }
 
 struct Builder {
@@ -353,14 +312,22 @@ struct Builder {
   }
 };
 
-// Walks from the junction end of segment `s` (its start, or its end for the root) until a
-// sphere of the tube's radius around the axis point is clear (by `margin`) of the other
-// tubes meeting at that junction. Returns that axis point.
-Vec clear_base(const PhantomTree& t, int32_t s, const std::vector<int32_t>& others, double margin) {
+}  // namespace
+
+// ---------------------------------------------------------------------------------------
+// Tips.
+
+namespace phantom_detail {
+
+Vec clear_base(const PhantomTree& t, int32_t s, const std::vector<int32_t>& others, double margin, double* arc) {
   const PhantomSegment& seg = t.segments[s];
   std::vector<Vec> pts = seg.axis;
   std::vector<double> r = point_radii(seg);
   if (s == 0) std::reverse(pts.begin(), pts.end()), std::reverse(r.begin(), r.end());
+  // The other tubes' pieces once (the same pieces segment_distance would make).
+  std::vector<std::vector<Piece>> other_pieces(others.size());
+  for (size_t o = 0; o < others.size(); ++o) append_pieces(t.segments[others[o]], 0, other_pieces[o]);
+  double walked = 0.0;
   for (size_t i = 0; i + 1 < pts.size(); ++i) {
     const double len = (pts[i + 1] - pts[i]).norm();
     const int steps = std::max(1, static_cast<int>(std::ceil(len / (0.02 * std::min(r[i], r[i + 1])))));
@@ -369,21 +336,70 @@ Vec clear_base(const PhantomTree& t, int32_t s, const std::vector<int32_t>& othe
       const Vec p = pts[i] + (pts[i + 1] - pts[i]) * f;
       const double rp = r[i] + (r[i + 1] - r[i]) * f;
       bool ok = true;
-      for (int32_t o : others) ok = ok && segment_distance(t.segments[o], p) >= rp + margin;
-      if (ok) return p;
+      for (size_t o = 0; o < others.size() && ok; ++o) {
+        double d = kInf;
+        for (const Piece& c : other_pieces[o]) d = std::min(d, piece_distance(c, p));
+        ok = d >= rp + margin;
+      }
+      if (ok) {
+        if (arc) *arc = walked + len * f;
+        return p;
+      }
     }
+    walked += len;
   }
+  if (arc) *arc = walked;
   return pts.back();
 }
 
-void finish_tips(PhantomTree& t) {
+std::vector<int32_t> junction_others(const PhantomTree& t, int32_t i) {
+  const int32_t n = static_cast<int32_t>(t.segments.size());
+  std::vector<int32_t> others{t.segments[i].parent};
+  for (int32_t j = 1; j < n; ++j)
+    if (j != i && t.segments[j].parent == t.segments[i].parent) others.push_back(j);
+  return others;
+}
+
+double face_radius(const PhantomSegment& s, bool at_end) {
+  PhantomSegment open = s;
+  open.flat_start = open.flat_end = false;
+  std::vector<Piece> pieces;
+  append_pieces(open, 0, pieces);
+  const Vec c = at_end ? s.axis.back() : s.axis.front();
+  const Vec n = at_end ? end_direction(s) : Vec((s.axis[0] - s.axis[1]).normalized());
+  const Vec e = any_perpendicular(n);
+  auto f = [&](double rho) {
+    double d = kInf;
+    for (const Piece& pc : pieces) d = std::min(d, cone_distance(pc, c + rho * e));
+    return d;
+  };
+  double lo = 0.0, hi = 4.0 * max_radius(s);
+  if (!(f(lo) < 0.0)) return 0.0;
+  for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (f(mid) < 0.0 ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+void set_blend_radius(PhantomTree& t) {
+  double rmin = kInf;
+  for (const auto& s : t.segments) {
+    rmin = std::min({rmin, s.radius_start, s.radius_end});
+    for (double r : s.radii) rmin = std::min(rmin, r);
+  }
+  t.blend_radius = 0.2 * rmin;
+}
+
+void make_tips(PhantomTree& t, const std::vector<std::string>& kinds) {
   const int32_t n = static_cast<int32_t>(t.segments.size());
   std::vector<int32_t> child_count(n, 0);
   for (const auto& s : t.segments)
     if (s.parent >= 0) ++child_count[s.parent];
-  double rmin = kInf;
-  for (const auto& s : t.segments) rmin = std::min({rmin, s.radius_start, s.radius_end});
-  t.blend_radius = 0.2 * rmin;
+  auto kind_of = [&](int32_t i, bool flat) -> std::string {
+    if (static_cast<size_t>(i) < kinds.size() && !kinds[i].empty()) return kinds[i];
+    return flat ? "flat" : "round";
+  };
   t.tips.clear();
   // Root.
   {
@@ -396,32 +412,44 @@ void finish_tips(PhantomTree& t) {
     tip.axis = (r.axis[0] - r.axis[1]).normalized();
     tip.radius = r.radius_start;
     tip.end = t.border_cut ? t.border_point : Vec(r.axis[0] + tip.axis * r.radius_start);
+    if (r.flat_start) tip.end = r.axis[0], tip.radius = face_radius(r, false);
     tip.base = children.empty() ? r.axis.back() : clear_base(t, 0, children, t.blend_radius);
+    tip.kind = t.border_cut ? std::string("flat") : kind_of(0, r.flat_start);
+    tip.flat = t.border_cut || r.flat_start;
     t.tips.push_back(tip);
   }
-  if (n == 1) {
-    // A lone tube: its far end is a leaf too.
-    const PhantomSegment& s = t.segments[0];
+  // `kind` of a lone tube's far end: kinds[1] (kinds[0] is its root end).
+  auto leaf_tip = [&](int32_t i, const Vec& base, const std::string& kind) {
+    const PhantomSegment& s = t.segments[i];
     PhantomTip tip;
     tip.axis = end_direction(s);
     tip.radius = s.radius_end;
     tip.end = s.axis.back() + tip.axis * s.radius_end;
-    tip.base = t.border_cut ? t.border_point : s.axis.front();
+    if (s.flat_end) tip.end = s.axis.back(), tip.radius = face_radius(s, true);
+    tip.base = base;
+    tip.kind = kind;
+    tip.flat = s.flat_end;
     t.tips.push_back(tip);
+  };
+  if (n == 1) {
+    // A lone tube: its far end is a leaf too.
+    const bool flat = t.segments[0].flat_end;
+    leaf_tip(0, t.border_cut ? t.border_point : t.segments[0].axis.front(),
+             kinds.size() > 1 && !kinds[1].empty() ? kinds[1] : std::string(flat ? "flat" : "round"));
   }
   for (int32_t i = 1; i < n; ++i) {
     if (child_count[i] != 0) continue;
-    const PhantomSegment& s = t.segments[i];
-    std::vector<int32_t> others{s.parent};
-    for (int32_t j = 1; j < n; ++j)
-      if (j != i && t.segments[j].parent == s.parent) others.push_back(j);
-    PhantomTip tip;
-    tip.axis = end_direction(s);
-    tip.radius = s.radius_end;
-    tip.end = s.axis.back() + tip.axis * s.radius_end;
-    tip.base = clear_base(t, i, others, t.blend_radius);
-    t.tips.push_back(tip);
+    leaf_tip(i, clear_base(t, i, junction_others(t, i), t.blend_radius), kind_of(i, t.segments[i].flat_end));
   }
+}
+
+}  // namespace phantom_detail
+
+namespace {
+
+void finish_tips(PhantomTree& t) {
+  set_blend_radius(t);
+  make_tips(t);
 }
 
 void require(bool ok, const std::string& msg) {
@@ -442,6 +470,26 @@ void validate(const PhantomParams& p) {
   require(p.noise_sigma >= 0 && std::isfinite(p.noise_sigma), "noise_sigma = " + num(p.noise_sigma) + " must be ≥ 0");
   require(p.blur_sigma_mm >= 0 && std::isfinite(p.blur_sigma_mm), "blur_sigma_mm = " + num(p.blur_sigma_mm) + " must be ≥ 0");
   require(std::isfinite(p.foreground) && std::isfinite(p.background), "foreground and background must be finite");
+  auto in01 = [](double v) { return v >= 0 && v <= 1; };
+  require(in01(p.stub_share), "stub_share = " + num(p.stub_share) + " must be in [0, 1]");
+  require(in01(p.flat_end_share), "flat_end_share = " + num(p.flat_end_share) + " must be in [0, 1]");
+  require(p.stub_share + p.flat_end_share <= 1.0 + 1e-12,
+          "stub_share + flat_end_share = " + num(p.stub_share + p.flat_end_share) + " must be ≤ 1");
+  require(std::isfinite(p.stub_min_radii) && p.stub_min_radii >= 1,
+          "stub_min_radii = " + num(p.stub_min_radii) + " must be ≥ 1");
+  require(std::isfinite(p.stub_max_radii) && p.stub_max_radii >= p.stub_min_radii,
+          "stub_max_radii = " + num(p.stub_max_radii) + " must be ≥ stub_min_radii (" + num(p.stub_min_radii) + ")");
+  require(in01(p.stub_taper_share), "stub_taper_share = " + num(p.stub_taper_share) + " must be in [0, 1]");
+  require(p.stub_taper > 0 && p.stub_taper < 1, "stub_taper = " + num(p.stub_taper) + " must be in (0, 1)");
+  require(p.flare_ratio >= 1 && p.flare_ratio <= 3, "flare_ratio = " + num(p.flare_ratio) + " must be in [1, 3]");
+  require(p.bulb_ratio >= 1.3 && p.bulb_ratio <= 3, "bulb_ratio = " + num(p.bulb_ratio) + " must be in [1.3, 3]");
+  require(p.root_end == PhantomEnd::round || !p.cut_root_at_border,
+          "root_end = " + phantom_end_name(p.root_end) + " needs cut_root_at_border off (the border cut is the root end)");
+  const bool xyz_zero = p.spacing_xyz == Vec::Zero();
+  require(xyz_zero || ((p.spacing_xyz.array() > 0).all() && p.spacing_xyz.allFinite()),
+          "spacing_xyz = " + num(p.spacing_xyz[0]) + "," + num(p.spacing_xyz[1]) + "," + num(p.spacing_xyz[2]) +
+              " must be positive on every axis (or all zero)");
+  require(p.label_noise >= 0 && p.label_noise <= 0.5, "label_noise = " + num(p.label_noise) + " must be in [0, 0.5]");
 }
 
 PhantomSegment straight(const Vec& a, const Vec& b, double r, int32_t parent, int32_t gen) {
@@ -457,15 +505,30 @@ PhantomSegment straight(const Vec& a, const Vec& b, double r, int32_t parent, in
 
 // ---------------------------------------------------------------------------------------
 
+PhantomEnd parse_phantom_end(const std::string& name, const std::string& option) {
+  if (name == "round") return PhantomEnd::round;
+  if (name == "flat") return PhantomEnd::flat;
+  if (name == "flared") return PhantomEnd::flared;
+  if (name == "bulbous") return PhantomEnd::bulbous;
+  throw InvalidInput(option + ": '" + name + "' is not an end shape (round, flat, flared or bulbous)");
+}
+
+std::string phantom_end_name(PhantomEnd e) {
+  switch (e) {
+    case PhantomEnd::flat: return "flat";
+    case PhantomEnd::flared: return "flared";
+    case PhantomEnd::bulbous: return "bulbous";
+    default: return "round";
+  }
+}
+
 double PhantomTree::signed_distance(const Eigen::Vector3d& p) const {
   TwoNearest nn;
+  std::vector<Piece> pieces;
   for (size_t s = 0; s < segments.size(); ++s) {
-    const PhantomSegment& seg = segments[s];
-    const std::vector<double> r = point_radii(seg);
-    for (size_t i = 0; i + 1 < seg.axis.size(); ++i) {
-      const Piece c = make_piece(seg.axis[i], seg.axis[i + 1], r[i], r[i + 1], static_cast<int32_t>(s));
-      nn.add(c, piece_distance(c, p));
-    }
+    pieces.clear();
+    append_pieces(segments[s], static_cast<int32_t>(s), pieces);
+    for (const Piece& c : pieces) nn.add(c, piece_distance(c, p));
   }
   return nn.value(blend_radius);
 }
@@ -474,8 +537,8 @@ BoundingBox PhantomTree::bounds() const {
   BoundingBox b;
   for (const Piece& c : tree_pieces(*this)) {
     Vec lo, hi;
-    piece_box(c, lo, hi);
-    b.extend(lo), b.extend(hi);
+    solid_box(c, lo, hi);
+    if ((lo.array() <= hi.array()).all()) b.extend(lo), b.extend(hi);
   }
   if (border_cut) {
     // The root runs along ±a grid axis here (border_normal is a unit axis vector).
@@ -566,6 +629,7 @@ PhantomTree make_phantom_tree(const PhantomParams& p) {
     }
   }
   finish_tips(bld.tree);
+  if (shapes_ends(p)) shape_ends(bld.tree, p);
   return bld.tree;
 }
 
@@ -600,24 +664,61 @@ PhantomTree make_trifurcation(double radius) {
 
 ImageGeometry phantom_geometry(const PhantomTree& tree, double spacing, int pad_voxels, const Eigen::Matrix3d& direction) {
   if (!(spacing > 0) || !std::isfinite(spacing)) throw InvalidInput("phantom_geometry: spacing " + num(spacing) + " must be positive");
+  return phantom_geometry(tree, Vec::Constant(spacing), pad_voxels, direction);
+}
+
+ImageGeometry phantom_geometry(const PhantomTree& tree, const Eigen::Vector3d& spacing, int pad_voxels,
+                               const Eigen::Matrix3d& direction) {
+  static const char* axis_name[3] = {"x", "y", "z"};
+  for (int a = 0; a < 3; ++a)
+    if (!(spacing[a] > 0) || !std::isfinite(spacing[a]))
+      throw InvalidInput(std::string("phantom_geometry: spacing along ") + axis_name[a] + " = " + num(spacing[a]) +
+                         " must be positive");
+  const std::string spacing_text =
+      spacing[0] == spacing[1] && spacing[1] == spacing[2] ? num(spacing[0])
+                                                           : num(spacing[0]) + "," + num(spacing[1]) + "," + num(spacing[2]);
   if (pad_voxels < 0) throw InvalidInput("phantom_geometry: pad_voxels " + std::to_string(pad_voxels) + " must be ≥ 0");
   if ((direction.transpose() * direction - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-9)
     throw InvalidInput("phantom_geometry: the direction matrix is not orthonormal");
   if (tree.segments.empty()) throw InvalidInput("phantom_geometry: the tree has no segment");
   const Eigen::Matrix3d dt = direction.transpose();
   // Box in the grid frame: spheres are rotation invariant, so a piece's box there is the
-  // box of its rotated end points grown by the radii.
+  // box of its rotated end points grown by the radii (flat ends: see clipped_piece_box).
   Vec lo = Vec::Constant(kInf), hi = Vec::Constant(-kInf);
   for (const Piece& c : tree_pieces(tree)) {
+    if (c.nclip > 0) {
+      Vec l, h;
+      clipped_piece_box(c, dt, l, h);
+      if ((l.array() <= h.array()).all()) lo = lo.cwiseMin(l), hi = hi.cwiseMax(h);
+      continue;
+    }
     const Vec a = dt * c.a, b = dt * c.b;
     lo = lo.cwiseMin((a.array() - c.ra).min(b.array() - c.rb).matrix());
     hi = hi.cwiseMax((a.array() + c.ra).max(b.array() + c.rb).matrix());
   }
   ImageGeometry g;
-  g.spacing = Vec::Constant(spacing);
+  g.spacing = spacing;
   g.direction = direction;
-  Vec origin_f = lo.array() - pad_voxels * spacing;
-  Vec last_f = hi.array() + pad_voxels * spacing;
+  Vec origin_f, last_f;
+  for (int a = 0; a < 3; ++a) origin_f[a] = lo[a] - pad_voxels * spacing[a], last_f[a] = hi[a] + pad_voxels * spacing[a];
+  // A flat face orthogonal to a grid axis lies halfway between two layers of voxel centres
+  // (on a layer, the mask would drop it: d = 0 there is outside). The first such face in
+  // segment order sets its axis; a border cut keeps its own.
+  bool aligned[3] = {false, false, false};
+  for (const PhantomSegment& s : tree.segments) {
+    for (int end = 0; end < 2; ++end) {
+      if (!(end == 0 ? s.flat_start : s.flat_end)) continue;
+      const Vec q = dt * (end == 0 ? s.axis.front() : s.axis.back());
+      const Vec n = dt * (end == 0 ? Vec((s.axis[0] - s.axis[1]).normalized()) : end_direction(s));
+      for (int a = 0; a < 3; ++a) {
+        if (aligned[a] || std::abs(std::abs(n[a]) - 1.0) >= 1e-9) continue;
+        if (tree.border_cut && std::abs(std::abs((dt * tree.border_normal)[a]) - 1.0) < 1e-9) continue;
+        aligned[a] = true;
+        const double u = (q[a] - origin_f[a]) / spacing[a] - 0.5;
+        origin_f[a] -= (u - std::floor(u)) * spacing[a];
+      }
+    }
+  }
   if (tree.border_cut) {
     const Vec nf = dt * tree.border_normal;
     int axis = -1;
@@ -625,199 +726,44 @@ ImageGeometry phantom_geometry(const PhantomTree& tree, double spacing, int pad_
       if (std::abs(std::abs(nf[a]) - 1.0) < 1e-9) axis = a;
     if (axis < 0) throw InvalidInput("phantom_geometry: the border cut plane is not perpendicular to a grid axis");
     const double c = (dt * tree.border_point)[axis];
-    if (nf[axis] > 0) last_f[axis] = c - 0.5 * spacing;
-    else origin_f[axis] = c + 0.5 * spacing;
+    if (nf[axis] > 0) last_f[axis] = c - 0.5 * spacing[axis];
+    else origin_f[axis] = c + 0.5 * spacing[axis];
   }
   double total = 1;
   for (int a = 0; a < 3; ++a) {
-    g.size[a] = std::max<int64_t>(1, static_cast<int64_t>(std::floor((last_f[a] - origin_f[a]) / spacing + 1e-9)) + 1);
+    g.size[a] = std::max<int64_t>(1, static_cast<int64_t>(std::floor((last_f[a] - origin_f[a]) / spacing[a] + 1e-9)) + 1);
     total *= static_cast<double>(g.size[a]);
   }
   if (tree.border_cut) {
     // Keep the border side exact: move the origin so the last (or first) centre sits on it.
     const Vec nf = dt * tree.border_normal;
     for (int a = 0; a < 3; ++a)
-      if (std::abs(std::abs(nf[a]) - 1.0) < 1e-9 && nf[a] > 0) origin_f[a] = last_f[a] - (g.size[a] - 1) * spacing;
+      if (std::abs(std::abs(nf[a]) - 1.0) < 1e-9 && nf[a] > 0) origin_f[a] = last_f[a] - (g.size[a] - 1) * spacing[a];
   }
   if (total > 2147483647.0)
-    throw InvalidInput("phantom_geometry: spacing " + num(spacing) + " gives " + num(total) + " voxels (more than 2^31)");
+    throw InvalidInput("phantom_geometry: spacing " + spacing_text + " gives " + num(total) + " voxels (more than 2^31)");
   g.origin = direction * origin_f;
   return g;
 }
 
-MaskImage rasterize_mask(const PhantomTree& tree, const ImageGeometry& g) {
-  check_geometry(g, "rasterize_mask");
-  const std::vector<Piece> pieces = tree_pieces(tree);
-  const PieceGrid grid = build_grid(pieces, std::max(tree.blend_radius, 1e-9));
-  MaskImage m;
-  m.geometry = g;
-  m.voxels.assign(static_cast<size_t>(g.num_voxels()), 0);
-  for_each_voxel(g, [&](int64_t idx, const Vec& p) {
-    m.voxels[static_cast<size_t>(idx)] = grid_distance(grid, pieces, tree.blend_radius, p) < 0.0 ? 1 : 0;
-  });
-  return m;
-}
-
-GrayImage signed_distance_field(const PhantomTree& tree, const ImageGeometry& g) {
-  check_geometry(g, "signed_distance_field");
-  const std::vector<Piece> pieces = tree_pieces(tree);
-  const double band = 4.0 * g.spacing.maxCoeff() + tree.blend_radius;
-  const PieceGrid grid = build_grid(pieces, band);
-  GrayImage out;
-  out.geometry = g;
-  out.voxels.assign(static_cast<size_t>(g.num_voxels()), static_cast<float>(band));
-  for_each_voxel(g, [&](int64_t idx, const Vec& p) {
-    out.voxels[static_cast<size_t>(idx)] = static_cast<float>(grid_distance(grid, pieces, tree.blend_radius, p));
-  });
-  return out;
-}
-
-namespace {
-
-// Separable Gaussian blur along one axis, in place, replicate at the borders. Along y and
-// z whole rows of x are combined at once (a plane is copied first), so memory is read in
-// contiguous rows.
-void blur_axis(GrayImage& img, int axis, double sigma_vox) {
-  if (sigma_vox < 0.05) return;
-  const int R = static_cast<int>(std::ceil(3.0 * sigma_vox));
-  std::vector<float> w(2 * R + 1);
-  double sum = 0;
-  for (int i = -R; i <= R; ++i) sum += std::exp(-0.5 * i * i / (sigma_vox * sigma_vox));
-  for (int i = -R; i <= R; ++i) w[i + R] = static_cast<float>(std::exp(-0.5 * i * i / (sigma_vox * sigma_vox)) / sum);
-  const int64_t nx = img.geometry.size[0], ny = img.geometry.size[1], nz = img.geometry.size[2];
-  float* v = img.voxels.data();
-  if (axis == 0) {
-#pragma omp parallel
-    {
-      std::vector<float> line(static_cast<size_t>(nx));
-#pragma omp for schedule(static)
-      for (int64_t l = 0; l < ny * nz; ++l) {
-        float* row = v + l * nx;
-        std::copy(row, row + nx, line.begin());
-        for (int64_t i = 0; i < nx; ++i) {
-          float acc = 0;
-          for (int o = -R; o <= R; ++o) acc += w[o + R] * line[std::clamp<int64_t>(i + o, 0, nx - 1)];
-          row[i] = acc;
-        }
-      }
-    }
-    return;
-  }
-  // Rows (length nx) indexed by m along `axis`, for each index of the remaining axis.
-  const int64_t n = axis == 1 ? ny : nz;
-  const int64_t outer = axis == 1 ? nz : ny;
-  const int64_t row_stride = axis == 1 ? nx : nx * ny;
-  const int64_t outer_stride = axis == 1 ? nx * ny : nx;
-#pragma omp parallel
-  {
-    std::vector<float> plane(static_cast<size_t>(n * nx));
-#pragma omp for schedule(static)
-    for (int64_t q = 0; q < outer; ++q) {
-      float* base = v + q * outer_stride;
-      for (int64_t m = 0; m < n; ++m) std::copy(base + m * row_stride, base + m * row_stride + nx, plane.begin() + m * nx);
-      for (int64_t m = 0; m < n; ++m) {
-        float* out = base + m * row_stride;
-        std::fill(out, out + nx, 0.0f);
-        for (int o = -R; o <= R; ++o) {
-          const float* src = plane.data() + std::clamp<int64_t>(m + o, 0, n - 1) * nx;
-          const float wo = w[o + R];
-          for (int64_t i = 0; i < nx; ++i) out[i] += wo * src[i];
-        }
-      }
-    }
-  }
-}
-
-}  // namespace
-
-GrayImage rasterize_gray(const PhantomTree& tree, const ImageGeometry& g, const PhantomParams& p) {
-  check_geometry(g, "rasterize_gray");
-  if (!(p.noise_sigma >= 0) || !(p.blur_sigma_mm >= 0))
-    throw InvalidInput("rasterize_gray: noise_sigma and blur_sigma_mm must be ≥ 0");
-  const std::vector<Piece> pieces = tree_pieces(tree);
-  const double h = std::cbrt(g.spacing.prod());
-  const PieceGrid grid = build_grid(pieces, std::max(h, tree.blend_radius) + tree.blend_radius);
-  GrayImage img;
-  img.geometry = g;
-  img.voxels.assign(static_cast<size_t>(g.num_voxels()), static_cast<float>(p.background));
-  const double fg = p.foreground, bg = p.background;
-  for_each_voxel(g, [&](int64_t idx, const Vec& x) {
-    const double d = grid_distance(grid, pieces, tree.blend_radius, x);
-    const double cover = std::clamp(0.5 - d / h, 0.0, 1.0);
-    img.voxels[static_cast<size_t>(idx)] = static_cast<float>(bg + (fg - bg) * cover);
-  });
-  if (p.blur_sigma_mm > 0)
-    for (int a = 0; a < 3; ++a) blur_axis(img, a, p.blur_sigma_mm / g.spacing[a]);
-  if (p.noise_sigma > 0) {
-    const uint64_t key = mix64(static_cast<uint64_t>(p.seed) * 0xD1B54A32D192ED03ULL + 0x8CB92BA72F3D8DD7ULL);
-    const int64_t n = g.num_voxels();
-    const int64_t pairs = (n + 1) / 2;
-#pragma omp parallel for schedule(static)
-    for (int64_t m = 0; m < pairs; ++m) {
-      // Counter-based: the noise of voxels 2m and 2m+1 depends only on (seed, m); one
-      // Box-Muller draw gives both.
-      const uint64_t h1 = mix64(key ^ (2 * static_cast<uint64_t>(m) + 1) * 0x9E3779B97F4A7C15ULL);
-      const uint64_t h2 = mix64(h1 + 0x632BE59BD9B4E019ULL);
-      const double u1 = (static_cast<double>(h1 >> 11) + 0.5) * 0x1.0p-53;
-      const double u2 = static_cast<double>(h2 >> 11) * 0x1.0p-53;
-      const double rad = p.noise_sigma * std::sqrt(-2.0 * std::log(u1));
-      const double ang = 2.0 * kPi * u2;
-      img.voxels[static_cast<size_t>(2 * m)] += static_cast<float>(rad * std::cos(ang));
-      if (2 * m + 1 < n) img.voxels[static_cast<size_t>(2 * m + 1)] += static_cast<float>(rad * std::sin(ang));
-    }
-  }
-  return img;
-}
-
-double phantom_volume(const PhantomTree& tree, double spacing) {
-  if (!(spacing > 0) || !std::isfinite(spacing)) throw InvalidInput("phantom_volume: spacing " + num(spacing) + " must be positive");
-  const std::vector<Piece> pieces = tree_pieces(tree);
-  if (pieces.empty()) return 0.0;
-  Vec lo = Vec::Constant(kInf), hi = Vec::Constant(-kInf);
-  for (const Piece& c : pieces) {
-    Vec a, b;
-    piece_box(c, a, b);
-    lo = lo.cwiseMin(a), hi = hi.cwiseMax(b);
-  }
-  ImageGeometry g;
-  g.spacing = Vec::Constant(spacing);
-  g.origin = lo.array() - 2.0 * spacing;
-  double total = 1;
-  for (int a = 0; a < 3; ++a) {
-    g.size[a] = static_cast<int64_t>(std::ceil((hi[a] - lo[a]) / spacing)) + 5;
-    total *= static_cast<double>(g.size[a]);
-  }
-  if (total > 2147483647.0)
-    throw InvalidInput("phantom_volume: spacing " + num(spacing) + " needs " + num(total) + " samples (more than 2^31)");
-  const PieceGrid grid = build_grid(pieces, spacing + tree.blend_radius);
-  std::vector<double> slice(static_cast<size_t>(g.size[2]), 0.0);
-  const int64_t nx = g.size[0], ny = g.size[1], nz = g.size[2];
-#pragma omp parallel for schedule(dynamic, 1)
-  for (int64_t k = 0; k < nz; ++k) {
-    double acc = 0;
-    for (int64_t j = 0; j < ny; ++j)
-      for (int64_t i = 0; i < nx; ++i) {
-        const Vec x = g.origin + spacing * Vec(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
-        const double d = grid_distance(grid, pieces, tree.blend_radius, x);
-        acc += std::clamp(0.5 - d / spacing, 0.0, 1.0);
-      }
-    slice[static_cast<size_t>(k)] = acc;
-  }
-  double sum = 0;
-  for (double v : slice) sum += v;  // fixed order: deterministic for any thread count
-  return sum * spacing * spacing * spacing;
+Eigen::Vector3d phantom_spacing(const PhantomParams& p) {
+  if (p.spacing_xyz != Vec::Zero()) return p.spacing_xyz;
+  return Vec::Constant(p.spacing);
 }
 
 nlohmann::json phantom_truth_json(const PhantomTree& tree) {
   double rmin = kInf;
-  for (const auto& s : tree.segments) rmin = std::min({rmin, s.radius_start, s.radius_end});
+  for (const auto& s : tree.segments) {
+    rmin = std::min({rmin, s.radius_start, s.radius_end});
+    for (double r : s.radii) rmin = std::min(rmin, r);
+  }
   double h = rmin / 8.0;
   if (!tree.segments.empty()) {
     BoundingBox b;
     for (const Piece& c : tree_pieces(tree)) {
       Vec lo, hi;
-      piece_box(c, lo, hi);
-      b.extend(lo), b.extend(hi);
+      solid_box(c, lo, hi);
+      if ((lo.array() <= hi.array()).all()) b.extend(lo), b.extend(hi);
     }
     const double box = (b.size().array() + 4.0 * h).prod();
     h = std::max(h, std::cbrt(box / 6e7));
@@ -829,7 +775,9 @@ nlohmann::json phantom_truth_json(const PhantomTree& tree) {
                     {"axis", arr(t.axis)},
                     {"radius", t.radius},
                     {"base", arr(t.base)},
-                    {"role", t.is_root ? "root" : "leaf"}});
+                    {"role", t.is_root ? "root" : "leaf"},
+                    {"kind", t.kind},
+                    {"flat", t.flat}});
   return {{"format", "arbormesh.phantom/1"},
           {"tips", tips},
           {"volume_mm3", tree.segments.empty() ? 0.0 : phantom_volume(tree, h)},

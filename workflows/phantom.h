@@ -7,12 +7,25 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <vector>
 
 #include "core/geometry.h"
 #include "core/image.h"
 
 namespace arbor {
+
+/// Shape of a tube end: `round` = hemispherical cap (the default), `flat` = cut
+/// orthogonally, `flared` = the radius grows linearly to flare_ratio·r over the last 2 r
+/// and is then cut (a trumpet), `bulbous` = grows to bulb_ratio·r and back to about
+/// 1.25 r over the last 2.5 r, then cut (like an aortic root's sinus).
+enum class PhantomEnd { round, flat, flared, bulbous };
+
+/// "round" | "flat" | "flared" | "bulbous"; throws InvalidInput naming `option` and the choices.
+PhantomEnd parse_phantom_end(const std::string& name, const std::string& option = "root_end");
+
+/// The name parse_phantom_end accepts for `e`.
+std::string phantom_end_name(PhantomEnd e);
 
 struct PhantomParams {
   uint32_t seed = 1;               ///< random seed; same seed → identical tree (own generator, platform independent)
@@ -30,25 +43,48 @@ struct PhantomParams {
   double noise_sigma = 25;         ///< grayscale: Gaussian noise σ (seeded, per voxel)
   double blur_sigma_mm = 0.3;      ///< grayscale: Gaussian blur σ in mm (0 = none)
   bool cut_root_at_border = false; ///< the root runs into the image border (a flat, open-by-segmentation end)
+  // Ends like real anatomy (issue 11). The defaults change nothing; the choices below come
+  // from a random stream of their own (counter-based on seed and segment), so the tree
+  // itself is the same tree as without them.
+  double stub_share = 0.0;        ///< share of the leaves made short terminal stubs, [0, 1]; stub_share + flat_end_share ≤ 1
+  double stub_min_radii = 1.0;    ///< a stub's apex lies at least this many of its end radii beyond its base, ≥ 1
+  double stub_max_radii = 3.0;    ///< ... and at most this many (uniform in [min, max]), ≥ stub_min_radii
+  double stub_taper_share = 0.5;  ///< share of the stubs that taper, [0, 1]
+  double stub_taper = 0.6;        ///< a tapered stub's end radius = start radius × U[stub_taper, 1); in (0, 1)
+  double flat_end_share = 0.0;    ///< share of the leaves that end flat (plain, flared or bulbous, a third each by the seed), [0, 1]
+  double flare_ratio = 1.6;       ///< a flared end grows linearly to flare_ratio × r over its last 2 r, [1, 3]
+  double bulb_ratio = 1.6;        ///< a bulbous end grows to bulb_ratio × r, then back to ~1.25 r over its last 2.5 r, [1.3, 3]
+  PhantomEnd root_end = PhantomEnd::round;  ///< shape of the root end (not with cut_root_at_border)
+  Eigen::Vector3d spacing_xyz = Eigen::Vector3d::Zero();  ///< per-axis voxel size (mm); all zero = `spacing` on every axis
+  double label_noise = 0.0;       ///< binary mask: probability that a boundary voxel flips (add_label_noise), [0, 0.5]
 };
 
 /// One tube: a polyline axis with the radius varying linearly with arc length from
-/// radius_start to radius_end. Each polyline piece is a round cone (the convex hull of the
-/// spheres at its two ends), so ends are hemispherical and bends have no gaps.
+/// radius_start to radius_end, or given at every axis point by `radii`. Each polyline piece
+/// is a round cone (the convex hull of the spheres at its two ends), so ends are
+/// hemispherical and bends have no gaps. A flat end clips the segment's solid by the
+/// plane through that axis end point orthogonal to the end piece (the half-space behind it
+/// is kept): every piece's distance d becomes max(d, distance to the plane), which is the
+/// union of the pieces clipped (exact sign; exact distance inside and on the face).
 struct PhantomSegment {
   std::vector<Eigen::Vector3d> axis;  ///< ≥ 2 points, from the junction (or the root end) outwards
   double radius_start = 1.0;          ///< mm, at axis.front()
   double radius_end = 1.0;            ///< mm, at axis.back()
   int32_t parent = -1;                ///< index of the parent segment (whose axis.back() is our axis.front()), -1 for the root
   int32_t generation = 0;             ///< 0 for the root
+  std::vector<double> radii;          ///< optional sphere radius at every axis point (same size as axis, > 0); empty = linear
+  bool flat_start = false;            ///< cut orthogonally at axis.front() (normal axis[0] − axis[1])
+  bool flat_end = false;              ///< cut orthogonally at axis.back() (normal along the last piece)
 };
 
 struct PhantomTip {
-  Eigen::Vector3d end;   ///< apex of the rounded tip on the surface (root with a border cut: centre of the cut on the border plane)
-  Eigen::Vector3d axis;  ///< unit outward tube direction at the tip
-  double radius = 0;     ///< tube radius at the tip (mm)
+  Eigen::Vector3d end;   ///< apex of the rounded tip on the surface; flat end: centre of the flat face (root with a border cut: centre of the cut on the border plane)
+  Eigen::Vector3d axis;  ///< unit outward tube direction at the tip (flat end: outward normal of the face)
+  double radius = 0;     ///< tube radius at the tip (mm); flat end: the radius of the face (the flared radius)
   Eigen::Vector3d base;  ///< point on the axis where the terminal tube leaves its junction (a correct cut lies between base and end)
   bool is_root = false;
+  std::string kind = "round";  ///< "round", "stub", "tapered_stub", "flat", "flared" or "bulbous" (a border-cut root is "flat")
+  bool flat = false;           ///< the end is a flat face (flat, flared, bulbous, border cut)
 };
 
 struct PhantomTree {
@@ -62,10 +98,14 @@ struct PhantomTree {
   /// Signed distance (mm), negative inside: exact distance to the union of the round cones
   /// of each segment, and between segments a polynomial smooth-min of the two nearest
   /// segments with width blend_radius (rounds junctions; changes nothing where the two
-  /// nearest segments differ by more than blend_radius). Ignores the border cut.
+  /// nearest segments differ by more than blend_radius). Flat ends clip their segment
+  /// (PhantomSegment). Ignores the border cut. Throws InvalidInput for a segment whose
+  /// radii do not match its axis.
   /// O(total pieces) per call (the rasterisers below use a grid instead).
   double signed_distance(const Eigen::Vector3d& p) const;
-  /// Axis-aligned box of the tubes (world), clipped at the border plane if border_cut.
+  /// Axis-aligned box of the tubes (world), clipped at the border plane if border_cut and
+  /// at flat ends (exact where the pieces that reach a flat face run along its normal, as
+  /// the generator makes them; a box containing the solid otherwise).
   BoundingBox bounds() const;
 };
 
@@ -76,6 +116,19 @@ struct PhantomTree {
 /// the surface of a non-adjacent segment (not parent, child or sibling) is re-drawn up to
 /// 16 times (roll and length); a junction whose children cannot be placed becomes a leaf,
 /// so the tip count can fall below 2^generations + 1 in crowded trees.
+/// Then the ends are shaped (stub_share, flat_end_share, root_end), each leaf in segment
+/// order by its own counter-based draws:
+/// - a stub is the leaf shortened (and, for stub_taper_share of them, tapered) so that its
+///   apex lies k ∈ U[stub_min_radii, stub_max_radii] end radii from its base (the point
+///   where the tube leaves the junction, as for every tip), solved by bisection on the
+///   cut length; shortening only removes material, so no collision can appear. A leaf too
+///   short for its k stays round.
+/// - a flat end replaces the last 1 r (plain), 2 r (flared) or 2.5 r (bulbous) of the axis
+///   by a straight stretch along the tangent there, with the radius profile of the shape,
+///   and cuts it at the end point. A flared or bulbous end that would come within
+///   0.25·(R + r_other) of another tube's surface, or begin less than 0.5 r beyond the
+///   base, becomes a plain flat end; a plain one that fails stays round.
+/// - the root end the same at the root's start.
 /// Throws InvalidInput naming the field for a parameter out of range. Deterministic.
 /// Complexity O(S²) in the number of segments S.
 PhantomTree make_phantom_tree(const PhantomParams& p);
@@ -93,10 +146,21 @@ PhantomTree make_trifurcation(double radius);
 /// `spacing`, with the given direction (orthonormal columns; the box is built in that
 /// frame). With a border cut, the grid ends on the border side with its last voxel centre
 /// half a voxel inside the border plane (the plane normal must then be ± one direction
-/// column). Throws InvalidInput for spacing ≤ 0, pad < 0, a non-orthonormal direction, a
+/// column). A flat end face orthogonal to a grid axis (a flat root end) lies halfway
+/// between two layers of voxel centres: the origin moves back by up to one voxel on that
+/// axis (the first such face in segment order decides). Throws InvalidInput for spacing ≤ 0, pad < 0, a non-orthonormal direction, a
 /// border plane not along a grid axis, or more than 2^31 voxels.
 ImageGeometry phantom_geometry(const PhantomTree& tree, double spacing, int pad_voxels = 4,
                                const Eigen::Matrix3d& direction = Eigen::Matrix3d::Identity());
+
+/// The same with voxels of `spacing` (x, y, z of the grid frame; anisotropic allowed): the
+/// scalar overload is this one with (s, s, s). Throws InvalidInput as above naming the axis.
+ImageGeometry phantom_geometry(const PhantomTree& tree, const Eigen::Vector3d& spacing, int pad_voxels = 4,
+                               const Eigen::Matrix3d& direction = Eigen::Matrix3d::Identity());
+
+/// The voxel size the parameters ask for: spacing_xyz when it is set, else `spacing` on
+/// every axis.
+Eigen::Vector3d phantom_spacing(const PhantomParams& p);
 
 /// 1 where the voxel centre is inside (signed distance < 0). Parallel over z slices,
 /// deterministic. Cost O(voxels + Σ per-voxel candidate pieces) via a coarse grid of piece
@@ -123,7 +187,8 @@ GrayImage signed_distance_field(const PhantomTree& tree, const ImageGeometry& g)
 double phantom_volume(const PhantomTree& tree, double spacing);
 
 /// {"format":"arbormesh.phantom/1","tips":[{"end":[x,y,z],"axis":[..],"radius":r,"base":[..],
-/// "role":"root"|"leaf"}],"volume_mm3":V,"volume_spacing_mm":h,"segments":S,"blend_radius_mm":b}
+/// "role":"root"|"leaf","kind":"round"|"stub"|...,"flat":bool}],"volume_mm3":V,
+/// "volume_spacing_mm":h,"segments":S,"blend_radius_mm":b}
 /// with V = phantom_volume(tree, h), h = the smallest tube radius / 8, coarsened if needed
 /// to keep the integration grid under 6·10⁷ samples.
 nlohmann::json phantom_truth_json(const PhantomTree& tree);

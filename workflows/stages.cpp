@@ -21,6 +21,7 @@
 #include "volume/write_gmsh.h"
 #include "volume/write_simvascular.h"
 #include "volume/write_vtu.h"
+#include "workflows/phantom_label_noise.h"
 
 namespace fs = std::filesystem;
 
@@ -92,13 +93,20 @@ nlohmann::json run_surface(const SurfaceConfig& cfg) {
 nlohmann::json run_phantom(const PhantomConfig& cfg) {
   StageLog log("phantom");
   const PhantomTree tree = make_phantom_tree(cfg.params);
-  const ImageGeometry geo = phantom_geometry(tree, cfg.params.spacing);
+  const Eigen::Vector3d spacing = phantom_spacing(cfg.params);
+  const ImageGeometry geo = phantom_geometry(tree, spacing);
   nlohmann::json out = {{"tips", tree.tips.size()}, {"image_size", geo.size}};
   if (!cfg.output.empty()) {
-    if (cfg.binary)
-      write_mask(rasterize_mask(tree, geo), cfg.output);
-    else
+    if (cfg.binary) {
+      MaskImage mask = rasterize_mask(tree, geo);
+      if (cfg.params.label_noise > 0) {
+        const LabelNoiseSummary n = add_label_noise(mask, cfg.params.label_noise, cfg.params.seed);
+        out["label_noise"] = {{"boundary", n.boundary}, {"removed", n.removed}, {"added", n.added}, {"refused", n.refused}};
+      }
+      write_mask(mask, cfg.output);
+    } else {
       write_image(rasterize_gray(tree, geo, cfg.params), cfg.output);
+    }
     out["image"] = cfg.output;
   }
   if (!cfg.dicom_dir.empty()) {
@@ -111,7 +119,7 @@ nlohmann::json run_phantom(const PhantomConfig& cfg) {
   }
   if (!cfg.surface.empty()) {
     // Finer than the image so the surface is close to the analytic one.
-    const ImageGeometry fine = phantom_geometry(tree, 0.5 * cfg.params.spacing);
+    const ImageGeometry fine = phantom_geometry(tree, Eigen::Vector3d(0.5 * spacing));
     TriMesh mesh = extract_isosurface(signed_distance_field(tree, fine), 0.0);
     write_surface(mesh, cfg.surface);
     out["surface"] = cfg.surface;

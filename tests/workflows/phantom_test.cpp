@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <array>
 #include <cmath>
 
 #include "core/errors.h"
@@ -441,4 +442,84 @@ TEST(Phantom, MinRadiusStopsBranching) {
   EXPECT_GE(rmin, 0.6);
   // Symmetric Murray halving of r³: 2·2^(−g/3) ≥ 0.6 up to g = 5 → 2^5 + 1 tips.
   EXPECT_EQ(t.tips.size(), 33u);
+}
+
+namespace {
+
+uint64_t fnv(const void* data, size_t n, uint64_t h = 1469598103934665603ULL) {
+  const unsigned char* c = static_cast<const unsigned char*>(data);
+  for (size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 1099511628211ULL;
+  return h;
+}
+
+}  // namespace
+
+// The figures below were recorded on main before the end shapes, anisotropic voxels and
+// label noise were added (issue 11): the default parameters must still give the same
+// trees, truth and images, bit for bit (the hashes are FNV-1a of the raw arrays).
+TEST(Phantom, DefaultParametersGiveTheTreesOfBefore) {
+  const PhantomTree t = make_phantom_tree(PhantomParams{});
+  ASSERT_EQ(t.segments.size(), 15u);
+  ASSERT_EQ(t.tips.size(), 9u);
+  const double ends[9][3] = {{0, 0, 2},
+                             {11.646947722372994, -9.8335872983643124, -35.548657340938632},
+                             {17.970749016821692, -6.1066879370255185, -31.186802248194461},
+                             {9.9602600129410011, 9.4981341848789658, -36.169011438421492},
+                             {17.400152782723737, 9.4834878980395825, -31.002230270460867},
+                             {-15.945069062821521, -9.2106798518679298, -31.38800068209445},
+                             {-8.230378382704874, -6.1242550089979773, -36.015329915064079},
+                             {-19.10466536219749, 3.330077115061306, -30.579143572237914},
+                             {-13.538734998025765, 9.662675092570419, -33.215772587482078}};
+  for (int i = 0; i < 9; ++i) {
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(t.tips[i].end[a], ends[i][a], 1e-12) << "tip " << i;
+    EXPECT_NEAR(t.tips[i].radius, i == 0 ? 2.0 : 1.0, 1e-12);
+    EXPECT_EQ(t.tips[i].kind, "round");
+    EXPECT_FALSE(t.tips[i].flat);
+  }
+  const ImageGeometry g = phantom_geometry(t, 0.25);
+  EXPECT_EQ(g.size, (std::array<int64_t, 3>{157, 89, 162}));
+  const MaskImage m = rasterize_mask(t, g);
+  EXPECT_EQ(count(m), 44849);
+  EXPECT_EQ(fnv(m.voxels.data(), m.voxels.size()), 18445211324470060886ULL);
+  const GrayImage gray = rasterize_gray(t, g, PhantomParams{});
+  EXPECT_EQ(fnv(gray.voxels.data(), gray.voxels.size() * 4), 3062855716182285988ULL);
+  const GrayImage sdf = signed_distance_field(t, g);
+  EXPECT_EQ(fnv(sdf.voxels.data(), sdf.voxels.size() * 4), 9120299327766712282ULL);
+  // The truth keeps every field it had (the new "kind" and "flat" aside).
+  nlohmann::json j = phantom_truth_json(t);
+  for (auto& tip : j["tips"]) {
+    EXPECT_EQ(tip["kind"], "round");
+    tip.erase("kind"), tip.erase("flat");
+  }
+  const std::string dump = j.dump();
+  EXPECT_EQ(fnv(dump.data(), dump.size()), 8077310615104444390ULL);
+
+  // Larger and bent trees, and the border cut: same segments, tips and images.
+  struct Case {
+    uint32_t seed;
+    int gen;
+    double asym, curv;
+    bool cut;
+    size_t segs, tips;
+    uint64_t tip_hash, mask_hash;
+  };
+  for (const Case& c : {Case{11, 8, 0.25, 0.3, false, 511, 257, 2115834528985152533ULL, 0},
+                        Case{7, 5, 0.3, 0.5, false, 61, 32, 11810958556005402965ULL, 13257457385471136819ULL},
+                        Case{3, 2, 0, 0, true, 7, 5, 2307380021818621163ULL, 9572762823277539763ULL}}) {
+    PhantomParams p;
+    p.seed = c.seed, p.generations = c.gen, p.asymmetry = c.asym, p.curvature = c.curv, p.cut_root_at_border = c.cut;
+    const PhantomTree u = make_phantom_tree(p);
+    EXPECT_EQ(u.segments.size(), c.segs) << "seed " << c.seed;
+    EXPECT_EQ(u.tips.size(), c.tips) << "seed " << c.seed;
+    uint64_t h = 1469598103934665603ULL;
+    for (const auto& tip : u.tips) {
+      h = fnv(tip.end.data(), 24, h), h = fnv(tip.base.data(), 24, h), h = fnv(tip.axis.data(), 24, h);
+      h = fnv(&tip.radius, 8, h);
+    }
+    EXPECT_EQ(h, c.tip_hash) << "seed " << c.seed;
+    if (c.mask_hash != 0) {
+      const MaskImage mu = rasterize_mask(u, phantom_geometry(u, p.spacing));
+      EXPECT_EQ(fnv(mu.voxels.data(), mu.voxels.size()), c.mask_hash) << "seed " << c.seed;
+    }
+  }
 }

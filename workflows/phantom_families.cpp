@@ -1,0 +1,59 @@
+#include "workflows/phantom_families.h"
+
+#include "core/errors.h"
+#include "surface/decimate.h"
+#include "surface/extract.h"
+#include "surface/smooth.h"
+#include "workflows/phantom_label_noise.h"
+#include "workflows/phantom_open_ends.h"
+
+namespace arbor {
+
+PhantomFamily parse_phantom_family(const std::string& name) {
+  if (name == "stubs") return PhantomFamily::stubs;
+  if (name == "flared") return PhantomFamily::flared;
+  if (name == "flared_open") return PhantomFamily::flared_open;
+  if (name == "thin_ridged") return PhantomFamily::thin_ridged;
+  if (name == "coarse") return PhantomFamily::coarse;
+  throw InvalidInput("phantom family: '" + name + "' is not one of stubs, flared, flared_open, thin_ridged, coarse");
+}
+
+std::string phantom_family_name(PhantomFamily f) {
+  switch (f) {
+    case PhantomFamily::stubs: return "stubs";
+    case PhantomFamily::flared: return "flared";
+    case PhantomFamily::flared_open: return "flared_open";
+    case PhantomFamily::thin_ridged: return "thin_ridged";
+    default: return "coarse";
+  }
+}
+
+PhantomParams family_params(PhantomFamily f, uint32_t seed) {
+  switch (f) {
+    case PhantomFamily::stubs: return stub_family(seed);
+    case PhantomFamily::flared:
+    case PhantomFamily::flared_open: return flared_family(seed);
+    case PhantomFamily::thin_ridged: return thin_ridged_family(seed);
+    default: return coarse_family(seed);
+  }
+}
+
+TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomParams& p) {
+  const ImageGeometry g = phantom_geometry(tree, phantom_spacing(p));
+  if (f == PhantomFamily::flared || f == PhantomFamily::flared_open) {
+    const TriMesh s = extract_isosurface(signed_distance_field(tree, g), 0.0);
+    return f == PhantomFamily::flared ? s : open_flat_ends(s, tree);
+  }
+  MaskImage mask = rasterize_mask(tree, g);
+  SmoothParams sp;
+  if (f == PhantomFamily::thin_ridged) {
+    add_label_noise(mask, p.label_noise, p.seed);
+    sp.iterations = 5;
+  }
+  TriMesh s = extract_surface(mask);
+  smooth_surface(s, sp);
+  if (f == PhantomFamily::coarse) s = decimate_surface(s, kCoarseFamilyReduction);
+  return s;
+}
+
+}  // namespace arbor

@@ -1,0 +1,116 @@
+// Phantom families for the outlet finder on real anatomy (issue 11): each preset is one
+// random tree per seed with at least 50 ends of its kind, and family_surface() makes the
+// surface a user would hold for that kind. Sizes and times below were measured for seeds
+// 1–3 on the 2-core build machine (Release, while other builds ran; expect ±50 %):
+//
+// | family      | ends (of the kind)                    | grid            | triangles | tree + surface |
+// |-------------|---------------------------------------|-----------------|-----------|----------------|
+// | stubs       | 64–65 (51–55 stubs, ~half tapered)     | ~31 M voxels    | ~260 k    | ~2 s + ~7 s smoothing |
+// | flared      | 64–65 (all flat: flat/flared/bulbous, root bulbous) | ~12 M (SDF) | ~167 k | ~1.5 s |
+// | flared_open | the same ends, left open (one border loop each)     | ~12 M (SDF) | ~160 k | ~2 s   |
+// | thin_ridged | 65–69 (radii 1–4.7 voxels, tortuous, label noise)   | ~1 M, 0.47×0.47×0.7 mm | ~42 k | ~0.5 s |
+// | coarse      | 64–65 (round, tips 2.1–2.2 voxels), decimated        | ~20 M           | ~3 k      | ~6 s   |
+//
+// (phantom_families_test prints the exact figures for seed 1.)
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "core/tri_mesh.h"
+#include "workflows/phantom.h"
+
+namespace arbor {
+
+enum class PhantomFamily { stubs, flared, flared_open, thin_ridged, coarse };
+
+/// "stubs" | "flared" | "flared_open" | "thin_ridged" | "coarse"; throws InvalidInput listing them.
+PhantomFamily parse_phantom_family(const std::string& name);
+
+/// The name parse_phantom_family accepts.
+std::string phantom_family_name(PhantomFamily f);
+
+/// Short terminal branches, as in airway trees: 6 generations from a 2 mm root, segments
+/// 6 radii long, mild asymmetry (0.15) and bending (0.2); 85 % of the leaves are stubs
+/// whose apex lies 1–3 end radii beyond the junction, half of them tapered to 0.7–1 × the
+/// radius; 0.15 mm voxels (ends ≥ 2.1 voxels in radius).
+inline PhantomParams stub_family(uint32_t seed) {
+  PhantomParams p;
+  p.seed = seed;
+  p.generations = 6;
+  p.root_radius = 2.0;
+  p.length_factor = 6.0;
+  p.asymmetry = 0.15;
+  p.curvature = 0.2;
+  p.stub_share = 0.85;
+  p.stub_taper = 0.7;
+  p.spacing = 0.15;
+  return p;
+}
+
+/// Flat cut ends like clipped models and an aortic root: 6 generations, every leaf ends
+/// flat (a third plain, a third flared to 1.6 r, a third bulbous; a flared or bulbous end
+/// without room stays plain), the root end bulbous; 0.2 mm voxels (faces ≥ 2.5 voxels).
+inline PhantomParams flared_family(uint32_t seed) {
+  PhantomParams p;
+  p.seed = seed;
+  p.generations = 6;
+  p.root_radius = 2.0;
+  p.length_factor = 6.0;
+  p.curvature = 0.3;
+  p.flat_end_share = 1.0;
+  p.root_end = PhantomEnd::bulbous;
+  p.spacing = 0.2;
+  return p;
+}
+
+/// Thin, tortuous vessels from a binary label, like cerebral arteries from a TOF-MRA:
+/// branching down to 0.47 mm radius (1 voxel), bending 1.2 (up to ~110° per segment),
+/// voxels 0.47 × 0.47 × 0.7 mm, boundary voxels flipped with probability 0.15.
+inline PhantomParams thin_ridged_family(uint32_t seed) {
+  PhantomParams p;
+  p.seed = seed;
+  p.generations = 12;
+  p.root_radius = 2.2;
+  p.min_radius = 0.47;
+  p.asymmetry = 0.1;
+  p.curvature = 1.2;
+  p.spacing_xyz = Eigen::Vector3d(0.47, 0.47, 0.7);
+  p.label_noise = 0.15;
+  return p;
+}
+
+/// Coarse triangulations, like an exported coronary STL: 6 generations, tips 2.1–2.2
+/// voxels (0.2 mm voxels), surface decimated by kCoarseFamilyReduction so the thin
+/// vessels keep about 6–12 triangles around their circumference.
+inline PhantomParams coarse_family(uint32_t seed) {
+  PhantomParams p;
+  p.seed = seed;
+  p.generations = 6;
+  p.root_radius = 2.0;
+  p.length_factor = 6.0;
+  p.asymmetry = 0.1;
+  p.curvature = 0.3;
+  p.spacing = 0.2;
+  return p;
+}
+
+/// Share of the triangles decimate_surface removes for the coarse family.
+constexpr double kCoarseFamilyReduction = 0.985;
+
+/// The preset of a family (flared_open: flared_family).
+PhantomParams family_params(PhantomFamily f, uint32_t seed);
+
+/// The surface of a family's tree as a user would hold it:
+/// - stubs: mask (rasterize_mask on phantom_geometry(tree, phantom_spacing(p))), marching
+///   cubes, default smoothing (volume conserving, 20 sweeps).
+/// - flared: marching cubes of the signed distance field on that grid (flat faces exact).
+/// - flared_open: the same with every flat face removed (open_flat_ends).
+/// - thin_ridged: mask, add_label_noise(p.label_noise, p.seed), marching cubes, light
+///   smoothing (volume conserving, 5 sweeps).
+/// - coarse: as stubs, then decimate_surface(kCoarseFamilyReduction).
+/// Closed, manifold, one component (flared_open: one border loop per flat end).
+/// Deterministic. Throws what the steps throw.
+TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomParams& p);
+
+}  // namespace arbor
