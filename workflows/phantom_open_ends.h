@@ -1,6 +1,9 @@
-// Open-ended phantom surfaces: the flat end faces removed, as in models clipped by hand
-// (VMTK, SimVascular), so every flat end is a hole whose truth is its tip.
+// Open-ended phantom surfaces: every flat end cut off by a plane just behind its face and
+// left open, as in models clipped by hand (vmtksurfaceclipper, SimVascular), so every
+// flat end is a hole with a planar rim whose truth is known.
 #pragma once
+
+#include <vector>
 
 #include "core/tri_mesh.h"
 #include "workflows/phantom.h"
@@ -8,24 +11,27 @@
 namespace arbor {
 
 struct OpenEndsParams {
-  double max_normal_angle_deg = 30.0;  ///< a face triangle's normal lies within this angle of the tip axis
-  double plane_tolerance = 0.0;        ///< mm a face triangle's vertices may lie off the face plane; 0 = half the median edge length
-  double reach = 1.5;                  ///< face triangles lie within reach × the face radius of its centre
+  double cut_depth = 0.0;              ///< mm behind each face where the plane cuts; 0 = min(2 × the median edge length, R/2)
+  double max_normal_angle_deg = 30.0;  ///< the face triangle nearest the centre has its normal within this angle of the axis
+  double reach = 1.5;                  ///< only triangles whose centroids lie within reach × R of the face centre are cut
 };
 
-/// `surface` with the triangles of every flat end face of `tree` removed (the tips with
-/// flat = true): starting from the triangle nearest the face centre, the edge-connected
-/// triangles whose vertices lie within plane_tolerance of the face plane, whose normals
-/// are within max_normal_angle_deg of the tip axis and whose centroids lie within
-/// reach × radius of the centre. Islands of kept triangles inside a face are removed too,
-/// and a removed triangle is put back where it alone would leave two holes meeting at a
-/// vertex, so the result is a manifold surface with exactly one border loop per flat end
-/// (the rim of the face). Meant for the marching-cubes surface of the signed distance
-/// field (faces exactly planar) or of a mask whose faces lie along grid planes (a border
-/// cut). Labels are kept. Throws InvalidInput when `surface` is not closed and manifold,
-/// and StageError naming the tip (index and centre) when no face triangle lies within one
-/// face radius of a flat tip's centre or the faces do not leave one loop each.
-/// O(T + V log V).
-TriMesh open_flat_ends(const TriMesh& surface, const PhantomTree& tree, const OpenEndsParams& p = {});
+/// `surface` cut open at every flat end of `tree` (the tips with flat = true): the plane
+/// through end − cut_depth·axis, orthogonal to the axis, cuts the triangles connected to
+/// the face (from the face triangle nearest the centre, across triangles reaching beyond
+/// the plane, within reach × R of the centre); what lies beyond is removed, triangles
+/// crossing the plane are split on it (vertices within 5 % of the median edge length of
+/// the plane are first moved onto it, so no sliver is made). The cut depth puts the rim on
+/// the tube wall behind the chamfer marching cubes makes at the face's edge. Result: a
+/// manifold surface with exactly one border loop per flat end, every loop vertex on its
+/// plane; labels kept. `openings` (if given) receives, per flat end in tip order, the
+/// truth of the hole: end = centre of the cut, axis = the tip's, radius = the tree's exact
+/// radius in the cut plane, base and kind = the tip's. Meant for the marching-cubes surface
+/// of the signed distance field or of a mask (border cut). Throws InvalidInput when
+/// `surface` is not closed and manifold or a parameter is out of range, StageError naming
+/// the tip (index and centre) when no triangle near its centre faces along its axis or the
+/// cuts do not leave one loop each. O(T + flat tips × T).
+TriMesh open_flat_ends(const TriMesh& surface, const PhantomTree& tree, const OpenEndsParams& p = {},
+                       std::vector<PhantomTip>* openings = nullptr);
 
 }  // namespace arbor
