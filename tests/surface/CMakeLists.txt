@@ -5,7 +5,7 @@ set(ARBOR_SURFACE_TEST_SOURCES mesh_io_test.cpp extract_test.cpp smooth_test.cpp
 set(ARBOR_SURFACE_TEST_LIBS arbor::surface arbor::checks arbor::volume arbor::core VTK::IOXML)
 # Phantom-tree extraction, once the phantom generator (arbor::workflows) exists.
 if(TARGET arbor::workflows AND EXISTS "${ARBOR_SOURCE_ROOT}/workflows/phantom.cpp")
-  list(APPEND ARBOR_SURFACE_TEST_SOURCES phantom_extract_test.cpp)
+  list(APPEND ARBOR_SURFACE_TEST_SOURCES phantom_extract_test.cpp decimate_test.cpp)
   list(APPEND ARBOR_SURFACE_TEST_LIBS arbor::workflows)
 endif()
 arbor_add_test_runner(surface_tests

@@ -1,0 +1,116 @@
+// Coarse triangulations of phantom trees (surface/decimate.h).
+#include "surface/decimate.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/errors.h"
+#include "core/geometry.h"
+#include "core/log.h"
+#include "core/mesh_check.h"
+#include "checks/self_intersection.h"
+#include "core/shapes.h"
+#include "surface/extract.h"
+#include "surface/smooth.h"
+#include "workflows/phantom.h"
+#include "workflows/phantom_families.h"
+
+namespace arbor {
+namespace {
+
+// Triangles the plane through the axis point at arc fraction 0.5 of segment s, orthogonal
+// to the axis there, cuts within 1.6 radii of it: the triangles around the circumference.
+int triangles_around(const TriMesh& m, const PhantomSegment& s) {
+  std::vector<double> arc(s.axis.size(), 0.0);
+  for (size_t i = 1; i < s.axis.size(); ++i) arc[i] = arc[i - 1] + (s.axis[i] - s.axis[i - 1]).norm();
+  const double half = 0.5 * arc.back();
+  size_t i = 0;
+  while (i + 2 < s.axis.size() && arc[i + 1] < half) ++i;
+  const Vec3 t = (s.axis[i + 1] - s.axis[i]).normalized();
+  const Vec3 c = s.axis[i] + t * (half - arc[i]);
+  const double r = std::max(s.radius_start, s.radius_end);
+  int n = 0;
+  for (const Tri& tri : m.triangles) {
+    // The segment where the plane cuts the triangle; counted when its middle is near c.
+    Vec3 cut[2];
+    int k = 0;
+    for (int e = 0; e < 3 && k < 2; ++e) {
+      const Vec3& a = m.points[tri[e]];
+      const Vec3& b = m.points[tri[(e + 1) % 3]];
+      const double da = (a - c).dot(t), db = (b - c).dot(t);
+      if ((da < 0) != (db < 0)) cut[k++] = a + (b - a) * (da / (da - db));
+    }
+    if (k == 2 && (0.5 * (cut[0] + cut[1]) - c).norm() < 1.6 * r) ++n;
+  }
+  return n;
+}
+
+TEST(Decimate, CapsuleStaysClosedWithItsVolumeAndTheTargetCount) {
+  const TriMesh capsule = make_capsule(1.0, 6.0, 48);
+  const MeshReport in = check_mesh(capsule, "capsule");
+  for (DecimateMethod m : {DecimateMethod::quadric, DecimateMethod::pro}) {
+    const TriMesh d = decimate_surface(capsule, 0.8, DecimateParams{m});
+    const MeshReport r = check_mesh(d, "decimated capsule");  // builds the topology: manifold
+    EXPECT_TRUE(r.closed);
+    EXPECT_TRUE(r.outward);
+    EXPECT_EQ(r.components, 1);
+    EXPECT_EQ(r.euler, 2);
+    EXPECT_NEAR(r.volume / in.volume, 1.0, 0.02);
+    EXPECT_NEAR(static_cast<double>(r.triangles) / in.triangles, 0.2, 0.01);
+    std::printf("  capsule %s: %d -> %d triangles, volume %+.3f %%\n", m == DecimateMethod::quadric ? "quadric" : "pro",
+                in.triangles, r.triangles, 100 * (r.volume / in.volume - 1));
+  }
+  EXPECT_EQ(decimate_surface(capsule, 0.0).num_triangles(), capsule.num_triangles());
+  // Deterministic.
+  EXPECT_EQ(decimate_surface(capsule, 0.8).points, decimate_surface(capsule, 0.8).points);
+}
+
+TEST(Decimate, CoarseFamilyKeepsSixToTwelveTrianglesAroundItsThinVessels) {
+  const PhantomParams p = coarse_family(1);
+  const PhantomTree tree = make_phantom_tree(p);
+  Stopwatch sw;
+  const TriMesh d = family_surface(PhantomFamily::coarse, tree, p);
+  const double seconds = sw.seconds();
+  const MeshReport r = check_mesh(d, "coarse family");
+  EXPECT_TRUE(r.closed);
+  EXPECT_EQ(r.components, 1);
+  EXPECT_EQ(r.euler, 2);
+  EXPECT_FALSE(find_self_intersection(d).found);
+  std::vector<int> children(tree.segments.size(), 0), around;
+  for (const auto& s : tree.segments)
+    if (s.parent >= 0) ++children[s.parent];
+  for (size_t s = 1; s < tree.segments.size(); ++s)
+    if (children[s] == 0) around.push_back(triangles_around(d, tree.segments[s]));
+  std::sort(around.begin(), around.end());
+  const double truth = phantom_volume(tree, 0.1);  // within ~0.5 % (the ramp bias at r / 4)
+  std::printf("  coarse_family(1): %zu tips, %d triangles (reduction %.3f) in %.1f s; triangles around the %zu leaf "
+              "tubes: min %d, median %d, max %d; volume %.1f mm3 vs %.1f mm3 true (%+.1f %%)\n",
+              tree.tips.size(), r.triangles, kCoarseFamilyReduction, seconds, around.size(), around.front(),
+              around[around.size() / 2], around.back(), r.volume, truth, 100 * (r.volume / truth - 1));
+  EXPECT_GE(around.front(), 6);
+  EXPECT_GE(around[around.size() / 2], 7);
+  EXPECT_LE(around[around.size() / 2], 10);
+  EXPECT_LE(around.back(), 14);
+  // Thin tubes with ~8 sides lose about a tenth of their section; the whole tree ~6 %.
+  EXPECT_NEAR(r.volume / truth, 0.94, 0.03);
+  EXPECT_GT(r.triangles, 2000);
+  EXPECT_LT(r.triangles, 3000);
+}
+
+TEST(Decimate, BadInput) {
+  const TriMesh capsule = make_capsule(1.0, 6.0, 24);
+  EXPECT_THROW(decimate_surface(capsule, 1.0), InvalidInput);
+  EXPECT_THROW(decimate_surface(capsule, -0.1), InvalidInput);
+  try {
+    decimate_surface(make_open_cylinder(1.0, 3.0, 16, 4), 0.5);
+    ADD_FAILURE();
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("decimate_surface: the input must be one closed manifold component"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace arbor
