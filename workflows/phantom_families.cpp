@@ -38,11 +38,13 @@ PhantomParams family_params(PhantomFamily f, uint32_t seed) {
   }
 }
 
-TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomParams& p) {
+TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomParams& p,
+                       std::vector<PhantomTip>* openings) {
+  if (openings) openings->clear();
   const ImageGeometry g = phantom_geometry(tree, phantom_spacing(p));
   if (f == PhantomFamily::flared || f == PhantomFamily::flared_open) {
     const TriMesh s = extract_isosurface(signed_distance_field(tree, g), 0.0);
-    return f == PhantomFamily::flared ? s : open_flat_ends(s, tree);
+    return f == PhantomFamily::flared ? s : open_flat_ends(s, tree, {}, openings);
   }
   MaskImage mask = rasterize_mask(tree, g);
   SmoothParams sp;

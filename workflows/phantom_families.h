@@ -1,21 +1,25 @@
 // Phantom families for the outlet finder on real anatomy (issue 11): each preset is one
 // random tree per seed with at least 50 ends of its kind, and family_surface() makes the
-// surface a user would hold for that kind. Sizes and times below were measured for seeds
-// 1–3 on the 2-core build machine (Release, while other builds ran; expect ±50 %):
+// surface a user would hold for that kind. Figures for seed 1 (seeds 2–3 alike), measured
+// on the 2-core build machine (Release) with PhantomFamilies.DISABLED_PrintFamilyFigures:
 //
-// | family      | ends (of the kind)                    | grid            | triangles | tree + surface |
-// |-------------|---------------------------------------|-----------------|-----------|----------------|
-// | stubs       | 64–65 (51–55 stubs, ~half tapered)     | ~31 M voxels    | ~260 k    | ~2 s + ~7 s smoothing |
-// | flared      | 64–65 (all flat: flat/flared/bulbous, root bulbous) | ~12 M (SDF) | ~167 k | ~1.5 s |
-// | flared_open | the same ends, left open (one border loop each)     | ~12 M (SDF) | ~160 k | ~2 s   |
-// | thin_ridged | 65–69 (radii 1–4.7 voxels, tortuous, label noise)   | ~1 M, 0.47×0.47×0.7 mm | ~42 k | ~0.5 s |
-// | coarse      | 64–65 (round, tips 2.1–2.2 voxels), decimated        | ~20 M           | ~3 k      | ~6 s   |
+// | family      | ends of the kind (of all)                 | grid                  | triangles | tree + surface |
+// |-------------|-------------------------------------------|-----------------------|-----------|----------------|
+// | stubs       | 51 stubs (of 65; 51–55 for seeds 1–3)      | 365×296×313 = 34 M    | 262 k     | 0.02 + 4.2 s   |
+// | flared      | 65 flat ends: flat, flared, bulbous; root bulbous | 289×200×205 = 12 M | 169 k | 0.04 + 0.5 s   |
+// | flared_open | the same 65 ends open (65 border loops)   | 289×200×205 = 12 M    | 159 k     | 0.04 + 0.7 s   |
+// | thin_ridged | 67 round ends, 1–4.7 voxels, 0.47×0.47×0.7 mm | 119×113×88 = 1.2 M | 42 k      | 0.00 + 0.3 s   |
+// | coarse      | 64 round ends, 7–12 triangles around thin vessels | 283×230×241 = 16 M | 2.5 k | 0.00 + 4.0 s   |
 //
-// (phantom_families_test prints the exact figures for seed 1.)
+// Every tree is built in under 0.1 s; ends of the kind are ≥ 50 for seeds 1–3
+// (PhantomFamilies.EveryPresetHasFiftyEndsOfItsKind). The truth of each end is its
+// PhantomTip (kind, flat, end, axis, radius, base); for flared_open use the openings that
+// open_flat_ends returns (the cut lies a little behind each face).
 #pragma once
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "core/tri_mesh.h"
 #include "workflows/phantom.h"
@@ -82,7 +86,9 @@ inline PhantomParams thin_ridged_family(uint32_t seed) {
 
 /// Coarse triangulations, like an exported coronary STL: 6 generations, tips 2.1–2.2
 /// voxels (0.2 mm voxels), surface decimated by kCoarseFamilyReduction so the thin
-/// vessels keep about 6–12 triangles around their circumference.
+/// vessels keep 7–12 triangles around their circumference (median 9; measured in
+/// Decimate.CoarseFamilyKeepsSixToTwelveTrianglesAroundItsThinVessels; the volume is then
+/// ~6.7 % below the truth, as polygons of ~8 sides lose a tenth of a thin tube's section).
 inline PhantomParams coarse_family(uint32_t seed) {
   PhantomParams p;
   p.seed = seed;
@@ -105,12 +111,14 @@ PhantomParams family_params(PhantomFamily f, uint32_t seed);
 /// - stubs: mask (rasterize_mask on phantom_geometry(tree, phantom_spacing(p))), marching
 ///   cubes, default smoothing (volume conserving, 20 sweeps).
 /// - flared: marching cubes of the signed distance field on that grid (flat faces exact).
-/// - flared_open: the same with every flat face removed (open_flat_ends).
+/// - flared_open: the same cut open at every flat end (open_flat_ends); `openings` (if
+///   given) receives the holes' truth, one per flat tip in tip order.
 /// - thin_ridged: mask, add_label_noise(p.label_noise, p.seed), marching cubes, light
 ///   smoothing (volume conserving, 5 sweeps).
 /// - coarse: as stubs, then decimate_surface(kCoarseFamilyReduction).
 /// Closed, manifold, one component (flared_open: one border loop per flat end).
 /// Deterministic. Throws what the steps throw.
-TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomParams& p);
+TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomParams& p,
+                       std::vector<PhantomTip>* openings = nullptr);
 
 }  // namespace arbor
