@@ -662,6 +662,21 @@ PhantomTree make_trifurcation(double radius) {
   return t;
 }
 
+PhantomTree scale_phantom_tree(const PhantomTree& tree, double factor) {
+  if (!(factor > 0) || !std::isfinite(factor))
+    throw InvalidInput("scale_phantom_tree: factor " + num(factor) + " must be positive");
+  PhantomTree t = tree;
+  for (PhantomSegment& s : t.segments) {
+    for (Vec& q : s.axis) q *= factor;
+    s.radius_start *= factor, s.radius_end *= factor;
+    for (double& r : s.radii) r *= factor;
+  }
+  for (PhantomTip& tip : t.tips) tip.end *= factor, tip.base *= factor, tip.radius *= factor;
+  t.blend_radius *= factor;
+  t.border_point *= factor;
+  return t;
+}
+
 ImageGeometry phantom_geometry(const PhantomTree& tree, double spacing, int pad_voxels, const Eigen::Matrix3d& direction) {
   if (!(spacing > 0) || !std::isfinite(spacing)) throw InvalidInput("phantom_geometry: spacing " + num(spacing) + " must be positive");
   return phantom_geometry(tree, Vec::Constant(spacing), pad_voxels, direction);

@@ -142,6 +142,12 @@ PhantomTree make_y_bifurcation(double radius, double angle_deg);
 /// same radius and length 7·radius. 4 tips. Throws InvalidInput for radius ≤ 0.
 PhantomTree make_trifurcation(double radius);
 
+/// The same tree with every length multiplied by `factor` (axes, radii, tips, blend
+/// radius, border point): for trees in metres (0.001), centimetres (0.1) or other units.
+/// signed_distance(factor·x) of the result = factor · signed_distance(x) of the input.
+/// Throws InvalidInput for a factor that is not positive and finite.
+PhantomTree scale_phantom_tree(const PhantomTree& tree, double factor);
+
 /// A grid covering the tree's bounds plus pad_voxels on every side, cubic voxels of
 /// `spacing`, with the given direction (orthonormal columns; the box is built in that
 /// frame). With a border cut, the grid ends on the border side with its last voxel centre

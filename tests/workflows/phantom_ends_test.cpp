@@ -365,3 +365,25 @@ TEST(PhantomEnds, BadParametersNameTheField) {
     EXPECT_STREQ(e.what(), "phantom: a segment has 1 radii for 2 axis points");
   }
 }
+
+TEST(PhantomEnds, ScaledTreesForOtherUnits) {
+  PhantomParams p = flared_family(2);
+  p.generations = 3;
+  p.stub_share = 0.3, p.flat_end_share = 0.7;
+  const PhantomTree t = make_phantom_tree(p);
+  for (double f : {0.001, 0.1, 10.0}) {
+    const PhantomTree u = scale_phantom_tree(t, f);
+    ASSERT_EQ(u.tips.size(), t.tips.size());
+    for (size_t k = 0; k < t.tips.size(); ++k) {
+      EXPECT_NEAR((u.tips[k].end - f * t.tips[k].end).norm(), 0.0, 1e-12 * f);
+      EXPECT_NEAR(u.tips[k].radius, f * t.tips[k].radius, 1e-12 * f);
+      EXPECT_EQ(u.tips[k].kind, t.tips[k].kind);
+      EXPECT_EQ(u.tips[k].axis, t.tips[k].axis);
+    }
+    for (int i = 0; i < 200; ++i) {
+      const Vec x(std::sin(i * 1.3) * 8, std::cos(i * 0.7) * 8, -30.0 * ((i * 37) % 101) / 100.0);
+      EXPECT_NEAR(u.signed_distance(f * x), f * t.signed_distance(x), 1e-9 * f);
+    }
+  }
+  EXPECT_THROW(scale_phantom_tree(t, 0.0), InvalidInput);
+}
