@@ -88,7 +88,8 @@ inline PhantomParams thin_ridged_family(uint32_t seed) {
 /// voxels (0.2 mm voxels), surface decimated by kCoarseFamilyReduction so the thin
 /// vessels keep 7–12 triangles around their circumference (median 9; measured in
 /// Decimate.CoarseFamilyKeepsSixToTwelveTrianglesAroundItsThinVessels; the volume is then
-/// ~6.7 % below the truth, as polygons of ~8 sides lose a tenth of a thin tube's section).
+/// 5.7 % below the undecimated surface's, 6.7 % below the truth, as polygons of ~8 sides
+/// lose a tenth of a thin tube's section).
 inline PhantomParams coarse_family(uint32_t seed) {
   PhantomParams p;
   p.seed = seed;

@@ -69,33 +69,35 @@ TEST(Decimate, CapsuleStaysClosedWithItsVolumeAndTheTargetCount) {
 TEST(Decimate, CoarseFamilyKeepsSixToTwelveTrianglesAroundItsThinVessels) {
   const PhantomParams p = coarse_family(1);
   const PhantomTree tree = make_phantom_tree(p);
+  // family_surface's steps for the coarse family, to compare before and after.
+  TriMesh fine = extract_surface(rasterize_mask(tree, phantom_geometry(tree, phantom_spacing(p))));
+  smooth_surface(fine, SmoothParams{});
+  const MeshReport in = check_mesh(fine, "smoothed coarse family");
   Stopwatch sw;
-  const TriMesh d = family_surface(PhantomFamily::coarse, tree, p);
+  const TriMesh d = decimate_surface(fine, kCoarseFamilyReduction);
   const double seconds = sw.seconds();
   const MeshReport r = check_mesh(d, "coarse family");
   EXPECT_TRUE(r.closed);
   EXPECT_EQ(r.components, 1);
   EXPECT_EQ(r.euler, 2);
   EXPECT_FALSE(find_self_intersection(d).found);
+  EXPECT_NEAR(static_cast<double>(r.triangles) / in.triangles, 1.0 - kCoarseFamilyReduction, 0.0005);
   std::vector<int> children(tree.segments.size(), 0), around;
   for (const auto& s : tree.segments)
     if (s.parent >= 0) ++children[s.parent];
   for (size_t s = 1; s < tree.segments.size(); ++s)
     if (children[s] == 0) around.push_back(triangles_around(d, tree.segments[s]));
   std::sort(around.begin(), around.end());
-  const double truth = phantom_volume(tree, 0.1);  // within ~0.5 % (the ramp bias at r / 4)
-  std::printf("  coarse_family(1): %zu tips, %d triangles (reduction %.3f) in %.1f s; triangles around the %zu leaf "
-              "tubes: min %d, median %d, max %d; volume %.1f mm3 vs %.1f mm3 true (%+.1f %%)\n",
-              tree.tips.size(), r.triangles, kCoarseFamilyReduction, seconds, around.size(), around.front(),
-              around[around.size() / 2], around.back(), r.volume, truth, 100 * (r.volume / truth - 1));
+  std::printf("  coarse_family(1): %zu tips, %d -> %d triangles (reduction %.3f) in %.1f s; triangles around the %zu "
+              "leaf tubes: min %d, median %d, max %d; volume %+.1f %%\n",
+              tree.tips.size(), in.triangles, r.triangles, kCoarseFamilyReduction, seconds, around.size(), around.front(),
+              around[around.size() / 2], around.back(), 100 * (r.volume / in.volume - 1));
   EXPECT_GE(around.front(), 6);
   EXPECT_GE(around[around.size() / 2], 7);
   EXPECT_LE(around[around.size() / 2], 10);
   EXPECT_LE(around.back(), 14);
   // Thin tubes with ~8 sides lose about a tenth of their section; the whole tree ~6 %.
-  EXPECT_NEAR(r.volume / truth, 0.94, 0.03);
-  EXPECT_GT(r.triangles, 2000);
-  EXPECT_LT(r.triangles, 3000);
+  EXPECT_NEAR(r.volume / in.volume, 0.94, 0.03);
 }
 
 TEST(Decimate, BadInput) {
