@@ -55,17 +55,19 @@ bool one_closed_manifold(const TriMesh& m) {
 
 TriMesh decimate_surface(const TriMesh& mesh, double target_reduction, const DecimateParams& p) {
   if (!(target_reduction >= 0.0 && target_reduction < 1.0))
-    throw InvalidInput("decimate_surface: target_reduction " + std::to_string(target_reduction) + " must be in [0, 1)");
+    throw InvalidInput("decimate_surface: target_reduction " + std::to_string(target_reduction) +
+                       " must be in [0, 1)");
   const MeshReport in = check_mesh(mesh, "decimate_surface input");
   if (!in.closed || in.components != 1)
     throw InvalidInput("decimate_surface: the input must be one closed manifold component (" +
-                       std::to_string(in.components) + " components, " + std::to_string(in.border_edges) +
-                       " border edges)");
+                       std::to_string(in.components) + " components, " +
+                       std::to_string(in.border_edges) + " border edges)");
   TriMesh m = run_filter(mesh, target_reduction, p.method);
   if (!one_closed_manifold(m) && p.method == DecimateMethod::quadric)
     m = run_filter(mesh, target_reduction, DecimateMethod::pro);
   if (!one_closed_manifold(m))
-    throw StageError("decimate_surface: the decimated surface is not one closed manifold component");
+    throw StageError(
+        "decimate_surface: the decimated surface is not one closed manifold component");
   return m;
 }
 

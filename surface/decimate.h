@@ -21,6 +21,7 @@ struct DecimateParams {
 /// with DecimateMethod::pro, and a result still failing throws StageError. Deterministic.
 /// Throws InvalidInput for target_reduction outside [0, 1) or an input that is not one
 /// closed manifold component. O(T log T).
-TriMesh decimate_surface(const TriMesh& mesh, double target_reduction, const DecimateParams& p = {});
+TriMesh decimate_surface(const TriMesh& mesh, double target_reduction,
+                         const DecimateParams& p = {});
 
 }  // namespace arbor

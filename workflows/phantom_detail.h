@@ -3,9 +3,9 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <cstdint>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <vector>
@@ -32,7 +32,7 @@ double counter_uniform(uint32_t seed, int64_t index, int slot);
 /// Round cone: the convex hull of the sphere (a, ra) and the sphere (b, rb), clipped by up
 /// to two half-spaces {x : (x − clip_q)·clip_n ≤ 0} (the flat ends of its segment).
 struct Piece {
-  Vec a, b, u;              // u = unit axis a→b
+  Vec a, b, u;  // u = unit axis a→b
   double len = 0, ra = 0, rb = 0;
   double ny = 0, nx = 1;    // outward normal of the cone side in (axial, radial) coordinates
   bool degenerate = false;  // one sphere contains the other
@@ -87,8 +87,10 @@ struct TwoNearest {
     cur = std::min(cur, d);
   }
   void flush() {
-    if (cur < d1) d2 = d1, d1 = cur;
-    else if (cur < d2) d2 = cur;
+    if (cur < d1)
+      d2 = d1, d1 = cur;
+    else if (cur < d2)
+      d2 = cur;
     cur = kInf;
   }
   double value(double k) {
@@ -96,7 +98,6 @@ struct TwoNearest {
     return smooth_min(d1, d2, k);
   }
 };
-
 
 /// Distance to the union of the (clipped) pieces of one segment.
 double segment_distance(const PhantomSegment& s, const Vec& p);

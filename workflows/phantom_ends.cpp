@@ -20,7 +20,8 @@ std::vector<double> arc_lengths(const std::vector<Vec>& pts) {
 
 // Point and unit tangent at arc length s of a polyline (the tangent of the piece holding s;
 // at a vertex, of the piece after it).
-void point_at(const std::vector<Vec>& pts, const std::vector<double>& arc, double s, Vec& p, Vec& t, size_t& piece) {
+void point_at(const std::vector<Vec>& pts, const std::vector<double>& arc, double s, Vec& p, Vec& t,
+              size_t& piece) {
   piece = 0;
   while (piece + 2 < pts.size() && arc[piece + 1] <= s) ++piece;
   const double len = arc[piece + 1] - arc[piece];
@@ -30,7 +31,8 @@ void point_at(const std::vector<Vec>& pts, const std::vector<double>& arc, doubl
 }
 
 // The first `s` of the polyline. Pieces shorter than 1e-7·scale at the cut are merged.
-std::vector<Vec> truncated(const std::vector<Vec>& pts, const std::vector<double>& arc, double s, double scale) {
+std::vector<Vec> truncated(const std::vector<Vec>& pts, const std::vector<double>& arc, double s,
+                           double scale) {
   std::vector<Vec> out{pts[0]};
   for (size_t j = 1; j < pts.size(); ++j) {
     if (arc[j] < s - 1e-7 * scale) {
@@ -97,7 +99,9 @@ bool make_stub(PhantomTree& t, int32_t i, double k, double f, double kmin, doubl
 enum class Shape { plain, flared, bulbous };
 
 // Length of the straight stretch at a flat end, in radii.
-double stretch_radii(Shape sh) { return sh == Shape::plain ? 1.0 : sh == Shape::flared ? 2.0 : 2.5; }
+double stretch_radii(Shape sh) {
+  return sh == Shape::plain ? 1.0 : sh == Shape::flared ? 2.0 : 2.5;
+}
 
 // Sphere radius along the stretch, u ∈ [0, 1] from its start to the face, for tube radius r.
 double profile(Shape sh, double u, double r, const PhantomParams& p) {
@@ -121,7 +125,8 @@ double profile(Shape sh, double u, double r, const PhantomParams& p) {
 // every other tube. Returns false (s unchanged) when the stretch would begin less than
 // 0.5 r beyond the base or is not clear.
 template <class Clear>
-bool make_flat_end(PhantomSegment& s, Shape sh, double s_base, const PhantomParams& p, Clear&& clear) {
+bool make_flat_end(PhantomSegment& s, Shape sh, double s_base, const PhantomParams& p,
+                   Clear&& clear) {
   const std::vector<double> r = point_radii(s);
   const std::vector<double> arc = arc_lengths(s.axis);
   const double L = arc.back(), rr = r.back();
@@ -152,7 +157,8 @@ bool make_flat_end(PhantomSegment& s, Shape sh, double s_base, const PhantomPara
   const int samples = static_cast<int>(std::ceil(Lf / (0.1 * rr)));
   for (int j = 0; j <= samples; ++j) {
     const double u = static_cast<double>(j) / samples;
-    if (!clear(Vec(P0 + T0 * (Lf * u)), profile(sh, u, rr, p) * (sh == Shape::bulbous ? 1.1 : 1.0))) return false;
+    if (!clear(Vec(P0 + T0 * (Lf * u)), profile(sh, u, rr, p) * (sh == Shape::bulbous ? 1.1 : 1.0)))
+      return false;
   }
   out.flat_end = true;
   out.radius_start = out.radii.front();
@@ -171,7 +177,9 @@ PhantomSegment reversed(const PhantomSegment& s) {
   return r;
 }
 
-const char* shape_kind(Shape sh) { return sh == Shape::plain ? "flat" : sh == Shape::flared ? "flared" : "bulbous"; }
+const char* shape_kind(Shape sh) {
+  return sh == Shape::plain ? "flat" : sh == Shape::flared ? "flared" : "bulbous";
+}
 
 }  // namespace
 
@@ -222,9 +230,12 @@ void shape_ends(PhantomTree& t, const PhantomParams& p) {
     if (child_count[i] != 0) continue;
     const double u = counter_uniform(p.seed, i, kind_slot);
     if (u < p.stub_share && n > 1) {
-      const double k = p.stub_min_radii + (p.stub_max_radii - p.stub_min_radii) * counter_uniform(p.seed, i, radii_slot);
+      const double k = p.stub_min_radii + (p.stub_max_radii - p.stub_min_radii) *
+                                              counter_uniform(p.seed, i, radii_slot);
       const bool taper = counter_uniform(p.seed, i, taper_share_slot) < p.stub_taper_share;
-      const double f = taper ? p.stub_taper + (1.0 - p.stub_taper) * counter_uniform(p.seed, i, taper_slot) : 1.0;
+      const double f =
+          taper ? p.stub_taper + (1.0 - p.stub_taper) * counter_uniform(p.seed, i, taper_slot)
+                : 1.0;
       const PhantomSegment full = t.segments[i];
       if (make_stub(t, i, k, f, p.stub_min_radii, p.stub_max_radii)) {
         stubs.push_back({i, k, f, full});
@@ -235,10 +246,10 @@ void shape_ends(PhantomTree& t, const PhantomParams& p) {
       if (n > 1) clear_base(t, i, junction_others(t, i), t.blend_radius, &s_base);
       const Shape sh = pick_shape(i);
       const std::string kind = flat_end(i, sh, s_base);
-      if (!kind.empty()) {
-        kinds[n == 1 ? 1 : i] = kind;
-        far_stretch = stretch_radii(kind == "flat" ? Shape::plain : sh) * t.segments[i].radii.front();
-      }
+      if (!kind.empty()) kinds[n == 1 ? 1 : i] = kind;
+      if (!kind.empty() && n == 1)
+        far_stretch =
+            stretch_radii(kind == "flat" ? Shape::plain : sh) * t.segments[i].radii.front();
     }
   }
   // A sibling that became a stub changes what a stub's base is clear of: solve again from
@@ -255,14 +266,16 @@ void shape_ends(PhantomTree& t, const PhantomParams& p) {
       if (stub_ratio_ok(got, st.k, p.stub_min_radii, p.stub_max_radii)) continue;
       changed = true;
       t.segments[st.seg] = st.full;
-      if (!make_stub(t, st.seg, st.k, st.f, p.stub_min_radii, p.stub_max_radii)) kinds[st.seg].clear();
+      if (!make_stub(t, st.seg, st.k, st.f, p.stub_min_radii, p.stub_max_radii))
+        kinds[st.seg].clear();
     }
     if (!changed) break;
   }
   // The root end.
   if (p.root_end != PhantomEnd::round) {
-    const Shape sh = p.root_end == PhantomEnd::flat ? Shape::plain : p.root_end == PhantomEnd::flared ? Shape::flared
-                                                                                                    : Shape::bulbous;
+    const Shape sh = p.root_end == PhantomEnd::flat     ? Shape::plain
+                     : p.root_end == PhantomEnd::flared ? Shape::flared
+                                                        : Shape::bulbous;
     // Work on the root reversed (its start becomes the outer end); the base is measured
     // from the junction, which is then the reversed axis' front.
     std::vector<int32_t> children;

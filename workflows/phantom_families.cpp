@@ -15,26 +15,36 @@ PhantomFamily parse_phantom_family(const std::string& name) {
   if (name == "flared_open") return PhantomFamily::flared_open;
   if (name == "thin_ridged") return PhantomFamily::thin_ridged;
   if (name == "coarse") return PhantomFamily::coarse;
-  throw InvalidInput("phantom family: '" + name + "' is not one of stubs, flared, flared_open, thin_ridged, coarse");
+  throw InvalidInput("phantom family: '" + name +
+                     "' is not one of stubs, flared, flared_open, thin_ridged, coarse");
 }
 
 std::string phantom_family_name(PhantomFamily f) {
   switch (f) {
-    case PhantomFamily::stubs: return "stubs";
-    case PhantomFamily::flared: return "flared";
-    case PhantomFamily::flared_open: return "flared_open";
-    case PhantomFamily::thin_ridged: return "thin_ridged";
-    default: return "coarse";
+    case PhantomFamily::stubs:
+      return "stubs";
+    case PhantomFamily::flared:
+      return "flared";
+    case PhantomFamily::flared_open:
+      return "flared_open";
+    case PhantomFamily::thin_ridged:
+      return "thin_ridged";
+    default:
+      return "coarse";
   }
 }
 
 PhantomParams family_params(PhantomFamily f, uint32_t seed) {
   switch (f) {
-    case PhantomFamily::stubs: return stub_family(seed);
+    case PhantomFamily::stubs:
+      return stub_family(seed);
     case PhantomFamily::flared:
-    case PhantomFamily::flared_open: return flared_family(seed);
-    case PhantomFamily::thin_ridged: return thin_ridged_family(seed);
-    default: return coarse_family(seed);
+    case PhantomFamily::flared_open:
+      return flared_family(seed);
+    case PhantomFamily::thin_ridged:
+      return thin_ridged_family(seed);
+    default:
+      return coarse_family(seed);
   }
 }
 

@@ -3,13 +3,13 @@
 // surface a user would hold for that kind. Figures for seed 1 (seeds 2–3 alike), measured
 // on the 2-core build machine (Release) with PhantomFamilies.DISABLED_PrintFamilyFigures:
 //
-// | family      | ends of the kind (of all)                 | grid                  | triangles | tree + surface |
-// |-------------|-------------------------------------------|-----------------------|-----------|----------------|
-// | stubs       | 51 stubs (of 65; 51–55 for seeds 1–3)      | 365×296×313 = 34 M    | 262 k     | 0.02 + 4.2 s   |
-// | flared      | 65 flat ends: flat, flared, bulbous; root bulbous | 289×200×205 = 12 M | 169 k | 0.04 + 0.5 s   |
-// | flared_open | the same 65 ends open (65 border loops)   | 289×200×205 = 12 M    | 159 k     | 0.04 + 0.7 s   |
-// | thin_ridged | 67 round ends, 1–4.7 voxels, 0.47×0.47×0.7 mm | 119×113×88 = 1.2 M | 42 k      | 0.00 + 0.3 s   |
-// | coarse      | 64 round ends, 7–12 triangles around thin vessels | 283×230×241 = 16 M | 2.5 k | 0.00 + 4.0 s   |
+// | family      | ends of the kind (of all tips)         | grid (voxels)   | triangles | surface |
+// |-------------|----------------------------------------|-----------------|-----------|---------|
+// | stubs       | 51 stubs (65; 51–55 for seeds 1–3)     | 365×296×313 34M | 262 k     | 4.2 s   |
+// | flared      | 65 flat, flared, bulbous; root bulbous | 289×200×205 12M | 169 k     | 0.5 s   |
+// | flared_open | the same 65 ends open: 65 border loops | 289×200×205 12M | 159 k     | 0.7 s   |
+// | thin_ridged | 67 round, 1–4.7 voxels, 0.47²×0.7 mm   | 119×113×88 1.2M | 42 k      | 0.3 s   |
+// | coarse      | 64 round, 7–12 triangles around leaves | 283×230×241 16M | 2.5 k     | 4.0 s   |
 //
 // Every tree is built in under 0.1 s; ends of the kind are ≥ 50 for seeds 1–3
 // (PhantomFamilies.EveryPresetHasFiftyEndsOfItsKind). The truth of each end is its

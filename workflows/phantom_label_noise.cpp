@@ -30,10 +30,11 @@ struct Neighbourhood {
     for (int a = 0; a < 26; ++a)
       for (int b = 0; b < 26; ++b) {
         if (a == b) continue;
-        const int d = std::abs(offset[a][0] - offset[b][0]) + std::abs(offset[a][1] - offset[b][1]) +
-                      std::abs(offset[a][2] - offset[b][2]);
-        const int m = std::max({std::abs(offset[a][0] - offset[b][0]), std::abs(offset[a][1] - offset[b][1]),
-                                std::abs(offset[a][2] - offset[b][2])});
+        const int d = std::abs(offset[a][0] - offset[b][0]) +
+                      std::abs(offset[a][1] - offset[b][1]) + std::abs(offset[a][2] - offset[b][2]);
+        const int m =
+            std::max({std::abs(offset[a][0] - offset[b][0]), std::abs(offset[a][1] - offset[b][1]),
+                      std::abs(offset[a][2] - offset[b][2])});
         if (d == 1) adj6[a].push_back(b);
         if (m == 1 && d <= 2) adj18[a].push_back(b);
         if (m == 1) adj26[a].push_back(b);
@@ -72,10 +73,14 @@ int components(uint32_t set, int max_order, const std::vector<int> (&adj)[26], i
 }
 
 // Bertrand & Malandain's topological numbers.
-int t6(uint32_t set) { return components(set, 2, nbh().adj6, 1); }       // 6-components of N18* ∩ X, 6-adjacent to x
-int t6plus(uint32_t set) { return components(set, 3, nbh().adj6, 1); }   // the same in N26*
-int t18(uint32_t set) { return components(set, 3, nbh().adj18, 2); }     // 18-components of N26* ∩ X, 18-adjacent to x
-int t26(uint32_t set) { return components(set, 3, nbh().adj26, 3); }     // 26-components of N26* ∩ X
+int t6(uint32_t set) {
+  return components(set, 2, nbh().adj6, 1);
+}  // 6-components of N18* ∩ X, 6-adjacent to x
+int t6plus(uint32_t set) { return components(set, 3, nbh().adj6, 1); }  // the same in N26*
+int t18(uint32_t set) {
+  return components(set, 3, nbh().adj18, 2);
+}  // 18-components of N26* ∩ X, 18-adjacent to x
+int t26(uint32_t set) { return components(set, 3, nbh().adj26, 3); }  // 26-components of N26* ∩ X
 
 // Simple for each of the pairs (6, 26), (26, 6), (6, 18) and (18, 6): whichever way
 // marching cubes resolves an ambiguous cube, the flip changes no topology. The numbers do
@@ -92,12 +97,14 @@ bool simple_point(uint32_t fg) {
 
 LabelNoiseSummary add_label_noise(MaskImage& mask, double probability, uint32_t seed) {
   if (!(probability >= 0.0 && probability <= 1.0))
-    throw InvalidInput("add_label_noise: probability " + phantom_detail::num(probability) + " must be in [0, 1]");
+    throw InvalidInput("add_label_noise: probability " + phantom_detail::num(probability) +
+                       " must be in [0, 1]");
   const ImageGeometry& g = mask.geometry;
-  if (g.size[0] < 0 || g.size[1] < 0 || g.size[2] < 0 || static_cast<int64_t>(mask.voxels.size()) != g.num_voxels())
-    throw InvalidInput("add_label_noise: the mask has " + std::to_string(mask.voxels.size()) + " voxels for a " +
-                       std::to_string(g.size[0]) + "x" + std::to_string(g.size[1]) + "x" + std::to_string(g.size[2]) +
-                       " grid");
+  if (g.size[0] < 0 || g.size[1] < 0 || g.size[2] < 0 ||
+      static_cast<int64_t>(mask.voxels.size()) != g.num_voxels())
+    throw InvalidInput("add_label_noise: the mask has " + std::to_string(mask.voxels.size()) +
+                       " voxels for a " + std::to_string(g.size[0]) + "x" +
+                       std::to_string(g.size[1]) + "x" + std::to_string(g.size[2]) + " grid");
   LabelNoiseSummary out;
   const int64_t nx = g.size[0], ny = g.size[1], nz = g.size[2];
   if (nx < 3 || ny < 3 || nz < 3 || probability == 0.0) return out;
@@ -123,7 +130,8 @@ LabelNoiseSummary add_label_noise(MaskImage& mask, double probability, uint32_t 
   // Flips in index order, each only while it keeps the topology.
   const Neighbourhood& N = nbh();
   int64_t off[26];
-  for (int c = 0; c < 26; ++c) off[c] = N.offset[c][0] * sx + N.offset[c][1] * sy + N.offset[c][2] * sz;
+  for (int c = 0; c < 26; ++c)
+    off[c] = N.offset[c][0] * sx + N.offset[c][1] * sy + N.offset[c][2] * sz;
   for (int64_t idx = 0; idx < static_cast<int64_t>(drawn.size()); ++idx) {
     if (!drawn[idx]) continue;
     uint32_t fg = 0;
@@ -133,8 +141,10 @@ LabelNoiseSummary add_label_noise(MaskImage& mask, double probability, uint32_t 
       ++out.refused;
       continue;
     }
-    if (mask.voxels[idx]) mask.voxels[idx] = 0, ++out.removed;
-    else mask.voxels[idx] = 1, ++out.added;
+    if (mask.voxels[idx])
+      mask.voxels[idx] = 0, ++out.removed;
+    else
+      mask.voxels[idx] = 1, ++out.added;
   }
   return out;
 }

@@ -18,7 +18,8 @@ namespace {
 
 std::string where(size_t k, const Vec3& c) {
   std::ostringstream os;
-  os << "open_flat_ends: flat tip " << k << " at (" << c.x() << ", " << c.y() << ", " << c.z() << ")";
+  os << "open_flat_ends: flat tip " << k << " at (" << c.x() << ", " << c.y() << ", " << c.z()
+     << ")";
   return os.str();
 }
 
@@ -45,7 +46,8 @@ double section_radius(const PhantomTree& tree, const Vec3& q, const Vec3& n, dou
 
 TriMesh open_flat_ends(const TriMesh& surface, const PhantomTree& tree, const OpenEndsParams& p,
                        std::vector<PhantomTip>* openings) {
-  if (!(p.cut_depth >= 0) || !std::isfinite(p.cut_depth)) throw InvalidInput("open_flat_ends: cut_depth must be ≥ 0");
+  if (!(p.cut_depth >= 0) || !std::isfinite(p.cut_depth))
+    throw InvalidInput("open_flat_ends: cut_depth must be ≥ 0");
   if (!(p.max_normal_angle_deg > 0 && p.max_normal_angle_deg < 90))
     throw InvalidInput("open_flat_ends: max_normal_angle_deg must be in (0, 90)");
   if (!(p.reach >= 1)) throw InvalidInput("open_flat_ends: reach must be ≥ 1");
@@ -56,7 +58,8 @@ TriMesh open_flat_ends(const TriMesh& surface, const PhantomTree& tree, const Op
   {
     std::vector<double> len;
     len.reserve(static_cast<size_t>(T));
-    for (const Tri& t : surface.triangles) len.push_back((surface.points[t[0]] - surface.points[t[1]]).norm());
+    for (const Tri& t : surface.triangles)
+      len.push_back((surface.points[t[0]] - surface.points[t[1]]).norm());
     std::nth_element(len.begin(), len.begin() + len.size() / 2, len.end());
     edge = len[len.size() / 2];
   }
@@ -91,7 +94,8 @@ TriMesh open_flat_ends(const TriMesh& surface, const PhantomTree& tree, const Op
       const double d = (g - c).norm();
       if (d >= best) continue;
       const Tri& v = surface.triangles[t];
-      const Vec3 nn = (out.points[v[1]] - out.points[v[0]]).cross(out.points[v[2]] - out.points[v[0]]);
+      const Vec3 nn =
+          (out.points[v[1]] - out.points[v[0]]).cross(out.points[v[2]] - out.points[v[0]]);
       if (nn.norm() > 0 && nn.normalized().dot(n) >= cos_max) best = d, seed = t;
     }
     if (seed < 0)
@@ -103,7 +107,8 @@ TriMesh open_flat_ends(const TriMesh& surface, const PhantomTree& tree, const Op
       return std::max({s_of(v[0]), s_of(v[1]), s_of(v[2])}) > 0.0;
     };
     region.clear();
-    if (!beyond(seed)) throw StageError(where(k, c) + ": its face lies behind the cut plane (cut_depth too small?)");
+    if (!beyond(seed))
+      throw StageError(where(k, c) + ": its face lies behind the cut plane (cut_depth too small?)");
     in_region[seed] = 1, stack.push_back(seed);
     while (!stack.empty()) {
       const int32_t t = stack.back();
@@ -133,7 +138,8 @@ TriMesh open_flat_ends(const TriMesh& surface, const PhantomTree& tree, const Op
     // Split what crosses, drop what lies beyond.
     std::unordered_map<uint64_t, int32_t> cut_point;
     auto point_on = [&](int32_t a, int32_t b) {
-      const uint64_t key = (static_cast<uint64_t>(std::min(a, b)) << 32) | static_cast<uint32_t>(std::max(a, b));
+      const uint64_t key =
+          (static_cast<uint64_t>(std::min(a, b)) << 32) | static_cast<uint32_t>(std::max(a, b));
       auto it = cut_point.find(key);
       if (it != cut_point.end()) return it->second;
       const double sa = side.at(a), sb = side.at(b);
@@ -170,9 +176,11 @@ TriMesh open_flat_ends(const TriMesh& surface, const PhantomTree& tree, const Op
         const bool d02 = (out.points[poly[0]] - out.points[poly[2]]).squaredNorm() <=
                          (out.points[poly[1]] - out.points[poly[3]]).squaredNorm();
         if (d02) {
-          added.push_back({poly[0], poly[1], poly[2]}), added.push_back({poly[0], poly[2], poly[3]});
+          added.push_back({poly[0], poly[1], poly[2]}),
+              added.push_back({poly[0], poly[2], poly[3]});
         } else {
-          added.push_back({poly[0], poly[1], poly[3]}), added.push_back({poly[1], poly[2], poly[3]});
+          added.push_back({poly[0], poly[1], poly[3]}),
+              added.push_back({poly[1], poly[2], poly[3]});
         }
         added_label.push_back(label), added_label.push_back(label);
       }
@@ -202,12 +210,13 @@ TriMesh open_flat_ends(const TriMesh& surface, const PhantomTree& tree, const Op
   try {
     ct = build_topology(cut);
   } catch (const TopologyError& e) {
-    throw StageError(std::string("open_flat_ends: the opened surface is not manifold: ") + e.what());
+    throw StageError(std::string("open_flat_ends: the opened surface is not manifold: ") +
+                     e.what());
   }
   const size_t loops = boundary_loops(cut, ct).size();
   if (loops != static_cast<size_t>(opened))
-    throw StageError("open_flat_ends: " + std::to_string(opened) + " flat ends opened gave " + std::to_string(loops) +
-                     " border loops");
+    throw StageError("open_flat_ends: " + std::to_string(opened) + " flat ends opened gave " +
+                     std::to_string(loops) + " border loops");
   return cut;
 }
 

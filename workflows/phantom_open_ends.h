@@ -11,9 +11,12 @@
 namespace arbor {
 
 struct OpenEndsParams {
-  double cut_depth = 0.0;              ///< mm behind each face where the plane cuts; 0 = min(2 × the median edge length, R/2)
-  double max_normal_angle_deg = 30.0;  ///< the face triangle nearest the centre has its normal within this angle of the axis
-  double reach = 1.5;                  ///< only triangles whose centroids lie within reach × R of the face centre are cut
+  double cut_depth =
+      0.0;  ///< mm behind each face where the plane cuts; 0 = min(2 × the median edge length, R/2)
+  double max_normal_angle_deg =
+      30.0;  ///< the face triangle nearest the centre has its normal within this angle of the axis
+  double reach =
+      1.5;  ///< only triangles whose centroids lie within reach × R of the face centre are cut
 };
 
 /// `surface` cut open at every flat end of `tree` (the tips with flat = true): the plane
@@ -31,7 +34,7 @@ struct OpenEndsParams {
 /// `surface` is not closed and manifold or a parameter is out of range, StageError naming
 /// the tip (index and centre) when no triangle near its centre faces along its axis or the
 /// cuts do not leave one loop each. O(T + flat tips × T).
-TriMesh open_flat_ends(const TriMesh& surface, const PhantomTree& tree, const OpenEndsParams& p = {},
-                       std::vector<PhantomTip>* openings = nullptr);
+TriMesh open_flat_ends(const TriMesh& surface, const PhantomTree& tree,
+                       const OpenEndsParams& p = {}, std::vector<PhantomTip>* openings = nullptr);
 
 }  // namespace arbor

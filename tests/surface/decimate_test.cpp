@@ -5,11 +5,11 @@
 
 #include <cmath>
 
+#include "checks/self_intersection.h"
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/log.h"
 #include "core/mesh_check.h"
-#include "checks/self_intersection.h"
 #include "core/shapes.h"
 #include "surface/extract.h"
 #include "surface/smooth.h"
@@ -23,7 +23,8 @@ namespace {
 // to the axis there, cuts within 1.6 radii of it: the triangles around the circumference.
 int triangles_around(const TriMesh& m, const PhantomSegment& s) {
   std::vector<double> arc(s.axis.size(), 0.0);
-  for (size_t i = 1; i < s.axis.size(); ++i) arc[i] = arc[i - 1] + (s.axis[i] - s.axis[i - 1]).norm();
+  for (size_t i = 1; i < s.axis.size(); ++i)
+    arc[i] = arc[i - 1] + (s.axis[i] - s.axis[i - 1]).norm();
   const double half = 0.5 * arc.back();
   size_t i = 0;
   while (i + 2 < s.axis.size() && arc[i + 1] < half) ++i;
@@ -58,8 +59,9 @@ TEST(Decimate, CapsuleStaysClosedWithItsVolumeAndTheTargetCount) {
     EXPECT_EQ(r.euler, 2);
     EXPECT_NEAR(r.volume / in.volume, 1.0, 0.02);
     EXPECT_NEAR(static_cast<double>(r.triangles) / in.triangles, 0.2, 0.01);
-    std::printf("  capsule %s: %d -> %d triangles, volume %+.3f %%\n", m == DecimateMethod::quadric ? "quadric" : "pro",
-                in.triangles, r.triangles, 100 * (r.volume / in.volume - 1));
+    std::printf("  capsule %s: %d -> %d triangles, volume %+.3f %%\n",
+                m == DecimateMethod::quadric ? "quadric" : "pro", in.triangles, r.triangles,
+                100 * (r.volume / in.volume - 1));
   }
   EXPECT_EQ(decimate_surface(capsule, 0.0).num_triangles(), capsule.num_triangles());
   // Deterministic.
@@ -81,17 +83,20 @@ TEST(Decimate, CoarseFamilyKeepsSixToTwelveTrianglesAroundItsThinVessels) {
   EXPECT_EQ(r.components, 1);
   EXPECT_EQ(r.euler, 2);
   EXPECT_FALSE(find_self_intersection(d).found);
-  EXPECT_NEAR(static_cast<double>(r.triangles) / in.triangles, 1.0 - kCoarseFamilyReduction, 0.0005);
+  EXPECT_NEAR(static_cast<double>(r.triangles) / in.triangles, 1.0 - kCoarseFamilyReduction,
+              0.0005);
   std::vector<int> children(tree.segments.size(), 0), around;
   for (const auto& s : tree.segments)
     if (s.parent >= 0) ++children[s.parent];
   for (size_t s = 1; s < tree.segments.size(); ++s)
     if (children[s] == 0) around.push_back(triangles_around(d, tree.segments[s]));
   std::sort(around.begin(), around.end());
-  std::printf("  coarse_family(1): %zu tips, %d -> %d triangles (reduction %.3f) in %.1f s; triangles around the %zu "
-              "leaf tubes: min %d, median %d, max %d; volume %+.1f %%\n",
-              tree.tips.size(), in.triangles, r.triangles, kCoarseFamilyReduction, seconds, around.size(), around.front(),
-              around[around.size() / 2], around.back(), 100 * (r.volume / in.volume - 1));
+  std::printf(
+      "  coarse_family(1): %zu tips, %d -> %d triangles (reduction %.3f) in %.1f s; triangles "
+      "around the %zu "
+      "leaf tubes: min %d, median %d, max %d; volume %+.1f %%\n",
+      tree.tips.size(), in.triangles, r.triangles, kCoarseFamilyReduction, seconds, around.size(),
+      around.front(), around[around.size() / 2], around.back(), 100 * (r.volume / in.volume - 1));
   EXPECT_GE(around.front(), 6);
   EXPECT_GE(around[around.size() / 2], 7);
   EXPECT_LE(around[around.size() / 2], 10);
@@ -108,7 +113,8 @@ TEST(Decimate, BadInput) {
     decimate_surface(make_open_cylinder(1.0, 3.0, 16, 4), 0.5);
     ADD_FAILURE();
   } catch (const InvalidInput& e) {
-    EXPECT_NE(std::string(e.what()).find("decimate_surface: the input must be one closed manifold component"),
+    EXPECT_NE(std::string(e.what()).find(
+                  "decimate_surface: the input must be one closed manifold component"),
               std::string::npos)
         << e.what();
   }

@@ -79,8 +79,8 @@ TEST(PhantomEnds, StubsLieOneToThreeRadiiBeyondTheirBase) {
         EXPECT_EQ(s.radius_end, s.radius_start);
       }
     }
-    std::printf("  stub_family(%u): %zu tips, %d stubs, |apex - base| / r in [%.3f, %.3f]\n", seed, t.tips.size(), stubs,
-                lo, hi);
+    std::printf("  stub_family(%u): %zu tips, %d stubs, |apex - base| / r in [%.3f, %.3f]\n", seed,
+                t.tips.size(), stubs, lo, hi);
     EXPECT_GE(stubs, 50) << "seed " << seed;
     total += stubs;
   }
@@ -124,10 +124,11 @@ TEST(PhantomEnds, FlatTubeHasExactDistanceVolumeAndBounds) {
   s.flat_start = s.flat_end = true;
   t.segments.push_back(s);
   t.blend_radius = 0.2;
-  EXPECT_EQ(t.signed_distance(Vec(0, 0, 6)), 0.0);     // centre of the face
+  EXPECT_EQ(t.signed_distance(Vec(0, 0, 6)), 0.0);             // centre of the face
   EXPECT_NEAR(t.signed_distance(Vec(0, 0, 6.3)), 0.3, 1e-12);  // beyond it, the plane's distance
   EXPECT_NEAR(t.signed_distance(Vec(0, 0, -0.2)), 0.2, 1e-12);
-  EXPECT_NEAR(t.signed_distance(Vec(0, 0, 5.9)), -0.1, 1e-12);  // inside, the nearer of face and wall
+  EXPECT_NEAR(t.signed_distance(Vec(0, 0, 5.9)), -0.1,
+              1e-12);  // inside, the nearer of face and wall
   EXPECT_NEAR(t.signed_distance(Vec(0.5, 0, 3)), -0.5, 1e-12);
   EXPECT_GT(t.signed_distance(Vec(0.99, 0, 6.01)), 0.0);  // just past the rim
   const BoundingBox b = t.bounds();
@@ -137,7 +138,8 @@ TEST(PhantomEnds, FlatTubeHasExactDistanceVolumeAndBounds) {
   EXPECT_NEAR(b.min.y(), -1.0, 1e-6);
   const double exact = kPi * 1.0 * 6.0;
   const double v = phantom_volume(t, 1.0 / 20.0);
-  std::printf("  flat tube volume %.5f vs pi r^2 L = %.5f (rel. error %.2e)\n", v, exact, v / exact - 1.0);
+  std::printf("  flat tube volume %.5f vs pi r^2 L = %.5f (rel. error %.2e)\n", v, exact,
+              v / exact - 1.0);
   EXPECT_NEAR(v / exact, 1.0, 0.002);
   // The mask and the SDF honour the cut too: no voxel beyond the faces (the grid shifted
   // off the tube's axis, where a radius of 10 voxels would put voxel centres on the wall).
@@ -196,7 +198,7 @@ TEST(PhantomEnds, FlatFlaredAndBulbousFacesAsStated) {
       }
       if (tip.kind == "bulbous") {
         EXPECT_NEAR(rmax, p.bulb_ratio * r, 1e-9 * r);  // the sinus
-        EXPECT_GT(tip.radius, 1.25 * r - 1e-9);          // back to about 1.25 r at the face
+        EXPECT_GT(tip.radius, 1.25 * r - 1e-9);         // back to about 1.25 r at the face
         EXPECT_LT(tip.radius, 1.3 * r);
       }
       // The base is where the tube leaves its junction, a correct cut lies between.
@@ -238,7 +240,8 @@ TEST(PhantomEnds, LoneTubeAndRootEnds) {
     EXPECT_EQ(u.tips[0].kind, phantom_end_name(e));
     EXPECT_TRUE(u.tips[0].flat);
     EXPECT_EQ(u.tips[0].end, Vec(0, 0, 0));
-    EXPECT_NEAR(u.tips[0].radius, e == PhantomEnd::flared ? 1.6 * 2.0 : 2.5619, e == PhantomEnd::flared ? 1e-9 : 1e-3);
+    EXPECT_NEAR(u.tips[0].radius, e == PhantomEnd::flared ? 1.6 * 2.0 : 2.5619,
+                e == PhantomEnd::flared ? 1e-9 : 1e-3);
     // The leaves are the same as with a round root (the root end changes nothing else).
     const PhantomTree round = make_phantom_tree(PhantomParams{q.seed, q.generations});
     ASSERT_EQ(u.tips.size(), round.tips.size());
@@ -249,7 +252,8 @@ TEST(PhantomEnds, LoneTubeAndRootEnds) {
     parse_phantom_end("square", "--root-end");
     ADD_FAILURE();
   } catch (const InvalidInput& e) {
-    EXPECT_STREQ(e.what(), "--root-end: 'square' is not an end shape (round, flat, flared or bulbous)");
+    EXPECT_STREQ(e.what(),
+                 "--root-end: 'square' is not an end shape (round, flat, flared or bulbous)");
   }
 }
 
@@ -345,10 +349,13 @@ TEST(PhantomEnds, BadParametersNameTheField) {
   expect_invalid(p, "phantom: bulb_ratio = 1.2 must be in [1.3, 3]");
   p = {};
   p.root_end = PhantomEnd::flared, p.cut_root_at_border = true;
-  expect_invalid(p, "phantom: root_end = flared needs cut_root_at_border off (the border cut is the root end)");
+  expect_invalid(
+      p,
+      "phantom: root_end = flared needs cut_root_at_border off (the border cut is the root end)");
   p = {};
   p.spacing_xyz = Vec(0.5, -1, 0.5);
-  expect_invalid(p, "phantom: spacing_xyz = 0.5,-1,0.5 must be positive on every axis (or all zero)");
+  expect_invalid(p,
+                 "phantom: spacing_xyz = 0.5,-1,0.5 must be positive on every axis (or all zero)");
   p = {};
   p.label_noise = 0.7;
   expect_invalid(p, "phantom: label_noise = 0.7 must be in [0, 0.5]");

@@ -18,17 +18,21 @@ namespace {
 
 bool of_kind(PhantomFamily f, const PhantomTip& t) {
   switch (f) {
-    case PhantomFamily::stubs: return t.kind == "stub" || t.kind == "tapered_stub";
+    case PhantomFamily::stubs:
+      return t.kind == "stub" || t.kind == "tapered_stub";
     case PhantomFamily::flared:
-    case PhantomFamily::flared_open: return t.flat;
-    default: return true;  // thin and coarse: every end
+    case PhantomFamily::flared_open:
+      return t.flat;
+    default:
+      return true;  // thin and coarse: every end
   }
 }
 
 }  // namespace
 
 TEST(PhantomFamilies, EveryPresetHasFiftyEndsOfItsKind) {
-  for (PhantomFamily f : {PhantomFamily::stubs, PhantomFamily::flared, PhantomFamily::thin_ridged, PhantomFamily::coarse}) {
+  for (PhantomFamily f : {PhantomFamily::stubs, PhantomFamily::flared, PhantomFamily::thin_ridged,
+                          PhantomFamily::coarse}) {
     for (uint32_t seed = 1; seed <= 3; ++seed) {
       Stopwatch sw;
       const PhantomParams p = family_params(f, seed);
@@ -36,9 +40,11 @@ TEST(PhantomFamilies, EveryPresetHasFiftyEndsOfItsKind) {
       int n = 0;
       std::map<std::string, int> kinds;
       double rmin = 1e300;
-      for (const PhantomTip& tip : t.tips) n += of_kind(f, tip), ++kinds[tip.kind], rmin = std::min(rmin, tip.radius);
+      for (const PhantomTip& tip : t.tips)
+        n += of_kind(f, tip), ++kinds[tip.kind], rmin = std::min(rmin, tip.radius);
       std::printf("  %s(%u): %zu tips, %d of the kind, smallest end %.2f voxels, tree in %.3f s\n",
-                  phantom_family_name(f).c_str(), seed, t.tips.size(), n, rmin / phantom_spacing(p).minCoeff(), sw.seconds());
+                  phantom_family_name(f).c_str(), seed, t.tips.size(), n,
+                  rmin / phantom_spacing(p).minCoeff(), sw.seconds());
       EXPECT_GE(n, 50) << phantom_family_name(f) << " seed " << seed;
       if (f == PhantomFamily::thin_ridged) {
         EXPECT_GE(rmin / phantom_spacing(p).minCoeff(), 0.99);  // ends of 1–3 voxels
@@ -70,8 +76,8 @@ TEST(PhantomFamilies, ThinRidgedSurfaceIsOneClosedTree) {
 // (about a minute; run by hand: phantom_tests --gtest_also_run_disabled_tests
 // --gtest_filter=*PrintFamilyFigures).
 TEST(PhantomFamilies, DISABLED_PrintFamilyFigures) {
-  for (PhantomFamily f : {PhantomFamily::stubs, PhantomFamily::flared, PhantomFamily::flared_open, PhantomFamily::thin_ridged,
-                          PhantomFamily::coarse}) {
+  for (PhantomFamily f : {PhantomFamily::stubs, PhantomFamily::flared, PhantomFamily::flared_open,
+                          PhantomFamily::thin_ridged, PhantomFamily::coarse}) {
     const PhantomParams p = family_params(f, 1);
     Stopwatch sw;
     const PhantomTree t = make_phantom_tree(p);
@@ -83,10 +89,12 @@ TEST(PhantomFamilies, DISABLED_PrintFamilyFigures) {
     const MeshReport r = check_mesh(s, phantom_family_name(f));
     int n = 0;
     for (const PhantomTip& tip : t.tips) n += of_kind(f, tip);
-    std::printf("  %-11s: %zu tips (%d of the kind), grid %lldx%lldx%lld = %.1f M voxels, %d triangles, %lld border "
-                "loops; tree %.2f s, surface %.2f s\n",
-                phantom_family_name(f).c_str(), t.tips.size(), n, (long long)g.size[0], (long long)g.size[1],
-                (long long)g.size[2], g.num_voxels() / 1e6, r.triangles,
-                (long long)boundary_loops(s, build_topology(s)).size(), t_tree, t_surface);
+    std::printf(
+        "  %-11s: %zu tips (%d of the kind), grid %lldx%lldx%lld = %.1f M voxels, %d triangles, "
+        "%lld border "
+        "loops; tree %.2f s, surface %.2f s\n",
+        phantom_family_name(f).c_str(), t.tips.size(), n, (long long)g.size[0],
+        (long long)g.size[1], (long long)g.size[2], g.num_voxels() / 1e6, r.triangles,
+        (long long)boundary_loops(s, build_topology(s)).size(), t_tree, t_surface);
   }
 }

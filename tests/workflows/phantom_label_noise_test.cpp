@@ -29,7 +29,8 @@ int components6(const MaskImage& m, std::vector<int32_t>& label) {
       const int64_t v = stack.back();
       stack.pop_back();
       const int64_t i = v % nx, j = (v / nx) % ny, k = v / (nx * ny);
-      const int64_t nb[6][3] = {{i - 1, j, k}, {i + 1, j, k}, {i, j - 1, k}, {i, j + 1, k}, {i, j, k - 1}, {i, j, k + 1}};
+      const int64_t nb[6][3] = {{i - 1, j, k}, {i + 1, j, k}, {i, j - 1, k},
+                                {i, j + 1, k}, {i, j, k - 1}, {i, j, k + 1}};
       for (const auto& q : nb) {
         if (q[0] < 0 || q[1] < 0 || q[2] < 0 || q[0] >= nx || q[1] >= ny || q[2] >= nz) continue;
         const int64_t w = q[0] + nx * (q[1] + ny * q[2]);
@@ -60,9 +61,11 @@ TEST(PhantomLabelNoise, FlipsBoundaryVoxelsAndKeepsTheTreeWhole) {
   ASSERT_EQ(components6(clean, label), 1);
   MaskImage noisy = clean;
   const LabelNoiseSummary s = add_label_noise(noisy, p.label_noise, p.seed);
-  std::printf("  thin_ridged_family(1): %zu tips, %lld boundary voxels, %lld drawn, %lld removed, %lld added, %lld refused\n",
-              tree.tips.size(), (long long)s.boundary, (long long)s.drawn, (long long)s.removed, (long long)s.added,
-              (long long)s.refused);
+  std::printf(
+      "  thin_ridged_family(1): %zu tips, %lld boundary voxels, %lld drawn, %lld removed, %lld "
+      "added, %lld refused\n",
+      tree.tips.size(), (long long)s.boundary, (long long)s.drawn, (long long)s.removed,
+      (long long)s.added, (long long)s.refused);
   EXPECT_GT(s.removed, 0);
   EXPECT_GT(s.added, 0);
   EXPECT_EQ(s.drawn, s.removed + s.added + s.refused);
@@ -87,10 +90,13 @@ TEST(PhantomLabelNoise, FlipsBoundaryVoxelsAndKeepsTheTreeWhole) {
     for (int64_t dk = -R; dk <= R; ++dk)
       for (int64_t dj = -R; dj <= R; ++dj)
         for (int64_t di = -R; di <= R; ++di) {
-          const int64_t i = std::llround(c.x()) + di, j = std::llround(c.y()) + dj, kk = std::llround(c.z()) + dk;
-          if (i < 0 || j < 0 || kk < 0 || i >= g.size[0] || j >= g.size[1] || kk >= g.size[2]) continue;
+          const int64_t i = std::llround(c.x()) + di, j = std::llround(c.y()) + dj,
+                        kk = std::llround(c.z()) + dk;
+          if (i < 0 || j < 0 || kk < 0 || i >= g.size[0] || j >= g.size[1] || kk >= g.size[2])
+            continue;
           if (!noisy.at(i, j, kk)) continue;
-          if ((g.to_world(Vec(double(i), double(j), double(kk))) - tip.end).norm() > tip.radius + h) continue;
+          if ((g.to_world(Vec(double(i), double(j), double(kk))) - tip.end).norm() > tip.radius + h)
+            continue;
           ++found;
         }
     EXPECT_GT(found, 0) << "tip " << k;

@@ -17,7 +17,8 @@ namespace {
 
 // Each border loop matched to the opening whose centre is nearest its centroid: planar,
 // centred, of the opening's radius.
-void check_loops(const TriMesh& open, const std::vector<PhantomTip>& openings, double rim_tolerance = 0.015) {
+void check_loops(const TriMesh& open, const std::vector<PhantomTip>& openings,
+                 double rim_tolerance = 0.015) {
   const Topology topo = build_topology(open);  // throws on a non-manifold edge or bow-tie
   const std::vector<std::vector<int32_t>> loops = boundary_loops(open, topo);
   ASSERT_EQ(loops.size(), openings.size());
@@ -45,8 +46,9 @@ void check_loops(const TriMesh& open, const std::vector<PhantomTip>& openings, d
       rmin = std::min(rmin, r), rmax = std::max(rmax, r), rmean += r;
     }
     rmean /= static_cast<double>(loop.size());
-    std::printf("  opening %zu (%s, R %.3f): %zu rim vertices at %.3f..%.3f R, centre %.3f R off\n", best, o.kind.c_str(),
-                o.radius, loop.size(), rmin / o.radius, rmax / o.radius, (c - o.end).norm() / o.radius);
+    std::printf("  opening %zu (%s, R %.3f): %zu rim vertices at %.3f..%.3f R, centre %.3f R off\n",
+                best, o.kind.c_str(), o.radius, loop.size(), rmin / o.radius, rmax / o.radius,
+                (c - o.end).norm() / o.radius);
     EXPECT_LT(off_plane, 1e-9) << "opening " << best;  // the rim lies in the cut plane
     EXPECT_LT((c - o.end).norm(), rim_tolerance * o.radius) << "opening " << best;
     EXPECT_GT(rmin, (1 - rim_tolerance) * o.radius) << "opening " << best;
@@ -66,7 +68,8 @@ TEST(PhantomOpenEnds, EveryFlatEndBecomesOneBorderLoop) {
   p.root_end = PhantomEnd::flared;
   const PhantomTree tree = make_phantom_tree(p);
   ASSERT_EQ(tree.tips.size(), 9u);
-  const TriMesh closed = extract_isosurface(signed_distance_field(tree, phantom_geometry(tree, 0.2)), 0.0);
+  const TriMesh closed =
+      extract_isosurface(signed_distance_field(tree, phantom_geometry(tree, 0.2)), 0.0);
   std::vector<PhantomTip> openings;
   const TriMesh open = open_flat_ends(closed, tree, {}, &openings);
   ASSERT_EQ(openings.size(), 9u);
@@ -95,8 +98,8 @@ TEST(PhantomOpenEnds, EveryFlatEndBecomesOneBorderLoop) {
     faces += 3.14159265358979 * (R * R + (R + r) * std::sqrt(depth * depth + (R - r) * (R - r)));
   }
   const double removed = check_mesh(closed, "closed").area - r.area;
-  std::printf("  %d -> %d triangles, removed area %.2f mm2 vs faces %.2f mm2\n", closed.num_triangles(),
-              open.num_triangles(), removed, faces);
+  std::printf("  %d -> %d triangles, removed area %.2f mm2 vs faces %.2f mm2\n",
+              closed.num_triangles(), open.num_triangles(), removed, faces);
   EXPECT_NEAR(removed / faces, 1.0, 0.08);
 }
 
@@ -111,7 +114,8 @@ TEST(PhantomOpenEnds, RoundTipsStayClosed) {
   for (const PhantomTip& t : tree.tips) flat += t.flat;
   ASSERT_GT(flat, 0);
   ASSERT_LT(flat, static_cast<int>(tree.tips.size()));
-  const TriMesh closed = extract_isosurface(signed_distance_field(tree, phantom_geometry(tree, 0.2)), 0.0);
+  const TriMesh closed =
+      extract_isosurface(signed_distance_field(tree, phantom_geometry(tree, 0.2)), 0.0);
   std::vector<PhantomTip> openings;
   const TriMesh open = open_flat_ends(closed, tree, {}, &openings);
   ASSERT_EQ(static_cast<int>(openings.size()), flat);
@@ -144,7 +148,9 @@ TEST(PhantomOpenEnds, BadInput) {
     open_flat_ends(make_capsule(2.0, 5.0, 32), tree);
     ADD_FAILURE();
   } catch (const StageError& e) {
-    EXPECT_NE(std::string(e.what()).find("open_flat_ends: flat tip 0 at (0, 0, 0): no triangle within one radius"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find(
+                  "open_flat_ends: flat tip 0 at (0, 0, 0): no triangle within one radius"),
+              std::string::npos)
         << e.what();
   }
   OpenEndsParams bad;
