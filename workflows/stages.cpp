@@ -96,6 +96,8 @@ nlohmann::json run_phantom(const PhantomConfig& cfg) {
   const Eigen::Vector3d spacing = phantom_spacing(cfg.params);
   const ImageGeometry geo = phantom_geometry(tree, spacing);
   nlohmann::json out = {{"tips", tree.tips.size()}, {"image_size", geo.size}};
+  if (cfg.params.label_noise > 0 && (cfg.output.empty() || !cfg.binary))
+    log_warning("phantom: label noise applies to the binary mask (-o with --binary) only");
   if (!cfg.output.empty()) {
     if (cfg.binary) {
       MaskImage mask = rasterize_mask(tree, geo);
