@@ -3,8 +3,9 @@
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
-add_library(arbor_workflows STATIC config.cpp dihedral_histogram.cpp phantom.cpp phantom_score.cpp report_html.cpp runner.cpp
-            stages.cpp version.cpp)
+add_library(arbor_workflows STATIC config.cpp dihedral_histogram.cpp phantom.cpp phantom_ends.cpp phantom_raster.cpp
+            phantom_label_noise.cpp phantom_open_ends.cpp phantom_families.cpp phantom_score.cpp report_html.cpp
+            runner.cpp stages.cpp version.cpp)
 add_library(arbor::workflows ALIAS arbor_workflows)
 target_link_libraries(arbor_workflows
   PUBLIC arbor::core arbor::segmentation arbor::surface arbor::outlets arbor::outlets_capping

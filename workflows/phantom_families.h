@@ -1,0 +1,125 @@
+// Phantom families for the outlet finder on real anatomy (issue 11): each preset is one
+// random tree per seed with at least 50 ends of its kind, and family_surface() makes the
+// surface a user would hold for that kind. Figures for seed 1 (seeds 2–3 alike), measured
+// on the 2-core build machine (Release) with PhantomFamilies.DISABLED_PrintFamilyFigures:
+//
+// | family      | ends of the kind (of all tips)         | grid (voxels)   | triangles | surface |
+// |-------------|----------------------------------------|-----------------|-----------|---------|
+// | stubs       | 51 stubs (65; 51–55 for seeds 1–3)     | 365×296×313 34M | 262 k     | 4.2 s   |
+// | flared      | 65 flat, flared, bulbous; root bulbous | 289×200×205 12M | 169 k     | 0.5 s   |
+// | flared_open | the same 65 ends open: 65 border loops | 289×200×205 12M | 159 k     | 0.7 s   |
+// | thin_ridged | 67 round, 1–4.7 voxels, 0.47²×0.7 mm   | 119×113×88 1.2M | 42 k      | 0.3 s   |
+// | coarse      | 64 round, 7–12 triangles around leaves | 283×230×241 16M | 2.5 k     | 4.0 s   |
+//
+// Every tree is built in under 0.1 s; ends of the kind are ≥ 50 for seeds 1–3
+// (PhantomFamilies.EveryPresetHasFiftyEndsOfItsKind). The truth of each end is its
+// PhantomTip (kind, flat, end, axis, radius, base); for flared_open use the openings that
+// open_flat_ends returns (the cut lies a little behind each face).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/tri_mesh.h"
+#include "workflows/phantom.h"
+
+namespace arbor {
+
+enum class PhantomFamily { stubs, flared, flared_open, thin_ridged, coarse };
+
+/// "stubs" | "flared" | "flared_open" | "thin_ridged" | "coarse"; throws InvalidInput listing them.
+PhantomFamily parse_phantom_family(const std::string& name);
+
+/// The name parse_phantom_family accepts.
+std::string phantom_family_name(PhantomFamily f);
+
+/// Short terminal branches, as in airway trees: 6 generations from a 2 mm root, segments
+/// 6 radii long, mild asymmetry (0.15) and bending (0.2); 85 % of the leaves are stubs
+/// whose apex lies 1–3 end radii beyond the junction, half of them tapered to 0.7–1 × the
+/// radius; 0.15 mm voxels (ends ≥ 2.1 voxels in radius).
+inline PhantomParams stub_family(uint32_t seed) {
+  PhantomParams p;
+  p.seed = seed;
+  p.generations = 6;
+  p.root_radius = 2.0;
+  p.length_factor = 6.0;
+  p.asymmetry = 0.15;
+  p.curvature = 0.2;
+  p.stub_share = 0.85;
+  p.stub_taper = 0.7;
+  p.spacing = 0.15;
+  return p;
+}
+
+/// Flat cut ends like clipped models and an aortic root: 6 generations, every leaf ends
+/// flat (a third plain, a third flared to 1.6 r, a third bulbous; a flared or bulbous end
+/// without room stays plain), the root end bulbous; 0.2 mm voxels (faces ≥ 2.5 voxels).
+inline PhantomParams flared_family(uint32_t seed) {
+  PhantomParams p;
+  p.seed = seed;
+  p.generations = 6;
+  p.root_radius = 2.0;
+  p.length_factor = 6.0;
+  p.curvature = 0.3;
+  p.flat_end_share = 1.0;
+  p.root_end = PhantomEnd::bulbous;
+  p.spacing = 0.2;
+  return p;
+}
+
+/// Thin, tortuous vessels from a binary label, like cerebral arteries from a TOF-MRA:
+/// branching down to 0.47 mm radius (1 voxel), bending 1.2 (up to ~110° per segment),
+/// voxels 0.47 × 0.47 × 0.7 mm, boundary voxels flipped with probability 0.15.
+inline PhantomParams thin_ridged_family(uint32_t seed) {
+  PhantomParams p;
+  p.seed = seed;
+  p.generations = 12;
+  p.root_radius = 2.2;
+  p.min_radius = 0.47;
+  p.asymmetry = 0.1;
+  p.curvature = 1.2;
+  p.spacing_xyz = Eigen::Vector3d(0.47, 0.47, 0.7);
+  p.label_noise = 0.15;
+  return p;
+}
+
+/// Coarse triangulations, like an exported coronary STL: 6 generations, tips 2.1–2.2
+/// voxels (0.2 mm voxels), surface decimated by kCoarseFamilyReduction so the thin
+/// vessels keep 7–12 triangles around their circumference (median 9; measured in
+/// Decimate.CoarseFamilyKeepsSixToTwelveTrianglesAroundItsThinVessels; the volume is then
+/// 5.7 % below the undecimated surface's, 6.7 % below the truth, as polygons of ~8 sides
+/// lose a tenth of a thin tube's section).
+inline PhantomParams coarse_family(uint32_t seed) {
+  PhantomParams p;
+  p.seed = seed;
+  p.generations = 6;
+  p.root_radius = 2.0;
+  p.length_factor = 6.0;
+  p.asymmetry = 0.1;
+  p.curvature = 0.3;
+  p.spacing = 0.2;
+  return p;
+}
+
+/// Share of the triangles decimate_surface removes for the coarse family.
+constexpr double kCoarseFamilyReduction = 0.985;
+
+/// The preset of a family (flared_open: flared_family).
+PhantomParams family_params(PhantomFamily f, uint32_t seed);
+
+/// The surface of a family's tree as a user would hold it:
+/// - stubs: mask (rasterize_mask on phantom_geometry(tree, phantom_spacing(p))), marching
+///   cubes, default smoothing (volume conserving, 20 sweeps).
+/// - flared: marching cubes of the signed distance field on that grid (flat faces exact).
+/// - flared_open: the same cut open at every flat end (open_flat_ends); `openings` (if
+///   given) receives the holes' truth, one per flat tip in tip order.
+/// - thin_ridged: mask, add_label_noise(p.label_noise, p.seed), marching cubes, light
+///   smoothing (volume conserving, 5 sweeps).
+/// - coarse: as stubs, then decimate_surface(kCoarseFamilyReduction).
+/// Closed, manifold, one component (flared_open: one border loop per flat end).
+/// Deterministic. Throws what the steps throw.
+TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomParams& p,
+                       std::vector<PhantomTip>* openings = nullptr);
+
+}  // namespace arbor
