@@ -2,7 +2,7 @@
 // real anatomy (workflows/phantom_families.h: short stubs, flat/flared/bulbous ends, the
 // same left open, thin ridged vessels from noisy labels, coarse decimated tubes), per
 // family and pooled, as `arbormesh outlets SURFACE --tips-only` sees them.
-//   anatomy_bench [--exe ARBORMESH] [--families stubs,flared,...] [--seeds 1,2,3]
+//   anatomy_bench [--exe ARBORMESH] [--families stubs,flared,...,coarse_extreme] [--seeds 1,2,3]
 //                 [--scale S] [--cache DIR]
 // The surfaces are written once to DIR (default /tmp/arbormesh-anatomy) and each is run
 // through the executable (default: the one built beside this program), so an older build
@@ -51,7 +51,8 @@ struct Row {
 int main(int argc, char** argv) {
   std::string exe = (fs::path(argv[0]).parent_path().parent_path() / "arbormesh").string();
   std::string cache = "/tmp/arbormesh-anatomy";
-  std::vector<std::string> families = {"stubs", "flared", "flared_open", "thin_ridged", "coarse"};
+  std::vector<std::string> families = {"stubs", "flared", "flared_open", "thin_ridged", "coarse",
+                                       "coarse_extreme"};
   std::vector<std::string> seeds = {"1", "2", "3"};
   double scale = 1.0;
   for (int i = 1; i < argc; ++i) {
@@ -96,11 +97,16 @@ int main(int argc, char** argv) {
         for (Vec3& x : m.points) x *= scale;
         write_surface(m, surf.string());
         nlohmann::json tj = nlohmann::json::array();
-        for (const PhantomTip& t : f == PhantomFamily::flared_open ? openings : tree.tips)
+        for (const PhantomTip& t : f == PhantomFamily::flared_open ? openings : tree.tips) {
+          nlohmann::json path = nlohmann::json::array();
+          for (const Vec3& q : t.path) path.push_back({q.x(), q.y(), q.z()});
           tj.push_back({{"end", {t.end.x(), t.end.y(), t.end.z()}},
                         {"axis", {t.axis.x(), t.axis.y(), t.axis.z()}},
                         {"base", {t.base.x(), t.base.y(), t.base.z()}},
-                        {"radius", t.radius}});
+                        {"radius", t.radius},
+                        {"kind", t.kind},
+                        {"path", path}});
+        }
         std::ofstream(truth_file) << tj.dump(1) << "\n";
       }
       {
@@ -113,6 +119,8 @@ int main(int argc, char** argv) {
           tip.axis = Vec3(t["axis"][0], t["axis"][1], t["axis"][2]);
           tip.base = Vec3(t["base"][0], t["base"][1], t["base"][2]);
           tip.radius = t["radius"];
+          tip.kind = t.value("kind", "round");
+          for (const auto& q : t.value("path", nlohmann::json::array())) tip.path.emplace_back(q[0], q[1], q[2]);
           truth.push_back(tip);
         }
       }

@@ -148,6 +148,28 @@ CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t se
     r.point = a, r.normal = n2, r.rho = rho2, r.min_angle_deg = angle;
     std::swap(r.cut, trial2);
   }
+  // The vessel must go on below the cut for junction_clearance radii (a parallel cut there
+  // is clean, of about the same radius): a plane that reached into a junction (a short
+  // stub, whose sphere met its junction) moves out towards the tip, through the AICC of
+  // the part beyond it, while the cut stays clean and orthogonal.
+  auto tube_below = [&](const CutPlaneResult& c) {
+    const Vec3 x = c.point - params.junction_clearance * c.cut.radius * c.normal;
+    PlaneCut below;
+    return cut_with_plane(ctx, ws, seed, x, c.normal, limit_c, limit_r, below) && below.clean &&
+           std::abs(below.radius - c.cut.radius) <= 0.25 * c.cut.radius;
+  };
+  for (int k = 0; k < params.fine_tune_steps && params.junction_clearance > 0 && !tube_below(r); ++k) {
+    Vec3 a;
+    if (!average_icc(m, ctx.curv, ctx.icc, r.cut.beyond_vertices, &grown.center, &a)) break;
+    const double ahead = (a - r.point).dot(r.normal);
+    if (!(ahead > 0.02 * r.cut.radius)) break;
+    const Vec3 x = r.point + ahead * r.normal;  // stay on the axis: move along the normal
+    if (!cut_with_plane(ctx, ws, seed, x, r.normal, limit_c, limit_r, trial) || !trial.clean) break;
+    const double angle = min_plane_surface_angle_deg(ctx, trial.rim, r.normal);
+    if (angle < params.orthogonality_deg) break;
+    r.point = x, r.min_angle_deg = angle;
+    std::swap(r.cut, trial);
+  }
   if (r.min_angle_deg < params.orthogonality_deg) {
     r.reason = "plane not orthogonal to the surface (" + std::to_string(r.min_angle_deg) + " deg)";
     return r;

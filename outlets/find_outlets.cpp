@@ -224,7 +224,15 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const Ou
   Workspace ws(m);
   std::vector<char> grown(m.points.size(), 0), tried(m.points.size(), 0);
   std::vector<int32_t> owner(m.triangles.size(), -1);
-  const double min_radius = std::max(params.min_tip_radius, params.min_tip_radius_edges * ctx.edge);
+  // A tip is at least min_tip_radius_edges segments of its own cut across (a noise bump is
+  // an edge or two across, cut by few triangles), and at least min_tip_radius. The cut's
+  // segments, not the median edge: a coarse thin vessel in a finely meshed tree counts,
+  // and so do long thin triangles along a decimated tube.
+  auto too_small = [&](const CutPlaneResult& c) {
+    const size_t n = c.cut.rim.triangles.size();
+    const double segment = n > 0 ? c.cut.rim.length / static_cast<double>(n) : ctx.edge;
+    return c.radius < std::max(params.min_tip_radius, params.min_tip_radius_edges * segment);
+  };
 
   struct Found {
     CutPlaneResult plane;
@@ -248,7 +256,7 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const Ou
     clock.restart();
     std::vector<FlatEnd> flats = find_flat_ends(ctx, ws, params);
     for (FlatEnd& f : flats) {
-      if (f.plane.radius < min_radius) continue;
+      if (too_small(f.plane)) continue;
       add_tip(std::move(f.plane), f.seed, f.covered_vertices);
     }
     result.timings.flat_ends = clock.seconds();
@@ -342,8 +350,9 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const Ou
       }
       return;
     }
-    if (!at.plane.ok || at.plane.radius < min_radius) {
+    if (!at.plane.ok || too_small(at.plane)) {
       ++rejected;
+      ++reasons[at.plane.ok ? std::string("cut smaller than the tip bound") : "cut plane: " + at.plane.reason];
       set_tried(seed);
       return;
     }

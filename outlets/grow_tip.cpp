@@ -244,6 +244,7 @@ GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed, const Ou
   auto fallback = [&](const char* why) {
     if (have_good && params.accept_unsteady_before_junction) {
       last_good.accepted = true;
+      last_good.unsteady = true;
       last_good.reason = std::string("accepted before ") + why + " (radius not yet steady)";
       return std::move(last_good);
     }

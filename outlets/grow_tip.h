@@ -70,6 +70,7 @@ struct GrowResult {
   double radius = 0;               ///< last sphere radius, also when rejected
   int iterations = 0;
   int64_t chi = 1;                 ///< χ of the last patch after filling noise holes
+  bool unsteady = false;           ///< accepted before the radius settled (a short stub)
   SpherePatch patch;               ///< final patch (a disc, χ = 1)
 };
 

@@ -16,7 +16,8 @@ struct OutletParams {
   double planarity_max = 0.08;
   /// Smallest accepted tip radius in mesh units (0: only the edge-length bound applies).
   double min_tip_radius = 0.0;
-  /// Smallest accepted tip radius in median edge lengths.
+  /// Smallest accepted tip radius in segments of its cut (the mean length of the pieces in
+  /// which the cut plane crosses its triangles).
   double min_tip_radius_edges = 1.5;
   /// A seed needs κ2 ≤ ratio·κ1 (both negative, κ1 ≤ κ2): its smaller curvature at
   /// least this share of the larger. A rounded tip end is close to umbilic (≈ 1); a tube
@@ -39,6 +40,10 @@ struct OutletParams {
   /// still changing, take that disc as the tip: short terminal stubs (1–3 radii) reach
   /// their junction before the radius settles (the paper's steady-radius criterion).
   bool accept_unsteady_before_junction = true;
+  /// Radii of vessel the cut must leave below it (a parallel cut that deep is clean, of
+  /// about the same radius); a plane closer to a junction (short stubs) moves out towards
+  /// the tip until it is (0 = never moved).
+  double junction_clearance = 1.0;
   /// Number of cut-plane refinements (step 6).
   int refinements = 4;
   /// Number of fine-tuning moves of the plane through the AICC beyond it (step 7).

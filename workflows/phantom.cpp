@@ -416,6 +416,8 @@ void make_tips(PhantomTree& t, const std::vector<std::string>& kinds) {
     tip.base = children.empty() ? r.axis.back() : clear_base(t, 0, children, t.blend_radius);
     tip.kind = t.border_cut ? std::string("flat") : kind_of(0, r.flat_start);
     tip.flat = t.border_cut || r.flat_start;
+    tip.path.assign(r.axis.rbegin(), r.axis.rend());
+    tip.path.push_back(tip.end);
     t.tips.push_back(tip);
   }
   // `kind` of a lone tube's far end: kinds[1] (kinds[0] is its root end).
@@ -429,6 +431,8 @@ void make_tips(PhantomTree& t, const std::vector<std::string>& kinds) {
     tip.base = base;
     tip.kind = kind;
     tip.flat = s.flat_end;
+    tip.path = s.axis;
+    tip.path.push_back(tip.end);
     t.tips.push_back(tip);
   };
   if (n == 1) {
@@ -671,7 +675,10 @@ PhantomTree scale_phantom_tree(const PhantomTree& tree, double factor) {
     s.radius_start *= factor, s.radius_end *= factor;
     for (double& r : s.radii) r *= factor;
   }
-  for (PhantomTip& tip : t.tips) tip.end *= factor, tip.base *= factor, tip.radius *= factor;
+  for (PhantomTip& tip : t.tips) {
+    tip.end *= factor, tip.base *= factor, tip.radius *= factor;
+    for (Vec& q : tip.path) q *= factor;
+  }
   t.blend_radius *= factor;
   t.border_point *= factor;
   return t;

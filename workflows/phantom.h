@@ -85,6 +85,9 @@ struct PhantomTip {
   bool is_root = false;
   std::string kind = "round";  ///< "round", "stub", "tapered_stub", "flat", "flared" or "bulbous" (a border-cut root is "flat")
   bool flat = false;           ///< the end is a flat face (flat, flared, bulbous, border cut)
+  /// The terminal tube's axis from its junction out to `end` (a curved vessel's local
+  /// direction, for scoring planes found on it).
+  std::vector<Eigen::Vector3d> path;
 };
 
 struct PhantomTree {

@@ -15,8 +15,9 @@ PhantomFamily parse_phantom_family(const std::string& name) {
   if (name == "flared_open") return PhantomFamily::flared_open;
   if (name == "thin_ridged") return PhantomFamily::thin_ridged;
   if (name == "coarse") return PhantomFamily::coarse;
+  if (name == "coarse_extreme") return PhantomFamily::coarse_extreme;
   throw InvalidInput("phantom family: '" + name +
-                     "' is not one of stubs, flared, flared_open, thin_ridged, coarse");
+                     "' is not one of stubs, flared, flared_open, thin_ridged, coarse, coarse_extreme");
 }
 
 std::string phantom_family_name(PhantomFamily f) {
@@ -29,6 +30,8 @@ std::string phantom_family_name(PhantomFamily f) {
       return "flared_open";
     case PhantomFamily::thin_ridged:
       return "thin_ridged";
+    case PhantomFamily::coarse_extreme:
+      return "coarse_extreme";
     default:
       return "coarse";
   }
@@ -43,6 +46,11 @@ PhantomParams family_params(PhantomFamily f, uint32_t seed) {
       return flared_family(seed);
     case PhantomFamily::thin_ridged:
       return thin_ridged_family(seed);
+    case PhantomFamily::coarse_extreme: {
+      PhantomParams p = coarse_family(seed);
+      p.spacing = kCoarseExtremeSpacing;
+      return p;
+    }
     default:
       return coarse_family(seed);
   }
@@ -65,6 +73,7 @@ TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomPa
   TriMesh s = extract_surface(mask);
   smooth_surface(s, sp);
   if (f == PhantomFamily::coarse) s = decimate_surface(s, kCoarseFamilyReduction);
+  if (f == PhantomFamily::coarse_extreme) s = decimate_surface(s, kCoarseExtremeReduction);
   return s;
 }
 

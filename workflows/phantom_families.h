@@ -26,7 +26,7 @@
 
 namespace arbor {
 
-enum class PhantomFamily { stubs, flared, flared_open, thin_ridged, coarse };
+enum class PhantomFamily { stubs, flared, flared_open, thin_ridged, coarse, coarse_extreme };
 
 /// "stubs" | "flared" | "flared_open" | "thin_ridged" | "coarse"; throws InvalidInput listing them.
 PhantomFamily parse_phantom_family(const std::string& name);
@@ -84,12 +84,11 @@ inline PhantomParams thin_ridged_family(uint32_t seed) {
   return p;
 }
 
-/// Coarse triangulations, like an exported coronary STL: 6 generations, tips 2.1–2.2
-/// voxels (0.2 mm voxels), surface decimated by kCoarseFamilyReduction so the thin
-/// vessels keep 7–12 triangles around their circumference (median 9; measured in
-/// Decimate.CoarseFamilyKeepsSixToTwelveTrianglesAroundItsThinVessels; the volume is then
-/// 5.7 % below the undecimated surface's, 6.7 % below the truth, as polygons of ~8 sides
-/// lose a tenth of a thin tube's section).
+/// Coarse triangulations, like an exported coronary STL: 6 generations, tips ~1.35 voxels
+/// (0.32 mm voxels), the smoothed marching-cubes surface decimated by
+/// kCoarseFamilyReduction: a cross-section of a thin vessel crosses 16–27 triangles
+/// (8–13 vertices around; measured in Decimate.CoarseFamilyThinVesselsAreCoarse), long
+/// thin triangles along the vessels, the rounded ends kept.
 inline PhantomParams coarse_family(uint32_t seed) {
   PhantomParams p;
   p.seed = seed;
@@ -98,12 +97,17 @@ inline PhantomParams coarse_family(uint32_t seed) {
   p.length_factor = 6.0;
   p.asymmetry = 0.1;
   p.curvature = 0.3;
-  p.spacing = 0.2;
+  p.spacing = 0.32;
   return p;
 }
 
 /// Share of the triangles decimate_surface removes for the coarse family.
-constexpr double kCoarseFamilyReduction = 0.985;
+constexpr double kCoarseFamilyReduction = 0.7;
+
+/// The same tree on 0.2 mm voxels decimated by 98.5 % (anatomy_bench's coarse_extreme):
+/// a cross-section of a thin vessel crosses 7–12 triangles, and the decimation has made
+/// the rounded ends into cones of a few triangles.
+constexpr double kCoarseExtremeSpacing = 0.2, kCoarseExtremeReduction = 0.985;
 
 /// The preset of a family (flared_open: flared_family).
 PhantomParams family_params(PhantomFamily f, uint32_t seed);
@@ -116,7 +120,8 @@ PhantomParams family_params(PhantomFamily f, uint32_t seed);
 ///   given) receives the holes' truth, one per flat tip in tip order.
 /// - thin_ridged: mask, add_label_noise(p.label_noise, p.seed), marching cubes, light
 ///   smoothing (volume conserving, 5 sweeps).
-/// - coarse: as stubs, then decimate_surface(kCoarseFamilyReduction).
+/// - coarse: as stubs, then decimate_surface(kCoarseFamilyReduction); coarse_extreme: on
+///   kCoarseExtremeSpacing voxels, decimated by kCoarseExtremeReduction.
 /// Closed, manifold, one component (flared_open: one border loop per flat end).
 /// Deterministic. Throws what the steps throw.
 TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomParams& p,

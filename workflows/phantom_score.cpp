@@ -6,6 +6,44 @@
 
 namespace arbor {
 
+AxisPlace place_on_tip(const PhantomTip& tip, const Vec3& x, double scale) {
+  AxisPlace best;
+  if (tip.path.size() < 2) {
+    const Vec3 base = scale * tip.base, ax = scale * (tip.end - tip.base);
+    const double len2 = ax.squaredNorm();
+    best.u = len2 > 0 ? (x - base).dot(ax) / len2 : 0.0;
+    best.off = ((x - base) - best.u * ax).norm();
+    best.dir = tip.axis;
+    return best;
+  }
+  // Arc length of the closest point of the path to p, and to the base.
+  auto closest = [&](const Vec3& p, double* arc, double* dist, Vec3* dir) {
+    double s0 = 0, bd = 1e300;
+    for (size_t i = 0; i + 1 < tip.path.size(); ++i) {
+      const Vec3 a = scale * tip.path[i], b = scale * tip.path[i + 1];
+      const Vec3 ab = b - a;
+      const double l2 = ab.squaredNorm(), l = std::sqrt(l2);
+      const double t = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+      const double d = (p - (a + t * ab)).norm();
+      if (d < bd) {
+        bd = d;
+        *arc = s0 + t * l;
+        if (dir && l > 0) *dir = ab / l;
+      }
+      s0 += l;
+    }
+    *dist = bd;
+    return s0;
+  };
+  double s_base = 0, s_x = 0, d_base = 0, d_x = 0;
+  const double total = closest(scale * tip.base, &s_base, &d_base, nullptr);
+  closest(x, &s_x, &d_x, &best.dir);
+  const double span = total - s_base;
+  best.u = span > 0 ? (s_x - s_base) / span : 0.0;
+  best.off = d_x;
+  return best;
+}
+
 PhantomScore score_against_truth(const std::vector<PhantomTip>& truth,
                                  const std::vector<FoundPlane>& found, double scale,
                                  double radius_factor, double max_angle_deg) {
@@ -18,16 +56,14 @@ PhantomScore score_against_truth(const std::vector<PhantomTip>& truth,
   std::vector<std::tuple<double, int32_t, int32_t>> pairs;  // (distance from the end, found, truth)
   for (size_t t = 0; t < truth.size(); ++t) {
     const PhantomTip& tip = truth[t];
-    const Vec3 base = scale * tip.base, end = scale * tip.end;
-    const Vec3 ax = end - base;
-    const double len2 = ax.squaredNorm();
+    const Vec3 end = scale * tip.end;
     const double r = scale * tip.radius * radius_factor;
     for (size_t f = 0; f < found.size(); ++f) {
-      const Vec3 d = found[f].point - base;
-      const double u = len2 > 0 ? d.dot(ax) / len2 : 0.0;
-      if (u < -0.1 || u > 1.05) continue;
-      if ((d - u * ax).norm() > r) continue;
-      if (found[f].normal.normalized().dot(tip.axis) < cos_max) continue;
+      if ((found[f].point - end).norm() > (scale * (tip.end - tip.base)).norm() + 2 * r) continue;
+      const AxisPlace at = place_on_tip(tip, found[f].point, scale);
+      if (at.u < -0.1 || at.u > 1.05) continue;
+      if (at.off > r) continue;
+      if (found[f].normal.normalized().dot(at.dir) < cos_max) continue;
       pairs.emplace_back((found[f].point - end).norm(), static_cast<int32_t>(f), static_cast<int32_t>(t));
     }
   }

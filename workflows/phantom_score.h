@@ -24,12 +24,23 @@ struct PhantomScore {
   double precision() const { return found > 0 ? static_cast<double>(matched) / found : 1.0; }
 };
 
+/// Where a point lies along a tip's terminal tube: the arc-length parameter u (0 at the
+/// base, 1 at the end), its distance from the axis, and the local axis direction there;
+/// along the polyline `path` (junction → end) when the tip has one, else the straight
+/// base → end with the end axis. `scale` multiplies the truth's lengths. O(path).
+struct AxisPlace {
+  double u = 0, off = 0;
+  Vec3 dir = Vec3::UnitZ();
+};
+AxisPlace place_on_tip(const PhantomTip& tip, const Vec3& x, double scale = 1.0);
+
 /// Matches found planes to true tips one to one. A plane matches a tip when its point lies
 /// on the tip's terminal tube, between `base` (where it leaves its junction) and `end`
-/// (parameter along base → end in [−0.1, 1.05]), within the tip's radius × radius_factor of
-/// that axis (measured in the plane's own scale: `scale` multiplies every truth length,
-/// for surfaces in other units), and its normal is within max_angle_deg of the tip's
-/// axis. Pairs are taken in order of increasing distance from the end, so each tip takes
+/// (arc-length parameter along the tube's axis `path`, base → end, in [−0.1, 1.05]), within
+/// the tip's radius × radius_factor of that axis (`scale` multiplies every truth length,
+/// for surfaces in other units), and its normal is within max_angle_deg of the axis
+/// direction there (a curved vessel turns between its cut and its end); a tip without a
+/// path uses the straight base → end and its end axis. Pairs are taken in order of increasing distance from the end, so each tip takes
 /// the nearest plane. O(found · truth).
 PhantomScore score_against_truth(const std::vector<PhantomTip>& truth,
                                  const std::vector<FoundPlane>& found, double scale = 1.0,

@@ -15,4 +15,6 @@ if(TARGET arbor::workflows AND TARGET arbor::surface
     target_link_libraries(outlets_capping_tests PRIVATE arbor::outlets)
   endif()
   target_compile_definitions(outlets_capping_tests PRIVATE ARBOR_CAPPING_PHANTOM_TESTS=1)
+  # The phantom families of real anatomy (workflows/phantom_families.h).
+  target_sources(outlets_capping_tests PRIVATE ${CMAKE_CURRENT_LIST_DIR}/anatomy_test.cpp)
 endif()

@@ -68,7 +68,7 @@ TEST(Decimate, CapsuleStaysClosedWithItsVolumeAndTheTargetCount) {
   EXPECT_EQ(decimate_surface(capsule, 0.8).points, decimate_surface(capsule, 0.8).points);
 }
 
-TEST(Decimate, CoarseFamilyKeepsSixToTwelveTrianglesAroundItsThinVessels) {
+TEST(Decimate, CoarseFamilyThinVesselsAreCoarse) {
   const PhantomParams p = coarse_family(1);
   const PhantomTree tree = make_phantom_tree(p);
   // family_surface's steps for the coarse family, to compare before and after.
@@ -97,12 +97,11 @@ TEST(Decimate, CoarseFamilyKeepsSixToTwelveTrianglesAroundItsThinVessels) {
       "leaf tubes: min %d, median %d, max %d; volume %+.1f %%\n",
       tree.tips.size(), in.triangles, r.triangles, kCoarseFamilyReduction, seconds, around.size(),
       around.front(), around[around.size() / 2], around.back(), 100 * (r.volume / in.volume - 1));
-  EXPECT_GE(around.front(), 6);
-  EXPECT_GE(around[around.size() / 2], 7);
-  EXPECT_LE(around[around.size() / 2], 10);
-  EXPECT_LE(around.back(), 14);
-  // Thin tubes with ~8 sides lose about a tenth of their section; the whole tree ~6 %.
-  EXPECT_NEAR(r.volume / in.volume, 0.94, 0.03);
+  // A cross-section of a thin vessel crosses 16–27 triangles (8–13 vertices around).
+  EXPECT_GE(around.front(), 14);
+  EXPECT_LE(around[around.size() / 2], 24);
+  EXPECT_LE(around.back(), 30);
+  EXPECT_NEAR(r.volume / in.volume, 1.0, 0.01);
 }
 
 TEST(Decimate, BadInput) {

@@ -1,0 +1,137 @@
+// The outlet finder on phantom families that look like real anatomy rather than like the
+// algorithm's favourite case (workflows/phantom_families.h): short terminal stubs (straight
+// and tapered), flat, flared and bulbous cut ends (an aortic root), the same left open,
+// thin tortuous vessels from noisy labels on anisotropic voxels, coarse decimated tubes;
+// and one tree in metres, millimetres and centimetres. Per family at least 50 ends, and
+// sensitivity and precision of at least 0.98 each.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "checks/self_intersection.h"
+#include "core/log.h"
+#include "core/orientation.h"
+#include "outlets/outlet_stage.h"
+#include "workflows/phantom_families.h"
+#include "workflows/phantom_score.h"
+
+namespace arbor {
+namespace {
+
+struct FamilyRun {
+  PhantomScore score;
+  OutletStageResult result;
+};
+
+// The family's surface for `seed`, its outlets as the CLI finds them (tips only, or cut
+// and capped), scored against the truth (the holes' truth for the open family).
+FamilyRun run_family(PhantomFamily f, uint32_t seed, bool cap) {
+  const PhantomParams p = family_params(f, seed);
+  const PhantomTree tree = make_phantom_tree(p);
+  std::vector<PhantomTip> openings;
+  const TriMesh surf = family_surface(f, tree, p, &openings);
+  OutletStageParams sp;
+  sp.tips_only = !cap;
+  FamilyRun run;
+  run.result = find_and_cap_outlets(surf, sp, phantom_family_name(f));
+  std::vector<FoundPlane> found;
+  if (cap) {
+    for (const OutletInfo& o : run.result.capped.outlets) found.push_back({o.center, o.normal});
+  } else {
+    for (const CutPlane& c : run.result.plan.cuts) found.push_back({c.point, c.normal});
+  }
+  run.score = score_against_truth(f == PhantomFamily::flared_open ? openings : tree.tips, found);
+  std::printf("[anatomy] %-12s seed %u: %d triangles, %d ends, %d outlets found, %d matched: "
+              "sensitivity %.3f, precision %.3f\n",
+              phantom_family_name(f).c_str(), seed, surf.num_triangles(), run.score.truth,
+              run.score.found, run.score.matched, run.score.sensitivity(), run.score.precision());
+  for (size_t t = 0; t < run.score.found_of_truth.size(); ++t)
+    if (run.score.found_of_truth[t] < 0) {
+      const PhantomTip& tip = (f == PhantomFamily::flared_open ? openings : tree.tips)[t];
+      // The nearest plane found: where it lies along base → end, off the axis, and turned.
+      int best = -1;
+      for (size_t k = 0; k < found.size(); ++k)
+        if (best < 0 || (found[k].point - tip.end).norm() < (found[best].point - tip.end).norm())
+          best = static_cast<int>(k);
+      double u = 0, off = 0, ang = 0;
+      if (best >= 0) {
+        const AxisPlace at = place_on_tip(tip, found[best].point);
+        u = at.u;
+        off = at.off / tip.radius;
+        ang = std::acos(std::clamp(found[best].normal.normalized().dot(at.dir), -1.0, 1.0)) * 180 / M_PI;
+      }
+      std::printf("[anatomy]   missed: end (%.3f, %.3f, %.3f), radius %.3f, %s, %.2f radii from its base; "
+                  "nearest plane at u %.2f, %.2f radii off the axis, %.1f deg\n",
+                  tip.end.x(), tip.end.y(), tip.end.z(), tip.radius, tip.kind.c_str(),
+                  (tip.end - tip.base).norm() / tip.radius, u, off, ang);
+    }
+  for (size_t k = 0; k < run.score.truth_of_found.size(); ++k)
+    if (run.score.truth_of_found[k] < 0)
+      std::printf("[anatomy]   spurious: (%.3f, %.3f, %.3f)\n", found[k].point.x(), found[k].point.y(),
+                  found[k].point.z());
+  return run;
+}
+
+void expect_family(PhantomFamily f, bool cap = false) {
+  const FamilyRun run = run_family(f, 1, cap);
+  EXPECT_GE(run.score.truth, 50) << phantom_family_name(f);
+  EXPECT_GE(run.score.sensitivity(), 0.98) << phantom_family_name(f);
+  EXPECT_GE(run.score.precision(), 0.98) << phantom_family_name(f);
+}
+
+TEST(AnatomyFamilies, ShortStubs) { expect_family(PhantomFamily::stubs); }
+
+TEST(AnatomyFamilies, FlatFlaredAndBulbousEnds) { expect_family(PhantomFamily::flared); }
+
+TEST(AnatomyFamilies, ThinRidgedVesselsFromNoisyLabels) { expect_family(PhantomFamily::thin_ridged); }
+
+TEST(AnatomyFamilies, CoarseDecimatedTubes) { expect_family(PhantomFamily::coarse); }
+
+TEST(AnatomyFamilies, OpenEndsAreCutAndCapped) {
+  const FamilyRun run = run_family(PhantomFamily::flared_open, 1, true);
+  EXPECT_GE(run.score.truth, 50);
+  EXPECT_EQ(static_cast<int>(run.result.open_ends.size()), run.score.truth);
+  EXPECT_GE(run.score.sensitivity(), 0.98);
+  EXPECT_GE(run.score.precision(), 0.98);
+  const TriMesh& m = run.result.capped.mesh;
+  const Topology t = build_topology(m);
+  EXPECT_TRUE(is_closed(t));
+  EXPECT_TRUE(is_outward(m, t));
+  EXPECT_FALSE(find_self_intersection(m).found);
+  EXPECT_GE(run.result.capped.min_rim_angle_deg, 20.0);
+  EXPECT_GE(run.result.capped.min_triangle_angle_near_rims_deg, 10.0);
+}
+
+// The same tree in metres, centimetres and millimetres gives the same tips, scaled.
+TEST(AnatomyFamilies, UnitsDoNotMatter) {
+  const PhantomParams p = family_params(PhantomFamily::stubs, 2);
+  const PhantomTree tree = make_phantom_tree(p);
+  const TriMesh mm = family_surface(PhantomFamily::stubs, tree, p);
+  OutletStageParams sp;
+  sp.tips_only = true;
+  const OutletStageResult ref = find_and_cap_outlets(mm, sp, "mm");
+  ASSERT_GE(ref.plan.cuts.size(), 50u);
+  const double diag = bounding_box(mm).diagonal();
+  for (const double scale : {0.001, 0.1}) {
+    TriMesh scaled = mm;
+    for (Vec3& x : scaled.points) x *= scale;
+    const OutletStageResult r = find_and_cap_outlets(scaled, sp, "scaled");
+    ASSERT_EQ(r.plan.cuts.size(), ref.plan.cuts.size()) << "scale " << scale;
+    double worst = 0, worst_angle = 0;
+    for (size_t k = 0; k < ref.plan.cuts.size(); ++k) {
+      worst = std::max(worst, (r.plan.cuts[k].point / scale - ref.plan.cuts[k].point).norm());
+      worst_angle = std::max(worst_angle, std::acos(std::min(1.0, r.plan.cuts[k].normal.normalized().dot(
+                                                                      ref.plan.cuts[k].normal.normalized()))));
+      EXPECT_NEAR(r.plan.cuts[k].radius / scale, ref.plan.cuts[k].radius, 1e-6 * diag);
+    }
+    EXPECT_LE(worst, 1e-6 * diag) << "scale " << scale;
+    EXPECT_LE(worst_angle * 180 / M_PI, 1e-4) << "scale " << scale;
+    std::printf("[anatomy] units: scale %g gives the same %zu tips (largest offset %.2e of the box, "
+                "normals %.2e deg)\n",
+                scale, r.plan.cuts.size(), worst / diag, worst_angle * 180 / M_PI);
+  }
+}
+
+}  // namespace
+}  // namespace arbor
