@@ -1,6 +1,10 @@
 #include "surface/mesh_io.h"
 
+#include <vtkLogger.h>
+#include <vtkNew.h>
 #include <vtkOBJReader.h>
+#include <vtkObjectFactory.h>
+#include <vtkOutputWindow.h>
 #include <vtkOBJWriter.h>
 #include <vtkPolyDataReader.h>
 #include <vtkPolyDataWriter.h>
@@ -10,6 +14,9 @@
 #include <vtkXMLPolyDataWriter.h>
 
 #include <algorithm>
+#include <cctype>
+#include <cstring>
+#include <fstream>
 #include <filesystem>
 #include <numeric>
 
@@ -26,14 +33,67 @@ namespace {
 
 const char* kFormats = ".stl, .vtp, .vtk, .obj or .ply";
 
-// Runs a VTK reader and returns its output, rethrowing VTK error events as IoError.
+// VTK messages may span lines; the CLI prints one line per error.
+std::string one_line(std::string s) {
+  for (char& c : s)
+    if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+  while (!s.empty() && s.back() == ' ') s.pop_back();
+  return s;
+}
+
+// Some VTK readers report through free functions (vtkGenericWarningMacro: "Error reading
+// binary data!") that no observer sees and that print straight to stderr. While a reader
+// runs, this output window keeps the first such message instead of printing it.
+class CaptureWindow : public vtkOutputWindow {
+ public:
+  static CaptureWindow* New();
+  vtkTypeMacro(CaptureWindow, vtkOutputWindow);
+  void DisplayText(const char* t) override { keep(t); }
+  void DisplayErrorText(const char* t) override { keep(t); }
+  void DisplayWarningText(const char* t) override { keep(t); }
+  void DisplayGenericWarningText(const char* t) override { keep(t); }
+  void DisplayDebugText(const char*) override {}
+  /// The last non-empty line of the first message ("Error reading binary data!").
+  const std::string& first() const { return first_; }
+
+ private:
+  void keep(const char* t) {
+    if (!first_.empty() || t == nullptr) return;
+    std::string s(t);
+    while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+    first_ = s.substr(s.rfind('\n') == std::string::npos ? 0 : s.rfind('\n') + 1);
+  }
+  std::string first_;
+};
+vtkStandardNewMacro(CaptureWindow);
+
+class OutputCapture {
+ public:
+  OutputCapture() : saved_(vtkOutputWindow::GetInstance()) { vtkOutputWindow::SetInstance(window_); }
+  ~OutputCapture() { vtkOutputWindow::SetInstance(saved_); }
+  const std::string& first() const { return window_->first(); }
+
+ private:
+  vtkSmartPointer<vtkOutputWindow> saved_;
+  vtkNew<CaptureWindow> window_;
+};
+
+// Runs a VTK reader and returns its output, rethrowing VTK error events (and errors the
+// reader printed instead of raising) as IoError.
 template <class ReaderT>
 vtkSmartPointer<vtkPolyData> run_reader(ReaderT* reader, const std::string& path) {
   auto obs = vtkSmartPointer<VtkErrorObserver>::New();
   obs->watch(reader);
   reader->SetFileName(path.c_str());
+  const OutputCapture capture;
+  // The same messages also go to VTK's logger, which prints them: silence it meanwhile.
+  const vtkLogger::Verbosity verbosity = vtkLogger::GetCurrentVerbosityCutoff();
+  vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
   reader->Update();
-  if (obs->failed()) throw IoError(path + ": cannot read the file: " + obs->message());
+  vtkLogger::SetStderrVerbosity(verbosity);
+  if (obs->failed()) throw IoError(path + ": cannot read the file: " + one_line(obs->message()));
+  if (capture.first().find("rror") != std::string::npos)
+    throw IoError(path + ": cannot read the file: " + one_line(capture.first()));
   vtkSmartPointer<vtkPolyData> out = reader->GetOutput();
   if (out == nullptr) throw IoError(path + ": the reader produced no surface");
   return out;
@@ -52,10 +112,37 @@ void run_writer(WriterT* writer, vtkPolyData* poly, const std::string& temp,
                   (obs->failed() ? ": " + obs->message() : std::string()));
 }
 
+// A binary STL announces its triangle count in its 84-byte header and then holds 50
+// bytes per triangle; VTK reads a shorter file without complaint (a partial surface).
+// A file that starts with "solid" is left to VTK (ASCII, or a binary file whose header
+// happens to start with "solid").
+void check_binary_stl_size(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char head[84] = {};
+  in.read(head, sizeof head);
+  const std::streamsize got = in.gcount();
+  size_t first = 0;
+  while (first < static_cast<size_t>(got) && std::isspace(static_cast<unsigned char>(head[first]))) ++first;
+  if (static_cast<size_t>(got) >= first + 5 && std::string(head + first, 5) == "solid") return;
+  std::error_code ec;
+  const uint64_t size = fs::file_size(path, ec);
+  if (ec) return;
+  if (got < 84)
+    throw IoError(path + ": not an STL file (no \"solid\" line for ASCII, and " + std::to_string(size) +
+                  " bytes are shorter than a binary STL header of 84)");
+  uint32_t count = 0;
+  std::memcpy(&count, head + 80, 4);  // little-endian, as is the host (x86-64, arm64)
+  const uint64_t need = 84 + 50 * static_cast<uint64_t>(count);
+  if (size < need)
+    throw IoError(path + ": binary STL announces " + std::to_string(count) + " triangles (" + std::to_string(need) +
+                  " bytes) but the file has " + std::to_string(size) + " bytes (truncated?)");
+}
+
 TriMesh read_any(const std::string& path, const std::string& ext) {
   if (ext == ".ply") return read_ply(path);
   vtkSmartPointer<vtkPolyData> poly;
   if (ext == ".stl") {
+    check_binary_stl_size(path);
     auto r = vtkSmartPointer<vtkSTLReader>::New();
     r->MergingOn();
     poly = run_reader(r.Get(), path);
@@ -71,7 +158,7 @@ TriMesh read_any(const std::string& path, const std::string& ext) {
     r->SetFileName(path.c_str());
     if (!r->IsFilePolyData())
       throw IoError(path + ": not a legacy VTK file holding POLYDATA" +
-                    (obs->failed() ? " (" + obs->message() + ")" : std::string()));
+                    (obs->failed() ? " (" + one_line(obs->message()) + ")" : std::string()));
     poly = run_reader(r.Get(), path);
   } else if (ext == ".obj") {
     auto r = vtkSmartPointer<vtkOBJReader>::New();

@@ -102,6 +102,15 @@ class Reader {
     return 0;
   }
 
+  // An integer value (list count, vertex index, label): ASCII text may hold anything, so
+  // the value must be whole and within int32 before it is converted.
+  int64_t read_int(PlyType t) {
+    const double v = read(t);
+    if (!(v >= -2147483648.0 && v <= 2147483647.0) || v != static_cast<double>(static_cast<int64_t>(v)))
+      throw IoError(path_ + ": PLY integer value " + token_or(v) + " is not a whole number within int32");
+    return static_cast<int64_t>(v);
+  }
+
   [[noreturn]] void fail() {
     throw IoError(path_ + ": PLY data ends early or holds an unreadable value");
   }
@@ -112,6 +121,13 @@ class Reader {
   std::string path_;
   bool swap_;
   std::string token_;
+
+  std::string token_or(double v) const {
+    if (format_ == Format::ascii) return "\"" + token_ + "\"";
+    std::ostringstream os;
+    os << v;
+    return os.str();
+  }
 };
 
 }  // namespace
@@ -201,8 +217,8 @@ TriMesh read_ply(const std::string& path) {
         for (size_t k = 0; k < e.props.size(); ++k) {
           const Property& pr = e.props[k];
           if (pr.is_list) {
-            const double n = rd.read(pr.count_type);
-            for (int64_t j = 0; j < static_cast<int64_t>(n); ++j) rd.read(pr.type);
+            const int64_t n = rd.read_int(pr.count_type);
+            for (int64_t j = 0; j < n; ++j) rd.read(pr.type);
             continue;
           }
           const double v = rd.read(pr.type);
@@ -234,29 +250,29 @@ TriMesh read_ply(const std::string& path) {
         for (size_t k = 0; k < e.props.size(); ++k) {
           const Property& pr = e.props[k];
           if (pr.is_list) {
-            const double n = rd.read(pr.count_type);
-            if (n < 0 || n > 1e6) throw IoError(where + " face " + std::to_string(i) +
-                                                " has an invalid vertex count");
-            for (int64_t j = 0; j < static_cast<int64_t>(n); ++j) {
-              const double v = rd.read(pr.type);
-              if (static_cast<int>(k) == iv) poly.push_back(static_cast<int32_t>(v));
+            const int64_t n = rd.read_int(pr.count_type);
+            if (n < 0 || n > 1000000) throw IoError(where + " face " + std::to_string(i) +
+                                                    " has an invalid vertex count");
+            for (int64_t j = 0; j < n; ++j) {
+              if (static_cast<int>(k) == iv) poly.push_back(static_cast<int32_t>(rd.read_int(pr.type)));
+              else rd.read(pr.type);
             }
             continue;
           }
-          const double v = rd.read(pr.type);
-          if (static_cast<int>(k) == il) label = static_cast<int32_t>(v);
+          if (static_cast<int>(k) == il) label = static_cast<int32_t>(rd.read_int(pr.type));
+          else rd.read(pr.type);
         }
         for (size_t j = 1; j + 1 < poly.size(); ++j) {
           mesh.triangles.push_back({poly[0], poly[j], poly[j + 1]});
           if (il >= 0) mesh.face_labels.push_back(label);
         }
       }
-    } else {
+    } else if (!e.props.empty()) {  // an element without properties holds no data
       for (int64_t i = 0; i < e.count; ++i)
         for (const Property& pr : e.props) {
           if (pr.is_list) {
-            const double n = rd.read(pr.count_type);
-            for (int64_t j = 0; j < static_cast<int64_t>(n); ++j) rd.read(pr.type);
+            const int64_t n = rd.read_int(pr.count_type);
+            for (int64_t j = 0; j < n; ++j) rd.read(pr.type);
           } else {
             rd.read(pr.type);
           }

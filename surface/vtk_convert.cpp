@@ -11,6 +11,7 @@
 #include <vtkTriangleFilter.h>
 
 #include <cmath>
+#include <limits>
 
 #include "core/errors.h"
 
@@ -77,12 +78,30 @@ TriMesh from_vtk(vtkPolyData* poly, const std::string& what) {
   vtkSmartPointer<vtkPolyData> tri = poly;
   vtkIdType cell_offset = poly->GetNumberOfVerts() + poly->GetNumberOfLines();
   bool all_triangles = poly->GetNumberOfStrips() == 0;
-  if (all_triangles) {
-    vtkCellArray* polys = poly->GetPolys();
-    const vtkIdType n = polys->GetNumberOfCells();
-    for (vtkIdType c = 0; c < n && all_triangles; ++c)
-      all_triangles = polys->GetCellSize(c) == 3;
+  // Point ids come from the file: check them before anything (the triangle filter, our
+  // int32 indices) looks up a point, so a corrupt file is an error, not a wild read.
+  const vtkIdType n_points = poly->GetNumberOfPoints();
+  vtkIdType cell_number = 0;
+  for (vtkCellArray* cells : {poly->GetPolys(), poly->GetStrips()}) {
+    if (cells == nullptr) continue;
+    if (!cells->IsValid())
+      throw InvalidInput(what + ": the " + (cells == poly->GetPolys() ? "polygon" : "triangle strip") +
+                         " cell array is inconsistent (its offsets do not match its connectivity)");
+    const vtkIdType n = cells->GetNumberOfCells();
+    auto cell_ids = vtkSmartPointer<vtkIdList>::New();
+    for (vtkIdType c = 0; c < n; ++c, ++cell_number) {
+      cells->GetCellAtId(c, cell_ids);
+      if (cells == poly->GetPolys() && cell_ids->GetNumberOfIds() != 3) all_triangles = false;
+      for (vtkIdType k = 0; k < cell_ids->GetNumberOfIds(); ++k) {
+        const vtkIdType id = cell_ids->GetId(k);
+        if (id < 0 || id >= n_points)
+          throw InvalidInput(what + ": cell " + std::to_string(cell_offset + cell_number) + " refers to point " +
+                             std::to_string(id) + " but there are " + std::to_string(n_points) + " points");
+      }
+    }
   }
+  if (n_points > std::numeric_limits<int32_t>::max())
+    throw InvalidInput(what + ": " + std::to_string(n_points) + " points, more than arbormesh handles (2^31 - 1)");
   if (!all_triangles) {
     auto filter = vtkSmartPointer<vtkTriangleFilter>::New();
     filter->SetInputData(poly);

@@ -229,82 +229,209 @@ void expect_error_naming(F&& f, const std::string& path, const std::string& what
     ADD_FAILURE() << what << ": no exception";
   } catch (const E& e) {
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << what << ": " << e.what();
-    std::printf("[ message  ] %s\n", e.what());
   } catch (const std::exception& e) {
     ADD_FAILURE() << what << ": wrong exception type: " << e.what();
   }
 }
 
-TEST(MeshIo, BadInputNamesTheFile) {
-  const std::string dir = test::tmp_dir("io_bad");
-  const std::string missing = dir + "/missing.vtp";
-  expect_error_naming<IoError>([&] { read_surface(missing); }, missing, "missing");
-
-  const std::string xyz = dir + "/points.xyz";
-  write_text(xyz, "0 0 0\n");
-  expect_error_naming<IoError>([&] { read_surface(xyz); }, xyz, "extension");
-  expect_error_naming<IoError>([&] { read_surface(dir); }, dir, "folder");
-
-  for (const char* ext : {".stl", ".vtp", ".vtk", ".obj", ".ply"}) {
-    const std::string empty = dir + "/empty" + ext;
-    write_text(empty, "");
-    expect_error_naming<IoError>([&] { read_surface(empty); }, empty, std::string("empty ") + ext);
-
-    const std::string garbage = dir + "/garbage" + ext;
-    write_text(garbage, "this is not a surface file\n\x01\x02\x03 1 2 3 garbage garbage\n");
-    expect_error_naming<InvalidInput>([&] { read_surface(garbage); }, garbage,
-                                      std::string("garbage ") + ext);
+// The message read_surface(path) throws, as exception type E (IoError / InvalidInput).
+template <class E>
+std::string read_error(const std::string& path) {
+  try {
+    read_surface(path);
+  } catch (const E& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    return std::string("wrong exception type: ") + e.what();
   }
+  return "no exception";
+}
 
-  // Files that parse but hold no triangles.
-  const std::string no_tri = dir + "/none.stl";
-  write_text(no_tri, "solid none\nendsolid none\n");
-  expect_error_naming<InvalidInput>([&] { read_surface(no_tri); }, no_tri, "no triangles");
+// One test per bad input (docs/errors.md), each with its exact message.
+std::string bad_dir() { return test::tmp_dir("io_bad"); }
 
-  // NaN coordinates: ASCII PLY, and VTP written by VTK.
-  const std::string nan_ply = dir + "/nan.ply";
-  write_text(nan_ply,
+TEST(MeshIoBadInput, MissingFile) {
+  const std::string p = bad_dir() + "/missing.vtp";
+  EXPECT_EQ(read_error<IoError>(p), p + ": no such file");
+}
+
+TEST(MeshIoBadInput, UnsupportedExtension) {
+  const std::string p = bad_dir() + "/points.xyz";
+  write_text(p, "0 0 0\n");
+  EXPECT_EQ(read_error<IoError>(p),
+            p + ": unsupported surface extension \".xyz\" (expected .stl, .vtp, .vtk, .obj or .ply)");
+}
+
+TEST(MeshIoBadInput, Folder) {
+  const std::string p = bad_dir() + "/folder.vtp";
+  fs::create_directories(p);
+  EXPECT_EQ(read_error<IoError>(p), p + ": is a folder, not a surface file");
+}
+
+class MeshIoEmptyFile : public ::testing::TestWithParam<const char*> {};
+TEST_P(MeshIoEmptyFile, IsAnIoError) {
+  const std::string p = bad_dir() + "/empty" + GetParam();
+  write_text(p, "");
+  EXPECT_EQ(read_error<IoError>(p), p + ": the file is empty (0 bytes)");
+}
+INSTANTIATE_TEST_SUITE_P(Formats, MeshIoEmptyFile, ::testing::Values(".stl", ".vtp", ".vtk", ".obj", ".ply"),
+                         [](const ::testing::TestParamInfo<const char*>& i) { return std::string(i.param + 1); });
+
+const char* kGarbage = "this is not a surface file\n\x01\x02\x03 1 2 3 garbage garbage\n";
+
+TEST(MeshIoBadInput, GarbageStl) {
+  const std::string p = bad_dir() + "/garbage.stl";
+  write_text(p, kGarbage);
+  EXPECT_EQ(read_error<IoError>(p), p + ": not an STL file (no \"solid\" line for ASCII, and 53 bytes are shorter "
+                                        "than a binary STL header of 84)");
+}
+
+TEST(MeshIoBadInput, GarbageVtp) {
+  const std::string p = bad_dir() + "/garbage.vtp";
+  write_text(p, kGarbage);
+  EXPECT_EQ(read_error<IoError>(p), p + ": not a VTK XML PolyData (.vtp) file");
+}
+
+TEST(MeshIoBadInput, GarbageVtk) {
+  const std::string p = bad_dir() + "/garbage.vtk";
+  write_text(p, kGarbage);
+  EXPECT_EQ(read_error<IoError>(p), p + ": not a legacy VTK file holding POLYDATA (Unrecognized file type: "
+                                        "this is not a surface file for file: " + p + ")");
+}
+
+TEST(MeshIoBadInput, GarbageObjHoldsNoTriangles) {
+  const std::string p = bad_dir() + "/garbage.obj";
+  write_text(p, kGarbage);
+  EXPECT_EQ(read_error<InvalidInput>(p), p + ": the surface is empty (no triangles)");
+}
+
+TEST(MeshIoBadInput, GarbagePly) {
+  const std::string p = bad_dir() + "/garbage.ply";
+  write_text(p, kGarbage);
+  EXPECT_EQ(read_error<IoError>(p), p + ": not a PLY file (the first line is not \"ply\")");
+}
+
+TEST(MeshIoBadInput, TruncatedBinaryStl) {
+  // VTK read the triangles that were there and gave an open surface (found by the
+  // one-test-per-bad-input table, tests/workflows/bad_input_test.cpp).
+  const std::string dir = bad_dir();
+  write_surface(make_icosphere(1.0, 2), dir + "/full.stl");
+  std::ifstream in(dir + "/full.stl", std::ios::binary);
+  const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  write_text(dir + "/cut.stl", data.substr(0, data.size() - 10));
+  EXPECT_EQ(read_error<IoError>(dir + "/cut.stl"),
+            dir + "/cut.stl: binary STL announces 320 triangles (16084 bytes) but the file has 16074 bytes (truncated?)");
+}
+
+TEST(MeshIoBadInput, TruncatedBinaryLegacyVtk) {
+  // VTK printed "Error reading binary data!" on stderr and returned part of the surface.
+  const std::string dir = bad_dir();
+  write_surface(make_icosphere(1.0, 2), dir + "/full.vtk");
+  std::ifstream in(dir + "/full.vtk", std::ios::binary);
+  const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  write_text(dir + "/cut.vtk", data.substr(0, data.size() / 2));
+  EXPECT_EQ(read_error<IoError>(dir + "/cut.vtk"), dir + "/cut.vtk: cannot read the file: Error reading binary data!");
+}
+
+TEST(MeshIoBadInput, NoTriangles) {
+  const std::string p = bad_dir() + "/none.stl";
+  write_text(p, "solid none\nendsolid none\n");
+  EXPECT_EQ(read_error<InvalidInput>(p), p + ": the surface is empty (no triangles)");
+}
+
+TEST(MeshIoBadInput, NanCoordinatePly) {
+  const std::string p = bad_dir() + "/nan.ply";
+  write_text(p,
              "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
              "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
              "end_header\n0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n");
-  expect_error_naming<InvalidInput>([&] { read_surface(nan_ply); }, nan_ply, "nan ply");
+  EXPECT_EQ(read_error<InvalidInput>(p), p + ": vertex 1 has a non-finite coordinate (1.000000, nan, 0.000000)");
+}
+
+TEST(MeshIoBadInput, NanCoordinateVtp) {
   TriMesh bad = make_tetrahedron();
   bad.points[2].y() = std::nan("");
   auto w = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
   w->SetInputData(to_vtk(bad));
-  const std::string nan_vtp = dir + "/nan.vtp";
-  w->SetFileName(nan_vtp.c_str());
+  const std::string p = bad_dir() + "/nan.vtp";
+  w->SetFileName(p.c_str());
   ASSERT_EQ(w->Write(), 1);
-  try {
-    read_surface(nan_vtp);
-    ADD_FAILURE() << "nan vtp accepted";
-  } catch (const InvalidInput& e) {
-    EXPECT_NE(std::string(e.what()).find(nan_vtp), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("non-finite"), std::string::npos) << e.what();
-  }
+  const Vec3 q = bad.points[2];
+  EXPECT_EQ(read_error<InvalidInput>(p), p + ": vertex 2 has a non-finite coordinate (" + std::to_string(q.x()) +
+                                             ", nan, " + std::to_string(q.z()) + ")");
+}
 
-  // A face refers to a vertex that does not exist.
-  const std::string bad_index = dir + "/index.ply";
-  write_text(bad_index,
+TEST(MeshIoBadInput, VertexIndexOutOfRange) {
+  const std::string p = bad_dir() + "/index.ply";
+  write_text(p,
              "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
              "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
              "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
-  expect_error_naming<InvalidInput>([&] { read_surface(bad_index); }, bad_index, "index");
+  EXPECT_EQ(read_error<IoError>(p), p + ": PLY face 0 refers to vertex 7 but there are 3 vertices");
+}
 
-  // Truncated binary PLY.
-  const TriMesh sphere = labelled_sphere();
-  write_surface(sphere, dir + "/full.ply");
-  {
-    std::ifstream in(dir + "/full.ply", std::ios::binary);
-    std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    write_text(dir + "/cut.ply", data.substr(0, data.size() / 2));
-  }
-  expect_error_naming<IoError>([&] { read_surface(dir + "/cut.ply"); }, dir + "/cut.ply", "cut");
+TEST(MeshIoBadInput, TruncatedBinaryPly) {
+  const std::string dir = bad_dir();
+  write_surface(labelled_sphere(), dir + "/full.ply");
+  std::ifstream in(dir + "/full.ply", std::ios::binary);
+  const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  write_text(dir + "/cut.ply", data.substr(0, data.size() / 2));
+  EXPECT_EQ(read_error<IoError>(dir + "/cut.ply"), dir + "/cut.ply: PLY data ends early or holds an unreadable value");
+}
 
-  // A legacy VTK file that is not polydata.
-  const std::string grid = dir + "/grid.vtk";
-  write_text(grid, "# vtk DataFile Version 3.0\ngrid\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 0 float\n");
-  expect_error_naming<IoError>([&] { read_surface(grid); }, grid, "unstructured grid");
+TEST(MeshIoBadInput, LegacyVtkThatIsNotPolydata) {
+  const std::string p = bad_dir() + "/grid.vtk";
+  write_text(p, "# vtk DataFile Version 3.0\ngrid\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 0 float\n");
+  EXPECT_EQ(read_error<IoError>(p), p + ": not a legacy VTK file holding POLYDATA");
+}
+
+// Found by fuzzing (tests/fuzz/) or review: each was undefined behaviour (a double out of
+// range converted to int), a hang or a wild read before the fix in surface/.
+std::string ply_header(const std::string& face_props) {
+  return "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+         "property float z\nelement face 1\n" + face_props + "end_header\n0 0 0\n1 0 0\n0 1 0\n";
+}
+
+TEST(MeshIoBadInput, PlyListCountThatIsNotANumber) {
+  const std::string p = bad_dir() + "/count_nan.ply";
+  write_text(p, ply_header("property list uchar int vertex_indices\n") + "nan 0 1 2\n");
+  EXPECT_EQ(read_error<IoError>(p), p + ": PLY integer value \"nan\" is not a whole number within int32");
+}
+
+TEST(MeshIoBadInput, PlyVertexIndexTooLargeForInt32) {
+  const std::string p = bad_dir() + "/index_huge.ply";
+  write_text(p, ply_header("property list uchar int vertex_indices\n") + "3 0 1 1e20\n");
+  EXPECT_EQ(read_error<IoError>(p), p + ": PLY integer value \"1e20\" is not a whole number within int32");
+}
+
+TEST(MeshIoBadInput, PlyLabelThatIsNotWhole) {
+  const std::string p = bad_dir() + "/label.ply";
+  write_text(p, ply_header("property list uchar int vertex_indices\nproperty int CellEntityIds\n") + "3 0 1 2 2.5\n");
+  EXPECT_EQ(read_error<IoError>(p), p + ": PLY integer value \"2.5\" is not a whole number within int32");
+}
+
+TEST(MeshIoBadInput, PlyElementWithoutPropertiesAndAHugeCountReadsNothing) {
+  // Before the fix: 10^18 iterations of an empty loop (a hang).
+  const std::string p = bad_dir() + "/empty_element.ply";
+  write_text(p, "ply\nformat ascii 1.0\nelement junk 1000000000000000000\nelement vertex 3\nproperty float x\n"
+                "property float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_EQ(read_surface(p).num_triangles(), 1);
+}
+
+TEST(MeshIoBadInput, LegacyVtkPolygonWithPointOutOfRange) {
+  // A quad goes through vtkTriangleFilter, which looked the point up before any check.
+  const std::string p = bad_dir() + "/quad_index.vtk";
+  write_text(p, "# vtk DataFile Version 3.0\nq\nASCII\nDATASET POLYDATA\nPOINTS 3 float\n0 0 0 1 0 0 0 1 0\n"
+                "POLYGONS 1 5\n4 0 1 2 99999999\n");
+  EXPECT_EQ(read_error<InvalidInput>(p), p + ": cell 0 refers to point 99999999 but there are 3 points");
+}
+
+TEST(MeshIoBadInput, LegacyVtkTriangleWithNegativePoint) {
+  const std::string p = bad_dir() + "/tri_negative.vtk";
+  write_text(p, "# vtk DataFile Version 3.0\nq\nASCII\nDATASET POLYDATA\nPOINTS 3 float\n0 0 0 1 0 0 0 1 0\n"
+                "POLYGONS 1 4\n3 0 -1 2\n");
+  EXPECT_EQ(read_error<InvalidInput>(p), p + ": cell 0 refers to point -1 but there are 3 points");
 }
 
 TEST(MeshIo, WriteErrorsAndAtomicity) {
