@@ -15,6 +15,8 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iostream>
 #include <sstream>
 
 #include "core/atomic_file.h"
@@ -40,6 +42,54 @@ itk::ImageIOBase::Pointer io_for_extension(const std::string& ext, bool for_writ
   if (!for_writing && ext == ".dcm") return itk::GDCMImageIO::New().GetPointer();
   return nullptr;
 }
+
+// ITK descriptions may span lines; the CLI prints one line per error.
+std::string one_line(std::string s) {
+  for (char& c : s)
+    if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+  while (!s.empty() && s.back() == ' ') s.pop_back();
+  return s;
+}
+
+// An ITK exception description as one line without ITK's "itk::ERROR: Class(0x55…): "
+// prefix (an address: messages must not change from run to run). A NRRD error keeps only
+// teem's innermost "[nrrd] function: what" cause.
+std::string clean_itk(const std::string& description) {
+  std::string s = one_line(description);
+  for (const char* tag : {"itk::ERROR: ", "ITK ERROR: "}) {
+    const size_t at = s.find(tag);
+    if (at == std::string::npos) continue;
+    const size_t close = s.find("): ", at);
+    if (close != std::string::npos && s.find("(0x", at) < close) s.erase(at, close + 3 - at);
+  }
+  const size_t nrrd = s.rfind("[nrrd] ");
+  if (nrrd != std::string::npos) {
+    std::string cause = s.substr(nrrd + 7);
+    const size_t colon = cause.find(": ");
+    if (colon != std::string::npos && cause.find(' ') > colon) cause = cause.substr(colon + 2);
+    s = "NRRD: " + cause;
+  }
+  return s;
+}
+
+// MetaIO (MetaImage) reports header problems on std::cerr only; capture them during a
+// read so they become the error message instead of stray lines on the terminal.
+class CerrCapture {
+ public:
+  CerrCapture() : saved_(std::cerr.rdbuf(text_.rdbuf())) {}
+  ~CerrCapture() { std::cerr.rdbuf(saved_); }
+  std::string first_line() const {
+    std::istringstream in(text_.str());
+    std::string line;
+    while (std::getline(in, line))
+      if (!line.empty()) return line;
+    return "";
+  }
+
+ private:
+  std::ostringstream text_;
+  std::streambuf* saved_;
+};
 
 std::string ext_or_none(const std::string& ext) { return ext.empty() ? "(none)" : "\"" + ext + "\""; }
 
@@ -77,7 +127,7 @@ GrayImage read_dicom_folder(const std::string& dir, const std::string& series_ui
   try {
     reader->Update();
   } catch (const itk::ExceptionObject& e) {
-    throw IoError("read_image: " + dir + ": cannot read DICOM series " + chosen + ": " + e.GetDescription());
+    throw IoError("read_image: " + dir + ": cannot read DICOM series " + chosen + ": " + clean_itk(e.GetDescription()));
   }
   log_detail("read_image: " + dir + ": DICOM series " + chosen + ", " + std::to_string(files.size()) +
              " slices (" + std::to_string(uids.size()) + " series in the folder)");
@@ -100,7 +150,7 @@ void write_itk(const ItkImageT* img, const std::string& path, const char* who) {
   try {
     writer->Update();
   } catch (const itk::ExceptionObject& e) {
-    throw IoError(std::string(who) + ": " + path + ": cannot write: " + e.GetDescription());
+    throw IoError(std::string(who) + ": " + path + ": cannot write: " + clean_itk(e.GetDescription()));
   }
   out.commit();
 }
@@ -161,6 +211,49 @@ void check_meta_image_data(itk::ImageIOBase* io, const std::string& path) {
                   " bytes in " + data + ", the header announces " + std::to_string(need) + " bytes of pixels)");
 }
 
+// True when the pixels follow the header in `path` itself (not in a detached data file).
+bool data_in_same_file(itk::ImageIOBase* io, const std::string& path) {
+  const std::string ext = path_extension(path);
+  if (ext == ".nii" || ext == ".nii.gz") return true;
+  if (ext == ".mha") {
+    auto* meta_io = dynamic_cast<itk::MetaImageIO*>(io);
+    MetaImage* meta = meta_io ? meta_io->GetMetaImagePointer() : nullptr;
+    if (meta == nullptr) return false;
+    const std::string data = meta->ElementDataFileName();
+    return data == "LOCAL" || data == "Local" || data == "local";
+  }
+  if (ext == ".nrrd") {
+    // A .nrrd header may still name a detached data file ("data file:" / "datafile:").
+    std::ifstream in(path, std::ios::binary);
+    std::string line;
+    for (int n = 0; n < 4096 && std::getline(in, line); ++n) {
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      if (line.empty()) return true;  // the blank line ends the header: data follows
+      if (line.rfind("data file:", 0) == 0 || line.rfind("datafile:", 0) == 0) return false;
+    }
+    return false;
+  }
+  return false;
+}
+
+// A corrupt header can announce any size; refuse what no file of this size can hold
+// before ITK allocates it. Deflate (gzip, zlib: the compression NIfTI, NRRD and MetaImage
+// use) expands at most 1032:1, so S bytes of attached data hold at most about 1032·S
+// bytes of pixels, compressed or not.
+void check_announced_size(itk::ImageIOBase* io, const std::string& path) {
+  const uint64_t voxels = io->GetImageSizeInPixels();
+  if (voxels > (uint64_t(1) << 31))
+    throw IoError("read_image: " + path + ": the header announces " + std::to_string(voxels) +
+                  " voxels, more than arbormesh reads (2^31)");
+  if (!data_in_same_file(io, path)) return;
+  std::error_code ec;
+  const uint64_t bytes = fs::file_size(path, ec);
+  const uint64_t need = io->GetImageSizeInBytes();
+  if (!ec && need / 1100 > bytes)
+    throw IoError("read_image: " + path + ": cannot read: the header announces " + std::to_string(need) +
+                  " bytes of pixels, more than a file of " + std::to_string(bytes) + " bytes can hold");
+}
+
 }  // namespace
 
 GrayImage read_image(const std::string& path, const std::string& series_uid) {
@@ -171,6 +264,8 @@ GrayImage read_image(const std::string& path, const std::string& series_uid) {
   const fs::file_status st = fs::status(path, ec);
   if (ec || !fs::exists(st)) throw IoError("read_image: " + path + ": no such file or folder");
   if (fs::is_directory(st)) return read_dicom_folder(path, series_uid);
+  if (fs::is_regular_file(st) && fs::file_size(path, ec) == 0 && !ec)
+    throw IoError("read_image: " + path + ": the file is empty (0 bytes)");
 
   const std::string ext = path_extension(path);
   itk::ImageIOBase::Pointer io = io_for_extension(ext, false);
@@ -182,6 +277,7 @@ GrayImage read_image(const std::string& path, const std::string& series_uid) {
   if (!io)
     throw IoError("read_image: " + path + ": unsupported extension " + ext_or_none(ext) +
                   " (use .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd, .dcm or a DICOM folder)");
+  CerrCapture capture;  // from here on MetaIO's complaints become the message
   if (!io->CanReadFile(path.c_str()))
     throw IoError("read_image: " + path + ": not a readable " + io->GetNameOfClass() +
                   " file (corrupt or of another format)");
@@ -190,10 +286,15 @@ GrayImage read_image(const std::string& path, const std::string& series_uid) {
   reader->SetFileName(path);
   try {
     reader->UpdateOutputInformation();
+    check_announced_size(io.GetPointer(), path);
     check_meta_image_data(io.GetPointer(), path);
     reader->Update();
   } catch (const itk::ExceptionObject& e) {
-    throw IoError("read_image: " + path + ": cannot read: " + e.GetDescription());
+    const std::string said = capture.first_line();
+    throw IoError("read_image: " + path + ": cannot read: " + (said.empty() ? clean_itk(e.GetDescription()) : one_line(said)));
+  } catch (const std::bad_alloc&) {
+    throw StageError("read_image: " + path + ": out of memory for " +
+                     std::to_string(io->GetImageSizeInPixels()) + " voxels");
   }
   GrayImage img = detail::from_itk<float>(reader->GetOutput());
   if (img.geometry.num_voxels() == 0) throw IoError("read_image: " + path + ": the image holds no voxel");
@@ -296,7 +397,7 @@ void write_dicom_series(const GrayImage& image, const std::string& dir, double r
     try {
       writer->Update();
     } catch (const itk::ExceptionObject& e) {
-      throw IoError("write_dicom_series: " + path + ": cannot write: " + e.GetDescription());
+      throw IoError("write_dicom_series: " + path + ": cannot write: " + clean_itk(e.GetDescription()));
     }
     out.commit();
   }

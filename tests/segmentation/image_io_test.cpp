@@ -231,61 +231,121 @@ TEST(ImageIo, DicomPicksTheLargestSeriesOrTheNamedOne) {
 }
 
 namespace {
-template <class F>
-void expect_io_error(F f, const std::string& needle) {
+// The message f() throws as exception type E.
+template <class E, class F>
+std::string error_of(F f) {
   try {
     f();
-    ADD_FAILURE() << "no exception, expected IoError with \"" << needle << "\"";
-  } catch (const IoError& e) {
-    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  } catch (const E& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    return std::string("wrong exception type: ") + e.what();
   }
+  return "no exception";
 }
+std::string read_error(const std::string& path) { return error_of<IoError>([&] { read_image(path); }); }
 }  // namespace
 
-TEST(ImageIo, Errors) {
-  const std::string dir = tmp_dir("errors");
-  expect_io_error([&] { read_image(dir + "/missing.nii.gz"); }, "missing.nii.gz: no such file or folder");
-  { std::ofstream(dir + "/a.xyz") << "hello"; }
-  expect_io_error([&] { read_image(dir + "/a.xyz"); }, "a.xyz: unsupported extension \".xyz\"");
-  { std::ofstream(dir + "/bad.nii") << "this is not a nifti file at all"; }
-  expect_io_error([&] { read_image(dir + "/bad.nii"); }, "bad.nii: not a readable");
-  { std::ofstream(dir + "/bad.mha") << "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementType = MET_FLOAT\nElementDataFile = LOCAL\n12"; }
-  expect_io_error([&] { read_image(dir + "/bad.mha"); }, "bad.mha: cannot read: truncated data");
-  {
-    // A valid NIfTI cut in half.
-    write_image(test_image(), dir + "/cut.nii");
-    const auto n = fs::file_size(dir + "/cut.nii");
-    fs::resize_file(dir + "/cut.nii", n / 2);
-  }
-  expect_io_error([&] { read_image(dir + "/cut.nii"); }, "cut.nii: cannot read");
-  fs::create_directories(dir + "/empty");
-  { std::ofstream(dir + "/empty/notes.txt") << "no dicom here"; }
-  expect_io_error([&] { read_image(dir + "/empty"); }, "the folder holds no DICOM series");
-  const GrayImage img = test_image();
-  expect_io_error([&] { write_image(img, dir + "/out.xyz"); }, "unsupported extension \".xyz\"");
-  { std::ofstream(dir + "/plain-file") << "x"; }  // a folder cannot be made through a file
-  expect_io_error([&] { write_image(img, dir + "/plain-file/out.nii"); }, "cannot create the output folder");
+// One test per bad input (docs/errors.md), each with its exact message.
+TEST(ImageIoBadInput, MissingFile) {
+  const std::string p = tmp_dir("errors_missing") + "/missing.nii.gz";
+  EXPECT_EQ(read_error(p), "read_image: " + p + ": no such file or folder");
+}
+
+TEST(ImageIoBadInput, UnsupportedExtension) {
+  const std::string p = tmp_dir("errors_ext") + "/a.xyz";
+  { std::ofstream(p) << "hello"; }
+  EXPECT_EQ(read_error(p), "read_image: " + p +
+                               ": unsupported extension \".xyz\" (use .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd, .dcm or a DICOM folder)");
+}
+
+TEST(ImageIoBadInput, GarbageNifti) {
+  const std::string p = tmp_dir("errors_garbage") + "/bad.nii";
+  { std::ofstream(p) << "this is not a nifti file at all"; }
+  EXPECT_EQ(read_error(p), "read_image: " + p + ": not a readable NiftiImageIO file (corrupt or of another format)");
+}
+
+TEST(ImageIoBadInput, MetaImageWithTruncatedData) {
+  const std::string p = tmp_dir("errors_mha") + "/bad.mha";
+  { std::ofstream(p) << "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementType = MET_FLOAT\nElementDataFile = LOCAL\n12"; }
+  EXPECT_EQ(read_error(p), "read_image: " + p + ": cannot read: truncated data (" + std::to_string(fs::file_size(p)) +
+                               " bytes in " + p + ", the header announces 256 bytes of pixels)");
+}
+
+TEST(ImageIoBadInput, TruncatedNifti) {
+  const std::string p = tmp_dir("errors_cut") + "/cut.nii";
+  write_image(test_image(), p);
+  fs::resize_file(p, fs::file_size(p) / 2);
+  EXPECT_EQ(read_error(p), "read_image: " + p + ": cannot read: truncated data (" + std::to_string(fs::file_size(p)) +
+                               " bytes, header and pixels need at least " + std::to_string(13 * 11 * 7 * 4 + 348) + ")");
+}
+
+TEST(ImageIoBadInput, FolderWithoutDicom) {
+  const std::string dir = tmp_dir("errors_empty");
+  { std::ofstream(dir + "/notes.txt") << "no dicom here"; }
+  EXPECT_EQ(read_error(dir), "read_image: " + dir + ": the folder holds no DICOM series (no readable DICOM image file)");
+}
+
+TEST(ImageIoBadInput, WriteUnsupportedExtension) {
+  const std::string dir = tmp_dir("errors_write_ext");
+  EXPECT_EQ(error_of<IoError>([&] { write_image(test_image(), dir + "/out.xyz"); }),
+            "write_image: " + dir + "/out.xyz: unsupported extension \".xyz\" (use .nii, .nii.gz, .nrrd or .mha)");
   EXPECT_FALSE(fs::exists(dir + "/out.xyz"));
-  GrayImage broken = img;
+}
+
+TEST(ImageIoBadInput, WriteThroughAPlainFile) {
+  const std::string dir = tmp_dir("errors_write_dir");
+  { std::ofstream(dir + "/plain-file") << "x"; }  // a folder cannot be made through a file
+  const std::string msg = error_of<IoError>([&] { write_image(test_image(), dir + "/plain-file/out.nii"); });
+  EXPECT_EQ(msg.rfind(dir + "/plain-file/out.nii: cannot create the output folder " + dir + "/plain-file", 0), 0u) << msg;
+}
+
+TEST(ImageIoBadInput, WriteVoxelCountNotMatchingGeometry) {
+  GrayImage broken = test_image();
   broken.voxels.pop_back();
-  EXPECT_THROW(write_image(broken, dir + "/b.nii"), InvalidInput);
-  EXPECT_THROW(write_dicom_series(img, dir + "/d0", 0.0), InvalidInput);
-  GrayImage skew = img;
+  const std::string p = tmp_dir("errors_count") + "/b.nii";
+  EXPECT_EQ(error_of<InvalidInput>([&] { write_image(broken, p); }),
+            "write_image: " + p + ": 1000 voxels for a geometry of 1001");
+}
+
+TEST(ImageIoBadInput, DicomZeroRescaleSlope) {
+  const std::string dir = tmp_dir("errors_d0") + "/d0";
+  EXPECT_EQ(error_of<InvalidInput>([&] { write_dicom_series(test_image(), dir, 0.0); }),
+            "write_dicom_series: " + dir + ": rescale slope 0 must be positive");
+}
+
+TEST(ImageIoBadInput, DicomSkewDirection) {
+  GrayImage skew = test_image();
   skew.geometry.direction(0, 1) = 0.3;
-  try {
-    write_dicom_series(skew, dir + "/d2");
-    ADD_FAILURE() << "expected InvalidInput";
-  } catch (const InvalidInput& e) {
-    EXPECT_NE(std::string(e.what()).find("the image direction is not orthonormal"), std::string::npos) << e.what();
-  }
-  GrayImage hot = img;
+  const std::string dir = tmp_dir("errors_d2") + "/d2";
+  EXPECT_EQ(error_of<InvalidInput>([&] { write_dicom_series(skew, dir); }),
+            "write_dicom_series: " + dir + ": the image direction is not orthonormal");
+}
+
+TEST(ImageIoBadInput, DicomValueOutsideInt16) {
+  GrayImage hot = test_image();
   hot.voxels[3] = 1e6f;
-  try {
-    write_dicom_series(hot, dir + "/d1");
-    ADD_FAILURE() << "expected InvalidInput";
-  } catch (const InvalidInput& e) {
-    EXPECT_NE(std::string(e.what()).find("voxel (3, 0, 0) value 1000000 does not fit int16"), std::string::npos) << e.what();
+  const std::string dir = tmp_dir("errors_d1") + "/d1";
+  EXPECT_EQ(error_of<InvalidInput>([&] { write_dicom_series(hot, dir); }),
+            "write_dicom_series: " + dir + ": voxel (3, 0, 0) value 1000000 does not fit int16 with rescale slope 1");
+}
+
+// Found by fuzzing (tests/fuzz/image_reader_fuzz.cpp): a header may announce any size,
+// and ITK allocated it before reading (out of memory, or std::bad_alloc reaching the CLI).
+TEST(ImageIoBadInput, NrrdAnnouncingMoreVoxelsThanArbormeshReads) {
+  const std::string p = tmp_dir("errors_huge_nrrd") + "/huge.nrrd";
+  { std::ofstream(p) << "NRRD0004\ntype: float\ndimension: 3\nsizes: 2000 2000 2000\nendian: little\nencoding: raw\n\n0123"; }
+  EXPECT_EQ(read_error(p), "read_image: " + p + ": the header announces 8000000000 voxels, more than arbormesh reads (2^31)");
+}
+
+TEST(ImageIoBadInput, CompressedMetaImageAnnouncingMoreThanTheFileCanHold) {
+  const std::string p = tmp_dir("errors_huge_mha") + "/huge.mha";
+  {
+    std::ofstream(p) << "ObjectType = Image\nNDims = 3\nDimSize = 1000 1000 100\nElementType = MET_FLOAT\n"
+                        "CompressedData = True\nCompressedDataSize = 4\nElementDataFile = LOCAL\nxxxx";
   }
+  EXPECT_EQ(read_error(p), "read_image: " + p + ": cannot read: the header announces 400000000 bytes of pixels, more than a file of " +
+                               std::to_string(fs::file_size(p)) + " bytes can hold");
 }
 
 TEST(ImageIo, RealAortaGeometry) {

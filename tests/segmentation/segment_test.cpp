@@ -135,31 +135,74 @@ TEST(Segment, OnlyUpperBoundUsesTheImageMinimum) {
   EXPECT_DOUBLE_EQ(r.lower, -3.0);
 }
 
-TEST(Segment, Errors) {
+// One test per bad input (docs/errors.md), each with its exact message.
+namespace {
+template <class E, class F>
+std::string error_of(F f) {
+  try {
+    f();
+  } catch (const E& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    return std::string("wrong exception type: ") + e.what();
+  }
+  return "no exception";
+}
+GrayImage box_image() {
   GrayImage img = blank(10);
   fill_box(img, 2, 4, 2, 4, 2, 4, 100.0f);
+  return img;
+}
+}  // namespace
+
+TEST(SegmentBadInput, LowerAboveUpper) {
   SegmentParams p;
   p.lower = 50;
   p.upper = 10;
-  expect_error<InvalidInput>([&] { segment(img, p); }, "segment: lower threshold 50 is above upper threshold 10");
+  EXPECT_EQ(error_of<InvalidInput>([&] { segment(box_image(), p); }),
+            "segment: lower threshold 50 is above upper threshold 10");
+}
+
+TEST(SegmentBadInput, SeedOutsideTheImage) {
+  SegmentParams p;
+  p.lower = 50;
   p.upper = 150;
   p.seeds = {Eigen::Vector3d(100, 100, 100)};
   // index = ((100+5)/0.5, (100-2)/0.5, (100-10)/0.75) = (210, 196, 120)
-  expect_error<InvalidInput>([&] { segment(img, p); },
-                             "segment: seed 0 at (100, 100, 100) lies outside the image (voxel index (210, 196, 120), size 10x10x10)");
+  EXPECT_EQ(error_of<InvalidInput>([&] { segment(box_image(), p); }),
+            "segment: seed 0 at (100, 100, 100) lies outside the image (voxel index (210, 196, 120), size 10x10x10)");
+}
+
+TEST(SegmentBadInput, SeedOutsideTheThreshold) {
+  const GrayImage img = box_image();
+  SegmentParams p;
+  p.lower = 50;
+  p.upper = 150;
   p.seeds = {img.geometry.to_world(Eigen::Vector3d(3, 3, 3)), img.geometry.to_world(Eigen::Vector3d(8, 8, 8))};
-  expect_error<InvalidInput>([&] { segment(img, p); },
-                             "segment: seed 1 at (-1, 6, 16) (voxel index (8, 8, 8)) has value 0 outside the threshold [50, 150]");
-  p.seeds.clear();
+  EXPECT_EQ(error_of<InvalidInput>([&] { segment(img, p); }),
+            "segment: seed 1 at (-1, 6, 16) (voxel index (8, 8, 8)) has value 0 outside the threshold [50, 150]");
+}
+
+TEST(SegmentBadInput, ThresholdSelectsNothingIsAStageError) {
+  SegmentParams p;
   p.lower = 200;
   p.upper = 300;
-  expect_error<StageError>([&] { segment(img, p); },
-                           "segment: threshold [200, 300] selects no voxel of the image range [0, 100]");
+  EXPECT_EQ(error_of<StageError>([&] { segment(box_image(), p); }),
+            "segment: threshold [200, 300] selects no voxel of the image range [0, 100]");
+}
+
+TEST(SegmentBadInput, NanThreshold) {
+  SegmentParams p;
   p.lower = std::nan("");
-  expect_error<InvalidInput>([&] { segment(img, p); }, "segment: threshold bounds must be finite numbers");
-  GrayImage broken = img;
+  p.upper = 300;
+  EXPECT_EQ(error_of<InvalidInput>([&] { segment(box_image(), p); }), "segment: threshold bounds must be finite numbers");
+}
+
+TEST(SegmentBadInput, VoxelCountNotMatchingGeometry) {
+  GrayImage broken = box_image();
   broken.voxels.resize(3);
-  EXPECT_THROW(segment(broken, {}), InvalidInput);
+  EXPECT_EQ(error_of<InvalidInput>([&] { segment(broken, {}); }),
+            "segment: the image is empty or its voxels (3) do not match its size 10x10x10");
 }
 
 TEST(Segment, RealAortaLevelSet) {
