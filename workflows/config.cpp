@@ -3,6 +3,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -17,6 +19,33 @@ namespace arbor {
 namespace {
 
 const json kNull = nullptr;
+
+// The resolved configuration goes into JSON (report.json), which holds UTF-8 only.
+bool is_utf8(const std::string& s) {
+  size_t i = 0;
+  while (i < s.size()) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    int n = 0;
+    uint32_t cp = 0;
+    if (c < 0x80) n = 0, cp = c;
+    else if ((c & 0xE0) == 0xC0) n = 1, cp = c & 0x1F;
+    else if ((c & 0xF0) == 0xE0) n = 2, cp = c & 0x0F;
+    else if ((c & 0xF8) == 0xF0) n = 3, cp = c & 0x07;
+    else return false;
+    for (int k = 1; k <= n; ++k) {
+      if (i + k >= s.size()) return false;
+      const unsigned char d = static_cast<unsigned char>(s[i + k]);
+      if ((d & 0xC0) != 0x80) return false;
+      cp = (cp << 6) | (d & 0x3F);
+    }
+    // Overlong forms, surrogates and values above U+10FFFF are not UTF-8.
+    if ((n == 1 && cp < 0x80) || (n == 2 && cp < 0x800) || (n == 3 && cp < 0x10000) || cp > 0x10FFFF ||
+        (cp >= 0xD800 && cp <= 0xDFFF))
+      return false;
+    i += n + 1;
+  }
+  return true;
+}
 
 }  // namespace
 
@@ -159,7 +188,11 @@ class Loader {
 
   void walk(const YAML::Node& map, const std::string& prefix) {
     for (auto it = map.begin(); it != map.end(); ++it) {
-      const std::string key = it->first.as<std::string>();
+      if (!it->first.IsScalar()) {
+        fail(where(it->first), prefix, "a key must be a plain name, got " + text_of(it->first));
+        continue;
+      }
+      const std::string key = it->first.Scalar();
       const std::string path = prefix.empty() ? key : prefix + "." + key;
       const std::string at = where(it->first);
       if (find_key(path)) {
@@ -193,11 +226,12 @@ class Loader {
   json convert(const KeySpec& k, const Leaf& leaf) {
     const YAML::Node& n = leaf.node;
     const std::string& at = leaf.where;
+    // A finite number (YAML's .nan and .inf are refused: no parameter means them).
     auto number = [&](const YAML::Node& x, double& out) {
       if (!x.IsScalar()) return false;
       try {
         out = x.as<double>();
-        return true;
+        return std::isfinite(out);
       } catch (const YAML::Exception&) {
         return false;
       }
@@ -217,6 +251,7 @@ class Loader {
       case KeyType::path: {
         if (!n.IsScalar()) return fail(at, k.path, "expected a text value, got " + text_of(n)), k.fallback;
         const std::string s = n.Scalar();
+        if (!is_utf8(s)) return fail(at, k.path, "the text is not valid UTF-8"), k.fallback;
         if (!k.choices.empty() && std::find(k.choices.begin(), k.choices.end(), s) == k.choices.end()) {
           const std::string guess = did_you_mean(s, k.choices);
           fail(at, k.path, "'" + s + "' is not one of " + join(k.choices) +
@@ -234,7 +269,8 @@ class Loader {
         return k.fallback;
       case KeyType::integer: {
         double v = 0;
-        if (!number(n, v) || v != static_cast<double>(static_cast<long long>(v))) {
+        // Whole and within ±2^53 before the conversion (converting a larger double is UB).
+        if (!number(n, v) || std::abs(v) > 9007199254740992.0 || v != std::floor(v)) {
           fail(at, k.path, "expected a whole number, got " + text_of(n));
           return k.fallback;
         }
@@ -242,7 +278,7 @@ class Loader {
       }
       case KeyType::number: {
         double v = 0;
-        if (!number(n, v)) return fail(at, k.path, "expected a number, got " + text_of(n)), k.fallback;
+        if (!number(n, v)) return fail(at, k.path, "expected a finite number, got " + text_of(n)), k.fallback;
         return in_range(v) ? json(v) : k.fallback;
       }
       case KeyType::point:
@@ -276,6 +312,7 @@ class Loader {
         if (!items.IsSequence()) return fail(at, k.path, "expected a list, got " + text_of(n)), k.fallback;
         for (const auto& s : items) {
           if (!s.IsScalar()) return fail(at, k.path, "expected a list of names"), k.fallback;
+          if (!is_utf8(s.Scalar())) return fail(at, k.path, "the text is not valid UTF-8"), k.fallback;
           if (!k.choices.empty() &&
               std::find(k.choices.begin(), k.choices.end(), s.Scalar()) == k.choices.end()) {
             const std::string guess = did_you_mean(s.Scalar(), k.choices);

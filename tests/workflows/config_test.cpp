@@ -62,11 +62,38 @@ TEST(WorkflowConfig, WrongTypesAndRangesOneLineEach) {
   EXPECT_EQ(std::count(e.begin(), e.end(), '\n'), 4) << e;  // five lines
 }
 
-TEST(WorkflowConfig, MissingInputIsReported) {
-  EXPECT_NE(error_of("output_dir: out\n").find("input: missing"), std::string::npos);
-  EXPECT_NE(error_of("input: nothere.nii\n").find("wf.yaml:1: input: "), std::string::npos);
-  EXPECT_NE(error_of("input: [1, 2\n").find("not valid YAML"), std::string::npos);
-  EXPECT_NE(error_of("- a\n- b\n").find("must be a mapping"), std::string::npos);
+// One test per bad input (docs/errors.md), each with its exact message.
+TEST(WorkflowConfigBadInput, MissingInput) {
+  EXPECT_EQ(error_of("output_dir: out\n"),
+            "wf.yaml: input: missing: give input (an image), segmentation.input (a mask) or surface.input (a surface)");
+}
+
+TEST(WorkflowConfigBadInput, InputNotFound) {
+  EXPECT_EQ(error_of("input: nothere.nii\n"),
+            "wf.yaml:1: input: " + (dir() / "nothere.nii").string() + ": no such file or folder");
+}
+
+TEST(WorkflowConfigBadInput, NotValidYaml) {
+  EXPECT_EQ(error_of("input: [1, 2\n"), "wf.yaml:2: not valid YAML: end of sequence flow not found");
+}
+
+TEST(WorkflowConfigBadInput, NotAMapping) {
+  EXPECT_EQ(error_of("- a\n- b\n"), "wf.yaml:1: the workflow must be a mapping of keys (input:, output_dir:, …)");
+}
+
+TEST(WorkflowConfigBadInput, WrongType) {
+  EXPECT_EQ(error_of("input: scan.nii.gz\nsurface: {smoothing: {iterations: many}}\n"),
+            "wf.yaml:2: surface.smoothing.iterations: expected a whole number, got 'many'");
+}
+
+TEST(WorkflowConfigBadInput, OutOfRange) {
+  EXPECT_EQ(error_of("input: scan.nii.gz\nsurface: {smoothing: {relaxation: 3}}\n"),
+            "wf.yaml:2: surface.smoothing.relaxation: value 3 is out of range [1e-06, 1]");
+}
+
+TEST(WorkflowConfigBadInput, SectionThatIsNotAMapping) {
+  EXPECT_EQ(error_of("input: scan.nii.gz\nsurface: 5\n").substr(0, 48),
+            "wf.yaml:2: surface: expected a mapping of keys (");
 }
 
 TEST(WorkflowConfig, SetOverridesAnyKey) {
@@ -100,4 +127,33 @@ TEST(WorkflowConfig, SeedCurvatureRatioDefaultAndRange) {
   EXPECT_DOUBLE_EQ(d["outlets"]["seed_curvature_ratio"].get<double>(), 0.0);
   const std::string e = error_of("input: scan.nii.gz\noutlets: {seed_curvature_ratio: 1.5}\n");
   EXPECT_NE(e.find("wf.yaml:2: outlets.seed_curvature_ratio: value 1.5 is out of range"), std::string::npos) << e;
+}
+
+// Found by fuzzing (tests/fuzz/workflow_fuzz.cpp) or review; each was a foreign exception
+// (exit 3, unclear message) or undefined behaviour before the fix in workflows/config.cpp.
+TEST(WorkflowConfigBadInput, KeyThatIsAList) {
+  EXPECT_EQ(error_of("input: scan.nii.gz\n[a, b]: 1\n"), "wf.yaml:2: a key must be a plain name, got a list");
+}
+
+TEST(WorkflowConfigBadInput, NestedKeyThatIsAMapping) {
+  EXPECT_EQ(error_of("input: scan.nii.gz\nsurface:\n  {a: 1}: 2\n"),
+            "wf.yaml:3: surface: a key must be a plain name, got a mapping");
+}
+
+TEST(WorkflowConfigBadInput, NotANumber) {
+  EXPECT_EQ(error_of("input: scan.nii.gz\noutlets: {growth_factor: .nan}\n"),
+            "wf.yaml:2: outlets.growth_factor: expected a finite number, got '.nan'");
+}
+
+TEST(WorkflowConfigBadInput, InfinitePointCoordinate) {
+  EXPECT_EQ(error_of("input: scan.nii.gz\nsegmentation: {seeds: [[.inf, 0, 0]]}\n"),
+            "wf.yaml:2: segmentation.seeds: expected a list of points [[x, y, z], …]");
+}
+
+TEST(WorkflowConfigBadInput, WholeNumberTooLargeToConvert) {
+  EXPECT_EQ(error_of("input: scan.nii.gz\nthreads: 1e300\n"), "wf.yaml:2: threads: expected a whole number, got '1e300'");
+}
+
+TEST(WorkflowConfigBadInput, TextThatIsNotUtf8) {
+  EXPECT_EQ(error_of("input: scan.nii.gz\nseries_uid: a\xc3\n"), "wf.yaml:2: series_uid: the text is not valid UTF-8");
 }
