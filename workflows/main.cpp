@@ -148,6 +148,14 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
+    // A first word that names no command: say so (CLI11 only says a command is required).
+    // (The options before the command are flags, so the first other word is the command.)
+    int first = 1;
+    while (first < argc && argv[first][0] == '-') ++first;
+    if (first < argc && app.get_subcommands([&](CLI::App* c) { return c->get_name() == argv[first]; }).empty()) {
+      print_error(std::string("unknown command '") + argv[first] + "' (see arbormesh --help)");
+      return 2;
+    }
     print_error(e.what() + std::string(" (see arbormesh --help)"));
     return 2;
   }
