@@ -40,19 +40,44 @@ TEST(Geometry, BoundingBoxAndAngles) {
   for (int32_t t = 0; t < m.num_triangles(); ++t) EXPECT_NEAR(min_triangle_angle_deg(m, t), 60.0, 1e-9);
 }
 
-TEST(ValidateMesh, RejectsNaNEmptyAndBadIndices) {
-  TriMesh m = make_tetrahedron();
-  EXPECT_NO_THROW(validate_mesh(m, "tet"));
-  TriMesh nan = m;
-  nan.points[2].y() = std::nan("");
+namespace {
+std::string validate_error(const TriMesh& m, const std::string& what) {
   try {
-    validate_mesh(nan, "in.stl");
-    FAIL();
+    validate_mesh(m, what);
   } catch (const InvalidInput& e) {
-    EXPECT_NE(std::string(e.what()).find("in.stl: vertex 2"), std::string::npos) << e.what();
+    return e.what();
   }
-  EXPECT_THROW(validate_mesh(TriMesh{}, "empty"), InvalidInput);
-  TriMesh bad = m;
+  return "no exception";
+}
+}  // namespace
+
+TEST(ValidateMesh, AcceptsATetrahedron) { EXPECT_NO_THROW(validate_mesh(make_tetrahedron(), "tet")); }
+
+// One test per bad input (docs/errors.md), each with its exact message.
+TEST(ValidateMeshBadInput, NanCoordinate) {
+  TriMesh nan = make_tetrahedron();
+  nan.points[2] = Vec3(0.5, std::nan(""), 2);
+  EXPECT_EQ(validate_error(nan, "in.stl"), "in.stl: vertex 2 has a non-finite coordinate (0.5, nan, 2)");
+}
+
+TEST(ValidateMeshBadInput, Empty) {
+  EXPECT_EQ(validate_error(TriMesh{}, "empty"), "empty: the surface is empty (no triangles)");
+}
+
+TEST(ValidateMeshBadInput, VertexIndexOutOfRange) {
+  TriMesh bad = make_tetrahedron();
   bad.triangles[1][2] = 17;
-  EXPECT_THROW(validate_mesh(bad, "bad"), InvalidInput);
+  EXPECT_EQ(validate_error(bad, "bad"), "bad: triangle 1 refers to vertex 17 but there are 4 vertices");
+}
+
+TEST(ValidateMeshBadInput, DegenerateTriangle) {
+  TriMesh bad = make_tetrahedron();
+  bad.triangles[3] = {1, 2, 1};
+  EXPECT_EQ(validate_error(bad, "bad"), "bad: triangle 3 is degenerate (vertices 1, 2, 1)");
+}
+
+TEST(ValidateMeshBadInput, LabelCountNotMatchingTriangles) {
+  TriMesh bad = make_tetrahedron();
+  bad.face_labels = {1, 1};
+  EXPECT_EQ(validate_error(bad, "bad"), "bad: 2 face labels for 4 triangles");
 }
