@@ -3,6 +3,7 @@ add_library(arbor_core
   boundary_loops.cpp
   components.cpp
   geometry.cpp
+  isolate.cpp
   log.cpp
   mesh_check.cpp
   orientation.cpp
@@ -16,6 +17,11 @@ target_link_libraries(arbor_core PUBLIC Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX
 target_compile_options(arbor_core PRIVATE -Wall -Wextra)
 
 # Linked into executables only (it replaces the global operator new): see the file.
-add_library(arbor_huge_page_new OBJECT huge_page_new.cpp)
+# Off in sanitizer and fuzz builds (ARBOR_HUGE_PAGE_NEW): the target is then empty.
+if(ARBOR_HUGE_PAGE_NEW)
+  add_library(arbor_huge_page_new OBJECT huge_page_new.cpp)
+  target_compile_options(arbor_huge_page_new PRIVATE -Wall -Wextra)
+else()
+  add_library(arbor_huge_page_new INTERFACE)
+endif()
 add_library(arbor::huge_page_new ALIAS arbor_huge_page_new)
-target_compile_options(arbor_huge_page_new PRIVATE -Wall -Wextra)

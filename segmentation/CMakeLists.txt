@@ -16,7 +16,8 @@ find_package(ITK 5 REQUIRED COMPONENTS
 # the IO factory registry), so ITK_USE_FILE and its generated factory headers are not needed.
 add_library(arbor_segmentation STATIC image_io.cpp segment.cpp)
 add_library(arbor::segmentation ALIAS arbor_segmentation)
-target_link_libraries(arbor_segmentation PUBLIC arbor::core PRIVATE ${ITK_LIBRARIES})
+find_package(ZLIB REQUIRED)  # the NIfTI header check reads .nii.gz headers
+target_link_libraries(arbor_segmentation PUBLIC arbor::core PRIVATE ${ITK_LIBRARIES} ZLIB::ZLIB)
 target_include_directories(arbor_segmentation SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 # ITK 5.2 from Debian bundles Eigen 3.3 ("itkeigen/Eigen/...") while arbor::core uses the
 # system Eigen 3.4; both in one translation unit do not compile (and would break the ODR).

@@ -9,6 +9,7 @@
 #include <itkMetaImageIO.h>
 #include <itkNiftiImageIO.h>
 #include <itkNrrdImageIO.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cmath>
@@ -236,6 +237,45 @@ bool data_in_same_file(itk::ImageIOBase* io, const std::string& path) {
   return false;
 }
 
+// ITK's NIfTI reader hands the header's orientation to vnl's SVD, which abort()s the
+// process on a NaN or infinity (found by tests/fuzz/image_reader_fuzz.cpp). So the floats
+// of a NIfTI-1 header that ITK turns into spacing and orientation (pixdim, quatern_b..d,
+// qoffset, srow) are checked first. (.nii.gz: the header is the first 348 bytes of the
+// gzip stream.)
+void check_nifti_header(const std::string& path) {
+  unsigned char h[348];
+  int got = 0;
+  if (path_extension(path) == ".nii.gz") {
+    gzFile gz = gzopen(path.c_str(), "rb");
+    if (gz == nullptr) return;
+    got = gzread(gz, h, sizeof h);
+    gzclose(gz);
+  } else {
+    std::ifstream in(path, std::ios::binary);
+    in.read(reinterpret_cast<char*>(h), sizeof h);
+    got = static_cast<int>(in.gcount());
+  }
+  if (got != static_cast<int>(sizeof h)) return;  // too short: ITK's own checks report it
+  int32_t size = 0;
+  std::memcpy(&size, h, 4);
+  const bool swap = size != 348;
+  if (swap && size != static_cast<int32_t>(0x5C010000)) return;  // not NIfTI-1: left to ITK
+  auto float_at = [&](int offset) {
+    unsigned char b[4];
+    std::memcpy(b, h + offset, 4);
+    if (swap) std::reverse(b, b + 4);
+    float f;
+    std::memcpy(&f, b, 4);
+    return f;
+  };
+  const std::pair<int, int> ranges[] = {{76, 8}, {256, 6}, {280, 12}};  // pixdim, quatern+qoffset, srow
+  for (const auto& [offset, n] : ranges)
+    for (int k = 0; k < n; ++k)
+      if (!std::isfinite(float_at(offset + 4 * k)))
+        throw IoError("read_image: " + path + ": the NIfTI header holds a non-finite value (" +
+                      (offset == 76 ? "pixdim" : offset == 256 ? "quatern/qoffset" : "srow") + ")");
+}
+
 // A corrupt header can announce any size; refuse what no file of this size can hold
 // before ITK allocates it. Deflate (gzip, zlib: the compression NIfTI, NRRD and MetaImage
 // use) expands at most 1032:1, so S bytes of attached data hold at most about 1032·S
@@ -277,6 +317,7 @@ GrayImage read_image(const std::string& path, const std::string& series_uid) {
   if (!io)
     throw IoError("read_image: " + path + ": unsupported extension " + ext_or_none(ext) +
                   " (use .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd, .dcm or a DICOM folder)");
+  if (ext == ".nii" || ext == ".nii.gz") check_nifti_header(path);
   CerrCapture capture;  // from here on MetaIO's complaints become the message
   if (!io->CanReadFile(path.c_str()))
     throw IoError("read_image: " + path + ": not a readable " + io->GetNameOfClass() +

@@ -1,10 +1,15 @@
 #include "surface/mesh_io.h"
 
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkDoubleArray.h>
+#include <vtkIdTypeArray.h>
 #include <vtkLogger.h>
 #include <vtkNew.h>
 #include <vtkOBJReader.h>
 #include <vtkObjectFactory.h>
 #include <vtkOutputWindow.h>
+#include <vtkPoints.h>
 #include <vtkOBJWriter.h>
 #include <vtkPolyDataReader.h>
 #include <vtkPolyDataWriter.h>
@@ -22,6 +27,7 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/isolate.h"
 #include "core/log.h"
 #include "surface/ply_io.h"
 #include "surface/vtk_convert.h"
@@ -113,22 +119,27 @@ void run_writer(WriterT* writer, vtkPolyData* poly, const std::string& temp,
 }
 
 // A binary STL announces its triangle count in its 84-byte header and then holds 50
-// bytes per triangle; VTK reads a shorter file without complaint (a partial surface).
-// A file that starts with "solid" is left to VTK (ASCII, or a binary file whose header
-// happens to start with "solid").
+// bytes per triangle. VTK reads a shorter file without complaint (a partial surface), and
+// allocates for the announced count first (a corrupt count of 10^9 is 36 GB). VTK takes
+// a file for binary when 5 % or more of its first 256 bytes are not text (bytes other
+// than 0x20-0x7F, tab, CR, LF: kwsys' DetectFileType); the same rule is applied here so
+// that every file VTK will read as binary has its size checked first.
 void check_binary_stl_size(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  char head[84] = {};
+  char head[256] = {};
   in.read(head, sizeof head);
   const std::streamsize got = in.gcount();
-  size_t first = 0;
-  while (first < static_cast<size_t>(got) && std::isspace(static_cast<unsigned char>(head[first]))) ++first;
-  if (static_cast<size_t>(got) >= first + 5 && std::string(head + first, 5) == "solid") return;
+  std::streamsize non_text = 0;
+  for (std::streamsize i = 0; i < got; ++i) {
+    const unsigned char c = static_cast<unsigned char>(head[i]);
+    non_text += !((c >= 0x20 && c <= 0x7F) || c == '\n' || c == '\r' || c == '\t');
+  }
+  if (got == 0 || static_cast<double>(non_text) / static_cast<double>(got) < 0.05) return;  // ASCII
   std::error_code ec;
   const uint64_t size = fs::file_size(path, ec);
   if (ec) return;
   if (got < 84)
-    throw IoError(path + ": not an STL file (no \"solid\" line for ASCII, and " + std::to_string(size) +
+    throw IoError(path + ": not an STL file (binary bytes, and " + std::to_string(size) +
                   " bytes are shorter than a binary STL header of 84)");
   uint32_t count = 0;
   std::memcpy(&count, head + 80, 4);  // little-endian, as is the host (x86-64, arm64)
@@ -138,20 +149,20 @@ void check_binary_stl_size(const std::string& path) {
                   " bytes) but the file has " + std::to_string(size) + " bytes (truncated?)");
 }
 
-TriMesh read_any(const std::string& path, const std::string& ext) {
-  if (ext == ".ply") return read_ply(path);
-  vtkSmartPointer<vtkPolyData> poly;
+// Runs the VTK reader for `ext` (in the reader process, see read_any).
+vtkSmartPointer<vtkPolyData> read_with_vtk(const std::string& path, const std::string& ext) {
   if (ext == ".stl") {
-    check_binary_stl_size(path);
     auto r = vtkSmartPointer<vtkSTLReader>::New();
     r->MergingOn();
-    poly = run_reader(r.Get(), path);
-  } else if (ext == ".vtp") {
+    return run_reader(r.Get(), path);
+  }
+  if (ext == ".vtp") {
     auto r = vtkSmartPointer<vtkXMLPolyDataReader>::New();
     if (!r->CanReadFile(path.c_str()))
       throw IoError(path + ": not a VTK XML PolyData (.vtp) file");
-    poly = run_reader(r.Get(), path);
-  } else if (ext == ".vtk") {
+    return run_reader(r.Get(), path);
+  }
+  if (ext == ".vtk") {
     auto r = vtkSmartPointer<vtkPolyDataReader>::New();
     auto obs = vtkSmartPointer<VtkErrorObserver>::New();
     obs->watch(r);  // so that the header check reports to us, not to VTK's log
@@ -159,15 +170,121 @@ TriMesh read_any(const std::string& path, const std::string& ext) {
     if (!r->IsFilePolyData())
       throw IoError(path + ": not a legacy VTK file holding POLYDATA" +
                     (obs->failed() ? " (" + one_line(obs->message()) + ")" : std::string()));
-    poly = run_reader(r.Get(), path);
-  } else if (ext == ".obj") {
-    auto r = vtkSmartPointer<vtkOBJReader>::New();
-    poly = run_reader(r.Get(), path);
-  } else {
-    throw IoError(path + ": unsupported surface extension \"" + ext + "\" (expected " +
-                  kFormats + ")");
+    return run_reader(r.Get(), path);
   }
-  return from_vtk(poly, path);
+  auto r = vtkSmartPointer<vtkOBJReader>::New();
+  return run_reader(r.Get(), path);
+}
+
+// What a VTK reader produced, as flat arrays that cross the pipe from the reader process:
+// points, the polygon and strip cell arrays (offsets + connectivity), the numbers of
+// vertex and line cells (cell data counts them first) and CellEntityIds, if any.
+void put_bytes(std::string& out, const void* p, size_t n) {
+  if (n > 0) out.append(static_cast<const char*>(p), n);
+}
+template <class T>
+void put_vector(std::string& out, const std::vector<T>& v) {
+  const uint64_t n = v.size();
+  put_bytes(out, &n, sizeof n);
+  put_bytes(out, v.data(), n * sizeof(T));
+}
+template <class T>
+std::vector<T> get_vector(const std::string& in, size_t& at) {
+  uint64_t n = 0;
+  std::memcpy(&n, in.data() + at, sizeof n);
+  at += sizeof n;
+  std::vector<T> v(n);
+  if (n > 0) std::memcpy(v.data(), in.data() + at, n * sizeof(T));
+  at += n * sizeof(T);
+  return v;
+}
+
+std::vector<int64_t> id_values(vtkDataArray* a) {
+  std::vector<int64_t> v(a ? a->GetNumberOfTuples() : 0);
+  for (size_t i = 0; i < v.size(); ++i) v[i] = static_cast<int64_t>(a->GetTuple1(static_cast<vtkIdType>(i)));
+  return v;
+}
+
+std::string serialize(vtkPolyData* poly) {
+  std::string out;
+  std::vector<double> xyz(3 * static_cast<size_t>(poly->GetNumberOfPoints()));
+  for (vtkIdType i = 0; i < poly->GetNumberOfPoints(); ++i) poly->GetPoint(i, &xyz[3 * static_cast<size_t>(i)]);
+  put_vector(out, xyz);
+  for (vtkCellArray* cells : {poly->GetPolys(), poly->GetStrips()}) {
+    put_vector(out, id_values(cells ? cells->GetOffsetsArray() : nullptr));
+    put_vector(out, id_values(cells ? cells->GetConnectivityArray() : nullptr));
+  }
+  const std::vector<int64_t> counts = {poly->GetNumberOfVerts(), poly->GetNumberOfLines()};
+  put_vector(out, counts);
+  vtkDataArray* ids = poly->GetCellData()->GetArray("CellEntityIds");
+  const std::vector<int64_t> shape = {ids ? 1 : 0, ids ? ids->GetNumberOfComponents() : 0};
+  put_vector(out, shape);
+  std::vector<double> labels;
+  if (ids) {
+    labels.resize(static_cast<size_t>(ids->GetNumberOfTuples() * ids->GetNumberOfComponents()));
+    for (vtkIdType t = 0; t < ids->GetNumberOfTuples(); ++t)
+      for (int c = 0; c < ids->GetNumberOfComponents(); ++c)
+        labels[static_cast<size_t>(t * ids->GetNumberOfComponents() + c)] = ids->GetComponent(t, c);
+  }
+  put_vector(out, labels);
+  return out;
+}
+
+vtkSmartPointer<vtkCellArray> cell_array(const std::vector<int64_t>& offsets, const std::vector<int64_t>& conn) {
+  auto o = vtkSmartPointer<vtkIdTypeArray>::New();
+  auto c = vtkSmartPointer<vtkIdTypeArray>::New();
+  o->SetNumberOfValues(static_cast<vtkIdType>(offsets.size()));
+  c->SetNumberOfValues(static_cast<vtkIdType>(conn.size()));
+  for (size_t i = 0; i < offsets.size(); ++i) o->SetValue(static_cast<vtkIdType>(i), offsets[i]);
+  for (size_t i = 0; i < conn.size(); ++i) c->SetValue(static_cast<vtkIdType>(i), conn[i]);
+  auto cells = vtkSmartPointer<vtkCellArray>::New();
+  if (!offsets.empty()) cells->SetData(o, c);
+  return cells;
+}
+
+vtkSmartPointer<vtkPolyData> deserialize(const std::string& in) {
+  size_t at = 0;
+  const std::vector<double> xyz = get_vector<double>(in, at);
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(static_cast<vtkIdType>(xyz.size() / 3));
+  for (size_t i = 0; i < xyz.size() / 3; ++i) points->SetPoint(static_cast<vtkIdType>(i), &xyz[3 * i]);
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  poly->SetPoints(points);
+  const std::vector<int64_t> po = get_vector<int64_t>(in, at), pc = get_vector<int64_t>(in, at);
+  const std::vector<int64_t> so = get_vector<int64_t>(in, at), sc = get_vector<int64_t>(in, at);
+  poly->SetPolys(cell_array(po, pc));
+  poly->SetStrips(cell_array(so, sc));
+  // Vertex and line cells only count (cell data lists them first): empty cells stand in.
+  const std::vector<int64_t> counts = get_vector<int64_t>(in, at);
+  for (int k = 0; k < 2; ++k) {
+    auto cells = vtkSmartPointer<vtkCellArray>::New();
+    for (int64_t i = 0; i < counts[k]; ++i) cells->InsertNextCell(0, static_cast<const vtkIdType*>(nullptr));
+    if (k == 0) poly->SetVerts(cells);
+    else poly->SetLines(cells);
+  }
+  const std::vector<int64_t> shape = get_vector<int64_t>(in, at);
+  const std::vector<double> labels = get_vector<double>(in, at);
+  if (shape[0] == 1) {
+    auto ids = vtkSmartPointer<vtkDoubleArray>::New();
+    ids->SetName("CellEntityIds");
+    ids->SetNumberOfComponents(static_cast<int>(shape[1]));
+    if (shape[1] > 0) ids->SetNumberOfTuples(static_cast<vtkIdType>(labels.size() / static_cast<size_t>(shape[1])));
+    for (size_t i = 0; i < labels.size(); ++i) ids->SetValue(static_cast<vtkIdType>(i), labels[i]);
+    poly->GetCellData()->AddArray(ids);
+  }
+  return poly;
+}
+
+// VTK's readers crash on some malformed files (null dereferences in vtkXMLDataReader and
+// vtkDataReader, a double free in vtkOBJReader: found by tests/fuzz/), so they run in a
+// child process (core/isolate.h); the surface comes back as flat arrays and is checked
+// and converted here.
+TriMesh read_any(const std::string& path, const std::string& ext) {
+  if (ext == ".ply") return read_ply(path);
+  if (ext == ".stl") check_binary_stl_size(path);
+  const std::string raw = run_isolated([&] { return serialize(read_with_vtk(path, ext)); }, path);
+  return from_vtk(deserialize(raw), path);
 }
 
 }  // namespace

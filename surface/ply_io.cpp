@@ -64,6 +64,18 @@ struct Element {
 
 enum class Format { ascii, little, big };
 
+// A header line quoted in a message: bytes other than printable ASCII shown as '?', at
+// most 60 characters,
+// so that the message stays one readable line whatever the file holds.
+std::string printable(const std::string& s) {
+  std::string out;
+  for (char c : s.substr(0, 60)) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    out += (u < 0x20 || u >= 0x7F) ? '?' : c;
+  }
+  return s.size() > 60 ? out + "..." : out;
+}
+
 bool host_is_little() {
   const uint16_t one = 1;
   unsigned char c;
@@ -161,12 +173,12 @@ TriMesh read_ply(const std::string& path) {
       if (f == "ascii") format = Format::ascii;
       else if (f == "binary_little_endian") format = Format::little;
       else if (f == "binary_big_endian") format = Format::big;
-      else throw IoError(where + " format \"" + f + "\" is not supported");
+      else throw IoError(where + " format \"" + printable(f) + "\" is not supported");
       have_format = true;
     } else if (key == "element") {
       Element e;
       if (!(ls >> e.name >> e.count) || e.count < 0)
-        throw IoError(where + " header line \"" + line + "\" is malformed");
+        throw IoError(where + " header line \"" + printable(line) + "\" is malformed");
       elements.push_back(e);
     } else if (key == "property") {
       if (elements.empty()) throw IoError(where + " property before any element");
@@ -178,16 +190,16 @@ TriMesh read_ply(const std::string& path) {
         ls >> ct >> it >> p.name;
         p.is_list = true;
         if (!parse_type(ct, p.count_type) || !parse_type(it, p.type) || !is_integer(p.count_type))
-          throw IoError(where + " header line \"" + line + "\" has an unknown type");
+          throw IoError(where + " header line \"" + printable(line) + "\" has an unknown type");
       } else {
         ls >> p.name;
         if (!parse_type(t, p.type))
-          throw IoError(where + " header line \"" + line + "\" has an unknown type");
+          throw IoError(where + " header line \"" + printable(line) + "\" has an unknown type");
       }
-      if (p.name.empty()) throw IoError(where + " header line \"" + line + "\" is malformed");
+      if (p.name.empty()) throw IoError(where + " header line \"" + printable(line) + "\" is malformed");
       elements.back().props.push_back(p);
     } else {
-      throw IoError(where + " header line \"" + line + "\" is not understood");
+      throw IoError(where + " header line \"" + printable(line) + "\" is not understood");
     }
   }
   if (!have_format) throw IoError(where + " header has no format line");

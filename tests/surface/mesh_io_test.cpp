@@ -282,8 +282,8 @@ const char* kGarbage = "this is not a surface file\n\x01\x02\x03 1 2 3 garbage g
 TEST(MeshIoBadInput, GarbageStl) {
   const std::string p = bad_dir() + "/garbage.stl";
   write_text(p, kGarbage);
-  EXPECT_EQ(read_error<IoError>(p), p + ": not an STL file (no \"solid\" line for ASCII, and 53 bytes are shorter "
-                                        "than a binary STL header of 84)");
+  EXPECT_EQ(read_error<IoError>(p), p + ": not an STL file (binary bytes, and 53 bytes are shorter than a binary STL "
+                                        "header of 84)");
 }
 
 TEST(MeshIoBadInput, GarbageVtp) {
