@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages arbormesh needs to build, test and benchmark.
 # Idempotent: when everything is present it does nothing (no apt-get update).
+# Usage: scripts/install-deps.sh [--fuzz]
 set -euo pipefail
 
 packages=(
@@ -16,6 +17,16 @@ packages=(
   # offscreen rendering of surfaces for inspection (scripts/render.sh)
   xvfb xauth
 )
+# Optional group, with --fuzz (scripts/fuzz.sh): clang 14 with libFuzzer and the sanitizer
+# runtimes, and llvm-symbolizer for readable stacks. (The sanitizer run of the test suite
+# in scripts/test.sh uses GCC and needs nothing more.)
+fuzz_packages=(clang libclang-rt-14-dev llvm-14)
+for arg in "$@"; do
+  case "$arg" in
+    --fuzz) packages+=("${fuzz_packages[@]}") ;;
+    *) echo "install-deps: unknown option $arg (only --fuzz)" >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 for p in "${packages[@]}"; do

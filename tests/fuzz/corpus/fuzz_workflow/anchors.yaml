@@ -1,0 +1,5 @@
+defaults: &d {iterations: 5}
+input: a.nii
+surface: {smoothing: *d}
+--- 
+second: doc
