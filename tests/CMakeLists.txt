@@ -8,6 +8,10 @@ function(arbor_add_test_runner name)
     ARBOR_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp"
     ARBORMESH_EXE="$<TARGET_FILE_DIR:arbormesh>/arbormesh")
   gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # Label the slow tests (listed in slow_tests.cmake) once the discovered tests exist: the
+  # file is read by ctest after this runner's discovery include (CTest ignores names that
+  # are not in the directory).
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${ARBOR_SOURCE_ROOT}/tests/slow_tests.cmake)
 endfunction()
 
 foreach(module core segmentation surface outlets volume workflows)

@@ -1,0 +1,24 @@
+# Read by ctest (TEST_INCLUDE_FILES of every test folder, tests/CMakeLists.txt): the slowest
+# tests get the label "slow". scripts/test.sh runs them once, in the normal (Release) build,
+# and leaves them out of the sanitizer build (ctest -LE slow), where they would take 3-10x
+# as long. Names a folder does not hold are ignored. Chosen from the Release timings of
+# the whole suite (ctest's CTestCostData): every test above about 4.5 s; the smaller runs of
+# the same code paths (Y and trifurcation trees, capsules, the CLI bad-input table) stay in
+# the sanitizer run.
+set_tests_properties(
+  volume_tests.TetrahedralizePhantom.TreeWithFiftyOutlets
+  volume_tests.TetrahedralizePhantom.YBifurcation
+  volume_tests.TetrahedralizeFailure.NonConvergingRefinementIsStageError
+  volume_tests.Tetrahedralize.CappedCylinderWithBoundarySplitting
+  outlets_tests.TreeOutlets.PhantomTreeSensitivityAndPrecision
+  outlets_capping_tests.CappingTree.SmoothedHundredTips
+  outlets_capping_tests.CappingTree.RawStaircaseHundredTips
+  outlets_capping_tests.TruncateAndCap.ThousandsOfCutsOnTwoMillionTriangles
+  cli_tests.Cli.DemoProducesMaskAndClosedSmoothedSurface
+  cli_tests.Cli.OutletsOnItsOwnOutputFindsTheSameOutlets
+  cli_tests.Cli.PhantomSegmentSurfaceChain
+  workflow_tests.Workflow.NoisyImageToLabelledVolumeMesh
+  workflow_tests.Workflow.DicomSeriesFolderToLabelledVolumeMesh
+  workflow_tests.Workflow.RealAortaLevelSetGivesInletAndTwoOutlets
+  surface_tests.PhantomExtract.TreeOfAboutThirtyTipsIsClosedOutwardAndKeepsItsVolume
+  PROPERTIES LABELS slow)
