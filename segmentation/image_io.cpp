@@ -22,6 +22,7 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/isolate.h"
 #include "core/log.h"
 #include "segmentation/itk_bridge.h"
 
@@ -294,6 +295,43 @@ void check_announced_size(itk::ImageIOBase* io, const std::string& path) {
                   " bytes of pixels, more than a file of " + std::to_string(bytes) + " bytes can hold");
 }
 
+// A GrayImage as bytes (size, origin, spacing, direction, voxels) for the pipe from the
+// reader process.
+std::string serialize(const GrayImage& img) {
+  std::string out;
+  auto put = [&](const void* p, size_t n) {
+    if (n > 0) out.append(static_cast<const char*>(p), n);
+  };
+  const ImageGeometry& g = img.geometry;
+  put(g.size.data(), sizeof(int64_t) * 3);
+  put(g.origin.data(), sizeof(double) * 3);
+  put(g.spacing.data(), sizeof(double) * 3);
+  put(g.direction.data(), sizeof(double) * 9);
+  const uint64_t n = img.voxels.size();
+  put(&n, sizeof n);
+  put(img.voxels.data(), n * sizeof(float));
+  return out;
+}
+
+GrayImage deserialize(const std::string& in) {
+  GrayImage img;
+  size_t at = 0;
+  auto get = [&](void* p, size_t n) {
+    if (n > 0) std::memcpy(p, in.data() + at, n);
+    at += n;
+  };
+  ImageGeometry& g = img.geometry;
+  get(g.size.data(), sizeof(int64_t) * 3);
+  get(g.origin.data(), sizeof(double) * 3);
+  get(g.spacing.data(), sizeof(double) * 3);
+  get(g.direction.data(), sizeof(double) * 9);
+  uint64_t n = 0;
+  get(&n, sizeof n);
+  img.voxels.resize(n);
+  get(img.voxels.data(), n * sizeof(float));
+  return img;
+}
+
 }  // namespace
 
 GrayImage read_image(const std::string& path, const std::string& series_uid) {
@@ -318,26 +356,36 @@ GrayImage read_image(const std::string& path, const std::string& series_uid) {
     throw IoError("read_image: " + path + ": unsupported extension " + ext_or_none(ext) +
                   " (use .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd, .dcm or a DICOM folder)");
   if (ext == ".nii" || ext == ".nii.gz") check_nifti_header(path);
-  CerrCapture capture;  // from here on MetaIO's complaints become the message
-  if (!io->CanReadFile(path.c_str()))
-    throw IoError("read_image: " + path + ": not a readable " + io->GetNameOfClass() +
-                  " file (corrupt or of another format)");
-  auto reader = itk::ImageFileReader<FloatItk>::New();
-  reader->SetImageIO(io);
-  reader->SetFileName(path);
-  try {
-    reader->UpdateOutputInformation();
-    check_announced_size(io.GetPointer(), path);
-    check_meta_image_data(io.GetPointer(), path);
-    reader->Update();
-  } catch (const itk::ExceptionObject& e) {
-    const std::string said = capture.first_line();
-    throw IoError("read_image: " + path + ": cannot read: " + (said.empty() ? clean_itk(e.GetDescription()) : one_line(said)));
-  } catch (const std::bad_alloc&) {
-    throw StageError("read_image: " + path + ": out of memory for " +
-                     std::to_string(io->GetImageSizeInPixels()) + " voxels");
-  }
-  GrayImage img = detail::from_itk<float>(reader->GetOutput());
+  // ITK's readers abort() or overrun buffers on some corrupt files (vnl's SVD on a
+  // NIfTI orientation that becomes non-finite, MetaIO's element reader: found by
+  // tests/fuzz/), so the file is read in a child process (core/isolate.h) and the image
+  // comes back through a pipe.
+  const std::string raw = run_isolated(
+      [&] {
+        CerrCapture capture;  // from here on MetaIO's complaints become the message
+        if (!io->CanReadFile(path.c_str()))
+          throw IoError("read_image: " + path + ": not a readable " + io->GetNameOfClass() +
+                        " file (corrupt or of another format)");
+        auto reader = itk::ImageFileReader<FloatItk>::New();
+        reader->SetImageIO(io);
+        reader->SetFileName(path);
+        try {
+          reader->UpdateOutputInformation();
+          check_announced_size(io.GetPointer(), path);
+          check_meta_image_data(io.GetPointer(), path);
+          reader->Update();
+        } catch (const itk::ExceptionObject& e) {
+          const std::string said = capture.first_line();
+          throw IoError("read_image: " + path + ": cannot read: " +
+                        (said.empty() ? clean_itk(e.GetDescription()) : one_line(said)));
+        } catch (const std::bad_alloc&) {
+          throw StageError("read_image: " + path + ": out of memory for " +
+                           std::to_string(io->GetImageSizeInPixels()) + " voxels");
+        }
+        return serialize(detail::from_itk<float>(reader->GetOutput()));
+      },
+      "read_image: " + path);
+  GrayImage img = deserialize(raw);
   if (img.geometry.num_voxels() == 0) throw IoError("read_image: " + path + ": the image holds no voxel");
   return img;
 }

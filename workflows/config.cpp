@@ -153,8 +153,13 @@ class Loader {
     return m.line >= 0 ? name_ + ":" + std::to_string(m.line + 1) : "--set";
   }
 
+  // One line per problem: keys and values quoted from the file may hold line breaks or
+  // other control characters (a quoted YAML key "a\nb"), shown as '?'.
   void fail(const std::string& at, const std::string& key, const std::string& what) {
-    errors_.push_back(at + ": " + (key.empty() ? "" : key + ": ") + what);
+    std::string line = at + ": " + (key.empty() ? "" : key + ": ") + what;
+    for (char& c : line)
+      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F) c = '?';
+    errors_.push_back(line);
   }
 
   void finish() {

@@ -157,3 +157,8 @@ TEST(WorkflowConfigBadInput, WholeNumberTooLargeToConvert) {
 TEST(WorkflowConfigBadInput, TextThatIsNotUtf8) {
   EXPECT_EQ(error_of("input: scan.nii.gz\nseries_uid: a\xc3\n"), "wf.yaml:2: series_uid: the text is not valid UTF-8");
 }
+
+TEST(WorkflowConfigBadInput, KeyWithALineBreakStaysOneLine) {
+  // Found by tests/fuzz/workflow_fuzz.cpp: the key was quoted as it was, a two-line message.
+  EXPECT_EQ(error_of("input: scan.nii.gz\n\"in\\nput\": 1\n"), "wf.yaml:2: in?put: unknown key (did you mean 'input'?)");
+}

@@ -7,6 +7,7 @@
 #include <cctype>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,20 @@ std::vector<Regression> regressions() {
        "{p}: cannot read the file: Error reading file near line 7 while processing the 'f' command"},
       {"fuzz_nii", "srow-nan.nii", "read_image: {p}: the NIfTI header holds a non-finite value (srow)",
        "NaN in srow_x: vnl_svd asserted finite values and abort()ed the process"},
+      {"fuzz_nii", "orientation-not-finite-after-conversion.nii",
+       "read_image: {p}: cannot read the file: the reader crashed on it (a corrupt file, or not of its format)",
+       "finite header fields whose orientation matrix is not finite: vnl_svd abort()ed the process"},
+      {"fuzz_mha", "element-read-overflow.mha",
+       "read_image: {p}: cannot read the file: the reader crashed on it (a corrupt file, or not of its format)",
+       "NDims = 0 with a DimSize: heap-buffer-overflow in MetaImage::M_ReadElementData",
+       // Without ASan the overflow may go unnoticed in the reader process.
+       "ACCEPTED"},
+      {"fuzz_workflow", "comment-bytes-split-a-key.yaml",
+       "--set: '`0' is not key.path=value\n"
+       "--set: ':\xB8\xF0-aorta/aorta-surface.vtp}?output_dir: ../../out/from-surface?outlets: {}?"
+       "volume: {edge_length: 1.0, formats: [vtu, msh, simvascular]}?' is not key.path=value\n"
+       "wf.yaml: input: missing: give input (an image), segmentation.input (a mask) or surface.input (a surface)",
+       "an override holding line breaks was quoted as it was: its lines looked like separate problems"},
       {"fuzz_nrrd", "gzip-error-leaks-in-teem.nrrd", "read_image: {p}: cannot read: NRRD: expected 24 bytes but received 0",
        "teem leaked its error strings and gzip state (suppressed: tests/lsan.supp)"},
       {"fuzz_mha", "compressed-error-leaks-in-metaio.mha", "",  // read: the leak is on a successful read
@@ -66,7 +81,15 @@ std::string run_target(const std::string& target, const std::string& path) {
     if (target == "fuzz_workflow") {
       std::ifstream in(path, std::ios::binary);
       const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-      load_workflow_text(text.substr(0, text.find('\0')), "/nonexistent-base", "wf.yaml");
+      // As workflow_fuzz.cpp: the YAML text, then NUL-separated --set overrides.
+      std::vector<std::string> parts;
+      for (size_t start = 0;;) {
+        const size_t nul = text.find('\0', start);
+        parts.push_back(text.substr(start, nul == std::string::npos ? std::string::npos : nul - start));
+        if (nul == std::string::npos) break;
+        start = nul + 1;
+      }
+      load_workflow_text(parts.front(), "/nonexistent-base", "wf.yaml", {parts.begin() + 1, parts.end()});
     } else if (target == "fuzz_nii" || target == "fuzz_nrrd" || target == "fuzz_mha") {
       read_image(path);
     } else {
@@ -98,9 +121,14 @@ TEST_P(FuzzRegression, GivesTheOneLineError) {
     return m;
   };
   const std::string got = run_target(r.target, p.string());
-  if (!r.alt.empty() && got == with_path(r.alt)) return;
+  if (!r.alt.empty() && (r.alt == "ACCEPTED" ? got.empty() : got == with_path(r.alt))) return;
   EXPECT_EQ(got, with_path(r.message)) << "before the fix: " << r.why;
-  EXPECT_EQ(got.find('\n'), std::string::npos);
+  // One line per problem (a workflow may list several), each naming the file or --set.
+  std::stringstream lines(got);
+  for (std::string line; std::getline(lines, line);)
+    EXPECT_TRUE(line.rfind("wf.yaml", 0) == 0 || line.rfind("--set: ", 0) == 0 || line.rfind(p.string(), 0) == 0 ||
+                line.rfind("read_image: ", 0) == 0)
+        << line;
 }
 
 INSTANTIATE_TEST_SUITE_P(Saved, FuzzRegression, ::testing::ValuesIn(regressions()),
