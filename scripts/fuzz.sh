@@ -38,6 +38,9 @@ for t in "${targets[@]}"; do
   log=build-fuzz/logs/$t.log
   mkdir -p "$work"
   [[ -d "$seeds" ]] || { echo "fuzz.sh: no seed corpus $seeds" >&2; exit 2; }
+  # Inputs saved by an earlier run are kept aside, so that those in artifacts/ are this run's.
+  mkdir -p build-fuzz/artifacts-earlier
+  for f in build-fuzz/artifacts/"$t"-*; do [[ -e "$f" ]] && mv "$f" build-fuzz/artifacts-earlier/; done
   status=0
   build-fuzz/fuzz/"$t" -max_total_time="$seconds" -timeout=30 -rss_limit_mb=2560 -print_final_stats=1 \
     -artifact_prefix="build-fuzz/artifacts/$t-" "$work" "$seeds" >"$log" 2>&1 || status=$?
@@ -45,7 +48,17 @@ for t in "${targets[@]}"; do
   eps=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
   units=$(ls "$work" | wc -l)
   if [[ $status -eq 0 && -n "$done_line" ]]; then
-    echo "$t: $done_line (${eps:-?} exec/s, working corpus $units inputs)"
+    # A third-party reader that crashes runs in a child process (core/isolate.h): libFuzzer's
+    # crash handler in that child still saves the input, although the target handled it.
+    mkdir -p build-fuzz/contained
+    contained=0
+    for f in build-fuzz/artifacts/"$t"-*; do
+      [[ -e "$f" ]] || continue
+      mv "$f" build-fuzz/contained/ && contained=$((contained + 1))
+    done
+    note=""
+    [[ $contained -gt 0 ]] && note=", $contained reader crashes contained in the child process (build-fuzz/contained/)"
+    echo "$t: $done_line (${eps:-?} exec/s, working corpus $units inputs$note)"
   else
     artifact=$(grep -oE "build-fuzz/artifacts/$t-[a-z-]+[0-9a-f]*" "$log" | tail -1 || true)
     reason=$(grep -m1 -E 'ERROR: (AddressSanitizer|LeakSanitizer|libFuzzer)|runtime error:|fuzz finding:' "$log" || true)
