@@ -9,16 +9,20 @@
 #include <itkMetaImageIO.h>
 #include <itkNiftiImageIO.h>
 #include <itkNrrdImageIO.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iostream>
 #include <sstream>
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/isolate.h"
 #include "core/log.h"
 #include "segmentation/itk_bridge.h"
 
@@ -40,6 +44,54 @@ itk::ImageIOBase::Pointer io_for_extension(const std::string& ext, bool for_writ
   if (!for_writing && ext == ".dcm") return itk::GDCMImageIO::New().GetPointer();
   return nullptr;
 }
+
+// ITK descriptions may span lines; the CLI prints one line per error.
+std::string one_line(std::string s) {
+  for (char& c : s)
+    if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+  while (!s.empty() && s.back() == ' ') s.pop_back();
+  return s;
+}
+
+// An ITK exception description as one line without ITK's "itk::ERROR: Class(0x55…): "
+// prefix (an address: messages must not change from run to run). A NRRD error keeps only
+// teem's innermost "[nrrd] function: what" cause.
+std::string clean_itk(const std::string& description) {
+  std::string s = one_line(description);
+  for (const char* tag : {"itk::ERROR: ", "ITK ERROR: "}) {
+    const size_t at = s.find(tag);
+    if (at == std::string::npos) continue;
+    const size_t close = s.find("): ", at);
+    if (close != std::string::npos && s.find("(0x", at) < close) s.erase(at, close + 3 - at);
+  }
+  const size_t nrrd = s.rfind("[nrrd] ");
+  if (nrrd != std::string::npos) {
+    std::string cause = s.substr(nrrd + 7);
+    const size_t colon = cause.find(": ");
+    if (colon != std::string::npos && cause.find(' ') > colon) cause = cause.substr(colon + 2);
+    s = "NRRD: " + cause;
+  }
+  return s;
+}
+
+// MetaIO (MetaImage) reports header problems on std::cerr only; capture them during a
+// read so they become the error message instead of stray lines on the terminal.
+class CerrCapture {
+ public:
+  CerrCapture() : saved_(std::cerr.rdbuf(text_.rdbuf())) {}
+  ~CerrCapture() { std::cerr.rdbuf(saved_); }
+  std::string first_line() const {
+    std::istringstream in(text_.str());
+    std::string line;
+    while (std::getline(in, line))
+      if (!line.empty()) return line;
+    return "";
+  }
+
+ private:
+  std::ostringstream text_;
+  std::streambuf* saved_;
+};
 
 std::string ext_or_none(const std::string& ext) { return ext.empty() ? "(none)" : "\"" + ext + "\""; }
 
@@ -77,7 +129,7 @@ GrayImage read_dicom_folder(const std::string& dir, const std::string& series_ui
   try {
     reader->Update();
   } catch (const itk::ExceptionObject& e) {
-    throw IoError("read_image: " + dir + ": cannot read DICOM series " + chosen + ": " + e.GetDescription());
+    throw IoError("read_image: " + dir + ": cannot read DICOM series " + chosen + ": " + clean_itk(e.GetDescription()));
   }
   log_detail("read_image: " + dir + ": DICOM series " + chosen + ", " + std::to_string(files.size()) +
              " slices (" + std::to_string(uids.size()) + " series in the folder)");
@@ -100,7 +152,7 @@ void write_itk(const ItkImageT* img, const std::string& path, const char* who) {
   try {
     writer->Update();
   } catch (const itk::ExceptionObject& e) {
-    throw IoError(std::string(who) + ": " + path + ": cannot write: " + e.GetDescription());
+    throw IoError(std::string(who) + ": " + path + ": cannot write: " + clean_itk(e.GetDescription()));
   }
   out.commit();
 }
@@ -161,6 +213,125 @@ void check_meta_image_data(itk::ImageIOBase* io, const std::string& path) {
                   " bytes in " + data + ", the header announces " + std::to_string(need) + " bytes of pixels)");
 }
 
+// True when the pixels follow the header in `path` itself (not in a detached data file).
+bool data_in_same_file(itk::ImageIOBase* io, const std::string& path) {
+  const std::string ext = path_extension(path);
+  if (ext == ".nii" || ext == ".nii.gz") return true;
+  if (ext == ".mha") {
+    auto* meta_io = dynamic_cast<itk::MetaImageIO*>(io);
+    MetaImage* meta = meta_io ? meta_io->GetMetaImagePointer() : nullptr;
+    if (meta == nullptr) return false;
+    const std::string data = meta->ElementDataFileName();
+    return data == "LOCAL" || data == "Local" || data == "local";
+  }
+  if (ext == ".nrrd") {
+    // A .nrrd header may still name a detached data file ("data file:" / "datafile:").
+    std::ifstream in(path, std::ios::binary);
+    std::string line;
+    for (int n = 0; n < 4096 && std::getline(in, line); ++n) {
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      if (line.empty()) return true;  // the blank line ends the header: data follows
+      if (line.rfind("data file:", 0) == 0 || line.rfind("datafile:", 0) == 0) return false;
+    }
+    return false;
+  }
+  return false;
+}
+
+// ITK's NIfTI reader hands the header's orientation to vnl's SVD, which abort()s the
+// process on a NaN or infinity (found by tests/fuzz/image_reader_fuzz.cpp). So the floats
+// of a NIfTI-1 header that ITK turns into spacing and orientation (pixdim, quatern_b..d,
+// qoffset, srow) are checked first. (.nii.gz: the header is the first 348 bytes of the
+// gzip stream.)
+void check_nifti_header(const std::string& path) {
+  unsigned char h[348];
+  int got = 0;
+  if (path_extension(path) == ".nii.gz") {
+    gzFile gz = gzopen(path.c_str(), "rb");
+    if (gz == nullptr) return;
+    got = gzread(gz, h, sizeof h);
+    gzclose(gz);
+  } else {
+    std::ifstream in(path, std::ios::binary);
+    in.read(reinterpret_cast<char*>(h), sizeof h);
+    got = static_cast<int>(in.gcount());
+  }
+  if (got != static_cast<int>(sizeof h)) return;  // too short: ITK's own checks report it
+  int32_t size = 0;
+  std::memcpy(&size, h, 4);
+  const bool swap = size != 348;
+  if (swap && size != static_cast<int32_t>(0x5C010000)) return;  // not NIfTI-1: left to ITK
+  auto float_at = [&](int offset) {
+    unsigned char b[4];
+    std::memcpy(b, h + offset, 4);
+    if (swap) std::reverse(b, b + 4);
+    float f;
+    std::memcpy(&f, b, 4);
+    return f;
+  };
+  const std::pair<int, int> ranges[] = {{76, 8}, {256, 6}, {280, 12}};  // pixdim, quatern+qoffset, srow
+  for (const auto& [offset, n] : ranges)
+    for (int k = 0; k < n; ++k)
+      if (!std::isfinite(float_at(offset + 4 * k)))
+        throw IoError("read_image: " + path + ": the NIfTI header holds a non-finite value (" +
+                      (offset == 76 ? "pixdim" : offset == 256 ? "quatern/qoffset" : "srow") + ")");
+}
+
+// A corrupt header can announce any size; refuse what no file of this size can hold
+// before ITK allocates it. Deflate (gzip, zlib: the compression NIfTI, NRRD and MetaImage
+// use) expands at most 1032:1, so S bytes of attached data hold at most about 1032·S
+// bytes of pixels, compressed or not.
+void check_announced_size(itk::ImageIOBase* io, const std::string& path) {
+  const uint64_t voxels = io->GetImageSizeInPixels();
+  if (voxels > (uint64_t(1) << 31))
+    throw IoError("read_image: " + path + ": the header announces " + std::to_string(voxels) +
+                  " voxels, more than arbormesh reads (2^31)");
+  if (!data_in_same_file(io, path)) return;
+  std::error_code ec;
+  const uint64_t bytes = fs::file_size(path, ec);
+  const uint64_t need = io->GetImageSizeInBytes();
+  if (!ec && need / 1100 > bytes)
+    throw IoError("read_image: " + path + ": cannot read: the header announces " + std::to_string(need) +
+                  " bytes of pixels, more than a file of " + std::to_string(bytes) + " bytes can hold");
+}
+
+// A GrayImage as bytes (size, origin, spacing, direction, voxels) for the pipe from the
+// reader process.
+std::string serialize(const GrayImage& img) {
+  std::string out;
+  auto put = [&](const void* p, size_t n) {
+    if (n > 0) out.append(static_cast<const char*>(p), n);
+  };
+  const ImageGeometry& g = img.geometry;
+  put(g.size.data(), sizeof(int64_t) * 3);
+  put(g.origin.data(), sizeof(double) * 3);
+  put(g.spacing.data(), sizeof(double) * 3);
+  put(g.direction.data(), sizeof(double) * 9);
+  const uint64_t n = img.voxels.size();
+  put(&n, sizeof n);
+  put(img.voxels.data(), n * sizeof(float));
+  return out;
+}
+
+GrayImage deserialize(const std::string& in) {
+  GrayImage img;
+  size_t at = 0;
+  auto get = [&](void* p, size_t n) {
+    if (n > 0) std::memcpy(p, in.data() + at, n);
+    at += n;
+  };
+  ImageGeometry& g = img.geometry;
+  get(g.size.data(), sizeof(int64_t) * 3);
+  get(g.origin.data(), sizeof(double) * 3);
+  get(g.spacing.data(), sizeof(double) * 3);
+  get(g.direction.data(), sizeof(double) * 9);
+  uint64_t n = 0;
+  get(&n, sizeof n);
+  img.voxels.resize(n);
+  get(img.voxels.data(), n * sizeof(float));
+  return img;
+}
+
 }  // namespace
 
 GrayImage read_image(const std::string& path, const std::string& series_uid) {
@@ -171,6 +342,8 @@ GrayImage read_image(const std::string& path, const std::string& series_uid) {
   const fs::file_status st = fs::status(path, ec);
   if (ec || !fs::exists(st)) throw IoError("read_image: " + path + ": no such file or folder");
   if (fs::is_directory(st)) return read_dicom_folder(path, series_uid);
+  if (fs::is_regular_file(st) && fs::file_size(path, ec) == 0 && !ec)
+    throw IoError("read_image: " + path + ": the file is empty (0 bytes)");
 
   const std::string ext = path_extension(path);
   itk::ImageIOBase::Pointer io = io_for_extension(ext, false);
@@ -182,20 +355,37 @@ GrayImage read_image(const std::string& path, const std::string& series_uid) {
   if (!io)
     throw IoError("read_image: " + path + ": unsupported extension " + ext_or_none(ext) +
                   " (use .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd, .dcm or a DICOM folder)");
-  if (!io->CanReadFile(path.c_str()))
-    throw IoError("read_image: " + path + ": not a readable " + io->GetNameOfClass() +
-                  " file (corrupt or of another format)");
-  auto reader = itk::ImageFileReader<FloatItk>::New();
-  reader->SetImageIO(io);
-  reader->SetFileName(path);
-  try {
-    reader->UpdateOutputInformation();
-    check_meta_image_data(io.GetPointer(), path);
-    reader->Update();
-  } catch (const itk::ExceptionObject& e) {
-    throw IoError("read_image: " + path + ": cannot read: " + e.GetDescription());
-  }
-  GrayImage img = detail::from_itk<float>(reader->GetOutput());
+  if (ext == ".nii" || ext == ".nii.gz") check_nifti_header(path);
+  // ITK's readers abort() or overrun buffers on some corrupt files (vnl's SVD on a
+  // NIfTI orientation that becomes non-finite, MetaIO's element reader: found by
+  // tests/fuzz/), so the file is read in a child process (core/isolate.h) and the image
+  // comes back through a pipe.
+  const std::string raw = run_isolated(
+      [&] {
+        CerrCapture capture;  // from here on MetaIO's complaints become the message
+        if (!io->CanReadFile(path.c_str()))
+          throw IoError("read_image: " + path + ": not a readable " + io->GetNameOfClass() +
+                        " file (corrupt or of another format)");
+        auto reader = itk::ImageFileReader<FloatItk>::New();
+        reader->SetImageIO(io);
+        reader->SetFileName(path);
+        try {
+          reader->UpdateOutputInformation();
+          check_announced_size(io.GetPointer(), path);
+          check_meta_image_data(io.GetPointer(), path);
+          reader->Update();
+        } catch (const itk::ExceptionObject& e) {
+          const std::string said = capture.first_line();
+          throw IoError("read_image: " + path + ": cannot read: " +
+                        (said.empty() ? clean_itk(e.GetDescription()) : one_line(said)));
+        } catch (const std::bad_alloc&) {
+          throw StageError("read_image: " + path + ": out of memory for " +
+                           std::to_string(io->GetImageSizeInPixels()) + " voxels");
+        }
+        return serialize(detail::from_itk<float>(reader->GetOutput()));
+      },
+      "read_image: " + path);
+  GrayImage img = deserialize(raw);
   if (img.geometry.num_voxels() == 0) throw IoError("read_image: " + path + ": the image holds no voxel");
   return img;
 }
@@ -296,7 +486,7 @@ void write_dicom_series(const GrayImage& image, const std::string& dir, double r
     try {
       writer->Update();
     } catch (const itk::ExceptionObject& e) {
-      throw IoError("write_dicom_series: " + path + ": cannot write: " + e.GetDescription());
+      throw IoError("write_dicom_series: " + path + ": cannot write: " + clean_itk(e.GetDescription()));
     }
     out.commit();
   }

@@ -1,6 +1,15 @@
 #include "surface/mesh_io.h"
 
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkDoubleArray.h>
+#include <vtkIdTypeArray.h>
+#include <vtkLogger.h>
+#include <vtkNew.h>
 #include <vtkOBJReader.h>
+#include <vtkObjectFactory.h>
+#include <vtkOutputWindow.h>
+#include <vtkPoints.h>
 #include <vtkOBJWriter.h>
 #include <vtkPolyDataReader.h>
 #include <vtkPolyDataWriter.h>
@@ -12,11 +21,15 @@
 #include <vtkStringArray.h>
 
 #include <algorithm>
+#include <cctype>
+#include <cstring>
+#include <fstream>
 #include <filesystem>
 #include <numeric>
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/isolate.h"
 #include "core/log.h"
 #include "surface/frame.h"
 #include "surface/ply_io.h"
@@ -37,14 +50,68 @@ void add_frame_field(vtkPolyData* poly, Frame f) {
   poly->GetFieldData()->AddArray(a);
 }
 
-// Runs a VTK reader and returns its output, rethrowing VTK error events as IoError.
+
+// VTK messages may span lines; the CLI prints one line per error.
+std::string one_line(std::string s) {
+  for (char& c : s)
+    if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+  while (!s.empty() && s.back() == ' ') s.pop_back();
+  return s;
+}
+
+// Some VTK readers report through free functions (vtkGenericWarningMacro: "Error reading
+// binary data!") that no observer sees and that print straight to stderr. While a reader
+// runs, this output window keeps the first such message instead of printing it.
+class CaptureWindow : public vtkOutputWindow {
+ public:
+  static CaptureWindow* New();
+  vtkTypeMacro(CaptureWindow, vtkOutputWindow);
+  void DisplayText(const char* t) override { keep(t); }
+  void DisplayErrorText(const char* t) override { keep(t); }
+  void DisplayWarningText(const char* t) override { keep(t); }
+  void DisplayGenericWarningText(const char* t) override { keep(t); }
+  void DisplayDebugText(const char*) override {}
+  /// The last non-empty line of the first message ("Error reading binary data!").
+  const std::string& first() const { return first_; }
+
+ private:
+  void keep(const char* t) {
+    if (!first_.empty() || t == nullptr) return;
+    std::string s(t);
+    while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+    first_ = s.substr(s.rfind('\n') == std::string::npos ? 0 : s.rfind('\n') + 1);
+  }
+  std::string first_;
+};
+vtkStandardNewMacro(CaptureWindow);
+
+class OutputCapture {
+ public:
+  OutputCapture() : saved_(vtkOutputWindow::GetInstance()) { vtkOutputWindow::SetInstance(window_); }
+  ~OutputCapture() { vtkOutputWindow::SetInstance(saved_); }
+  const std::string& first() const { return window_->first(); }
+
+ private:
+  vtkSmartPointer<vtkOutputWindow> saved_;
+  vtkNew<CaptureWindow> window_;
+};
+
+// Runs a VTK reader and returns its output, rethrowing VTK error events (and errors the
+// reader printed instead of raising) as IoError.
 template <class ReaderT>
 vtkSmartPointer<vtkPolyData> run_reader(ReaderT* reader, const std::string& path) {
   auto obs = vtkSmartPointer<VtkErrorObserver>::New();
   obs->watch(reader);
   reader->SetFileName(path.c_str());
+  const OutputCapture capture;
+  // The same messages also go to VTK's logger, which prints them: silence it meanwhile.
+  const vtkLogger::Verbosity verbosity = vtkLogger::GetCurrentVerbosityCutoff();
+  vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
   reader->Update();
-  if (obs->failed()) throw IoError(path + ": cannot read the file: " + obs->message());
+  vtkLogger::SetStderrVerbosity(verbosity);
+  if (obs->failed()) throw IoError(path + ": cannot read the file: " + one_line(obs->message()));
+  if (capture.first().find("rror") != std::string::npos)
+    throw IoError(path + ": cannot read the file: " + one_line(capture.first()));
   vtkSmartPointer<vtkPolyData> out = reader->GetOutput();
   if (out == nullptr) throw IoError(path + ": the reader produced no surface");
   return out;
@@ -63,35 +130,173 @@ void run_writer(WriterT* writer, vtkPolyData* poly, const std::string& temp,
                   (obs->failed() ? ": " + obs->message() : std::string()));
 }
 
-TriMesh read_any(const std::string& path, const std::string& ext) {
-  if (ext == ".ply") return read_ply(path);
-  vtkSmartPointer<vtkPolyData> poly;
+// A binary STL announces its triangle count in its 84-byte header and then holds 50
+// bytes per triangle. VTK reads a shorter file without complaint (a partial surface), and
+// allocates for the announced count first (a corrupt count of 10^9 is 36 GB). VTK takes
+// a file for binary when 5 % or more of its first 256 bytes are not text (bytes other
+// than 0x20-0x7F, tab, CR, LF: kwsys' DetectFileType); the same rule is applied here so
+// that every file VTK will read as binary has its size checked first.
+void check_binary_stl_size(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char head[256] = {};
+  in.read(head, sizeof head);
+  const std::streamsize got = in.gcount();
+  std::streamsize non_text = 0;
+  for (std::streamsize i = 0; i < got; ++i) {
+    const unsigned char c = static_cast<unsigned char>(head[i]);
+    non_text += !((c >= 0x20 && c <= 0x7F) || c == '\n' || c == '\r' || c == '\t');
+  }
+  if (got == 0 || static_cast<double>(non_text) / static_cast<double>(got) < 0.05) return;  // ASCII
+  std::error_code ec;
+  const uint64_t size = fs::file_size(path, ec);
+  if (ec) return;
+  if (got < 84)
+    throw IoError(path + ": not an STL file (binary bytes, and " + std::to_string(size) +
+                  " bytes are shorter than a binary STL header of 84)");
+  uint32_t count = 0;
+  std::memcpy(&count, head + 80, 4);  // little-endian, as is the host (x86-64, arm64)
+  const uint64_t need = 84 + 50 * static_cast<uint64_t>(count);
+  if (size < need)
+    throw IoError(path + ": binary STL announces " + std::to_string(count) + " triangles (" + std::to_string(need) +
+                  " bytes) but the file has " + std::to_string(size) + " bytes (truncated?)");
+}
+
+// Runs the VTK reader for `ext` (in the reader process, see read_any).
+vtkSmartPointer<vtkPolyData> read_with_vtk(const std::string& path, const std::string& ext) {
   if (ext == ".stl") {
     auto r = vtkSmartPointer<vtkSTLReader>::New();
     r->MergingOn();
-    poly = run_reader(r.Get(), path);
-  } else if (ext == ".vtp") {
+    return run_reader(r.Get(), path);
+  }
+  if (ext == ".vtp") {
     auto r = vtkSmartPointer<vtkXMLPolyDataReader>::New();
     if (!r->CanReadFile(path.c_str()))
       throw IoError(path + ": not a VTK XML PolyData (.vtp) file");
-    poly = run_reader(r.Get(), path);
-  } else if (ext == ".vtk") {
+    return run_reader(r.Get(), path);
+  }
+  if (ext == ".vtk") {
     auto r = vtkSmartPointer<vtkPolyDataReader>::New();
     auto obs = vtkSmartPointer<VtkErrorObserver>::New();
     obs->watch(r);  // so that the header check reports to us, not to VTK's log
     r->SetFileName(path.c_str());
     if (!r->IsFilePolyData())
       throw IoError(path + ": not a legacy VTK file holding POLYDATA" +
-                    (obs->failed() ? " (" + obs->message() + ")" : std::string()));
-    poly = run_reader(r.Get(), path);
-  } else if (ext == ".obj") {
-    auto r = vtkSmartPointer<vtkOBJReader>::New();
-    poly = run_reader(r.Get(), path);
-  } else {
-    throw IoError(path + ": unsupported surface extension \"" + ext + "\" (expected " +
-                  kFormats + ")");
+                    (obs->failed() ? " (" + one_line(obs->message()) + ")" : std::string()));
+    return run_reader(r.Get(), path);
   }
-  return from_vtk(poly, path);
+  auto r = vtkSmartPointer<vtkOBJReader>::New();
+  return run_reader(r.Get(), path);
+}
+
+// What a VTK reader produced, as flat arrays that cross the pipe from the reader process:
+// points, the polygon and strip cell arrays (offsets + connectivity), the numbers of
+// vertex and line cells (cell data counts them first) and CellEntityIds, if any.
+void put_bytes(std::string& out, const void* p, size_t n) {
+  if (n > 0) out.append(static_cast<const char*>(p), n);
+}
+template <class T>
+void put_vector(std::string& out, const std::vector<T>& v) {
+  const uint64_t n = v.size();
+  put_bytes(out, &n, sizeof n);
+  put_bytes(out, v.data(), n * sizeof(T));
+}
+template <class T>
+std::vector<T> get_vector(const std::string& in, size_t& at) {
+  uint64_t n = 0;
+  std::memcpy(&n, in.data() + at, sizeof n);
+  at += sizeof n;
+  std::vector<T> v(n);
+  if (n > 0) std::memcpy(v.data(), in.data() + at, n * sizeof(T));
+  at += n * sizeof(T);
+  return v;
+}
+
+std::vector<int64_t> id_values(vtkDataArray* a) {
+  std::vector<int64_t> v(a ? a->GetNumberOfTuples() : 0);
+  for (size_t i = 0; i < v.size(); ++i) v[i] = static_cast<int64_t>(a->GetTuple1(static_cast<vtkIdType>(i)));
+  return v;
+}
+
+std::string serialize(vtkPolyData* poly) {
+  std::string out;
+  std::vector<double> xyz(3 * static_cast<size_t>(poly->GetNumberOfPoints()));
+  for (vtkIdType i = 0; i < poly->GetNumberOfPoints(); ++i) poly->GetPoint(i, &xyz[3 * static_cast<size_t>(i)]);
+  put_vector(out, xyz);
+  for (vtkCellArray* cells : {poly->GetPolys(), poly->GetStrips()}) {
+    put_vector(out, id_values(cells ? cells->GetOffsetsArray() : nullptr));
+    put_vector(out, id_values(cells ? cells->GetConnectivityArray() : nullptr));
+  }
+  const std::vector<int64_t> counts = {poly->GetNumberOfVerts(), poly->GetNumberOfLines()};
+  put_vector(out, counts);
+  vtkDataArray* ids = poly->GetCellData()->GetArray("CellEntityIds");
+  const std::vector<int64_t> shape = {ids ? 1 : 0, ids ? ids->GetNumberOfComponents() : 0};
+  put_vector(out, shape);
+  std::vector<double> labels;
+  if (ids) {
+    labels.resize(static_cast<size_t>(ids->GetNumberOfTuples() * ids->GetNumberOfComponents()));
+    for (vtkIdType t = 0; t < ids->GetNumberOfTuples(); ++t)
+      for (int c = 0; c < ids->GetNumberOfComponents(); ++c)
+        labels[static_cast<size_t>(t * ids->GetNumberOfComponents() + c)] = ids->GetComponent(t, c);
+  }
+  put_vector(out, labels);
+  return out;
+}
+
+vtkSmartPointer<vtkCellArray> cell_array(const std::vector<int64_t>& offsets, const std::vector<int64_t>& conn) {
+  auto o = vtkSmartPointer<vtkIdTypeArray>::New();
+  auto c = vtkSmartPointer<vtkIdTypeArray>::New();
+  o->SetNumberOfValues(static_cast<vtkIdType>(offsets.size()));
+  c->SetNumberOfValues(static_cast<vtkIdType>(conn.size()));
+  for (size_t i = 0; i < offsets.size(); ++i) o->SetValue(static_cast<vtkIdType>(i), offsets[i]);
+  for (size_t i = 0; i < conn.size(); ++i) c->SetValue(static_cast<vtkIdType>(i), conn[i]);
+  auto cells = vtkSmartPointer<vtkCellArray>::New();
+  if (!offsets.empty()) cells->SetData(o, c);
+  return cells;
+}
+
+vtkSmartPointer<vtkPolyData> deserialize(const std::string& in) {
+  size_t at = 0;
+  const std::vector<double> xyz = get_vector<double>(in, at);
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(static_cast<vtkIdType>(xyz.size() / 3));
+  for (size_t i = 0; i < xyz.size() / 3; ++i) points->SetPoint(static_cast<vtkIdType>(i), &xyz[3 * i]);
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  poly->SetPoints(points);
+  const std::vector<int64_t> po = get_vector<int64_t>(in, at), pc = get_vector<int64_t>(in, at);
+  const std::vector<int64_t> so = get_vector<int64_t>(in, at), sc = get_vector<int64_t>(in, at);
+  poly->SetPolys(cell_array(po, pc));
+  poly->SetStrips(cell_array(so, sc));
+  // Vertex and line cells only count (cell data lists them first): empty cells stand in.
+  const std::vector<int64_t> counts = get_vector<int64_t>(in, at);
+  for (int k = 0; k < 2; ++k) {
+    auto cells = vtkSmartPointer<vtkCellArray>::New();
+    for (int64_t i = 0; i < counts[k]; ++i) cells->InsertNextCell(0, static_cast<const vtkIdType*>(nullptr));
+    if (k == 0) poly->SetVerts(cells);
+    else poly->SetLines(cells);
+  }
+  const std::vector<int64_t> shape = get_vector<int64_t>(in, at);
+  const std::vector<double> labels = get_vector<double>(in, at);
+  if (shape[0] == 1) {
+    auto ids = vtkSmartPointer<vtkDoubleArray>::New();
+    ids->SetName("CellEntityIds");
+    ids->SetNumberOfComponents(static_cast<int>(shape[1]));
+    if (shape[1] > 0) ids->SetNumberOfTuples(static_cast<vtkIdType>(labels.size() / static_cast<size_t>(shape[1])));
+    for (size_t i = 0; i < labels.size(); ++i) ids->SetValue(static_cast<vtkIdType>(i), labels[i]);
+    poly->GetCellData()->AddArray(ids);
+  }
+  return poly;
+}
+
+// VTK's readers crash on some malformed files (null dereferences in vtkXMLDataReader and
+// vtkDataReader, a double free in vtkOBJReader: found by tests/fuzz/), so they run in a
+// child process (core/isolate.h); the surface comes back as flat arrays and is checked
+// and converted here.
+TriMesh read_any(const std::string& path, const std::string& ext) {
+  if (ext == ".ply") return read_ply(path);
+  if (ext == ".stl") check_binary_stl_size(path);
+  const std::string raw = run_isolated([&] { return serialize(read_with_vtk(path, ext)); }, path);
+  return from_vtk(deserialize(raw), path);
 }
 
 }  // namespace

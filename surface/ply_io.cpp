@@ -64,6 +64,18 @@ struct Element {
 
 enum class Format { ascii, little, big };
 
+// A header line quoted in a message: bytes other than printable ASCII shown as '?', at
+// most 60 characters,
+// so that the message stays one readable line whatever the file holds.
+std::string printable(const std::string& s) {
+  std::string out;
+  for (char c : s.substr(0, 60)) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    out += (u < 0x20 || u >= 0x7F) ? '?' : c;
+  }
+  return s.size() > 60 ? out + "..." : out;
+}
+
 bool host_is_little() {
   const uint16_t one = 1;
   unsigned char c;
@@ -102,6 +114,15 @@ class Reader {
     return 0;
   }
 
+  // An integer value (list count, vertex index, label): ASCII text may hold anything, so
+  // the value must be whole and within int32 before it is converted.
+  int64_t read_int(PlyType t) {
+    const double v = read(t);
+    if (!(v >= -2147483648.0 && v <= 2147483647.0) || v != static_cast<double>(static_cast<int64_t>(v)))
+      throw IoError(path_ + ": PLY integer value " + token_or(v) + " is not a whole number within int32");
+    return static_cast<int64_t>(v);
+  }
+
   [[noreturn]] void fail() {
     throw IoError(path_ + ": PLY data ends early or holds an unreadable value");
   }
@@ -112,6 +133,13 @@ class Reader {
   std::string path_;
   bool swap_;
   std::string token_;
+
+  std::string token_or(double v) const {
+    if (format_ == Format::ascii) return "\"" + token_ + "\"";
+    std::ostringstream os;
+    os << v;
+    return os.str();
+  }
 };
 
 }  // namespace
@@ -145,12 +173,12 @@ TriMesh read_ply(const std::string& path) {
       if (f == "ascii") format = Format::ascii;
       else if (f == "binary_little_endian") format = Format::little;
       else if (f == "binary_big_endian") format = Format::big;
-      else throw IoError(where + " format \"" + f + "\" is not supported");
+      else throw IoError(where + " format \"" + printable(f) + "\" is not supported");
       have_format = true;
     } else if (key == "element") {
       Element e;
       if (!(ls >> e.name >> e.count) || e.count < 0)
-        throw IoError(where + " header line \"" + line + "\" is malformed");
+        throw IoError(where + " header line \"" + printable(line) + "\" is malformed");
       elements.push_back(e);
     } else if (key == "property") {
       if (elements.empty()) throw IoError(where + " property before any element");
@@ -162,16 +190,16 @@ TriMesh read_ply(const std::string& path) {
         ls >> ct >> it >> p.name;
         p.is_list = true;
         if (!parse_type(ct, p.count_type) || !parse_type(it, p.type) || !is_integer(p.count_type))
-          throw IoError(where + " header line \"" + line + "\" has an unknown type");
+          throw IoError(where + " header line \"" + printable(line) + "\" has an unknown type");
       } else {
         ls >> p.name;
         if (!parse_type(t, p.type))
-          throw IoError(where + " header line \"" + line + "\" has an unknown type");
+          throw IoError(where + " header line \"" + printable(line) + "\" has an unknown type");
       }
-      if (p.name.empty()) throw IoError(where + " header line \"" + line + "\" is malformed");
+      if (p.name.empty()) throw IoError(where + " header line \"" + printable(line) + "\" is malformed");
       elements.back().props.push_back(p);
     } else {
-      throw IoError(where + " header line \"" + line + "\" is not understood");
+      throw IoError(where + " header line \"" + printable(line) + "\" is not understood");
     }
   }
   if (!have_format) throw IoError(where + " header has no format line");
@@ -201,8 +229,8 @@ TriMesh read_ply(const std::string& path) {
         for (size_t k = 0; k < e.props.size(); ++k) {
           const Property& pr = e.props[k];
           if (pr.is_list) {
-            const double n = rd.read(pr.count_type);
-            for (int64_t j = 0; j < static_cast<int64_t>(n); ++j) rd.read(pr.type);
+            const int64_t n = rd.read_int(pr.count_type);
+            for (int64_t j = 0; j < n; ++j) rd.read(pr.type);
             continue;
           }
           const double v = rd.read(pr.type);
@@ -234,29 +262,29 @@ TriMesh read_ply(const std::string& path) {
         for (size_t k = 0; k < e.props.size(); ++k) {
           const Property& pr = e.props[k];
           if (pr.is_list) {
-            const double n = rd.read(pr.count_type);
-            if (n < 0 || n > 1e6) throw IoError(where + " face " + std::to_string(i) +
-                                                " has an invalid vertex count");
-            for (int64_t j = 0; j < static_cast<int64_t>(n); ++j) {
-              const double v = rd.read(pr.type);
-              if (static_cast<int>(k) == iv) poly.push_back(static_cast<int32_t>(v));
+            const int64_t n = rd.read_int(pr.count_type);
+            if (n < 0 || n > 1000000) throw IoError(where + " face " + std::to_string(i) +
+                                                    " has an invalid vertex count");
+            for (int64_t j = 0; j < n; ++j) {
+              if (static_cast<int>(k) == iv) poly.push_back(static_cast<int32_t>(rd.read_int(pr.type)));
+              else rd.read(pr.type);
             }
             continue;
           }
-          const double v = rd.read(pr.type);
-          if (static_cast<int>(k) == il) label = static_cast<int32_t>(v);
+          if (static_cast<int>(k) == il) label = static_cast<int32_t>(rd.read_int(pr.type));
+          else rd.read(pr.type);
         }
         for (size_t j = 1; j + 1 < poly.size(); ++j) {
           mesh.triangles.push_back({poly[0], poly[j], poly[j + 1]});
           if (il >= 0) mesh.face_labels.push_back(label);
         }
       }
-    } else {
+    } else if (!e.props.empty()) {  // an element without properties holds no data
       for (int64_t i = 0; i < e.count; ++i)
         for (const Property& pr : e.props) {
           if (pr.is_list) {
-            const double n = rd.read(pr.count_type);
-            for (int64_t j = 0; j < static_cast<int64_t>(n); ++j) rd.read(pr.type);
+            const int64_t n = rd.read_int(pr.count_type);
+            for (int64_t j = 0; j < n; ++j) rd.read(pr.type);
           } else {
             rd.read(pr.type);
           }

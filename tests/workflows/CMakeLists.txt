@@ -15,3 +15,9 @@ target_compile_definitions(slurm_tests PRIVATE ARBOR_SOURCE_DIR="${ARBOR_SOURCE_
 add_dependencies(slurm_tests arbormesh)
 arbor_add_test_runner(report_html_tests SOURCES report_html_test.cpp LIBS arbor::workflows arbor::render VTK::IOImage)
 vtk_module_autoinit(TARGETS report_html_tests MODULES VTK::IOImage)
+# One test per bad input at the CLI (docs/errors.md): runs the arbormesh executable.
+arbor_add_test_runner(bad_input_tests SOURCES bad_input_test.cpp LIBS arbor::workflows)
+add_dependencies(bad_input_tests arbormesh)
+# The inputs the fuzzers found (tests/fuzz/regressions/), through their targets' code paths.
+arbor_add_test_runner(fuzz_regression_tests SOURCES fuzz_regression_test.cpp LIBS arbor::workflows)
+target_compile_definitions(fuzz_regression_tests PRIVATE ARBOR_FUZZ_REGRESSIONS="${ARBOR_SOURCE_ROOT}/tests/fuzz/regressions")
