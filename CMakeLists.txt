@@ -67,19 +67,9 @@ if(ARBOR_BUILD_TESTS)
 endif()
 # Undefined behaviour the sanitizer builds found in code that is not this module's to fix,
 # each check turned off for the one library where it fires (see also tests/fuzz/CMakeLists.txt):
-#  - CGAL 5.5's Delaunay_mesher_no_edge_refinement_2 reads its member seeds_mark before
-#    anything sets it when no seeds are given ("load of value 80, which is not a valid
-#    value for type 'bool'", on every cap): outlets/cap.cpp should call
-#    mesher.clear_seeds() before refine_mesh();
-#  - outlets/self_intersection.cpp (the cell key) shifts negative cell indices left
-#    ("left shift of negative value -1"): it should shift them as unsigned;
 #  - ITK 5.2's ConstNeighborhoodIterator (a header template instantiated in segment.cpp)
 #    adds an offset to a null pointer ("applying non-zero offset ... to null pointer").
-# Remove the first two once outlets/ is fixed.
 if(ARBOR_SANITIZE)
-  if(TARGET arbor_outlets_capping)
-    target_compile_options(arbor_outlets_capping PRIVATE -fno-sanitize=bool,shift-base)
-  endif()
   target_compile_options(arbor_segmentation PRIVATE -fno-sanitize=pointer-overflow)
 endif()
 if(ARBOR_FUZZ)

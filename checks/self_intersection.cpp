@@ -259,7 +259,11 @@ std::vector<int32_t> select_near(const TriMesh& mesh, const std::vector<char>& f
   auto cell_index = [&](double x, double o) {
     return static_cast<int64_t>(std::floor((x - o) / cell));
   };
-  auto key = [](int64_t i, int64_t j, int64_t k) { return (i << 42) ^ (j << 21) ^ k; };
+  // Shifted as unsigned: a cell index may be negative (−1 just outside the box).
+  auto key = [](int64_t i, int64_t j, int64_t k) {
+    return static_cast<int64_t>((static_cast<uint64_t>(i) << 42) ^ (static_cast<uint64_t>(j) << 21) ^
+                                static_cast<uint64_t>(k));
+  };
   const double eps = 1e-9 * all.diagonal();
   std::vector<int64_t> cells;
   for (int32_t t = 0; t < mesh.num_triangles(); ++t) {

@@ -72,6 +72,7 @@ void cap_one(const std::vector<Vec3>& pts, const std::vector<int32_t>& rim, cons
   const double s = std::sin(p.min_angle_deg * M_PI / 180.0);
   // The size bound is on the longest edge; 1.3 h gives a mean interior edge close to h.
   Mesher mesher(cdt, Criteria(s * s, 1.3 * h));
+  mesher.clear_seeds();  // CGAL 5.5 reads its seeds flag before setting it otherwise
   mesher.refine_mesh();
   if (p.lloyd_iterations > 0)
     CGAL::lloyd_optimize_mesh_2(cdt, CGAL::parameters::max_iteration_number = p.lloyd_iterations);

@@ -26,9 +26,7 @@ foreach(fmt nii nrrd mha)
   arbor_add_fuzzer(fuzz_${fmt} image_reader_fuzz.cpp EXT ".${fmt}" LIBS arbor::segmentation arbor::core)
 endforeach()
 # Undefined behaviour outside this module's reach (the top CMakeLists.txt says which):
-# CGAL's mesher reads an uninitialised bool on every cap, outlets/self_intersection.cpp
-# shifts negative values, ITK's neighbourhood iterator offsets a null pointer.
-target_compile_options(arbor_outlets_capping PRIVATE -fno-sanitize=bool,shift-base)
+# ITK's neighbourhood iterator offsets a null pointer.
 target_compile_options(arbor_segmentation PRIVATE -fno-sanitize=pointer-overflow)
 find_package(yaml-cpp REQUIRED)
 arbor_add_fuzzer(fuzz_workflow workflow_fuzz.cpp LIBS arbor::workflows)
