@@ -21,4 +21,26 @@ set_tests_properties(
   workflow_tests.Workflow.DicomSeriesFolderToLabelledVolumeMesh
   workflow_tests.Workflow.RealAortaLevelSetGivesInletAndTwoOutlets
   surface_tests.PhantomExtract.TreeOfAboutThirtyTipsIsClosedOutwardAndKeepsItsVolume
+  # Trees of a thousand tips, the anatomy families, the real CT, the solver cases, cohorts.
+  outlets_capping_tests.CappingTree.SmoothedThousandTips
+  outlets_capping_tests.CappingTree.RawStaircaseThousandTips
+  outlets_capping_tests.AnatomyFamilies.ShortStubs
+  outlets_capping_tests.AnatomyFamilies.FlatFlaredAndBulbousEnds
+  outlets_capping_tests.AnatomyFamilies.ThinRidgedVesselsFromNoisyLabels
+  outlets_capping_tests.AnatomyFamilies.CoarseDecimatedTubes
+  outlets_capping_tests.AnatomyFamilies.OpenEndsAreCutAndCapped
+  outlets_capping_tests.AnatomyFamilies.UnitsDoNotMatter
+  workflow_tests.Workflow.RealAortaCtWholeArterialTreeMeshes
+  cli_tests.Cli.OpenEndedSurfaceBecomesOutletsAndAMesh
+  volume_solver_cases
+  volume_solver_tests.SolverCases.PhantomHasAtLeastAHundredOutlets
+  volume_solver_tests.Cases/SolverCase.CheckMeshOnTheOpenFoamCase/demo
+  volume_solver_tests.Cases/SolverCase.CheckMeshOnTheOpenFoamCase/p108
+  volume_solver_tests.Cases/SolverCase.QualityBars/demo
+  volume_solver_tests.Cases/SolverCase.QualityBars/p108
+  volume_solver_tests.Cases/MshCase.GmshToFoamOfMeshMshThenCheckMesh/demo
+  volume_solver_tests.Cases/MshCase.DolfinxReadsMeshMshFacetAreasEqualCapAreas/demo
+  cohort_tests.Cohort.ThreePhantomsOfDifferentShapesGiveTheirTruthAndARerunDoesNothing
+  cohort_tests.Cohort.AFailingScanIsAFailedRowTheOthersAreOkAndSnakemakeExitsZero
+  slurm_tests.Slurm.TestScriptExitsZeroAndLeavesNoDaemonRunning
   PROPERTIES LABELS slow)
