@@ -14,7 +14,8 @@ namespace {
 
 std::string fmt_point(const Vec3& p) {
   std::ostringstream os;
-  os << "(" << p.x() << ", " << p.y() << ", " << p.z() << ")";
+  auto tidy = [](double v) { return std::abs(v) < 1e-12 ? 0.0 : v; };  // no "-4.5e-17"
+  os << "(" << tidy(p.x()) << ", " << tidy(p.y()) << ", " << tidy(p.z()) << ")";
   return os.str();
 }
 
@@ -121,7 +122,7 @@ ClosedSurface close_open_ends(const TriMesh& mesh, const Topology& topo, const s
   }
   if (!bad.empty()) {
     std::string msg;
-    for (size_t i = 0; i < bad.size(); ++i) msg += (i ? "\n" : "") + bad[i];
+    for (size_t i = 0; i < bad.size(); ++i) msg += (i ? "; " : "") + bad[i];
     throw InvalidInput(msg);
   }
   return out;

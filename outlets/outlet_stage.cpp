@@ -1,5 +1,6 @@
 #include "outlets/outlet_stage.h"
 
+#include <cmath>
 #include <sstream>
 
 #include "core/errors.h"
@@ -86,9 +87,10 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
       }
       std::ostringstream os;
       const Vec3& x = r.open_ends[-1 - t].center;
-      os << what << ": the open end at (" << x.x() << ", " << x.y() << ", " << x.z()
+      auto tidy = [](double v) { return std::abs(v) < 1e-12 ? 0.0 : v; };  // no "-4.5e-17"
+      os << what << ": the open end at (" << tidy(x.x()) << ", " << tidy(x.y()) << ", " << tidy(x.z())
          << ") cannot be made a planar rim: " << c.reason;
-      unmade += (unmade.empty() ? "" : "\n") + os.str();
+      unmade += (unmade.empty() ? "" : "; ") + os.str();
     }
     if (!unmade.empty()) throw InvalidInput(unmade);
     for (int32_t l : r.capped.mesh.face_labels)

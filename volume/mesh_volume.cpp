@@ -8,6 +8,7 @@
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/log.h"
+#include "checks/self_intersection.h"
 #include "volume/remesh.h"
 #include "volume/sizing.h"
 #include "volume/sliver.h"
@@ -57,12 +58,25 @@ VolumeResult mesh_volume(const TriMesh& capped, const VolumeParams& p) {
     r.min_wall_angle_deg = rm.min_wall_angle_deg;
     log.finish(std::to_string(capped.num_triangles()) + " → " + std::to_string(r.surface.num_triangles()) +
                " triangles, smallest wall angle " + fmt(r.min_wall_angle_deg, "%.1f") + " deg");
-  } else {
+    // Remeshing may make walls that nearly touch cross. Then the input is meshed as it
+    // is (when it is itself free of crossings; otherwise TetGen's check below names it).
+    const SelfIntersection made = find_self_intersection(r.surface);
+    if (made.found && !find_self_intersection(capped).found) {
+      log_warning("volume: " + describe_self_intersection(made, "the remeshed wall") +
+                  "; meshing the wall as it was given instead");
+      r.remesh_fell_back = true;
+    }
+  }
+  if (!p.remesh || r.remesh_fell_back) {
     r.surface = capped;
     r.min_wall_angle_deg = 180;
     for (int32_t t = 0; t < capped.num_triangles(); ++t)
       if (capped.face_labels.empty() || capped.face_labels[t] == 1)
         r.min_wall_angle_deg = std::min(r.min_wall_angle_deg, min_triangle_angle_deg(capped, t));
+  }
+  if (r.remesh_fell_back) {
+    sizes = sizing.edge;
+    match_rims(capped, sizes, p.sizing.gradation);
   }
   r.seconds_remesh = clock.seconds();
   const auto [hlo, hhi] = std::minmax_element(sizes.begin(), sizes.end());

@@ -14,13 +14,15 @@ struct VolumeResult {
   double expected_tets = 0;  ///< the estimate printed before TetGen ran
   double min_edge = 0, max_edge = 0;  ///< range of the target edge length (mm)
   double min_wall_angle_deg = 0;      ///< smallest wall triangle angle of `surface`
+  bool remesh_fell_back = false;  ///< the remeshed wall crossed itself; the given wall was meshed
   int64_t slivers_before = 0, slivers_after = 0;  ///< tets below min_dihedral_deg around the sliver pass
   double seconds_sizing = 0, seconds_remesh = 0, seconds_tetgen = 0, seconds_slivers = 0;
 };
 
 /// Sizes, remeshes and tetrahedralizes `capped` (closed, labelled: wall 1, caps ≥ 2):
 ///  1. target edge length: p.edge_length when > 0, else anatomy_sizing (h = r / k);
-///  2. with p.remesh, remesh_wall to that size (caps and rims untouched);
+///  2. with p.remesh, remesh_wall to that size (caps and rims untouched); when the remeshed
+///     wall crosses itself and the given one does not, the given one is kept (a warning);
 ///  3. logs the expected number of tets (estimate_tets) and warns, naming
 ///     volume.cells_per_radius / volume.min_edge / volume.edge_length, when it exceeds
 ///     p.max_tets;

@@ -275,7 +275,9 @@ TetMesh tetrahedralize_surface(const TriMesh& capped, const VolumeParams& p,
   sw.push_back('\0');
   std::string printed;
   {
-    // Phase lines as TetGen reaches them; its whole report only when not quiet.
+    // Phase lines as TetGen reaches them; its whole report only when not quiet. Its
+    // warnings are told once it succeeds (when it fails, the error says what it said).
+    std::vector<std::string> warnings;
     Stopwatch phase_clock;
     const bool pass_all = !p.quiet;
     StdoutPipe capture([&](const std::string& line) {
@@ -288,7 +290,7 @@ TetMesh tetrahedralize_surface(const TriMesh& capped, const VolumeParams& p,
         log_info("volume: TetGen " + std::string(ph.name) + ": " +
                  fmt(std::atof(secs.c_str())) + " s (" + fmt(phase_clock.seconds()) + " s in TetGen)");
       }
-      if (!pass_all && line.find("Warning") != std::string::npos) log_warning("tetgen: " + line);
+      if (!pass_all && line.find("Warning") != std::string::npos) warnings.push_back(line);
     });
     try {
       if (!b.parse_commandline(sw.data()))
@@ -312,6 +314,10 @@ TetMesh tetrahedralize_surface(const TriMesh& capped, const VolumeParams& p,
       throw StageError("volume: TetGen failed (-" + switches + "): unknown exception");
     }
     printed = capture.restore();
+    const size_t shown = std::min<size_t>(warnings.size(), 10);
+    for (size_t i = 0; i < shown; ++i) log_warning("tetgen: " + warnings[i]);
+    if (warnings.size() > shown)
+      log_warning("tetgen: " + std::to_string(warnings.size() - shown) + " more warnings like these");
   }
   if (static_cast<double>(out.numberofpoints) - in.numberofpoints >= steiner_cap)
     throw StageError("volume: TetGen did not converge (-" + switches + "): it reached the cap of " +

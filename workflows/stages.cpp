@@ -273,12 +273,21 @@ std::string volume_output_name(VolumeFormat f) {
 
 nlohmann::json run_volume(const VolumeConfig& cfg) {
   check_in_out(cfg.input, cfg.output_dir, "-o");
-  ensure_directory(cfg.output_dir);
   StageLog log("volume " + cfg.input);
   const TriMesh surface = read_surface(cfg.input);
   if (!surface.has_labels())
     throw InvalidInput(cfg.input + ": the surface has no CellEntityIds (run `arbormesh outlets` first)");
-  VolumeResult vr = mesh_volume(surface, cfg.params);
+  VolumeResult vr;
+  try {
+    vr = mesh_volume(surface, cfg.params);
+  } catch (const InvalidInput& e) {
+    // The volume module names its input "volume input"; here it is a file.
+    std::string m = e.what();
+    const std::string generic = "volume input";
+    if (m.rfind(generic, 0) == 0) throw InvalidInput(cfg.input + m.substr(generic.size()));
+    throw;
+  }
+  ensure_directory(cfg.output_dir);  // only now: a refused input leaves no empty folder
   vr.mesh.frame = frame_name(read_surface_frame(cfg.input));  // the input's frame carries over
   const TetMesh& tets = vr.mesh;
   const MeshQuality q = mesh_quality(tets, vr.surface);
@@ -290,7 +299,7 @@ nlohmann::json run_volume(const VolumeConfig& cfg) {
                    {"min_edge", vr.min_edge},
                    {"max_edge", vr.max_edge},
                    {"expected_tets", vr.expected_tets},
-                   {"remeshed", cfg.params.remesh},
+                   {"remeshed", cfg.params.remesh && !vr.remesh_fell_back},
                    {"surface_triangles", vr.surface.num_triangles()},
                    {"min_wall_angle_deg", vr.min_wall_angle_deg}};
   out["timings_s"] = {{"sizing", vr.seconds_sizing}, {"remesh", vr.seconds_remesh}, {"tetgen", vr.seconds_tetgen}};

@@ -168,7 +168,9 @@ void check_tree(const PhantomParams& pp, bool smooth, const char* name, size_t m
       name, surf.num_triangles(), tree.tips.size(), found.tips.size(), s.outlets.size(), matched,
       cap_angle, wall_angle, max_off / bbox, s.rejected.size(), s.retried, s.passes, t_find, t_cap,
       s.seconds_truncation, s.seconds_capping, s.seconds_checks);
-  test::expect_rerun_unchanged(s, std::string("capping tree ") + name);
+  OutletStageParams rerun;
+  rerun.find.refine_coarse_deg = 0;  // as find_outlets above, which does not refine
+  test::expect_rerun_unchanged(s, std::string("capping tree ") + name, rerun);
 }
 
 // The band improvement alone, on the Y's marching-cubes isosurface of the exact distance

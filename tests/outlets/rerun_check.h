@@ -14,8 +14,11 @@ namespace arbor::test {
 
 /// Runs find_and_cap_outlets on `first.mesh`: no cut, the same ids, centres (to 1e-9 of
 /// the bounding box) and areas (1e-9 relative), the same triangles. Returns the rerun.
-inline OutletStageResult expect_rerun_unchanged(const CappedSurface& first, const std::string& name) {
-  const OutletStageResult again = find_and_cap_outlets(first.mesh, {}, name + " (rerun)");
+/// `p`: the stage's parameters as the first run used them (a first run through
+/// find_outlets alone did not refine coarse tubes: p.find.refine_coarse_deg = 0).
+inline OutletStageResult expect_rerun_unchanged(const CappedSurface& first, const std::string& name,
+                                                const OutletStageParams& p = {}) {
+  const OutletStageResult again = find_and_cap_outlets(first.mesh, p, name + " (rerun)");
   EXPECT_TRUE(again.plan.cuts.empty()) << name << ": the rerun would cut " << again.plan.cuts.size() << " tips again";
   EXPECT_TRUE(again.open_ends.empty()) << name;
   EXPECT_EQ(again.caps_of_input, static_cast<int32_t>(first.outlets.size())) << name;

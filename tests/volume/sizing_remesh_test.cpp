@@ -276,5 +276,25 @@ TEST(MeshVolume, WarnsWhenMoreTetsThanMaxTets) {
     EXPECT_NE(err.find(phase), std::string::npos) << phase << "\n" << err;
 }
 
+TEST(MeshVolume, RemeshThatMakesTheWallCrossFallsBackToTheGivenWall) {
+  // Two boxes 1e-9 apart: the given walls do not cross (exactly), the remeshed ones do.
+  TriMesh s = test::merge(test::make_labelled_box(1, 1, 1, 2, 2, 2),
+                          test::make_labelled_box(1, 1, 1, 2, 2, 2, Vec3(1 + 1e-9, 0, 0)));
+  s.face_labels.assign(s.triangles.size(), 1);  // all wall: every face is remeshed
+  set_verbosity(Verbosity::normal);
+  testing::internal::CaptureStderr();
+  VolumeParams p;
+  p.min_dihedral_deg = 0;
+  const VolumeResult v = mesh_volume(s, p);
+  const std::string err = testing::internal::GetCapturedStderr();
+  set_verbosity(Verbosity::quiet);
+  EXPECT_TRUE(v.remesh_fell_back);
+  EXPECT_NE(err.find("the remeshed wall: input surface self-intersects near"), std::string::npos) << err;
+  EXPECT_NE(err.find("meshing the wall as it was given instead"), std::string::npos) << err;
+  EXPECT_EQ(v.surface.num_triangles(), s.num_triangles());
+  EXPECT_EQ(v.surface.points, s.points);
+  EXPECT_GT(v.mesh.num_tets(), 0);  // (the faces 1e-9 apart are within TetGen's tolerance)
+}
+
 }  // namespace
 }  // namespace arbor

@@ -168,9 +168,18 @@ std::vector<BadInput> cases() {
   v.push_back({"SurfaceLegacyVtkNotPolydata",
                file("grid.vtk", "# vtk DataFile Version 3.0\ngrid\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 0 float\n"),
                "outlets {d}/grid.vtk -o {d}/out.vtp", "{d}/grid.vtk: not a legacy VTK file holding POLYDATA", 2});
-  v.push_back({"SurfaceOpen", surface("tube.ply", make_open_cylinder(1.0, 2.0, 8, 2)),
-               "outlets {d}/tube.ply -o {d}/out.vtp",
-               "{d}/tube.ply: the surface is open (16 border edges in 2 holes), e.g. at vertex 0 (1, 0, 0)", 2});
+  // Open surfaces are accepted when every hole is a clipped vessel end (issue 11); these two are not.
+  v.push_back({"SurfaceOpenHoleInAWall",
+               [](const fs::path& d) {
+                 TriMesh m = make_icosphere(1.0, 2);
+                 m.triangles.erase(m.triangles.begin());
+                 write_surface(m, (d / "holed.ply").string());
+               },
+               "outlets {d}/holed.ply -o {d}/out.vtp", "{d}/holed.ply: hole at (-0.551793, 0.80394, 0.143811) (radius 0.168193, 3 border edges): the wall along it "
+               "lies in its plane (median angle 11.4471 deg < 30): a hole in the side of a wall, not a clipped vessel end", 2});
+  v.push_back({"SurfaceOpenEndsTooClose", surface("tube.ply", make_open_cylinder(1.0, 2.0, 8, 2)),
+               "outlets {d}/tube.ply -o {d}/out.vtp", "{d}/tube.ply: the open end at (0, 0, 2) cannot be made a planar rim: its loop is too close to (shares "
+               "triangles or vertices with) cut 0", 2});
   v.push_back({"SurfaceNonManifoldEdge",
                [](const fs::path& d) {
                  TriMesh m = make_tetrahedron();
@@ -211,7 +220,7 @@ std::vector<BadInput> cases() {
   v.push_back({"VolumeSurfaceWithoutLabels", file("tet.stl", kTetStl), "volume {d}/tet.stl -o {d}/vol",
                "{d}/tet.stl: the surface has no CellEntityIds (run `arbormesh outlets` first)", 2});
   v.push_back({"VolumeUnknownFormat", surface("cube.vtp", labelled_cube(0)), "volume {d}/cube.vtp -o {d}/vol --formats vtu,stl",
-               "formats: unknown volume format 'stl' (known: vtu, msh, simvascular)", 2});
+               "formats: unknown volume format 'stl' (known: vtu, msh, simvascular, openfoam)", 2});
   v.push_back({"VolumeTetGenFailure",
                [](const fs::path& d) {
                  TriMesh a = labelled_cube(0);
@@ -221,8 +230,8 @@ std::vector<BadInput> cases() {
                  a.face_labels.assign(a.triangles.size(), 1);
                  write_surface(a, (d / "touching.vtp").string());
                },
-               "volume {d}/touching.vtp -o {d}/vol --no-preserve-surface",
-               "volume: TetGen failed (-pq1.4/10a1.178511e-01nzQ): it found a self-intersection of the surface; TetGen said: "
+               "volume {d}/touching.vtp -o {d}/vol --no-preserve-surface --no-remesh",
+               "volume: TetGen failed (-pq1.4/10a4.228640e-04mO9/7o/150nz): it found a self-intersection of the surface; TetGen said: "
                "Found two duplicated facets. 1st: [3, 1, 7] #11 2nd: [3, 1, 7] #22", 3});
   // --- images (arbormesh segment) ---
   v.push_back({"ImageMissingFile", none, "segment {d}/none.nii.gz -o {d}/m.nii.gz",
@@ -345,8 +354,7 @@ TEST_P(BadInputTest, OneLineErrorAndExitStatus) {
   EXPECT_EQ(err.rfind("arbormesh: error: ", 0), 0u) << err;
   EXPECT_EQ(err, "arbormesh: error: " + with_dir(c.message, d) + "\n");
   // No output and no temporary file: the folder holds exactly the files the case wrote.
-  // (arbormesh volume creates its output folder before it reads the input; the folder
-  // stays, empty.)
+  // (arbormesh volume creates its output folder only once the mesh is made.)
   EXPECT_EQ(files_under(d), before);
 
   // ARBOR_ERRORS_MD_DIR=folder: one docs/errors.md table row per case (see that file).
