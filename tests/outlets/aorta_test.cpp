@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "aorta_openings.h"
 #include "core/log.h"
 #include "outlets/find_outlets.h"
 #include "surface/mesh_io.h"
@@ -15,26 +16,8 @@
 namespace arbor {
 namespace {
 
-struct Opening {
-  Vec3 center, normal;
-  double radius;
-};
-
-std::vector<Opening> read_openings(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);  // header
-  std::vector<Opening> out;
-  while (std::getline(in, line)) {
-    std::stringstream ss(line);
-    std::string f;
-    std::vector<double> v;
-    while (std::getline(ss, f, ',')) v.push_back(std::stod(f));
-    if (v.size() < 11) continue;
-    out.push_back({Vec3(v[4], v[5], v[6]), Vec3(v[7], v[8], v[9]).normalized(), 0.5 * v[3]});
-  }
-  return out;
-}
+using test::Opening;
+using test::read_openings;
 
 TEST(AortaOutlets, ThreeTipsAtTheOpenings) {
   const std::string dir = std::string(ARBOR_DATA_DIR) + "/vmtk-aorta";

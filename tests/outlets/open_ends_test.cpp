@@ -20,6 +20,7 @@
 #include "core/shapes.h"
 #include "core/topology.h"
 #include "outlets/outlet_stage.h"
+#include "aorta_openings.h"
 #include "rerun_check.h"
 #ifdef ARBOR_CAPPING_PHANTOM_TESTS
 #include "surface/mesh_io.h"
@@ -171,25 +172,8 @@ TEST(OpenEnds, LabelZeroInTheInputIsRefused) {
 }
 
 #ifdef ARBOR_CAPPING_PHANTOM_TESTS
-struct Opening {
-  Vec3 center, normal;
-  double radius;
-};
-
-std::vector<Opening> read_openings(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  std::vector<Opening> out;
-  while (std::getline(in, line)) {
-    std::stringstream ss(line);
-    std::string f;
-    std::vector<double> v;
-    while (std::getline(ss, f, ',')) v.push_back(std::stod(f));
-    if (v.size() >= 11) out.push_back({Vec3(v[4], v[5], v[6]), Vec3(v[7], v[8], v[9]).normalized(), 0.5 * v[3]});
-  }
-  return out;
-}
+using test::Opening;
+using test::read_openings;
 
 // The shared VMTK aorta with its three ends clipped open: exactly three outlets, each
 // within one radius of an opening with its normal within 10°; closed, labelled 1…4.

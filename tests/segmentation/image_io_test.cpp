@@ -9,6 +9,7 @@
 #include <random>
 
 #include "core/errors.h"
+#include "error_of.h"
 
 namespace fs = std::filesystem;
 using namespace arbor;
@@ -231,18 +232,7 @@ TEST(ImageIo, DicomPicksTheLargestSeriesOrTheNamedOne) {
 }
 
 namespace {
-// The message f() throws as exception type E.
-template <class E, class F>
-std::string error_of(F f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    return std::string("wrong exception type: ") + e.what();
-  }
-  return "no exception";
-}
+using test::error_of;
 std::string read_error(const std::string& path) { return error_of<IoError>([&] { read_image(path); }); }
 }  // namespace
 

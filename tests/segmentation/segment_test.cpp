@@ -7,6 +7,7 @@
 
 #include "core/errors.h"
 #include "segmentation/image_io.h"
+#include "error_of.h"
 
 using namespace arbor;
 
@@ -137,17 +138,7 @@ TEST(Segment, OnlyUpperBoundUsesTheImageMinimum) {
 
 // One test per bad input (docs/errors.md), each with its exact message.
 namespace {
-template <class E, class F>
-std::string error_of(F f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    return std::string("wrong exception type: ") + e.what();
-  }
-  return "no exception";
-}
+using test::error_of;
 GrayImage box_image() {
   GrayImage img = blank(10);
   fill_box(img, 2, 4, 2, 4, 2, 4, 100.0f);
