@@ -273,10 +273,14 @@ GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed, const Ou
     double planarity = 1;
     const bool has_rim = rim_plane(res.patch.rim, &n, &planarity);
     const bool planar = has_rim && planarity <= params.planarity_max;
-    const bool orthogonal =
-        planar && min_plane_surface_angle_deg(ctx, res.patch.rim, n) >= params.orthogonality_deg;
+    const double angle = planar ? min_plane_surface_angle_deg(ctx, res.patch.rim, n) : 0.0;
+    const bool orthogonal = planar && angle >= params.orthogonality_deg;
+    // A steady state needs the stricter angle: where an end swells (a bulb, a ridged thin
+    // vessel's rounded end) the radius can settle while the plane still leans.
+    const bool orthogonal_steady =
+        orthogonal && angle >= std::max(params.orthogonality_deg, params.steady_orthogonality_deg);
     const bool steady = have_prev && std::abs(R - prev_radius) <= params.radius_steady_tol * R;
-    if (planar && orthogonal && steady && disc_before) {
+    if (orthogonal_steady && steady && disc_before) {
       res.accepted = true;
       return res;
     }

@@ -77,12 +77,13 @@ struct GrowResult {
 /// Grows the minimum containing sphere from the seed's 2-ring: AICC of the patch (with
 /// the visibility rule after the first step), sphere containing the patch enlarged by
 /// params.growth_factor, new patch; stops when the rim is planar
-/// (λ3/λ2 ≤ planarity_max), orthogonal (min angle ≥ orthogonality_deg), the radius is
-/// steady (relative change ≤ radius_steady_tol) and χ = 1 (after filling noise holes)
-/// for two consecutive iterations. Rejects as soon as χ ≠ 1 (0: tube, < 0: junction),
-/// when the sphere outgrows the component or after max_iterations, unless (with
-/// params.accept_unsteady_before_junction) an earlier disc met every criterion but the
-/// steady radius: that disc is then accepted (a short stub). O(Σ patch sizes).
+/// (λ3/λ2 ≤ planarity_max), orthogonal (min angle ≥ steady_orthogonality_deg, and never
+/// below orthogonality_deg), the radius is steady (relative change ≤ radius_steady_tol)
+/// and χ = 1 (after filling noise holes) for two consecutive iterations. Rejects as soon
+/// as χ ≠ 1 (0: tube, < 0: junction), when the sphere outgrows the component or after
+/// max_iterations, unless (with params.accept_unsteady_before_junction) an earlier disc
+/// was planar and orthogonal (≥ orthogonality_deg) but not steady: the last such disc is
+/// then accepted (a short stub, a tapered end). O(Σ patch sizes).
 GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed, const OutletParams& params);
 
 /// Plane fitted to the rim points: normal = smallest-eigenvalue eigenvector of the

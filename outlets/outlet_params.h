@@ -10,6 +10,10 @@ struct OutletParams {
   double growth_factor = 1.1;
   /// Minimum angle in degrees between a cut plane and the surface along the cut.
   double orthogonality_deg = 50.0;
+  /// Minimum plane/surface angle in degrees for a growth to count as steady (the radius
+  /// settled); a growth that never gets there may still end at its last state above
+  /// orthogonality_deg before a junction (accept_unsteady_before_junction).
+  double steady_orthogonality_deg = 60.0;
   /// Largest ρ = σ3/σ2 of the cut's normal covariance for a tube-like cross-section.
   double rho_max = 0.6;
   /// Largest ratio λ3/λ2 of the rim curve's point covariance for a "planar" rim.

@@ -85,11 +85,13 @@ void expect_family(PhantomFamily f, double bar) {
 
 TEST(AnatomyFamilies, ShortStubs) { expect_family(PhantomFamily::stubs, 0.98); }
 
-// Not yet at 0.98: the bulbous ends (measured 0.815 / 0.815 on seed 1).
-TEST(AnatomyFamilies, FlatFlaredAndBulbousEnds) { expect_family(PhantomFamily::flared, 0.80); }
+// Not yet at 0.98: two bulbous ends (measured 0.969 / 0.969 on seed 1; 0.815 before
+// OutletParams::steady_orthogonality_deg).
+TEST(AnatomyFamilies, FlatFlaredAndBulbousEnds) { expect_family(PhantomFamily::flared, 0.95); }
 
-// Not yet at 0.98: the thinnest vessels are one voxel in radius (measured 0.76 / 0.77).
-TEST(AnatomyFamilies, ThinRidgedVesselsFromNoisyLabels) { expect_family(PhantomFamily::thin_ridged, 0.74); }
+// Not yet at 0.98: the thinnest vessels are one voxel in radius (measured 0.836 / 0.836 on
+// seed 1; 0.761 / 0.773 before OutletParams::steady_orthogonality_deg).
+TEST(AnatomyFamilies, ThinRidgedVesselsFromNoisyLabels) { expect_family(PhantomFamily::thin_ridged, 0.80); }
 
 TEST(AnatomyFamilies, CoarseDecimatedTubes) { expect_family(PhantomFamily::coarse, 0.98); }
 
