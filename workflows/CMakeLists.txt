@@ -3,19 +3,19 @@
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
-add_library(arbor_workflows STATIC config.cpp dihedral_histogram.cpp phantom.cpp phantom_ends.cpp phantom_raster.cpp
+add_library(arbor_workflows STATIC cli.cpp config.cpp dihedral_histogram.cpp parameters.cpp phantom.cpp phantom_ends.cpp phantom_raster.cpp
             phantom_label_noise.cpp phantom_open_ends.cpp phantom_families.cpp phantom_score.cpp report_html.cpp
             runner.cpp stages.cpp version.cpp)
 add_library(arbor::workflows ALIAS arbor_workflows)
 target_link_libraries(arbor_workflows
   PUBLIC arbor::core arbor::segmentation arbor::surface arbor::outlets arbor::outlets_capping
          arbor::volume nlohmann_json::nlohmann_json
-  PRIVATE arbor::checks yaml-cpp OpenMP::OpenMP_CXX arbor::render VTK::IOXML)
+  PRIVATE arbor::checks yaml-cpp CLI11::CLI11 OpenMP::OpenMP_CXX arbor::render VTK::IOXML)
 target_compile_definitions(arbor_workflows PRIVATE ARBOR_VERSION="${PROJECT_VERSION}")
 target_compile_options(arbor_workflows PRIVATE -Wall -Wextra)
 vtk_module_autoinit(TARGETS arbor_workflows MODULES VTK::IOXML)
 
 add_executable(arbormesh main.cpp)
-target_link_libraries(arbormesh PRIVATE arbor::workflows CLI11::CLI11 arbor::huge_page_new)
+target_link_libraries(arbormesh PRIVATE arbor::workflows arbor::huge_page_new)
 # The executable sits at the top of the build tree: build/arbormesh.
 set_target_properties(arbormesh PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -50,50 +50,37 @@ bool is_utf8(const std::string& s) {
 }  // namespace
 
 const std::vector<KeySpec>& workflow_schema() {
-  using K = KeyType;
-  static const std::vector<KeySpec> schema = {
-      {"input", K::path, "", "image file (.nii, .nii.gz, .nrrd, .mha, .mhd) or DICOM folder"},
-      {"series_uid", K::string, "", "DICOM series to read (default: the one with most slices)"},
-      {"output_dir", K::path, "", "folder for every output (default: <workflow name>-out beside the file)"},
-      {"segmentation.input", K::path, "", "start from this mask instead of segmenting `input`"},
-      {"segmentation.lower", K::number, kNull, "lower threshold (inclusive); Otsu when no bound is given"},
-      {"segmentation.upper", K::number, kNull, "upper threshold (inclusive)"},
-      {"segmentation.seeds", K::point_list, json::array(), "keep the region connected to these physical points"},
-      {"segmentation.largest_component", K::boolean, true, "keep the largest connected component"},
-      {"segmentation.fill_holes", K::boolean, true, "fill cavities not connected to the border"},
-      {"surface.input", K::path, "", "start from this surface file (skips segmentation and extraction)"},
-      {"surface.largest_component", K::boolean, true, "keep the largest surface component"},
-      {"surface.smoothing.method", K::string, "volume_conserving", "smoothing method",
-       -1e300, 1e300, {"volume_conserving", "windowed_sinc", "none"}},
-      {"surface.smoothing.iterations", K::integer, 20, "smoothing sweeps", 0, 10000},
-      {"surface.smoothing.relaxation", K::number, 0.5, "smoothing step factor", 1e-6, 1.0},
-      {"surface.smoothing.passband", K::number, 0.1, "windowed_sinc pass band", 1e-4, 2.0},
-      {"surface.frame", K::string, "lps", "frame of every output coordinate: lps (ITK, as read) or ras (x and y negated)",
-       -1e300, 1e300, {"lps", "ras"}},
-      {"outlets.enabled", K::boolean, true, "find, cut and cap the outlets (false: stop after the surface)"},
-      {"outlets.tips_only", K::boolean, false, "identify and report the tips without cutting (stops there)"},
-      {"outlets.inlet", K::point, kNull, "the outlet nearest this point is the inlet (default: the largest)"},
-      {"outlets.min_radius", K::number, 0.0, "smallest tip radius in mm (0: only the edge-length bound)", 0, 1e6},
-      {"outlets.growth_factor", K::number, 1.1, "sphere enlargement per growth step", 1.0, 2.0},
-      {"outlets.orthogonality_deg", K::number, 50.0, "minimum angle between a cut plane and the surface", 0, 90},
-      {"outlets.rho_max", K::number, 0.6, "largest sigma3/sigma2 of a tube-like cut", 0, 1},
-      {"outlets.max_iterations", K::integer, 40, "sphere-growth iterations per seed", 1, 1000},
-      {"outlets.seed_curvature_ratio", K::number, 0.15, "a seed needs kappa2 <= ratio * kappa1 (0: every doubly convex vertex)", 0, 1},
-      {"outlets.detect_flat_ends", K::boolean, true, "also take planar (image-border) ends as tips"},
-      {"volume.enabled", K::boolean, true, "make the tetrahedral mesh (false: stop after the outlets)"},
-      {"volume.edge_length", K::number, 0.0, "uniform target edge length in mm (0: sized from the local vessel radius)", 0, 1e6},
-      {"volume.cells_per_radius", K::number, 4.0, "edges per local vessel radius: h = r / cells_per_radius", 0.1, 100},
-      {"volume.min_edge", K::number, 0.0, "smallest radius-sized edge length in mm (0: no bound)", 0, 1e6},
-      {"volume.max_edge", K::number, 0.0, "largest radius-sized edge length in mm (0: no bound)", 0, 1e6},
-      {"volume.remesh", K::boolean, true, "remesh the wall to the size before TetGen (caps kept as they are)"},
-      {"volume.max_tets", K::number, 20e6, "warn before meshing when more tets than this are expected", 1, 1e12},
-      {"volume.radius_edge", K::number, 1.4, "TetGen radius-edge bound", 1.0, 10.0},
-      {"volume.min_dihedral", K::number, 10.0, "TetGen dihedral target in degrees", 0, 20},
-      {"volume.preserve_surface", K::boolean, true, "keep the surface triangulation (TetGen -Y)"},
-      {"volume.formats", K::string_list, json::array({"vtu", "msh", "simvascular"}), "volume mesh formats",
-       -1e300, 1e300, {"vtu", "msh", "simvascular", "openfoam"}},
-      {"threads", K::integer, 0, "threads for the parallel stages (0: all cores)", 0, 1024},
-  };
+  static const std::vector<KeySpec> schema = [] {
+    // The workflow's own keys (no stage parameter, no CLI option of a stage command).
+    auto key = [](std::string path, KeyType type, json fallback, std::string doc) {
+      KeySpec k;
+      k.path = std::move(path);
+      k.type = type;
+      k.fallback = std::move(fallback);
+      k.doc = std::move(doc);
+      return k;
+    };
+    const std::vector<KeySpec> own = {
+        key("input", KeyType::path, "", "image file (.nii, .nii.gz, .nrrd, .mha, .mhd) or DICOM folder"),
+        key("output_dir", KeyType::path, "", "folder for every output (default: <workflow name>-out beside the file)"),
+        key("segmentation.input", KeyType::path, "", "start from this mask instead of segmenting `input`"),
+        key("surface.input", KeyType::path, "", "start from this surface file (skips segmentation and extraction)"),
+        key("outlets.enabled", KeyType::boolean, true, "find, cut and cap the outlets (false: stop after the surface)"),
+        key("volume.enabled", KeyType::boolean, true, "make the tetrahedral mesh (false: stop after the outlets)"),
+    };
+    auto section_of = [](const std::string& path) {
+      const size_t dot = path.find('.');
+      return dot == std::string::npos ? std::string() : path.substr(0, dot);
+    };
+    std::vector<KeySpec> keys;
+    for (const std::string section : {"", "segmentation", "surface", "outlets", "volume"}) {
+      for (const KeySpec& k : own)
+        if (section_of(k.path) == section) keys.push_back(k);
+      for (const Param& p : parameter_registry())
+        if (section_of(p.spec.path) == section) keys.push_back(p.spec);
+    }
+    return keys;
+  }();
   return schema;
 }
 
@@ -128,6 +115,14 @@ struct Leaf {
 class Loader {
  public:
   Loader(std::string name, std::string base_dir) : name_(std::move(name)), base_(std::move(base_dir)) {}
+
+  // One CLI option's value: messages name the option only ("--x: value 1 is out of range …").
+  json option_value(const KeySpec& k, const YAML::Node& value, const std::string& option) {
+    cli_ = true;
+    const json v = convert(k, {value, option});
+    finish();
+    return v;
+  }
 
   json run(YAML::Node root, const std::vector<std::string>& overrides) {
     if (!root.IsNull() && !root.IsMap()) {
@@ -249,10 +244,10 @@ class Loader {
       }
     };
     auto in_range = [&](double v) {
-      if (v < k.min || v > k.max) {
+      if (!k.range.contains(v)) {
         std::ostringstream os;
-        os << "value " << v << " is out of range [" << k.min << ", " << k.max << "]";
-        fail(at, k.path, os.str());
+        os << "value " << v << " is out of range " << k.range.text();
+        fail(at, label(k), os.str());
         return false;
       }
       return true;
@@ -261,12 +256,12 @@ class Loader {
     switch (k.type) {
       case KeyType::string:
       case KeyType::path: {
-        if (!n.IsScalar()) return fail(at, k.path, "expected a text value, got " + text_of(n)), k.fallback;
+        if (!n.IsScalar()) return fail(at, label(k), "expected a text value, got " + text_of(n)), k.fallback;
         const std::string s = n.Scalar();
-        if (!is_utf8(s)) return fail(at, k.path, "the text is not valid UTF-8"), k.fallback;
+        if (!is_utf8(s)) return fail(at, label(k), "the text is not valid UTF-8"), k.fallback;
         if (!k.choices.empty() && std::find(k.choices.begin(), k.choices.end(), s) == k.choices.end()) {
           const std::string guess = did_you_mean(s, k.choices);
-          fail(at, k.path, "'" + s + "' is not one of " + join(k.choices) +
+          fail(at, label(k), "'" + s + "' is not one of " + join(k.choices) +
                                (guess.empty() ? "" : " (did you mean '" + guess + "'?)"));
           return k.fallback;
         }
@@ -277,20 +272,20 @@ class Loader {
           if (n.IsScalar()) return n.as<bool>();
         } catch (const YAML::Exception&) {
         }
-        fail(at, k.path, "expected true or false, got " + text_of(n));
+        fail(at, label(k), "expected true or false, got " + text_of(n));
         return k.fallback;
       case KeyType::integer: {
         double v = 0;
         // Whole and within ±2^53 before the conversion (converting a larger double is UB).
         if (!number(n, v) || std::abs(v) > 9007199254740992.0 || v != std::floor(v)) {
-          fail(at, k.path, "expected a whole number, got " + text_of(n));
+          fail(at, label(k), "expected a whole number, got " + text_of(n));
           return k.fallback;
         }
         return in_range(v) ? json(static_cast<long long>(v)) : k.fallback;
       }
       case KeyType::number: {
         double v = 0;
-        if (!number(n, v)) return fail(at, k.path, "expected a finite number, got " + text_of(n)), k.fallback;
+        if (!number(n, v)) return fail(at, label(k), "expected a finite number, got " + text_of(n)), k.fallback;
         return in_range(v) ? json(v) : k.fallback;
       }
       case KeyType::point:
@@ -307,13 +302,13 @@ class Loader {
         };
         json out;
         if (k.type == KeyType::point) {
-          if (!point(n, out)) return fail(at, k.path, "expected a point [x, y, z], got " + text_of(n)), k.fallback;
+          if (!point(n, out)) return fail(at, label(k), "expected a point [x, y, z], got " + text_of(n)), k.fallback;
           return out;
         }
-        if (!n.IsSequence()) return fail(at, k.path, "expected a list of points [[x, y, z], …]"), k.fallback;
+        if (!n.IsSequence()) return fail(at, label(k), "expected a list of points [[x, y, z], …]"), k.fallback;
         json list = json::array();
         for (const auto& p : n) {
-          if (!point(p, out)) return fail(at, k.path, "expected a list of points [[x, y, z], …]"), k.fallback;
+          if (!point(p, out)) return fail(at, label(k), "expected a list of points [[x, y, z], …]"), k.fallback;
           list.push_back(out);
         }
         return list;
@@ -321,14 +316,14 @@ class Loader {
       case KeyType::string_list: {
         json list = json::array();
         const YAML::Node items = n;
-        if (!items.IsSequence()) return fail(at, k.path, "expected a list, got " + text_of(n)), k.fallback;
+        if (!items.IsSequence()) return fail(at, label(k), "expected a list, got " + text_of(n)), k.fallback;
         for (const auto& s : items) {
-          if (!s.IsScalar()) return fail(at, k.path, "expected a list of names"), k.fallback;
-          if (!is_utf8(s.Scalar())) return fail(at, k.path, "the text is not valid UTF-8"), k.fallback;
+          if (!s.IsScalar()) return fail(at, label(k), "expected a list of names"), k.fallback;
+          if (!is_utf8(s.Scalar())) return fail(at, label(k), "the text is not valid UTF-8"), k.fallback;
           if (!k.choices.empty() &&
               std::find(k.choices.begin(), k.choices.end(), s.Scalar()) == k.choices.end()) {
             const std::string guess = did_you_mean(s.Scalar(), k.choices);
-            fail(at, k.path, "'" + s.Scalar() + "' is not one of " + join(k.choices) +
+            fail(at, label(k), "'" + s.Scalar() + "' is not one of " + join(k.choices) +
                                  (guess.empty() ? "" : " (did you mean '" + guess + "'?)"));
             return k.fallback;
           }
@@ -405,7 +400,10 @@ class Loader {
            "segmentation.lower", "lower threshold is above segmentation.upper");
   }
 
+  std::string label(const KeySpec& k) const { return cli_ ? std::string() : k.path; }
+
   std::string name_, base_;
+  bool cli_ = false;
   std::map<std::string, Leaf> leaves_;
   std::vector<std::string> errors_;
 };
@@ -438,17 +436,31 @@ nlohmann::json load_workflow(const std::string& yaml_path, const std::vector<std
   return cfg;
 }
 
+nlohmann::json parse_option_value(const KeySpec& spec, const std::string& text, const std::string& option) {
+  YAML::Node value;
+  try {
+    value = YAML::Load(text);
+  } catch (const YAML::Exception&) {
+    value = YAML::Node(text);  // not YAML: the text itself (refused below unless a string)
+  }
+  if (!value.IsScalar()) value = YAML::Node(text);
+  Loader loader(option, "");
+  return loader.option_value(spec, value, option);
+}
+
 std::string workflow_keys_help() {
   std::ostringstream os;
   os << "Workflow keys (YAML; paths relative to the file):\n";
   for (const KeySpec& k : workflow_schema()) {
     os << "  " << k.path << " = " << (k.fallback.is_null() ? std::string("(unset)") : k.fallback.dump())
-       << "  — " << k.doc;
+       << (k.unit.empty() ? "" : " " + k.unit) << "  — " << k.doc;
     if (!k.choices.empty()) os << " [" << [&] {
         std::string s;
         for (size_t i = 0; i < k.choices.size(); ++i) s += (i ? "|" : "") + k.choices[i];
         return s;
       }() << "]";
+    if ((k.type == KeyType::number || k.type == KeyType::integer) && k.range.bounded())
+      os << "; range " << k.range.text();
     os << "\n";
   }
   return os.str();

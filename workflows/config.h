@@ -1,28 +1,26 @@
 // The workflow file (YAML): its schema, validation and the fully resolved configuration.
 // One schema drives validation, defaults, `arbormesh run --help` and the report, so the
-// YAML loader and the CLI fill the same stage structs (DESIGN.md §1).
+// YAML loader and the CLI fill the same stage structs (DESIGN.md §1). The schema is the
+// workflow's own keys (input, output_dir, the stages' input and enabled switches) and
+// every stage parameter of the registry (workflows/parameters.h).
 #pragma once
 
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "workflows/parameters.h"
+
 namespace arbor {
 
-enum class KeyType { string, path, boolean, integer, number, point, point_list, string_list };
-
-/// One leaf key of the workflow schema.
-struct KeySpec {
-  std::string path;          ///< dotted, e.g. "surface.smoothing.iterations"
-  KeyType type;
-  nlohmann::json fallback;   ///< default value (null = unset/optional)
-  std::string doc;           ///< one line
-  double min = -1e300, max = 1e300;   ///< inclusive range for numbers
-  std::vector<std::string> choices;   ///< allowed strings (string / string_list)
-};
-
-/// The schema, in the order keys are documented.
+/// The schema, in the order keys are documented: per section (top level, segmentation,
+/// surface, outlets, volume) its workflow keys, then its registry parameters.
 const std::vector<KeySpec>& workflow_schema();
+
+/// A CLI option's text as the value of `spec`, checked as the YAML loader checks it (type,
+/// range, choices); e.g. "1.2" -> 1.2. Throws InvalidInput "<option>: <what>", e.g.
+/// "--growth-factor: value 1 is out of range (1, 2]".
+nlohmann::json parse_option_value(const KeySpec& spec, const std::string& text, const std::string& option);
 
 /// Reads and validates a workflow file, applies `overrides` ("key.path=value", the value
 /// parsed as YAML), fills every default, and resolves paths relative to the YAML file's
@@ -39,7 +37,7 @@ nlohmann::json load_workflow_text(const std::string& yaml_text, const std::strin
 /// Closest candidate by edit distance, or "" when none is close (≤ max(2, length/3) edits).
 std::string did_you_mean(const std::string& key, const std::vector<std::string>& candidates);
 
-/// Text listing every key, its type, default and doc (for `arbormesh run --help`).
+/// Text listing every key, its default, doc, unit and range (for `arbormesh run --help`).
 std::string workflow_keys_help();
 
 }  // namespace arbor

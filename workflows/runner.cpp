@@ -10,6 +10,7 @@
 #include "core/log.h"
 #include "surface/frame.h"
 #include "workflows/config.h"
+#include "workflows/parameters.h"
 #include "workflows/report_html.h"
 #include "workflows/stages.h"
 #include "workflows/version.h"
@@ -144,33 +145,25 @@ json run_workflow(const json& cfg, const RunOptions& options) {
   std::string mask_path = mask_in;
   std::string surface_path = surface_in;
 
+  // Every stage parameter from the registry (workflows/parameters.h); files set below.
+  StageConfigs stages;
+  apply_parameters(cfg, stages);
+
   if (surface_in.empty() && mask_in.empty()) {
-    SegmentConfig seg;
+    SegmentConfig& seg = stages.segment;
     seg.input = cfg["input"];
-    seg.series_uid = cfg["series_uid"];
     seg.output = (d / "mask.nii.gz").string();
     const json& sj = cfg["segmentation"];
-    if (!sj["lower"].is_null()) seg.params.lower = sj["lower"].get<double>();
-    if (!sj["upper"].is_null()) seg.params.upper = sj["upper"].get<double>();
-    for (const auto& p : sj["seeds"]) seg.params.seeds.emplace_back(p[0], p[1], p[2]);
-    seg.params.largest_component = sj["largest_component"];
-    seg.params.fill_holes = sj["fill_holes"];
     json settings = sj;
     settings["series_uid"] = cfg["series_uid"];
     stage("segmentation", seg.input, settings, {seg.output}, [&] { return run_segment(seg); });
     mask_path = seg.output;
   }
   if (surface_in.empty()) {
-    SurfaceConfig surf;
+    SurfaceConfig& surf = stages.surface;
     surf.input = mask_path;
     surf.output = (d / "surface.vtp").string();
     const json& sj = cfg["surface"];
-    surf.extract.largest_component = sj["largest_component"];
-    surf.smooth.method = parse_smoothing_method(sj["smoothing"]["method"]);
-    surf.smooth.iterations = sj["smoothing"]["iterations"];
-    surf.smooth.relaxation = sj["smoothing"]["relaxation"];
-    surf.smooth.passband = sj["smoothing"]["passband"];
-    surf.frame = frame;
     stage("surface", surf.input, sj, {surf.output}, [&] { return run_surface(surf); });
     surface_path = surf.output;
   }
@@ -182,20 +175,10 @@ json run_workflow(const json& cfg, const RunOptions& options) {
     save();
     return report;
   }
-  OutletsConfig out;
+  OutletsConfig& out = stages.outlets;
   out.input = surface_path;
-  out.tips_only = oj["tips_only"];
   out.output = out.tips_only ? "" : (d / "capped.vtp").string();
   out.report = (d / "outlets.json").string();
-  if (!oj["inlet"].is_null()) out.inlet = Eigen::Vector3d(oj["inlet"][0], oj["inlet"][1], oj["inlet"][2]);
-  out.params.min_tip_radius = oj["min_radius"];
-  out.params.growth_factor = oj["growth_factor"];
-  out.params.orthogonality_deg = oj["orthogonality_deg"];
-  out.params.rho_max = oj["rho_max"];
-  out.params.max_iterations = oj["max_iterations"];
-  out.params.seed_curvature_ratio = oj["seed_curvature_ratio"];
-  out.params.detect_flat_ends = oj["detect_flat_ends"];
-  out.params.threads = cfg["threads"];
   std::vector<std::string> out_files = {out.report};
   if (!out.tips_only) out_files.push_back(out.output);
   stage("outlets", out.input, oj, out_files, [&] {
@@ -208,21 +191,9 @@ json run_workflow(const json& cfg, const RunOptions& options) {
 
   const json& vj = cfg["volume"];
   if (!out.tips_only && vj["enabled"].get<bool>()) {
-    VolumeConfig vol;
+    VolumeConfig& vol = stages.volume;
     vol.input = out.output;
     vol.output_dir = out_dir;
-    vol.params.edge_length = vj["edge_length"];
-    vol.params.sizing.cells_per_radius = vj["cells_per_radius"];
-    vol.params.sizing.min_edge = vj["min_edge"];
-    vol.params.sizing.max_edge = vj["max_edge"];
-    vol.params.remesh = vj["remesh"];
-    vol.params.max_tets = vj["max_tets"];
-    vol.params.radius_edge = vj["radius_edge"];
-    vol.params.min_dihedral_deg = vj["min_dihedral"];
-    vol.params.preserve_surface = vj["preserve_surface"];
-    std::string csv;
-    for (const auto& f : vj["formats"]) csv += (csv.empty() ? "" : ",") + f.get<std::string>();
-    vol.formats = parse_volume_formats(csv);
     // The inlet's id comes from the outlet report.
     std::ifstream rin(out.report);
     const json orep = json::parse(rin);
