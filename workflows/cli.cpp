@@ -129,6 +129,7 @@ class CommandLine {
 
     c_demo = app.add_subcommand("demo", "built-in phantom through every stage; outputs in DIR");
     c_demo->add_option("DIR", r.demo_dir, "output folder")->capture_default_str();
+    for (CLI::App* c : app.get_subcommands([](CLI::App*) { return true; })) add_verbosity(*c);
   }
 
   // After app.parse: the registry options' values into the configs, the phantom's
@@ -180,7 +181,7 @@ class CommandLine {
            *c_vol = nullptr, *c_demo = nullptr;
 
  private:
-  // Before the command word.
+  // Accepted before the command word and after it (`arbormesh outlets S --quiet`).
   void add_verbosity(CLI::App& a) {
     a.add_flag("-q,--quiet", r_.quiet, "no progress lines on stderr");
     a.add_flag("-v,--verbose", r_.verbose, "more detail on stderr");

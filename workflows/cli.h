@@ -17,8 +17,8 @@ enum class CliCommand { none, run, segment, surface, phantom, outlets, volume, d
 /// What a command line asks for.
 struct CliRequest {
   CliCommand command = CliCommand::none;
-  bool quiet = false;    ///< -q/--quiet (before the command word)
-  bool verbose = false;  ///< -v/--verbose (before the command word)
+  bool quiet = false;    ///< -q/--quiet (before or after the command word)
+  bool verbose = false;  ///< -v/--verbose (before or after the command word)
   // run
   std::string workflow;               ///< WORKFLOW.yaml
   std::string output_dir;             ///< --output-dir ("" = the workflow's)

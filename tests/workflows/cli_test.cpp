@@ -251,3 +251,26 @@ TEST(Cli, HoleInTheSideOfAWallIsExit2NamingIt) {
   EXPECT_NE(r.err.find("a hole in the side of a wall"), std::string::npos) << r.err;
   EXPECT_EQ(files_in(d), std::vector<std::string>{"holed.stl"});
 }
+
+// --quiet and --verbose are taken after the command word too, as before it.
+TEST(Cli, VerbosityFlagsAfterTheCommandWord) {
+  const fs::path d = scratch("verbosity");
+  const std::string surf = (d / "capsule.vtp").string();
+  write_surface(make_capsule(1.0, 10.0, 32), surf);
+  const std::string cmd = "outlets " + surf + " --tips-only --report " + (d / "tips.json").string();
+  const CliRun normal = run(cmd);
+  ASSERT_EQ(normal.status, 0) << normal.err;
+  ASSERT_FALSE(normal.err.empty());  // progress lines
+  for (const std::string& quiet : {cmd + " --quiet", cmd + " -q", "--quiet " + cmd}) {
+    const CliRun r = run(quiet);
+    EXPECT_EQ(r.status, 0) << quiet << "\n" << r.err;
+    EXPECT_EQ(r.err, "") << quiet;
+  }
+  for (const std::string& verbose : {cmd + " --verbose", "--verbose " + cmd}) {
+    const CliRun r = run(verbose);
+    EXPECT_EQ(r.status, 0) << verbose << "\n" << r.err;
+    EXPECT_GT(r.err.size(), normal.err.size()) << verbose << "\n" << r.err;
+  }
+  std::ifstream in(d / "tips.json");
+  EXPECT_EQ(nlohmann::json::parse(in)["outlets"].size(), 2u);  // the capsule's two ends
+}
