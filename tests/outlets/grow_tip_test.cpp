@@ -36,12 +36,22 @@ TEST(Seeds, EllipsoidPolesFirstAndRuleHolds) {
 }
 
 TEST(Seeds, SaddleRegionsAreNeverSeeds) {
+  // Torus R = 3, r = 1: the outer half (rho > 3) is doubly convex with IRC 1, half the box
+  // height, and is all seeds; the inner half (rho < 3) is saddle-shaped and holds none.
   const TriMesh m = make_torus(3.0, 1.0, 120, 40);
   const Topology topo = build_topology(m);
   const TipContext ctx = make_tip_context(m, topo, 0);
-  for (int32_t v : select_seeds(ctx)) {
-    EXPECT_GE(std::hypot(m.points[v].x(), m.points[v].y()), 3.0 - 1e-9);  // K >= 0 half only
+  const std::vector<int32_t> seeds = select_seeds(ctx);
+  ASSERT_FALSE(seeds.empty());
+  auto rho = [&](int32_t v) { return std::hypot(m.points[v].x(), m.points[v].y()); };
+  int convex = 0, convex_seeds = 0;
+  for (int32_t v = 0; v < m.num_vertices(); ++v) convex += rho(v) > 3.0 + 1e-6;
+  for (int32_t v : seeds) {
+    EXPECT_GE(rho(v), 3.0 - 1e-9) << "saddle vertex " << v << " is a seed";  // K >= 0 half only
+    convex_seeds += rho(v) > 3.0 + 1e-6;
   }
+  EXPECT_GT(convex, 0);
+  EXPECT_EQ(convex_seeds, convex);  // every strictly convex vertex is a seed
 }
 
 TEST(SpherePatch, CapOfASphere) {

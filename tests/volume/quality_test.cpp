@@ -44,7 +44,18 @@ TEST(Quality, FlatTetIsInfinitelyBad) {
   double lo, hi;
   const Vec3 a(0, 0, 0), b(1, 0, 0), c(0, 1, 0), d(1, 1, 0);
   tet_dihedral_range_deg(a, b, c, d, lo, hi);
+  // Four points in a plane: the dihedral angles collapse to 0 and open to 180 degrees.
+  EXPECT_NEAR(lo, 0.0, 1e-9);
+  EXPECT_NEAR(hi, 180.0, 1e-9);
   EXPECT_TRUE(std::isinf(tet_radius_edge(a, b, c, d)));
+  // Lifted 0.001 off the plane it is a sliver: dihedral angles near 0 and 180 degrees
+  // (0.057 and 179.92 measured), yet its radius-edge ratio stays that of the square's
+  // circle (sqrt(1/2)): only the dihedral angles see a sliver.
+  const Vec3 e(1, 1, 1e-3);
+  tet_dihedral_range_deg(a, b, c, e, lo, hi);
+  EXPECT_LT(lo, 0.1);
+  EXPECT_GT(hi, 179.9);
+  EXPECT_NEAR(tet_radius_edge(a, b, c, e), std::sqrt(0.5), 1e-6);
 }
 
 // A unit cube cut into the six Kuhn tets around its diagonal, with its 12 boundary faces.
