@@ -1,4 +1,5 @@
-# Read by ctest (TEST_INCLUDE_FILES of every test folder, tests/CMakeLists.txt): the slowest
+# Read by ctest (TEST_INCLUDE_FILES of every test folder, tests/CMakeLists.txt, which also
+# reads the names at configure time so these tests never get "unit"): the slowest
 # tests get the label "slow". scripts/test.sh runs them once, in the normal (Release) build,
 # and leaves them out of the sanitizer build (ctest -LE slow), where they would take 3-10x
 # as long. Names a folder does not hold are ignored. Chosen from the Release timings of

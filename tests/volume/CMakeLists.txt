@@ -13,11 +13,14 @@ set(ARBOR_SOLVER_CASES "${CMAKE_CURRENT_BINARY_DIR}/tmp/solver-cases")
 add_test(NAME volume_solver_cases
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/make_solver_cases.sh" "$<TARGET_FILE:arbormesh>"
                  "${ARBOR_SOLVER_CASES}")
-set_tests_properties(volume_solver_cases PROPERTIES FIXTURES_SETUP solver_cases TIMEOUT 1800)
+# Labelled "slow" here, as are the checks below: slow_tests.cmake is read before this
+# folder's add_test lines and the checks' discovery, and names parameterized tests without
+# the " # GetParam() = ..." that ctest's names carry.
+set_tests_properties(volume_solver_cases PROPERTIES FIXTURES_SETUP solver_cases TIMEOUT 1800 LABELS slow)
 add_executable(volume_solver_tests solver_tools_test.cpp)
 target_link_libraries(volume_solver_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 target_compile_definitions(volume_solver_tests PRIVATE
   ARBOR_SOLVER_CASES="${ARBOR_SOLVER_CASES}"
   ARBOR_DOLFINX_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/dolfinx_facet_areas.py")
 gtest_discover_tests(volume_solver_tests TEST_PREFIX "volume_solver_tests." DISCOVERY_TIMEOUT 60
-                     PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED solver_cases)
+                     PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED solver_cases LABELS slow)
