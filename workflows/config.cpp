@@ -453,7 +453,8 @@ std::string workflow_keys_help() {
   os << "Workflow keys (YAML; paths relative to the file):\n";
   for (const KeySpec& k : workflow_schema()) {
     os << "  " << k.path << " = " << (k.fallback.is_null() ? std::string("(unset)") : k.fallback.dump())
-       << (k.unit.empty() ? "" : " " + k.unit) << "  — " << k.doc;
+       << (k.unit.empty() || !k.fallback.is_number() ? "" : " " + k.unit) << "  — " << k.doc
+       << (k.unit.empty() || k.fallback.is_number() ? "" : " (" + k.unit + ")");  // "(unset) mm" reads badly
     if (!k.choices.empty()) os << " [" << [&] {
         std::string s;
         for (size_t i = 0; i < k.choices.size(); ++i) s += (i ? "|" : "") + k.choices[i];
