@@ -22,3 +22,12 @@ if(EXISTS "${ARBOR_SOURCE_ROOT}/workflows/phantom_families.h")
   target_link_libraries(anatomy_bench PRIVATE arbor::workflows arbor::surface arbor::huge_page_new)
   add_dependencies(anatomy_bench arbormesh)
 endif()
+
+# The commands as the user runs them (file in, file out), beside the in-memory figures.
+find_package(VTK 9.1 REQUIRED COMPONENTS IOXML)
+add_executable(command_bench command_bench.cpp)
+target_include_directories(command_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(command_bench PRIVATE arbor::workflows arbor::surface arbor::segmentation arbor::volume
+                      VTK::IOXML arbor::huge_page_new)
+target_compile_definitions(command_bench PRIVATE ARBORMESH_EXE="$<TARGET_FILE:arbormesh>")
+add_dependencies(command_bench arbormesh)

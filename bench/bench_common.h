@@ -44,7 +44,7 @@ struct SurfaceSpec {
 /// The sizes of the table (triangle counts and tips measured: see docs/performance.md).
 /// All trees are asymmetric (0.3), Murray's law, segments 5 radii long, smallest tip
 /// radius 0.4 mm = 2 voxels of 0.2 mm: about 2,000 triangles per tip (55 tips at 100 k,
-/// 880 at 2 M).
+/// 880 at 2 M, about 1,200 at 3 M).
 inline std::vector<SurfaceSpec> default_specs() {
   auto spec = [](const char* name, double root_radius, bool raw = false) {
     SurfaceSpec s;
@@ -58,7 +58,7 @@ inline std::vector<SurfaceSpec> default_specs() {
     return s;
   };
   return {spec("100k", 1.75), spec("250k", 2.4), spec("250k-raw", 2.4, true),
-          spec("500k", 3.0),  spec("1M", 3.8),   spec("2M", 4.6)};
+          spec("500k", 3.0),  spec("1M", 3.8),   spec("2M", 4.6), spec("3M", 5.3)};
 }
 
 struct TruthTip {

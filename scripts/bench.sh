@@ -3,6 +3,7 @@
 #
 # Usage: scripts/bench.sh [--build DIR] [--cache DIR] [--runs N] [--cap-seconds S]
 #                         [--sizes 100k,250k,250k-raw,500k,1M,2M] [--skip-skeleton] [--skip-image]
+#                         [--skip-commands]
 #   --build DIR       CMake build folder (default build/, as scripts/build.sh; configured
 #                     Release here if it does not exist yet)
 #   --cache DIR       where the phantom surfaces are cached as .vtp (default /tmp/arbormesh-bench;
@@ -10,12 +11,15 @@
 #   --runs N          runs per measurement, the median is reported (default 5)
 #   --cap-seconds S   time cap per surface for the CGAL skeleton comparison (default 600)
 #   --sizes LIST      which surfaces (default all)
+#   --skip-commands   do not time the commands as the user runs them (command_bench: outlets on
+#                     the 100k, 1M and 3M trees, surface on 256^3 and 512^3 masks, volume at 100k)
 # Outputs: out/bench/outlets.txt (+ outlets.json), out/bench/skeleton.txt, out/bench/image.txt,
+# out/bench/commands.txt (+ commands.json),
 # out/bench/machine.txt (nproc, CPU, load before and after). The machine may be shared:
 # the programs run under `nice`, one at a time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-build=build cache=/tmp/arbormesh-bench runs=5 cap=600 sizes="" skel=1 image=1
+build=build cache=/tmp/arbormesh-bench runs=5 cap=600 sizes="" skel=1 image=1 commands=1
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) build=$2; shift 2 ;;
@@ -25,12 +29,13 @@ while [ $# -gt 0 ]; do
     --sizes) sizes=$2; shift 2 ;;
     --skip-skeleton) skel=0; shift ;;
     --skip-image) image=0; shift ;;
-    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
+    --skip-commands) commands=0; shift ;;
+    -h|--help) sed -n '2,19p' "$0"; exit 0 ;;
     *) echo "bench.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
 [ -f "$build/CMakeCache.txt" ] || cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release
-cmake --build "$build" -j "$(nproc 2>/dev/null || echo 2)" --target outlets_bench skeleton_bench image_bench
+cmake --build "$build" -j "$(nproc 2>/dev/null || echo 2)" --target outlets_bench skeleton_bench image_bench command_bench
 out=out/bench
 mkdir -p "$out"
 size_arg=()
@@ -49,6 +54,10 @@ if [ "$skel" = 1 ]; then
 fi
 if [ "$image" = 1 ]; then
   nice "$build/bench/image_bench" --runs "$runs" | tee "$out/image.txt"
+fi
+if [ "$commands" = 1 ]; then
+  nice "$build/bench/command_bench" --cache "$cache" --runs "$runs" --results "$out/commands.json" \
+    | tee "$out/commands.txt"
 fi
 echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)" >> "$out/machine.txt"
 cat "$out/machine.txt"

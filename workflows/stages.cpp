@@ -166,7 +166,10 @@ nlohmann::json run_outlets(const OutletsConfig& cfg) {
   sp.find = cfg.params;
   sp.tips_only = cfg.tips_only;
   sp.inlet = cfg.inlet;
-  const OutletStageResult res = find_and_cap_outlets(read_surface(cfg.input), sp, cfg.input);
+  Stopwatch clock;
+  TriMesh input = read_surface(cfg.input);
+  const double t_read = clock.seconds();
+  const OutletStageResult res = find_and_cap_outlets(std::move(input), sp, cfg.input);
   const TriMesh& mesh = res.searched;
   const OutletResult& found = res.found;
   const CutPlan& plan = res.plan;
@@ -180,7 +183,8 @@ nlohmann::json run_outlets(const OutletsConfig& cfg) {
                             {"curvature", found.timings.curvature},
                             {"seeds", found.timings.seeds},
                             {"flat_ends", found.timings.flat_ends},
-                            {"growth", found.timings.growth}};
+                            {"growth", found.timings.growth},
+                            {"read", t_read}};
   double min_plane_angle = 90.0;
   for (const Tip& t : found.tips) min_plane_angle = std::min(min_plane_angle, t.min_angle_deg);
   nlohmann::json outlets = nlohmann::json::array();
@@ -240,7 +244,9 @@ nlohmann::json run_outlets(const OutletsConfig& cfg) {
                           n_cut > 0 ? nlohmann::json(capped.min_rim_angle_deg) : nlohmann::json(nullptr)},
                          {"min_triangle_angle_near_rims_deg",
                           n_cut > 0 ? nlohmann::json(capped.min_triangle_angle_near_rims_deg) : nlohmann::json(nullptr)}};
+    clock.restart();
     write_surface(capped.mesh, cfg.output);
+    timings["write"] = clock.seconds();
     if (!cfg.split_caps_dir.empty()) {
       ensure_directory(cfg.split_caps_dir);
       for (const OutletInfo& o : capped.outlets) {
