@@ -3,6 +3,7 @@
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkDoubleArray.h>
+#include <vtkFloatArray.h>
 #include <vtkIdTypeArray.h>
 #include <vtkLogger.h>
 #include <vtkNew.h>
@@ -19,9 +20,13 @@
 #include <vtkXMLPolyDataWriter.h>
 #include <vtkFieldData.h>
 #include <vtkStringArray.h>
+#include <vtkTypeInt32Array.h>
+#include <vtkTypeInt64Array.h>
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <limits>
 #include <cstring>
 #include <fstream>
 #include <filesystem>
@@ -213,6 +218,17 @@ std::vector<T> get_vector(const std::string& in, size_t& at) {
 
 std::vector<int64_t> id_values(vtkDataArray* a) {
   std::vector<int64_t> v(a ? a->GetNumberOfTuples() : 0);
+  if (v.empty()) return v;
+  // The storage of vtkCellArray (Int64 or Int32): copied at memory speed.
+  if (auto* a64 = vtkTypeInt64Array::FastDownCast(a); a64 && a64->GetNumberOfComponents() == 1) {
+    std::memcpy(v.data(), a64->GetPointer(0), v.size() * sizeof(int64_t));
+    return v;
+  }
+  if (auto* a32 = vtkTypeInt32Array::FastDownCast(a); a32 && a32->GetNumberOfComponents() == 1) {
+    const int32_t* p = a32->GetPointer(0);
+    for (size_t i = 0; i < v.size(); ++i) v[i] = p[i];
+    return v;
+  }
   for (size_t i = 0; i < v.size(); ++i) v[i] = static_cast<int64_t>(a->GetTuple1(static_cast<vtkIdType>(i)));
   return v;
 }
@@ -220,7 +236,15 @@ std::vector<int64_t> id_values(vtkDataArray* a) {
 std::string serialize(vtkPolyData* poly) {
   std::string out;
   std::vector<double> xyz(3 * static_cast<size_t>(poly->GetNumberOfPoints()));
-  for (vtkIdType i = 0; i < poly->GetNumberOfPoints(); ++i) poly->GetPoint(i, &xyz[3 * static_cast<size_t>(i)]);
+  vtkDataArray* coords = poly->GetPoints() ? poly->GetPoints()->GetData() : nullptr;
+  if (auto* d = vtkDoubleArray::FastDownCast(coords); d && d->GetNumberOfComponents() == 3 && !xyz.empty()) {
+    std::memcpy(xyz.data(), d->GetPointer(0), xyz.size() * sizeof(double));
+  } else if (auto* f = vtkFloatArray::FastDownCast(coords); f && f->GetNumberOfComponents() == 3 && !xyz.empty()) {
+    const float* q = f->GetPointer(0);
+    for (size_t i = 0; i < xyz.size(); ++i) xyz[i] = q[i];
+  } else {
+    for (vtkIdType i = 0; i < poly->GetNumberOfPoints(); ++i) poly->GetPoint(i, &xyz[3 * static_cast<size_t>(i)]);
+  }
   put_vector(out, xyz);
   for (vtkCellArray* cells : {poly->GetPolys(), poly->GetStrips()}) {
     put_vector(out, id_values(cells ? cells->GetOffsetsArray() : nullptr));
@@ -254,38 +278,104 @@ vtkSmartPointer<vtkCellArray> cell_array(const std::vector<int64_t>& offsets, co
   return cells;
 }
 
-vtkSmartPointer<vtkPolyData> deserialize(const std::string& in) {
+// The flat arrays of serialize(), back in the parent process.
+struct FlatSurface {
+  std::vector<double> xyz;
+  std::vector<int64_t> poly_offsets, poly_conn, strip_offsets, strip_conn;
+  std::vector<int64_t> counts;  // vertex cells, line cells
+  std::vector<int64_t> shape;   // {has CellEntityIds, its components}
+  std::vector<double> labels;
+};
+
+FlatSurface parse(const std::string& in) {
   size_t at = 0;
-  const std::vector<double> xyz = get_vector<double>(in, at);
+  FlatSurface f;
+  f.xyz = get_vector<double>(in, at);
+  f.poly_offsets = get_vector<int64_t>(in, at);
+  f.poly_conn = get_vector<int64_t>(in, at);
+  f.strip_offsets = get_vector<int64_t>(in, at);
+  f.strip_conn = get_vector<int64_t>(in, at);
+  f.counts = get_vector<int64_t>(in, at);
+  f.shape = get_vector<int64_t>(in, at);
+  f.labels = get_vector<double>(in, at);
+  return f;
+}
+
+vtkSmartPointer<vtkPolyData> to_polydata(const FlatSurface& f) {
+  const std::vector<double>& xyz = f.xyz;
   auto points = vtkSmartPointer<vtkPoints>::New();
   points->SetDataTypeToDouble();
   points->SetNumberOfPoints(static_cast<vtkIdType>(xyz.size() / 3));
   for (size_t i = 0; i < xyz.size() / 3; ++i) points->SetPoint(static_cast<vtkIdType>(i), &xyz[3 * i]);
   auto poly = vtkSmartPointer<vtkPolyData>::New();
   poly->SetPoints(points);
-  const std::vector<int64_t> po = get_vector<int64_t>(in, at), pc = get_vector<int64_t>(in, at);
-  const std::vector<int64_t> so = get_vector<int64_t>(in, at), sc = get_vector<int64_t>(in, at);
-  poly->SetPolys(cell_array(po, pc));
-  poly->SetStrips(cell_array(so, sc));
+  poly->SetPolys(cell_array(f.poly_offsets, f.poly_conn));
+  poly->SetStrips(cell_array(f.strip_offsets, f.strip_conn));
   // Vertex and line cells only count (cell data lists them first): empty cells stand in.
-  const std::vector<int64_t> counts = get_vector<int64_t>(in, at);
   for (int k = 0; k < 2; ++k) {
     auto cells = vtkSmartPointer<vtkCellArray>::New();
-    for (int64_t i = 0; i < counts[k]; ++i) cells->InsertNextCell(0, static_cast<const vtkIdType*>(nullptr));
+    for (int64_t i = 0; i < f.counts[k]; ++i) cells->InsertNextCell(0, static_cast<const vtkIdType*>(nullptr));
     if (k == 0) poly->SetVerts(cells);
     else poly->SetLines(cells);
   }
-  const std::vector<int64_t> shape = get_vector<int64_t>(in, at);
-  const std::vector<double> labels = get_vector<double>(in, at);
-  if (shape[0] == 1) {
+  if (f.shape[0] == 1) {
     auto ids = vtkSmartPointer<vtkDoubleArray>::New();
     ids->SetName("CellEntityIds");
-    ids->SetNumberOfComponents(static_cast<int>(shape[1]));
-    if (shape[1] > 0) ids->SetNumberOfTuples(static_cast<vtkIdType>(labels.size() / static_cast<size_t>(shape[1])));
-    for (size_t i = 0; i < labels.size(); ++i) ids->SetValue(static_cast<vtkIdType>(i), labels[i]);
+    ids->SetNumberOfComponents(static_cast<int>(f.shape[1]));
+    if (f.shape[1] > 0)
+      ids->SetNumberOfTuples(static_cast<vtkIdType>(f.labels.size() / static_cast<size_t>(f.shape[1])));
+    for (size_t i = 0; i < f.labels.size(); ++i) ids->SetValue(static_cast<vtkIdType>(i), f.labels[i]);
     poly->GetCellData()->AddArray(ids);
   }
   return poly;
+}
+
+// The common case, a file of triangles only (no strips, every polygon of 3 points, one
+// label per polygon or none), straight to a TriMesh: the same checks, messages and result
+// as from_vtk(to_polydata(f)) without building a vtkPolyData again. False (nothing done)
+// for any other file, which then takes that way.
+bool direct_triangles(const FlatSurface& f, const std::string& what, TriMesh& mesh) {
+  const std::vector<int64_t>& off = f.poly_offsets;
+  const size_t nc = off.size() < 2 ? 0 : off.size() - 1;
+  if (nc == 0 || f.strip_offsets.size() > 1 || f.poly_conn.size() != 3 * nc) return false;  // no strip cells
+  for (size_t c = 0; c <= nc; ++c)
+    if (off[c] != static_cast<int64_t>(3 * c)) return false;
+  if (f.shape[0] == 1 && (f.shape[1] != 1 || f.labels.size() < f.counts[0] + f.counts[1] + nc)) return false;
+  const int64_t n_points = static_cast<int64_t>(f.xyz.size() / 3);
+  const int64_t cell_offset = f.counts[0] + f.counts[1];
+  for (size_t i = 0; i < f.poly_conn.size(); ++i) {
+    const int64_t id = f.poly_conn[i];
+    if (id < 0 || id >= n_points)
+      throw InvalidInput(what + ": cell " + std::to_string(cell_offset + static_cast<int64_t>(i / 3)) +
+                         " refers to point " + std::to_string(id) + " but there are " + std::to_string(n_points) +
+                         " points");
+  }
+  if (n_points > std::numeric_limits<int32_t>::max())
+    throw InvalidInput(what + ": " + std::to_string(n_points) + " points, more than arbormesh handles (2^31 - 1)");
+  std::vector<int32_t> labels;
+  if (f.shape[0] == 1) {
+    labels.resize(nc);
+    for (size_t c = 0; c < nc; ++c) {
+      const double v = f.labels[static_cast<size_t>(cell_offset) + c];
+      if (!std::isfinite(v) || v != std::floor(v) || std::abs(v) > 2147483647.0)
+        throw InvalidInput(what + ": cell array CellEntityIds value " + std::to_string(v) + " of cell " +
+                           std::to_string(cell_offset + static_cast<int64_t>(c)) + " is not an Int32 integer");
+      labels[c] = static_cast<int32_t>(v);
+    }
+  }
+  mesh.points.resize(static_cast<size_t>(n_points));
+  for (size_t i = 0; i < mesh.points.size(); ++i)
+    mesh.points[i] = Vec3(f.xyz[3 * i], f.xyz[3 * i + 1], f.xyz[3 * i + 2]);
+  mesh.triangles.reserve(nc);
+  if (!labels.empty()) mesh.face_labels.reserve(nc);
+  for (size_t c = 0; c < nc; ++c) {
+    const Tri t{static_cast<int32_t>(f.poly_conn[3 * c]), static_cast<int32_t>(f.poly_conn[3 * c + 1]),
+                static_cast<int32_t>(f.poly_conn[3 * c + 2])};
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
+    mesh.triangles.push_back(t);
+    if (!labels.empty()) mesh.face_labels.push_back(labels[c]);
+  }
+  return true;
 }
 
 // VTK's readers crash on some malformed files (null dereferences in vtkXMLDataReader and
@@ -295,29 +385,66 @@ vtkSmartPointer<vtkPolyData> deserialize(const std::string& in) {
 TriMesh read_any(const std::string& path, const std::string& ext) {
   if (ext == ".ply") return read_ply(path);
   if (ext == ".stl") check_binary_stl_size(path);
-  const std::string raw = run_isolated([&] { return serialize(read_with_vtk(path, ext)); }, path);
-  return from_vtk(deserialize(raw), path);
+  const FlatSurface flat = parse(run_isolated([&] { return serialize(read_with_vtk(path, ext)); }, path));
+  TriMesh mesh;
+  if (direct_triangles(flat, path, mesh)) return mesh;
+  return from_vtk(to_polydata(flat), path);
 }
 
 }  // namespace
 
-TriMesh merge_coincident_points(const TriMesh& mesh) {
+namespace {
+
+// A hash of the exact coordinates; -0.0 hashes as 0.0 (they compare equal).
+uint64_t point_hash(const Vec3& p) {
+  uint64_t h = 0x9E3779B97F4A7C15ull;
+  for (int k = 0; k < 3; ++k) {
+    const double d = p[k] == 0.0 ? 0.0 : p[k];
+    uint64_t b = 0;
+    std::memcpy(&b, &d, sizeof b);
+    h ^= b + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
+    h ^= h >> 31;
+    h *= 0xBF58476D1CE4E5B9ull;
+    h ^= h >> 29;
+  }
+  return h;
+}
+
+}  // namespace
+
+TriMesh merge_coincident_points(TriMesh mesh) {
   const int32_t nv = mesh.num_vertices();
-  std::vector<int32_t> order(nv);
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int32_t a, int32_t b) {
-    const Vec3 &p = mesh.points[a], &q = mesh.points[b];
-    if (p.x() != q.x()) return p.x() < q.x();
-    if (p.y() != q.y()) return p.y() < q.y();
-    if (p.z() != q.z()) return p.z() < q.z();
-    return a < b;
-  });
-  // rep[v] = first (lowest) index with the same coordinates.
+  // rep[v] = first (lowest) index with the same coordinates: an open-addressing table of
+  // first occurrences, filled in index order (the table's layout never changes the result).
   std::vector<int32_t> rep(nv);
-  for (int32_t i = 0; i < nv;) {
-    int32_t j = i;
-    while (j < nv && mesh.points[order[j]] == mesh.points[order[i]]) rep[order[j++]] = order[i];
-    i = j;
+  bool merged = false;
+  {
+    size_t size = 16;
+    while (size < 2 * static_cast<size_t>(nv)) size *= 2;
+    const size_t mask = size - 1;
+    std::vector<int32_t> slot(size, -1);
+    for (int32_t v = 0; v < nv; ++v) {
+      size_t h = point_hash(mesh.points[v]) & mask;
+      rep[v] = v;
+      for (; slot[h] >= 0; h = (h + 1) & mask)
+        if (mesh.points[slot[h]] == mesh.points[v]) {
+          rep[v] = slot[h];
+          merged = true;
+          break;
+        }
+      if (rep[v] == v) slot[h] = v;
+    }
+  }
+  // Already shared (VTP/VTK/PLY/OBJ with an index): nothing to do when no triangle then
+  // repeats a vertex and every point is used.
+  if (!merged) {
+    bool clean = true;
+    std::vector<char> used(nv, 0);
+    for (const Tri& f : mesh.triangles) {
+      clean = clean && f[0] != f[1] && f[1] != f[2] && f[0] != f[2];
+      used[f[0]] = used[f[1]] = used[f[2]] = 1;
+    }
+    if (clean && std::find(used.begin(), used.end(), 0) == used.end()) return mesh;
   }
   TriMesh out;
   out.triangles.reserve(mesh.triangles.size());
@@ -354,7 +481,7 @@ TriMesh read_surface(const std::string& path) {
 
   TriMesh raw = read_any(path, ext);
   if (raw.triangles.empty()) throw InvalidInput(path + ": the surface is empty (no triangles)");
-  // Finite coordinates and valid indices first: merging sorts by coordinate.
+  // Finite coordinates and valid indices first: merging hashes the coordinates.
   for (size_t i = 0; i < raw.points.size(); ++i)
     if (!raw.points[i].allFinite()) {
       const Vec3& p = raw.points[i];
@@ -369,7 +496,7 @@ TriMesh read_surface(const std::string& path) {
         throw InvalidInput(path + ": triangle " + std::to_string(t) + " refers to vertex " +
                            std::to_string(v) + " but there are " + std::to_string(nv) +
                            " vertices");
-  TriMesh mesh = merge_coincident_points(raw);
+  TriMesh mesh = merge_coincident_points(std::move(raw));
   validate_mesh(mesh, path);
   log_detail("read " + path + ": " + std::to_string(mesh.num_vertices()) + " vertices, " +
              std::to_string(mesh.num_triangles()) + " triangles" +

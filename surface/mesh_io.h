@@ -17,7 +17,7 @@ namespace arbor {
 /// Throws IoError "<path>: ..." for a missing, empty (0 bytes), unreadable or malformed
 /// file or an unsupported extension; InvalidInput "<path>: ..." when the file holds no
 /// triangles or fails validate_mesh (NaN/inf coordinates, bad indices).
-/// O(V log V + T).
+/// O(V + T).
 TriMesh read_surface(const std::string& path);
 
 /// Writes a surface, choosing the format by extension: binary STL, VTP (appended,
@@ -31,7 +31,9 @@ void write_surface(const TriMesh& mesh, const std::string& path);
 
 /// Merges points with exactly equal coordinates (keeping the first occurrence, points in
 /// first-occurrence order), drops triangles (and their labels) that then repeat a vertex,
-/// and removes points no triangle uses. Precondition: finite coordinates. O(V log V + T).
-TriMesh merge_coincident_points(const TriMesh& mesh);
+/// and removes points no triangle uses. A mesh with nothing to merge, drop or remove (a
+/// file whose points are already shared) comes back as it is, without a copy when moved
+/// in. Precondition: finite coordinates. O(V + T) expected (a hash of the coordinates).
+TriMesh merge_coincident_points(TriMesh mesh);
 
 }  // namespace arbor

@@ -7,10 +7,15 @@
 #include <vtkLongLongArray.h>
 #include <vtkPoints.h>
 #include <vtkUnsignedCharArray.h>
+#include <vtkDoubleArray.h>
+#include <vtkXMLPolyDataReader.h>
 #include <vtkXMLPolyDataWriter.h>
 
 #include <filesystem>
 #include <fstream>
+#include <numeric>
+#include <random>
+#include <sstream>
 
 #include "core/errors.h"
 #include "core/geometry.h"
@@ -467,6 +472,131 @@ TEST(MeshIo, MergeCoincidentPoints) {
   EXPECT_EQ(m.triangles[0], (Tri{0, 1, 2}));
   EXPECT_EQ(m.triangles[1], (Tri{1, 3, 2}));
   EXPECT_EQ(m.face_labels, (std::vector<int32_t>{1, 2}));
+}
+
+// The merge as it was before the hash: sort by coordinates, first index as representative.
+TriMesh sorted_merge_reference(const TriMesh& mesh) {
+  const int32_t nv = mesh.num_vertices();
+  std::vector<int32_t> order(nv), rep(nv);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int32_t a, int32_t b) {
+    const Vec3 &p = mesh.points[a], &q = mesh.points[b];
+    if (p.x() != q.x()) return p.x() < q.x();
+    if (p.y() != q.y()) return p.y() < q.y();
+    if (p.z() != q.z()) return p.z() < q.z();
+    return a < b;
+  });
+  for (int32_t i = 0; i < nv;) {
+    int32_t j = i;
+    while (j < nv && mesh.points[order[j]] == mesh.points[order[i]]) rep[order[j++]] = order[i];
+    i = j;
+  }
+  TriMesh out;
+  std::vector<int32_t> index(nv, -1);
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    Tri f = mesh.triangles[t];
+    for (int32_t& v : f) v = rep[v];
+    if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) continue;
+    out.triangles.push_back(f);
+    if (mesh.has_labels()) out.face_labels.push_back(mesh.face_labels[t]);
+  }
+  for (const Tri& f : out.triangles)
+    for (int32_t v : f) index[v] = 0;
+  for (int32_t v = 0; v < nv; ++v)
+    if (index[v] == 0) {
+      index[v] = static_cast<int32_t>(out.points.size());
+      out.points.push_back(mesh.points[v]);
+    }
+  for (Tri& f : out.triangles)
+    for (int32_t& v : f) v = index[v];
+  return out;
+}
+
+TEST(MeshIo, HashMergeEqualsTheSortedMergeExactly) {
+  // 20,000 corners drawn from 3,000 grid points (many repeats, -0.0 beside 0.0, unused
+  // points, triangles that become degenerate), labelled.
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> pick(0, 2999), coord(-7, 7);
+  std::vector<Vec3> grid(3000);
+  for (Vec3& p : grid) p = Vec3(0.25 * coord(rng), 0.5 * coord(rng), coord(rng) == 0 ? -0.0 : 0.125 * coord(rng));
+  TriMesh soup;
+  for (int i = 0; i < 20000; ++i) {
+    Vec3 p = grid[pick(rng)];
+    if (p.x() == 0.0 && i % 2) p.x() = -0.0;
+    soup.points.push_back(p);
+  }
+  std::uniform_int_distribution<int> corner(0, 19999);
+  for (int t = 0; t < 6000; ++t) {
+    soup.triangles.push_back({corner(rng), corner(rng), corner(rng)});
+    soup.face_labels.push_back(t % 9);
+  }
+  const TriMesh ref = sorted_merge_reference(soup);
+  const TriMesh got = merge_coincident_points(soup);
+  ASSERT_LT(ref.num_vertices(), 3000);  // the test merges for real
+  ASSERT_LT(ref.num_triangles(), 6000);
+  EXPECT_EQ(got.points, ref.points);
+  EXPECT_EQ(got.triangles, ref.triangles);
+  EXPECT_EQ(got.face_labels, ref.face_labels);
+  // -0.0 and 0.0 are one point.
+  TriMesh signs;
+  signs.points = {Vec3(0.0, 1, 0), Vec3(1, 0, 0), Vec3(0, 0, 1), Vec3(-0.0, 1, 0)};
+  signs.triangles = {{0, 1, 2}, {3, 2, 1}};
+  const TriMesh merged = merge_coincident_points(signs);
+  EXPECT_EQ(merged.num_vertices(), 3);
+  EXPECT_EQ(merged.triangles[1], (Tri{0, 2, 1}));
+  // A surface whose points are already shared comes back exactly as it is.
+  const TriMesh sphere = labelled_sphere();
+  const TriMesh same = merge_coincident_points(sphere);
+  EXPECT_EQ(same.points, sphere.points);
+  EXPECT_EQ(same.triangles, sphere.triangles);
+  EXPECT_EQ(same.face_labels, sphere.face_labels);
+}
+
+// A VTP of triangles with a vertex cell first (cell data covers it) and labels as doubles.
+std::string write_triangles_vtp(const std::string& path, const std::vector<double>& labels,
+                                const std::vector<vtkIdType>& corners) {
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  auto pts = vtkSmartPointer<vtkPoints>::New();
+  for (const Vec3& p : make_tetrahedron().points) pts->InsertNextPoint(p.x(), p.y(), p.z());
+  auto polys = vtkSmartPointer<vtkCellArray>::New();
+  for (size_t i = 0; i + 2 < corners.size(); i += 3) polys->InsertNextCell(3, &corners[i]);
+  auto verts = vtkSmartPointer<vtkCellArray>::New();
+  const vtkIdType v0 = 0;
+  verts->InsertNextCell(1, &v0);
+  poly->SetPoints(pts);
+  poly->SetVerts(verts);
+  poly->SetPolys(polys);
+  auto ids = vtkSmartPointer<vtkDoubleArray>::New();
+  ids->SetName("CellEntityIds");
+  for (double l : labels) ids->InsertNextValue(l);
+  poly->GetCellData()->AddArray(ids);
+  auto w = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
+  w->SetInputData(poly);
+  w->SetFileName(path.c_str());
+  EXPECT_EQ(w->Write(), 1);
+  return path;
+}
+
+TEST(MeshIo, TrianglesWithAVertexCellFirstKeepTheirLabels) {
+  std::vector<vtkIdType> corners;
+  for (const Tri& t : make_tetrahedron().triangles) corners.insert(corners.end(), t.begin(), t.end());
+  const std::string p = write_triangles_vtp(test::tmp_dir("io") + "/verts_first.vtp", {99, 5, 6, 7, 8}, corners);
+  const TriMesh m = read_surface(p);
+  EXPECT_EQ(m.triangles, make_tetrahedron().triangles);
+  EXPECT_EQ(m.face_labels, (std::vector<int32_t>{5, 6, 7, 8}));
+}
+
+TEST(MeshIoBadInput, VtpTriangleLabelThatIsNotWhole) {
+  std::vector<vtkIdType> corners;
+  for (const Tri& t : make_tetrahedron().triangles) corners.insert(corners.end(), t.begin(), t.end());
+  const std::string p = write_triangles_vtp(bad_dir() + "/half_label.vtp", {99, 5, 6.5, 7, 8}, corners);
+  EXPECT_EQ(read_error<InvalidInput>(p),
+            p + ": cell array CellEntityIds value " + std::to_string(6.5) + " of cell 2 is not an Int32 integer");
+}
+
+TEST(MeshIoBadInput, VtpTriangleWithPointOutOfRange) {
+  const std::string p = write_triangles_vtp(bad_dir() + "/point_range.vtp", {99, 5, 6}, {0, 1, 2, 0, 2, 9});
+  EXPECT_EQ(read_error<InvalidInput>(p), p + ": cell 2 refers to point 9 but there are 4 points");
 }
 
 }  // namespace
