@@ -7,12 +7,16 @@
 //    (vtkXMLPolyDataReader::Update in this process) and arbormesh's own read_surface;
 //  - surface: `arbormesh surface MASK -o OUT`, and the same steps in this process one by one
 //    (read the mask, marching cubes, the smoothing sweeps, undo_crossings, the checks, write);
+//  - io: in this process, reading each tree (VTK alone, arbormesh read_surface) and writing it
+//    as .vtp (arbormesh write_surface; VTK's writer with its defaults, which is what
+//    write_surface did before: appended base64 + zlib; and appended raw binary with zlib
+//    level 1, LZ4 or no compression), each with its file size and VTK's time to read it back;
 //  - volume: `arbormesh volume CAPPED -o DIR`, and in this process read, mesh_volume (sizing,
 //    remesh, TetGen, slivers), mesh_quality and each writer, with the share of the quality
 //    pass and the writers in the whole stage.
 // Medians of --runs runs per cell.
 //   command_bench [--cache DIR] [--runs N] [--sizes 100k,1M,3M] [--threads N]
-//                 [--stages outlets,surface,volume] [--grids 256,512] [--volume-size 100k]
+//                 [--stages outlets,io,surface,volume] [--grids 256,512] [--volume-size 100k]
 //                 [--volume-runs N] [--arbormesh EXE] [--input FILE] [--results FILE.json]
 // --input FILE times the outlet commands on that surface file instead of the --sizes trees.
 // Surfaces are the cached phantom trees of outlets_bench (--cache, default
@@ -24,6 +28,7 @@
 #include <vtkPolyData.h>
 #include <vtkSmartPointer.h>
 #include <vtkXMLPolyDataReader.h>
+#include <vtkXMLPolyDataWriter.h>
 
 #include <cstdlib>
 #include <map>
@@ -32,6 +37,7 @@
 #include "core/mesh_check.h"
 #include "segmentation/image_io.h"
 #include "surface/undo_crossings.h"
+#include "surface/vtk_convert.h"
 #include "volume/mesh_volume.h"
 #include "volume/quality.h"
 #include "volume/write_gmsh.h"
@@ -134,7 +140,7 @@ void add_timings(Medians& m, const std::string& prefix, const nlohmann::json& t)
 struct Options {
   std::string cache = "/tmp/arbormesh-bench", exe = ARBORMESH_EXE, input, results;
   int runs = 5, volume_runs = 3, threads = 2;
-  std::vector<std::string> sizes = {"100k", "1M", "3M"}, stages = {"outlets", "surface", "volume"};
+  std::vector<std::string> sizes = {"100k", "1M", "3M"}, stages = {"outlets", "io", "surface", "volume"};
   std::vector<int> grids = {256, 512};
   std::string volume_size = "100k";
 };
@@ -197,6 +203,84 @@ nlohmann::json bench_outlets(const Options& o, const std::string& work) {
     std::fflush(stdout);
     nlohmann::json row = {{"size", name}, {"file", path}, {"triangles", T}, {"file_mib", mib}};
     for (const auto& [k, v] : m.v) row[k] = median(v);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+// VTK's XML writer on `poly`: mode "default" (VTK's defaults: appended, base64, zlib),
+// "zlib1", "lz4", "none" (appended raw binary with that compressor). Returns seconds.
+double vtk_write_seconds(vtkPolyData* poly, const std::string& mode, const std::string& path) {
+  Stopwatch clock;
+  auto w = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
+  w->SetInputData(poly);
+  w->SetFileName(path.c_str());
+  w->SetDataModeToAppended();
+  if (mode != "default") {
+    w->EncodeAppendedDataOff();
+    if (mode == "zlib1") {
+      w->SetCompressorTypeToZLib();
+      w->SetCompressionLevel(1);
+    } else if (mode == "lz4") {
+      w->SetCompressorTypeToLZ4();
+    } else {
+      w->SetCompressorTypeToNone();
+    }
+  }
+  if (w->Write() != 1) throw std::runtime_error("command_bench: VTK could not write " + path);
+  return clock.seconds();
+}
+
+nlohmann::json bench_io(const Options& o, const std::string& work) {
+  std::printf("\nsurface files in this process: median of %d runs; vtk_s = vtkXMLPolyDataReader alone on the input; "
+              "read_s = arbormesh read_surface; write = arbormesh write_surface to .vtp; then VTK's writer on the "
+              "same surface (to_vtk included) with its defaults (appended base64 + zlib: what write_surface did "
+              "before), and appended raw binary with zlib level 1, LZ4, no compression; MiB = file size, rd = VTK "
+              "alone reading that file back\n",
+              o.runs);
+  std::printf("%-6s %9s %6s %6s | %6s %6s %6s | %6s %6s %6s | %6s %6s %6s | %6s %6s %6s | %6s %6s %6s\n", "size",
+              "tris", "vtk_s", "read_s", "write", "MiB", "rd", "dflt", "MiB", "rd", "zlib1", "MiB", "rd", "lz4",
+              "MiB", "rd", "none", "MiB", "rd");
+  nlohmann::json rows = nlohmann::json::array();
+  std::vector<std::pair<std::string, std::string>> inputs;
+  if (!o.input.empty()) inputs.push_back({std::filesystem::path(o.input).filename().string(), o.input});
+  else
+    for (const std::string& size : o.sizes) inputs.push_back({size, load_or_make(select_specs(size).at(0), o.cache).path});
+  for (const auto& [name, path] : inputs) {
+    Medians m;
+    int64_t tris = 0;
+    std::map<std::string, double> mib;
+    for (int r = 0; r < o.runs; ++r) {
+      m.add("vtk", vtk_read_seconds(path));
+      Stopwatch c;
+      const TriMesh mesh = read_surface(path);
+      m.add("read", c.seconds());
+      tris = mesh.num_triangles();
+      const std::string out = work + "/" + name + "_io_arbormesh.vtp";
+      c.restart();
+      write_surface(mesh, out);
+      m.add("write", c.seconds());
+      mib["write"] = static_cast<double>(std::filesystem::file_size(out)) / 1048576.0;
+      m.add("write_rd", vtk_read_seconds(out));
+      for (const char* mode : {"default", "zlib1", "lz4", "none"}) {
+        const std::string f = work + "/" + name + "_io_" + mode + ".vtp";
+        c.restart();
+        const vtkSmartPointer<vtkPolyData> poly = to_vtk(mesh);
+        vtk_write_seconds(poly, mode, f);
+        m.add(mode, c.seconds());
+        mib[mode] = static_cast<double>(std::filesystem::file_size(f)) / 1048576.0;
+        m.add(std::string(mode) + "_rd", vtk_read_seconds(f));
+      }
+    }
+    std::printf("%-6s %9lld %6.3f %6.3f | %6.3f %6.1f %6.3f | %6.3f %6.1f %6.3f | %6.3f %6.1f %6.3f | %6.3f %6.1f %6.3f "
+                "| %6.3f %6.1f %6.3f\n",
+                name.c_str(), static_cast<long long>(tris), m("vtk"), m("read"), m("write"), mib["write"],
+                m("write_rd"), m("default"), mib["default"], m("default_rd"), m("zlib1"), mib["zlib1"], m("zlib1_rd"),
+                m("lz4"), mib["lz4"], m("lz4_rd"), m("none"), mib["none"], m("none_rd"));
+    std::fflush(stdout);
+    nlohmann::json row = {{"size", name}, {"file", path}, {"triangles", tris}};
+    for (const auto& [k, v] : m.v) row[k] = median(v);
+    for (const auto& [k, v] : mib) row[k + "_mib"] = v;
     rows.push_back(row);
   }
   return rows;
@@ -359,6 +443,7 @@ int main(int argc, char** argv) {
   nlohmann::json out = {{"format", "arbormesh.command_bench/1"}, {"runs", o.runs}, {"threads", o.threads}};
   try {
     if (has(o.stages, "outlets")) out["outlets"] = bench_outlets(o, work);
+    if (has(o.stages, "io")) out["io"] = bench_io(o, work);
     if (has(o.stages, "surface")) out["surface"] = bench_surface(o, work);
     if (has(o.stages, "volume")) out["volume"] = bench_volume(o, work);
   } catch (const std::exception& e) {

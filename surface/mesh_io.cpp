@@ -122,6 +122,21 @@ vtkSmartPointer<vtkPolyData> run_reader(ReaderT* reader, const std::string& path
   return out;
 }
 
+// The polygons of `poly` (the triangles of `mesh`) stored as Int32 offsets and
+// connectivity: half the bytes of vtkIdType. Precondition: validate_mesh(mesh).
+void use_32bit_cells(vtkPolyData* poly, const TriMesh& mesh) {
+  const vtkIdType nt = mesh.num_triangles();
+  auto offsets = vtkSmartPointer<vtkCellArray::ArrayType32>::New();
+  auto conn = vtkSmartPointer<vtkCellArray::ArrayType32>::New();
+  offsets->SetNumberOfValues(nt + 1);
+  conn->SetNumberOfValues(3 * nt);
+  vtkTypeInt32* o = offsets->GetPointer(0);
+  for (vtkIdType t = 0; t <= nt; ++t) o[t] = static_cast<vtkTypeInt32>(3 * t);
+  static_assert(sizeof(Tri) == 3 * sizeof(vtkTypeInt32), "Tri must be three packed int32");
+  if (nt > 0) std::memcpy(conn->GetPointer(0), mesh.triangles.data(), sizeof(Tri) * static_cast<size_t>(nt));
+  poly->GetPolys()->SetData(offsets, conn);
+}
+
 template <class WriterT>
 void run_writer(WriterT* writer, vtkPolyData* poly, const std::string& temp,
                 const std::string& path) {
@@ -522,8 +537,16 @@ void write_surface(const TriMesh& mesh, const std::string& path) {
       w->SetFileTypeToBinary();
       run_writer(w.Get(), poly, tmp, path);
     } else if (ext == ".vtp") {
+      // Appended raw binary, uncompressed (no base64, no zlib), with Int32 offsets and
+      // connectivity: what every VTK XML reader (ParaView, VMTK, meshio) reads, written
+      // and read at the disk's speed (docs/performance.md: zlib level 1 is 5x slower to
+      // write for a file 2.6x smaller, VTK's default base64 + zlib 18x slower).
+      use_32bit_cells(poly, mesh);
       auto w = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
       w->SetDataModeToAppended();
+      w->EncodeAppendedDataOff();
+      w->SetCompressorTypeToNone();
+      w->SetHeaderTypeToUInt64();  // arrays over 4 GiB
       run_writer(w.Get(), poly, tmp, path);
     } else if (ext == ".vtk") {
       auto w = vtkSmartPointer<vtkPolyDataWriter>::New();

@@ -4,6 +4,7 @@
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkDataArray.h>
+#include <vtkDoubleArray.h>
 #include <vtkExecutive.h>
 #include <vtkIdList.h>
 #include <vtkIntArray.h>
@@ -11,6 +12,7 @@
 #include <vtkTriangleFilter.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "core/errors.h"
@@ -18,18 +20,29 @@
 namespace arbor {
 
 vtkSmartPointer<vtkPolyData> to_vtk(const TriMesh& mesh) {
+  // Filled through the arrays' memory (a Vec3 is three packed doubles), not point by point.
+  static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles");
+  const vtkIdType nv = mesh.num_vertices(), nt = mesh.num_triangles();
+  auto coords = vtkSmartPointer<vtkDoubleArray>::New();
+  coords->SetNumberOfComponents(3);
+  coords->SetNumberOfTuples(nv);
+  if (nv > 0) std::memcpy(coords->GetPointer(0), mesh.points.data(), 3 * sizeof(double) * static_cast<size_t>(nv));
   auto points = vtkSmartPointer<vtkPoints>::New();
-  points->SetDataTypeToDouble();
-  points->SetNumberOfPoints(mesh.num_vertices());
-  for (int32_t i = 0; i < mesh.num_vertices(); ++i)
-    points->SetPoint(i, mesh.points[i].x(), mesh.points[i].y(), mesh.points[i].z());
+  points->SetData(coords);
 
-  auto polys = vtkSmartPointer<vtkCellArray>::New();
-  polys->AllocateExact(mesh.num_triangles(), 3 * static_cast<vtkIdType>(mesh.num_triangles()));
-  for (const Tri& t : mesh.triangles) {
-    const vtkIdType ids[3] = {t[0], t[1], t[2]};
-    polys->InsertNextCell(3, ids);
+  auto offsets = vtkSmartPointer<vtkCellArray::ArrayType64>::New();
+  auto conn = vtkSmartPointer<vtkCellArray::ArrayType64>::New();
+  offsets->SetNumberOfValues(nt + 1);
+  conn->SetNumberOfValues(3 * nt);
+  vtkTypeInt64* o = offsets->GetPointer(0);
+  vtkTypeInt64* c = nt > 0 ? conn->GetPointer(0) : nullptr;
+  for (vtkIdType t = 0; t < nt; ++t) {
+    o[t] = 3 * t;
+    for (int k = 0; k < 3; ++k) c[3 * t + k] = mesh.triangles[t][k];
   }
+  o[nt] = 3 * nt;
+  auto polys = vtkSmartPointer<vtkCellArray>::New();
+  polys->SetData(offsets, conn);
   auto poly = vtkSmartPointer<vtkPolyData>::New();
   poly->SetPoints(points);
   poly->SetPolys(polys);
@@ -37,8 +50,8 @@ vtkSmartPointer<vtkPolyData> to_vtk(const TriMesh& mesh) {
     auto ids = vtkSmartPointer<vtkIntArray>::New();
     ids->SetName("CellEntityIds");
     ids->SetNumberOfComponents(1);
-    ids->SetNumberOfTuples(mesh.num_triangles());
-    for (int32_t t = 0; t < mesh.num_triangles(); ++t) ids->SetValue(t, mesh.face_labels[t]);
+    ids->SetNumberOfTuples(nt);
+    if (nt > 0) std::memcpy(ids->GetPointer(0), mesh.face_labels.data(), sizeof(int32_t) * static_cast<size_t>(nt));
     poly->GetCellData()->AddArray(ids);
   }
   return poly;

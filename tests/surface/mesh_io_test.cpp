@@ -552,6 +552,47 @@ TEST(MeshIo, HashMergeEqualsTheSortedMergeExactly) {
   EXPECT_EQ(same.face_labels, sphere.face_labels);
 }
 
+TEST(MeshIo, VtpIsAppendedRawBinaryAndReadBackExactly) {
+  const std::string dir = test::tmp_dir("io");
+  const std::string path = dir + "/raw.vtp";
+  const TriMesh ref = labelled_sphere();
+  write_surface(ref, path);
+  std::ifstream in(path, std::ios::binary);
+  std::string head(4096, '\0');
+  in.read(&head[0], static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<size_t>(in.gcount()));
+  EXPECT_EQ(head.find("compressor="), std::string::npos) << head.substr(0, 300);
+  EXPECT_NE(head.find("<AppendedData encoding=\"raw\">"), std::string::npos);
+  EXPECT_NE(head.find("<DataArray type=\"Int32\" Name=\"connectivity\""), std::string::npos);
+  EXPECT_EQ(head.find("encoding=\"base64\""), std::string::npos);
+  // VTK alone (as ParaView and VMTK read it): same points, triangles and labels.
+  auto r = vtkSmartPointer<vtkXMLPolyDataReader>::New();
+  r->SetFileName(path.c_str());
+  r->Update();
+  vtkPolyData* poly = r->GetOutput();
+  ASSERT_EQ(poly->GetNumberOfPoints(), ref.num_vertices());
+  ASSERT_EQ(poly->GetNumberOfPolys(), ref.num_triangles());
+  for (int32_t v = 0; v < ref.num_vertices(); ++v) {
+    double p[3];
+    poly->GetPoint(v, p);
+    ASSERT_EQ(Vec3(p[0], p[1], p[2]), ref.points[v]) << v;
+  }
+  vtkDataArray* ids = poly->GetCellData()->GetArray("CellEntityIds");
+  ASSERT_NE(ids, nullptr);
+  auto cell = vtkSmartPointer<vtkIdList>::New();
+  for (int32_t t = 0; t < ref.num_triangles(); ++t) {
+    poly->GetPolys()->GetCellAtId(t, cell);
+    ASSERT_EQ(cell->GetNumberOfIds(), 3);
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(cell->GetId(k), ref.triangles[t][k]) << t;
+    ASSERT_EQ(ids->GetTuple1(t), ref.face_labels[t]) << t;
+  }
+  // read_surface: the same arrays, in the same order (nothing to merge).
+  const TriMesh got = read_surface(path);
+  EXPECT_EQ(got.points, ref.points);
+  EXPECT_EQ(got.triangles, ref.triangles);
+  EXPECT_EQ(got.face_labels, ref.face_labels);
+}
+
 // A VTP of triangles with a vertex cell first (cell data covers it) and labels as doubles.
 std::string write_triangles_vtp(const std::string& path, const std::vector<double>& labels,
                                 const std::vector<vtkIdType>& corners) {
