@@ -140,7 +140,7 @@ std::vector<BadInput> cases() {
                "{d}/garbage.ply: not a PLY file (the first line is not \"ply\")", 2});
   const std::pair<const char*, const char*> truncated[] = {
       {"stl", "binary STL announces 320 triangles (16084 bytes) but the file has 8042 bytes (truncated?)"},
-      {"vtp", "cannot read the file: Cannot read points array from Points in piece 0.  The data array in the element may be too short."},
+      {"vtp", "cannot read the file: Cannot read cell offsets from Polys in piece 0 because the \"offsets\" array is not long enough."},
       {"vtk", "cannot read the file: Error reading binary data!"},
       {"obj", "the surface is empty (no triangles)"},  // the first half holds only "v" lines
       {"ply", "PLY data ends early or holds an unreadable value"}};
