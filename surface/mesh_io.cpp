@@ -539,8 +539,8 @@ void write_surface(const TriMesh& mesh, const std::string& path) {
     } else if (ext == ".vtp") {
       // Appended raw binary, uncompressed (no base64, no zlib), with Int32 offsets and
       // connectivity: what every VTK XML reader (ParaView, VMTK, meshio) reads, written
-      // and read at the disk's speed (docs/performance.md: zlib level 1 is 5x slower to
-      // write for a file 2.6x smaller, VTK's default base64 + zlib 18x slower).
+      // and read at the disk's speed (docs/performance.md: zlib level 1 is 7x slower to
+      // write for a file 1.6x smaller, VTK's default base64 + zlib 20x slower).
       use_32bit_cells(poly, mesh);
       auto w = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
       w->SetDataModeToAppended();
