@@ -184,8 +184,10 @@ void check_binary_stl_size(const std::string& path) {
 // Runs the VTK reader for `ext` (in the reader process, see read_any).
 vtkSmartPointer<vtkPolyData> read_with_vtk(const std::string& path, const std::string& ext) {
   if (ext == ".stl") {
+    // Each triangle's own three corners: merge_coincident_points (a hash of the exact
+    // coordinates) joins them afterwards, faster than VTK's point locator.
     auto r = vtkSmartPointer<vtkSTLReader>::New();
-    r->MergingOn();
+    r->MergingOff();
     return run_reader(r.Get(), path);
   }
   if (ext == ".vtp") {

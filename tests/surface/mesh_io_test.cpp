@@ -8,6 +8,7 @@
 #include <vtkPoints.h>
 #include <vtkUnsignedCharArray.h>
 #include <vtkDoubleArray.h>
+#include <vtkSTLReader.h>
 #include <vtkXMLPolyDataReader.h>
 #include <vtkXMLPolyDataWriter.h>
 
@@ -638,6 +639,37 @@ TEST(MeshIoBadInput, VtpTriangleLabelThatIsNotWhole) {
 TEST(MeshIoBadInput, VtpTriangleWithPointOutOfRange) {
   const std::string p = write_triangles_vtp(bad_dir() + "/point_range.vtp", {99, 5, 6}, {0, 1, 2, 0, 2, 9});
   EXPECT_EQ(read_error<InvalidInput>(p), p + ": cell 2 refers to point 9 but there are 4 points");
+}
+
+TEST(MeshIo, StlHashMergeEqualsVtksMergingReader) {
+  // A degenerate facet first (its lone corner becomes an unused point), then a sphere's
+  // facets with their corners repeated, as ASCII STL.
+  std::ostringstream stl;
+  stl.precision(9);
+  stl << "solid s\n facet normal 0 0 0\n  outer loop\n   vertex 9 9 9\n   vertex 1 0 0\n   vertex 1 0 0\n"
+         "  endloop\n endfacet\n";
+  const TriMesh sphere = make_icosphere(2.0, 2, Vec3(0.5, 0, -1));
+  for (const Tri& t : sphere.triangles) {
+    stl << " facet normal 0 0 0\n  outer loop\n";
+    for (int32_t v : t) {
+      const Eigen::Vector3f p = sphere.points[v].cast<float>();
+      stl << "   vertex " << p.x() << " " << p.y() << " " << p.z() << "\n";
+    }
+    stl << "  endloop\n endfacet\n";
+  }
+  stl << "endsolid s\n";
+  const std::string path = test::tmp_dir("io") + "/soup.stl";
+  write_text(path, stl.str());
+  auto r = vtkSmartPointer<vtkSTLReader>::New();
+  r->MergingOn();
+  r->SetFileName(path.c_str());
+  r->Update();
+  const TriMesh ref = merge_coincident_points(from_vtk(r->GetOutput(), "vtk"));
+  const TriMesh got = read_surface(path);
+  ASSERT_EQ(got.num_triangles(), sphere.num_triangles());
+  EXPECT_EQ(got.num_vertices(), sphere.num_vertices());
+  EXPECT_EQ(got.points, ref.points);
+  EXPECT_EQ(got.triangles, ref.triangles);
 }
 
 }  // namespace
