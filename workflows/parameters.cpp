@@ -31,6 +31,7 @@ std::string Range::text() const {
 
 Range closed(double lo, double hi) { return {lo, hi, false, false}; }
 Range open_closed(double lo, double hi) { return {lo, hi, true, false}; }
+Range closed_open(double lo, double hi) { return {lo, hi, false, true}; }
 Range at_least(double lo) { return {lo, std::numeric_limits<double>::infinity(), false, true}; }
 Range any_value() { return {}; }
 
@@ -255,6 +256,8 @@ std::vector<Param> make_registry() {
              "sphere enlargement per growth step"),
       outlet("orthogonality_deg", &OutletParams::orthogonality_deg, closed(0, 90), "deg",
              "minimum angle between a cut plane and the surface", {"--orthogonality"}),
+      outlet("steady_orthogonality_deg", &OutletParams::steady_orthogonality_deg, closed_open(0, 90), "deg",
+             "minimum plane/surface angle for a growth to count as steady (swollen ends, ridged thin vessels)"),
       outlet("rho_max", &OutletParams::rho_max, open_closed(0, 1), "", "largest sigma3/sigma2 of a tube-like cut"),
       outlet("planarity_max", &OutletParams::planarity_max, open_closed(0, 1), "",
              "largest lambda3/lambda2 of a planar rim curve"),

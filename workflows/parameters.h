@@ -41,6 +41,7 @@ struct Range {
   bool bounded() const;  ///< either end finite
 };
 Range closed(double lo, double hi);       ///< [lo, hi]
+Range closed_open(double lo, double hi);  ///< [lo, hi)
 Range open_closed(double lo, double hi);  ///< (lo, hi]
 Range at_least(double lo);                ///< [lo, inf)
 Range any_value();                        ///< (-inf, inf)
