@@ -14,7 +14,9 @@ namespace arbor {
 /// IoError "<what>: <its message>". A child that dies without a result (signal, abort(),
 /// a sanitizer report, an exit) gives IoError "<what>: cannot read the file: the reader
 /// crashed on it (a corrupt file, or not of its format)". The child's stderr is discarded
-/// (set ARBOR_ISOLATE_STDERR=1 to keep it, e.g. to read a sanitizer report).
+/// (set ARBOR_ISOLATE_STDERR=1 to keep it, e.g. to read a sanitizer report). A child
+/// that hangs at its start on a lock another thread held at the fork (single-threaded and
+/// blocked in futex for 2 s, seen in /proc) is killed and started again, up to 3 times.
 /// Preconditions: `work` uses no OpenMP or other thread pool (a child of a threaded
 /// process has one thread); `what` names the file. Cost: one fork (copying the page
 /// tables) plus the result through a pipe.

@@ -3,12 +3,13 @@
 #   1. Release build in build/, every test.
 #   2. AddressSanitizer + UndefinedBehaviorSanitizer build (GCC) in build-asan/, every test
 #      except those labelled "slow" (tests/slow_tests.cmake), which phase 1 ran already.
-# ARBOR_SANITIZE_SUITE=0 skips phase 2.
+# ARBOR_SANITIZE_SUITE=0 skips phase 2. A test that runs longer than 25 minutes fails
+# (a hang costs one test, not the whole run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh
 jobs=$(nproc 2>/dev/null || echo 2)
-ctest --test-dir build --output-on-failure -j "$jobs"
+ctest --test-dir build --output-on-failure -j "$jobs" --timeout 1500
 
 if [[ "${ARBOR_SANITIZE_SUITE:-1}" != 0 ]]; then
   echo "test.sh: sanitizer build (address,undefined) in build-asan/"
@@ -19,5 +20,5 @@ if [[ "${ARBOR_SANITIZE_SUITE:-1}" != 0 ]]; then
   export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:halt_on_error=1:${ASAN_OPTIONS:-}"
   export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:${UBSAN_OPTIONS:-}"
   export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0:${LSAN_OPTIONS:-}"
-  ctest --test-dir build-asan --output-on-failure -j "$jobs" -LE slow
+  ctest --test-dir build-asan --output-on-failure -j "$jobs" -LE slow --timeout 1500
 fi
