@@ -22,6 +22,7 @@
 #include "fuzz_common.h"
 #include "outlets/cap.h"
 #include "outlets/find_outlets.h"
+#include "outlets/truncate_and_cap.h"
 #include "surface/extract.h"
 #include "workflows/phantom.h"
 
