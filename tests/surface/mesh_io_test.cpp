@@ -43,6 +43,18 @@ void write_text(const std::string& path, const std::string& text) {
   f << text;
 }
 
+// Writes `mesh` to dir/full.EXT and the first `keep(size)` bytes of that file to dir/cut.EXT;
+// returns the path of the cut file.
+template <class Keep>
+std::string write_cut_file(const TriMesh& mesh, const std::string& dir, const std::string& ext, Keep keep) {
+  write_surface(mesh, dir + "/full." + ext);
+  std::ifstream in(dir + "/full." + ext, std::ios::binary);
+  const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string cut = dir + "/cut." + ext;
+  write_text(cut, data.substr(0, keep(data.size())));
+  return cut;
+}
+
 // The read mesh equals `ref` up to a vertex renumbering: every triangle maps onto the
 // same triangle (same cyclic order, so same orientation). Points matched within tol.
 void expect_same_surface(const TriMesh& ref, const TriMesh& got, double tol,
@@ -321,10 +333,7 @@ TEST(MeshIoBadInput, TruncatedBinaryStl) {
   // VTK read the triangles that were there and gave an open surface (found by the
   // one-test-per-bad-input table, tests/workflows/bad_input_test.cpp).
   const std::string dir = bad_dir();
-  write_surface(make_icosphere(1.0, 2), dir + "/full.stl");
-  std::ifstream in(dir + "/full.stl", std::ios::binary);
-  const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  write_text(dir + "/cut.stl", data.substr(0, data.size() - 10));
+  write_cut_file(make_icosphere(1.0, 2), dir, "stl", [](size_t n) { return n - 10; });
   EXPECT_EQ(read_error<IoError>(dir + "/cut.stl"),
             dir + "/cut.stl: binary STL announces 320 triangles (16084 bytes) but the file has 16074 bytes (truncated?)");
 }
@@ -332,10 +341,7 @@ TEST(MeshIoBadInput, TruncatedBinaryStl) {
 TEST(MeshIoBadInput, TruncatedBinaryLegacyVtk) {
   // VTK printed "Error reading binary data!" on stderr and returned part of the surface.
   const std::string dir = bad_dir();
-  write_surface(make_icosphere(1.0, 2), dir + "/full.vtk");
-  std::ifstream in(dir + "/full.vtk", std::ios::binary);
-  const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  write_text(dir + "/cut.vtk", data.substr(0, data.size() / 2));
+  write_cut_file(make_icosphere(1.0, 2), dir, "vtk", [](size_t n) { return n / 2; });
   EXPECT_EQ(read_error<IoError>(dir + "/cut.vtk"), dir + "/cut.vtk: cannot read the file: Error reading binary data!");
 }
 
@@ -378,10 +384,7 @@ TEST(MeshIoBadInput, VertexIndexOutOfRange) {
 
 TEST(MeshIoBadInput, TruncatedBinaryPly) {
   const std::string dir = bad_dir();
-  write_surface(labelled_sphere(), dir + "/full.ply");
-  std::ifstream in(dir + "/full.ply", std::ios::binary);
-  const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  write_text(dir + "/cut.ply", data.substr(0, data.size() / 2));
+  write_cut_file(labelled_sphere(), dir, "ply", [](size_t n) { return n / 2; });
   EXPECT_EQ(read_error<IoError>(dir + "/cut.ply"), dir + "/cut.ply: PLY data ends early or holds an unreadable value");
 }
 
