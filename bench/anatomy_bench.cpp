@@ -3,11 +3,13 @@
 // same left open, thin ridged vessels from noisy labels, coarse decimated tubes), per
 // family and pooled, as `arbormesh outlets SURFACE --tips-only` sees them.
 //   anatomy_bench [--exe ARBORMESH] [--families stubs,flared,...,coarse_extreme] [--seeds 1,2,3]
-//                 [--scale S] [--cache DIR]
+//                 [--scale S] [--min-radius R] [--cache DIR]
 // The surfaces are written once to DIR (default /tmp/arbormesh-anatomy) and each is run
 // through the executable (default: the one built beside this program), so an older build
 // can be measured on the same files (--exe). A run that fails finds nothing (its error is
 // printed). --scale multiplies every coordinate (models in metres: 0.001, in cm: 0.1).
+// --min-radius replaces the family's smallest branch radius (mm; e.g. thin_ridged at 1, 1.5
+// or 2 voxels of 0.47 mm), to see how the figures depend on the thinnest vessels.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -54,7 +56,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> families = {"stubs", "flared", "flared_open", "thin_ridged", "coarse",
                                        "coarse_extreme"};
   std::vector<std::string> seeds = {"1", "2", "3"};
-  double scale = 1.0;
+  double scale = 1.0, min_radius = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -69,10 +71,11 @@ int main(int argc, char** argv) {
     else if (a == "--families") families = split(next());
     else if (a == "--seeds") seeds = split(next());
     else if (a == "--scale") scale = std::stod(next());
+    else if (a == "--min-radius") min_radius = std::stod(next());
     else {
       std::fprintf(stderr,
                    "usage: anatomy_bench [--exe ARBORMESH] [--families stubs,flared,flared_open,"
-                   "thin_ridged,coarse] [--seeds 1,2,3] [--scale S] [--cache DIR]\n");
+                   "thin_ridged,coarse] [--seeds 1,2,3] [--scale S] [--min-radius R] [--cache DIR]\n");
       return a == "--help" ? 0 : 2;
     }
   }
@@ -84,12 +87,14 @@ int main(int argc, char** argv) {
     const PhantomFamily f = parse_phantom_family(fam);
     for (const std::string& sd : seeds) {
       const uint32_t seed = static_cast<uint32_t>(std::stoul(sd));
-      const PhantomParams p = family_params(f, seed);
+      PhantomParams p = family_params(f, seed);
+      if (min_radius > 0) p.min_radius = min_radius;
       const PhantomTree tree = make_phantom_tree(p);
       std::vector<PhantomTip> openings;
       std::vector<PhantomTip> truth = tree.tips;
       std::ostringstream name;
       name << fam << "_s" << seed << "_x" << scale;
+      if (min_radius > 0) name << "_r" << min_radius;
       const fs::path surf = fs::path(cache) / (name.str() + (f == PhantomFamily::flared_open ? ".stl" : ".vtp"));
       const fs::path truth_file = fs::path(cache) / (name.str() + ".truth.json");
       if (!fs::exists(surf) || !fs::exists(truth_file)) {

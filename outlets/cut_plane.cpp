@@ -86,6 +86,37 @@ bool accept_cut(const TipContext& ctx, const PlaneCut& cut, const Vec3& n, doubl
 
 }  // namespace
 
+bool tube_axis_below(const TipContext& ctx, Workspace& ws, int32_t seed, const CutPlaneResult& c,
+                     const Vec3& limit_center, double limit_radius, double depth_radii, Vec3* axis) {
+  const double r = c.cut.radius;
+  if (!(r > 0) || !(depth_radii > 0)) return false;
+  const double step = 0.5 * r;
+  const int sections = std::max(1, static_cast<int>(std::floor(depth_radii * r / step + 1e-9)));
+  std::vector<Vec3> centre{c.cut.rim.centroid};
+  PlaneCut below;
+  for (int k = 1; k <= sections; ++k) {
+    const double depth = k * step;
+    const Vec3 x = c.cut.rim.centroid - depth * c.normal;
+    if (!cut_with_plane(ctx, ws, seed, x, c.normal, limit_center, limit_radius + depth, below) || !below.clean ||
+        std::abs(below.radius - r) > 0.3 * r)
+      break;
+    centre.push_back(below.rim.centroid);
+  }
+  if (centre.size() < 3) return false;
+  Vec3 mean = Vec3::Zero();
+  for (const Vec3& q : centre) mean += q;
+  mean /= static_cast<double>(centre.size());
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (const Vec3& q : centre) C += (q - mean) * (q - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+  Vec3 a = es.eigenvectors().col(2);
+  if (!(a.squaredNorm() > 0)) return false;
+  a.normalize();
+  if (a.dot(c.normal) < 0) a = -a;
+  *axis = a;
+  return true;
+}
+
 void refine_cut_plane(const TipContext& ctx, Workspace& ws, int32_t seed, const Vec3& limit_center,
                       double limit_radius, const OutletParams& params, CutPlaneResult& r) {
   PlaneCut trial;
@@ -147,6 +178,24 @@ CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t se
     if (angle < params.orthogonality_deg) break;
     r.point = a, r.normal = n2, r.rho = rho2, r.min_angle_deg = angle;
     std::swap(r.cut, trial2);
+  }
+  // The axis of the tube below the cut: where the rim's normals lean (voxel ridges on a
+  // thin vessel, a bulb swelling above its stem), the centroids of parallel sections
+  // further in still lie on the axis.
+  if (params.axis_depth_radii > 0) {
+    Vec3 axis;
+    const bool got = tube_axis_below(ctx, ws, seed, r, limit_c, limit_r, params.axis_depth_radii, &axis);
+    if (got &&
+        std::acos(std::clamp(axis.dot(r.normal), -1.0, 1.0)) * 180.0 / M_PI > params.axis_tilt_deg) {
+      const Vec3 p0 = r.cut.rim.centroid;
+      if (cut_with_plane(ctx, ws, seed, p0, axis, limit_c, limit_r, trial) && trial.clean) {
+        const double angle = min_plane_surface_angle_deg(ctx, trial.rim, axis);
+        if (angle >= params.orthogonality_deg) {
+          r.point = p0, r.normal = axis, r.min_angle_deg = angle;
+          std::swap(r.cut, trial);
+        }
+      }
+    }
   }
   // The vessel must go on below the cut for junction_clearance radii (a parallel cut there
   // is clean, of about the same radius): a plane that reached into a junction (a short

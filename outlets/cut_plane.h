@@ -51,6 +51,13 @@ struct CutPlaneResult {
 CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t seed,
                                 const GrowResult& grown, const OutletParams& params);
 
+/// The axis of the tube below a cut: the principal direction of the centroids of the cut
+/// curve and of sections parallel to it at depths of half a radius, down to depth_radii
+/// radii, while each is clean and of about the cut's radius (within 30 %); oriented along
+/// c.normal. False when fewer than two sections below are clean. O(Σ section regions).
+bool tube_axis_below(const TipContext& ctx, Workspace& ws, int32_t seed, const CutPlaneResult& c,
+                     const Vec3& limit_center, double limit_radius, double depth_radii, Vec3* axis);
+
 /// Refinement loop shared with flat ends: starting from a clean `cut` of plane
 /// (point, normal), re-orients by the cut's normal covariance while it improves.
 void refine_cut_plane(const TipContext& ctx, Workspace& ws, int32_t seed, const Vec3& limit_center,

@@ -180,10 +180,12 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const Ou
   if (params.growth_factor <= 1.0 || params.rho_max <= 0 || params.max_iterations < 1 ||
       params.refinements < 0 || params.threads < 0 ||
       !(params.seed_curvature_ratio >= 0 && params.seed_curvature_ratio <= 1) ||
-      !(params.steady_orthogonality_deg >= 0 && params.steady_orthogonality_deg < 90))
+      !(params.steady_orthogonality_deg >= 0 && params.steady_orthogonality_deg < 90) ||
+      !(params.axis_depth_radii >= 0) || !(params.axis_tilt_deg >= 0 && params.axis_tilt_deg <= 90))
     throw InvalidInput("find_outlets: invalid parameters (growth_factor must exceed 1, "
                        "rho_max > 0, max_iterations >= 1, refinements >= 0, threads >= 0, "
-                       "seed_curvature_ratio in [0, 1], steady_orthogonality_deg in [0, 90))");
+                       "seed_curvature_ratio in [0, 1], steady_orthogonality_deg in [0, 90), "
+                       "axis_depth_radii >= 0, axis_tilt_deg in [0, 90])");
 
   OutletResult result;
   std::vector<int32_t> vmap, tmap;

@@ -48,6 +48,13 @@ struct OutletParams {
   /// about the same radius); a plane closer to a junction (short stubs) moves out towards
   /// the tip until it is (0 = never moved).
   double junction_clearance = 1.0;
+  /// Radii of vessel below the cut whose cross-sections give the tube's axis (their
+  /// centroids' line): where the plane from the rim's normals leans on the axis by more than
+  /// axis_tilt_deg (voxel ridges, a bulb above a stem), it takes that axis (0 = never).
+  double axis_depth_radii = 3.0;
+  /// Lean in degrees between the plane's normal and the tube axis below it above which
+  /// the plane is re-oriented along the axis (axis_depth_radii).
+  double axis_tilt_deg = 3.0;
   /// Number of cut-plane refinements (step 6).
   int refinements = 4;
   /// Number of fine-tuning moves of the plane through the AICC beyond it (step 7).
