@@ -235,7 +235,7 @@ GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed, const Ou
   PatchGrowth growth;
   ws.reserve_stamps(4 * params.max_iterations + 8);
   Vec3 prev_center = Vec3::Zero();
-  bool have_prev = false, disc_before = false;
+  bool have_prev = false, disc_before = false, stalled = false;
   double prev_radius = 0;
   // The last state that met every criterion but the steady radius: a short stub reaches
   // its junction before the radius settles, and that state is its tip.
@@ -259,7 +259,10 @@ GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed, const Ou
     }
     double rmax = 0;
     for (int32_t v : verts) rmax = std::max(rmax, (m.points[v] - c).squaredNorm());
-    const double R = params.growth_factor * std::sqrt(rmax);
+    double R = params.growth_factor * std::sqrt(rmax);
+    // A stalled growth (steady radius, not accepted: the AICC follows the patch outwards
+    // on a lumpy end) is enlarged by growth_factor from its last radius.
+    if (params.grow_when_stalled && stalled) R = std::max(R, params.growth_factor * prev_radius);
     if (!(R < max_radius)) return fallback("sphere outgrew the component");
     extract_sphere_patch(ctx, ws, seed, c, R, res.patch, growth);
     res.iterations = it + 1;
@@ -284,6 +287,7 @@ GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed, const Ou
       res.accepted = true;
       return res;
     }
+    stalled = steady;  // and not accepted
     if (planar && orthogonal && disc_before && params.accept_unsteady_before_junction) {
       last_good = res;
       have_good = true;

@@ -266,6 +266,8 @@ std::vector<Param> make_registry() {
              "relative radius change below which the sphere is steady"),
       outlet("accept_unsteady_before_junction", &OutletParams::accept_unsteady_before_junction, all, "",
              "take the last planar orthogonal disc as the tip when the growth reaches a junction first (short stubs)"),
+      outlet("grow_when_stalled", &OutletParams::grow_when_stalled, all, "",
+             "enlarge a growth whose radius settled without a tip by growth_factor (lumpy ends)"),
       outlet("junction_clearance", &OutletParams::junction_clearance, closed(0, 100), "",
              "radii of vessel a cut leaves below it (0: planes are never moved out)"),
       outlet("axis_depth_radii", &OutletParams::axis_depth_radii, closed(0, 10), "",

@@ -81,5 +81,21 @@ TEST_F(CapsuleFixture, GrownTipGetsAnOrthogonalPlane) {
   EXPECT_GT(c.min_angle_deg, 85.0);
 }
 
+// A plane leaning 35° on the tube: its cut is an ellipse, and so are the parallel sections
+// below it, whose centroids all lie on the axis.
+TEST_F(CapsuleFixture, TubeAxisBelowALeaningCutIsTheAxis) {
+  const double a = 35.0 * M_PI / 180.0;
+  CutPlaneResult c;
+  c.point = Vec3(0, 0, 6.5);
+  c.normal = Vec3(std::sin(a), 0, std::cos(a));
+  ASSERT_TRUE(cut_with_plane(ctx, ws, pole, c.point, c.normal, Vec3(0, 0, L), 4 * r, c.cut));
+  ASSERT_TRUE(c.cut.clean);
+  Vec3 axis;
+  ASSERT_TRUE(tube_axis_below(ctx, ws, pole, c, Vec3(0, 0, L), 4 * r, 3.0, &axis));
+  EXPECT_LT(angle_deg(axis, Vec3::UnitZ()), 0.5);
+  // One section below is not enough for an axis.
+  EXPECT_FALSE(tube_axis_below(ctx, ws, pole, c, Vec3(0, 0, L), 4 * r, 0.6, &axis));
+}
+
 }  // namespace
 }  // namespace arbor
