@@ -55,40 +55,65 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p) {
   for (int32_t t = 0; t < static_cast<int32_t>(m.tets.size()); ++t)
     if (tet_min(t) < p.target_deg) bad.push_back(t);
   r.bad_before = static_cast<int64_t>(bad.size());
-  for (int round = 0; round < p.rounds && !bad.empty(); ++round) {
-    for (int32_t t : bad) {
-      if (tet_min(t) >= p.target_deg) continue;
-      for (int32_t v : m.tets[t]) {
-        if (on_boundary[v]) continue;
-        double shortest = 1e300;
-        for (int32_t i = start[v]; i < start[v + 1]; ++i)
-          for (int32_t w : m.tets[star[i]])
-            if (w != v) shortest = std::min(shortest, (m.points[w] - m.points[v]).norm());
-        Vec3 best = m.points[v];
-        double best_val = star_min(v, best);
-        double step = shortest / 3.0;
-        for (int shrink = 0; shrink < 5; ++shrink, step *= 0.5) {
-          bool improved = true;
-          while (improved) {
-            improved = false;
-            const Vec3 base = best;
-            for (const Vec3& d : dirs) {
-              const Vec3 c = base + step * d;
-              const double val = star_min(v, c);
-              if (val > best_val + 1e-9) best_val = val, best = c, improved = true;
-            }
-          }
-        }
-        if (best != m.points[v]) {
-          m.points[v] = best;
-          ++r.moved;
+  // Pattern search of one interior vertex for the largest smallest angle of its star.
+  auto optimise = [&](int32_t v) {
+    double shortest = 1e300;
+    for (int32_t i = start[v]; i < start[v + 1]; ++i)
+      for (int32_t w : m.tets[star[i]])
+        if (w != v) shortest = std::min(shortest, (m.points[w] - m.points[v]).norm());
+    Vec3 best = m.points[v];
+    double best_val = star_min(v, best);
+    double step = shortest / 3.0;
+    for (int shrink = 0; shrink < 5; ++shrink, step *= 0.5) {
+      bool improved = true;
+      while (improved) {
+        improved = false;
+        const Vec3 base = best;
+        for (const Vec3& d : dirs) {
+          const Vec3 c = base + step * d;
+          const double val = star_min(v, c);
+          if (val > best_val + 1e-9) best_val = val, best = c, improved = true;
         }
       }
     }
+    if (best != m.points[v]) {
+      m.points[v] = best;
+      ++r.moved;
+    }
+  };
+  auto collect_bad = [&]() {
     std::vector<int32_t> still;
     for (int32_t t = 0; t < static_cast<int32_t>(m.tets.size()); ++t)
       if (tet_min(t) < p.target_deg) still.push_back(t);
     bad.swap(still);
+  };
+  for (int round = 0; round < p.rounds && !bad.empty(); ++round) {
+    for (int32_t t : bad) {
+      if (tet_min(t) >= p.target_deg) continue;
+      for (int32_t v : m.tets[t])
+        if (!on_boundary[v]) optimise(v);
+    }
+    collect_bad();
+  }
+  // A sliver whose own corners are held by their other tets: first give the interior
+  // vertices around it (those of the tets at its corners) their best places, then its
+  // corners again.
+  for (int round = 0; round < p.rounds && !bad.empty(); ++round) {
+    for (int32_t t : bad) {
+      if (tet_min(t) >= p.target_deg) continue;
+      std::vector<int32_t> around;
+      for (int32_t v : m.tets[t])
+        for (int32_t i = start[v]; i < start[v + 1]; ++i)
+          for (int32_t w : m.tets[star[i]])
+            if (!on_boundary[w] && std::find(m.tets[t].begin(), m.tets[t].end(), w) == m.tets[t].end())
+              around.push_back(w);
+      std::sort(around.begin(), around.end());
+      around.erase(std::unique(around.begin(), around.end()), around.end());
+      for (int32_t w : around) optimise(w);
+      for (int32_t v : m.tets[t])
+        if (!on_boundary[v]) optimise(v);
+    }
+    collect_bad();
   }
   r.bad_after = static_cast<int64_t>(bad.size());
 
