@@ -7,10 +7,12 @@ add_library(arbor_core
   log.cpp
   mesh_check.cpp
   orientation.cpp
+  plane_geometry.cpp
   select.cpp
   shapes.cpp
   topology.cpp
-  tri_mesh.cpp)
+  tri_mesh.cpp
+  vertex_grid.cpp)
 add_library(arbor::core ALIAS arbor_core)
 target_include_directories(arbor_core PUBLIC ${ARBOR_SOURCE_ROOT})
 target_link_libraries(arbor_core PUBLIC Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX)

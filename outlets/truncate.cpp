@@ -6,79 +6,11 @@
 
 #include "core/errors.h"
 #include "core/geometry.h"
+#include "core/plane_geometry.h"
+#include "core/vertex_grid.h"
 
 namespace arbor {
 namespace {
-
-// Vertex buckets on a uniform grid (CSR), shared by all cuts: built once in O(V).
-struct VertexGrid {
-  Vec3 origin = Vec3::Zero();
-  double cell = 1.0;
-  int64_t nx = 1, ny = 1, nz = 1;
-  std::vector<int32_t> start, items;
-  int64_t cell_of(double x, double o, int64_t n) const {
-    const int64_t i = static_cast<int64_t>(std::floor((x - o) / cell));
-    return std::min<int64_t>(std::max<int64_t>(i, 0), n - 1);
-  }
-};
-
-VertexGrid build_grid(const TriMesh& m, double cell) {
-  VertexGrid g;
-  BoundingBox bb;
-  for (const Vec3& p : m.points) bb.extend(p);
-  const int64_t limit = std::max<int64_t>(int64_t(1) << 18, 4 * int64_t(m.points.size()));
-  for (;;) {
-    const Vec3 s = bb.size();
-    g.nx = static_cast<int64_t>(s.x() / cell) + 1;
-    g.ny = static_cast<int64_t>(s.y() / cell) + 1;
-    g.nz = static_cast<int64_t>(s.z() / cell) + 1;
-    if (g.nx * g.ny * g.nz <= limit) break;
-    cell *= 1.25;
-  }
-  g.cell = cell;
-  g.origin = bb.min;
-  const int64_t nc = g.nx * g.ny * g.nz;
-  g.start.assign(nc + 1, 0);
-  std::vector<int32_t> key(m.points.size());
-  for (size_t v = 0; v < m.points.size(); ++v) {
-    const Vec3& p = m.points[v];
-    const int64_t c =
-        g.cell_of(p.x(), g.origin.x(), g.nx) +
-        g.nx * (g.cell_of(p.y(), g.origin.y(), g.ny) + g.ny * g.cell_of(p.z(), g.origin.z(), g.nz));
-    key[v] = static_cast<int32_t>(c);
-    ++g.start[c + 1];
-  }
-  for (int64_t c = 0; c < nc; ++c) g.start[c + 1] += g.start[c];
-  g.items.resize(m.points.size());
-  std::vector<int32_t> fill(g.start.begin(), g.start.end() - 1);
-  for (size_t v = 0; v < m.points.size(); ++v) g.items[fill[key[v]]++] = static_cast<int32_t>(v);
-  return g;
-}
-
-double min_angle_deg(const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 e[3] = {b - a, c - b, a - c};
-  double best = 180.0;
-  for (int i = 0; i < 3; ++i) {
-    const Vec3 u = -e[(i + 2) % 3], w = e[i];  // at vertex i: towards prev and next
-    const double nu = u.norm(), nw = w.norm();
-    if (nu == 0.0 || nw == 0.0) return 0.0;
-    const double ang = std::atan2(u.cross(w).norm(), u.dot(w)) * 180.0 / M_PI;
-    best = std::min(best, ang);
-  }
-  return best;
-}
-
-// The smallest angle (degrees) from the law of cosines at the vertex opposite the shortest
-// edge: one acos instead of three atan2 (the band loops evaluate many candidates).
-double fast_min_angle_deg(const Vec3& a, const Vec3& b, const Vec3& c) {
-  const double l0 = (b - c).squaredNorm(), l1 = (c - a).squaredNorm(), l2 = (a - b).squaredNorm();
-  double s = l0, p = l1, q = l2;
-  if (l1 < s) s = l1, p = l0, q = l2;
-  if (l2 < s) s = l2, p = l0, q = l1;
-  if (!(s > 0.0)) return 0.0;
-  const double cs = std::min(1.0, std::max(-1.0, (p + q - s) / (2.0 * std::sqrt(p * q))));
-  return std::acos(cs) * (180.0 / M_PI);
-}
 
 std::string fmt_point(const Vec3& p) {
   std::ostringstream os;
@@ -87,32 +19,6 @@ std::string fmt_point(const Vec3& p) {
 }
 
 enum : char { kKept = 0, kOnPlane = 1, kRemoved = 2 };
-
-// Segment intersection in 2D, proper or touching (used for the rim simplicity check).
-bool segments_meet(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
-                   const Eigen::Vector2d& d) {
-  auto orient = [](const Eigen::Vector2d& p, const Eigen::Vector2d& q, const Eigen::Vector2d& r) {
-    const double v = (q - p).x() * (r - p).y() - (q - p).y() * (r - p).x();
-    return (v > 0) - (v < 0);
-  };
-  const int o1 = orient(a, b, c), o2 = orient(a, b, d), o3 = orient(c, d, a), o4 = orient(c, d, b);
-  if (o1 != o2 && o3 != o4) return true;
-  auto on_seg = [](const Eigen::Vector2d& p, const Eigen::Vector2d& q, const Eigen::Vector2d& r) {
-    return std::min(p.x(), q.x()) <= r.x() && r.x() <= std::max(p.x(), q.x()) &&
-           std::min(p.y(), q.y()) <= r.y() && r.y() <= std::max(p.y(), q.y());
-  };
-  if (o1 == 0 && on_seg(a, b, c)) return true;
-  if (o2 == 0 && on_seg(a, b, d)) return true;
-  if (o3 == 0 && on_seg(c, d, a)) return true;
-  if (o4 == 0 && on_seg(c, d, b)) return true;
-  return false;
-}
-
-void plane_basis(const Vec3& n, Vec3& e1, Vec3& e2) {
-  const Vec3 a = std::abs(n.x()) < 0.6 ? Vec3::UnitX() : Vec3::UnitY();
-  e1 = n.cross(a).normalized();
-  e2 = n.cross(e1);
-}
 
 // All per-cut work, with scratch arrays sized once for the whole mesh.
 class Truncator {
@@ -1452,7 +1358,7 @@ CutResult Truncator::run(const std::vector<CutPlane>& cuts_in) {
     cell = std::max(cell, 0.5 * r[nc / 2]);
   }
   if (!(cell > 0.0)) cell = 1.0;
-  grid_ = build_grid(m_, cell);
+  grid_ = build_vertex_grid(m_, cell);
   slab_ = lmax;
 
   loop_begin_.assign(nc, 0);
