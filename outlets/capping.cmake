@@ -2,6 +2,8 @@
 # outlets/CMakeLists.txt: a library of its own so that CGAL stays out of arbor::outlets.
 find_package(CGAL REQUIRED)
 add_library(arbor_outlets_capping
+  ${CMAKE_CURRENT_LIST_DIR}/band_operations.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/band_remesh.cpp
   ${CMAKE_CURRENT_LIST_DIR}/truncate.cpp
   ${CMAKE_CURRENT_LIST_DIR}/cap.cpp
   ${CMAKE_CURRENT_LIST_DIR}/label_outlets.cpp

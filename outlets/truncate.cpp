@@ -1,163 +1,165 @@
+// Truncation (truncate_surface, outlets/truncate.h): the loop of each cut and the tip
+// beyond it, the planar rim, the band next to each rim handed to remesh_band, and the
+// compaction of the result into a new mesh.
 #include "outlets/truncate.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/plane_geometry.h"
 #include "core/vertex_grid.h"
+#include "outlets/band_remesh.h"
 
 namespace arbor {
-namespace {
 
-std::string fmt_point(const Vec3& p) {
+BandRemeshParams band_remesh_params(const TruncateParams& p) {
+  BandRemeshParams b;
+  b.passes = p.band_passes;
+  b.rim_edge = p.band_rim_edge;
+  b.long_rim_edge = p.band_long_rim_edge;
+  b.short_edge = p.band_short_edge;
+  b.good_angle_deg = p.band_good_angle_deg;
+  b.work_below_deg = p.band_work_below_deg;
+  b.flip_normal_deg = p.band_flip_normal_deg;
+  b.normal_change_deg = p.band_normal_change_deg;
+  return b;
+}
+
+namespace detail {
+
+inline std::string format_point(const Vec3& p) {
   std::ostringstream os;
   os << "(" << p.x() << ", " << p.y() << ", " << p.z() << ")";
   return os.str();
 }
 
-enum : char { kKept = 0, kOnPlane = 1, kRemoved = 2 };
+/// Where a vertex of a loop triangle ends up: kept, moved onto the plane, or removed.
+enum VertexClass : char { kKept = 0, kOnPlane = 1, kRemoved = 2 };
 
-// All per-cut work, with scratch arrays sized once for the whole mesh.
+/// All per-cut work, with scratch arrays sized once for the whole mesh. Vertex ids of the
+/// "combined" mesh are the input's vertices, then the new points (new_points_) after them.
 class Truncator {
  public:
-  Truncator(const TriMesh& m, const Topology& topo, const TruncateParams& p)
-      : m_(m), topo_(topo), p_(p) {
-    const int32_t nt = m.num_triangles(), nv = m.num_vertices();
-    tstamp_.assign(nt, -1);
-    loop_owner_.assign(nt, -1);
-    rstamp_.assign(nt, -1);
-    loop_index_.assign(nt, -1);
-    fstamp_.assign(nt, -1);
-    replaced_.assign(nt, -1);
-    removed_.assign(nt, 0);
-    vowner_.assign(nv, -1);
-    vstamp_.assign(nv, -1);
-    cls_.assign(nv, kKept);
-    best_f_.assign(nv, 0.0);
-    best_e_.assign(nv, -1);
-    pos_ = m.points;
-  }
-
+  Truncator(const TriMesh& m, const Topology& topo, const TruncateParams& p);
   CutResult run(const std::vector<CutPlane>& cuts_in);
 
  private:
-  // --- per-cut plane state
-  Vec3 c_, n_;
-  double d(int32_t v) const { return n_.dot(m_.points[v] - c_); }
-  bool side(int32_t v) const { return d(v) > 0.0; }
-  int32_t exit_he(int32_t t) const {
+  // --- the current cut's plane
+  Vec3 plane_point_, plane_normal_;
+  /// Signed distance of input vertex v from the plane (> 0: beyond, on the tip's side).
+  double height(int32_t v) const { return plane_normal_.dot(mesh_.points[v] - plane_point_); }
+  bool beyond(int32_t v) const { return height(v) > 0.0; }
+  /// The half-edge of triangle t that crosses the plane from the kept side out, or -1.
+  int32_t exit_half_edge(int32_t t) const {
     for (int i = 0; i < 3; ++i) {
       const int32_t h = 3 * t + i;
-      if (!side(he_origin(m_, h)) && side(he_target(m_, h))) return h;
+      if (!beyond(he_origin(mesh_, h)) && beyond(he_target(mesh_, h))) return h;
     }
     return -1;
   }
-  Vec3 crossing(int32_t h) const {
-    const int32_t a = he_origin(m_, h), b = he_target(m_, h);
-    const double da = d(a), db = d(b);
+  /// Where half-edge h crosses the plane (projected onto it).
+  Vec3 crossing_point(int32_t h) const {
+    const int32_t a = he_origin(mesh_, h), b = he_target(mesh_, h);
+    const double da = height(a), db = height(b);
     const double t = da / (da - db);
-    Vec3 x = m_.points[a] + t * (m_.points[b] - m_.points[a]);
-    return x - n_ * n_.dot(x - c_);
+    Vec3 x = mesh_.points[a] + t * (mesh_.points[b] - mesh_.points[a]);
+    return x - plane_normal_ * plane_normal_.dot(x - plane_point_);
   }
-  double crossing_t(int32_t h) const {
-    const double da = d(he_origin(m_, h)), db = d(he_target(m_, h));
+  /// The fraction of half-edge h, from its origin, at which it crosses the plane.
+  double crossing_fraction(int32_t h) const {
+    const double da = height(he_origin(mesh_, h)), db = height(he_target(mesh_, h));
     return da / (da - db);
   }
 
+  // --- loop finding and the removed tip (truncate_loop.cpp)
   bool find_loop(int32_t k, const CutPlane& cut, std::string& why);
   bool flood(int32_t k, double radius, std::string& why);
+
+  // --- the planar rim (truncate_rim.cpp)
   bool shape_rim(int32_t k, std::string& why);
   bool shape_rim_once(int32_t k, bool allow_moves, std::string& why);
   void merge_short_rim_edges(int32_t k);
-  char vclass(int32_t v, int32_t k) const {
-    return vowner_[v] == k ? cls_[v] : static_cast<char>(side(v) ? kRemoved : kKept);
+  char vertex_class(int32_t v, int32_t k) const {
+    return vertex_owner_[v] == k ? vertex_class_[v]
+                                 : static_cast<char>(beyond(v) ? kRemoved : kKept);
   }
   // Fragments of loop triangle t (index i in the loop): point refs >= 0 are vertices,
   // < 0 are crossing points -(j+1) of loop edge j. Returns the count of triangles.
   int fragments(int32_t k, int32_t i, std::array<int32_t, 6>& out) const;
-  Vec3 ref_pos(int32_t r) const { return r >= 0 ? pos_[r] : xpt_[-r - 1]; }
+  Vec3 ref_pos(int32_t r) const { return r >= 0 ? positions_[r] : crossing_points_[-r - 1]; }
+  /// The smallest angle of the kept triangles around vertex v as the rim stands.
   double fan_quality(int32_t k, int32_t v) const;
 
-  // --- band improvement next to the rims (after every cut is committed)
+  // --- the bands next to the rims (truncate.cpp; the remeshing is remesh_band's)
   void improve_bands(const std::vector<CutPlane>& cuts);
   bool improve_band(int32_t a, const CutPlane& cut);
-  Vec3 gpos(int32_t g) const {
-    return g < m_.num_vertices() ? pos_[g] : new_points_[g - m_.num_vertices()];
+  Vec3 combined_position(int32_t g) const {
+    return g < mesh_.num_vertices() ? positions_[g] : new_points_[g - mesh_.num_vertices()];
   }
   int32_t band_local(int32_t g);
-  void band_add_tri(const Tri& f, int32_t label, int32_t src);
-  void band_build_fans();
-  int32_t band_twin(int32_t t, int32_t a, int32_t b) const;
-  bool band_edge_exists(int32_t a, int32_t b) const;
-  double band_min_angle(int32_t t) const;
-  Vec3 band_normal(int32_t t) const;
-  bool band_rim_simple_after(int32_t x, int32_t y, const Vec3& p) const;
-  bool band_try_collapse(int32_t x, int32_t y, const Vec3& p);
-  bool band_try_flip(int32_t t, int i);
-  bool band_try_move(int32_t v, const Vec3& p);
-  bool band_try_split_rim_edge(int32_t x, int32_t y);
-  bool band_on_any_rim(int32_t v) const {
-    return brim_[v] || (bg_[v] >= 0 && static_cast<size_t>(bg_[v]) < rim_owner_.size() &&
-                        rim_owner_[bg_[v]] >= 0);
-  }
+  void band_add_triangle(const Tri& f, int32_t label, int32_t source);
+  CutResult compact();
 
-  std::vector<int32_t> lid_, rim_owner_, bstamp_;
-  std::vector<int32_t> nt_begin_, nt_end_;  // per rim: its range in new_tris_
-  std::vector<char> new_dead_;
-  // The band of the current rim: local vertices and triangles.
-  Vec3 bn_ = Vec3::UnitZ(), bc_ = Vec3::Zero();
-  double bh_ = 0.0;          // mean rim edge length of the band's rim
-  std::vector<int32_t> bg_;  // local → combined vertex id
-  std::vector<Vec3> bx_;
-  std::vector<char> brim_, bfrozen_, bvdead_;
-  std::vector<int32_t> bvstamp_, btouch_;
-  int32_t bvstamp_next_ = 0, btouch_next_ = 0;
-  std::vector<Tri> bt_;
-  std::vector<int32_t> blab_, bsrc_;
-  std::vector<char> bdead_;
-  std::vector<int32_t> vt_start_, vt_items_;
-  std::vector<int32_t> brimring_, brimpos_;
-  std::vector<int32_t> bscratch_;
-  std::vector<double> bq_;           // smallest angle per band triangle, refreshed once per pass
-  std::vector<char> bmod_, bmoved_;  // triangle rewritten / vertex moved (written back)
-  int64_t band_ops_ = 0;
-
-  const TriMesh& m_;
+  const TriMesh& mesh_;
   const Topology& topo_;
-  TruncateParams p_;
-  VertexGrid grid_;
-  double slab_ = 0.0;
+  TruncateParams params_;
+  VertexGrid vertex_grid_;
+  double slab_half_width_ = 0.0;  // the longest edge: loop seeds lie this near the plane
 
-  std::vector<int32_t> tstamp_, loop_owner_, loop_index_, rstamp_, vowner_, vstamp_, best_e_;
-  std::vector<char> removed_, cls_;
-  std::vector<double> best_f_;
-  std::vector<Vec3> pos_;
+  // Per input triangle.
+  std::vector<int32_t> trace_stamp_;   // the last cut whose loop tracing visited it
+  std::vector<int32_t> loop_owner_;    // the cut whose loop crosses it, or -1
+  std::vector<int32_t> loop_index_;    // its index in that loop
+  std::vector<int32_t> flood_stamp_;   // 2k: removed side of cut k reached it; 2k+1: kept side
+  std::vector<int32_t> fan_stamp_;     // visited by the fan_stamp_next_-th rim edge gathering
+  int32_t fan_stamp_next_ = 0;
+  std::vector<int32_t> fan_taken_by_;  // cut k whose rim merge copied it into rim_fragments_
+  std::vector<int32_t> taken_fan_tris_;  // the current cut's such triangles
+  std::vector<char> removed_;            // dropped from the result (cut, tip, or replaced)
+  // Per input vertex.
+  std::vector<int32_t> vertex_owner_;     // the cut whose loop triangle holds it, or -1
+  std::vector<char> vertex_class_;        // VertexClass, for vertices of loop triangles
+  std::vector<double> best_move_fraction_;  // shortest move onto the plane (edge fraction)
+  std::vector<int32_t> best_move_crossing_;  // the loop crossing it moves to
+  std::vector<Vec3> positions_;              // input positions, moved ones on the plane
 
-  // Loops of all cuts, flat: exit half-edges (K→R) of the loop triangles, in order.
-  std::vector<int32_t> loop_he_, loop_begin_, loop_end_;
-  std::vector<int32_t> cand_he_;
-  std::vector<int32_t> qr_, qk_;
-  std::vector<int32_t> region_tris_;  // removed region of the current cut
+  // Loops of all cuts, flat: exit half-edges (kept → removed) of the loop triangles, in order.
+  std::vector<int32_t> loop_half_edges_, loop_begin_, loop_end_;
+  std::vector<int32_t> candidate_half_edges_;
+  std::vector<int32_t> removed_queue_, kept_queue_;
+  std::vector<int32_t> removed_region_;  // the tip of the current cut
 
-  // Current cut's loop geometry (index i = crossing edge i = exit of loop triangle i).
-  std::vector<int32_t> lt_, lk_, lr_;  // triangle, kept end, removed end
-  std::vector<double> lt_t_;           // parameter of the crossing from kept end
-  std::vector<Vec3> xpt_;              // crossing points (exactly on the plane)
-  std::vector<int32_t> rim_refs_;
-  std::vector<std::array<int32_t, 4>> frag_;  // kept triangles near the rim: 3 refs + label source
-  std::vector<int32_t> replaced_, replaced_list_;  // uncut triangles rewritten by rim merges
-  std::vector<std::array<int32_t, 2>> edges_, rim_edges_;
-  std::vector<int32_t> fstamp_;
-  int32_t fstamp_next_ = 0;
+  // The current cut's loop (index i = crossing edge i = exit of loop triangle i).
+  std::vector<int32_t> loop_tris_, loop_kept_ends_, loop_removed_ends_;
+  std::vector<double> loop_crossing_t_;  // crossing fraction from the kept end
+  std::vector<Vec3> crossing_points_;    // exactly on the plane
+  std::vector<int32_t> rim_refs_;        // the rim, as point refs (see fragments)
+  // Kept triangles near the rim: 3 refs and the input triangle whose label they carry.
+  std::vector<std::array<int32_t, 4>> rim_fragments_;
+  std::vector<std::array<int32_t, 2>> near_rim_edges_, rim_edges_;
+
+  // The bands.
+  std::vector<int32_t> band_local_id_;  // combined vertex id → band-local id, or -1
+  std::vector<int32_t> rim_owner_;      // combined vertex id → the rim holding it, or -1
+  std::vector<int32_t> band_stamp_;     // input triangle → the last band that took it
+  BandRemeshParams band_params_;
+  BandMesh band_;
+  std::vector<int32_t> band_global_;  // band-local → combined vertex id (-1: new)
+  std::vector<int32_t> band_source_;  // band triangle → input triangle t, or -1 − new triangle
 
   // Output accumulation.
   std::vector<Vec3> new_points_;
   std::vector<Tri> new_tris_;
   std::vector<int32_t> new_labels_;
-  std::vector<std::vector<int32_t>> rims_;  // refs into the combined mesh
+  std::vector<char> new_dead_;
+  std::vector<int32_t> rim_tris_begin_, rim_tris_end_;  // per rim: its range in new_tris_
+  std::vector<std::vector<int32_t>> rims_;              // combined vertex ids
   std::vector<int32_t> accepted_;
   std::vector<std::string> rejected_;
   std::vector<int32_t> rejected_index_;
@@ -165,49 +167,49 @@ class Truncator {
 };
 
 bool Truncator::find_loop(int32_t k, const CutPlane& cut, std::string& why) {
-  const double rs = p_.loop_radius_factor * cut.radius + grid_.cell;
-  const double rl = std::max(p_.trace_radius_factor, p_.loop_radius_factor) * cut.radius;
-  const double slab = std::min(slab_, rs);
-  const VertexGrid& g = grid_;
-  const int64_t i0 = g.cell_of(c_.x() - rs, g.origin.x(), g.nx),
-                i1 = g.cell_of(c_.x() + rs, g.origin.x(), g.nx);
-  const int64_t j0 = g.cell_of(c_.y() - rs, g.origin.y(), g.ny),
-                j1 = g.cell_of(c_.y() + rs, g.origin.y(), g.ny);
-  const int64_t k0 = g.cell_of(c_.z() - rs, g.origin.z(), g.nz),
-                k1 = g.cell_of(c_.z() + rs, g.origin.z(), g.nz);
+  const double rs = params_.loop_radius_factor * cut.radius + vertex_grid_.cell;
+  const double rl = std::max(params_.trace_radius_factor, params_.loop_radius_factor) * cut.radius;
+  const double slab = std::min(slab_half_width_, rs);
+  const VertexGrid& g = vertex_grid_;
+  const int64_t i0 = g.cell_of(plane_point_.x() - rs, g.origin.x(), g.nx),
+                i1 = g.cell_of(plane_point_.x() + rs, g.origin.x(), g.nx);
+  const int64_t j0 = g.cell_of(plane_point_.y() - rs, g.origin.y(), g.ny),
+                j1 = g.cell_of(plane_point_.y() + rs, g.origin.y(), g.ny);
+  const int64_t k0 = g.cell_of(plane_point_.z() - rs, g.origin.z(), g.nz),
+                k1 = g.cell_of(plane_point_.z() + rs, g.origin.z(), g.nz);
   const double half_diag = 0.8661 * g.cell;
-  cand_he_.clear();
-  std::vector<std::array<int32_t, 2>> cands;  // [begin, end) in cand_he_
+  candidate_half_edges_.clear();
+  std::vector<std::array<int32_t, 2>> cands;  // [begin, end) in candidate_half_edges_
   int seeds = 0;
   for (int64_t kk = k0; kk <= k1; ++kk)
     for (int64_t jj = j0; jj <= j1; ++jj)
       for (int64_t ii = i0; ii <= i1; ++ii) {
         const Vec3 cc = g.origin + g.cell * Vec3(ii + 0.5, jj + 0.5, kk + 0.5);
-        if (std::abs(n_.dot(cc - c_)) > half_diag + slab) continue;
-        if ((cc - c_).norm() > half_diag + rs) continue;
+        if (std::abs(plane_normal_.dot(cc - plane_point_)) > half_diag + slab) continue;
+        if ((cc - plane_point_).norm() > half_diag + rs) continue;
         const int64_t cell = ii + g.nx * (jj + g.ny * kk);
         for (int32_t s = g.start[cell]; s < g.start[cell + 1]; ++s) {
           const int32_t v = g.items[s];
           if (topo_.vertex_out[v] < 0) continue;
-          const double dv = d(v);
-          if (std::abs(dv) > slab || (m_.points[v] - c_).norm() > rs) continue;
-          for_each_outgoing(m_, topo_, v, [&](int32_t h) {
-            if (side(he_target(m_, h)) == (dv > 0.0)) return;
+          const double dv = height(v);
+          if (std::abs(dv) > slab || (mesh_.points[v] - plane_point_).norm() > rs) continue;
+          for_each_outgoing(mesh_, topo_, v, [&](int32_t h) {
+            if (beyond(he_target(mesh_, h)) == (dv > 0.0)) return;
             const int32_t t0 = he_face(h);
-            if (tstamp_[t0] == k) return;
+            if (trace_stamp_[t0] == k) return;
             ++seeds;
             // Trace the loop through t0; stop beyond rl or on a triangle an aborted
             // trace of this cut already visited.
-            const int32_t begin = static_cast<int32_t>(cand_he_.size());
+            const int32_t begin = static_cast<int32_t>(candidate_half_edges_.size());
             int32_t t = t0;
             bool ok = false;
             for (;;) {
-              if (tstamp_[t] == k) break;
-              tstamp_[t] = k;
-              const int32_t e = exit_he(t);
+              if (trace_stamp_[t] == k) break;
+              trace_stamp_[t] = k;
+              const int32_t e = exit_half_edge(t);
               if (e < 0) break;
-              if ((crossing(e) - c_).norm() > rl) break;
-              cand_he_.push_back(e);
+              if ((crossing_point(e) - plane_point_).norm() > rl) break;
+              candidate_half_edges_.push_back(e);
               const int32_t o = topo_.opposite[e];
               if (o < 0) break;
               t = he_face(o);
@@ -217,9 +219,9 @@ bool Truncator::find_loop(int32_t k, const CutPlane& cut, std::string& why) {
               }
             }
             if (ok)
-              cands.push_back({begin, static_cast<int32_t>(cand_he_.size())});
+              cands.push_back({begin, static_cast<int32_t>(candidate_half_edges_.size())});
             else
-              cand_he_.resize(begin);
+              candidate_half_edges_.resize(begin);
           });
         }
       }
@@ -228,7 +230,7 @@ bool Truncator::find_loop(int32_t k, const CutPlane& cut, std::string& why) {
     return false;
   }
   Vec3 e1, e2;
-  plane_basis(n_, e1, e2);
+  plane_basis(plane_normal_, e1, e2);
   int best = -1;
   double best_max = 1e300;
   for (size_t ci = 0; ci < cands.size(); ++ci) {
@@ -236,43 +238,43 @@ bool Truncator::find_loop(int32_t k, const CutPlane& cut, std::string& why) {
     double wind = 0.0, dmin = 1e300, dsum = 0.0;
     Eigen::Vector2d prev;
     for (int32_t q = b; q <= e; ++q) {
-      const Vec3 x = crossing(cand_he_[q == e ? b : q]) - c_;
+      const Vec3 x = crossing_point(candidate_half_edges_[q == e ? b : q]) - plane_point_;
       const Eigen::Vector2d cur(e1.dot(x), e2.dot(x));
       if (q > b) wind += std::atan2(prev.x() * cur.y() - prev.y() * cur.x(), prev.dot(cur));
       prev = cur;
       dmin = std::min(dmin, x.norm());
       if (q > b) dsum += x.norm();
     }
-    if (std::abs(wind) < M_PI || dmin > p_.loop_radius_factor * cut.radius) continue;
+    if (std::abs(wind) < M_PI || dmin > params_.loop_radius_factor * cut.radius) continue;
     // Of the loops around the point, the one whose mean distance is nearest the radius.
     const double score = std::abs(dsum / (e - b) - cut.radius);
     if (score < best_max) best_max = score, best = static_cast<int>(ci);
   }
   if (best < 0) {
     why = "no loop of the plane with the surface encircles the point within " +
-          std::to_string(p_.loop_radius_factor) + " radii (" + std::to_string(cands.size()) +
+          std::to_string(params_.loop_radius_factor) + " radii (" + std::to_string(cands.size()) +
           " closed loops nearby)";
     return false;
   }
-  loop_begin_[k] = static_cast<int32_t>(loop_he_.size());
-  loop_he_.insert(loop_he_.end(), cand_he_.begin() + cands[best][0],
-                  cand_he_.begin() + cands[best][1]);
-  loop_end_[k] = static_cast<int32_t>(loop_he_.size());
+  loop_begin_[k] = static_cast<int32_t>(loop_half_edges_.size());
+  loop_half_edges_.insert(loop_half_edges_.end(), candidate_half_edges_.begin() + cands[best][0],
+                  candidate_half_edges_.begin() + cands[best][1]);
+  loop_end_[k] = static_cast<int32_t>(loop_half_edges_.size());
   return true;
 }
 
 bool Truncator::flood(int32_t k, double radius, std::string& why) {
   const int32_t sr = 2 * k, sk = 2 * k + 1;  // stamps of the removed and kept floods
-  qr_.clear();
-  qk_.clear();
+  removed_queue_.clear();
+  kept_queue_.clear();
   auto visit = [&](int32_t nb, bool removed_side) -> int {
     if (loop_owner_[nb] == k) return 0;
     const int32_t mine = removed_side ? sr : sk, other = removed_side ? sk : sr;
-    if (rstamp_[nb] == mine) return 0;
-    if (rstamp_[nb] == other) return 1;  // both sides meet: the loop does not separate
+    if (flood_stamp_[nb] == mine) return 0;
+    if (flood_stamp_[nb] == other) return 1;  // both sides meet: the loop does not separate
     if (removed_side && loop_owner_[nb] >= 0) return 2 + loop_owner_[nb];
-    rstamp_[nb] = mine;
-    (removed_side ? qr_ : qk_).push_back(nb);
+    flood_stamp_[nb] = mine;
+    (removed_side ? removed_queue_ : kept_queue_).push_back(nb);
     return 0;
   };
   auto fail = [&](int code) {
@@ -283,10 +285,10 @@ bool Truncator::flood(int32_t k, double radius, std::string& why) {
     return false;
   };
   for (int32_t q = loop_begin_[k]; q < loop_end_[k]; ++q) {
-    const int32_t t = he_face(loop_he_[q]);
+    const int32_t t = he_face(loop_half_edges_[q]);
     for (int i = 0; i < 3; ++i) {
       const int32_t h = 3 * t + i;
-      const bool sa = side(he_origin(m_, h)), sb = side(he_target(m_, h));
+      const bool sa = beyond(he_origin(mesh_, h)), sb = beyond(he_target(mesh_, h));
       if (sa != sb) continue;
       const int32_t o = topo_.opposite[h];
       if (o < 0) continue;
@@ -295,27 +297,27 @@ bool Truncator::flood(int32_t k, double radius, std::string& why) {
   }
   // A tip is at most a hemisphere-capped tube of max_tip_length radii: its area bounds
   // the removed part (and the cost of a plane that would cut off a whole branch).
-  const double max_area = (2.0 + 2.0 * p_.max_tip_length) * M_PI * radius * radius;
+  const double max_area = (2.0 + 2.0 * params_.max_tip_length) * M_PI * radius * radius;
   double area = 0.0;
   size_t hr = 0, hk = 0;
   for (;;) {
-    if (hr == qr_.size()) break;
-    if (p_.max_tip_length > 0.0 && area > max_area) {
+    if (hr == removed_queue_.size()) break;
+    if (params_.max_tip_length > 0.0 && area > max_area) {
       std::ostringstream os;
       os << "the part beyond the plane is larger than a tip (area above " << max_area
-         << ", a tube of " << p_.max_tip_length << " radii: a junction or a whole branch?)";
+         << ", a tube of " << params_.max_tip_length << " radii: a junction or a whole branch?)";
       why = os.str();
       return false;
     }
-    area += triangle_area(m_, qr_[hr]);
-    if (hk == qk_.size()) {
+    area += triangle_area(mesh_, removed_queue_[hr]);
+    if (hk == kept_queue_.size()) {
       why =
           "the part beyond the plane is larger than the part kept (normal pointing the wrong way?)";
       return false;
     }
     for (int side_i = 0; side_i < 2; ++side_i) {
       const bool rem = side_i == 0;
-      const int32_t t = rem ? qr_[hr++] : qk_[hk++];
+      const int32_t t = rem ? removed_queue_[hr++] : kept_queue_[hk++];
       for (int i = 0; i < 3; ++i) {
         const int32_t o = topo_.opposite[3 * t + i];
         if (o < 0) continue;
@@ -324,43 +326,43 @@ bool Truncator::flood(int32_t k, double radius, std::string& why) {
     }
   }
   // Caps of an earlier run (labels >= 2) are outlets already: never cut or removed.
-  if (m_.has_labels()) {
+  if (mesh_.has_labels()) {
     for (int32_t q = loop_begin_[k]; q < loop_end_[k]; ++q)
-      if (m_.face_labels[he_face(loop_he_[q])] >= 2) {
+      if (mesh_.face_labels[he_face(loop_half_edges_[q])] >= 2) {
         why = "the plane cuts the cap labelled " +
-              std::to_string(m_.face_labels[he_face(loop_he_[q])]) + " of the input";
+              std::to_string(mesh_.face_labels[he_face(loop_half_edges_[q])]) + " of the input";
         return false;
       }
-    for (int32_t t : qr_)
-      if (m_.face_labels[t] >= 2) {
+    for (int32_t t : removed_queue_)
+      if (mesh_.face_labels[t] >= 2) {
         why = "the part beyond the plane holds the cap labelled " +
-              std::to_string(m_.face_labels[t]) + " of the input";
+              std::to_string(mesh_.face_labels[t]) + " of the input";
         return false;
       }
   }
-  region_tris_ = qr_;
+  removed_region_ = removed_queue_;
   return true;
 }
 
 int Truncator::fragments(int32_t k, int32_t i, std::array<int32_t, 6>& out) const {
-  const int32_t t = lt_[i];
-  const int32_t m = static_cast<int32_t>(lt_.size());
+  const int32_t t = loop_tris_[i];
+  const int32_t m = static_cast<int32_t>(loop_tris_.size());
   const int32_t ein = (i + m - 1) % m, eout = i;
-  const Tri& f = m_.triangles[t];
+  const Tri& f = mesh_.triangles[t];
   int32_t poly[4];
   int np = 0;
   bool any_kept = false, any_removed = false;
   for (int a = 0; a < 3; ++a) {
     const int32_t v = f[a], w = f[(a + 1) % 3];
-    const char cv = vclass(v, k), cw = vclass(w, k);
+    const char cv = vertex_class(v, k), cw = vertex_class(w, k);
     any_kept |= cv == kKept;
     any_removed |= cv == kRemoved;
     if (cv != kRemoved) poly[np++] = v;
     if ((cv == kKept && cw == kRemoved) || (cv == kRemoved && cw == kKept)) {
       const int32_t kv = cv == kKept ? v : w, rv = cv == kKept ? w : v;
       int32_t j = -1;
-      if (lk_[ein] == kv && lr_[ein] == rv) j = ein;
-      if (lk_[eout] == kv && lr_[eout] == rv) j = eout;
+      if (loop_kept_ends_[ein] == kv && loop_removed_ends_[ein] == rv) j = ein;
+      if (loop_kept_ends_[eout] == kv && loop_removed_ends_[eout] == rv) j = eout;
       if (j < 0) return -1;  // cannot happen for a loop triangle
       poly[np++] = -(j + 1);
     }
@@ -388,7 +390,7 @@ int Truncator::fragments(int32_t k, int32_t i, std::array<int32_t, 6>& out) cons
 
 double Truncator::fan_quality(int32_t k, int32_t v) const {
   double q = 180.0;
-  for_each_outgoing(m_, topo_, v, [&](int32_t h) {
+  for_each_outgoing(mesh_, topo_, v, [&](int32_t h) {
     const int32_t t = he_face(h);
     if (loop_owner_[t] == k) {
       std::array<int32_t, 6> fr;
@@ -398,23 +400,23 @@ double Truncator::fan_quality(int32_t k, int32_t v) const {
             q, min_angle_deg(ref_pos(fr[3 * s]), ref_pos(fr[3 * s + 1]), ref_pos(fr[3 * s + 2])));
       return;
     }
-    const Tri& f = m_.triangles[t];
+    const Tri& f = mesh_.triangles[t];
     for (int32_t w : f)
-      if (vclass(w, k) == kRemoved) return;
-    q = std::min(q, min_angle_deg(pos_[f[0]], pos_[f[1]], pos_[f[2]]));
+      if (vertex_class(w, k) == kRemoved) return;
+    q = std::min(q, min_angle_deg(positions_[f[0]], positions_[f[1]], positions_[f[2]]));
   });
   return q;
 }
 
 bool Truncator::shape_rim_once(int32_t k, bool allow_moves, std::string& why) {
-  const int32_t m = static_cast<int32_t>(lt_.size());
+  const int32_t m = static_cast<int32_t>(loop_tris_.size());
   // Reset the classes and positions of the loop vertices.
   for (int32_t i = 0; i < m; ++i)
-    for (int32_t v : m_.triangles[lt_[i]]) {
-      cls_[v] = side(v) ? kRemoved : kKept;
-      pos_[v] = m_.points[v];
-      best_f_[v] = 2.0;
-      best_e_[v] = -1;
+    for (int32_t v : mesh_.triangles[loop_tris_[i]]) {
+      vertex_class_[v] = beyond(v) ? kRemoved : kKept;
+      positions_[v] = mesh_.points[v];
+      best_move_fraction_[v] = 2.0;
+      best_move_crossing_[v] = -1;
     }
   // Ties are broken by position, never by index, so the result does not depend on the
   // order of the input's vertices and triangles.
@@ -422,46 +424,46 @@ bool Truncator::shape_rim_once(int32_t k, bool allow_moves, std::string& why) {
     return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
   };
   auto consider = [&](int32_t v, double f, int32_t i) {
-    if (f < best_f_[v] || (f == best_f_[v] && lex_less(xpt_[i], xpt_[best_e_[v]])))
-      best_f_[v] = f, best_e_[v] = i;
+    if (f < best_move_fraction_[v] || (f == best_move_fraction_[v] && lex_less(crossing_points_[i], crossing_points_[best_move_crossing_[v]])))
+      best_move_fraction_[v] = f, best_move_crossing_[v] = i;
   };
   for (int32_t i = 0; i < m; ++i) {
-    consider(lk_[i], lt_t_[i], i);
-    consider(lr_[i], 1.0 - lt_t_[i], i);
+    consider(loop_kept_ends_[i], loop_crossing_t_[i], i);
+    consider(loop_removed_ends_[i], 1.0 - loop_crossing_t_[i], i);
   }
   // Candidate moves in order of increasing move length.
   std::vector<std::pair<double, int32_t>> order;
   for (int32_t i = 0; i < m; ++i)
-    for (int32_t v : {lk_[i], lr_[i]})
-      if (best_e_[v] == i) order.push_back({best_f_[v], v});
+    for (int32_t v : {loop_kept_ends_[i], loop_removed_ends_[i]})
+      if (best_move_crossing_[v] == i) order.push_back({best_move_fraction_[v], v});
   std::sort(order.begin(), order.end(), [&](const auto& a, const auto& b) {
     if (a.first != b.first) return a.first < b.first;
-    return lex_less(m_.points[a.second], m_.points[b.second]);
+    return lex_less(mesh_.points[a.second], mesh_.points[b.second]);
   });
   for (const auto& [f, v] : order) {
-    const bool kept = cls_[v] == kKept;
-    const bool on_plane = kept && d(v) == 0.0;
-    const bool forced = on_plane || (allow_moves && f < p_.always_move);
+    const bool kept = vertex_class_[v] == kKept;
+    const bool on_plane = kept && height(v) == 0.0;
+    const bool forced = on_plane || (allow_moves && f < params_.always_move);
     if (!forced) {
       if (!allow_moves) continue;
-      if (f > (kept ? p_.max_kept_move : p_.max_removed_move)) continue;
+      if (f > (kept ? params_.max_kept_move : params_.max_removed_move)) continue;
     }
     const double before = forced ? 0.0 : fan_quality(k, v);
-    const Vec3 old = pos_[v];
-    cls_[v] = kOnPlane;
-    pos_[v] = xpt_[best_e_[v]];
+    const Vec3 old = positions_[v];
+    vertex_class_[v] = kOnPlane;
+    positions_[v] = crossing_points_[best_move_crossing_[v]];
     if (forced) continue;
     const double after = fan_quality(k, v);
-    if (!(after >= std::min(before, p_.good_angle_deg) && after > 1e-3)) {
-      cls_[v] = kept ? kKept : kRemoved;
-      pos_[v] = old;
+    if (!(after >= std::min(before, params_.good_angle_deg) && after > 1e-3)) {
+      vertex_class_[v] = kept ? kKept : kRemoved;
+      positions_[v] = old;
     }
   }
   // The kept triangles near the rim: fragments of the loop triangles, and the uncut
   // kept triangles around loop vertices. The rim is made of their edges that lie in the
   // plane and have no kept twin.
-  auto on_plane_ref = [&](int32_t r) { return r < 0 || (vowner_[r] == k && cls_[r] == kOnPlane); };
-  edges_.clear();
+  auto on_plane_ref = [&](int32_t r) { return r < 0 || (vertex_owner_[r] == k && vertex_class_[r] == kOnPlane); };
+  near_rim_edges_.clear();
   for (int32_t i = 0; i < m; ++i) {
     std::array<int32_t, 6> fr;
     const int n = fragments(k, i, fr);
@@ -472,35 +474,35 @@ bool Truncator::shape_rim_once(int32_t k, bool allow_moves, std::string& why) {
     for (int s = 0; s < n; ++s) {
       const Vec3 a = ref_pos(fr[3 * s]), b = ref_pos(fr[3 * s + 1]), c = ref_pos(fr[3 * s + 2]);
       if ((b - a).cross(c - a).norm() <= 0.0) {
-        why = "a cut triangle degenerates near " + fmt_point(a);
+        why = "a cut triangle degenerates near " + format_point(a);
         return false;
       }
-      for (int e = 0; e < 3; ++e) edges_.push_back({fr[3 * s + e], fr[3 * s + (e + 1) % 3]});
+      for (int e = 0; e < 3; ++e) near_rim_edges_.push_back({fr[3 * s + e], fr[3 * s + (e + 1) % 3]});
     }
   }
   for (int32_t i = 0; i < m; ++i)
-    for (int32_t v : m_.triangles[lt_[i]]) {
+    for (int32_t v : mesh_.triangles[loop_tris_[i]]) {
       bool flat = false;
-      for_each_outgoing(m_, topo_, v, [&](int32_t h) {
+      for_each_outgoing(mesh_, topo_, v, [&](int32_t h) {
         const int32_t t = he_face(h);
-        if (loop_owner_[t] == k || fstamp_[t] == fstamp_next_) return;
-        fstamp_[t] = fstamp_next_;
-        const Tri& f = m_.triangles[t];
-        if (side(f[0]) || side(f[1]) || side(f[2])) return;  // the removed region
+        if (loop_owner_[t] == k || fan_stamp_[t] == fan_stamp_next_) return;
+        fan_stamp_[t] = fan_stamp_next_;
+        const Tri& f = mesh_.triangles[t];
+        if (beyond(f[0]) || beyond(f[1]) || beyond(f[2])) return;  // the removed region
         if (on_plane_ref(f[0]) && on_plane_ref(f[1]) && on_plane_ref(f[2])) flat = true;
-        for (int e = 0; e < 3; ++e) edges_.push_back({f[e], f[(e + 1) % 3]});
+        for (int e = 0; e < 3; ++e) near_rim_edges_.push_back({f[e], f[(e + 1) % 3]});
       });
       if (flat) {
-        why = "a kept triangle would lie in the plane near " + fmt_point(m_.points[v]);
+        why = "a kept triangle would lie in the plane near " + format_point(mesh_.points[v]);
         return false;
       }
     }
-  ++fstamp_next_;
-  std::sort(edges_.begin(), edges_.end());
+  ++fan_stamp_next_;
+  std::sort(near_rim_edges_.begin(), near_rim_edges_.end());
   rim_edges_.clear();
-  for (const auto& e : edges_)
+  for (const auto& e : near_rim_edges_)
     if (on_plane_ref(e[0]) && on_plane_ref(e[1]) &&
-        !std::binary_search(edges_.begin(), edges_.end(), std::array<int32_t, 2>{e[1], e[0]}))
+        !std::binary_search(near_rim_edges_.begin(), near_rim_edges_.end(), std::array<int32_t, 2>{e[1], e[0]}))
       rim_edges_.push_back(e);
   // Chain the rim edges (sorted by start) into one loop.
   const size_t ne = rim_edges_.size();
@@ -510,7 +512,7 @@ bool Truncator::shape_rim_once(int32_t k, bool allow_moves, std::string& why) {
   }
   for (size_t i = 1; i < ne; ++i)
     if (rim_edges_[i][0] == rim_edges_[i - 1][0]) {
-      why = "the rim touches itself near " + fmt_point(ref_pos(rim_edges_[i][0]));
+      why = "the rim touches itself near " + format_point(ref_pos(rim_edges_[i][0]));
       return false;
     }
   rim_refs_.clear();
@@ -521,12 +523,12 @@ bool Truncator::shape_rim_once(int32_t k, bool allow_moves, std::string& why) {
     auto it = std::lower_bound(rim_edges_.begin(), rim_edges_.end(),
                                std::array<int32_t, 2>{next, INT32_MIN});
     if (it == rim_edges_.end() || (*it)[0] != next) {
-      why = "the rim is not closed near " + fmt_point(ref_pos(next));
+      why = "the rim is not closed near " + format_point(ref_pos(next));
       return false;
     }
     cur = static_cast<size_t>(it - rim_edges_.begin());
     if (cur == 0 && step + 1 < ne) {
-      why = "the rim splits into several loops near " + fmt_point(ref_pos(next));
+      why = "the rim splits into several loops near " + format_point(ref_pos(next));
       return false;
     }
   }
@@ -536,11 +538,11 @@ bool Truncator::shape_rim_once(int32_t k, bool allow_moves, std::string& why) {
   }
   // Simple polygon in the plane (O(n²) on the rim, which is short).
   Vec3 e1, e2;
-  plane_basis(n_, e1, e2);
+  plane_basis(plane_normal_, e1, e2);
   const size_t nr = rim_refs_.size();
   std::vector<Eigen::Vector2d> q(nr);
   for (size_t s = 0; s < nr; ++s) {
-    const Vec3 x = ref_pos(rim_refs_[s]) - c_;
+    const Vec3 x = ref_pos(rim_refs_[s]) - plane_point_;
     q[s] = Eigen::Vector2d(e1.dot(x), e2.dot(x));
   }
   double area2 = 0.0;
@@ -554,7 +556,7 @@ bool Truncator::shape_rim_once(int32_t k, bool allow_moves, std::string& why) {
       if (s == 0 && u == nr - 1) continue;
       if (segments_meet(q[s], q[(s + 1) % nr], q[u], q[(u + 1) % nr])) {
         why =
-            "the rim is not a simple polygon in the plane near " + fmt_point(ref_pos(rim_refs_[s]));
+            "the rim is not a simple polygon in the plane near " + format_point(ref_pos(rim_refs_[s]));
         return false;
       }
     }
@@ -563,45 +565,45 @@ bool Truncator::shape_rim_once(int32_t k, bool allow_moves, std::string& why) {
 }
 
 void Truncator::merge_short_rim_edges(int32_t k) {
-  // frag_ entries: three refs and the original triangle whose label they carry.
-  frag_.clear();
-  replaced_list_.clear();
-  const int32_t m = static_cast<int32_t>(lt_.size());
+  // rim_fragments_ entries: three refs and the original triangle whose label they carry.
+  rim_fragments_.clear();
+  taken_fan_tris_.clear();
+  const int32_t m = static_cast<int32_t>(loop_tris_.size());
   for (int32_t i = 0; i < m; ++i) {
     std::array<int32_t, 6> fr;
     const int n = fragments(k, i, fr);
-    for (int s = 0; s < n; ++s) frag_.push_back({fr[3 * s], fr[3 * s + 1], fr[3 * s + 2], lt_[i]});
+    for (int s = 0; s < n; ++s) rim_fragments_.push_back({fr[3 * s], fr[3 * s + 1], fr[3 * s + 2], loop_tris_[i]});
   }
-  if (!(p_.min_rim_edge > 0.0)) return;
+  if (!(params_.min_rim_edge > 0.0)) return;
   double perim = 0.0;
   const size_t n0 = rim_refs_.size();
   for (size_t s = 0; s < n0; ++s)
     perim += (ref_pos(rim_refs_[s]) - ref_pos(rim_refs_[(s + 1) % n0])).norm();
-  const double lmin = p_.min_rim_edge * perim / static_cast<double>(n0);
+  const double lmin = params_.min_rim_edge * perim / static_cast<double>(n0);
   auto has = [](const std::array<int32_t, 4>& f, int32_t v) {
     return f[0] == v || f[1] == v || f[2] == v;
   };
   auto normal_of = [&](const std::array<int32_t, 4>& f) {
     return (ref_pos(f[1]) - ref_pos(f[0])).cross(ref_pos(f[2]) - ref_pos(f[0]));
   };
-  // Brings the kept, not yet copied, uncut triangles around original vertex v into frag_
+  // Brings the kept, not yet copied, uncut triangles around original vertex v into rim_fragments_
   // (they are replaced by their copies), so a collapse can rewrite them.
   auto take_fan = [&](int32_t v) {
     if (v < 0) return;
-    for_each_outgoing(m_, topo_, v, [&](int32_t h) {
+    for_each_outgoing(mesh_, topo_, v, [&](int32_t h) {
       const int32_t t = he_face(h);
-      if (loop_owner_[t] == k || replaced_[t] == k) return;
-      const Tri& f = m_.triangles[t];
-      if (side(f[0]) || side(f[1]) || side(f[2])) return;
-      replaced_[t] = k;
-      replaced_list_.push_back(t);
-      frag_.push_back({f[0], f[1], f[2], t});
+      if (loop_owner_[t] == k || fan_taken_by_[t] == k) return;
+      const Tri& f = mesh_.triangles[t];
+      if (beyond(f[0]) || beyond(f[1]) || beyond(f[2])) return;
+      fan_taken_by_[t] = k;
+      taken_fan_tris_.push_back(t);
+      rim_fragments_.push_back({f[0], f[1], f[2], t});
     });
   };
   std::vector<int32_t> nx, ny;
   auto neighbours = [&](int32_t v, std::vector<int32_t>& out) {
     out.clear();
-    for (const auto& f : frag_)
+    for (const auto& f : rim_fragments_)
       if (has(f, v))
         for (int c = 0; c < 3; ++c)
           if (f[c] != v) out.push_back(f[c]);
@@ -635,7 +637,7 @@ void Truncator::merge_short_rim_edges(int32_t k) {
       if (common != 1) continue;
       double before = 180.0, after = 180.0;
       bool ok = true;
-      for (const auto& f : frag_) {
+      for (const auto& f : rim_fragments_) {
         if (!has(f, x)) continue;
         before = std::min(before, min_angle_deg(ref_pos(f[0]), ref_pos(f[1]), ref_pos(f[2])));
         if (has(f, y)) continue;
@@ -645,16 +647,16 @@ void Truncator::merge_short_rim_edges(int32_t k) {
         if (!(normal_of(f).dot(normal_of(g)) > 0.0)) ok = false;
         after = std::min(after, min_angle_deg(ref_pos(g[0]), ref_pos(g[1]), ref_pos(g[2])));
       }
-      if (!ok || !(after >= std::min(before, p_.good_angle_deg))) continue;
+      if (!ok || !(after >= std::min(before, params_.good_angle_deg))) continue;
       size_t w = 0;
-      for (size_t r = 0; r < frag_.size(); ++r) {
-        std::array<int32_t, 4> f = frag_[r];
+      for (size_t r = 0; r < rim_fragments_.size(); ++r) {
+        std::array<int32_t, 4> f = rim_fragments_[r];
         if (has(f, x) && has(f, y)) continue;
         for (int c = 0; c < 3; ++c)
           if (f[c] == x) f[c] = y;
-        frag_[w++] = f;
+        rim_fragments_[w++] = f;
       }
-      frag_.resize(w);
+      rim_fragments_.resize(w);
       rim_refs_.erase(rim_refs_.begin() + static_cast<std::ptrdiff_t>(x == a ? s : (s + 1) % nr));
       merged = true;
     }
@@ -664,15 +666,15 @@ void Truncator::merge_short_rim_edges(int32_t k) {
 
 bool Truncator::shape_rim(int32_t k, std::string& why) {
   const int32_t m = loop_end_[k] - loop_begin_[k];
-  lt_.resize(m), lk_.resize(m), lr_.resize(m), lt_t_.resize(m), xpt_.resize(m);
+  loop_tris_.resize(m), loop_kept_ends_.resize(m), loop_removed_ends_.resize(m), loop_crossing_t_.resize(m), crossing_points_.resize(m);
   for (int32_t i = 0; i < m; ++i) {
-    const int32_t h = loop_he_[loop_begin_[k] + i];
-    lt_[i] = he_face(h);
-    lk_[i] = he_origin(m_, h);
-    lr_[i] = he_target(m_, h);
-    lt_t_[i] = crossing_t(h);
-    xpt_[i] = crossing(h);
-    loop_index_[lt_[i]] = i;
+    const int32_t h = loop_half_edges_[loop_begin_[k] + i];
+    loop_tris_[i] = he_face(h);
+    loop_kept_ends_[i] = he_origin(mesh_, h);
+    loop_removed_ends_[i] = he_target(mesh_, h);
+    loop_crossing_t_[i] = crossing_fraction(h);
+    crossing_points_[i] = crossing_point(h);
+    loop_index_[loop_tris_[i]] = i;
   }
   if (shape_rim_once(k, true, why)) {
     merge_short_rim_edges(k);
@@ -680,650 +682,135 @@ bool Truncator::shape_rim(int32_t k, std::string& why) {
   }
   // Moving vertices made the rim touch itself or a flat triangle: split everything.
   std::string why2;
-  const int32_t stamp_shift = -2 - k;  // unique value to clear the rim stamps
-  for (int32_t i = 0; i < m; ++i)
-    for (int32_t v : m_.triangles[lt_[i]]) vstamp_[v] = stamp_shift;
   if (shape_rim_once(k, false, why2)) {
     merge_short_rim_edges(k);
     return true;
   }
   for (int32_t i = 0; i < m; ++i)
-    for (int32_t v : m_.triangles[lt_[i]]) pos_[v] = m_.points[v], cls_[v] = kKept;
+    for (int32_t v : mesh_.triangles[loop_tris_[i]]) positions_[v] = mesh_.points[v], vertex_class_[v] = kKept;
   return false;
+}
+
+Truncator::Truncator(const TriMesh& m, const Topology& topo, const TruncateParams& p)
+    : mesh_(m), topo_(topo), params_(p) {
+  const int32_t nt = m.num_triangles(), nv = m.num_vertices();
+  trace_stamp_.assign(nt, -1);
+  loop_owner_.assign(nt, -1);
+  flood_stamp_.assign(nt, -1);
+  loop_index_.assign(nt, -1);
+  fan_stamp_.assign(nt, -1);
+  fan_taken_by_.assign(nt, -1);
+  removed_.assign(nt, 0);
+  vertex_owner_.assign(nv, -1);
+  vertex_class_.assign(nv, kKept);
+  best_move_fraction_.assign(nv, 0.0);
+  best_move_crossing_.assign(nv, -1);
+  positions_ = m.points;
 }
 
 // ---------------------------------------------------------------------------------------
-// Band improvement. Each rim's band (its cut triangles plus band_rings rings of the kept
-// wall) is copied into small local arrays, improved there, and written back: the band's
-// old triangles are dropped and its new ones appended before the final compaction. A
-// band vertex with a triangle outside the band (on the band's outer border, or shared
-// with another rim's band) is frozen: it neither moves nor disappears, so nothing outside
-// the band changes.
+// Bands. Each rim's band (its cut triangles plus band_rings rings of the kept wall) is
+// copied into band_ (local numbering), remeshed there by remesh_band, and written back:
+// the band's changed triangles are dropped and their new versions appended before the
+// compaction. Vertices of the band with a triangle outside it are frozen by remesh_band,
+// so nothing outside the band changes.
 
 int32_t Truncator::band_local(int32_t g) {
-  if (lid_[g] < 0) {
-    lid_[g] = static_cast<int32_t>(bg_.size());
-    bg_.push_back(g);
-    bx_.push_back(gpos(g));
+  if (band_local_id_[g] < 0) {
+    band_local_id_[g] = static_cast<int32_t>(band_global_.size());
+    band_global_.push_back(g);
+    band_.points.push_back(combined_position(g));
   }
-  return lid_[g];
+  return band_local_id_[g];
 }
 
-void Truncator::band_add_tri(const Tri& f, int32_t label, int32_t src) {
-  bt_.push_back({band_local(f[0]), band_local(f[1]), band_local(f[2])});
-  blab_.push_back(label);
-  bsrc_.push_back(src);
-  bdead_.push_back(0);
-  bmod_.push_back(0);
-}
-
-void Truncator::band_build_fans() {
-  const size_t nvl = bg_.size();
-  vt_start_.assign(nvl + 1, 0);
-  for (size_t t = 0; t < bt_.size(); ++t)
-    if (!bdead_[t])
-      for (int32_t v : bt_[t]) ++vt_start_[v + 1];
-  for (size_t v = 0; v < nvl; ++v) vt_start_[v + 1] += vt_start_[v];
-  vt_items_.resize(vt_start_[nvl]);
-  bscratch_.assign(vt_start_.begin(), vt_start_.end() - 1);
-  for (size_t t = 0; t < bt_.size(); ++t)
-    if (!bdead_[t])
-      for (int32_t v : bt_[t]) vt_items_[bscratch_[v]++] = static_cast<int32_t>(t);
-  ++btouch_next_;
-}
-
-// The live triangle other than t holding the half-edge b → a, or -1.
-int32_t Truncator::band_twin(int32_t t, int32_t a, int32_t b) const {
-  for (int32_t s = vt_start_[a]; s < vt_start_[a + 1]; ++s) {
-    const int32_t u = vt_items_[s];
-    if (u == t || bdead_[u]) continue;
-    const Tri& f = bt_[u];
-    for (int i = 0; i < 3; ++i)
-      if (f[i] == b && f[(i + 1) % 3] == a) return u;
-  }
-  return -1;
-}
-
-bool Truncator::band_edge_exists(int32_t a, int32_t b) const {
-  for (int32_t s = vt_start_[a]; s < vt_start_[a + 1]; ++s) {
-    const int32_t u = vt_items_[s];
-    if (bdead_[u]) continue;
-    const Tri& f = bt_[u];
-    if (f[0] == b || f[1] == b || f[2] == b) return true;
-  }
-  return false;
-}
-
-double Truncator::band_min_angle(int32_t t) const {
-  const Tri& f = bt_[t];
-  return fast_min_angle_deg(bx_[f[0]], bx_[f[1]], bx_[f[2]]);
-}
-
-Vec3 Truncator::band_normal(int32_t t) const {
-  const Tri& f = bt_[t];
-  return (bx_[f[1]] - bx_[f[0]]).cross(bx_[f[2]] - bx_[f[0]]);
-}
-
-// Whether the rim stays a simple polygon when rim vertex x leaves it (y != -1: x merges
-// into its rim neighbour y) and y (or x itself when y == -1) moves to p.
-bool Truncator::band_rim_simple_after(int32_t x, int32_t y, const Vec3& p) const {
-  const int32_t nr = static_cast<int32_t>(brimring_.size());
-  Vec3 e1, e2;
-  plane_basis(bn_, e1, e2);
-  auto q = [&](int32_t v, bool moved) {
-    const Vec3 d = (moved ? p : bx_[v]) - bc_;
-    return Eigen::Vector2d(e1.dot(d), e2.dot(d));
-  };
-  const int32_t moved = y >= 0 ? y : x;
-  // The new ring: skip x when it merges; the moved vertex at p.
-  std::vector<Eigen::Vector2d> ring;
-  std::vector<char> changed;
-  ring.reserve(nr);
-  for (int32_t s = 0; s < nr; ++s) {
-    const int32_t v = brimring_[s];
-    if (y >= 0 && v == x) continue;
-    ring.push_back(q(v, v == moved));
-    changed.push_back(v == moved);
-  }
-  const int32_t m = static_cast<int32_t>(ring.size());
-  for (int32_t s = 0; s < m; ++s) {
-    // Only the segments next to the moved vertex are new.
-    const int32_t s1 = (s + 1) % m;
-    if (!changed[s] && !changed[s1]) continue;
-    for (int32_t u = 0; u < m; ++u) {
-      const int32_t u1 = (u + 1) % m;
-      if (u == s || u1 == s || u == s1) continue;
-      if (segments_meet(ring[s], ring[s1], ring[u], ring[u1])) return false;
-    }
-  }
-  return true;
-}
-
-// Collapse of edge x–y: x disappears, y (at p) takes its triangles.
-bool Truncator::band_try_collapse(int32_t x, int32_t y, const Vec3& p) {
-  if (bfrozen_[x] || bvdead_[x] || bvdead_[y]) return false;
-  const bool moves_y = p != bx_[y];
-  if (moves_y && bfrozen_[y]) return false;
-  if (btouch_[x] == btouch_next_ || btouch_[y] == btouch_next_) return false;
-  if (brim_[x] && !brim_[y]) return false;  // a rim vertex stays on the rim
-  const bool rim_edge = brim_[x] && brim_[y];
-  if (rim_edge) {
-    const int32_t nr = static_cast<int32_t>(brimring_.size());
-    if (nr <= 8) return false;
-    const int32_t px = brimpos_[x], py = brimpos_[y];
-    if ((px + 1) % nr != py && (py + 1) % nr != px) return false;  // a chord: would pinch
-  }
-  // Neighbours of x (stamped), and the triangles on the edge x–y.
-  ++bvstamp_next_;
-  int32_t lab = INT32_MIN;
-  for (int32_t s = vt_start_[x]; s < vt_start_[x + 1]; ++s) {
-    const int32_t t = vt_items_[s];
-    if (bdead_[t]) continue;
-    if (lab == INT32_MIN) lab = blab_[t];
-    if (blab_[t] != lab) return false;
-    for (int32_t w : bt_[t])
-      if (w != x) bvstamp_[w] = bvstamp_next_;
-  }
-  if (bvstamp_[y] != bvstamp_next_) return false;
-  // Link condition: the common neighbours of x and y are the apexes of the edge's
-  // triangles (one on the rim, two inside).
-  int32_t shared = 0, apex[2] = {-1, -1};
-  for (int32_t s = vt_start_[x]; s < vt_start_[x + 1]; ++s) {
-    const int32_t t = vt_items_[s];
-    if (bdead_[t]) continue;
-    const Tri& f = bt_[t];
-    if (f[0] != y && f[1] != y && f[2] != y) continue;
-    if (shared == 2) return false;
-    for (int32_t w : f)
-      if (w != x && w != y) apex[shared] = w;
-    ++shared;
-  }
-  if (shared != (rim_edge ? 1 : 2)) return false;
-  int32_t common = 0;
-  for (int32_t s = vt_start_[y]; s < vt_start_[y + 1]; ++s) {
-    const int32_t t = vt_items_[s];
-    if (bdead_[t]) continue;
-    if (blab_[t] != lab) return false;
-    for (int32_t w : bt_[t]) {
-      if (w == x || w == y || bvstamp_[w] != bvstamp_next_) continue;
-      if (w != apex[0] && w != apex[1]) return false;
-      bvstamp_[w] = bvstamp_next_ - 1;  // counted once
-      ++common;
-    }
-  }
-  if (common != shared) return false;
-  // No chord and no triangle between rim vertices (x's other rim neighbour becomes y's
-  // rim neighbour); inner vertices stay off the plane.
-  int32_t x_prev = -1, x_next = -1;
-  if (rim_edge) {
-    const int32_t nr = static_cast<int32_t>(brimring_.size());
-    x_prev = brimring_[(brimpos_[x] + nr - 1) % nr];
-    x_next = brimring_[(brimpos_[x] + 1) % nr];
-  }
-  if (band_on_any_rim(y))
-    for (int32_t s = vt_start_[x]; s < vt_start_[x + 1]; ++s) {
-      const int32_t t = vt_items_[s];
-      if (bdead_[t]) continue;
-      for (int32_t w : bt_[t]) {
-        if (w == x || w == y || w == apex[0] || w == apex[1] || w == x_prev || w == x_next)
-          continue;
-        if (band_on_any_rim(w)) return false;
-      }
-    }
-  if (!brim_[y]) {
-    const double dp = bn_.dot(p - bc_);
-    if (dp > -0.05 * bh_ && dp > bn_.dot(bx_[y] - bc_) && dp > bn_.dot(bx_[x] - bc_)) return false;
-  }
-  // Geometry: no triangle turns over or degenerates; the smallest angle does not drop
-  // below min(before, good).
-  const double cmax = std::cos(p_.band_normal_change_deg * M_PI / 180.0);
-  double before = 180.0, after = 180.0;
-  auto check_fan = [&](int32_t v) {
-    for (int32_t s = vt_start_[v]; s < vt_start_[v + 1]; ++s) {
-      const int32_t t = vt_items_[s];
-      if (bdead_[t]) continue;
-      const Tri& f = bt_[t];
-      const bool has_x = f[0] == x || f[1] == x || f[2] == x;
-      const bool has_y = f[0] == y || f[1] == y || f[2] == y;
-      if (v == y && has_x) continue;  // seen from x
-      before = std::min(before, band_min_angle(t));
-      if (has_x && has_y) continue;  // disappears
-      Vec3 q[3];
-      for (int c = 0; c < 3; ++c) q[c] = (f[c] == x || f[c] == y) ? p : bx_[f[c]];
-      const Vec3 n_old = band_normal(t), n_new = (q[1] - q[0]).cross(q[2] - q[0]);
-      const double nn = n_old.norm() * n_new.norm();
-      if (!(nn > 0.0) || n_old.dot(n_new) < cmax * nn) return false;
-      after = std::min(after, fast_min_angle_deg(q[0], q[1], q[2]));
-    }
-    return true;
-  };
-  if (!check_fan(x)) return false;
-  if (moves_y && !check_fan(y)) return false;
-  if (!(after >= std::min(before, p_.band_good_angle_deg))) return false;
-  if (rim_edge) {
-    // The merged rim edges stay shorter than the split bound (no collapse–split cycle).
-    const Vec3& far = bx_[x_prev == y ? x_next : x_prev];
-    const int32_t nr = static_cast<int32_t>(brimring_.size());
-    const int32_t y_other = brimring_[(brimpos_[y] + (x_prev == y ? nr - 1 : 1)) % nr];
-    if ((far - p).norm() > p_.band_long_rim_edge * bh_ ||
-        (moves_y && (bx_[y_other] - p).norm() > p_.band_long_rim_edge * bh_))
-      return false;
-  }
-  if (brim_[x] && !band_rim_simple_after(x, y, p)) return false;
-  // Apply.
-  for (int32_t v : {x, y})
-    for (int32_t s = vt_start_[v]; s < vt_start_[v + 1]; ++s) {
-      const int32_t t = vt_items_[s];
-      if (bdead_[t]) continue;
-      for (int32_t w : bt_[t]) btouch_[w] = btouch_next_;
-    }
-  for (int32_t s = vt_start_[x]; s < vt_start_[x + 1]; ++s) {
-    const int32_t t = vt_items_[s];
-    if (bdead_[t]) continue;
-    Tri& f = bt_[t];
-    if (f[0] == y || f[1] == y || f[2] == y) {
-      bdead_[t] = 1;
-      continue;
-    }
-    for (int32_t& w : f)
-      if (w == x) w = y;
-    bmod_[t] = 1;
-  }
-  if (moves_y) bmoved_[y] = 1;
-  bx_[y] = p;
-  bvdead_[x] = 1;
-  if (brim_[x]) {
-    brimring_.erase(brimring_.begin() + brimpos_[x]);
-    brimpos_[x] = -1;
-    for (size_t s = 0; s < brimring_.size(); ++s) brimpos_[brimring_[s]] = static_cast<int32_t>(s);
-  }
-  ++band_ops_;
-  return true;
-}
-
-// Flip of the edge t[i] – t[i+1] between t and its twin.
-bool Truncator::band_try_flip(int32_t t, int i) {
-  if (bdead_[t]) return false;
-  const Tri f = bt_[t];
-  const int32_t a = f[i], b = f[(i + 1) % 3], c = f[(i + 2) % 3];
-  for (int32_t v : f)
-    if (btouch_[v] == btouch_next_) return false;
-  const int32_t u = band_twin(t, a, b);
-  if (u < 0 || blab_[u] != blab_[t]) return false;
-  int32_t d = -1;
-  for (int32_t w : bt_[u])
-    if (w != a && w != b) d = w;
-  if (d < 0 || d == c || btouch_[d] == btouch_next_) return false;
-  if (band_on_any_rim(c) && band_on_any_rim(d)) return false;  // a chord between rim vertices
-  if (band_edge_exists(c, d)) return false;
-  // An inner vertex keeps at least three triangles.
-  for (int32_t v : {a, b}) {
-    int32_t val = 0;
-    for (int32_t s = vt_start_[v]; s < vt_start_[v + 1]; ++s) val += !bdead_[vt_items_[s]];
-    if (!brim_[v] && !bfrozen_[v] && val <= 3) return false;
-  }
-  const Vec3 nt = band_normal(t), nu = band_normal(u);
-  const double cmax = std::cos(p_.band_flip_normal_deg * M_PI / 180.0);
-  if (nt.dot(nu) < cmax * nt.norm() * nu.norm()) return false;
-  const Vec3 n1 = (bx_[d] - bx_[a]).cross(bx_[c] - bx_[a]);
-  const Vec3 n2 = (bx_[b] - bx_[d]).cross(bx_[c] - bx_[d]);
-  for (const Vec3* nn : {&n1, &n2})
-    for (const Vec3* no : {&nt, &nu}) {
-      const double l = nn->norm() * no->norm();
-      if (!(l > 0.0) || nn->dot(*no) < cmax * l) return false;
-    }
-  const double before = std::min(band_min_angle(t), band_min_angle(u));
-  const double after = std::min(fast_min_angle_deg(bx_[a], bx_[d], bx_[c]),
-                                fast_min_angle_deg(bx_[d], bx_[b], bx_[c]));
-  if (!(after > before + 0.1)) return false;
-  bt_[t] = {a, d, c};
-  bt_[u] = {d, b, c};
-  bmod_[t] = bmod_[u] = 1;
-  for (int32_t v : {a, b, c, d}) btouch_[v] = btouch_next_;
-  ++band_ops_;
-  return true;
-}
-
-// Move of band vertex v to p (inner vertices anywhere off the plane, rim vertices in it).
-bool Truncator::band_try_move(int32_t v, const Vec3& p) {
-  if (bfrozen_[v] || bvdead_[v]) return false;
-  if (!brim_[v]) {
-    const double dp = bn_.dot(p - bc_);
-    if (dp > -0.05 * bh_ && dp > bn_.dot(bx_[v] - bc_)) return false;
-  }
-  const double cmax = std::cos(p_.band_normal_change_deg * M_PI / 180.0);
-  double before = 180.0, after = 180.0;
-  for (int32_t s = vt_start_[v]; s < vt_start_[v + 1]; ++s) {
-    const int32_t t = vt_items_[s];
-    if (bdead_[t]) continue;
-    const Tri& f = bt_[t];
-    before = std::min(before, band_min_angle(t));
-    Vec3 q[3];
-    for (int c = 0; c < 3; ++c) q[c] = f[c] == v ? p : bx_[f[c]];
-    const Vec3 n_old = band_normal(t), n_new = (q[1] - q[0]).cross(q[2] - q[0]);
-    const double nn = n_old.norm() * n_new.norm();
-    if (!(nn > 0.0) || n_old.dot(n_new) < cmax * nn) return false;
-    after = std::min(after, fast_min_angle_deg(q[0], q[1], q[2]));
-  }
-  if (!(after > before + 1e-9)) return false;
-  if (brim_[v] && !band_rim_simple_after(v, -1, p)) return false;
-  bx_[v] = p;
-  bmoved_[v] = 1;
-  ++band_ops_;
-  return true;
-}
-
-// Split of the long rim edge x → y (consecutive in the rim ring) at its midpoint, which
-// lies in the plane: the wall triangle on it becomes two.
-bool Truncator::band_try_split_rim_edge(int32_t x, int32_t y) {
-  if (btouch_[x] == btouch_next_ || btouch_[y] == btouch_next_) return false;
-  int32_t t = -1;
-  for (int32_t s = vt_start_[x]; s < vt_start_[x + 1]; ++s) {
-    const int32_t u = vt_items_[s];
-    if (bdead_[u]) continue;
-    const Tri& f = bt_[u];
-    if (f[0] == y || f[1] == y || f[2] == y) {
-      if (t >= 0) return false;  // not a border edge
-      t = u;
-    }
-  }
-  if (t < 0) return false;
-  const Tri f = bt_[t];
-  int i = 0;
-  while (!((f[i] == x && f[(i + 1) % 3] == y) || (f[i] == y && f[(i + 1) % 3] == x))) ++i;
-  const int32_t a = f[i], b = f[(i + 1) % 3], v = f[(i + 2) % 3];
-  if (btouch_[v] == btouch_next_) return false;
-  const Vec3 m = 0.5 * (bx_[a] + bx_[b]);
-  const double before = band_min_angle(t);
-  const double after =
-      std::min(fast_min_angle_deg(bx_[a], m, bx_[v]), fast_min_angle_deg(m, bx_[b], bx_[v]));
-  if (!(after >= std::min(before, p_.band_good_angle_deg))) return false;
-  const int32_t nm = static_cast<int32_t>(bg_.size());
-  bg_.push_back(-1);
-  bx_.push_back(m);
-  brim_.push_back(1);
-  bfrozen_.push_back(0);
-  bvdead_.push_back(0);
-  bvstamp_.push_back(0);
-  bmoved_.push_back(1);
-  btouch_.push_back(btouch_next_);
-  brimpos_.push_back(-1);
-  bt_[t] = {a, nm, v};
-  bmod_[t] = 1;
-  bt_.push_back({nm, b, v});
-  blab_.push_back(blab_[t]);
-  bsrc_.push_back(INT32_MIN);  // new: nothing to drop on write-back
-  bdead_.push_back(0);
-  bmod_.push_back(1);
-  // Into the ring between x and y.
-  const int32_t nr = static_cast<int32_t>(brimring_.size());
-  const int32_t px = brimpos_[x], py = brimpos_[y];
-  const int32_t at = (px + 1) % nr == py ? px + 1 : py + 1;
-  brimring_.insert(brimring_.begin() + at, nm);
-  for (size_t s = 0; s < brimring_.size(); ++s) brimpos_[brimring_[s]] = static_cast<int32_t>(s);
-  for (int32_t w : {x, y, v}) btouch_[w] = btouch_next_;
-  ++band_ops_;
-  return true;
+void Truncator::band_add_triangle(const Tri& f, int32_t label, int32_t source) {
+  band_.triangles.push_back({band_local(f[0]), band_local(f[1]), band_local(f[2])});
+  band_.labels.push_back(label);
+  band_source_.push_back(source);
 }
 
 bool Truncator::improve_band(int32_t a, const CutPlane& cut) {
-  bc_ = cut.point;
-  bn_ = cut.normal;
-  bg_.clear(), bx_.clear(), bt_.clear(), blab_.clear(), bsrc_.clear(), bdead_.clear();
-  bmod_.clear();
-  const int32_t nv = m_.num_vertices();
+  band_.plane_point = cut.point;
+  band_.plane_normal = cut.normal;
+  band_global_.clear(), band_.points.clear(), band_.triangles.clear(), band_.labels.clear();
+  band_source_.clear();
+  const int32_t nv = mesh_.num_vertices();
   for (int32_t g : rims_[a]) band_local(g);
-  for (int32_t q = nt_begin_[a]; q < nt_end_[a]; ++q)
-    if (!new_dead_[q]) band_add_tri(new_tris_[q], new_labels_[q], -1 - q);
-  // Rings of kept original triangles around the band's original vertices.
+  for (int32_t q = rim_tris_begin_[a]; q < rim_tris_end_[a]; ++q)
+    if (!new_dead_[q]) band_add_triangle(new_tris_[q], new_labels_[q], -1 - q);
+  // Rings of kept input triangles around the band's input vertices.
   size_t f0 = 0;
-  for (int ring = 0; ring < p_.band_rings; ++ring) {
-    const size_t f1 = bg_.size();
+  for (int ring = 0; ring < params_.band_rings; ++ring) {
+    const size_t f1 = band_global_.size();
     for (size_t v = f0; v < f1; ++v) {
-      const int32_t g = bg_[v];
+      const int32_t g = band_global_[v];
       if (g >= nv) continue;
-      for_each_outgoing(m_, topo_, g, [&](int32_t h) {
+      for_each_outgoing(mesh_, topo_, g, [&](int32_t h) {
         const int32_t t = he_face(h);
-        if (removed_[t] || bstamp_[t] == a) return;
-        bstamp_[t] = a;
-        band_add_tri(m_.triangles[t], m_.has_labels() ? m_.face_labels[t] : 1, t);
+        if (removed_[t] || band_stamp_[t] == a) return;
+        band_stamp_[t] = a;
+        band_add_triangle(mesh_.triangles[t], mesh_.has_labels() ? mesh_.face_labels[t] : 1, t);
       });
     }
     f0 = f1;
   }
-  const size_t nvl = bg_.size();
-  brim_.assign(nvl, 0);
-  bfrozen_.assign(nvl, 0);
-  bvdead_.assign(nvl, 0);
-  bvstamp_.assign(nvl, 0);
-  btouch_.assign(nvl, -1);
-  bmoved_.assign(nvl, 0);
-  bvstamp_next_ = 0;
-  btouch_next_ = 0;
-  brimring_.clear();
-  brimpos_.assign(nvl, -1);
-  for (int32_t g : rims_[a]) {
-    brim_[lid_[g]] = 1;
-    brimpos_[lid_[g]] = static_cast<int32_t>(brimring_.size());
-    brimring_.push_back(lid_[g]);
-  }
-  double perim = 0.0;
-  for (size_t s = 0; s < brimring_.size(); ++s)
-    perim += (bx_[brimring_[s]] - bx_[brimring_[(s + 1) % brimring_.size()]]).norm();
-  bh_ = perim / static_cast<double>(brimring_.size());
-  band_build_fans();
-  // Frozen: on the band's outer border (a border edge that is not a rim edge), on another
-  // rim, or between triangles of different labels.
-  for (size_t t = 0; t < bt_.size(); ++t) {
-    const Tri& f = bt_[t];
-    for (int i = 0; i < 3; ++i) {
-      const int32_t x = f[i], y = f[(i + 1) % 3];
-      if (band_twin(static_cast<int32_t>(t), x, y) >= 0) continue;
-      if (brim_[x] && brim_[y]) continue;
-      bfrozen_[x] = bfrozen_[y] = 1;
-    }
-  }
-  for (size_t v = 0; v < nvl; ++v) {
-    if (rim_owner_[bg_[v]] >= 0 && rim_owner_[bg_[v]] != a) bfrozen_[v] = 1;
-    for (int32_t s = vt_start_[v]; s + 1 < vt_start_[v + 1]; ++s)
-      if (blab_[vt_items_[s]] != blab_[vt_items_[s + 1]]) bfrozen_[v] = 1;
-  }
-  const int64_t ops0 = band_ops_;
-  auto lex_less = [](const Vec3& p, const Vec3& q) {
-    return std::lexicographical_compare(p.data(), p.data() + 3, q.data(), q.data() + 3);
-  };
-  struct Cand {
-    double key;
-    Vec3 where;
-    int32_t x, y;
-  };
-  std::vector<Cand> cands;
-  auto sort_cands = [&] {
-    std::sort(cands.begin(), cands.end(), [&](const Cand& p, const Cand& q) {
-      if (p.key != q.key) return p.key < q.key;
-      return lex_less(p.where, q.where);
-    });
-  };
-  for (int pass = 0; pass < p_.band_passes; ++pass) {
-    const int64_t pass_ops = band_ops_;
-    // 1. Short rim edges, shortest first; the merged vertex at the midpoint (on the plane),
-    // else at one end.
-    cands.clear();
-    const int32_t nr = static_cast<int32_t>(brimring_.size());
-    for (int32_t s = 0; s < nr; ++s) {
-      const int32_t x = brimring_[s], y = brimring_[(s + 1) % nr];
-      const double l = (bx_[x] - bx_[y]).norm();
-      if (l < p_.band_rim_edge * bh_) cands.push_back({l, 0.5 * (bx_[x] + bx_[y]), x, y});
-    }
-    sort_cands();
-    for (const Cand& c : cands) {
-      if (bvdead_[c.x] || bvdead_[c.y] || brimpos_[c.x] < 0 || brimpos_[c.y] < 0) continue;
-      const Vec3 mid = 0.5 * (bx_[c.x] + bx_[c.y]);
-      if (band_try_collapse(c.x, c.y, mid) || band_try_collapse(c.y, c.x, mid)) continue;
-      if (lex_less(bx_[c.x], bx_[c.y])) {
-        if (band_try_collapse(c.x, c.y, bx_[c.y]) || band_try_collapse(c.y, c.x, bx_[c.x]))
-          continue;
-      } else {
-        if (band_try_collapse(c.y, c.x, bx_[c.x]) || band_try_collapse(c.x, c.y, bx_[c.y]))
-          continue;
-      }
-    }
-    band_build_fans();
-    // 1b. Long rim edges, longest first, split at their midpoint.
-    cands.clear();
-    for (int32_t s = 0, m = static_cast<int32_t>(brimring_.size()); s < m; ++s) {
-      const int32_t x = brimring_[s], y = brimring_[(s + 1) % m];
-      const double l = (bx_[x] - bx_[y]).norm();
-      if (l > p_.band_long_rim_edge * bh_) cands.push_back({-l, 0.5 * (bx_[x] + bx_[y]), x, y});
-    }
-    sort_cands();
-    for (const Cand& c : cands) band_try_split_rim_edge(c.x, c.y);
-    band_build_fans();
-    // 2. Short inner edges: into the rim vertex when one end is on the rim, else to the
-    // midpoint (or into a frozen end).
-    cands.clear();
-    for (size_t t = 0; t < bt_.size(); ++t) {
-      if (bdead_[t]) continue;
-      const Tri& f = bt_[t];
-      for (int i = 0; i < 3; ++i) {
-        const int32_t x = f[i], y = f[(i + 1) % 3];
-        if (x > y && band_twin(static_cast<int32_t>(t), x, y) >= 0) continue;  // once per edge
-        if (brim_[x] && brim_[y]) continue;
-        const double l = (bx_[x] - bx_[y]).norm();
-        if (l < p_.band_short_edge * bh_) cands.push_back({l, 0.5 * (bx_[x] + bx_[y]), x, y});
-      }
-    }
-    sort_cands();
-    for (const Cand& c : cands) {
-      int32_t x = c.x, y = c.y;
-      if (bvdead_[x] || bvdead_[y]) continue;
-      if (brim_[x] || (bfrozen_[x] && !bfrozen_[y])) std::swap(x, y);  // y stays
-      if (brim_[y] || bfrozen_[y]) {
-        band_try_collapse(x, y, bx_[y]);
-        continue;
-      }
-      const Vec3 mid = 0.5 * (bx_[x] + bx_[y]);
-      if (!band_try_collapse(x, y, mid) && !band_try_collapse(y, x, mid)) {
-        if (lex_less(bx_[x], bx_[y])) std::swap(x, y);
-        if (!band_try_collapse(x, y, bx_[y])) band_try_collapse(y, x, bx_[x]);
-      }
-    }
-    band_build_fans();
-    // 3. Flips, worst pairs first.
-    cands.clear();
-    bq_.resize(bt_.size());
-    for (size_t t = 0; t < bt_.size(); ++t)
-      bq_[t] = bdead_[t] ? 180.0 : band_min_angle(static_cast<int32_t>(t));
-    for (size_t t = 0; t < bt_.size(); ++t) {
-      if (bdead_[t]) continue;
-      const double q = bq_[t];
-      if (q >= p_.band_work_below_deg) continue;
-      const Tri& f = bt_[t];
-      for (int i = 0; i < 3; ++i) {
-        const int32_t x = f[i], y = f[(i + 1) % 3];
-        if (brim_[x] && brim_[y]) continue;
-        cands.push_back({q, 0.5 * (bx_[x] + bx_[y]), static_cast<int32_t>(t), i});
-      }
-    }
-    sort_cands();
-    for (const Cand& c : cands) band_try_flip(c.x, c.y);
-    band_build_fans();
-    // 4. Relaxation: inner vertices towards the centroid of their neighbours in their
-    // tangent plane; rim vertices along the rim to the middle of their two rim edges.
-    cands.clear();
-    for (size_t v = 0; v < bg_.size(); ++v) {
-      if (bvdead_[v] || bfrozen_[v]) continue;
-      // (Qualities from before the flips: a flipped pair only got better.)
-      double q = 180.0;
-      for (int32_t s = vt_start_[v]; s < vt_start_[v + 1]; ++s) q = std::min(q, bq_[vt_items_[s]]);
-      if (q < p_.band_work_below_deg) cands.push_back({0.0, bx_[v], static_cast<int32_t>(v), 0});
-    }
-    sort_cands();
-    for (const Cand& c : cands) {
-      const int32_t v = c.x;
-      if (brim_[v]) {
-        const int32_t m = static_cast<int32_t>(brimring_.size());
-        const int32_t s = brimpos_[v];
-        const Vec3 &pv = bx_[brimring_[(s + m - 1) % m]], &nx = bx_[brimring_[(s + 1) % m]];
-        const double l1 = (bx_[v] - pv).norm(), l2 = (nx - bx_[v]).norm();
-        const double target = 0.25 * (l2 - l1);
-        // Move by half the way towards the arc-length middle, along the rim polygon.
-        Vec3 p;
-        if (target < 0.0)
-          p = bx_[v] + (pv - bx_[v]) * (-target / l1);
-        else
-          p = bx_[v] + (nx - bx_[v]) * (target / l2);
-        if (std::abs(target) > 1e-3 * bh_) band_try_move(v, p);
-        continue;
-      }
-      Vec3 centroid = Vec3::Zero(), normal = Vec3::Zero();
-      int32_t cnt = 0;
-      for (int32_t s = vt_start_[v]; s < vt_start_[v + 1]; ++s) {
-        const int32_t t = vt_items_[s];
-        if (bdead_[t]) continue;
-        normal += band_normal(t);
-        for (int32_t w : bt_[t])
-          if (w != v) centroid += bx_[w], ++cnt;
-      }
-      if (cnt == 0 || !(normal.norm() > 0.0)) continue;
-      centroid /= cnt;  // each neighbour counted twice: the mean is unchanged
-      normal.normalize();
-      Vec3 delta = centroid - bx_[v];
-      delta -= normal * normal.dot(delta);
-      if (delta.norm() < 1e-3 * bh_) continue;
-      if (!band_try_move(v, bx_[v] + delta)) band_try_move(v, bx_[v] + 0.5 * delta);
-    }
-    if (band_ops_ == pass_ops) break;
-  }
-  const bool changed = band_ops_ != ops0;
+  const size_t n_in = band_global_.size();
+  band_.on_other_rim.assign(n_in, 0);
+  for (size_t v = 0; v < n_in; ++v)
+    if (rim_owner_[band_global_[v]] >= 0 && rim_owner_[band_global_[v]] != a)
+      band_.on_other_rim[v] = 1;
+  band_.rim.clear();
+  for (int32_t g : rims_[a]) band_.rim.push_back(band_local_id_[g]);
+  const bool changed = remesh_band(band_, band_params_) > 0;
   if (changed) {
     // Only the triangles that changed (rewritten, or a vertex moved) are replaced: the
     // others stay where they are in the mesh (memory order for the later passes).
-    for (size_t t = 0; t < bt_.size(); ++t) {
-      const Tri& f = bt_[t];
-      if (bdead_[t] || bmoved_[f[0]] || bmoved_[f[1]] || bmoved_[f[2]]) bmod_[t] = 1;
-      if (!bmod_[t]) continue;
-      if (bsrc_[t] >= 0)
-        removed_[bsrc_[t]] = 1;
-      else if (bsrc_[t] != INT32_MIN)
-        new_dead_[-1 - bsrc_[t]] = 1;
+    for (size_t t = 0; t < band_source_.size(); ++t) {
+      if (!band_.triangle_changed[t]) continue;
+      if (band_source_[t] >= 0)
+        removed_[band_source_[t]] = 1;
+      else
+        new_dead_[-1 - band_source_[t]] = 1;
     }
-    for (size_t v = 0; v < bg_.size(); ++v)
-      if (bg_[v] < 0 && !bvdead_[v]) {
-        bg_[v] = nv + static_cast<int32_t>(new_points_.size());
-        new_points_.push_back(bx_[v]);
+    band_global_.resize(band_.points.size(), -1);
+    for (size_t v = 0; v < band_global_.size(); ++v)
+      if (band_global_[v] < 0 && !band_.vertex_removed[v]) {
+        band_global_[v] = nv + static_cast<int32_t>(new_points_.size());
+        new_points_.push_back(band_.points[v]);
       }
-    for (size_t t = 0; t < bt_.size(); ++t) {
-      if (bdead_[t] || !bmod_[t]) continue;
-      const Tri& f = bt_[t];
-      new_tris_.push_back({bg_[f[0]], bg_[f[1]], bg_[f[2]]});
-      new_labels_.push_back(blab_[t]);
+    for (size_t t = 0; t < band_.triangles.size(); ++t) {
+      if (band_.triangle_removed[t] || !band_.triangle_changed[t]) continue;
+      const Tri& f = band_.triangles[t];
+      new_tris_.push_back({band_global_[f[0]], band_global_[f[1]], band_global_[f[2]]});
+      new_labels_.push_back(band_.labels[t]);
       new_dead_.push_back(0);
     }
-    for (size_t v = 0; v < bg_.size(); ++v) {
-      if (bvdead_[v] || bfrozen_[v]) continue;
-      const int32_t g = bg_[v];
+    for (size_t v = 0; v < band_global_.size(); ++v) {
+      if (band_.vertex_removed[v] || band_.frozen[v]) continue;
+      const int32_t g = band_global_[v];
       if (g < nv)
-        pos_[g] = bx_[v];
+        positions_[g] = band_.points[v];
       else
-        new_points_[g - nv] = bx_[v];
+        new_points_[g - nv] = band_.points[v];
     }
     rims_[a].clear();
-    for (int32_t v : brimring_) rims_[a].push_back(bg_[v]);
+    for (int32_t v : band_.rim) rims_[a].push_back(band_global_[v]);
   }
-  for (int32_t g : bg_)
-    if (g >= 0 && static_cast<size_t>(g) < lid_.size()) lid_[g] = -1;
+  for (int32_t g : band_global_)
+    if (g >= 0 && static_cast<size_t>(g) < band_local_id_.size()) band_local_id_[g] = -1;
   return changed;
 }
 
 void Truncator::improve_bands(const std::vector<CutPlane>& cuts) {
-  if (p_.band_passes <= 0 || rims_.empty()) return;
-  const int32_t nall = m_.num_vertices() + static_cast<int32_t>(new_points_.size());
-  lid_.assign(nall, -1);
+  if (params_.band_passes <= 0 || rims_.empty()) return;
+  const int32_t nall = mesh_.num_vertices() + static_cast<int32_t>(new_points_.size());
+  band_local_id_.assign(nall, -1);
   rim_owner_.assign(nall, -1);
   for (size_t a = 0; a < rims_.size(); ++a)
     for (int32_t g : rims_[a]) rim_owner_[g] = static_cast<int32_t>(a);
-  bstamp_.assign(m_.num_triangles(), -1);
+  band_stamp_.assign(mesh_.num_triangles(), -1);
+  band_params_ = band_remesh_params(params_);
   for (size_t a = 0; a < rims_.size(); ++a)
     if (cuts[accepted_[a]].improve_band) improve_band(static_cast<int32_t>(a), cuts[accepted_[a]]);
 }
@@ -1343,13 +830,13 @@ CutResult Truncator::run(const std::vector<CutPlane>& cuts_in) {
   }
   // One pass over the mesh shared by all cuts: edge lengths and the vertex grid.
   double sum = 0.0, lmax = 0.0;
-  for (const Tri& f : m_.triangles)
+  for (const Tri& f : mesh_.triangles)
     for (int i = 0; i < 3; ++i) {
-      const double l = (m_.points[f[i]] - m_.points[f[(i + 1) % 3]]).norm();
+      const double l = (mesh_.points[f[i]] - mesh_.points[f[(i + 1) % 3]]).norm();
       sum += l;
       lmax = std::max(lmax, l);
     }
-  const double mean_edge = sum / std::max<size_t>(1, 3 * m_.triangles.size());
+  const double mean_edge = sum / std::max<size_t>(1, 3 * mesh_.triangles.size());
   double cell = 1.5 * mean_edge;
   if (nc > 0) {
     std::vector<double> r(nc);
@@ -1358,14 +845,14 @@ CutResult Truncator::run(const std::vector<CutPlane>& cuts_in) {
     cell = std::max(cell, 0.5 * r[nc / 2]);
   }
   if (!(cell > 0.0)) cell = 1.0;
-  grid_ = build_vertex_grid(m_, cell);
-  slab_ = lmax;
+  vertex_grid_ = build_vertex_grid(mesh_, cell);
+  slab_half_width_ = lmax;
 
   loop_begin_.assign(nc, 0);
   loop_end_.assign(nc, 0);
   std::vector<char> status(nc, 0);  // 1 = loop found and free of conflicts
   auto reject = [&](int32_t k, const std::string& why) {
-    rejected_.push_back("cut " + std::to_string(k) + " at " + fmt_point(cuts[k].point) + ": " +
+    rejected_.push_back("cut " + std::to_string(k) + " at " + format_point(cuts[k].point) + ": " +
                         why);
     rejected_index_.push_back(k);
     rejected_reason_.push_back(why);
@@ -1373,7 +860,7 @@ CutResult Truncator::run(const std::vector<CutPlane>& cuts_in) {
   std::vector<std::string> reasons(nc);
   // Phase 1: the loop of every cut, and conflicts between loops.
   for (int32_t k = 0; k < nc; ++k) {
-    c_ = cuts[k].point, n_ = cuts[k].normal;
+    plane_point_ = cuts[k].point, plane_normal_ = cuts[k].normal;
     std::string why;
     if (!find_loop(k, cuts[k], why)) {
       reasons[k] = why;
@@ -1381,10 +868,10 @@ CutResult Truncator::run(const std::vector<CutPlane>& cuts_in) {
     }
     int32_t other = -1;
     for (int32_t q = loop_begin_[k]; q < loop_end_[k] && other < 0; ++q) {
-      const int32_t t = he_face(loop_he_[q]);
+      const int32_t t = he_face(loop_half_edges_[q]);
       if (loop_owner_[t] >= 0) other = loop_owner_[t];
-      for (int32_t v : m_.triangles[t])
-        if (vowner_[v] >= 0) other = vowner_[v];
+      for (int32_t v : mesh_.triangles[t])
+        if (vertex_owner_[v] >= 0) other = vertex_owner_[v];
     }
     if (other >= 0) {
       reasons[k] = "its loop is too close to (shares triangles or vertices with) cut " +
@@ -1392,62 +879,65 @@ CutResult Truncator::run(const std::vector<CutPlane>& cuts_in) {
       continue;
     }
     for (int32_t q = loop_begin_[k]; q < loop_end_[k]; ++q) {
-      const int32_t t = he_face(loop_he_[q]);
+      const int32_t t = he_face(loop_half_edges_[q]);
       loop_owner_[t] = k;
-      for (int32_t v : m_.triangles[t]) vowner_[v] = k;
+      for (int32_t v : mesh_.triangles[t]) vertex_owner_[v] = k;
     }
     status[k] = 1;
   }
   // Phase 2: per cut, the removed region, then the planar rim.
   for (int32_t k = 0; k < nc; ++k) {
     if (!status[k]) continue;
-    c_ = cuts[k].point, n_ = cuts[k].normal;
+    plane_point_ = cuts[k].point, plane_normal_ = cuts[k].normal;
     std::string why;
     if (!flood(k, cuts[k].radius, why) || !shape_rim(k, why)) {
       reasons[k] = why;
       status[k] = 0;
       continue;
     }
-    // Commit: loop vertices' positions are in pos_ already; record new points, fragments.
-    const int32_t m = static_cast<int32_t>(lt_.size());
+    // Commit: loop vertices' positions are in positions_ already; record new points, fragments.
+    const int32_t m = static_cast<int32_t>(loop_tris_.size());
     std::vector<int32_t> xid(m, -1);
     auto ref_id = [&](int32_t r) {
       if (r >= 0) return r;
       const int32_t j = -r - 1;
       if (xid[j] < 0) {
-        xid[j] = m_.num_vertices() + static_cast<int32_t>(new_points_.size());
-        new_points_.push_back(xpt_[j]);
+        xid[j] = mesh_.num_vertices() + static_cast<int32_t>(new_points_.size());
+        new_points_.push_back(crossing_points_[j]);
       }
       return xid[j];
     };
-    nt_begin_.push_back(static_cast<int32_t>(new_tris_.size()));
-    for (const auto& f : frag_) {
+    rim_tris_begin_.push_back(static_cast<int32_t>(new_tris_.size()));
+    for (const auto& f : rim_fragments_) {
       new_tris_.push_back({ref_id(f[0]), ref_id(f[1]), ref_id(f[2])});
-      new_labels_.push_back(m_.has_labels() ? m_.face_labels[f[3]] : 1);
+      new_labels_.push_back(mesh_.has_labels() ? mesh_.face_labels[f[3]] : 1);
       new_dead_.push_back(0);
     }
-    nt_end_.push_back(static_cast<int32_t>(new_tris_.size()));
-    for (int32_t i = 0; i < m; ++i) removed_[lt_[i]] = 1;
-    for (int32_t t : replaced_list_) removed_[t] = 1;
+    rim_tris_end_.push_back(static_cast<int32_t>(new_tris_.size()));
+    for (int32_t i = 0; i < m; ++i) removed_[loop_tris_[i]] = 1;
+    for (int32_t t : taken_fan_tris_) removed_[t] = 1;
     std::vector<int32_t> rim;
     rim.reserve(rim_refs_.size());
     for (int32_t r : rim_refs_) rim.push_back(ref_id(r));
     rims_.push_back(std::move(rim));
     accepted_.push_back(k);
-    for (int32_t t : region_tris_) removed_[t] = 1;
+    for (int32_t t : removed_region_) removed_[t] = 1;
   }
   for (int32_t k = 0; k < nc; ++k)
     if (!status[k]) reject(k, reasons[k]);
   improve_bands(cuts);
+  return compact();
+}
 
+CutResult Truncator::compact() {
   // Build the result as a new mesh: kept triangles, then the fragments; vertices
   // compacted in their original order, new points after them.
-  const int32_t nv = m_.num_vertices(), nt = m_.num_triangles();
+  const int32_t nv = mesh_.num_vertices(), nt = mesh_.num_triangles();
   const int32_t nall = nv + static_cast<int32_t>(new_points_.size());
   std::vector<int32_t> map(nall, -1);
   for (int32_t t = 0; t < nt; ++t)
     if (!removed_[t])
-      for (int32_t v : m_.triangles[t]) map[v] = 0;
+      for (int32_t v : mesh_.triangles[t]) map[v] = 0;
   for (size_t i = 0; i < new_tris_.size(); ++i)
     if (!new_dead_[i])
       for (int32_t v : new_tris_[i]) map[v] = 0;
@@ -1457,14 +947,14 @@ CutResult Truncator::run(const std::vector<CutPlane>& cuts_in) {
     if (map[v] == 0) map[v] = next++;
   res.mesh.points.resize(next);
   for (int32_t v = 0; v < nall; ++v)
-    if (map[v] >= 0) res.mesh.points[map[v]] = v < nv ? pos_[v] : new_points_[v - nv];
+    if (map[v] >= 0) res.mesh.points[map[v]] = v < nv ? positions_[v] : new_points_[v - nv];
   res.mesh.triangles.reserve(nt + new_tris_.size());
   res.mesh.face_labels.reserve(nt + new_tris_.size());
   for (int32_t t = 0; t < nt; ++t) {
     if (removed_[t]) continue;
-    const Tri& f = m_.triangles[t];
+    const Tri& f = mesh_.triangles[t];
     res.mesh.triangles.push_back({map[f[0]], map[f[1]], map[f[2]]});
-    res.mesh.face_labels.push_back(m_.has_labels() ? m_.face_labels[t] : 1);
+    res.mesh.face_labels.push_back(mesh_.has_labels() ? mesh_.face_labels[t] : 1);
   }
   for (size_t i = 0; i < new_tris_.size(); ++i) {
     if (new_dead_[i]) continue;
@@ -1482,7 +972,7 @@ CutResult Truncator::run(const std::vector<CutPlane>& cuts_in) {
   return res;
 }
 
-}  // namespace
+}  // namespace detail
 
 CutResult truncate_surface(const TriMesh& closed, const Topology& topo,
                            const std::vector<CutPlane>& cuts, const TruncateParams& p) {
@@ -1496,7 +986,7 @@ CutResult truncate_surface(const TriMesh& closed, const Topology& topo,
     if (topo.opposite[h] < 0) {
       const int32_t v = he_origin(closed, static_cast<int32_t>(h));
       throw InvalidInput("truncate_surface: the surface is open at vertex " + std::to_string(v) +
-                         " " + fmt_point(closed.points[v]));
+                         " " + detail::format_point(closed.points[v]));
     }
   if (p.band_rings < 0 || p.band_passes < 0)
     throw InvalidInput("truncate_surface: band_rings and band_passes must be >= 0, got " +
@@ -1513,7 +1003,7 @@ CutResult truncate_surface(const TriMesh& closed, const Topology& topo,
     if (!(deg > 0.0 && deg <= 90.0))
       throw InvalidInput("truncate_surface: band angles must be in (0, 90] degrees, got " +
                          std::to_string(deg));
-  Truncator tr(closed, topo, p);
+  detail::Truncator tr(closed, topo, p);
   return tr.run(cuts);
 }
 

@@ -8,6 +8,7 @@
 
 #include "core/topology.h"
 #include "core/tri_mesh.h"
+#include "outlets/band_remesh.h"
 
 namespace arbor {
 
@@ -57,7 +58,8 @@ struct TruncateParams {
   /// Tracing of a candidate loop stops beyond this many radii from `point`.
   double trace_radius_factor = 3.0;
   /// Rings of wall triangles, beyond the cut triangles, improved next to each rim after
-  /// the cut (0 = no band improvement).
+  /// the cut (0 = no band improvement). The band_* fields below are the band remesher's
+  /// (BandRemeshParams, outlets/band_remesh.h; band_remesh_params copies them there).
   int band_rings = 2;
   /// Rounds of collapse, flip and relaxation passes over each band.
   int band_passes = 4;
@@ -92,17 +94,13 @@ struct TruncateParams {
 /// below always_move), else the cut triangles are split (one or two new triangles per cut
 /// triangle, quads along the better diagonal). Rim edges shorter than min_rim_edge × the
 /// mean rim edge are then collapsed where the link condition holds and no triangle flips.
-/// Then the wall band next to each rim (the cut triangles and band_rings rings beyond) is
-/// improved by local operations: short rim edges collapsed (the merged vertex on the
-/// plane, the rim kept a simple polygon), short band edges collapsed (into the rim vertex
-/// when one end is on the rim), edges flipped between nearly coplanar triangles where that
-/// raises the smaller angle, and band vertices relaxed (inner ones tangentially, rim ones
-/// along the rim in the plane). Every operation keeps the surface manifold (link
-/// condition), turns no triangle over, makes no triangle or chord between rim vertices,
-/// keeps inner vertices off the plane, changes labels nowhere, and is taken only when the
-/// smallest angle it leaves is at least the smaller of what it replaces and
-/// band_good_angle_deg. Candidates are ordered by geometry (lengths, angles, positions),
-/// never by index, so the result does not depend on the input's numbering.
+/// Then the wall band next to each rim of a cut with improve_band (the cut triangles and
+/// band_rings rings beyond) is remeshed by remesh_band (outlets/band_remesh.h) with
+/// band_remesh_params(p): local collapses, splits, flips and moves that keep the surface
+/// manifold, the rim a simple polygon in its plane, inner vertices off the plane, the
+/// labels, and everything outside the band as it was. Candidates everywhere are ordered by
+/// geometry (lengths, angles, positions), never by index, so the result does not depend on
+/// the input's numbering.
 /// The result is built as a new mesh (kept triangles and the new ones, vertices compacted);
 /// each rim is one closed simple polygon whose vertices lie on the plane to rounding
 /// (≤ 1e-12 × bounding box).
@@ -131,5 +129,8 @@ struct TruncateParams {
 /// its tip. The band improvement costs O(band size) per rim (local arrays, stamps).
 CutResult truncate_surface(const TriMesh& closed, const Topology& topo,
                            const std::vector<CutPlane>& cuts, const TruncateParams& p = {});
+
+/// The band remesher's parameters held in `p` (its band_* fields other than band_rings).
+BandRemeshParams band_remesh_params(const TruncateParams& p);
 
 }  // namespace arbor

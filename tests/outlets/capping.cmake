@@ -1,6 +1,7 @@
 # Tests of truncation, capping and outlet labelling; included from tests/outlets/CMakeLists.txt.
 arbor_add_test_runner(outlets_capping_tests
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/truncate_test.cpp
+          ${CMAKE_CURRENT_LIST_DIR}/band_remesh_test.cpp
           ${CMAKE_CURRENT_LIST_DIR}/cap_test.cpp
           ${CMAKE_CURRENT_LIST_DIR}/label_outlets_test.cpp
           ${CMAKE_CURRENT_LIST_DIR}/capping_tree_test.cpp
