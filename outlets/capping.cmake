@@ -5,6 +5,8 @@ add_library(arbor_outlets_capping
   ${CMAKE_CURRENT_LIST_DIR}/band_operations.cpp
   ${CMAKE_CURRENT_LIST_DIR}/band_remesh.cpp
   ${CMAKE_CURRENT_LIST_DIR}/truncate.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/truncate_loop.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/truncate_rim.cpp
   ${CMAKE_CURRENT_LIST_DIR}/cap.cpp
   ${CMAKE_CURRENT_LIST_DIR}/label_outlets.cpp
   ${CMAKE_CURRENT_LIST_DIR}/outlet_stage.cpp
