@@ -2,6 +2,7 @@ add_library(arbor_core
   atomic_file.cpp
   boundary_loops.cpp
   components.cpp
+  format.cpp
   geometry.cpp
   isolate.cpp
   log.cpp

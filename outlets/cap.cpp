@@ -13,7 +13,9 @@
 #include <sstream>
 
 #include "core/errors.h"
+#include "core/format.h"
 #include "core/geometry.h"
+#include "core/plane_geometry.h"
 
 namespace arbor {
 namespace {
@@ -31,18 +33,6 @@ using Criteria = CGAL::Delaunay_mesh_size_criteria_2<CDT>;
 using Mesher = CGAL::Delaunay_mesher_no_edge_refinement_2<CDT, Criteria>;
 using P2 = K::Point_2;
 
-std::string fmt_point(const Vec3& p) {
-  std::ostringstream os;
-  os << "(" << p.x() << ", " << p.y() << ", " << p.z() << ")";
-  return os.str();
-}
-
-void plane_basis(const Vec3& n, Vec3& e1, Vec3& e2) {
-  const Vec3 a = std::abs(n.x()) < 0.6 ? Vec3::UnitX() : Vec3::UnitY();
-  e1 = n.cross(a).normalized();
-  e2 = n.cross(e1);
-}
-
 // Triangulates one rim; appends points to `out` and triangles (ccw about n) to `tris`.
 void cap_one(const std::vector<Vec3>& pts, const std::vector<int32_t>& rim, const Vec3& c,
              const Vec3& n, const CapParams& p, const std::string& where,
@@ -59,7 +49,7 @@ void cap_one(const std::vector<Vec3>& pts, const std::vector<int32_t>& rim, cons
     if (vh[i]->info().value >= 0)
       throw InvalidInput(where + ": rim vertices " + std::to_string(rim[vh[i]->info().value]) +
                          " and " + std::to_string(rim[i]) + " coincide in the plane at " +
-                         fmt_point(pts[rim[i]]));
+                         format_point(pts[rim[i]]));
     vh[i]->info().value = static_cast<int32_t>(i);
     perim += (pts[rim[i]] - pts[rim[(i + 1) % nr]]).norm();
   }
@@ -67,7 +57,7 @@ void cap_one(const std::vector<Vec3>& pts, const std::vector<int32_t>& rim, cons
   if (cdt.number_of_vertices() != nr)
     throw StageError(where +
                      ": the rim is not a simple polygon in its plane (its edges cross near " +
-                     fmt_point(pts[rim[0]]) + ")");
+                     format_point(pts[rim[0]]) + ")");
   const double h = p.size_factor * perim / static_cast<double>(nr);
   const double s = std::sin(p.min_angle_deg * M_PI / 180.0);
   // The size bound is on the longest edge; 1.3 h gives a mean interior edge close to h.
@@ -79,7 +69,7 @@ void cap_one(const std::vector<Vec3>& pts, const std::vector<int32_t>& rim, cons
   for (size_t i = 0; i < nr; ++i)
     if (!cdt.is_edge(vh[i], vh[(i + 1) % nr]))
       throw StageError(where + ": the refinement split rim edge " + std::to_string(rim[i]) + "–" +
-                       std::to_string(rim[(i + 1) % nr]) + " at " + fmt_point(pts[rim[i]]));
+                       std::to_string(rim[(i + 1) % nr]) + " at " + format_point(pts[rim[i]]));
   // New points: numbered in the triangulation's vertex order (deterministic for a given rim).
   for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v) {
     if (v->info().value >= 0) continue;
@@ -99,7 +89,7 @@ void cap_one(const std::vector<Vec3>& pts, const std::vector<int32_t>& rim, cons
   }
   if (count + 2 < nr)
     throw StageError(where + ": the cap has " + std::to_string(count) + " triangles for a rim of " +
-                     std::to_string(nr) + " vertices near " + fmt_point(pts[rim[0]]));
+                     std::to_string(nr) + " vertices near " + format_point(pts[rim[0]]));
 }
 
 }  // namespace
@@ -112,7 +102,7 @@ RimCap triangulate_rim(const std::vector<Vec3>& points, const std::vector<int32_
     cap_one(points, rim, plane.point, plane.normal, p, where, out.points, first_new_id,
             out.triangles);
   } catch (const CGAL::Failure_exception& e) {
-    throw StageError(where + ": CGAL failed near " + fmt_point(points[rim[0]]) + ": " + e.what());
+    throw StageError(where + ": CGAL failed near " + format_point(points[rim[0]]) + ": " + e.what());
   }
   return out;
 }
@@ -149,7 +139,7 @@ TriMesh cap_rims(const TriMesh& truncated, const std::vector<std::vector<int32_t
       const double dist = std::abs(n.dot(truncated.points[v] - planes[k].point));
       if (dist > tol) {
         std::ostringstream os;
-        os << where << ": rim vertex " << v << " " << fmt_point(truncated.points[v]) << " is "
+        os << where << ": rim vertex " << v << " " << format_point(truncated.points[v]) << " is "
            << dist << " off its plane";
         throw InvalidInput(os.str());
       }

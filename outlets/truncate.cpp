@@ -321,7 +321,7 @@ CutResult truncate_surface(const TriMesh& closed, const Topology& topo,
     if (topo.opposite[h] < 0) {
       const int32_t v = he_origin(closed, static_cast<int32_t>(h));
       throw InvalidInput("truncate_surface: the surface is open at vertex " + std::to_string(v) +
-                         " " + detail::format_point(closed.points[v]));
+                         " " + format_point(closed.points[v]));
     }
   if (p.band_rings < 0 || p.band_passes < 0)
     throw InvalidInput("truncate_surface: band_rings and band_passes must be >= 0, got " +

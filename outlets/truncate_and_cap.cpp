@@ -9,18 +9,13 @@
 
 #include "checks/self_intersection.h"
 #include "core/errors.h"
+#include "core/format.h"
 #include "core/geometry.h"
 #include "core/log.h"
 #include "core/orientation.h"
 
 namespace arbor {
 namespace {
-
-std::string fmt_point(const Vec3& p) {
-  std::ostringstream os;
-  os << "(" << p.x() << ", " << p.y() << ", " << p.z() << ")";
-  return os.str();
-}
 
 std::string fmt_deg(double a) {
   std::ostringstream os;
@@ -91,7 +86,7 @@ void check_parameters(const CappingParams& p) {
 
 std::string RejectedCut::message() const {
   std::ostringstream os;
-  os << "cut " << cut << " at " << fmt_point(center) << " (radius " << radius << ") left uncut: "
+  os << "cut " << cut << " at " << format_point(center) << " (radius " << radius << ") left uncut: "
      << reason;
   if (tries > 1) os << " (" << tries << " planes tried)";
   return os.str();
@@ -246,8 +241,8 @@ CappedSurface truncate_and_cap(const TriMesh& closed, const Topology& topo,
         const int32_t b = a >= 0 ? a : nearest_rim(mesh.points[v]);
         if (b < 0)
           throw StageError("truncate_and_cap: the capped surface is open at vertex " +
-                           std::to_string(v) + " " + fmt_point(mesh.points[v]));
-        fail(cut.accepted[b], "the capped surface is open at " + fmt_point(mesh.points[v]));
+                           std::to_string(v) + " " + format_point(mesh.points[v]));
+        fail(cut.accepted[b], "the capped surface is open at " + format_point(mesh.points[v]));
       }
     }
     for (const TrianglePair& pr : crossings.get()) {
@@ -263,8 +258,8 @@ CappedSurface truncate_and_cap(const TriMesh& closed, const Topology& topo,
       const int32_t b = pr.first == pr.second ? a : owner(pr.second);
       const std::string why =
           pr.first == pr.second
-              ? "a triangle next to the cap is degenerate at " + fmt_point(si.where)
-              : "the cap or the wall at its rim crosses the surface near " + fmt_point(si.where);
+              ? "a triangle next to the cap is degenerate at " + format_point(si.where)
+              : "the cap or the wall at its rim crosses the surface near " + format_point(si.where);
       fail(cut.accepted[a], why);
       if (b >= 0 && b != a) fail(cut.accepted[b], why);
     }
@@ -277,7 +272,7 @@ CappedSurface truncate_and_cap(const TriMesh& closed, const Topology& topo,
       any = true;
       const int32_t k = index[j];
       if (first_reason[k].empty()) first_reason[k] = pass.failure[j];
-      log_detail("  cut " + std::to_string(k) + " at " + fmt_point(now[j].point) + ", try " +
+      log_detail("  cut " + std::to_string(k) + " at " + format_point(now[j].point) + ", try " +
                  std::to_string(tries[k] + 1) + ": " + pass.failure[j]);
       if (++tries[k] >= variants.count()) {
         active[k] = 0;

@@ -2,6 +2,7 @@
 // the tip beyond it flooded from the loop (part of truncate_surface, outlets/truncate.h).
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "core/geometry.h"
 #include "core/plane_geometry.h"

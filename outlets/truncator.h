@@ -6,10 +6,10 @@
 
 #include <array>
 #include <cstdint>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "core/format.h"
 #include "core/topology.h"
 #include "core/tri_mesh.h"
 #include "core/vertex_grid.h"
@@ -17,12 +17,6 @@
 #include "outlets/truncate.h"
 
 namespace arbor::detail {
-
-inline std::string format_point(const Vec3& p) {
-  std::ostringstream os;
-  os << "(" << p.x() << ", " << p.y() << ", " << p.z() << ")";
-  return os.str();
-}
 
 /// Where a vertex of a loop triangle ends up: kept, moved onto the plane, or removed.
 enum VertexClass : char { kKept = 0, kOnPlane = 1, kRemoved = 2 };
