@@ -28,8 +28,8 @@ class BandRemesher {
   double quality(int32_t t) const;
   Vec3 normal(int32_t t) const;
   bool on_any_rim(int32_t v) const {
-    return on_rim_[v] || (static_cast<size_t>(v) < band_.on_other_rim.size() &&
-                          band_.on_other_rim[v]);
+    return on_rim_[v] ||
+           (static_cast<size_t>(v) < band_.on_other_rim.size() && band_.on_other_rim[v]);
   }
   double height(const Vec3& p) const { return band_.plane_normal.dot(p - band_.plane_point); }
   bool rim_simple_after(int32_t x, int32_t y, const Vec3& p) const;
@@ -49,9 +49,9 @@ class BandRemesher {
 
   BandMesh& band_;
   const BandRemeshParams& p_;
-  double rim_edge_mean_ = 0.0;     // mean rim edge length at the start
-  std::vector<char> on_rim_;       // per vertex: on this band's rim
-  std::vector<int32_t> rim_pos_;   // per vertex: index in band_.rim, or -1
+  double rim_edge_mean_ = 0.0;                            // mean rim edge length at the start
+  std::vector<char> on_rim_;                              // per vertex: on this band's rim
+  std::vector<int32_t> rim_pos_;                          // per vertex: index in band_.rim, or -1
   std::vector<int32_t> fan_start_, fan_tris_, fan_fill_;  // vertex → triangles (compressed rows)
   // Per vertex: a neighbour mark (neighbour_mark_ == mark_value_: marked).
   std::vector<int32_t> neighbour_mark_;

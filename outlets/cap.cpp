@@ -102,7 +102,8 @@ RimCap triangulate_rim(const std::vector<Vec3>& points, const std::vector<int32_
     cap_one(points, rim, plane.point, plane.normal, p, where, out.points, first_new_id,
             out.triangles);
   } catch (const CGAL::Failure_exception& e) {
-    throw StageError(where + ": CGAL failed near " + format_point(points[rim[0]]) + ": " + e.what());
+    throw StageError(where + ": CGAL failed near " + format_point(points[rim[0]]) + ": " +
+                     e.what());
   }
   return out;
 }

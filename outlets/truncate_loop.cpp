@@ -102,7 +102,7 @@ bool Truncator::find_loop(int32_t k, const CutPlane& cut, std::string& why) {
   }
   loop_begin_[k] = static_cast<int32_t>(loop_half_edges_.size());
   loop_half_edges_.insert(loop_half_edges_.end(), candidate_half_edges_.begin() + cands[best][0],
-                  candidate_half_edges_.begin() + cands[best][1]);
+                          candidate_half_edges_.begin() + cands[best][1]);
   loop_end_[k] = static_cast<int32_t>(loop_half_edges_.size());
   return true;
 }

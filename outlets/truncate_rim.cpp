@@ -89,7 +89,9 @@ bool Truncator::shape_rim_once(int32_t k, bool allow_moves, std::string& why) {
     return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
   };
   auto consider = [&](int32_t v, double f, int32_t i) {
-    if (f < best_move_fraction_[v] || (f == best_move_fraction_[v] && lex_less(crossing_points_[i], crossing_points_[best_move_crossing_[v]])))
+    if (f < best_move_fraction_[v] ||
+        (f == best_move_fraction_[v] &&
+         lex_less(crossing_points_[i], crossing_points_[best_move_crossing_[v]])))
       best_move_fraction_[v] = f, best_move_crossing_[v] = i;
   };
   for (int32_t i = 0; i < m; ++i) {
@@ -127,7 +129,9 @@ bool Truncator::shape_rim_once(int32_t k, bool allow_moves, std::string& why) {
   // The kept triangles near the rim: fragments of the loop triangles, and the uncut
   // kept triangles around loop vertices. The rim is made of their edges that lie in the
   // plane and have no kept twin.
-  auto on_plane_ref = [&](int32_t r) { return r < 0 || (vertex_owner_[r] == k && vertex_class_[r] == kOnPlane); };
+  auto on_plane_ref = [&](int32_t r) {
+    return r < 0 || (vertex_owner_[r] == k && vertex_class_[r] == kOnPlane);
+  };
   near_rim_edges_.clear();
   for (int32_t i = 0; i < m; ++i) {
     std::array<int32_t, 6> fr;
@@ -142,7 +146,8 @@ bool Truncator::shape_rim_once(int32_t k, bool allow_moves, std::string& why) {
         why = "a cut triangle degenerates near " + format_point(a);
         return false;
       }
-      for (int e = 0; e < 3; ++e) near_rim_edges_.push_back({fr[3 * s + e], fr[3 * s + (e + 1) % 3]});
+      for (int e = 0; e < 3; ++e)
+        near_rim_edges_.push_back({fr[3 * s + e], fr[3 * s + (e + 1) % 3]});
     }
   }
   for (int32_t i = 0; i < m; ++i)
@@ -167,7 +172,8 @@ bool Truncator::shape_rim_once(int32_t k, bool allow_moves, std::string& why) {
   rim_edges_.clear();
   for (const auto& e : near_rim_edges_)
     if (on_plane_ref(e[0]) && on_plane_ref(e[1]) &&
-        !std::binary_search(near_rim_edges_.begin(), near_rim_edges_.end(), std::array<int32_t, 2>{e[1], e[0]}))
+        !std::binary_search(near_rim_edges_.begin(), near_rim_edges_.end(),
+                            std::array<int32_t, 2>{e[1], e[0]}))
       rim_edges_.push_back(e);
   // Chain the rim edges (sorted by start) into one loop.
   const size_t ne = rim_edges_.size();
@@ -220,8 +226,8 @@ bool Truncator::shape_rim_once(int32_t k, bool allow_moves, std::string& why) {
     for (size_t u = s + 2; u < nr; ++u) {
       if (s == 0 && u == nr - 1) continue;
       if (segments_meet(q[s], q[(s + 1) % nr], q[u], q[(u + 1) % nr])) {
-        why =
-            "the rim is not a simple polygon in the plane near " + format_point(ref_pos(rim_refs_[s]));
+        why = "the rim is not a simple polygon in the plane near " +
+              format_point(ref_pos(rim_refs_[s]));
         return false;
       }
     }
@@ -237,7 +243,8 @@ void Truncator::merge_short_rim_edges(int32_t k) {
   for (int32_t i = 0; i < m; ++i) {
     std::array<int32_t, 6> fr;
     const int n = fragments(k, i, fr);
-    for (int s = 0; s < n; ++s) rim_fragments_.push_back({fr[3 * s], fr[3 * s + 1], fr[3 * s + 2], loop_tris_[i]});
+    for (int s = 0; s < n; ++s)
+      rim_fragments_.push_back({fr[3 * s], fr[3 * s + 1], fr[3 * s + 2], loop_tris_[i]});
   }
   if (!(params_.min_rim_edge > 0.0)) return;
   double perim = 0.0;
@@ -331,7 +338,8 @@ void Truncator::merge_short_rim_edges(int32_t k) {
 
 bool Truncator::shape_rim(int32_t k, std::string& why) {
   const int32_t m = loop_end_[k] - loop_begin_[k];
-  loop_tris_.resize(m), loop_kept_ends_.resize(m), loop_removed_ends_.resize(m), loop_crossing_t_.resize(m), crossing_points_.resize(m);
+  loop_tris_.resize(m), loop_kept_ends_.resize(m), loop_removed_ends_.resize(m),
+      loop_crossing_t_.resize(m), crossing_points_.resize(m);
   for (int32_t i = 0; i < m; ++i) {
     const int32_t h = loop_half_edges_[loop_begin_[k] + i];
     loop_tris_[i] = he_face(h);
@@ -352,7 +360,8 @@ bool Truncator::shape_rim(int32_t k, std::string& why) {
     return true;
   }
   for (int32_t i = 0; i < m; ++i)
-    for (int32_t v : mesh_.triangles[loop_tris_[i]]) positions_[v] = mesh_.points[v], vertex_class_[v] = kKept;
+    for (int32_t v : mesh_.triangles[loop_tris_[i]])
+      positions_[v] = mesh_.points[v], vertex_class_[v] = kKept;
   return false;
 }
 

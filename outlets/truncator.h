@@ -92,19 +92,19 @@ class Truncator {
   double slab_half_width_ = 0.0;  // the longest edge: loop seeds lie this near the plane
 
   // Per input triangle.
-  std::vector<int32_t> trace_stamp_;   // the last cut whose loop tracing visited it
-  std::vector<int32_t> loop_owner_;    // the cut whose loop crosses it, or -1
-  std::vector<int32_t> loop_index_;    // its index in that loop
-  std::vector<int32_t> flood_stamp_;   // 2k: removed side of cut k reached it; 2k+1: kept side
-  std::vector<int32_t> fan_stamp_;     // visited by the fan_stamp_next_-th rim edge gathering
+  std::vector<int32_t> trace_stamp_;  // the last cut whose loop tracing visited it
+  std::vector<int32_t> loop_owner_;   // the cut whose loop crosses it, or -1
+  std::vector<int32_t> loop_index_;   // its index in that loop
+  std::vector<int32_t> flood_stamp_;  // 2k: removed side of cut k reached it; 2k+1: kept side
+  std::vector<int32_t> fan_stamp_;    // visited by the fan_stamp_next_-th rim edge gathering
   int32_t fan_stamp_next_ = 0;
-  std::vector<int32_t> fan_taken_by_;  // cut k whose rim merge copied it into rim_fragments_
+  std::vector<int32_t> fan_taken_by_;    // cut k whose rim merge copied it into rim_fragments_
   std::vector<int32_t> taken_fan_tris_;  // the current cut's such triangles
   std::vector<char> removed_;            // dropped from the result (cut, tip, or replaced)
   // Per input vertex.
-  std::vector<int32_t> vertex_owner_;     // the cut whose loop triangle holds it, or -1
-  std::vector<char> vertex_class_;        // VertexClass, for vertices of loop triangles
-  std::vector<double> best_move_fraction_;  // shortest move onto the plane (edge fraction)
+  std::vector<int32_t> vertex_owner_;        // the cut whose loop triangle holds it, or -1
+  std::vector<char> vertex_class_;           // VertexClass, for vertices of loop triangles
+  std::vector<double> best_move_fraction_;   // shortest move onto the plane (edge fraction)
   std::vector<int32_t> best_move_crossing_;  // the loop crossing it moves to
   std::vector<Vec3> positions_;              // input positions, moved ones on the plane
 

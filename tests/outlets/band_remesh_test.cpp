@@ -31,10 +31,10 @@ constexpr int kSegments = 64;  // around the capsule
 // A cut capsule and the band next to its rim, in the band's local numbering.
 struct CutBand {
   CutPlane cut;
-  TriMesh cut_mesh;                    // the truncated capsule (one rim, no band work)
+  TriMesh cut_mesh;  // the truncated capsule (one rim, no band work)
   BandMesh band;
-  std::vector<int32_t> global;         // band-local → cut_mesh vertex
-  std::vector<int32_t> outside;        // cut_mesh triangles not in the band
+  std::vector<int32_t> global;   // band-local → cut_mesh vertex
+  std::vector<int32_t> outside;  // cut_mesh triangles not in the band
 };
 
 CutBand make_cut_band(double tilt_deg) {
@@ -188,8 +188,8 @@ TEST_P(TruncateBandRemesh, ImprovesTheBandAndKeepsItsBorderAndRim) {
   // The smallest angle never drops below min(what it was, the bar); it rises here.
   const double angle_after = band_min_angle(b);
   std::printf("tilt %g: %lld operations, min angle %.3f -> %.3f deg, %zu -> %zu rim vertices\n",
-              GetParam(), static_cast<long long>(ops), angle_before, angle_after,
-              before.rim.size(), b.rim.size());
+              GetParam(), static_cast<long long>(ops), angle_before, angle_after, before.rim.size(),
+              b.rim.size());
   EXPECT_GE(angle_after, std::min(angle_before, p.good_angle_deg));
   EXPECT_GT(angle_after, angle_before);
   // On these cuts every band triangle ends at or above the bar.
@@ -250,8 +250,8 @@ TEST_P(TruncateBandRemesh, ImprovesTheBandAndKeepsItsBorderAndRim) {
   const double area_tol = 2.0 * (1.0 - std::sin(half) / half);
   const double area_after = band_area(b);
   std::printf("band area %.6f -> %.6f (relative change %.2e, bound %.2e, longest edge %.4f)\n",
-              area_before, area_after, std::abs(area_after - area_before) / area_before,
-              area_tol, longest);
+              area_before, area_after, std::abs(area_after - area_before) / area_before, area_tol,
+              longest);
   EXPECT_LE(std::abs(area_after - area_before), area_tol * area_before);
   // The rim polygon's vertices lie on the capsule's kSegments-gon prism, in the plane:
   // between the ellipses of semi-axes (a, b) = (kR / cos(tilt), kR) scaled by cos(π /
@@ -264,8 +264,8 @@ TEST_P(TruncateBandRemesh, ImprovesTheBandAndKeepsItsBorderAndRim) {
   const double inner = std::cos(M_PI / kSegments);
   const double perimeter = 2.0 * M_PI * ea;  // bounds the ellipse's perimeter from above
   const double kmax = ea / (eb * eb);
-  for (const auto& [area, edge] : {std::pair{rim_area_before, edge_before},
-                                   std::pair{rim_area_after, edge_after}}) {
+  for (const auto& [area, edge] :
+       {std::pair{rim_area_before, edge_before}, std::pair{rim_area_after, edge_after}}) {
     EXPECT_LE(area, M_PI * ea * eb * (1.0 + 1e-12));
     EXPECT_GE(area, M_PI * ea * eb * inner * inner - perimeter * edge * edge * kmax / 8.0);
   }
