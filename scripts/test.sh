@@ -13,7 +13,9 @@ ctest --test-dir build --output-on-failure -j "$jobs" --timeout 1500
 
 if [[ "${ARBOR_SANITIZE_SUITE:-1}" != 0 ]]; then
   echo "test.sh: sanitizer build (address,undefined) in build-asan/"
-  cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
+  launcher=()
+  command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  cmake -S . -B build-asan "${launcher[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
     -DARBOR_SANITIZE=address,undefined -DARBOR_BUILD_BENCH=OFF -DARBOR_BUILD_TOOLS=OFF >/dev/null
   cmake --build build-asan -j "$jobs"
   # Leaks, invalid accesses and undefined behaviour fail the test that hits them.
