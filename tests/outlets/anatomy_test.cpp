@@ -86,13 +86,13 @@ void expect_family(PhantomFamily f, double bar) {
 TEST(AnatomyFamilies, ShortStubs) { expect_family(PhantomFamily::stubs, 0.98); }
 
 // Bulbous ends take the axis of their stem (OutletParams::axis_depth_radii): measured
-// 1.000 / 1.000 on seed 1 (0.969 before it, 0.815 before steady_orthogonality_deg).
+// 0.985 / 0.985 on seed 1 (0.969 before it, 0.815 before steady_orthogonality_deg).
 TEST(AnatomyFamilies, FlatFlaredAndBulbousEnds) { expect_family(PhantomFamily::flared, 0.98); }
 
 // Not yet at 0.98: every end of this family is one voxel in radius (0.47–0.61 mm on
 // 0.47 × 0.47 × 0.7 mm voxels); the misses are planes at the right place turned 30–50° from
-// the axis. Measured 0.866 / 0.866 on seed 1 (0.836 before axis_depth_radii, 0.761 before
-// steady_orthogonality_deg).
+// the axis. Measured 0.881 / 0.952 on seed 1 (0.836 / 0.836 before axis_depth_radii and
+// grow_when_stalled, 0.761 / 0.773 before steady_orthogonality_deg).
 TEST(AnatomyFamilies, ThinRidgedVesselsFromNoisyLabels) { expect_family(PhantomFamily::thin_ridged, 0.85); }
 
 TEST(AnatomyFamilies, CoarseDecimatedTubes) { expect_family(PhantomFamily::coarse, 0.98); }
