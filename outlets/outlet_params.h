@@ -26,10 +26,8 @@ struct OutletParams {
   /// A seed needs κ2 ≤ ratio·κ1 (both negative, κ1 ≤ κ2): its smaller curvature at
   /// least this share of the larger. A rounded tip end is close to umbilic (≈ 1); a tube
   /// has κ2 ≈ 0, and its vertices, half of a tree's surface, would only grow tube bands
-  /// to be rejected. 0 accepts every doubly convex vertex (DESIGN.md §3 step 4). On the
-  /// first benchmark session's 2 M tree 0.15 cut the seeds from 479 k to 166 k and the
-  /// rejected growths by a quarter, with the same tips found; 0.25 cuts more but picks worse
-  /// first seeds on raw staircase surfaces.
+  /// to be rejected. 0 accepts every doubly convex vertex (DESIGN.md §3 step 4); why 0.15:
+  /// docs/measurements.md.
   double seed_curvature_ratio = 0.15;
   /// Before the search, split edges where the surface turns more than this between
   /// neighbouring vertices (degrees; thin tubes of 6–10 triangles around; 0 = never):

@@ -45,8 +45,7 @@ void match_rims(const TriMesh& m, std::vector<double>& edge, double gradation);
 
 /// Expected number of TetGen tetrahedra for the sizing: each wall triangle stands for the
 /// slice of tube under it (area · r / 2) filled with regular tets of edge h, times the
-/// ratio TetGen's quality mesh has to that ideal count (0.7: measured 0.72 on the
-/// demo, 0.66 on a 108-outlet phantom).
+/// ratio TetGen's quality mesh has to that ideal count (0.7; docs/measurements.md).
 /// O(T).
 double estimate_tets(const TriMesh& capped, const SizingField& sizing);
 

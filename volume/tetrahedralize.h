@@ -31,13 +31,10 @@ struct VolumeParams {
   /// encroaches the boundary (which -Y forbids splitting) or a protected vertex,
   /// and circumcentre insertion cannot remove slivers; the sliver removal that follows
   /// works to TetGen's own fixed bounds (largest dihedral 165°). So it is a target, not a
-  /// guarantee. Measured with 10: smallest output dihedral 10.0 (box) and 7.1 (cylinder)
-  /// without -Y, 7.4–9.0 with -Y; mesh_quality() reports what was reached. Above ~18 the
-  /// refinement often does not converge (StageError "did not converge"). The radius-edge
-  /// bound holds in the interior; without -Y measured maxima were 1.40 (box), 1.49–1.63
-  /// (cylinders) and 5.5 at the 13° fan angles of a capsule pole; with -Y, tets resting on
-  /// the kept surface exceed it more (1.6–4.4). The volume bound holds everywhere without
-  /// -Y; with -Y 1–12 % of tets exceed it, all but a handful touching the surface.
+  /// guarantee (improve_slivers works on towards it; mesh_quality() reports what was
+  /// reached). Above ~18 the refinement often does not converge (StageError "did not
+  /// converge"). With -Y, tets resting on the kept surface may exceed the radius-edge and
+  /// volume bounds. Measured figures: docs/measurements.md.
   double min_dihedral_deg = 10;
   bool preserve_surface = true;  ///< -Y (and -M): keep the surface triangulation exactly
   bool quiet = true;  ///< only the phase progress lines; false: TetGen's whole report on stderr (never stdout)

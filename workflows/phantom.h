@@ -173,7 +173,7 @@ Eigen::Vector3d phantom_spacing(const PhantomParams& p);
 
 /// 1 where the voxel centre is inside (signed distance < 0). Parallel over z slices,
 /// deterministic. Cost O(voxels + Σ per-voxel candidate pieces) via a coarse grid of piece
-/// lists: 1.4 s for a 401×335×361 grid of a 257-tip tree on 2 cores (measured in the tests).
+/// lists (timing: docs/measurements.md).
 MaskImage rasterize_mask(const PhantomTree& tree, const ImageGeometry& g);
 
 /// CT-like image: partial volume (coverage = clamp(0.5 − d/h, 0, 1), h the mean voxel
@@ -190,9 +190,8 @@ GrayImage signed_distance_field(const PhantomTree& tree, const ImageGeometry& g)
 
 /// Enclosed volume (mm³), border cut ignored, by integrating the partial-volume coverage
 /// clamp(0.5 − d/h, 0, 1) over a grid of step h = `spacing` (parallel over slices, summed in
-/// a fixed order). Measured accuracy on a straight capsule r = 1, L = 7 against
-/// πr²L + 4/3πr³: +0.21 % at h = r/10, −0.03 % at h = r/20 (the ramp's bias is about
-/// +(h/r)²/12 for a tube). Throws InvalidInput for spacing ≤ 0 or more than 2^31 samples.
+/// a fixed order); the ramp's bias is about +(h/r)²/12 for a tube (accuracy measured:
+/// docs/measurements.md). Throws InvalidInput for spacing ≤ 0 or more than 2^31 samples.
 double phantom_volume(const PhantomTree& tree, double spacing);
 
 /// {"format":"arbormesh.phantom/1","tips":[{"end":[x,y,z],"axis":[..],"radius":r,"base":[..],

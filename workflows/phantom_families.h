@@ -1,17 +1,8 @@
 // Phantom families for the outlet finder on real anatomy (issue 11): each preset is one
 // random tree per seed with at least 50 ends of its kind, and family_surface() makes the
-// surface a user would hold for that kind. Figures for seed 1 (seeds 2–3 alike), measured
-// on the 2-core build machine (Release) with PhantomFamilies.DISABLED_PrintFamilyFigures:
+// surface a user would hold for that kind (sizes and times per family: docs/measurements.md).
 //
-// | family      | ends of the kind (of all tips)         | grid (voxels)   | triangles | surface |
-// |-------------|----------------------------------------|-----------------|-----------|---------|
-// | stubs       | 51 stubs (65; 51–55 for seeds 1–3)     | 365×296×313 34M | 262 k     | 4.2 s   |
-// | flared      | 65 flat, flared, bulbous; root bulbous | 289×200×205 12M | 169 k     | 0.5 s   |
-// | flared_open | the same 65 ends open: 65 border loops | 289×200×205 12M | 159 k     | 0.7 s   |
-// | thin_ridged | 67 round, 1–4.7 voxels, 0.47²×0.7 mm   | 119×113×88 1.2M | 42 k      | 0.3 s   |
-// | coarse      | 64 round, 7–12 triangles around leaves | 283×230×241 16M | 2.5 k     | 4.0 s   |
-//
-// Every tree is built in under 0.1 s; ends of the kind are ≥ 50 for seeds 1–3
+// Ends of the kind are ≥ 50 for seeds 1–3
 // (PhantomFamilies.EveryPresetHasFiftyEndsOfItsKind). The truth of each end is its
 // PhantomTip (kind, flat, end, axis, radius, base); for flared_open use the openings that
 // open_flat_ends returns (the cut lies a little behind each face).
