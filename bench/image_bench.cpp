@@ -1,9 +1,7 @@
 // Times the image half of the pipeline (segmentation, marching cubes, smoothing) on
 // phantom volumes of a given grid size; prints one row per size with the median of
 // several runs and the peak memory.
-//   image_bench [--sizes 128,256,512] [--runs 3] [--threads N]   (N: OpenMP threads; default all)
-#include <omp.h>
-
+//   image_bench [--sizes 128,256,512] [--runs 3]
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -43,9 +41,7 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--sizes") sizes = parse_list(argv[i + 1]);
     else if (a == "--runs") runs = std::atoi(argv[i + 1]);
-    else if (a == "--threads") omp_set_num_threads(std::max(1, std::atoi(argv[i + 1])));
   }
-  std::printf("OpenMP threads: %d\n", omp_get_max_threads());
   set_verbosity(Verbosity::quiet);
   std::printf("%-6s %12s %8s %10s %10s %10s %10s %12s %10s\n", "grid", "voxels", "tips", "segment_s",
               "mcubes_s", "smooth_s", "triangles", "tri_per_s", "peak_MiB");
