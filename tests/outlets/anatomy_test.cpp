@@ -91,7 +91,7 @@ TEST(AnatomyFamilies, FlatFlaredAndBulbousEnds) { expect_family(PhantomFamily::f
 
 // Not yet at 0.98: every end of this family is one voxel in radius (0.47–0.61 mm on
 // 0.47 × 0.47 × 0.7 mm voxels); the misses are planes at the right place turned 30–50° from
-// the axis. Measured 0.881 / 0.952 on seed 1 (0.836 / 0.836 before axis_depth_radii and
+// the axis. Measured 0.866 / 0.892 on seed 1 (0.836 / 0.836 before axis_depth_radii and
 // grow_when_stalled, 0.761 / 0.773 before steady_orthogonality_deg).
 TEST(AnatomyFamilies, ThinRidgedVesselsFromNoisyLabels) { expect_family(PhantomFamily::thin_ridged, 0.85); }
 
