@@ -90,8 +90,8 @@ bool tube_axis_below(const TipContext& ctx, Workspace& ws, int32_t seed, const C
                      const Vec3& limit_center, double limit_radius, double depth_radii, Vec3* axis) {
   const double r = c.cut.radius;
   if (!(r > 0) || !(depth_radii > 0)) return false;
-  const double step = 0.5 * r;
-  const int sections = std::max(1, static_cast<int>(std::floor(depth_radii * r / step + 1e-9)));
+  const double step = 0.5 * r;  // sections every half radius
+  const int sections = std::max(1, static_cast<int>(std::floor(2.0 * depth_radii + 1e-9)));
   std::vector<Vec3> centre{c.cut.rim.centroid};
   PlaneCut below;
   for (int k = 1; k <= sections; ++k) {

@@ -45,6 +45,13 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p) {
     for (int32_t i = start[v]; i < start[v + 1]; ++i) lo = std::min(lo, min_dihedral(m, star[i], v, at));
     return lo;
   };
+  auto shortest_edge_around = [&](int32_t v) {
+    double shortest = 1e300;
+    for (int32_t i = start[v]; i < start[v + 1]; ++i)
+      for (int32_t w : m.tets[star[i]])
+        if (w != v) shortest = std::min(shortest, (m.points[w] - m.points[v]).norm());
+    return shortest;
+  };
   std::vector<Vec3> dirs;
   for (int x = -1; x <= 1; ++x)
     for (int y = -1; y <= 1; ++y)
@@ -57,13 +64,9 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p) {
   r.bad_before = static_cast<int64_t>(bad.size());
   // Pattern search of one interior vertex for the largest smallest angle of its star.
   auto optimise = [&](int32_t v) {
-    double shortest = 1e300;
-    for (int32_t i = start[v]; i < start[v + 1]; ++i)
-      for (int32_t w : m.tets[star[i]])
-        if (w != v) shortest = std::min(shortest, (m.points[w] - m.points[v]).norm());
     Vec3 best = m.points[v];
     double best_val = star_min(v, best);
-    double step = shortest / 3.0;
+    double step = shortest_edge_around(v) / 3.0;
     for (int shrink = 0; shrink < 5; ++shrink, step *= 0.5) {
       bool improved = true;
       while (improved) {
@@ -186,14 +189,10 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p) {
     for (int32_t t : skewed)
       for (int32_t v : m.tets[t]) {
         if (on_boundary[v]) continue;
-        double shortest = 1e300;
-        for (int32_t i = start[v]; i < start[v + 1]; ++i)
-          for (int32_t w : m.tets[star[i]])
-            if (w != v) shortest = std::min(shortest, (m.points[w] - m.points[v]).norm());
         const double floor = std::min(p.target_deg, star_min(v, m.points[v]));
         Vec3 best = m.points[v];
         double best_val = star_non_ortho(v, best);
-        double step = shortest / 3.0;
+        double step = shortest_edge_around(v) / 3.0;
         for (int shrink = 0; shrink < 5; ++shrink, step *= 0.5) {
           bool improved = true;
           for (int guard = 0; improved && guard < 20; ++guard) {

@@ -127,33 +127,34 @@ TriMesh reassemble(const CutBand& cb, std::vector<int32_t>* rim_out) {
   return out;
 }
 
+// Calls f(triangle) for every triangle of the band not removed.
+template <class F>
+void for_each_live_triangle(const BandMesh& b, F f) {
+  for (size_t t = 0; t < b.triangles.size(); ++t)
+    if (!(b.triangle_removed.size() > t && b.triangle_removed[t])) f(b.triangles[t]);
+}
+
 double band_min_angle(const BandMesh& b) {
   double a = 180.0;
-  for (size_t t = 0; t < b.triangles.size(); ++t) {
-    if (b.triangle_removed.size() > t && b.triangle_removed[t]) continue;
-    const Tri& f = b.triangles[t];
+  for_each_live_triangle(b, [&](const Tri& f) {
     a = std::min(a, min_angle_deg(b.points[f[0]], b.points[f[1]], b.points[f[2]]));
-  }
+  });
   return a;
 }
 
 double band_area(const BandMesh& b) {
   double a = 0.0;
-  for (size_t t = 0; t < b.triangles.size(); ++t) {
-    if (b.triangle_removed.size() > t && b.triangle_removed[t]) continue;
-    const Tri& f = b.triangles[t];
+  for_each_live_triangle(b, [&](const Tri& f) {
     a += 0.5 * (b.points[f[1]] - b.points[f[0]]).cross(b.points[f[2]] - b.points[f[0]]).norm();
-  }
+  });
   return a;
 }
 
 double longest_edge(const BandMesh& b) {
   double l = 0.0;
-  for (size_t t = 0; t < b.triangles.size(); ++t) {
-    if (b.triangle_removed.size() > t && b.triangle_removed[t]) continue;
-    const Tri& f = b.triangles[t];
+  for_each_live_triangle(b, [&](const Tri& f) {
     for (int i = 0; i < 3; ++i) l = std::max(l, (b.points[f[i]] - b.points[f[(i + 1) % 3]]).norm());
-  }
+  });
   return l;
 }
 
