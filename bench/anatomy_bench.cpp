@@ -53,8 +53,8 @@ struct Row {
 int main(int argc, char** argv) {
   std::string exe = (fs::path(argv[0]).parent_path().parent_path() / "arbormesh").string();
   std::string cache = "/tmp/arbormesh-anatomy";
-  std::vector<std::string> families = {"stubs", "flared", "flared_open", "thin_ridged", "coarse",
-                                       "coarse_extreme"};
+  std::vector<std::string> families = {"stubs",       "flared", "flared_open",
+                                       "thin_ridged", "coarse", "coarse_extreme"};
   std::vector<std::string> seeds = {"1", "2", "3"};
   double scale = 1.0, min_radius = 0;
   for (int i = 1; i < argc; ++i) {
@@ -66,16 +66,23 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--exe") exe = next();
-    else if (a == "--cache") cache = next();
-    else if (a == "--families") families = split(next());
-    else if (a == "--seeds") seeds = split(next());
-    else if (a == "--scale") scale = std::stod(next());
-    else if (a == "--min-radius") min_radius = std::stod(next());
+    if (a == "--exe")
+      exe = next();
+    else if (a == "--cache")
+      cache = next();
+    else if (a == "--families")
+      families = split(next());
+    else if (a == "--seeds")
+      seeds = split(next());
+    else if (a == "--scale")
+      scale = std::stod(next());
+    else if (a == "--min-radius")
+      min_radius = std::stod(next());
     else {
-      std::fprintf(stderr,
-                   "usage: anatomy_bench [--exe ARBORMESH] [--families stubs,flared,flared_open,"
-                   "thin_ridged,coarse] [--seeds 1,2,3] [--scale S] [--min-radius R] [--cache DIR]\n");
+      std::fprintf(
+          stderr,
+          "usage: anatomy_bench [--exe ARBORMESH] [--families stubs,flared,flared_open,"
+          "thin_ridged,coarse] [--seeds 1,2,3] [--scale S] [--min-radius R] [--cache DIR]\n");
       return a == "--help" ? 0 : 2;
     }
   }
@@ -95,7 +102,8 @@ int main(int argc, char** argv) {
       std::ostringstream name;
       name << fam << "_s" << seed << "_x" << scale;
       if (min_radius > 0) name << "_r" << min_radius;
-      const fs::path surf = fs::path(cache) / (name.str() + (f == PhantomFamily::flared_open ? ".stl" : ".vtp"));
+      const fs::path surf =
+          fs::path(cache) / (name.str() + (f == PhantomFamily::flared_open ? ".stl" : ".vtp"));
       const fs::path truth_file = fs::path(cache) / (name.str() + ".truth.json");
       if (!fs::exists(surf) || !fs::exists(truth_file)) {
         TriMesh m = family_surface(f, tree, p, &openings);
@@ -125,7 +133,8 @@ int main(int argc, char** argv) {
           tip.base = Vec3(t["base"][0], t["base"][1], t["base"][2]);
           tip.radius = t["radius"];
           tip.kind = t.value("kind", "round");
-          for (const auto& q : t.value("path", nlohmann::json::array())) tip.path.emplace_back(q[0], q[1], q[2]);
+          for (const auto& q : t.value("path", nlohmann::json::array()))
+            tip.path.emplace_back(q[0], q[1], q[2]);
           truth.push_back(tip);
         }
       }
@@ -156,23 +165,25 @@ int main(int argc, char** argv) {
       }
       const PhantomScore s = score_against_truth(truth, found, scale);
       row.truth += s.truth, row.found += s.found, row.matched += s.matched, row.seconds += seconds;
-      std::printf("  %-24s ends %3d  found %3d  matched %3d  (%.2f s)\n", name.str().c_str(), s.truth,
-                  s.found, s.matched, seconds);
+      std::printf("  %-24s ends %3d  found %3d  matched %3d  (%.2f s)\n", name.str().c_str(),
+                  s.truth, s.found, s.matched, seconds);
     }
   }
-  std::printf("\n| family | ends | found | matched | sensitivity | precision | failed runs | seconds |\n");
+  std::printf(
+      "\n| family | ends | found | matched | sensitivity | precision | failed runs | seconds |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
   for (const std::string& fam : families) {
     const Row& r = rows[fam];
     pooled.truth += r.truth, pooled.found += r.found, pooled.matched += r.matched;
     pooled.failed += r.failed, pooled.seconds += r.seconds;
-    std::printf("| %s | %d | %d | %d | %.3f | %.3f | %d | %.1f |\n", fam.c_str(), r.truth, r.found, r.matched,
-                r.truth ? double(r.matched) / r.truth : 1.0, r.found ? double(r.matched) / r.found : 1.0,
-                r.failed, r.seconds);
+    std::printf("| %s | %d | %d | %d | %.3f | %.3f | %d | %.1f |\n", fam.c_str(), r.truth, r.found,
+                r.matched, r.truth ? double(r.matched) / r.truth : 1.0,
+                r.found ? double(r.matched) / r.found : 1.0, r.failed, r.seconds);
   }
-  std::printf("| pooled | %d | %d | %d | %.3f | %.3f | %d | %.1f |\n", pooled.truth, pooled.found, pooled.matched,
-              pooled.truth ? double(pooled.matched) / pooled.truth : 1.0,
-              pooled.found ? double(pooled.matched) / pooled.found : 1.0, pooled.failed, pooled.seconds);
+  std::printf("| pooled | %d | %d | %d | %.3f | %.3f | %d | %.1f |\n", pooled.truth, pooled.found,
+              pooled.matched, pooled.truth ? double(pooled.matched) / pooled.truth : 1.0,
+              pooled.found ? double(pooled.matched) / pooled.found : 1.0, pooled.failed,
+              pooled.seconds);
   std::printf("(executable: %s; scale %g; seeds", exe.c_str(), scale);
   for (const auto& s : seeds) std::printf(" %s", s.c_str());
   std::printf(")\n");

@@ -58,7 +58,8 @@ inline std::vector<SurfaceSpec> default_specs() {
     return s;
   };
   return {spec("100k", 1.75), spec("250k", 2.4), spec("250k-raw", 2.4, true),
-          spec("500k", 3.0),  spec("1M", 3.8),   spec("2M", 4.6), spec("3M", 5.3)};
+          spec("500k", 3.0),  spec("1M", 3.8),   spec("2M", 4.6),
+          spec("3M", 5.3)};
 }
 
 struct TruthTip {
@@ -86,7 +87,9 @@ inline std::string spec_key(const SurfaceSpec& s) {
   return key;
 }
 
-inline Vec3 json_vec(const nlohmann::json& j) { return Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>()); }
+inline Vec3 json_vec(const nlohmann::json& j) {
+  return Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>());
+}
 
 /// Loads the cached surface and truth from `cache_dir`, generating (and caching) them on
 /// the first call. Generation time is logged on stderr, not measured.
@@ -147,7 +150,8 @@ inline BenchSurface load_or_make(const SurfaceSpec& s, const std::string& cache_
     f.close();
     o.commit();
   }
-  std::fprintf(stderr, "bench: generated %s: %d triangles, %zu tips, grid %lldx%lldx%lld in %.1f s\n",
+  std::fprintf(stderr,
+               "bench: generated %s: %d triangles, %zu tips, grid %lldx%lldx%lld in %.1f s\n",
                out.path.c_str(), out.mesh.num_triangles(), out.truth.size(),
                static_cast<long long>(geo.size[0]), static_cast<long long>(geo.size[1]),
                static_cast<long long>(geo.size[2]), clock.seconds());
@@ -202,7 +206,8 @@ inline std::vector<SurfaceSpec> select_specs(const std::string& list) {
       std::vector<std::string> f;
       std::stringstream fs(item.substr(5));
       for (std::string x; std::getline(fs, x, ':');) f.push_back(x);
-      if (f.size() < 5) throw std::runtime_error("bench: " + item + ": expected tree:R:m:h:g:L[:raw]");
+      if (f.size() < 5)
+        throw std::runtime_error("bench: " + item + ": expected tree:R:m:h:g:L[:raw]");
       SurfaceSpec c;
       c.name = "tree";
       c.root_radius = std::stod(f[0]);

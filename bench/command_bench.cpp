@@ -51,8 +51,8 @@ using namespace arbor::bench;
 namespace {
 
 struct CommandRun {
-  double wall = 0;        ///< seconds from fork to exit
-  double peak_mib = 0;    ///< largest RSS of the command or of a process it waited for
+  double wall = 0;      ///< seconds from fork to exit
+  double peak_mib = 0;  ///< largest RSS of the command or of a process it waited for
   int status = -1;
 };
 
@@ -132,32 +132,39 @@ struct Medians {
 
 // The report's timings_s of the outlet stage, keys as written (missing: NaN).
 void add_timings(Medians& m, const std::string& prefix, const nlohmann::json& t) {
-  for (const char* k : {"read", "prepare", "curvature", "seeds", "flat_ends", "growth", "truncation",
-                        "capping", "checks", "write", "total"})
+  for (const char* k : {"read", "prepare", "curvature", "seeds", "flat_ends", "growth",
+                        "truncation", "capping", "checks", "write", "total"})
     m.add(prefix + k, t.contains(k) ? t[k].get<double>() : NAN);
 }
 
 struct Options {
   std::string cache = "/tmp/arbormesh-bench", exe = ARBORMESH_EXE, input, results;
   int runs = 5, volume_runs = 3, threads = 2;
-  std::vector<std::string> sizes = {"100k", "1M", "3M"}, stages = {"outlets", "io", "surface", "volume"};
+  std::vector<std::string> sizes = {"100k", "1M", "3M"},
+                           stages = {"outlets", "io", "surface", "volume"};
   std::vector<int> grids = {256, 512};
   std::string volume_size = "100k";
 };
 
 nlohmann::json bench_outlets(const Options& o, const std::string& work) {
-  std::printf("\noutlets commands: median of %d runs, %d threads; vtk_s = vtkXMLPolyDataReader alone on the same "
-              "file (in process); read_s = arbormesh read_surface (in process); tips/outl = the commands' wall "
-              "time; other = timings_s.total minus the listed parts (manifold check, orientation, coarse "
-              "refinement, planning, report)\n",
-              o.runs, o.threads);
-  std::printf("%-8s %9s %6s %6s %6s | %6s %6s %6s %6s %6s | %6s %6s %6s %6s %6s %6s %6s %6s %6s %6s %6s | %7s %6s %7s\n",
-              "size", "tris", "MiB", "vtk_s", "read_s", "tips", "t.tot", "t.read", "t/vtk", "t.B/tri", "outl",
-              "read", "prep", "curv", "grow", "trunc", "cap", "check", "write", "other", "total", "o/vtk",
-              "peakMiB", "B/tri");
+  std::printf(
+      "\noutlets commands: median of %d runs, %d threads; vtk_s = vtkXMLPolyDataReader alone on "
+      "the same "
+      "file (in process); read_s = arbormesh read_surface (in process); tips/outl = the commands' "
+      "wall "
+      "time; other = timings_s.total minus the listed parts (manifold check, orientation, coarse "
+      "refinement, planning, report)\n",
+      o.runs, o.threads);
+  std::printf(
+      "%-8s %9s %6s %6s %6s | %6s %6s %6s %6s %6s | %6s %6s %6s %6s %6s %6s %6s %6s %6s %6s %6s | "
+      "%7s %6s %7s\n",
+      "size", "tris", "MiB", "vtk_s", "read_s", "tips", "t.tot", "t.read", "t/vtk", "t.B/tri",
+      "outl", "read", "prep", "curv", "grow", "trunc", "cap", "check", "write", "other", "total",
+      "o/vtk", "peakMiB", "B/tri");
   nlohmann::json rows = nlohmann::json::array();
   std::vector<std::pair<std::string, std::string>> inputs;  // name, path
-  if (!o.input.empty()) inputs.push_back({std::filesystem::path(o.input).filename().string(), o.input});
+  if (!o.input.empty())
+    inputs.push_back({std::filesystem::path(o.input).filename().string(), o.input});
   else
     for (const SurfaceSpec& s : select_specs([&] {
            std::string l;
@@ -176,30 +183,36 @@ nlohmann::json bench_outlets(const Options& o, const std::string& work) {
       Stopwatch c;
       const TriMesh again = read_surface(path);
       m.add("read", c.seconds());
-      const std::string rep_t = work + "/" + name + "_tips.json", rep_o = work + "/" + name + "_outlets.json";
-      const CommandRun tips = run_command({o.exe, "-q", "outlets", path, "--tips-only", "--report", rep_t,
-                                           "--threads", th}, work + "/" + name + "_tips.log");
+      const std::string rep_t = work + "/" + name + "_tips.json",
+                        rep_o = work + "/" + name + "_outlets.json";
+      const CommandRun tips = run_command(
+          {o.exe, "-q", "outlets", path, "--tips-only", "--report", rep_t, "--threads", th},
+          work + "/" + name + "_tips.log");
       m.add("tips_wall", tips.wall);
       m.add("tips_peak", tips.peak_mib);
       add_timings(m, "t.", read_json(rep_t)["timings_s"]);
-      const CommandRun outl = run_command({o.exe, "-q", "outlets", path, "-o", work + "/" + name + "_capped.vtp",
-                                           "--report", rep_o, "--threads", th}, work + "/" + name + "_outlets.log");
+      const CommandRun outl =
+          run_command({o.exe, "-q", "outlets", path, "-o", work + "/" + name + "_capped.vtp",
+                       "--report", rep_o, "--threads", th},
+                      work + "/" + name + "_outlets.log");
       m.add("outl_wall", outl.wall);
       m.add("outl_peak", outl.peak_mib);
       add_timings(m, "o.", read_json(rep_o)["timings_s"]);
     }
     double listed = 0;
-    for (const char* k : {"o.read", "o.prepare", "o.curvature", "o.seeds", "o.flat_ends", "o.growth", "o.truncation",
-                          "o.capping", "o.checks", "o.write"})
+    for (const char* k : {"o.read", "o.prepare", "o.curvature", "o.seeds", "o.flat_ends",
+                          "o.growth", "o.truncation", "o.capping", "o.checks", "o.write"})
       if (!std::isnan(m(k))) listed += m(k);
     const double other = m("o.total") - listed;
-    std::printf("%-8s %9.0f %6.1f %6.3f %6.3f | %6.3f %6.3f %6.3f %6.1f %7.0f | %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f "
-                "%6.3f %6.3f %6.3f %6.3f %6.3f %6.1f | %7.1f %6.0f\n",
-                name.c_str(), T, mib, m("vtk"), m("read"), m("tips_wall"), m("t.total"), m("t.read"),
-                m("tips_wall") / m("vtk"), m("tips_peak") * 1048576.0 / T, m("outl_wall"), m("o.read"),
-                m("o.prepare"), m("o.curvature"), m("o.growth") + m("o.seeds") + m("o.flat_ends"), m("o.truncation"),
-                m("o.capping"), m("o.checks"), m("o.write"), other, m("o.total"), m("outl_wall") / m("vtk"),
-                m("outl_peak"), m("outl_peak") * 1048576.0 / T);
+    std::printf(
+        "%-8s %9.0f %6.1f %6.3f %6.3f | %6.3f %6.3f %6.3f %6.1f %7.0f | %6.3f %6.3f %6.3f %6.3f "
+        "%6.3f %6.3f "
+        "%6.3f %6.3f %6.3f %6.3f %6.3f %6.1f | %7.1f %6.0f\n",
+        name.c_str(), T, mib, m("vtk"), m("read"), m("tips_wall"), m("t.total"), m("t.read"),
+        m("tips_wall") / m("vtk"), m("tips_peak") * 1048576.0 / T, m("outl_wall"), m("o.read"),
+        m("o.prepare"), m("o.curvature"), m("o.growth") + m("o.seeds") + m("o.flat_ends"),
+        m("o.truncation"), m("o.capping"), m("o.checks"), m("o.write"), other, m("o.total"),
+        m("outl_wall") / m("vtk"), m("outl_peak"), m("outl_peak") * 1048576.0 / T);
     std::fflush(stdout);
     nlohmann::json row = {{"size", name}, {"file", path}, {"triangles", T}, {"file_mib", mib}};
     for (const auto& [k, v] : m.v) row[k] = median(v);
@@ -232,20 +245,28 @@ double vtk_write_seconds(vtkPolyData* poly, const std::string& mode, const std::
 }
 
 nlohmann::json bench_io(const Options& o, const std::string& work) {
-  std::printf("\nsurface files in this process: median of %d runs; vtk_s = vtkXMLPolyDataReader alone on the input; "
-              "read_s = arbormesh read_surface; write = arbormesh write_surface to .vtp; then VTK's writer on the "
-              "same surface (to_vtk included) with its defaults (appended base64 + zlib: what write_surface did "
-              "before), and appended raw binary with zlib level 1, LZ4, no compression; MiB = file size, rd = VTK "
-              "alone reading that file back\n",
-              o.runs);
-  std::printf("%-6s %9s %6s %6s | %6s %6s %6s | %6s %6s %6s | %6s %6s %6s | %6s %6s %6s | %6s %6s %6s\n", "size",
-              "tris", "vtk_s", "read_s", "write", "MiB", "rd", "dflt", "MiB", "rd", "zlib1", "MiB", "rd", "lz4",
-              "MiB", "rd", "none", "MiB", "rd");
+  std::printf(
+      "\nsurface files in this process: median of %d runs; vtk_s = vtkXMLPolyDataReader alone on "
+      "the input; "
+      "read_s = arbormesh read_surface; write = arbormesh write_surface to .vtp; then VTK's writer "
+      "on the "
+      "same surface (to_vtk included) with its defaults (appended base64 + zlib: what "
+      "write_surface did "
+      "before), and appended raw binary with zlib level 1, LZ4, no compression; MiB = file size, "
+      "rd = VTK "
+      "alone reading that file back\n",
+      o.runs);
+  std::printf(
+      "%-6s %9s %6s %6s | %6s %6s %6s | %6s %6s %6s | %6s %6s %6s | %6s %6s %6s | %6s %6s %6s\n",
+      "size", "tris", "vtk_s", "read_s", "write", "MiB", "rd", "dflt", "MiB", "rd", "zlib1", "MiB",
+      "rd", "lz4", "MiB", "rd", "none", "MiB", "rd");
   nlohmann::json rows = nlohmann::json::array();
   std::vector<std::pair<std::string, std::string>> inputs;
-  if (!o.input.empty()) inputs.push_back({std::filesystem::path(o.input).filename().string(), o.input});
+  if (!o.input.empty())
+    inputs.push_back({std::filesystem::path(o.input).filename().string(), o.input});
   else
-    for (const std::string& size : o.sizes) inputs.push_back({size, load_or_make(select_specs(size).at(0), o.cache).path});
+    for (const std::string& size : o.sizes)
+      inputs.push_back({size, load_or_make(select_specs(size).at(0), o.cache).path});
   for (const auto& [name, path] : inputs) {
     Medians m;
     int64_t tris = 0;
@@ -272,11 +293,13 @@ nlohmann::json bench_io(const Options& o, const std::string& work) {
         m.add(std::string(mode) + "_rd", vtk_read_seconds(f));
       }
     }
-    std::printf("%-6s %9lld %6.3f %6.3f | %6.3f %6.1f %6.3f | %6.3f %6.1f %6.3f | %6.3f %6.1f %6.3f | %6.3f %6.1f %6.3f "
-                "| %6.3f %6.1f %6.3f\n",
-                name.c_str(), static_cast<long long>(tris), m("vtk"), m("read"), m("write"), mib["write"],
-                m("write_rd"), m("default"), mib["default"], m("default_rd"), m("zlib1"), mib["zlib1"], m("zlib1_rd"),
-                m("lz4"), mib["lz4"], m("lz4_rd"), m("none"), mib["none"], m("none_rd"));
+    std::printf(
+        "%-6s %9lld %6.3f %6.3f | %6.3f %6.1f %6.3f | %6.3f %6.1f %6.3f | %6.3f %6.1f %6.3f | "
+        "%6.3f %6.1f %6.3f "
+        "| %6.3f %6.1f %6.3f\n",
+        name.c_str(), static_cast<long long>(tris), m("vtk"), m("read"), m("write"), mib["write"],
+        m("write_rd"), m("default"), mib["default"], m("default_rd"), m("zlib1"), mib["zlib1"],
+        m("zlib1_rd"), m("lz4"), mib["lz4"], m("lz4_rd"), m("none"), mib["none"], m("none_rd"));
     std::fflush(stdout);
     nlohmann::json row = {{"size", name}, {"file", path}, {"triangles", tris}};
     for (const auto& [k, v] : m.v) row[k] = median(v);
@@ -301,11 +324,14 @@ std::string image_mask(int n, const std::string& cache) {
 }
 
 nlohmann::json bench_surface(const Options& o, const std::string& work) {
-  std::printf("\nsurface command: median of %d runs; surf = `arbormesh surface MASK -o S.vtp` wall; then the same "
-              "steps in this process: read mask, marching cubes, 20 smoothing sweeps, undo_crossings, checks, write\n",
-              o.runs);
-  std::printf("%-6s %10s %9s | %7s %7s | %6s %6s %7s %7s %6s %6s %7s\n", "grid", "voxels", "tris", "surf", "peakMiB",
-              "read", "mcubes", "sweeps", "undo_x", "checks", "write", "sum");
+  std::printf(
+      "\nsurface command: median of %d runs; surf = `arbormesh surface MASK -o S.vtp` wall; then "
+      "the same "
+      "steps in this process: read mask, marching cubes, 20 smoothing sweeps, undo_crossings, "
+      "checks, write\n",
+      o.runs);
+  std::printf("%-6s %10s %9s | %7s %7s | %6s %6s %7s %7s %6s %6s %7s\n", "grid", "voxels", "tris",
+              "surf", "peakMiB", "read", "mcubes", "sweeps", "undo_x", "checks", "write", "sum");
   nlohmann::json rows = nlohmann::json::array();
   for (const int n : o.grids) {
     const std::string mask_path = image_mask(n, o.cache);
@@ -313,7 +339,8 @@ nlohmann::json bench_surface(const Options& o, const std::string& work) {
     Medians m;
     int64_t tris = 0, voxels = 0;
     for (int r = 0; r < o.runs; ++r) {
-      const CommandRun c = run_command({o.exe, "-q", "surface", mask_path, "-o", out}, out + ".log");
+      const CommandRun c =
+          run_command({o.exe, "-q", "surface", mask_path, "-o", out}, out + ".log");
       m.add("wall", c.wall);
       m.add("peak", c.peak_mib);
       Stopwatch s;
@@ -344,8 +371,8 @@ nlohmann::json bench_surface(const Options& o, const std::string& work) {
     }
     const double sum = m("read") + m("mcubes") + m("sweeps") + m("undo") + m("checks") + m("write");
     std::printf("%-6d %10lld %9lld | %7.3f %7.1f | %6.3f %6.3f %7.3f %7.3f %6.3f %6.3f %7.3f\n", n,
-                static_cast<long long>(voxels), static_cast<long long>(tris), m("wall"), m("peak"), m("read"),
-                m("mcubes"), m("sweeps"), m("undo"), m("checks"), m("write"), sum);
+                static_cast<long long>(voxels), static_cast<long long>(tris), m("wall"), m("peak"),
+                m("read"), m("mcubes"), m("sweeps"), m("undo"), m("checks"), m("write"), sum);
     std::fflush(stdout);
     nlohmann::json row = {{"grid", n}, {"voxels", voxels}, {"triangles", tris}};
     for (const auto& [k, v] : m.v) row[k] = median(v);
@@ -360,13 +387,16 @@ nlohmann::json bench_volume(const Options& o, const std::string& work) {
   const std::string capped = work + "/" + o.volume_size + "_volume_input.vtp";
   if (!std::filesystem::exists(capped))
     run_command({o.exe, "-q", "outlets", bs.path, "-o", capped}, capped + ".log");
-  std::printf("\nvolume command on the capped %s tree: median of %d runs; vol = `arbormesh volume CAPPED -o DIR` "
-              "(vtu, msh, simvascular) wall; then in this process: read, sizing, remesh, TetGen, slivers, quality, "
-              "writers; q+w = quality + the three default writers, share = q+w / in-process sum\n",
-              o.volume_size.c_str(), o.volume_runs);
-  std::printf("%-6s %8s | %7s %7s | %6s %6s %6s %7s %6s %6s %6s %6s %6s %6s %7s %6s %6s\n", "size", "tets", "vol",
-              "peakMiB", "read", "sizing", "remesh", "tetgen", "sliver", "qual", "vtu", "msh", "simv", "foam", "sum",
-              "q+w", "share");
+  std::printf(
+      "\nvolume command on the capped %s tree: median of %d runs; vol = `arbormesh volume CAPPED "
+      "-o DIR` "
+      "(vtu, msh, simvascular) wall; then in this process: read, sizing, remesh, TetGen, slivers, "
+      "quality, "
+      "writers; q+w = quality + the three default writers, share = q+w / in-process sum\n",
+      o.volume_size.c_str(), o.volume_runs);
+  std::printf("%-6s %8s | %7s %7s | %6s %6s %6s %7s %6s %6s %6s %6s %6s %6s %7s %6s %6s\n", "size",
+              "tets", "vol", "peakMiB", "read", "sizing", "remesh", "tetgen", "sliver", "qual",
+              "vtu", "msh", "simv", "foam", "sum", "q+w", "share");
   Medians m;
   int64_t tets = 0;
   for (int r = 0; r < o.volume_runs; ++r) {
@@ -401,11 +431,13 @@ nlohmann::json bench_volume(const Options& o, const std::string& work) {
   }
   const double qw = m("quality") + m("vtu") + m("msh") + m("simvascular");
   const double sum = m("read") + m("sizing") + m("remesh") + m("tetgen") + m("slivers") + qw;
-  std::printf("%-6s %8lld | %7.3f %7.1f | %6.3f %6.3f %6.3f %7.3f %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f %7.3f %6.3f "
-              "%5.1f%%\n",
-              o.volume_size.c_str(), static_cast<long long>(tets), m("wall"), m("peak"), m("read"), m("sizing"),
-              m("remesh"), m("tetgen"), m("slivers"), m("quality"), m("vtu"), m("msh"), m("simvascular"),
-              m("openfoam"), sum, qw, 100.0 * qw / sum);
+  std::printf(
+      "%-6s %8lld | %7.3f %7.1f | %6.3f %6.3f %6.3f %7.3f %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f "
+      "%7.3f %6.3f "
+      "%5.1f%%\n",
+      o.volume_size.c_str(), static_cast<long long>(tets), m("wall"), m("peak"), m("read"),
+      m("sizing"), m("remesh"), m("tetgen"), m("slivers"), m("quality"), m("vtu"), m("msh"),
+      m("simvascular"), m("openfoam"), sum, qw, 100.0 * qw / sum);
   std::fflush(stdout);
   nlohmann::json row = {{"size", o.volume_size}, {"tets", tets}};
   for (const auto& [k, v] : m.v) row[k] = median(v);
@@ -418,19 +450,29 @@ int main(int argc, char** argv) {
   Options o;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i], v = argv[i + 1];
-    if (a == "--cache") o.cache = v;
-    else if (a == "--runs") o.runs = std::max(1, std::atoi(v.c_str()));
-    else if (a == "--volume-runs") o.volume_runs = std::max(1, std::atoi(v.c_str()));
-    else if (a == "--sizes") o.sizes = split(v);
-    else if (a == "--threads") o.threads = std::max(1, std::atoi(v.c_str()));
-    else if (a == "--stages") o.stages = split(v);
+    if (a == "--cache")
+      o.cache = v;
+    else if (a == "--runs")
+      o.runs = std::max(1, std::atoi(v.c_str()));
+    else if (a == "--volume-runs")
+      o.volume_runs = std::max(1, std::atoi(v.c_str()));
+    else if (a == "--sizes")
+      o.sizes = split(v);
+    else if (a == "--threads")
+      o.threads = std::max(1, std::atoi(v.c_str()));
+    else if (a == "--stages")
+      o.stages = split(v);
     else if (a == "--grids") {
       o.grids.clear();
       for (const std::string& g : split(v)) o.grids.push_back(std::stoi(g));
-    } else if (a == "--volume-size") o.volume_size = v;
-    else if (a == "--arbormesh") o.exe = v;
-    else if (a == "--input") o.input = v;
-    else if (a == "--results") o.results = v;
+    } else if (a == "--volume-size")
+      o.volume_size = v;
+    else if (a == "--arbormesh")
+      o.exe = v;
+    else if (a == "--input")
+      o.input = v;
+    else if (a == "--results")
+      o.results = v;
     else {
       std::fprintf(stderr, "command_bench: unknown option %s\n", a.c_str());
       return 2;
@@ -440,7 +482,8 @@ int main(int argc, char** argv) {
   const std::string work = o.cache + "/commands";
   std::filesystem::create_directories(work);
   std::printf("command_bench: %s\n", o.exe.c_str());
-  nlohmann::json out = {{"format", "arbormesh.command_bench/1"}, {"runs", o.runs}, {"threads", o.threads}};
+  nlohmann::json out = {
+      {"format", "arbormesh.command_bench/1"}, {"runs", o.runs}, {"threads", o.threads}};
   try {
     if (has(o.stages, "outlets")) out["outlets"] = bench_outlets(o, work);
     if (has(o.stages, "io")) out["io"] = bench_io(o, work);

@@ -39,12 +39,14 @@ int main(int argc, char** argv) {
   int runs = 3;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
-    if (a == "--sizes") sizes = parse_list(argv[i + 1]);
-    else if (a == "--runs") runs = std::atoi(argv[i + 1]);
+    if (a == "--sizes")
+      sizes = parse_list(argv[i + 1]);
+    else if (a == "--runs")
+      runs = std::atoi(argv[i + 1]);
   }
   set_verbosity(Verbosity::quiet);
-  std::printf("%-6s %12s %8s %10s %10s %10s %10s %12s %10s\n", "grid", "voxels", "tips", "segment_s",
-              "mcubes_s", "smooth_s", "triangles", "tri_per_s", "peak_MiB");
+  std::printf("%-6s %12s %8s %10s %10s %10s %10s %12s %10s\n", "grid", "voxels", "tips",
+              "segment_s", "mcubes_s", "smooth_s", "triangles", "tri_per_s", "peak_MiB");
   for (const int n : sizes) {
     // A tree whose bounding box fills an n³ grid: spacing chosen from the tree's extent.
     PhantomParams p;
@@ -75,7 +77,8 @@ int main(int argc, char** argv) {
     const double total = median(tm) + median(tsm);
     std::printf("%-6d %12lld %8zu %10.3f %10.3f %10.3f %10lld %12.0f %10.1f\n", n,
                 static_cast<long long>(geo.num_voxels()), tree.tips.size(), median(ts), median(tm),
-                median(tsm), static_cast<long long>(tris), tris / total, peak_rss_bytes() / 1048576.0);
+                median(tsm), static_cast<long long>(tris), tris / total,
+                peak_rss_bytes() / 1048576.0);
     std::fflush(stdout);
   }
   return 0;

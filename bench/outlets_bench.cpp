@@ -7,7 +7,8 @@
 // Prints one table (median of --runs runs per cell) and the fitted growth exponent of
 // time against triangles; writes the figures as JSON for skeleton_bench.
 //   outlets_bench [--cache DIR] [--runs N] [--sizes 100k,250k,...] [--threads 1,2]
-//                 [--results FILE.json] [--probe R,min_radius,spacing[,generations[,length_factor]]]
+//                 [--results FILE.json] [--probe
+//                 R,min_radius,spacing[,generations[,length_factor]]]
 // Surfaces are generated once and cached in DIR (default /tmp/arbormesh-bench).
 #include <omp.h>
 
@@ -15,8 +16,8 @@
 #include <optional>
 
 #include "bench/bench_common.h"
-#include "outlets/truncate_and_cap.h"
 #include "outlets/find_outlets.h"
+#include "outlets/truncate_and_cap.h"
 
 using namespace arbor;
 using namespace arbor::bench;
@@ -58,7 +59,8 @@ Match match_tips(const std::vector<TruthTip>& truth, const std::vector<Tip>& tip
 }
 
 struct Cell {  // medians over the runs for one surface and thread count
-  double prepare, curvature, seeds, flat_ends, growth, truncation, capping, checks, tips_only, outlets;
+  double prepare, curvature, seeds, flat_ends, growth, truncation, capping, checks, tips_only,
+      outlets;
   double peak_mib, bytes_per_tri, added_bytes_per_tri;
 };
 
@@ -87,10 +89,12 @@ int probe(const std::string& arg) {
   const double t_tree = c.seconds();
   const MaskImage mask = rasterize_mask(tree, geo);
   const TriMesh mesh = extract_surface(mask);
-  std::printf("R=%g m=%g h=%g g=%d: %zu tips, grid %lldx%lldx%lld, %d triangles (tree %.1f s, all %.1f s)\n",
-              s.root_radius, s.min_radius, s.spacing, s.generations, tree.tips.size(),
-              static_cast<long long>(geo.size[0]), static_cast<long long>(geo.size[1]),
-              static_cast<long long>(geo.size[2]), mesh.num_triangles(), t_tree, c.seconds());
+  std::printf(
+      "R=%g m=%g h=%g g=%d: %zu tips, grid %lldx%lldx%lld, %d triangles (tree %.1f s, all %.1f "
+      "s)\n",
+      s.root_radius, s.min_radius, s.spacing, s.generations, tree.tips.size(),
+      static_cast<long long>(geo.size[0]), static_cast<long long>(geo.size[1]),
+      static_cast<long long>(geo.size[2]), mesh.num_triangles(), t_tree, c.seconds());
   return 0;
 }
 
@@ -102,12 +106,18 @@ int main(int argc, char** argv) {
   std::vector<int> threads = {1, 2};
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
-    if (a == "--cache") cache = argv[i + 1];
-    else if (a == "--runs") runs = std::max(1, std::atoi(argv[i + 1]));
-    else if (a == "--sizes") sizes = argv[i + 1];
-    else if (a == "--threads") threads = parse_ints(argv[i + 1]);
-    else if (a == "--results") results = argv[i + 1];
-    else if (a == "--probe") return probe(argv[i + 1]);
+    if (a == "--cache")
+      cache = argv[i + 1];
+    else if (a == "--runs")
+      runs = std::max(1, std::atoi(argv[i + 1]));
+    else if (a == "--sizes")
+      sizes = argv[i + 1];
+    else if (a == "--threads")
+      threads = parse_ints(argv[i + 1]);
+    else if (a == "--results")
+      results = argv[i + 1];
+    else if (a == "--probe")
+      return probe(argv[i + 1]);
     else {
       std::fprintf(stderr, "outlets_bench: unknown option %s\n", a.c_str());
       return 2;
@@ -116,13 +126,15 @@ int main(int argc, char** argv) {
   set_verbosity(Verbosity::quiet);
   const std::vector<SurfaceSpec> specs = select_specs(sizes);
 
-  std::printf("outlets_bench: median of %d runs; times in seconds; tips-only = find_outlets, "
-              "outlets = find_outlets + truncate_and_cap\n",
-              runs);
-  std::printf("%-9s %9s %3s %5s %5s %5s %5s %6s %6s %6s %6s %6s %6s %6s %6s %7s %7s %9s %7s %6s %6s\n",
-              "size", "triangles", "thr", "true", "found", "sens", "prec", "prep", "curv", "seeds",
-              "flat", "growth", "trunc", "cap", "check", "tips_s", "outl_s", "tri_per_s", "peakMiB",
-              "B/tri", "+B/tri");
+  std::printf(
+      "outlets_bench: median of %d runs; times in seconds; tips-only = find_outlets, "
+      "outlets = find_outlets + truncate_and_cap\n",
+      runs);
+  std::printf(
+      "%-9s %9s %3s %5s %5s %5s %5s %6s %6s %6s %6s %6s %6s %6s %6s %7s %7s %9s %7s %6s %6s\n",
+      "size", "triangles", "thr", "true", "found", "sens", "prec", "prep", "curv", "seeds", "flat",
+      "growth", "trunc", "cap", "check", "tips_s", "outl_s", "tri_per_s", "peakMiB", "B/tri",
+      "+B/tri");
   nlohmann::json out = nlohmann::json::array();
   // For the fitted exponent: smoothed surfaces only (the raw one has the same size as one).
   std::vector<std::vector<double>> fit_x(threads.size()), fit_tips(threads.size()),
@@ -132,8 +144,8 @@ int main(int argc, char** argv) {
     BenchSurface bs = load_or_make(s, cache);
     const Topology topo = build_topology(bs.mesh);
     const int64_t T = bs.mesh.num_triangles();
-    nlohmann::json row = {{"size", s.name}, {"triangles", T}, {"file", bs.path},
-                          {"truth_tips", bs.truth.size()}};
+    nlohmann::json row = {
+        {"size", s.name}, {"triangles", T}, {"file", bs.path}, {"truth_tips", bs.truth.size()}};
     for (size_t ti = 0; ti < threads.size(); ++ti) {
       const int nt = threads[ti];
       omp_set_num_threads(nt);
@@ -168,26 +180,46 @@ int main(int argc, char** argv) {
         add.push_back(static_cast<double>(peak - base_rss));
         if (r == 0) m = match_tips(bs.truth, res.tips);
       }
-      const Cell c{median(pr), median(cu), median(se), median(fl), median(gr), median(tr), median(ca), median(ch),
-                   median(tt), median(to), median(pk) / 1048576.0, median(pk) / T,
+      const Cell c{median(pr),
+                   median(cu),
+                   median(se),
+                   median(fl),
+                   median(gr),
+                   median(tr),
+                   median(ca),
+                   median(ch),
+                   median(tt),
+                   median(to),
+                   median(pk) / 1048576.0,
+                   median(pk) / T,
                    median(add) / T};
       const double sens = m.truth ? double(m.found) / m.truth : 0;
       const double prec = m.reported ? double(m.reported_ok) / m.reported : 0;
-      std::printf("%-9s %9lld %3d %5d %5d %5.3f %5.3f %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f "
-                  "%7.3f %7.3f %9.0f %7.1f %6.0f %6.0f\n",
-                  s.name.c_str(), static_cast<long long>(T), nt, m.truth, m.reported, sens, prec,
-                  c.prepare, c.curvature, c.seeds, c.flat_ends, c.growth, c.truncation, c.capping,
-                  c.checks, c.tips_only,
-                  c.outlets, T / c.outlets, c.peak_mib, c.bytes_per_tri, c.added_bytes_per_tri);
+      std::printf(
+          "%-9s %9lld %3d %5d %5d %5.3f %5.3f %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f %6.3f "
+          "%7.3f %7.3f %9.0f %7.1f %6.0f %6.0f\n",
+          s.name.c_str(), static_cast<long long>(T), nt, m.truth, m.reported, sens, prec, c.prepare,
+          c.curvature, c.seeds, c.flat_ends, c.growth, c.truncation, c.capping, c.checks,
+          c.tips_only, c.outlets, T / c.outlets, c.peak_mib, c.bytes_per_tri,
+          c.added_bytes_per_tri);
       std::fflush(stdout);
-      row["threads_" + std::to_string(nt)] = {
-          {"found", m.reported},       {"matched_truth", m.found},    {"sensitivity", sens},
-          {"precision", prec},         {"prepare_s", c.prepare},      {"curvature_s", c.curvature},
-          {"seeds_s", c.seeds},        {"flat_ends_s", c.flat_ends},  {"growth_s", c.growth},
-          {"truncation_s", c.truncation}, {"checks_s", c.checks},
-          {"capping_s", c.capping},    {"tips_only_s", c.tips_only},  {"outlets_s", c.outlets},
-          {"peak_mib", c.peak_mib},    {"bytes_per_triangle", c.bytes_per_tri},
-          {"added_bytes_per_triangle", c.added_bytes_per_tri}};
+      row["threads_" + std::to_string(nt)] = {{"found", m.reported},
+                                              {"matched_truth", m.found},
+                                              {"sensitivity", sens},
+                                              {"precision", prec},
+                                              {"prepare_s", c.prepare},
+                                              {"curvature_s", c.curvature},
+                                              {"seeds_s", c.seeds},
+                                              {"flat_ends_s", c.flat_ends},
+                                              {"growth_s", c.growth},
+                                              {"truncation_s", c.truncation},
+                                              {"checks_s", c.checks},
+                                              {"capping_s", c.capping},
+                                              {"tips_only_s", c.tips_only},
+                                              {"outlets_s", c.outlets},
+                                              {"peak_mib", c.peak_mib},
+                                              {"bytes_per_triangle", c.bytes_per_tri},
+                                              {"added_bytes_per_triangle", c.added_bytes_per_tri}};
       if (!s.raw) {
         fit_x[ti].push_back(static_cast<double>(T));
         fit_tips[ti].push_back(c.tips_only);
@@ -197,8 +229,9 @@ int main(int argc, char** argv) {
     }
     out.push_back(row);
   }
-  std::printf("\nfitted growth exponent (time ~ triangles^k, least squares on log-log, smoothed "
-              "surfaces):\n");
+  std::printf(
+      "\nfitted growth exponent (time ~ triangles^k, least squares on log-log, smoothed "
+      "surfaces):\n");
   for (size_t ti = 0; ti < threads.size(); ++ti) {
     std::printf("  %d thread(s): tips-only k = %.3f, outlets k = %.3f", threads[ti],
                 loglog_slope(fit_x[ti], fit_tips[ti]), loglog_slope(fit_x[ti], fit_outl[ti]));
@@ -210,7 +243,8 @@ int main(int argc, char** argv) {
   if (!results.empty()) {
     AtomicOutput o(results);
     std::ofstream f(o.temp_path());
-    f << nlohmann::json{{"format", "arbormesh.outlets_bench/1"}, {"runs", runs}, {"rows", out}}.dump(1)
+    f << nlohmann::json{{"format", "arbormesh.outlets_bench/1"}, {"runs", runs}, {"rows", out}}
+             .dump(1)
       << "\n";
     f.close();
     o.commit();

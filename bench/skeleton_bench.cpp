@@ -10,12 +10,11 @@
 // within 3 r, either side) show how far the skeleton's ends fall short of the tips.
 // The ratio column divides the skeleton's time by arbormesh's 1-thread tips-only time for
 // the same surface, read from the JSON that `outlets_bench --results` wrote.
-#include <signal.h>
-#include <sys/wait.h>
-
 #include <CGAL/Simple_cartesian.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/extract_mean_curvature_flow_skeleton.h>
+#include <signal.h>
+#include <sys/wait.h>
 
 #include <cstdlib>
 #include <thread>
@@ -81,10 +80,14 @@ int main(int argc, char** argv) {
   double cap = 600;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
-    if (a == "--cache") cache = argv[i + 1];
-    else if (a == "--cap-seconds") cap = std::atof(argv[i + 1]);
-    else if (a == "--sizes") sizes = argv[i + 1];
-    else if (a == "--results") results = argv[i + 1];
+    if (a == "--cache")
+      cache = argv[i + 1];
+    else if (a == "--cap-seconds")
+      cap = std::atof(argv[i + 1]);
+    else if (a == "--sizes")
+      sizes = argv[i + 1];
+    else if (a == "--results")
+      results = argv[i + 1];
     else {
       std::fprintf(stderr, "skeleton_bench: unknown option %s\n", a.c_str());
       return 2;
@@ -100,9 +103,10 @@ int main(int argc, char** argv) {
   std::sort(specs.begin(), specs.end(), [](const SurfaceSpec& a, const SurfaceSpec& b) {
     return a.root_radius < b.root_radius || (a.root_radius == b.root_radius && !a.raw && b.raw);
   });
-  std::printf("skeleton_bench: CGAL extract_mean_curvature_flow_skeleton, 1 thread, cap %.0f s; "
-              "arbor_s = outlets_bench find_outlets 1 thread (median)\n",
-              cap);
+  std::printf(
+      "skeleton_bench: CGAL extract_mean_curvature_flow_skeleton, 1 thread, cap %.0f s; "
+      "arbor_s = outlets_bench find_outlets 1 thread (median)\n",
+      cap);
   std::printf("%-9s %9s %5s %6s %5s %5s %10s %8s %9s %10s %7s %7s\n", "size", "triangles", "true",
               "skel", "sens", "prec", "skel_s", "peakMiB", "arbor_s", "skel/arbor", "med_d/r",
               "sens3r");
@@ -188,8 +192,8 @@ int main(int argc, char** argv) {
     }
     char ratio[32];
     std::snprintf(ratio, sizeof ratio, std::isnan(arbor_s) ? "-" : "%.0f", seconds / arbor_s);
-    std::printf("%-9s %9d %5zu %6zu %5.3f %5.3f %10.2f %8.1f %9s %10s %7.2f %7.3f\n", s.name.c_str(),
-                bs.mesh.num_triangles(), bs.truth.size(), n,
+    std::printf("%-9s %9d %5zu %6zu %5.3f %5.3f %10.2f %8.1f %9s %10s %7.2f %7.3f\n",
+                s.name.c_str(), bs.mesh.num_triangles(), bs.truth.size(), n,
                 bs.truth.empty() ? 0.0 : double(found) / bs.truth.size(), n ? double(ok) / n : 0.0,
                 seconds, peak / 1048576.0, arbor_col, ratio, median(near),
                 bs.truth.empty() ? 0.0 : double(within3) / bs.truth.size());

@@ -7,11 +7,11 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <iterator>
-#include <utility>
-#include <cmath>
 #include <sstream>
+#include <utility>
 
 #include "core/errors.h"
 #include "core/geometry.h"
@@ -22,7 +22,6 @@ namespace {
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using SM = CGAL::Surface_mesh<K::Point_3>;
 namespace PMP = CGAL::Polygon_mesh_processing;
-
 
 using Kernel = K;
 using Point = Kernel::Point_3;
@@ -66,7 +65,6 @@ Vec3 intersection_point(const TriMesh& m, int32_t a, int32_t b) {
   if (n == 0) return 0.5 * (centroid(m, a) + centroid(m, b));
   return sum / n;
 }
-
 
 // A set of distinct 64-bit keys: open addressing with linear probing, built once.
 class CellSet {
@@ -261,8 +259,8 @@ std::vector<int32_t> select_near(const TriMesh& mesh, const std::vector<char>& f
   };
   // Shifted as unsigned: a cell index may be negative (−1 just outside the box).
   auto key = [](int64_t i, int64_t j, int64_t k) {
-    return static_cast<int64_t>((static_cast<uint64_t>(i) << 42) ^ (static_cast<uint64_t>(j) << 21) ^
-                                static_cast<uint64_t>(k));
+    return static_cast<int64_t>((static_cast<uint64_t>(i) << 42) ^
+                                (static_cast<uint64_t>(j) << 21) ^ static_cast<uint64_t>(k));
   };
   const double eps = 1e-9 * all.diagonal();
   std::vector<int64_t> cells;
@@ -301,7 +299,8 @@ std::vector<int32_t> select_near(const TriMesh& mesh, const std::vector<char>& f
       lo[a] = std::min({vcell[f[0]][a], vcell[f[1]][a], vcell[f[2]][a]});
       hi[a] = std::max({vcell[f[0]][a], vcell[f[1]][a], vcell[f[2]][a]});
     }
-    bool hit = (hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1) > 64;  // long: keep it
+    bool hit =
+        (hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1) > 64;  // long: keep it
     for (int64_t k = lo[2]; k <= hi[2] && !hit; ++k)
       for (int64_t j = lo[1]; j <= hi[1] && !hit; ++j)
         for (int64_t i = lo[0]; i <= hi[0] && !hit; ++i) hit = occupied.contains(key(i, j, k));

@@ -37,7 +37,8 @@ void require_no_self_intersection(const TriMesh& mesh, const std::string& what);
 
 /// The same check restricted to pairs involving a triangle with focus[t] != 0: those
 /// triangles and every triangle whose bounding box overlaps one of theirs are checked
-/// against each other; the first pair in lexicographic order is reported. O(T) for the selection, then O(S log S) for the S selected.
+/// against each other; the first pair in lexicographic order is reported. O(T) for the selection,
+/// then O(S log S) for the S selected.
 void require_no_self_intersection_near(const TriMesh& mesh, const std::vector<char>& focus,
                                        const std::string& what);
 

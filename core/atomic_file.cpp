@@ -63,7 +63,8 @@ void ensure_directory(const std::string& dir) {
   if (dir.empty()) return;
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir)) throw IoError(dir + ": cannot create the folder: " + ec.message());
+  if (ec || !fs::is_directory(dir))
+    throw IoError(dir + ": cannot create the folder: " + ec.message());
 }
 
 void write_text_file(const std::string& path, const std::string& text) {

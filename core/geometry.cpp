@@ -11,7 +11,9 @@ Vec3 triangle_normal2(const TriMesh& mesh, int32_t t) {
   return (mesh.points[f[1]] - a).cross(mesh.points[f[2]] - a);
 }
 
-double triangle_area(const TriMesh& mesh, int32_t t) { return 0.5 * triangle_normal2(mesh, t).norm(); }
+double triangle_area(const TriMesh& mesh, int32_t t) {
+  return 0.5 * triangle_normal2(mesh, t).norm();
+}
 
 double surface_area(const TriMesh& mesh) {
   double s = 0;
@@ -50,7 +52,8 @@ double median_edge_length(const TriMesh& mesh) {
   std::vector<double> len;
   len.reserve(3 * mesh.triangles.size());
   for (const Tri& f : mesh.triangles)
-    for (int k = 0; k < 3; ++k) len.push_back((mesh.points[f[k]] - mesh.points[f[(k + 1) % 3]]).norm());
+    for (int k = 0; k < 3; ++k)
+      len.push_back((mesh.points[f[k]] - mesh.points[f[(k + 1) % 3]]).norm());
   if (len.empty()) return 0.0;
   auto mid = len.begin() + len.size() / 2;
   std::nth_element(len.begin(), mid, len.end());

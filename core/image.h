@@ -39,7 +39,7 @@ struct Image {
   const T& at(int64_t i, int64_t j, int64_t k) const { return voxels[geometry.index(i, j, k)]; }
 };
 
-using MaskImage = Image<uint8_t>;   ///< 1 inside, 0 outside
+using MaskImage = Image<uint8_t>;  ///< 1 inside, 0 outside
 using GrayImage = Image<float>;
 
 }  // namespace arbor

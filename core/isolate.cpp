@@ -18,7 +18,14 @@ namespace arbor {
 namespace {
 
 // The first byte of the child's answer says what follows.
-enum : char { kResult = 'R', kInvalid = 'I', kTopology = 'T', kIo = 'O', kStage = 'S', kOther = 'X' };
+enum : char {
+  kResult = 'R',
+  kInvalid = 'I',
+  kTopology = 'T',
+  kIo = 'O',
+  kStage = 'S',
+  kOther = 'X'
+};
 
 void write_all(int fd, const char* p, size_t n) {
   while (n > 0) {
@@ -86,7 +93,8 @@ bool deadlocked(pid_t pid) {
 bool run_child(const std::function<std::string()>& work, const std::string& what, std::string& got,
                int& status) {
   int fds[2];
-  if (::pipe(fds) != 0) throw IoError(what + ": cannot create a pipe for the reader: " + std::strerror(errno));
+  if (::pipe(fds) != 0)
+    throw IoError(what + ": cannot create a pipe for the reader: " + std::strerror(errno));
   const pid_t pid = ::fork();
   if (pid < 0) {
     ::close(fds[0]);
@@ -136,20 +144,30 @@ std::string run_isolated(const std::function<std::string()>& work, const std::st
   // only held at that moment); three tries.
   bool ran = false;
   for (int attempt = 0; attempt < 3 && !ran; ++attempt) ran = run_child(work, what, got, status);
-  if (!ran) throw IoError(what + ": cannot read the file: the reader process hung three times at its start");
+  if (!ran)
+    throw IoError(what +
+                  ": cannot read the file: the reader process hung three times at its start");
   const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
   // How the child ended (a signal here, an exit status under a sanitizer) is left out of
   // the message, which must not depend on the build.
   if (!clean || got.empty())
-    throw IoError(what + ": cannot read the file: the reader crashed on it (a corrupt file, or not of its format)");
+    throw IoError(
+        what +
+        ": cannot read the file: the reader crashed on it (a corrupt file, or not of its format)");
   const std::string body = got.substr(1);
   switch (got[0]) {
-    case kResult: return body;
-    case kTopology: throw TopologyError(body);
-    case kIo: throw IoError(body);
-    case kInvalid: throw InvalidInput(body);
-    case kStage: throw StageError(body);
-    default: throw IoError(what + ": " + body);
+    case kResult:
+      return body;
+    case kTopology:
+      throw TopologyError(body);
+    case kIo:
+      throw IoError(body);
+    case kInvalid:
+      throw InvalidInput(body);
+    case kStage:
+      throw StageError(body);
+    default:
+      throw IoError(what + ": " + body);
   }
 }
 

@@ -2,8 +2,8 @@
 
 #include <sstream>
 
-#include "core/components.h"
 #include "core/boundary_loops.h"
+#include "core/components.h"
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/orientation.h"
@@ -52,10 +52,9 @@ Topology require_closed_manifold(const TriMesh& mesh, const std::string& what) {
     const int32_t v = he_origin(mesh, static_cast<int32_t>(h));
     const Vec3& p = mesh.points[v];
     std::ostringstream os;
-    os << what << ": the surface is open (" << count_border_edges(topo)
-       << " border edges in " << boundary_loops(mesh, topo).size()
-       << " holes), e.g. at vertex " << v << " (" << p.x() << ", " << p.y() << ", " << p.z()
-       << ")";
+    os << what << ": the surface is open (" << count_border_edges(topo) << " border edges in "
+       << boundary_loops(mesh, topo).size() << " holes), e.g. at vertex " << v << " (" << p.x()
+       << ", " << p.y() << ", " << p.z() << ")";
     throw InvalidInput(os.str());
   }
   return topo;

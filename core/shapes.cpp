@@ -9,8 +9,8 @@ namespace {
 
 // Surface of revolution about z: a south pole, rings (rho > 0, z) and a north pole.
 // Ring triangles (i,j),(i,j+1),(i+1,j) face outward for a profile running upwards.
-TriMesh revolve(double z_south, const std::vector<std::pair<double, double>>& rings,
-                double z_north, int n) {
+TriMesh revolve(double z_south, const std::vector<std::pair<double, double>>& rings, double z_north,
+                int n) {
   TriMesh m;
   m.points.push_back(Vec3(0, 0, z_south));
   for (const auto& [rho, z] : rings)
@@ -56,9 +56,9 @@ TriMesh make_tetrahedron() {
 TriMesh make_icosphere(double radius, int level, const Vec3& center) {
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;
   TriMesh m;
-  m.points = {Vec3(-1, t, 0), Vec3(1, t, 0),  Vec3(-1, -t, 0), Vec3(1, -t, 0),
-              Vec3(0, -1, t), Vec3(0, 1, t),  Vec3(0, -1, -t), Vec3(0, 1, -t),
-              Vec3(t, 0, -1), Vec3(t, 0, 1),  Vec3(-t, 0, -1), Vec3(-t, 0, 1)};
+  m.points = {Vec3(-1, t, 0), Vec3(1, t, 0), Vec3(-1, -t, 0), Vec3(1, -t, 0),
+              Vec3(0, -1, t), Vec3(0, 1, t), Vec3(0, -1, -t), Vec3(0, 1, -t),
+              Vec3(t, 0, -1), Vec3(t, 0, 1), Vec3(-t, 0, -1), Vec3(-t, 0, 1)};
   m.triangles = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
                  {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
                  {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
@@ -95,7 +95,8 @@ TriMesh make_open_cylinder(double radius, double length, int n_around, int n_alo
   for (int i = 0; i <= n_along; ++i)
     for (int j = 0; j < n_around; ++j) {
       const double phi = 2.0 * M_PI * j / n_around;
-      m.points.push_back(Vec3(radius * std::cos(phi), radius * std::sin(phi), length * i / n_along));
+      m.points.push_back(
+          Vec3(radius * std::cos(phi), radius * std::sin(phi), length * i / n_along));
     }
   auto id = [n_around](int i, int j) { return i * n_around + (j % n_around); };
   for (int i = 0; i < n_along; ++i)

@@ -68,8 +68,8 @@ Topology build_topology(const TriMesh& mesh) {
                        ") shared by " + std::to_string(same + twins) + " triangles, at " +
                        where(mesh, a)};
       } else if (same > 1) {
-        mine = {h, "inconsistent orientation: two triangles run edge (" + std::to_string(a) +
-                       ", " + std::to_string(b) + ") the same way, at " + where(mesh, a)};
+        mine = {h, "inconsistent orientation: two triangles run edge (" + std::to_string(a) + ", " +
+                       std::to_string(b) + ") the same way, at " + where(mesh, a)};
       } else if (twins == 1) {
         topo.opposite[h] = twin;
       }

@@ -14,8 +14,8 @@ void validate_mesh(const TriMesh& mesh, const std::string& what) {
     const Vec3& p = mesh.points[i];
     if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z())) {
       std::ostringstream os;
-      os << what << ": vertex " << i << " has a non-finite coordinate (" << p.x() << ", "
-         << p.y() << ", " << p.z() << ")";
+      os << what << ": vertex " << i << " has a non-finite coordinate (" << p.x() << ", " << p.y()
+         << ", " << p.z() << ")";
       throw InvalidInput(os.str());
     }
   }
@@ -25,8 +25,8 @@ void validate_mesh(const TriMesh& mesh, const std::string& what) {
     for (int k = 0; k < 3; ++k) {
       if (f[k] < 0 || f[k] >= nv) {
         std::ostringstream os;
-        os << what << ": triangle " << t << " refers to vertex " << f[k] << " but there are "
-           << nv << " vertices";
+        os << what << ": triangle " << t << " refers to vertex " << f[k] << " but there are " << nv
+           << " vertices";
         throw InvalidInput(os.str());
       }
     }
@@ -38,9 +38,8 @@ void validate_mesh(const TriMesh& mesh, const std::string& what) {
     }
   }
   if (!mesh.face_labels.empty() && mesh.face_labels.size() != mesh.triangles.size())
-    throw InvalidInput(what + ": " + std::to_string(mesh.face_labels.size()) +
-                       " face labels for " + std::to_string(mesh.triangles.size()) +
-                       " triangles");
+    throw InvalidInput(what + ": " + std::to_string(mesh.face_labels.size()) + " face labels for " +
+                       std::to_string(mesh.triangles.size()) + " triangles");
 }
 
 }  // namespace arbor

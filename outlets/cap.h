@@ -43,8 +43,8 @@ TriMesh cap_rims(const TriMesh& truncated, const std::vector<std::vector<int32_t
 /// The triangles of one cap, as cap_rims makes them (same method and preconditions, not
 /// checked here: the rim's vertices lie on the plane, whose normal is a unit vector).
 struct RimCap {
-  std::vector<Vec3> points;        ///< new points inside the rim (ids first_new_id, …)
-  std::vector<Tri> triangles;      ///< facing plane.normal; rim vertices keep their ids
+  std::vector<Vec3> points;    ///< new points inside the rim (ids first_new_id, …)
+  std::vector<Tri> triangles;  ///< facing plane.normal; rim vertices keep their ids
 };
 
 /// Triangulates the rim `rim` (ids into `points`) in its plane; the new points get ids from

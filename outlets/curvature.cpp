@@ -12,7 +12,8 @@ int thread_count(int threads) { return threads > 0 ? threads : omp_get_max_threa
 
 // Orthonormal tangent pair for a unit normal.
 void tangent_frame(const Vec3& n, Vec3& t1, Vec3& t2) {
-  const Vec3 a = std::abs(n.x()) < 0.6 ? Vec3::UnitX() : (std::abs(n.y()) < 0.6 ? Vec3::UnitY() : Vec3::UnitZ());
+  const Vec3 a = std::abs(n.x()) < 0.6 ? Vec3::UnitX()
+                                       : (std::abs(n.y()) < 0.6 ? Vec3::UnitY() : Vec3::UnitZ());
   t1 = a.cross(n).normalized();
   t2 = n.cross(t1);
 }
@@ -38,7 +39,8 @@ Vec3 fan_normal(const TriMesh& m, const Topology& topo, int32_t v) {
 }
 
 // The rows, and the area-weighted normals while each fan is in cache.
-OneRings one_rings(const TriMesh& m, const Topology& topo, int threads, std::vector<Vec3>& normals) {
+OneRings one_rings(const TriMesh& m, const Topology& topo, int threads,
+                   std::vector<Vec3>& normals) {
   const int32_t nv = m.num_vertices();
   OneRings r;
   r.offset.assign(nv + 1, 0);
@@ -111,8 +113,10 @@ struct RingCollector {
       for_each_outgoing(m, topo, ring[i], [&](int32_t h) {
         const int32_t a = he_target(m, h), b = he_target(m, he_next(h));
         const bool ia = stamp[a] == epoch, ib = stamp[b] == epoch;
-        if (ia && !ib) add(b);
-        else if (ib && !ia) add(a);
+        if (ia && !ib)
+          add(b);
+        else if (ib && !ia)
+          add(a);
       });
     return end;
   }
@@ -179,7 +183,8 @@ Fit fit_height(const std::vector<Vec3>& dlt, const std::vector<Vec3>& nrm, const
     const double wu = w * u, wv = w * v, wuu = wu * u, wuv = wu * v, wvv = wv * v;
     uu += wuu, uv += wuv, vv += wvv;
     uuu += wuu * u, uuv += wuu * v, uvv += wuv * v, vvv += wvv * v;
-    u4 += wuu * u * u, u3v += wuu * u * v, u2v2 += wuu * v * v, uv3 += wuv * v * v, v4 += wvv * v * v;
+    u4 += wuu * u * u, u3v += wuu * u * v, u2v2 += wuu * v * v, uv3 += wuv * v * v,
+        v4 += wvv * v * v;
     const double wh = w * h;
     hu += wh * u, hv += wh * v, huu += wh * u * u, huv += wh * u * v, hvv += wh * v * v;
     ++f.points;

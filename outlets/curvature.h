@@ -11,15 +11,15 @@ namespace arbor {
 /// Per-vertex differential quantities. Convention: outward normals, curvature negative
 /// where the surface is convex (a sphere of radius R has k1 = k2 = −1/R).
 struct Curvatures {
-  std::vector<Vec3> normals;    ///< refined unit normal (gradient of the fit)
-  std::vector<double> k1, k2;   ///< principal curvatures, k1 <= k2
-  std::vector<Vec3> d1, d2;     ///< unit principal directions of k1, k2 (tangent); empty without with_directions
+  std::vector<Vec3> normals;   ///< refined unit normal (gradient of the fit)
+  std::vector<double> k1, k2;  ///< principal curvatures, k1 <= k2
+  std::vector<Vec3> d1,
+      d2;  ///< unit principal directions of k1, k2 (tangent); empty without with_directions
 };
 
 /// Area-weighted unit vertex normals, summed around each vertex fan (deterministic).
 /// Vertices without triangles get a zero vector. O(V + T), parallel over vertices.
-std::vector<Vec3> area_weighted_normals(const TriMesh& mesh, const Topology& topo,
-                                        int threads = 0);
+std::vector<Vec3> area_weighted_normals(const TriMesh& mesh, const Topology& topo, int threads = 0);
 
 /// Normals and principal curvatures at every vertex. For vertex v: frame (t1, t2, n0)
 /// from the area-weighted normal, the 2-ring gives (u, v, h) with weights

@@ -87,7 +87,8 @@ bool accept_cut(const TipContext& ctx, const PlaneCut& cut, const Vec3& n, doubl
 }  // namespace
 
 bool tube_axis_below(const TipContext& ctx, Workspace& ws, int32_t seed, const CutPlaneResult& c,
-                     const Vec3& limit_center, double limit_radius, double depth_radii, Vec3* axis) {
+                     const Vec3& limit_center, double limit_radius, double depth_radii,
+                     Vec3* axis) {
   const double r = c.cut.radius;
   if (!(r > 0) || !(depth_radii > 0)) return false;
   const double step = 0.5 * r;  // sections every half radius
@@ -97,8 +98,8 @@ bool tube_axis_below(const TipContext& ctx, Workspace& ws, int32_t seed, const C
   for (int k = 1; k <= sections; ++k) {
     const double depth = k * step;
     const Vec3 x = c.cut.rim.centroid - depth * c.normal;
-    if (!cut_with_plane(ctx, ws, seed, x, c.normal, limit_center, limit_radius + depth, below) || !below.clean ||
-        std::abs(below.radius - r) > 0.3 * r)
+    if (!cut_with_plane(ctx, ws, seed, x, c.normal, limit_center, limit_radius + depth, below) ||
+        !below.clean || std::abs(below.radius - r) > 0.3 * r)
       break;
     centre.push_back(below.rim.centroid);
   }
@@ -184,9 +185,10 @@ CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t se
   // further in still lie on the axis.
   if (params.axis_depth_radii > 0) {
     Vec3 axis;
-    const bool got = tube_axis_below(ctx, ws, seed, r, limit_c, limit_r, params.axis_depth_radii, &axis);
-    if (got &&
-        std::acos(std::clamp(axis.dot(r.normal), -1.0, 1.0)) * 180.0 / M_PI > params.axis_tilt_deg) {
+    const bool got =
+        tube_axis_below(ctx, ws, seed, r, limit_c, limit_r, params.axis_depth_radii, &axis);
+    if (got && std::acos(std::clamp(axis.dot(r.normal), -1.0, 1.0)) * 180.0 / M_PI >
+                   params.axis_tilt_deg) {
       const Vec3 p0 = r.cut.rim.centroid;
       if (cut_with_plane(ctx, ws, seed, p0, axis, limit_c, limit_r, trial) && trial.clean) {
         const double angle = min_plane_surface_angle_deg(ctx, trial.rim, axis);
@@ -207,7 +209,8 @@ CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t se
     return cut_with_plane(ctx, ws, seed, x, c.normal, limit_c, limit_r, below) && below.clean &&
            std::abs(below.radius - c.cut.radius) <= 0.25 * c.cut.radius;
   };
-  for (int k = 0; k < params.fine_tune_steps && params.junction_clearance > 0 && !tube_below(r); ++k) {
+  for (int k = 0; k < params.fine_tune_steps && params.junction_clearance > 0 && !tube_below(r);
+       ++k) {
     Vec3 a;
     if (!average_icc(m, ctx.curv, ctx.icc, r.cut.beyond_vertices, &grown.center, &a)) break;
     const double ahead = (a - r.point).dot(r.normal);

@@ -10,11 +10,11 @@ namespace arbor {
 
 /// The surface cut by a plane around a tip.
 struct PlaneCut {
-  bool clean = false;              ///< region stayed inside the limit ball and is a disc (χ = 1)
-  std::vector<int32_t> region;     ///< triangles on or beyond the plane reached from the seed
+  bool clean = false;           ///< region stayed inside the limit ball and is a disc (χ = 1)
+  std::vector<int32_t> region;  ///< triangles on or beyond the plane reached from the seed
   std::vector<int32_t> beyond_vertices;  ///< region vertices strictly beyond the plane
-  Rim rim;                         ///< plane ∩ surface (one segment per cut triangle)
-  double radius = 0;               ///< mean distance of the cut curve from its centroid
+  Rim rim;                               ///< plane ∩ surface (one segment per cut triangle)
+  double radius = 0;                     ///< mean distance of the cut curve from its centroid
 };
 
 /// Cuts the surface with the plane (point, unit normal) and collects, by breadth-first
@@ -39,7 +39,7 @@ struct CutPlaneResult {
   double radius = 0;           ///< tube radius at the cut
   double min_angle_deg = 0;    ///< minimum angle between plane and surface along the cut
   double rho = 1;
-  PlaneCut cut;                ///< the final cut (region = tip triangles)
+  PlaneCut cut;  ///< the final cut (region = tip triangles)
 };
 
 /// Step 6–7 for a grown tip: initial plane from the normal covariance of the sphere's

@@ -4,12 +4,12 @@
 
 #include <algorithm>
 #include <atomic>
-#include <exception>
-#include <thread>
-#include <map>
 #include <cmath>
+#include <exception>
+#include <map>
 #include <numeric>
 #include <sstream>
+#include <thread>
 
 #include "core/errors.h"
 #include "core/geometry.h"
@@ -57,7 +57,8 @@ int64_t quant(double x, double q) { return static_cast<int64_t>(std::llround(x /
 namespace {
 
 // reorder_canonical, and when `topo_in` is given the permuted topology (no rebuild).
-TriMesh reorder_impl(const TriMesh& mesh, const Topology* topo_in, std::vector<int32_t>* old_of_new_vertex,
+TriMesh reorder_impl(const TriMesh& mesh, const Topology* topo_in,
+                     std::vector<int32_t>* old_of_new_vertex,
                      std::vector<int32_t>* old_of_new_triangle, Topology* topo_out) {
   const int32_t nv = mesh.num_vertices(), nt = mesh.num_triangles();
   BoundingBox box;
@@ -147,7 +148,8 @@ TriMesh reorder_impl(const TriMesh& mesh, const Topology* topo_in, std::vector<i
 #pragma omp parallel for schedule(static)
     for (int32_t i = 0; i < nt; ++i) {
       const int32_t t = order[i];
-      for (int k = 0; k < 3; ++k) topo_out->opposite[3 * i + k] = map_he(topo_in->opposite[3 * t + (k + turns[t]) % 3]);
+      for (int k = 0; k < 3; ++k)
+        topo_out->opposite[3 * i + k] = map_he(topo_in->opposite[3 * t + (k + turns[t]) % 3]);
     }
     // The smallest outgoing half-edge of each vertex, so that the fan walks (and all sums
     // over rings) start at the same place for any input order. Closed surfaces only.
@@ -169,23 +171,26 @@ TriMesh reorder_canonical(const TriMesh& mesh, std::vector<int32_t>* old_of_new_
   return reorder_impl(mesh, nullptr, old_of_new_vertex, old_of_new_triangle, nullptr);
 }
 
-OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const OutletParams& params) {
+OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in,
+                          const OutletParams& params) {
   Stopwatch total;
   StageLog stage("outlets: tip identification");
   validate_mesh(mesh, "find_outlets");
   if (topo_in.opposite.size() != 3 * mesh.triangles.size() ||
       topo_in.vertex_out.size() != mesh.points.size())
     throw InvalidInput("find_outlets: the topology was not built from this mesh");
-  if (!is_closed(topo_in)) require_closed_manifold(mesh, "find_outlets");  // throws, naming a vertex
+  if (!is_closed(topo_in))
+    require_closed_manifold(mesh, "find_outlets");  // throws, naming a vertex
   if (params.growth_factor <= 1.0 || params.rho_max <= 0 || params.max_iterations < 1 ||
       params.refinements < 0 || params.threads < 0 ||
       !(params.seed_curvature_ratio >= 0 && params.seed_curvature_ratio <= 1) ||
       !(params.steady_orthogonality_deg >= 0 && params.steady_orthogonality_deg < 90) ||
       !(params.axis_depth_radii >= 0) || !(params.axis_tilt_deg >= 0 && params.axis_tilt_deg <= 90))
-    throw InvalidInput("find_outlets: invalid parameters (growth_factor must exceed 1, "
-                       "rho_max > 0, max_iterations >= 1, refinements >= 0, threads >= 0, "
-                       "seed_curvature_ratio in [0, 1], steady_orthogonality_deg in [0, 90), "
-                       "axis_depth_radii >= 0, axis_tilt_deg in [0, 90])");
+    throw InvalidInput(
+        "find_outlets: invalid parameters (growth_factor must exceed 1, "
+        "rho_max > 0, max_iterations >= 1, refinements >= 0, threads >= 0, "
+        "seed_curvature_ratio in [0, 1], steady_orthogonality_deg in [0, 90), "
+        "axis_depth_radii >= 0, axis_tilt_deg in [0, 90])");
 
   OutletResult result;
   std::vector<int32_t> vmap, tmap;
@@ -242,7 +247,8 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const Ou
     int32_t seed;
   };
   std::vector<Found> found;
-  auto add_tip = [&](CutPlaneResult&& plane, int32_t seed, const std::vector<int32_t>& extra_grown) {
+  auto add_tip = [&](CutPlaneResult&& plane, int32_t seed,
+                     const std::vector<int32_t>& extra_grown) {
     for (int32_t t : plane.cut.region)
       if (owner[t] >= 0) return false;  // overlaps a tip found before: merged into it
     const int32_t id = static_cast<int32_t>(found.size());
@@ -291,7 +297,8 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const Ou
   std::atomic<bool> stop{false};
   std::exception_ptr failure;
   auto marked = [&](int32_t v) {
-    return __atomic_load_n(&grown[v], __ATOMIC_RELAXED) || __atomic_load_n(&tried[v], __ATOMIC_RELAXED);
+    return __atomic_load_n(&grown[v], __ATOMIC_RELAXED) ||
+           __atomic_load_n(&tried[v], __ATOMIC_RELAXED);
   };
   auto set_tried = [&](int32_t v) { __atomic_store_n(&tried[v], char(1), __ATOMIC_RELAXED); };
   // Claims the next seed and grows it (unless already marked); false when none is left or
@@ -346,7 +353,8 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const Ou
         // patch distance and the sphere radius) is far from any tip end: its seeds would
         // grow the same band. Vertices near the band's rims may still reach a tip end.
         double dmin2 = 1e300;
-        for (int32_t v : g.patch.vertices) dmin2 = std::min(dmin2, (m.points[v] - g.center).squaredNorm());
+        for (int32_t v : g.patch.vertices)
+          dmin2 = std::min(dmin2, (m.points[v] - g.center).squaredNorm());
         const double lim = 0.5 * (std::sqrt(dmin2) + g.radius), lim2 = lim * lim;
         for (int32_t v : g.patch.vertices)
           if ((m.points[v] - g.center).squaredNorm() <= lim2) set_tried(v);
@@ -355,7 +363,8 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const Ou
     }
     if (!at.plane.ok || too_small(at.plane)) {
       ++rejected;
-      ++reasons[at.plane.ok ? std::string("cut smaller than the tip bound") : "cut plane: " + at.plane.reason];
+      ++reasons[at.plane.ok ? std::string("cut smaller than the tip bound")
+                            : "cut plane: " + at.plane.reason];
       set_tried(seed);
       return;
     }
@@ -427,12 +436,14 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in, const Ou
   if (wasted > 0) os << ", " << wasted << " grown in parallel and discarded";
   os << ")";
   stage.finish(os.str());
-  for (const auto& [why, count] : reasons) log_detail("  rejected seeds: " + std::to_string(count) + " " + why);
+  for (const auto& [why, count] : reasons)
+    log_detail("  rejected seeds: " + std::to_string(count) + " " + why);
   log_detail("  rejected growth: " + std::to_string(grow_iters) + " iterations, last patches " +
              std::to_string(grow_tris) + " triangles");
   if (result.tips.empty() && params.fail_without_tips)
-    throw StageError("find_outlets: no tips found (" + std::to_string(seeds.size()) +
-                     " seeds, none grew into a tip; a surface without tips such as a sphere or torus?)");
+    throw StageError(
+        "find_outlets: no tips found (" + std::to_string(seeds.size()) +
+        " seeds, none grew into a tip; a surface without tips such as a sphere or torus?)");
   return result;
 }
 

@@ -12,12 +12,12 @@
 namespace arbor {
 
 struct Tip {
-  Vec3 center;                     ///< a point of the cut plane on the tube axis (the plane point)
-  Vec3 normal;                     ///< unit plane normal pointing out of the kept domain (towards the tip end)
-  double radius;                   ///< radius estimate of the tube at the cut
-  double min_angle_deg;            ///< minimum angle between the plane and the surface along the cut
+  Vec3 center;    ///< a point of the cut plane on the tube axis (the plane point)
+  Vec3 normal;    ///< unit plane normal pointing out of the kept domain (towards the tip end)
+  double radius;  ///< radius estimate of the tube at the cut
+  double min_angle_deg;  ///< minimum angle between the plane and the surface along the cut
   std::vector<int32_t> triangles;  ///< triangles on or beyond the plane inside the sphere (sorted)
-  int32_t seed_vertex;             ///< seed vertex (input numbering); for a flat end a vertex of its face
+  int32_t seed_vertex;  ///< seed vertex (input numbering); for a flat end a vertex of its face
 };
 
 /// Wall seconds per step of find_outlets.
@@ -52,7 +52,8 @@ struct OutletResult {
 /// is a disc). Tips are sorted by radius descending, ties by centre coordinates; with
 /// params.canonical_order the result does not depend on the vertex or triangle order of
 /// the input nor on the number of threads. Near-linear time: O(V log V + Σ patch sizes).
-OutletResult find_outlets(const TriMesh& mesh, const Topology& topo, const OutletParams& params = {});
+OutletResult find_outlets(const TriMesh& mesh, const Topology& topo,
+                          const OutletParams& params = {});
 
 /// The canonical reordering used by find_outlets: vertices along a Morton curve of
 /// their positions, triangles rotated to start at their smallest new vertex and sorted.

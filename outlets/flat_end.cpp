@@ -3,14 +3,15 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "core/geometry.h"
 #include "core/log.h"
-#include <sstream>
 
 namespace arbor {
 
-std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws, const OutletParams& params) {
+std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws,
+                                    const OutletParams& params) {
   const TriMesh& m = *ctx.mesh;
   const Topology& topo = *ctx.topo;
   const int32_t nt = m.num_triangles();
@@ -30,7 +31,8 @@ std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws, const 
   auto why = [&](const char* what, const Vec3& at) {
     if (verbosity() < Verbosity::verbose) return;
     std::ostringstream os;
-    os << "  flat face near (" << at.x() << ", " << at.y() << ", " << at.z() << ") rejected: " << what;
+    os << "  flat face near (" << at.x() << ", " << at.y() << ", " << at.z()
+       << ") rejected: " << what;
     log_detail(os.str());
   };
   for (int32_t t0 = 0; t0 < nt; ++t0) {
@@ -123,7 +125,8 @@ std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws, const 
       for (int32_t v : m.triangles[t]) {
         const Vec3 d = m.points[v] - fc;
         C += d * d.transpose();
-        if (d.squaredNorm() < best || (d.squaredNorm() == best && v < seed)) best = d.squaredNorm(), seed = v;
+        if (d.squaredNorm() < best || (d.squaredNorm() == best && v < seed))
+          best = d.squaredNorm(), seed = v;
       }
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
     if (!(es.eigenvalues()(1) >= es.eigenvalues()(2) / 9.0)) {
@@ -135,7 +138,8 @@ std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws, const 
     const Vec3 limit_c = fc;
     const double limit_r = 2 * r_eq + 2 * d_chk;
     PlaneCut check;
-    if (!cut_with_plane(ctx, ws, seed, fc - d_chk * N, N, limit_c, limit_r, check) || !check.clean) {
+    if (!cut_with_plane(ctx, ws, seed, fc - d_chk * N, N, limit_c, limit_r, check) ||
+        !check.clean) {
       why("no clean tube behind", fc);
       continue;
     }
@@ -161,7 +165,8 @@ std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws, const 
     const Vec3 x = fc + (min_sd - margin) * axis;
     FlatEnd fe;
     fe.seed = seed;
-    if (!cut_with_plane(ctx, ws, seed, x, axis, limit_c, limit_r, fe.plane.cut) || !fe.plane.cut.clean)
+    if (!cut_with_plane(ctx, ws, seed, x, axis, limit_c, limit_r, fe.plane.cut) ||
+        !fe.plane.cut.clean)
       continue;
     fe.plane.normal = axis;
     fe.plane.point = fe.plane.cut.rim.centroid;

@@ -24,6 +24,7 @@ struct FlatEnd {
 /// (ρ ≤ rho_max), orthogonal (≥ orthogonality_deg) and of comparable radius). The plane
 /// is orthogonal to that tube axis, max(1.5 edges, r/10) below the lowest face vertex.
 /// Candidates are examined in triangle order. O(T + Σ local regions).
-std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws, const OutletParams& params);
+std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws,
+                                    const OutletParams& params);
 
 }  // namespace arbor

@@ -6,7 +6,8 @@
 
 namespace arbor {
 
-bool append_rim_segment(const TriMesh& m, int32_t t, const double d[3], bool zero_is_positive, Rim& rim) {
+bool append_rim_segment(const TriMesh& m, int32_t t, const double d[3], bool zero_is_positive,
+                        Rim& rim) {
   const Tri& f = m.triangles[t];
   auto positive = [&](double x) { return zero_is_positive ? x >= 0 : x > 0; };
   Vec3 q[2];
@@ -47,14 +48,14 @@ std::vector<int32_t> select_seeds(const TipContext& ctx, double min_curvature_ra
   return seeds;
 }
 
-void extract_sphere_patch(const TipContext& ctx, Workspace& ws, int32_t seed,
-                          const Vec3& center, double radius, SpherePatch& out) {
+void extract_sphere_patch(const TipContext& ctx, Workspace& ws, int32_t seed, const Vec3& center,
+                          double radius, SpherePatch& out) {
   PatchGrowth fresh;
   extract_sphere_patch(ctx, ws, seed, center, radius, out, fresh);
 }
 
-void extract_sphere_patch(const TipContext& ctx, Workspace& ws, int32_t seed,
-                          const Vec3& center, double radius, SpherePatch& out, PatchGrowth& grow) {
+void extract_sphere_patch(const TipContext& ctx, Workspace& ws, int32_t seed, const Vec3& center,
+                          double radius, SpherePatch& out, PatchGrowth& grow) {
   const TriMesh& m = *ctx.mesh;
   const Topology& topo = *ctx.topo;
   const double r2 = radius * radius;
@@ -208,7 +209,8 @@ double min_plane_surface_angle_deg(const TipContext& ctx, const Rim& rim, const 
   return std::acos(std::min(1.0, cmax)) * 180.0 / M_PI;
 }
 
-GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed, const OutletParams& params) {
+GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed,
+                    const OutletParams& params) {
   const TriMesh& m = *ctx.mesh;
   const Topology& topo = *ctx.topo;
   GrowResult res;
@@ -271,7 +273,8 @@ GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed, const Ou
     const int64_t chi = res.patch.euler + res.patch.noise_holes;
     res.chi = chi;
     if (res.patch.triangles.empty() || chi != 1)
-      return fallback(chi < 0 ? "junction (chi < 0)" : (chi == 0 ? "tube segment (chi = 0)" : "not a disc"));
+      return fallback(chi < 0 ? "junction (chi < 0)"
+                              : (chi == 0 ? "tube segment (chi = 0)" : "not a disc"));
     Vec3 n;
     double planarity = 1;
     const bool has_rim = rim_plane(res.patch.rim, &n, &planarity);

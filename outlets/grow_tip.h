@@ -21,37 +21,38 @@ struct Rim {
   std::vector<int32_t> triangles;  ///< cut triangles (one segment each)
   std::vector<Vec3> a, b;          ///< segment end points
   double length = 0;
-  Vec3 centroid = Vec3::Zero();    ///< length-weighted centroid of the segments
+  Vec3 centroid = Vec3::Zero();  ///< length-weighted centroid of the segments
 };
 
 /// Appends to `rim` the segment of triangle t where the signed corner values d cross
 /// zero (a value of exactly 0 counts as positive when `zero_is_positive`), adding to its
 /// length and to the length-weighted centroid sum (callers divide by the length at the
 /// end). Returns false, appending nothing, when t is not crossed. O(1).
-bool append_rim_segment(const TriMesh& m, int32_t t, const double d[3], bool zero_is_positive, Rim& rim);
+bool append_rim_segment(const TriMesh& m, int32_t t, const double d[3], bool zero_is_positive,
+                        Rim& rim);
 
 /// Surface region inside a sphere connected to a seed: the triangles whose three
 /// vertices lie inside, reached from the seed through shared edges.
 struct SpherePatch {
   std::vector<int32_t> triangles;  ///< inside triangles, in order of discovery
   std::vector<int32_t> vertices;   ///< their vertices
-  Rim rim;                         ///< sphere ∩ surface along the patch border (noise holes excluded)
-  int64_t euler = 0;               ///< V − E + F of the patch
-  int32_t noise_holes = 0;         ///< holes made by one outside vertex's 1-ring (filled for χ)
+  Rim rim;                  ///< sphere ∩ surface along the patch border (noise holes excluded)
+  int64_t euler = 0;        ///< V − E + F of the patch
+  int32_t noise_holes = 0;  ///< holes made by one outside vertex's 1-ring (filled for χ)
 };
 
 /// Extracts the patch of sphere (center, radius) around `seed` by breadth-first search
 /// over half-edges with stamp arrays: O(patch size). With the vertex-based inside test
 /// a hole can only be the 1-ring of an outside vertex (one face or the two faces of an
 /// edge cannot be missing alone), so that is the noise hole counted.
-void extract_sphere_patch(const TipContext& ctx, Workspace& ws, int32_t seed,
-                          const Vec3& center, double radius, SpherePatch& out);
+void extract_sphere_patch(const TipContext& ctx, Workspace& ws, int32_t seed, const Vec3& center,
+                          double radius, SpherePatch& out);
 
 /// State of a patch grown by successive spheres (see the overload below).
 struct PatchGrowth {
-  uint32_t stamp = 0;              ///< Workspace stamp marking the patch (0: no patch yet)
-  std::vector<int32_t> frontier;   ///< triangles next to the patch, outside the last sphere
-  int64_t boundary = 0;            ///< patch half-edges whose triangle across is not in the patch
+  uint32_t stamp = 0;             ///< Workspace stamp marking the patch (0: no patch yet)
+  std::vector<int32_t> frontier;  ///< triangles next to the patch, outside the last sphere
+  int64_t boundary = 0;           ///< patch half-edges whose triangle across is not in the patch
 };
 
 /// The same, continued from the patch of the previous call when `grow.stamp` is set:
@@ -59,19 +60,19 @@ struct PatchGrowth {
 /// Workspace must not have been used in between; the result equals a fresh extraction
 /// (the triangles in order of discovery), at the cost of the new triangles plus the
 /// frontier and rim. A fresh `grow` (stamp 0) extracts from scratch.
-void extract_sphere_patch(const TipContext& ctx, Workspace& ws, int32_t seed,
-                          const Vec3& center, double radius, SpherePatch& out, PatchGrowth& grow);
+void extract_sphere_patch(const TipContext& ctx, Workspace& ws, int32_t seed, const Vec3& center,
+                          double radius, SpherePatch& out, PatchGrowth& grow);
 
 /// Outcome of growing one seed.
 struct GrowResult {
   bool accepted = false;
-  std::string reason;              ///< why a seed was rejected
-  Vec3 center = Vec3::Zero();      ///< last sphere centre (an AICC), also when rejected
-  double radius = 0;               ///< last sphere radius, also when rejected
+  std::string reason;          ///< why a seed was rejected
+  Vec3 center = Vec3::Zero();  ///< last sphere centre (an AICC), also when rejected
+  double radius = 0;           ///< last sphere radius, also when rejected
   int iterations = 0;
-  int64_t chi = 1;                 ///< χ of the last patch after filling noise holes
-  bool unsteady = false;           ///< accepted before the radius settled (a short stub)
-  SpherePatch patch;               ///< final patch (a disc, χ = 1)
+  int64_t chi = 1;        ///< χ of the last patch after filling noise holes
+  bool unsteady = false;  ///< accepted before the radius settled (a short stub)
+  SpherePatch patch;      ///< final patch (a disc, χ = 1)
 };
 
 /// Grows the minimum containing sphere from the seed's 2-ring: AICC of the patch (with

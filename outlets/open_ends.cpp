@@ -24,7 +24,8 @@ std::string fmt_point(const Vec3& p) {
 ClosedSurface close_open_ends(const TriMesh& mesh, const Topology& topo, const std::string& what,
                               const OpenEndParams& p) {
   if (!(p.min_wall_angle_deg >= 0 && p.min_wall_angle_deg < 90) || !(p.max_deviation > 0))
-    throw InvalidInput(what + ": open-end parameters out of range (min_wall_angle_deg in [0, 90), "
+    throw InvalidInput(what +
+                       ": open-end parameters out of range (min_wall_angle_deg in [0, 90), "
                        "max_deviation > 0)");
   ClosedSurface out;
   out.mesh = mesh;
@@ -36,7 +37,8 @@ ClosedSurface close_open_ends(const TriMesh& mesh, const Topology& topo, const s
   // The border half-edge a → b of each loop edge: its triangle, for the wall next to it.
   std::vector<int32_t> border_he(mesh.points.size(), -1);
   for (size_t h = 0; h < topo.opposite.size(); ++h)
-    if (topo.opposite[h] < 0) border_he[he_origin(mesh, static_cast<int32_t>(h))] = static_cast<int32_t>(h);
+    if (topo.opposite[h] < 0)
+      border_he[he_origin(mesh, static_cast<int32_t>(h))] = static_cast<int32_t>(h);
   std::vector<std::string> bad;
   for (std::vector<int32_t>& loop : boundary_loops(mesh, topo)) {
     OpenEnd e;

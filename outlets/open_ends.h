@@ -26,18 +26,18 @@ struct OpenEndParams {
 
 /// One hole of the input and the cut that makes it an outlet.
 struct OpenEnd {
-  std::vector<int32_t> loop;  ///< border vertices, in border half-edge order
-  Vec3 center = Vec3::Zero(); ///< length-weighted centroid of the border
-  Vec3 normal = Vec3::Zero(); ///< unit normal of the fitted plane, out of the surface
-  double radius = 0.0;        ///< mean distance of the border from the centre
-  double deviation = 0.0;     ///< largest distance of a border vertex from the plane
-  CutPlane cut;               ///< the plane just inside the wall below the hole
+  std::vector<int32_t> loop;   ///< border vertices, in border half-edge order
+  Vec3 center = Vec3::Zero();  ///< length-weighted centroid of the border
+  Vec3 normal = Vec3::Zero();  ///< unit normal of the fitted plane, out of the surface
+  double radius = 0.0;         ///< mean distance of the border from the centre
+  double deviation = 0.0;      ///< largest distance of a border vertex from the plane
+  CutPlane cut;                ///< the plane just inside the wall below the hole
 };
 
 /// The surface closed by one fan per hole, with the cuts that replace the fans by caps.
 struct ClosedSurface {
-  TriMesh mesh;                ///< the input, labelled (1 where it had none), plus the fans
-  std::vector<OpenEnd> ends;   ///< one per hole
+  TriMesh mesh;               ///< the input, labelled (1 where it had none), plus the fans
+  std::vector<OpenEnd> ends;  ///< one per hole
 };
 
 /// Closes every hole of a manifold surface: the border is fitted with a plane (normal =
@@ -49,7 +49,7 @@ struct ClosedSurface {
 /// Throws InvalidInput listing every hole that cannot be a rim, one per line, "<what>:
 /// hole at (x, y, z) (radius r): <why>": the wall along it is not across the plane (a hole
 /// in the side of a wall), or its border is far from planar. O(V + T).
-ClosedSurface close_open_ends(const TriMesh& mesh, const Topology& topo,
-                              const std::string& what, const OpenEndParams& p = {});
+ClosedSurface close_open_ends(const TriMesh& mesh, const Topology& topo, const std::string& what,
+                              const OpenEndParams& p = {});
 
 }  // namespace arbor

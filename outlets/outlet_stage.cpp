@@ -3,10 +3,10 @@
 #include <cmath>
 #include <sstream>
 
+#include "checks/self_intersection.h"
 #include "core/errors.h"
 #include "core/log.h"
 #include "core/mesh_check.h"
-#include "checks/self_intersection.h"
 #include "core/orientation.h"
 #include "outlets/refine_coarse.h"
 
@@ -50,7 +50,8 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
       if (!crossing.empty()) {
         rp.curved = false;
         refined = refine_coarse_regions(mesh, topo, rp, &r.refined);
-        r.warnings.push_back(what + ": rounding the coarse tubes would make the surface cross itself; "
+        r.warnings.push_back(what +
+                             ": rounding the coarse tubes would make the surface cross itself; "
                              "refined without rounding");
       }
       unrefined = std::move(mesh);
@@ -88,8 +89,8 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
       std::ostringstream os;
       const Vec3& x = r.open_ends[-1 - t].center;
       auto tidy = [](double v) { return std::abs(v) < 1e-12 ? 0.0 : v; };  // no "-4.5e-17"
-      os << what << ": the open end at (" << tidy(x.x()) << ", " << tidy(x.y()) << ", " << tidy(x.z())
-         << ") cannot be made a planar rim: " << c.reason;
+      os << what << ": the open end at (" << tidy(x.x()) << ", " << tidy(x.y()) << ", "
+         << tidy(x.z()) << ") cannot be made a planar rim: " << c.reason;
       unmade += (unmade.empty() ? "" : "; ") + os.str();
     }
     if (!unmade.empty()) throw InvalidInput(unmade);

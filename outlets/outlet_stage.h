@@ -10,29 +10,29 @@
 #include "core/tri_mesh.h"
 #include "outlets/find_outlets.h"
 #include "outlets/open_ends.h"
-#include "outlets/refine_coarse.h"
 #include "outlets/plan_cuts.h"
+#include "outlets/refine_coarse.h"
 #include "outlets/truncate_and_cap.h"
 
 namespace arbor {
 
 struct OutletStageParams {
-  OutletParams find;                ///< tip identification
-  CappingParams capping;            ///< truncation, caps and their checks
-  OpenEndParams open_ends;          ///< which holes of an open surface can be outlets
-  bool tips_only = false;           ///< identify only: no truncation or caps
-  std::optional<Vec3> inlet;        ///< the outlet nearest this point is the inlet
+  OutletParams find;          ///< tip identification
+  CappingParams capping;      ///< truncation, caps and their checks
+  OpenEndParams open_ends;    ///< which holes of an open surface can be outlets
+  bool tips_only = false;     ///< identify only: no truncation or caps
+  std::optional<Vec3> inlet;  ///< the outlet nearest this point is the inlet
 };
 
 struct OutletStageResult {
-  TriMesh searched;                 ///< the input oriented outward, its holes closed by fans
-  std::vector<OpenEnd> open_ends;   ///< the holes of the input, each an outlet
-  int32_t flipped_components = 0;   ///< inward-oriented components reversed
-  RefineCoarseReport refined;       ///< what refine_coarse_regions split
-  OutletResult found;               ///< the tips found on `searched`
-  CutPlan plan;                     ///< the cuts: open ends, then tips not at caps or open ends
-  CappedSurface capped;             ///< the result (empty unless tips_only is false)
-  int32_t caps_of_input = 0;        ///< outlets that were caps of the input (labels ≥ 2)
+  TriMesh searched;                ///< the input oriented outward, its holes closed by fans
+  std::vector<OpenEnd> open_ends;  ///< the holes of the input, each an outlet
+  int32_t flipped_components = 0;  ///< inward-oriented components reversed
+  RefineCoarseReport refined;      ///< what refine_coarse_regions split
+  OutletResult found;              ///< the tips found on `searched`
+  CutPlan plan;                    ///< the cuts: open ends, then tips not at caps or open ends
+  CappedSurface capped;            ///< the result (empty unless tips_only is false)
+  int32_t caps_of_input = 0;       ///< outlets that were caps of the input (labels ≥ 2)
   std::vector<std::string> warnings;
 };
 

@@ -10,7 +10,8 @@ namespace arbor {
 namespace {
 
 // One round; returns the number of split edges (0: `out` untouched).
-int32_t refine_once(const TriMesh& m, const Topology& topo, const RefineCoarseParams& p, TriMesh& out) {
+int32_t refine_once(const TriMesh& m, const Topology& topo, const RefineCoarseParams& p,
+                    TriMesh& out) {
   const int32_t nv = m.num_vertices(), nt = m.num_triangles();
   auto wall = [&](int32_t t) { return !m.has_labels() || m.face_labels[t] == 1; };
   const double cos_turn = std::cos(p.max_normal_turn_deg * M_PI / 180.0);
@@ -104,12 +105,13 @@ int32_t refine_once(const TriMesh& m, const Topology& topo, const RefineCoarsePa
 
 }  // namespace
 
-TriMesh refine_coarse_regions(const TriMesh& mesh, const Topology& topo, const RefineCoarseParams& p,
-                              RefineCoarseReport* report) {
-  if (!(p.max_normal_turn_deg >= 0 && p.max_normal_turn_deg < 180) || !(p.crease_deg > 0 && p.crease_deg <= 180) ||
-      p.max_levels < 0)
-    throw InvalidInput("refine_coarse_regions: max_normal_turn_deg in [0, 180), crease_deg in (0, 180], "
-                       "max_levels >= 0");
+TriMesh refine_coarse_regions(const TriMesh& mesh, const Topology& topo,
+                              const RefineCoarseParams& p, RefineCoarseReport* report) {
+  if (!(p.max_normal_turn_deg >= 0 && p.max_normal_turn_deg < 180) ||
+      !(p.crease_deg > 0 && p.crease_deg <= 180) || p.max_levels < 0)
+    throw InvalidInput(
+        "refine_coarse_regions: max_normal_turn_deg in [0, 180), crease_deg in (0, 180], "
+        "max_levels >= 0");
   RefineCoarseReport rep;
   TriMesh cur = mesh;
   if (p.max_normal_turn_deg > 0) {

@@ -24,8 +24,8 @@ struct RefineCoarseParams {
 };
 
 struct RefineCoarseReport {
-  int levels = 0;            ///< rounds that split something
-  int32_t split_edges = 0;   ///< edges split in all rounds
+  int levels = 0;           ///< rounds that split something
+  int32_t split_edges = 0;  ///< edges split in all rounds
   int32_t added_triangles = 0;
 };
 
@@ -41,6 +41,7 @@ struct RefineCoarseReport {
 /// result is deterministic. Returns `mesh` unchanged when nothing is coarse.
 /// Precondition: closed manifold mesh and its topology. O(V + T) per level.
 TriMesh refine_coarse_regions(const TriMesh& mesh, const Topology& topo,
-                              const RefineCoarseParams& p = {}, RefineCoarseReport* report = nullptr);
+                              const RefineCoarseParams& p = {},
+                              RefineCoarseReport* report = nullptr);
 
 }  // namespace arbor

@@ -9,7 +9,8 @@ namespace arbor {
 
 TipContext make_tip_context(const TriMesh& mesh, const Topology& topo, int threads,
                             bool smooth_cut_normals) {
-  return make_tip_context(mesh, topo, connected_components(mesh, topo), threads, smooth_cut_normals);
+  return make_tip_context(mesh, topo, connected_components(mesh, topo), threads,
+                          smooth_cut_normals);
 }
 
 TipContext make_tip_context(const TriMesh& mesh, const Topology& topo, const Components& comp,
@@ -39,7 +40,8 @@ TipContext make_tip_context(const TriMesh& mesh, const Topology& topo, const Com
     len.reserve(3 * (nt / stride + 1));
     for (int32_t t = 0; t < nt; t += stride) {
       const Tri& f = mesh.triangles[t];
-      for (int k = 0; k < 3; ++k) len.push_back((mesh.points[f[k]] - mesh.points[f[(k + 1) % 3]]).norm());
+      for (int k = 0; k < 3; ++k)
+        len.push_back((mesh.points[f[k]] - mesh.points[f[(k + 1) % 3]]).norm());
     }
     auto mid = len.begin() + len.size() / 2;
     std::nth_element(len.begin(), mid, len.end());

@@ -17,11 +17,11 @@ struct TipContext {
   const Topology* topo = nullptr;
   Curvatures curv;
   IccField icc;
-  bool smooth_cut_normals = true;           ///< see OutletParams::smooth_cut_normals
-  std::vector<int32_t> vertex_component;    ///< component id per vertex (-1 unused)
-  std::vector<double> component_min_side;   ///< smallest bounding-box side per component
-  std::vector<double> component_diagonal;   ///< bounding-box diagonal per component
-  double edge = 0;                          ///< median edge length (of a sample of ≤ 100k triangles)
+  bool smooth_cut_normals = true;          ///< see OutletParams::smooth_cut_normals
+  std::vector<int32_t> vertex_component;   ///< component id per vertex (-1 unused)
+  std::vector<double> component_min_side;  ///< smallest bounding-box side per component
+  std::vector<double> component_diagonal;  ///< bounding-box diagonal per component
+  double edge = 0;  ///< median edge length (of a sample of ≤ 100k triangles)
 };
 
 /// Unit facet normal of triangle t (computed on the fly: no per-triangle arrays).
@@ -50,8 +50,11 @@ struct Workspace {
   std::vector<int32_t> queue;
 
   explicit Workspace(const TriMesh& m)
-      : vmark(m.points.size(), 0), vmark2(m.points.size(), 0), tmark(m.triangles.size(), 0),
-        tmark2(m.triangles.size(), 0), vcount(m.points.size(), 0) {}
+      : vmark(m.points.size(), 0),
+        vmark2(m.points.size(), 0),
+        tmark(m.triangles.size(), 0),
+        tmark2(m.triangles.size(), 0),
+        vcount(m.points.size(), 0) {}
   /// Makes sure `count` fresh stamps follow without a wrap-around (which clears the
   /// arrays, and with them marks a caller keeps across calls).
   void reserve_stamps(uint32_t count) {

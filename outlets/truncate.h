@@ -14,11 +14,12 @@ namespace arbor {
 
 /// One cut: a plane through a tube near a tip.
 struct CutPlane {
-  Vec3 point;     ///< a point of the plane on the tube axis
-  Vec3 normal;    ///< unit normal pointing out of the kept domain (towards the tip end)
-  double radius;  ///< tube radius estimate at the cut; picks the loop around `point`
+  Vec3 point;                ///< a point of the plane on the tube axis
+  Vec3 normal;               ///< unit normal pointing out of the kept domain (towards the tip end)
+  double radius;             ///< tube radius estimate at the cut; picks the loop around `point`
   bool improve_band = true;  ///< improve the wall band next to this rim (TruncateParams::band_*)
-  bool may_move_out = true;  ///< a retry may move the plane towards the tip end (false: only deeper)
+  bool may_move_out =
+      true;  ///< a retry may move the plane towards the tip end (false: only deeper)
 };
 
 /// Result of truncate_surface.
@@ -28,8 +29,8 @@ struct CutResult {
   /// the plane normal (the order of the cap's boundary; the border half-edges of `mesh`
   /// run the other way).
   std::vector<std::vector<int32_t>> rims;
-  std::vector<int32_t> accepted;      ///< index into the input cuts for each rim
-  std::vector<std::string> rejected;  ///< "cut k at (x, y, z): <reason>" per cut not made
+  std::vector<int32_t> accepted;             ///< index into the input cuts for each rim
+  std::vector<std::string> rejected;         ///< "cut k at (x, y, z): <reason>" per cut not made
   std::vector<int32_t> rejected_index;       ///< per entry of `rejected`: k, its input cut
   std::vector<std::string> rejected_reason;  ///< per entry of `rejected`: the reason alone
 };

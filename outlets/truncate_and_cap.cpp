@@ -62,32 +62,33 @@ struct Variants {
 
 // One truncate → cap → check pass over the active cuts.
 struct Pass {
-  CutResult cut;                         // truncation
-  TriMesh mesh;                          // cut.mesh with the caps that could be made
-  std::vector<int32_t> cap_first;        // per rim: its first cap triangle (-1: no cap)
+  CutResult cut;                              // truncation
+  TriMesh mesh;                               // cut.mesh with the caps that could be made
+  std::vector<int32_t> cap_first;             // per rim: its first cap triangle (-1: no cap)
   std::vector<double> cap_angle, wall_angle;  // per rim
-  std::vector<std::string> failure;      // per active cut: "" = fine
-  Topology topo;                         // of `mesh`, when it could be built
+  std::vector<std::string> failure;           // per active cut: "" = fine
+  Topology topo;                              // of `mesh`, when it could be built
 };
 
 void check_parameters(const CappingParams& p) {
   if (!(p.min_cap_angle_deg >= 0.0 && p.min_cap_angle_deg < 60.0) ||
       !(p.min_wall_angle_deg >= 0.0 && p.min_wall_angle_deg < 60.0))
-    throw InvalidInput("truncate_and_cap: min_cap_angle_deg and min_wall_angle_deg must be in [0, 60), got " +
-                       std::to_string(p.min_cap_angle_deg) + " and " +
-                       std::to_string(p.min_wall_angle_deg));
+    throw InvalidInput(
+        "truncate_and_cap: min_cap_angle_deg and min_wall_angle_deg must be in [0, 60), got " +
+        std::to_string(p.min_cap_angle_deg) + " and " + std::to_string(p.min_wall_angle_deg));
   for (double s : p.retry_shifts)
     if (!std::isfinite(s) || std::abs(s) > 10.0)
-      throw InvalidInput("truncate_and_cap: a retry shift must be finite and within 10 radii, got " +
-                         std::to_string(s));
+      throw InvalidInput(
+          "truncate_and_cap: a retry shift must be finite and within 10 radii, got " +
+          std::to_string(s));
 }
 
 }  // namespace
 
 std::string RejectedCut::message() const {
   std::ostringstream os;
-  os << "cut " << cut << " at " << format_point(center) << " (radius " << radius << ") left uncut: "
-     << reason;
+  os << "cut " << cut << " at " << format_point(center) << " (radius " << radius
+     << ") left uncut: " << reason;
   if (tries > 1) os << " (" << tries << " planes tried)";
   return os.str();
 }
@@ -109,7 +110,7 @@ CappedSurface truncate_and_cap(const TriMesh& closed, const Topology& topo,
   CappedSurface res;
   const Variants variants{p};
   const int32_t nc = static_cast<int32_t>(cuts.size());
-  std::vector<int> tries(nc, 0);          // variant of the current try
+  std::vector<int> tries(nc, 0);  // variant of the current try
   std::vector<char> active(nc, 1);
   std::vector<std::string> first_reason(nc);
   std::vector<double> shift(nc, 0.0);
@@ -217,9 +218,9 @@ CappedSurface truncate_and_cap(const TriMesh& closed, const Topology& topo,
     };
     // The crossing test runs beside the topology checks when threads allow; the future's
     // destructor waits, so no exit path leaves it running.
-    std::future<std::vector<TrianglePair>> crossings = std::async(
-        side_by_side ? std::launch::async : std::launch::deferred,
-        [&] { return find_self_intersections_near(mesh, focus, "the capped surface"); });
+    std::future<std::vector<TrianglePair>> crossings =
+        std::async(side_by_side ? std::launch::async : std::launch::deferred,
+                   [&] { return find_self_intersections_near(mesh, focus, "the capped surface"); });
     Topology& t2 = pass.topo;
     bool topology_ok = true;
     try {
@@ -254,7 +255,9 @@ CappedSurface truncate_and_cap(const TriMesh& closed, const Topology& topo,
       const Tri& f = mesh.triangles[pr.first];
       si.where = (mesh.points[f[0]] + mesh.points[f[1]] + mesh.points[f[2]]) / 3.0;
       if (a < 0) a = nearest_rim(si.where);
-      if (a < 0) throw StageError("truncate_and_cap: " + describe_self_intersection(si, "the capped surface"));
+      if (a < 0)
+        throw StageError("truncate_and_cap: " +
+                         describe_self_intersection(si, "the capped surface"));
       const int32_t b = pr.first == pr.second ? a : owner(pr.second);
       const std::string why =
           pr.first == pr.second

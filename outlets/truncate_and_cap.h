@@ -34,26 +34,29 @@ struct CappingParams {
 
 /// A cut that was not made, after every try.
 struct RejectedCut {
-  int32_t cut = -1;             ///< index into the input cuts
-  Vec3 center = Vec3::Zero();   ///< the cut's plane point
-  double radius = 0.0;          ///< the cut's radius
-  std::string reason;           ///< why the first try failed
-  int tries = 0;                ///< how many planes were tried
+  int32_t cut = -1;            ///< index into the input cuts
+  Vec3 center = Vec3::Zero();  ///< the cut's plane point
+  double radius = 0.0;         ///< the cut's radius
+  std::string reason;          ///< why the first try failed
+  int tries = 0;               ///< how many planes were tried
   /// "cut k at (x, y, z): reason (n tries)", for log lines.
   std::string message() const;
 };
 
 /// The truncated and capped surface with its outlet report.
 struct CappedSurface {
-  TriMesh mesh;                      ///< closed, manifold, outward; labels 1 (wall), 2…N+1
-  std::vector<OutletInfo> outlets;   ///< ordered by id
-  std::vector<int32_t> outlet_cut;   ///< per outlet: its index in the input cuts (-1: a cap of the input)
-  std::vector<double> outlet_shift;  ///< per outlet: how far its plane was moved (mesh units, > 0 towards the tip)
-  std::vector<RejectedCut> rejected; ///< cuts left uncut, in cut order
-  int32_t retried = 0;               ///< cuts made on a later try
-  int32_t passes = 0;                ///< truncate → cap → check passes run
-  double min_rim_angle_deg = 0.0;    ///< smallest angle of the new cap triangles (0 without new caps)
-  double min_triangle_angle_near_rims_deg = 0.0;  ///< smallest angle of wall triangles touching a new rim
+  TriMesh mesh;                     ///< closed, manifold, outward; labels 1 (wall), 2…N+1
+  std::vector<OutletInfo> outlets;  ///< ordered by id
+  std::vector<int32_t>
+      outlet_cut;  ///< per outlet: its index in the input cuts (-1: a cap of the input)
+  std::vector<double>
+      outlet_shift;  ///< per outlet: how far its plane was moved (mesh units, > 0 towards the tip)
+  std::vector<RejectedCut> rejected;  ///< cuts left uncut, in cut order
+  int32_t retried = 0;                ///< cuts made on a later try
+  int32_t passes = 0;                 ///< truncate → cap → check passes run
+  double min_rim_angle_deg = 0.0;  ///< smallest angle of the new cap triangles (0 without new caps)
+  double min_triangle_angle_near_rims_deg =
+      0.0;  ///< smallest angle of wall triangles touching a new rim
   double seconds_truncation = 0.0, seconds_capping = 0.0, seconds_checks = 0.0;
 };
 

@@ -39,7 +39,8 @@ using MaskItk = detail::ItkImage3<uint8_t>;
 // an explicit choice also gives a clear "unsupported extension" message.
 itk::ImageIOBase::Pointer io_for_extension(const std::string& ext, bool for_writing) {
   if (ext == ".nii" || ext == ".nii.gz") return itk::NiftiImageIO::New().GetPointer();
-  if (ext == ".nrrd" || (!for_writing && ext == ".nhdr")) return itk::NrrdImageIO::New().GetPointer();
+  if (ext == ".nrrd" || (!for_writing && ext == ".nhdr"))
+    return itk::NrrdImageIO::New().GetPointer();
   if (ext == ".mha" || (!for_writing && ext == ".mhd")) return itk::MetaImageIO::New().GetPointer();
   if (!for_writing && ext == ".dcm") return itk::GDCMImageIO::New().GetPointer();
   return nullptr;
@@ -93,7 +94,9 @@ class CerrCapture {
   std::streambuf* saved_;
 };
 
-std::string ext_or_none(const std::string& ext) { return ext.empty() ? "(none)" : "\"" + ext + "\""; }
+std::string ext_or_none(const std::string& ext) {
+  return ext.empty() ? "(none)" : "\"" + ext + "\"";
+}
 
 GrayImage read_dicom_folder(const std::string& dir, const std::string& series_uid) {
   auto names = itk::GDCMSeriesFileNames::New();
@@ -101,7 +104,8 @@ GrayImage read_dicom_folder(const std::string& dir, const std::string& series_ui
   names->SetDirectory(dir);
   const std::vector<std::string> uids = names->GetSeriesUIDs();
   if (uids.empty())
-    throw IoError("read_image: " + dir + ": the folder holds no DICOM series (no readable DICOM image file)");
+    throw IoError("read_image: " + dir +
+                  ": the folder holds no DICOM series (no readable DICOM image file)");
   std::string chosen;
   std::vector<std::string> files;
   if (!series_uid.empty()) {
@@ -120,7 +124,8 @@ GrayImage read_dicom_folder(const std::string& dir, const std::string& series_ui
       if (f.size() > files.size()) chosen = u, files = std::move(f);
     }
   }
-  if (files.empty()) throw IoError("read_image: " + dir + ": DICOM series " + chosen + " has no file");
+  if (files.empty())
+    throw IoError("read_image: " + dir + ": DICOM series " + chosen + " has no file");
   auto io = itk::GDCMImageIO::New();
   auto reader = itk::ImageSeriesReader<FloatItk>::New();
   reader->SetImageIO(io);
@@ -129,10 +134,12 @@ GrayImage read_dicom_folder(const std::string& dir, const std::string& series_ui
   try {
     reader->Update();
   } catch (const itk::ExceptionObject& e) {
-    throw IoError("read_image: " + dir + ": cannot read DICOM series " + chosen + ": " + clean_itk(e.GetDescription()));
+    throw IoError("read_image: " + dir + ": cannot read DICOM series " + chosen + ": " +
+                  clean_itk(e.GetDescription()));
   }
-  log_detail("read_image: " + dir + ": DICOM series " + chosen + ", " + std::to_string(files.size()) +
-             " slices (" + std::to_string(uids.size()) + " series in the folder)");
+  log_detail("read_image: " + dir + ": DICOM series " + chosen + ", " +
+             std::to_string(files.size()) + " slices (" + std::to_string(uids.size()) +
+             " series in the folder)");
   return detail::from_itk<float>(reader->GetOutput());
 }
 
@@ -152,7 +159,8 @@ void write_itk(const ItkImageT* img, const std::string& path, const char* who) {
   try {
     writer->Update();
   } catch (const itk::ExceptionObject& e) {
-    throw IoError(std::string(who) + ": " + path + ": cannot write: " + clean_itk(e.GetDescription()));
+    throw IoError(std::string(who) + ": " + path +
+                  ": cannot write: " + clean_itk(e.GetDescription()));
   }
   out.commit();
 }
@@ -161,8 +169,9 @@ template <class T>
 void check_voxels(const Image<T>& img, const char* who, const std::string& path) {
   const auto& s = img.geometry.size;
   if (s[0] <= 0 || s[1] <= 0 || s[2] <= 0)
-    throw InvalidInput(std::string(who) + ": " + path + ": empty image size " + std::to_string(s[0]) + "x" +
-                       std::to_string(s[1]) + "x" + std::to_string(s[2]));
+    throw InvalidInput(std::string(who) + ": " + path + ": empty image size " +
+                       std::to_string(s[0]) + "x" + std::to_string(s[1]) + "x" +
+                       std::to_string(s[2]));
   if (static_cast<int64_t>(img.voxels.size()) != img.geometry.num_voxels())
     throw InvalidInput(std::string(who) + ": " + path + ": " + std::to_string(img.voxels.size()) +
                        " voxels for a geometry of " + std::to_string(img.geometry.num_voxels()));
@@ -188,8 +197,9 @@ void check_meta_image_data(itk::ImageIOBase* io, const std::string& path) {
     const auto bytes = fs::file_size(path, ec);
     const auto need = static_cast<std::uintmax_t>(io->GetImageSizeInBytes()) + 348;
     if (!ec && bytes < need)
-      throw IoError("read_image: " + path + ": cannot read: truncated data (" + std::to_string(bytes) +
-                    " bytes, header and pixels need at least " + std::to_string(need) + ")");
+      throw IoError("read_image: " + path + ": cannot read: truncated data (" +
+                    std::to_string(bytes) + " bytes, header and pixels need at least " +
+                    std::to_string(need) + ")");
     return;
   }
   auto* meta_io = dynamic_cast<itk::MetaImageIO*>(io);
@@ -209,8 +219,9 @@ void check_meta_image_data(itk::ImageIOBase* io, const std::string& path) {
   const auto need = static_cast<std::uintmax_t>(io->GetImageSizeInBytes());
   if (ec) throw IoError("read_image: " + path + ": its data file " + data + " cannot be read");
   if (bytes < need)
-    throw IoError("read_image: " + path + ": cannot read: truncated data (" + std::to_string(bytes) +
-                  " bytes in " + data + ", the header announces " + std::to_string(need) + " bytes of pixels)");
+    throw IoError("read_image: " + path + ": cannot read: truncated data (" +
+                  std::to_string(bytes) + " bytes in " + data + ", the header announces " +
+                  std::to_string(need) + " bytes of pixels)");
 }
 
 // True when the pixels follow the header in `path` itself (not in a detached data file).
@@ -269,12 +280,16 @@ void check_nifti_header(const std::string& path) {
     std::memcpy(&f, b, 4);
     return f;
   };
-  const std::pair<int, int> ranges[] = {{76, 8}, {256, 6}, {280, 12}};  // pixdim, quatern+qoffset, srow
+  const std::pair<int, int> ranges[] = {
+      {76, 8}, {256, 6}, {280, 12}};  // pixdim, quatern+qoffset, srow
   for (const auto& [offset, n] : ranges)
     for (int k = 0; k < n; ++k)
       if (!std::isfinite(float_at(offset + 4 * k)))
         throw IoError("read_image: " + path + ": the NIfTI header holds a non-finite value (" +
-                      (offset == 76 ? "pixdim" : offset == 256 ? "quatern/qoffset" : "srow") + ")");
+                      (offset == 76    ? "pixdim"
+                       : offset == 256 ? "quatern/qoffset"
+                                       : "srow") +
+                      ")");
 }
 
 // A corrupt header can announce any size; refuse what no file of this size can hold
@@ -291,8 +306,9 @@ void check_announced_size(itk::ImageIOBase* io, const std::string& path) {
   const uint64_t bytes = fs::file_size(path, ec);
   const uint64_t need = io->GetImageSizeInBytes();
   if (!ec && need / 1100 > bytes)
-    throw IoError("read_image: " + path + ": cannot read: the header announces " + std::to_string(need) +
-                  " bytes of pixels, more than a file of " + std::to_string(bytes) + " bytes can hold");
+    throw IoError("read_image: " + path + ": cannot read: the header announces " +
+                  std::to_string(need) + " bytes of pixels, more than a file of " +
+                  std::to_string(bytes) + " bytes can hold");
 }
 
 // A GrayImage as bytes (size, origin, spacing, direction, voxels) for the pipe from the
@@ -386,7 +402,8 @@ GrayImage read_image(const std::string& path, const std::string& series_uid) {
       },
       "read_image: " + path);
   GrayImage img = deserialize(raw);
-  if (img.geometry.num_voxels() == 0) throw IoError("read_image: " + path + ": the image holds no voxel");
+  if (img.geometry.num_voxels() == 0)
+    throw IoError("read_image: " + path + ": the image holds no voxel");
   return img;
 }
 
@@ -414,8 +431,8 @@ void write_image(const GrayImage& image, const std::string& path) {
 void write_dicom_series(const GrayImage& image, const std::string& dir, double rescale_slope) {
   check_voxels(image, "write_dicom_series", dir);
   if (!(rescale_slope > 0.0) || !std::isfinite(rescale_slope))
-    throw InvalidInput("write_dicom_series: " + dir + ": rescale slope " + decimal_string(rescale_slope) +
-                       " must be positive");
+    throw InvalidInput("write_dicom_series: " + dir + ": rescale slope " +
+                       decimal_string(rescale_slope) + " must be positive");
   const Eigen::Matrix3d& d = image.geometry.direction;
   if ((d.transpose() * d - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-6)
     throw InvalidInput("write_dicom_series: " + dir + ": the image direction is not orthonormal");
@@ -424,10 +441,11 @@ void write_dicom_series(const GrayImage& image, const std::string& dir, double r
     if (!(q >= -32768.0 && q <= 32767.0)) {
       const int64_t nx = image.geometry.size[0], ny = image.geometry.size[1];
       const int64_t ii = static_cast<int64_t>(i);
-      throw InvalidInput("write_dicom_series: " + dir + ": voxel (" + std::to_string(ii % nx) + ", " +
-                         std::to_string((ii / nx) % ny) + ", " + std::to_string(ii / (nx * ny)) + ") value " +
-                         decimal_string(image.voxels[i]) + " does not fit int16 with rescale slope " +
-                         decimal_string(rescale_slope));
+      throw InvalidInput("write_dicom_series: " + dir + ": voxel (" + std::to_string(ii % nx) +
+                         ", " + std::to_string((ii / nx) % ny) + ", " +
+                         std::to_string(ii / (nx * ny)) + ") value " +
+                         decimal_string(image.voxels[i]) +
+                         " does not fit int16 with rescale slope " + decimal_string(rescale_slope));
     }
   }
   ensure_directory(dir);
@@ -450,12 +468,16 @@ void write_dicom_series(const GrayImage& image, const std::string& dir, double r
     for (int64_t i = 0; i < nx * ny; ++i) {
       // Stored value round(v / slope); giving GDCM the exact multiple keeps its inverse
       // rescale from truncating in the wrong direction.
-      const double q = std::round(image.voxels[static_cast<size_t>(k * nx * ny + i)] / rescale_slope);
-      slice.voxels[static_cast<size_t>(i)] = static_cast<float>(q * rescale_slope + (q >= 0 ? 1e-2 : -1e-2) * rescale_slope);
+      const double q =
+          std::round(image.voxels[static_cast<size_t>(k * nx * ny + i)] / rescale_slope);
+      slice.voxels[static_cast<size_t>(i)] =
+          static_cast<float>(q * rescale_slope + (q >= 0 ? 1e-2 : -1e-2) * rescale_slope);
     }
     auto img = detail::to_itk(slice);
     itk::MetaDataDictionary& dict = img->GetMetaDataDictionary();
-    auto put = [&dict](const char* tag, const std::string& v) { itk::EncapsulateMetaData<std::string>(dict, tag, v); };
+    auto put = [&dict](const char* tag, const std::string& v) {
+      itk::EncapsulateMetaData<std::string>(dict, tag, v);
+    };
     put("0008|0060", "CT");
     put("0008|0016", "1.2.840.10008.5.1.4.1.1.2");  // CT Image Storage
     put("0008|103e", "arbormesh");
@@ -473,10 +495,11 @@ void write_dicom_series(const GrayImage& image, const std::string& dir, double r
     put("0018|0050", decimal_string(g.spacing[2]));
     put("0018|0088", decimal_string(g.spacing[2]));
     const Eigen::Vector3d o = slice.geometry.origin;
-    put("0020|0032", decimal_string(o[0]) + "\\" + decimal_string(o[1]) + "\\" + decimal_string(o[2]));
-    put("0020|0037", decimal_string(d(0, 0)) + "\\" + decimal_string(d(1, 0)) + "\\" + decimal_string(d(2, 0)) +
-                         "\\" + decimal_string(d(0, 1)) + "\\" + decimal_string(d(1, 1)) + "\\" +
-                         decimal_string(d(2, 1)));
+    put("0020|0032",
+        decimal_string(o[0]) + "\\" + decimal_string(o[1]) + "\\" + decimal_string(o[2]));
+    put("0020|0037", decimal_string(d(0, 0)) + "\\" + decimal_string(d(1, 0)) + "\\" +
+                         decimal_string(d(2, 0)) + "\\" + decimal_string(d(0, 1)) + "\\" +
+                         decimal_string(d(1, 1)) + "\\" + decimal_string(d(2, 1)));
     char name[32];
     std::snprintf(name, sizeof name, "IM_%04lld.dcm", static_cast<long long>(k + 1));
     const std::string path = (fs::path(dir) / name).string();
@@ -486,7 +509,8 @@ void write_dicom_series(const GrayImage& image, const std::string& dir, double r
     try {
       writer->Update();
     } catch (const itk::ExceptionObject& e) {
-      throw IoError("write_dicom_series: " + path + ": cannot write: " + clean_itk(e.GetDescription()));
+      throw IoError("write_dicom_series: " + path +
+                    ": cannot write: " + clean_itk(e.GetDescription()));
     }
     out.commit();
   }

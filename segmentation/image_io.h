@@ -11,9 +11,9 @@ namespace arbor {
 
 /// Reads a scalar image as float.
 /// `path` is a file ending in .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd or .dcm (one DICOM
-/// file; also a DICOM file without extension), or a folder holding a DICOM series: read with the GDCM series reader, slices
-/// sorted by position; the series with the most slices is taken unless `series_uid`
-/// (a SeriesInstanceUID) is given. Any stored pixel type is converted to float (DICOM
+/// file; also a DICOM file without extension), or a folder holding a DICOM series: read with the
+/// GDCM series reader, slices sorted by position; the series with the most slices is taken unless
+/// `series_uid` (a SeriesInstanceUID) is given. Any stored pixel type is converted to float (DICOM
 /// rescale slope/intercept applied); multi-component pixels are converted to gray by ITK.
 /// Origin, spacing and direction are kept as the format stores them (NIfTI keeps them in
 /// float32, so to about 1e-6 relative).
@@ -45,7 +45,6 @@ void write_image(const GrayImage& image, const std::string& path);
 /// about 1e-6 mm) when the direction is right-handed (det = +1); for a left-handed
 /// direction the reader returns the same voxels in world space with z reversed.
 /// Throws InvalidInput for a broken precondition, IoError for a failed write. O(voxels).
-void write_dicom_series(const GrayImage& image, const std::string& dir,
-                        double rescale_slope = 1.0);
+void write_dicom_series(const GrayImage& image, const std::string& dir, double rescale_slope = 1.0);
 
 }  // namespace arbor

@@ -29,7 +29,9 @@ std::string num(double v) {
   return buf;
 }
 
-std::string point_str(const Eigen::Vector3d& p) { return "(" + num(p[0]) + ", " + num(p[1]) + ", " + num(p[2]) + ")"; }
+std::string point_str(const Eigen::Vector3d& p) {
+  return "(" + num(p[0]) + ", " + num(p[1]) + ", " + num(p[2]) + ")";
+}
 
 int64_t count_nonzero(const MaskItk* m) {
   const size_t n = m->GetBufferedRegion().GetNumberOfPixels();
@@ -46,14 +48,16 @@ SegmentResult segment(const GrayImage& image, const SegmentParams& params) {
   Stopwatch clock;
   const ImageGeometry& g = image.geometry;
   if (g.num_voxels() <= 0 || static_cast<int64_t>(image.voxels.size()) != g.num_voxels())
-    throw InvalidInput("segment: the image is empty or its voxels (" + std::to_string(image.voxels.size()) +
-                       ") do not match its size " + std::to_string(g.size[0]) + "x" + std::to_string(g.size[1]) +
-                       "x" + std::to_string(g.size[2]));
-  if ((params.lower && !std::isfinite(*params.lower)) || (params.upper && !std::isfinite(*params.upper)))
+    throw InvalidInput("segment: the image is empty or its voxels (" +
+                       std::to_string(image.voxels.size()) + ") do not match its size " +
+                       std::to_string(g.size[0]) + "x" + std::to_string(g.size[1]) + "x" +
+                       std::to_string(g.size[2]));
+  if ((params.lower && !std::isfinite(*params.lower)) ||
+      (params.upper && !std::isfinite(*params.upper)))
     throw InvalidInput("segment: threshold bounds must be finite numbers");
   if (params.lower && params.upper && *params.lower > *params.upper)
-    throw InvalidInput("segment: lower threshold " + num(*params.lower) + " is above upper threshold " +
-                       num(*params.upper));
+    throw InvalidInput("segment: lower threshold " + num(*params.lower) +
+                       " is above upper threshold " + num(*params.upper));
 
   float vmin = image.voxels[0], vmax = image.voxels[0];
   for (float v : image.voxels) vmin = std::min(vmin, v), vmax = std::max(vmax, v);
@@ -92,16 +96,18 @@ SegmentResult segment(const GrayImage& image, const SegmentParams& params) {
       inside = inside && std::isfinite(r) && r >= 0 && r < static_cast<double>(g.size[a]);
       idx[a] = std::isfinite(r) ? static_cast<itk::IndexValueType>(r) : 0;
     }
-    const std::string idx_str = "(" + std::to_string(idx[0]) + ", " + std::to_string(idx[1]) + ", " +
-                                std::to_string(idx[2]) + ")";
+    const std::string idx_str = "(" + std::to_string(idx[0]) + ", " + std::to_string(idx[1]) +
+                                ", " + std::to_string(idx[2]) + ")";
     if (!inside)
       throw InvalidInput("segment: seed " + std::to_string(s) + " at " + point_str(p) +
-                         " lies outside the image (voxel index " + idx_str + ", size " + std::to_string(g.size[0]) +
-                         "x" + std::to_string(g.size[1]) + "x" + std::to_string(g.size[2]) + ")");
+                         " lies outside the image (voxel index " + idx_str + ", size " +
+                         std::to_string(g.size[0]) + "x" + std::to_string(g.size[1]) + "x" +
+                         std::to_string(g.size[2]) + ")");
     const float v = image.at(idx[0], idx[1], idx[2]);
     if (!(v >= lower_f && v <= upper_f))
-      throw InvalidInput("segment: seed " + std::to_string(s) + " at " + point_str(p) + " (voxel index " + idx_str +
-                         ") has value " + num(v) + " outside the threshold " + window);
+      throw InvalidInput("segment: seed " + std::to_string(s) + " at " + point_str(p) +
+                         " (voxel index " + idx_str + ") has value " + num(v) +
+                         " outside the threshold " + window);
     seed_index.push_back(idx);
   }
 
@@ -145,8 +151,11 @@ SegmentResult segment(const GrayImage& image, const SegmentParams& params) {
       const uint32_t* lp = labels->GetBufferPointer();
       uint8_t* mp = mask->GetBufferPointer();
       for (size_t i = 0; i < n; ++i) mp[i] = lp[i] == 1 ? 1 : 0;
-      log_detail("segment: " + std::to_string(relabel->GetNumberOfObjects()) + " components, kept the largest (" +
-                 std::to_string(relabel->GetSizeOfObjectsInPixels().empty() ? 0 : relabel->GetSizeOfObjectsInPixels()[0]) +
+      log_detail("segment: " + std::to_string(relabel->GetNumberOfObjects()) +
+                 " components, kept the largest (" +
+                 std::to_string(relabel->GetSizeOfObjectsInPixels().empty()
+                                    ? 0
+                                    : relabel->GetSizeOfObjectsInPixels()[0]) +
                  " voxels)");
     }
     if (params.fill_holes) {
@@ -164,8 +173,8 @@ SegmentResult segment(const GrayImage& image, const SegmentParams& params) {
   res.mask = detail::from_itk<uint8_t>(mask.GetPointer());
   res.mask.geometry = g;  // bit-identical geometry to the input
   for (uint8_t v : res.mask.voxels) res.voxels += v;
-  log_detail("segment: threshold " + window + (res.otsu ? " (Otsu)" : "") + ", " + std::to_string(res.voxels) +
-             " voxels in " + num(clock.seconds()) + " s");
+  log_detail("segment: threshold " + window + (res.otsu ? " (Otsu)" : "") + ", " +
+             std::to_string(res.voxels) + " voxels in " + num(clock.seconds()) + " s");
   return res;
 }
 

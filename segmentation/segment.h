@@ -13,19 +13,26 @@
 namespace arbor {
 
 struct SegmentParams {
-  std::optional<double> lower;  ///< lower threshold (inclusive); Otsu when neither bound is given; image minimum when only `upper` is given
-  std::optional<double> upper;  ///< upper threshold (inclusive); image maximum when only `lower` is given
-  std::vector<Eigen::Vector3d> seeds;  ///< physical points (mm): keep only the voxels face-connected to them within the window (connected threshold); the largest-component step is then skipped
-  bool largest_component = true;  ///< keep the largest 6-connected (face-connected) component; 6 rather than 26 so that the marching-cubes surface of the kept voxels is one piece
-  bool fill_holes = true;  ///< fill background cavities not face-connected (6-connected) to the image border
+  std::optional<double> lower;  ///< lower threshold (inclusive); Otsu when neither bound is given;
+                                ///< image minimum when only `upper` is given
+  std::optional<double>
+      upper;  ///< upper threshold (inclusive); image maximum when only `lower` is given
+  std::vector<Eigen::Vector3d>
+      seeds;  ///< physical points (mm): keep only the voxels face-connected to them within the
+              ///< window (connected threshold); the largest-component step is then skipped
+  bool largest_component =
+      true;  ///< keep the largest 6-connected (face-connected) component; 6 rather than 26 so that
+             ///< the marching-cubes surface of the kept voxels is one piece
+  bool fill_holes =
+      true;  ///< fill background cavities not face-connected (6-connected) to the image border
 };
 
 struct SegmentResult {
-  MaskImage mask;       ///< same geometry as the input; 1 inside
-  double lower = 0;     ///< window used (inclusive)
+  MaskImage mask;    ///< same geometry as the input; 1 inside
+  double lower = 0;  ///< window used (inclusive)
   double upper = 0;
-  bool otsu = false;    ///< the lower bound came from Otsu's method (window [otsu, max])
-  int64_t voxels = 0;   ///< number of mask voxels
+  bool otsu = false;   ///< the lower bound came from Otsu's method (window [otsu, max])
+  int64_t voxels = 0;  ///< number of mask voxels
 };
 
 /// Segments `image`: threshold window [lower, upper] (Otsu's threshold on a 256-bin

@@ -2,8 +2,8 @@
 
 #include <vtkCellArray.h>
 #include <vtkCellArrayIterator.h>
-#include <vtkFlyingEdges3D.h>
 #include <vtkFloatArray.h>
+#include <vtkFlyingEdges3D.h>
 #include <vtkImageData.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
@@ -83,8 +83,7 @@ TriMesh contour_padded(vtkImageData* image, double value, const ImageGeometry& g
     const vtkIdType* ids;
     it->GetCurrentCell(n, ids);
     if (n != 3) continue;
-    Tri t{static_cast<int32_t>(ids[0]), static_cast<int32_t>(ids[1]),
-          static_cast<int32_t>(ids[2])};
+    Tri t{static_cast<int32_t>(ids[0]), static_cast<int32_t>(ids[1]), static_cast<int32_t>(ids[2])};
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
     if (flip) std::swap(t[1], t[2]);
     mesh.triangles.push_back(t);

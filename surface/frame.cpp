@@ -22,7 +22,8 @@ std::atomic<int> g_frame{static_cast<int>(Frame::lps)};
 
 Frame parse_frame(const std::string& text) {
   std::string t = text;
-  std::transform(t.begin(), t.end(), t.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(t.begin(), t.end(), t.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   if (t == "lps") return Frame::lps;
   if (t == "ras") return Frame::ras;
   throw InvalidInput("surface.frame: '" + text + "' is not lps or ras");

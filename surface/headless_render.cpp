@@ -31,7 +31,8 @@ using Clock = std::chrono::steady_clock;
 bool read_fd(int fd, std::string& text, Clock::time_point deadline, char stop_at = '\0') {
   char buf[4096];
   for (;;) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
     if (left <= 0) return false;
     pollfd p{fd, POLLIN, 0};
     const int r = ::poll(&p, 1, static_cast<int>(std::min<long long>(left, 1000)));
@@ -62,7 +63,8 @@ std::string describe_status(int status) {
   if (WIFEXITED(status)) return "exit status " + std::to_string(WEXITSTATUS(status));
   if (WIFSIGNALED(status)) {
     const char* name = ::strsignal(WTERMSIG(status));
-    return "killed by signal " + std::to_string(WTERMSIG(status)) + (name ? std::string(" (") + name + ")" : "");
+    return "killed by signal " + std::to_string(WTERMSIG(status)) +
+           (name ? std::string(" (") + name + ")" : "");
   }
   return "ended with status " + std::to_string(status);
 }
@@ -77,7 +79,8 @@ std::string telling_line(const std::string& text) {
     if (end == std::string::npos) end = text.size();
     std::string line = text.substr(start, end - start);
     start = end + 1;
-    // Terminal colour codes (ESC [ ... letter) and VTK's log prefix ("date (time) [thread] file:line ERR| ").
+    // Terminal colour codes (ESC [ ... letter) and VTK's log prefix ("date (time) [thread]
+    // file:line ERR| ").
     for (size_t esc = line.find('\x1b'); esc != std::string::npos; esc = line.find('\x1b', esc)) {
       size_t stop = esc + 1;
       if (stop < line.size() && line[stop] == '[')
@@ -117,8 +120,8 @@ class Xvfb {
     int fds[2];
     if (::pipe2(fds, O_CLOEXEC) != 0) return std::string("pipe: ") + std::strerror(errno);
     const std::string fd_text = std::to_string(fds[1]);
-    std::vector<std::string> args = {"Xvfb", "-displayfd", fd_text, "-screen", "0", "1920x1200x24",
-                                     "-nolisten", "tcp"};
+    std::vector<std::string> args = {"Xvfb", "-displayfd",   fd_text,     "-screen",
+                                     "0",    "1920x1200x24", "-nolisten", "tcp"};
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -146,8 +149,9 @@ class Xvfb {
     pid_ = pid;
     ::close(fds[1]);
     std::string text;
-    const bool in_time = read_fd(fds[0], text, Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                                                  std::chrono::duration<double>(timeout_s)),
+    const bool in_time = read_fd(fds[0], text,
+                                 Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                    std::chrono::duration<double>(timeout_s)),
                                  '\n');
     ::close(fds[0]);
     const size_t nl = text.find('\n');
@@ -158,8 +162,9 @@ class Xvfb {
         int status = 0;
         if (::waitpid(pid_, &status, WNOHANG) == pid_) {
           pid_ = -1;
-          why = WIFEXITED(status) && WEXITSTATUS(status) == 127 ? "Xvfb is not installed (not found on PATH)"
-                                                                : "Xvfb " + describe_status(status);
+          why = WIFEXITED(status) && WEXITSTATUS(status) == 127
+                    ? "Xvfb is not installed (not found on PATH)"
+                    : "Xvfb " + describe_status(status);
           break;
         }
         ::usleep(50000);
@@ -178,8 +183,9 @@ class Xvfb {
 };
 
 // Draws in a child process on `display`; "" when `temp_png` was written.
-std::string draw_in_child(vtkPolyData& surface, const std::string& temp_png, const RenderParams& params,
-                          const std::string& display, double timeout_s) {
+std::string draw_in_child(vtkPolyData& surface, const std::string& temp_png,
+                          const RenderParams& params, const std::string& display,
+                          double timeout_s) {
   int err[2];
   if (::pipe2(err, O_CLOEXEC) != 0) return std::string("pipe: ") + std::strerror(errno);
   std::fflush(nullptr);  // nothing buffered is written twice
@@ -211,33 +217,39 @@ std::string draw_in_child(vtkPolyData& surface, const std::string& temp_png, con
   }
   ::close(err[1]);
   std::string text;
-  const bool in_time = read_fd(err[0], text, Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                                               std::chrono::duration<double>(timeout_s)));
+  const bool in_time = read_fd(err[0], text,
+                               Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                  std::chrono::duration<double>(timeout_s)));
   ::close(err[0]);
   if (!in_time) {
     stop_child(pid, SIGKILL);
-    return "the renderer did not finish within " + std::to_string(static_cast<int>(timeout_s)) + " s";
+    return "the renderer did not finish within " + std::to_string(static_cast<int>(timeout_s)) +
+           " s";
   }
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
   struct stat st {};
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && ::stat(temp_png.c_str(), &st) == 0 && st.st_size > 0)
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && ::stat(temp_png.c_str(), &st) == 0 &&
+      st.st_size > 0)
     return "";
   const std::string line = telling_line(text);
-  return "the renderer failed (" + describe_status(status) + ")" + (line.empty() ? "" : ": " + line);
+  return "the renderer failed (" + describe_status(status) + ")" +
+         (line.empty() ? "" : ": " + line);
 }
 
 }  // namespace
 
-std::string render_png_headless(vtkPolyData& surface, const std::string& png_path, const RenderParams& params,
-                                const HeadlessParams& headless) {
-  if (surface.GetNumberOfCells() == 0) throw InvalidInput(png_path + ": the surface to render has no cells");
+std::string render_png_headless(vtkPolyData& surface, const std::string& png_path,
+                                const RenderParams& params, const HeadlessParams& headless) {
+  if (surface.GetNumberOfCells() == 0)
+    throw InvalidInput(png_path + ": the surface to render has no cells");
   AtomicOutput out(png_path);
   std::vector<std::string> reasons;
   const char* env_display = std::getenv("DISPLAY");
   if (headless.try_display && env_display != nullptr && *env_display != '\0') {
-    const std::string why = draw_in_child(surface, out.temp_path(), params, env_display, headless.timeout_s);
+    const std::string why =
+        draw_in_child(surface, out.temp_path(), params, env_display, headless.timeout_s);
     if (why.empty()) {
       out.commit();
       return "";
@@ -247,7 +259,8 @@ std::string render_png_headless(vtkPolyData& surface, const std::string& png_pat
   if (headless.try_xvfb) {
     Xvfb server;
     std::string why = server.start(std::min(headless.timeout_s, 20.0));
-    if (why.empty()) why = draw_in_child(surface, out.temp_path(), params, server.display(), headless.timeout_s);
+    if (why.empty())
+      why = draw_in_child(surface, out.temp_path(), params, server.display(), headless.timeout_s);
     if (why.empty()) {
       out.commit();
       return "";

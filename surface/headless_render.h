@@ -11,9 +11,9 @@
 namespace arbor {
 
 struct HeadlessParams {
-  double timeout_s = 120;  ///< the drawing child is killed after this many seconds
-  bool try_display = true; ///< draw on $DISPLAY first when it is set
-  bool try_xvfb = true;    ///< then (or when $DISPLAY is unset) on a private `Xvfb` found on PATH
+  double timeout_s = 120;   ///< the drawing child is killed after this many seconds
+  bool try_display = true;  ///< draw on $DISPLAY first when it is set
+  bool try_xvfb = true;     ///< then (or when $DISPLAY is unset) on a private `Xvfb` found on PATH
 };
 
 /// Renders `surface` to `png_path` (render_png) in a child process, trying $DISPLAY and
@@ -23,6 +23,7 @@ struct HeadlessParams {
 /// warning) — rendering failures never throw. Throws InvalidInput for a surface without
 /// cells. Costs a fork, about 0.3 s to start Xvfb, and the drawing itself.
 std::string render_png_headless(vtkPolyData& surface, const std::string& png_path,
-                                const RenderParams& params = {}, const HeadlessParams& headless = {});
+                                const RenderParams& params = {},
+                                const HeadlessParams& headless = {});
 
 }  // namespace arbor

@@ -3,33 +3,33 @@
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkDoubleArray.h>
+#include <vtkFieldData.h>
 #include <vtkFloatArray.h>
 #include <vtkIdTypeArray.h>
 #include <vtkLogger.h>
 #include <vtkNew.h>
 #include <vtkOBJReader.h>
+#include <vtkOBJWriter.h>
 #include <vtkObjectFactory.h>
 #include <vtkOutputWindow.h>
 #include <vtkPoints.h>
-#include <vtkOBJWriter.h>
 #include <vtkPolyDataReader.h>
 #include <vtkPolyDataWriter.h>
 #include <vtkSTLReader.h>
 #include <vtkSTLWriter.h>
-#include <vtkXMLPolyDataReader.h>
-#include <vtkXMLPolyDataWriter.h>
-#include <vtkFieldData.h>
 #include <vtkStringArray.h>
 #include <vtkTypeInt32Array.h>
 #include <vtkTypeInt64Array.h>
+#include <vtkXMLPolyDataReader.h>
+#include <vtkXMLPolyDataWriter.h>
 
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <limits>
 #include <cstring>
-#include <fstream>
 #include <filesystem>
+#include <fstream>
+#include <limits>
 #include <numeric>
 
 #include "core/atomic_file.h"
@@ -54,7 +54,6 @@ void add_frame_field(vtkPolyData* poly, Frame f) {
   a->InsertNextValue(frame_name(f));
   poly->GetFieldData()->AddArray(a);
 }
-
 
 // VTK messages may span lines; the CLI prints one line per error.
 std::string one_line(std::string s) {
@@ -92,7 +91,9 @@ vtkStandardNewMacro(CaptureWindow);
 
 class OutputCapture {
  public:
-  OutputCapture() : saved_(vtkOutputWindow::GetInstance()) { vtkOutputWindow::SetInstance(window_); }
+  OutputCapture() : saved_(vtkOutputWindow::GetInstance()) {
+    vtkOutputWindow::SetInstance(window_);
+  }
   ~OutputCapture() { vtkOutputWindow::SetInstance(saved_); }
   const std::string& first() const { return window_->first(); }
 
@@ -133,7 +134,8 @@ void use_32bit_cells(vtkPolyData* poly, const TriMesh& mesh) {
   vtkTypeInt32* o = offsets->GetPointer(0);
   for (vtkIdType t = 0; t <= nt; ++t) o[t] = static_cast<vtkTypeInt32>(3 * t);
   static_assert(sizeof(Tri) == 3 * sizeof(vtkTypeInt32), "Tri must be three packed int32");
-  if (nt > 0) std::memcpy(conn->GetPointer(0), mesh.triangles.data(), sizeof(Tri) * static_cast<size_t>(nt));
+  if (nt > 0)
+    std::memcpy(conn->GetPointer(0), mesh.triangles.data(), sizeof(Tri) * static_cast<size_t>(nt));
   poly->GetPolys()->SetData(offsets, conn);
 }
 
@@ -177,8 +179,9 @@ void check_binary_stl_size(const std::string& path) {
   std::memcpy(&count, head + 80, 4);  // little-endian, as is the host (x86-64, arm64)
   const uint64_t need = 84 + 50 * static_cast<uint64_t>(count);
   if (size < need)
-    throw IoError(path + ": binary STL announces " + std::to_string(count) + " triangles (" + std::to_string(need) +
-                  " bytes) but the file has " + std::to_string(size) + " bytes (truncated?)");
+    throw IoError(path + ": binary STL announces " + std::to_string(count) + " triangles (" +
+                  std::to_string(need) + " bytes) but the file has " + std::to_string(size) +
+                  " bytes (truncated?)");
 }
 
 // Runs the VTK reader for `ext` (in the reader process, see read_any).
@@ -192,8 +195,7 @@ vtkSmartPointer<vtkPolyData> read_with_vtk(const std::string& path, const std::s
   }
   if (ext == ".vtp") {
     auto r = vtkSmartPointer<vtkXMLPolyDataReader>::New();
-    if (!r->CanReadFile(path.c_str()))
-      throw IoError(path + ": not a VTK XML PolyData (.vtp) file");
+    if (!r->CanReadFile(path.c_str())) throw IoError(path + ": not a VTK XML PolyData (.vtp) file");
     return run_reader(r.Get(), path);
   }
   if (ext == ".vtk") {
@@ -246,7 +248,8 @@ std::vector<int64_t> id_values(vtkDataArray* a) {
     for (size_t i = 0; i < v.size(); ++i) v[i] = p[i];
     return v;
   }
-  for (size_t i = 0; i < v.size(); ++i) v[i] = static_cast<int64_t>(a->GetTuple1(static_cast<vtkIdType>(i)));
+  for (size_t i = 0; i < v.size(); ++i)
+    v[i] = static_cast<int64_t>(a->GetTuple1(static_cast<vtkIdType>(i)));
   return v;
 }
 
@@ -254,13 +257,16 @@ std::string serialize(vtkPolyData* poly) {
   std::string out;
   std::vector<double> xyz(3 * static_cast<size_t>(poly->GetNumberOfPoints()));
   vtkDataArray* coords = poly->GetPoints() ? poly->GetPoints()->GetData() : nullptr;
-  if (auto* d = vtkDoubleArray::FastDownCast(coords); d && d->GetNumberOfComponents() == 3 && !xyz.empty()) {
+  if (auto* d = vtkDoubleArray::FastDownCast(coords);
+      d && d->GetNumberOfComponents() == 3 && !xyz.empty()) {
     std::memcpy(xyz.data(), d->GetPointer(0), xyz.size() * sizeof(double));
-  } else if (auto* f = vtkFloatArray::FastDownCast(coords); f && f->GetNumberOfComponents() == 3 && !xyz.empty()) {
+  } else if (auto* f = vtkFloatArray::FastDownCast(coords);
+             f && f->GetNumberOfComponents() == 3 && !xyz.empty()) {
     const float* q = f->GetPointer(0);
     for (size_t i = 0; i < xyz.size(); ++i) xyz[i] = q[i];
   } else {
-    for (vtkIdType i = 0; i < poly->GetNumberOfPoints(); ++i) poly->GetPoint(i, &xyz[3 * static_cast<size_t>(i)]);
+    for (vtkIdType i = 0; i < poly->GetNumberOfPoints(); ++i)
+      poly->GetPoint(i, &xyz[3 * static_cast<size_t>(i)]);
   }
   put_vector(out, xyz);
   for (vtkCellArray* cells : {poly->GetPolys(), poly->GetStrips()}) {
@@ -283,7 +289,8 @@ std::string serialize(vtkPolyData* poly) {
   return out;
 }
 
-vtkSmartPointer<vtkCellArray> cell_array(const std::vector<int64_t>& offsets, const std::vector<int64_t>& conn) {
+vtkSmartPointer<vtkCellArray> cell_array(const std::vector<int64_t>& offsets,
+                                         const std::vector<int64_t>& conn) {
   auto o = vtkSmartPointer<vtkIdTypeArray>::New();
   auto c = vtkSmartPointer<vtkIdTypeArray>::New();
   o->SetNumberOfValues(static_cast<vtkIdType>(offsets.size()));
@@ -323,7 +330,8 @@ vtkSmartPointer<vtkPolyData> to_polydata(const FlatSurface& f) {
   auto points = vtkSmartPointer<vtkPoints>::New();
   points->SetDataTypeToDouble();
   points->SetNumberOfPoints(static_cast<vtkIdType>(xyz.size() / 3));
-  for (size_t i = 0; i < xyz.size() / 3; ++i) points->SetPoint(static_cast<vtkIdType>(i), &xyz[3 * i]);
+  for (size_t i = 0; i < xyz.size() / 3; ++i)
+    points->SetPoint(static_cast<vtkIdType>(i), &xyz[3 * i]);
   auto poly = vtkSmartPointer<vtkPolyData>::New();
   poly->SetPoints(points);
   poly->SetPolys(cell_array(f.poly_offsets, f.poly_conn));
@@ -331,17 +339,22 @@ vtkSmartPointer<vtkPolyData> to_polydata(const FlatSurface& f) {
   // Vertex and line cells only count (cell data lists them first): empty cells stand in.
   for (int k = 0; k < 2; ++k) {
     auto cells = vtkSmartPointer<vtkCellArray>::New();
-    for (int64_t i = 0; i < f.counts[k]; ++i) cells->InsertNextCell(0, static_cast<const vtkIdType*>(nullptr));
-    if (k == 0) poly->SetVerts(cells);
-    else poly->SetLines(cells);
+    for (int64_t i = 0; i < f.counts[k]; ++i)
+      cells->InsertNextCell(0, static_cast<const vtkIdType*>(nullptr));
+    if (k == 0)
+      poly->SetVerts(cells);
+    else
+      poly->SetLines(cells);
   }
   if (f.shape[0] == 1) {
     auto ids = vtkSmartPointer<vtkDoubleArray>::New();
     ids->SetName("CellEntityIds");
     ids->SetNumberOfComponents(static_cast<int>(f.shape[1]));
     if (f.shape[1] > 0)
-      ids->SetNumberOfTuples(static_cast<vtkIdType>(f.labels.size() / static_cast<size_t>(f.shape[1])));
-    for (size_t i = 0; i < f.labels.size(); ++i) ids->SetValue(static_cast<vtkIdType>(i), f.labels[i]);
+      ids->SetNumberOfTuples(
+          static_cast<vtkIdType>(f.labels.size() / static_cast<size_t>(f.shape[1])));
+    for (size_t i = 0; i < f.labels.size(); ++i)
+      ids->SetValue(static_cast<vtkIdType>(i), f.labels[i]);
     poly->GetCellData()->AddArray(ids);
   }
   return poly;
@@ -354,29 +367,34 @@ vtkSmartPointer<vtkPolyData> to_polydata(const FlatSurface& f) {
 bool direct_triangles(const FlatSurface& f, const std::string& what, TriMesh& mesh) {
   const std::vector<int64_t>& off = f.poly_offsets;
   const size_t nc = off.size() < 2 ? 0 : off.size() - 1;
-  if (nc == 0 || f.strip_offsets.size() > 1 || f.poly_conn.size() != 3 * nc) return false;  // no strip cells
+  if (nc == 0 || f.strip_offsets.size() > 1 || f.poly_conn.size() != 3 * nc)
+    return false;  // no strip cells
   for (size_t c = 0; c <= nc; ++c)
     if (off[c] != static_cast<int64_t>(3 * c)) return false;
-  if (f.shape[0] == 1 && (f.shape[1] != 1 || f.labels.size() < f.counts[0] + f.counts[1] + nc)) return false;
+  if (f.shape[0] == 1 && (f.shape[1] != 1 || f.labels.size() < f.counts[0] + f.counts[1] + nc))
+    return false;
   const int64_t n_points = static_cast<int64_t>(f.xyz.size() / 3);
   const int64_t cell_offset = f.counts[0] + f.counts[1];
   for (size_t i = 0; i < f.poly_conn.size(); ++i) {
     const int64_t id = f.poly_conn[i];
     if (id < 0 || id >= n_points)
-      throw InvalidInput(what + ": cell " + std::to_string(cell_offset + static_cast<int64_t>(i / 3)) +
-                         " refers to point " + std::to_string(id) + " but there are " + std::to_string(n_points) +
-                         " points");
+      throw InvalidInput(what + ": cell " +
+                         std::to_string(cell_offset + static_cast<int64_t>(i / 3)) +
+                         " refers to point " + std::to_string(id) + " but there are " +
+                         std::to_string(n_points) + " points");
   }
   if (n_points > std::numeric_limits<int32_t>::max())
-    throw InvalidInput(what + ": " + std::to_string(n_points) + " points, more than arbormesh handles (2^31 - 1)");
+    throw InvalidInput(what + ": " + std::to_string(n_points) +
+                       " points, more than arbormesh handles (2^31 - 1)");
   std::vector<int32_t> labels;
   if (f.shape[0] == 1) {
     labels.resize(nc);
     for (size_t c = 0; c < nc; ++c) {
       const double v = f.labels[static_cast<size_t>(cell_offset) + c];
       if (!std::isfinite(v) || v != std::floor(v) || std::abs(v) > 2147483647.0)
-        throw InvalidInput(what + ": cell array CellEntityIds value " + std::to_string(v) + " of cell " +
-                           std::to_string(cell_offset + static_cast<int64_t>(c)) + " is not an Int32 integer");
+        throw InvalidInput(what + ": cell array CellEntityIds value " + std::to_string(v) +
+                           " of cell " + std::to_string(cell_offset + static_cast<int64_t>(c)) +
+                           " is not an Int32 integer");
       labels[c] = static_cast<int32_t>(v);
     }
   }
@@ -386,7 +404,8 @@ bool direct_triangles(const FlatSurface& f, const std::string& what, TriMesh& me
   mesh.triangles.reserve(nc);
   if (!labels.empty()) mesh.face_labels.reserve(nc);
   for (size_t c = 0; c < nc; ++c) {
-    const Tri t{static_cast<int32_t>(f.poly_conn[3 * c]), static_cast<int32_t>(f.poly_conn[3 * c + 1]),
+    const Tri t{static_cast<int32_t>(f.poly_conn[3 * c]),
+                static_cast<int32_t>(f.poly_conn[3 * c + 1]),
                 static_cast<int32_t>(f.poly_conn[3 * c + 2])};
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
     mesh.triangles.push_back(t);
@@ -402,7 +421,8 @@ bool direct_triangles(const FlatSurface& f, const std::string& what, TriMesh& me
 TriMesh read_any(const std::string& path, const std::string& ext) {
   if (ext == ".ply") return read_ply(path);
   if (ext == ".stl") check_binary_stl_size(path);
-  const FlatSurface flat = parse(run_isolated([&] { return serialize(read_with_vtk(path, ext)); }, path));
+  const FlatSurface flat =
+      parse(run_isolated([&] { return serialize(read_with_vtk(path, ext)); }, path));
   TriMesh mesh;
   if (direct_triangles(flat, path, mesh)) return mesh;
   return from_vtk(to_polydata(flat), path);
@@ -492,8 +512,8 @@ TriMesh read_surface(const std::string& path) {
   if (fs::is_directory(path, ec)) throw IoError(path + ": is a folder, not a surface file");
   const std::string ext = path_extension(path);
   if (ext != ".stl" && ext != ".vtp" && ext != ".vtk" && ext != ".obj" && ext != ".ply")
-    throw IoError(path + ": unsupported surface extension \"" + ext + "\" (expected " +
-                  kFormats + ")");
+    throw IoError(path + ": unsupported surface extension \"" + ext + "\" (expected " + kFormats +
+                  ")");
   if (fs::file_size(path, ec) == 0 && !ec) throw IoError(path + ": the file is empty (0 bytes)");
 
   TriMesh raw = read_any(path, ext);
@@ -502,9 +522,9 @@ TriMesh read_surface(const std::string& path) {
   for (size_t i = 0; i < raw.points.size(); ++i)
     if (!raw.points[i].allFinite()) {
       const Vec3& p = raw.points[i];
-      throw InvalidInput(path + ": vertex " + std::to_string(i) +
-                         " has a non-finite coordinate (" + std::to_string(p.x()) + ", " +
-                         std::to_string(p.y()) + ", " + std::to_string(p.z()) + ")");
+      throw InvalidInput(path + ": vertex " + std::to_string(i) + " has a non-finite coordinate (" +
+                         std::to_string(p.x()) + ", " + std::to_string(p.y()) + ", " +
+                         std::to_string(p.z()) + ")");
     }
   const int32_t nv = raw.num_vertices();
   for (size_t t = 0; t < raw.triangles.size(); ++t)
@@ -525,8 +545,8 @@ void write_surface(const TriMesh& mesh, const std::string& path) {
   validate_mesh(mesh, path);
   const std::string ext = path_extension(path);
   if (ext != ".stl" && ext != ".vtp" && ext != ".vtk" && ext != ".obj" && ext != ".ply")
-    throw IoError(path + ": unsupported surface extension \"" + ext + "\" (expected " +
-                  kFormats + ")");
+    throw IoError(path + ": unsupported surface extension \"" + ext + "\" (expected " + kFormats +
+                  ")");
   AtomicOutput out(path);
   const std::string& tmp = out.temp_path();
   if (ext == ".ply") {

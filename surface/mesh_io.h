@@ -21,8 +21,8 @@ namespace arbor {
 TriMesh read_surface(const std::string& path);
 
 /// Writes a surface, choosing the format by extension: binary STL, VTP (appended raw
-/// binary, uncompressed, Int32 connectivity), binary legacy VTK, OBJ, binary PLY. CellEntityIds (Int32) is
-/// written for VTP, VTK and PLY when the mesh has labels (STL and OBJ cannot hold them);
+/// binary, uncompressed, Int32 connectivity), binary legacy VTK, OBJ, binary PLY. CellEntityIds
+/// (Int32) is written for VTP, VTK and PLY when the mesh has labels (STL and OBJ cannot hold them);
 /// VTP and VTK also get the string field array "Frame" = output_frame() (surface/frame.h).
 /// The file appears atomically (core/atomic_file.h): no partial file is ever left.
 /// Throws InvalidInput when the mesh fails validate_mesh, IoError naming `path` for an

@@ -19,11 +19,11 @@ bool parse_type(const std::string& s, PlyType& t) {
   static const struct {
     const char* name;
     PlyType type;
-  } table[] = {{"char", PlyType::i8},     {"int8", PlyType::i8},     {"uchar", PlyType::u8},
-               {"uint8", PlyType::u8},    {"short", PlyType::i16},   {"int16", PlyType::i16},
-               {"ushort", PlyType::u16},  {"uint16", PlyType::u16},  {"int", PlyType::i32},
-               {"int32", PlyType::i32},   {"uint", PlyType::u32},    {"uint32", PlyType::u32},
-               {"float", PlyType::f32},   {"float32", PlyType::f32}, {"double", PlyType::f64},
+  } table[] = {{"char", PlyType::i8},    {"int8", PlyType::i8},     {"uchar", PlyType::u8},
+               {"uint8", PlyType::u8},   {"short", PlyType::i16},   {"int16", PlyType::i16},
+               {"ushort", PlyType::u16}, {"uint16", PlyType::u16},  {"int", PlyType::i32},
+               {"int32", PlyType::i32},  {"uint", PlyType::u32},    {"uint32", PlyType::u32},
+               {"float", PlyType::f32},  {"float32", PlyType::f32}, {"double", PlyType::f64},
                {"float64", PlyType::f64}};
   for (const auto& e : table)
     if (s == e.name) {
@@ -36,13 +36,17 @@ bool parse_type(const std::string& s, PlyType& t) {
 int type_size(PlyType t) {
   switch (t) {
     case PlyType::i8:
-    case PlyType::u8: return 1;
+    case PlyType::u8:
+      return 1;
     case PlyType::i16:
-    case PlyType::u16: return 2;
+    case PlyType::u16:
+      return 2;
     case PlyType::i32:
     case PlyType::u32:
-    case PlyType::f32: return 4;
-    case PlyType::f64: return 8;
+    case PlyType::f32:
+      return 4;
+    case PlyType::f64:
+      return 8;
   }
   return 0;
 }
@@ -102,14 +106,46 @@ class Reader {
     if (!in_.read(reinterpret_cast<char*>(b), n)) fail();
     if (swap_) std::reverse(b, b + n);
     switch (t) {
-      case PlyType::i8: { int8_t v; std::memcpy(&v, b, 1); return v; }
-      case PlyType::u8: { uint8_t v; std::memcpy(&v, b, 1); return v; }
-      case PlyType::i16: { int16_t v; std::memcpy(&v, b, 2); return v; }
-      case PlyType::u16: { uint16_t v; std::memcpy(&v, b, 2); return v; }
-      case PlyType::i32: { int32_t v; std::memcpy(&v, b, 4); return v; }
-      case PlyType::u32: { uint32_t v; std::memcpy(&v, b, 4); return v; }
-      case PlyType::f32: { float v; std::memcpy(&v, b, 4); return v; }
-      case PlyType::f64: { double v; std::memcpy(&v, b, 8); return v; }
+      case PlyType::i8: {
+        int8_t v;
+        std::memcpy(&v, b, 1);
+        return v;
+      }
+      case PlyType::u8: {
+        uint8_t v;
+        std::memcpy(&v, b, 1);
+        return v;
+      }
+      case PlyType::i16: {
+        int16_t v;
+        std::memcpy(&v, b, 2);
+        return v;
+      }
+      case PlyType::u16: {
+        uint16_t v;
+        std::memcpy(&v, b, 2);
+        return v;
+      }
+      case PlyType::i32: {
+        int32_t v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      case PlyType::u32: {
+        uint32_t v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      case PlyType::f32: {
+        float v;
+        std::memcpy(&v, b, 4);
+        return v;
+      }
+      case PlyType::f64: {
+        double v;
+        std::memcpy(&v, b, 8);
+        return v;
+      }
     }
     return 0;
   }
@@ -118,8 +154,10 @@ class Reader {
   // the value must be whole and within int32 before it is converted.
   int64_t read_int(PlyType t) {
     const double v = read(t);
-    if (!(v >= -2147483648.0 && v <= 2147483647.0) || v != static_cast<double>(static_cast<int64_t>(v)))
-      throw IoError(path_ + ": PLY integer value " + token_or(v) + " is not a whole number within int32");
+    if (!(v >= -2147483648.0 && v <= 2147483647.0) ||
+        v != static_cast<double>(static_cast<int64_t>(v)))
+      throw IoError(path_ + ": PLY integer value " + token_or(v) +
+                    " is not a whole number within int32");
     return static_cast<int64_t>(v);
   }
 
@@ -170,10 +208,14 @@ TriMesh read_ply(const std::string& path) {
     if (key == "format") {
       std::string f, version;
       ls >> f >> version;
-      if (f == "ascii") format = Format::ascii;
-      else if (f == "binary_little_endian") format = Format::little;
-      else if (f == "binary_big_endian") format = Format::big;
-      else throw IoError(where + " format \"" + printable(f) + "\" is not supported");
+      if (f == "ascii")
+        format = Format::ascii;
+      else if (f == "binary_little_endian")
+        format = Format::little;
+      else if (f == "binary_big_endian")
+        format = Format::big;
+      else
+        throw IoError(where + " format \"" + printable(f) + "\" is not supported");
       have_format = true;
     } else if (key == "element") {
       Element e;
@@ -196,7 +238,8 @@ TriMesh read_ply(const std::string& path) {
         if (!parse_type(t, p.type))
           throw IoError(where + " header line \"" + printable(line) + "\" has an unknown type");
       }
-      if (p.name.empty()) throw IoError(where + " header line \"" + printable(line) + "\" is malformed");
+      if (p.name.empty())
+        throw IoError(where + " header line \"" + printable(line) + "\" is malformed");
       elements.back().props.push_back(p);
     } else {
       throw IoError(where + " header line \"" + printable(line) + "\" is not understood");
@@ -263,16 +306,20 @@ TriMesh read_ply(const std::string& path) {
           const Property& pr = e.props[k];
           if (pr.is_list) {
             const int64_t n = rd.read_int(pr.count_type);
-            if (n < 0 || n > 1000000) throw IoError(where + " face " + std::to_string(i) +
-                                                    " has an invalid vertex count");
+            if (n < 0 || n > 1000000)
+              throw IoError(where + " face " + std::to_string(i) + " has an invalid vertex count");
             for (int64_t j = 0; j < n; ++j) {
-              if (static_cast<int>(k) == iv) poly.push_back(static_cast<int32_t>(rd.read_int(pr.type)));
-              else rd.read(pr.type);
+              if (static_cast<int>(k) == iv)
+                poly.push_back(static_cast<int32_t>(rd.read_int(pr.type)));
+              else
+                rd.read(pr.type);
             }
             continue;
           }
-          if (static_cast<int>(k) == il) label = static_cast<int32_t>(rd.read_int(pr.type));
-          else rd.read(pr.type);
+          if (static_cast<int>(k) == il)
+            label = static_cast<int32_t>(rd.read_int(pr.type));
+          else
+            rd.read(pr.type);
         }
         for (size_t j = 1; j + 1 < poly.size(); ++j) {
           mesh.triangles.push_back({poly[0], poly[j], poly[j + 1]});

@@ -35,14 +35,21 @@ std::array<double, 3> label_colour(int32_t id) {
   const double hue = std::fmod(0.03 + 0.618033988749895 * static_cast<double>(id - 2), 1.0);
   const double h = (hue < 0 ? hue + 1 : hue) * 6.0, s = 0.8, v = 0.92;
   const int sector = static_cast<int>(h) % 6;
-  const double f = h - std::floor(h), p = v * (1 - s), q = v * (1 - s * f), t = v * (1 - s * (1 - f));
+  const double f = h - std::floor(h), p = v * (1 - s), q = v * (1 - s * f),
+               t = v * (1 - s * (1 - f));
   switch (sector) {
-    case 0: return {v, t, p};
-    case 1: return {q, v, p};
-    case 2: return {p, v, t};
-    case 3: return {p, q, v};
-    case 4: return {t, p, v};
-    default: return {v, p, q};
+    case 0:
+      return {v, t, p};
+    case 1:
+      return {q, v, p};
+    case 2:
+      return {p, v, t};
+    case 3:
+      return {p, q, v};
+    case 4:
+      return {t, p, v};
+    default:
+      return {v, p, q};
   }
 }
 
@@ -50,7 +57,8 @@ std::string label_colour_hex(int32_t id) {
   const auto c = label_colour(id);
   char s[8];
   std::snprintf(s, sizeof s, "#%02x%02x%02x", static_cast<int>(std::lround(c[0] * 255)),
-                static_cast<int>(std::lround(c[1] * 255)), static_cast<int>(std::lround(c[2] * 255)));
+                static_cast<int>(std::lround(c[1] * 255)),
+                static_cast<int>(std::lround(c[2] * 255)));
   return s;
 }
 
@@ -96,8 +104,10 @@ void render_png(vtkPolyData& surface, const std::string& png_path, const RenderP
   out.commit();
 }
 
-void render_png_direct(vtkPolyData& surface, const std::string& png_path, const RenderParams& params) {
-  if (surface.GetNumberOfCells() == 0) throw InvalidInput(png_path + ": the surface to render has no cells");
+void render_png_direct(vtkPolyData& surface, const std::string& png_path,
+                       const RenderParams& params) {
+  if (surface.GetNumberOfCells() == 0)
+    throw InvalidInput(png_path + ": the surface to render has no cells");
   if (params.views.empty()) throw InvalidInput(png_path + ": no view to render");
 
   // Colours per cell from CellEntityIds, on a shallow copy (the caller's data is left alone).
@@ -113,7 +123,8 @@ void render_png_direct(vtkPolyData& surface, const std::string& png_path, const 
     rgb->SetNumberOfTuples(ids->GetNumberOfTuples());
     for (vtkIdType c = 0; c < ids->GetNumberOfTuples(); ++c) {
       const auto col = label_colour(static_cast<int32_t>(ids->GetTuple1(c)));
-      for (int k = 0; k < 3; ++k) rgb->SetValue(3 * c + k, static_cast<unsigned char>(std::lround(col[k] * 255)));
+      for (int k = 0; k < 3; ++k)
+        rgb->SetValue(3 * c + k, static_cast<unsigned char>(std::lround(col[k] * 255)));
     }
     poly->GetCellData()->AddArray(rgb);
     mapper->SetScalarModeToUseCellFieldData();
@@ -170,13 +181,16 @@ void render_png_direct(vtkPolyData& surface, const std::string& png_path, const 
         lo_u = std::min(lo_u, p.dot(up)), hi_u = std::max(hi_u, p.dot(up));
       };
       vtkPoints* pts = poly->GetPoints();
-      for (vtkIdType i = 0; i < pts->GetNumberOfPoints(); ++i) take(Eigen::Vector3d(pts->GetPoint(i)));
+      for (vtkIdType i = 0; i < pts->GetNumberOfPoints(); ++i)
+        take(Eigen::Vector3d(pts->GetPoint(i)));
       for (const RenderLabel& l : params.labels) take(l.position);
-      const Eigen::Vector3d box_c(0.5 * (fit[0] + fit[1]), 0.5 * (fit[2] + fit[3]), 0.5 * (fit[4] + fit[5]));
+      const Eigen::Vector3d box_c(0.5 * (fit[0] + fit[1]), 0.5 * (fit[2] + fit[3]),
+                                  0.5 * (fit[4] + fit[5]));
       const Eigen::Vector3d c = box_c + (0.5 * (lo_r + hi_r) - box_c.dot(right)) * right +
                                 (0.5 * (lo_u + hi_u) - box_c.dot(up)) * up;
-      const double diag = std::sqrt((fit[1] - fit[0]) * (fit[1] - fit[0]) + (fit[3] - fit[2]) * (fit[3] - fit[2]) +
-                                    (fit[5] - fit[4]) * (fit[5] - fit[4]));
+      const double diag =
+          std::sqrt((fit[1] - fit[0]) * (fit[1] - fit[0]) + (fit[3] - fit[2]) * (fit[3] - fit[2]) +
+                    (fit[5] - fit[4]) * (fit[5] - fit[4]));
       const Eigen::Vector3d eye = c - d * (2 * diag + 1);
       cam->ParallelProjectionOn();
       cam->SetFocalPoint(c.data());

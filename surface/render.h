@@ -34,19 +34,19 @@ struct RenderLabel {
 /// by azimuth and elevation.
 struct RenderView {
   Eigen::Vector3d direction = Eigen::Vector3d::Zero();  ///< from the camera towards the surface
-  Eigen::Vector3d up = Eigen::Vector3d::UnitY();         ///< view-up, used with `direction`
+  Eigen::Vector3d up = Eigen::Vector3d::UnitY();        ///< view-up, used with `direction`
   double azimuth_deg = 0;    ///< without direction: turn about the view-up after fitting
   double elevation_deg = 0;  ///< without direction: then tilt up
   std::string title;         ///< written in the viewport's corner; "" = none
 };
 
 struct RenderParams {
-  int width = 1200;                  ///< pixels of the whole image (the views share it side by side)
-  int height = 1000;                 ///< pixels
+  int width = 1200;   ///< pixels of the whole image (the views share it side by side)
+  int height = 1000;  ///< pixels
   std::vector<RenderView> views{1};  ///< one viewport per view, left to right; at least one
   std::vector<RenderLabel> labels;   ///< drawn in every view
-  double zoom = 1.5;                 ///< magnification after fitting (1: the surface fills the view)
-  int64_t max_cells_with_edges = 30000;  ///< draw triangle edges only below this many cells
+  double zoom = 1.5;  ///< magnification after fitting (1: the surface fills the view)
+  int64_t max_cells_with_edges = 30000;       ///< draw triangle edges only below this many cells
   std::array<double, 3> background{1, 1, 1};  ///< RGB in [0, 1]
 };
 

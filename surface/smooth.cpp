@@ -4,8 +4,8 @@
 #include <vtkWindowedSincPolyDataFilter.h>
 
 #include <algorithm>
-#include <cmath>
 #include <array>
+#include <cmath>
 #include <numeric>
 
 #include "core/errors.h"
@@ -25,9 +25,12 @@ SmoothingMethod parse_smoothing_method(const std::string& name) {
 
 std::string smoothing_method_name(SmoothingMethod m) {
   switch (m) {
-    case SmoothingMethod::volume_conserving: return "volume_conserving";
-    case SmoothingMethod::windowed_sinc: return "windowed_sinc";
-    case SmoothingMethod::none: return "none";
+    case SmoothingMethod::volume_conserving:
+      return "volume_conserving";
+    case SmoothingMethod::windowed_sinc:
+      return "windowed_sinc";
+    case SmoothingMethod::none:
+      return "none";
   }
   return "none";
 }
@@ -56,8 +59,7 @@ double quality2(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& n2) {
 SmoothReport volume_conserving_smooth(TriMesh& mesh, const Topology& topo, int iterations,
                                       double relaxation) {
   if (!(relaxation > 0 && relaxation <= 1))
-    throw InvalidInput("smoothing: relaxation " + std::to_string(relaxation) +
-                       " is not in (0, 1]");
+    throw InvalidInput("smoothing: relaxation " + std::to_string(relaxation) + " is not in (0, 1]");
   if (iterations < 0)
     throw InvalidInput("smoothing: iterations " + std::to_string(iterations) + " is negative");
   SmoothReport rep;
@@ -75,7 +77,8 @@ SmoothReport volume_conserving_smooth(TriMesh& mesh, const Topology& topo, int i
   std::vector<int32_t> ring_start(nv + 1, 0), ring;
   ring.reserve(nh);
   for (int32_t v = 0; v < nv; ++v) {
-    if (!fixed[v]) for_each_outgoing(mesh, topo, v, [&](int32_t h) { ring.push_back(he_target(mesh, h)); });
+    if (!fixed[v])
+      for_each_outgoing(mesh, topo, v, [&](int32_t h) { ring.push_back(he_target(mesh, h)); });
     ring_start[v + 1] = static_cast<int32_t>(ring.size());
   }
 
@@ -209,7 +212,8 @@ SmoothReport volume_conserving_smooth(TriMesh& mesh, const Topology& topo, int i
         const auto& f = tri[t];
         const Vec3 &y0 = Y[f[0]], &y1 = Y[f[1]], &y2 = Y[f[2]];
         const Vec3 n_new = (y1 - y0).cross(y2 - y0);
-        if (!(n_new.dot(n_old[t]) > 0)) ok = false;
+        if (!(n_new.dot(n_old[t]) > 0))
+          ok = false;
         else if (quality2(y0, y1, y2, n_new) < kMinQuality * kMinQuality &&
                  quality2(y0, y1, y2, n_new) < quality2(X[f[0]], X[f[1]], X[f[2]], n_old[t]))
           ok = false;
@@ -227,14 +231,12 @@ SmoothReport volume_conserving_smooth(TriMesh& mesh, const Topology& topo, int i
 
 SmoothSummary smooth_surface(TriMesh& mesh, const SmoothParams& p) {
   if (p.iterations < 0)
-    throw InvalidInput("smoothing: iterations " + std::to_string(p.iterations) +
-                       " is negative");
+    throw InvalidInput("smoothing: iterations " + std::to_string(p.iterations) + " is negative");
   if (!(p.relaxation > 0 && p.relaxation <= 1))
     throw InvalidInput("smoothing: relaxation " + std::to_string(p.relaxation) +
                        " is not in (0, 1]");
   if (!(p.passband > 0 && p.passband <= 2))
-    throw InvalidInput("smoothing: passband " + std::to_string(p.passband) +
-                       " is not in (0, 2]");
+    throw InvalidInput("smoothing: passband " + std::to_string(p.passband) + " is not in (0, 2]");
   SmoothSummary out;
   if (p.method == SmoothingMethod::none || p.iterations == 0) return out;
   validate_mesh(mesh, "smoothing");

@@ -19,7 +19,7 @@ std::string smoothing_method_name(SmoothingMethod m);
 
 struct SmoothParams {
   SmoothingMethod method = SmoothingMethod::volume_conserving;  ///< which smoother
-  int iterations = 20;      ///< sweeps (volume_conserving) or filter iterations (windowed_sinc); ≥ 0
+  int iterations = 20;  ///< sweeps (volume_conserving) or filter iterations (windowed_sinc); ≥ 0
   double relaxation = 0.5;  ///< predictor step factor in (0, 1] (volume_conserving)
   double passband = 0.1;    ///< windowed_sinc pass band in (0, 2]
   /// Afterwards, move vertices back where smoothing made two parts of the surface cross
@@ -34,8 +34,8 @@ struct SmoothReport {
 };
 
 struct SmoothSummary {
-  SmoothReport moves;              ///< volume_conserving's sweeps (zeros otherwise)
-  UndoCrossingsReport crossings;   ///< what undo_crossings restored
+  SmoothReport moves;             ///< volume_conserving's sweeps (zeros otherwise)
+  UndoCrossingsReport crossings;  ///< what undo_crossings restored
 };
 
 /// Moves the points of `mesh` (connectivity and labels unchanged) with the chosen method.

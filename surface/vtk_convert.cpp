@@ -26,7 +26,9 @@ vtkSmartPointer<vtkPolyData> to_vtk(const TriMesh& mesh) {
   auto coords = vtkSmartPointer<vtkDoubleArray>::New();
   coords->SetNumberOfComponents(3);
   coords->SetNumberOfTuples(nv);
-  if (nv > 0) std::memcpy(coords->GetPointer(0), mesh.points.data(), 3 * sizeof(double) * static_cast<size_t>(nv));
+  if (nv > 0)
+    std::memcpy(coords->GetPointer(0), mesh.points.data(),
+                3 * sizeof(double) * static_cast<size_t>(nv));
   auto points = vtkSmartPointer<vtkPoints>::New();
   points->SetData(coords);
 
@@ -51,7 +53,9 @@ vtkSmartPointer<vtkPolyData> to_vtk(const TriMesh& mesh) {
     ids->SetName("CellEntityIds");
     ids->SetNumberOfComponents(1);
     ids->SetNumberOfTuples(nt);
-    if (nt > 0) std::memcpy(ids->GetPointer(0), mesh.face_labels.data(), sizeof(int32_t) * static_cast<size_t>(nt));
+    if (nt > 0)
+      std::memcpy(ids->GetPointer(0), mesh.face_labels.data(),
+                  sizeof(int32_t) * static_cast<size_t>(nt));
     poly->GetCellData()->AddArray(ids);
   }
   return poly;
@@ -64,8 +68,7 @@ std::vector<int32_t> read_labels(vtkDataArray* arr, vtkIdType first, vtkIdType c
                                  const std::string& what) {
   if (arr->GetNumberOfComponents() != 1)
     throw InvalidInput(what + ": cell array CellEntityIds has " +
-                       std::to_string(arr->GetNumberOfComponents()) +
-                       " components (expected 1)");
+                       std::to_string(arr->GetNumberOfComponents()) + " components (expected 1)");
   if (arr->GetNumberOfTuples() < first + count)
     throw InvalidInput(what + ": cell array CellEntityIds has " +
                        std::to_string(arr->GetNumberOfTuples()) + " values for " +
@@ -98,7 +101,8 @@ TriMesh from_vtk(vtkPolyData* poly, const std::string& what) {
   for (vtkCellArray* cells : {poly->GetPolys(), poly->GetStrips()}) {
     if (cells == nullptr) continue;
     if (!cells->IsValid())
-      throw InvalidInput(what + ": the " + (cells == poly->GetPolys() ? "polygon" : "triangle strip") +
+      throw InvalidInput(what + ": the " +
+                         (cells == poly->GetPolys() ? "polygon" : "triangle strip") +
                          " cell array is inconsistent (its offsets do not match its connectivity)");
     const vtkIdType n = cells->GetNumberOfCells();
     auto cell_ids = vtkSmartPointer<vtkIdList>::New();
@@ -108,13 +112,15 @@ TriMesh from_vtk(vtkPolyData* poly, const std::string& what) {
       for (vtkIdType k = 0; k < cell_ids->GetNumberOfIds(); ++k) {
         const vtkIdType id = cell_ids->GetId(k);
         if (id < 0 || id >= n_points)
-          throw InvalidInput(what + ": cell " + std::to_string(cell_offset + cell_number) + " refers to point " +
-                             std::to_string(id) + " but there are " + std::to_string(n_points) + " points");
+          throw InvalidInput(what + ": cell " + std::to_string(cell_offset + cell_number) +
+                             " refers to point " + std::to_string(id) + " but there are " +
+                             std::to_string(n_points) + " points");
       }
     }
   }
   if (n_points > std::numeric_limits<int32_t>::max())
-    throw InvalidInput(what + ": " + std::to_string(n_points) + " points, more than arbormesh handles (2^31 - 1)");
+    throw InvalidInput(what + ": " + std::to_string(n_points) +
+                       " points, more than arbormesh handles (2^31 - 1)");
   if (!all_triangles) {
     auto filter = vtkSmartPointer<vtkTriangleFilter>::New();
     filter->SetInputData(poly);

@@ -22,14 +22,16 @@ int main(int argc, char** argv) {
       const arbor::MeshReport r = arbor::check_mesh(m, argv[i]);
       const auto pairs = arbor::find_self_intersections(m, argv[i]);
       double amin = 180.0;
-      for (int32_t t = 0; t < m.num_triangles(); ++t) amin = std::min(amin, arbor::min_triangle_angle_deg(m, t));
+      for (int32_t t = 0; t < m.num_triangles(); ++t)
+        amin = std::min(amin, arbor::min_triangle_angle_deg(m, t));
       std::map<int32_t, int64_t> labels;
       for (int32_t l : m.face_labels) ++labels[l];
-      std::printf("%s: %d vertices, %d triangles, %s, %d components, euler %lld, %s, volume %.6g, "
-                  "%zu crossing pairs, min angle %.3g deg, %zu labels\n",
-                  argv[i], r.vertices, r.triangles, r.closed ? "closed" : "open", r.components,
-                  static_cast<long long>(r.euler), r.outward ? "outward" : "not outward", r.volume,
-                  pairs.size(), amin, labels.size());
+      std::printf(
+          "%s: %d vertices, %d triangles, %s, %d components, euler %lld, %s, volume %.6g, "
+          "%zu crossing pairs, min angle %.3g deg, %zu labels\n",
+          argv[i], r.vertices, r.triangles, r.closed ? "closed" : "open", r.components,
+          static_cast<long long>(r.euler), r.outward ? "outward" : "not outward", r.volume,
+          pairs.size(), amin, labels.size());
       for (size_t k = 0; k < pairs.size() && k < 5; ++k)
         std::printf("  crossing: triangles %d and %d\n", pairs[k].first, pairs[k].second);
     } catch (const std::exception& e) {

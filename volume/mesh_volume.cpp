@@ -5,10 +5,10 @@
 #include <cstdio>
 #include <string>
 
+#include "checks/self_intersection.h"
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/log.h"
-#include "checks/self_intersection.h"
 #include "volume/remesh.h"
 #include "volume/sizing.h"
 #include "volume/sliver.h"
@@ -39,11 +39,13 @@ VolumeResult mesh_volume(const TriMesh& capped, const VolumeParams& p) {
   if (uniform) {
     sizing.edge.assign(capped.points.size(), p.edge_length);
   } else {
-    StageLog log("volume: sizing from the local radius (h = r / " + fmt(p.sizing.cells_per_radius) + ")");
+    StageLog log("volume: sizing from the local radius (h = r / " + fmt(p.sizing.cells_per_radius) +
+                 ")");
     sizing = anatomy_sizing(capped, p.sizing);
     const auto [lo, hi] = std::minmax_element(sizing.radius.begin(), sizing.radius.end());
     const auto [hlo, hhi] = std::minmax_element(sizing.edge.begin(), sizing.edge.end());
-    log.finish("radius " + fmt(*lo) + " … " + fmt(*hi) + " mm, h " + fmt(*hlo) + " … " + fmt(*hhi) + " mm");
+    log.finish("radius " + fmt(*lo) + " … " + fmt(*hi) + " mm, h " + fmt(*hlo) + " … " + fmt(*hhi) +
+               " mm");
   }
   r.seconds_sizing = clock.seconds();
 
@@ -56,8 +58,9 @@ VolumeResult mesh_volume(const TriMesh& capped, const VolumeParams& p) {
     r.surface = std::move(rm.mesh);
     sizes = std::move(rm.edge);
     r.min_wall_angle_deg = rm.min_wall_angle_deg;
-    log.finish(std::to_string(capped.num_triangles()) + " → " + std::to_string(r.surface.num_triangles()) +
-               " triangles, smallest wall angle " + fmt(r.min_wall_angle_deg, "%.1f") + " deg");
+    log.finish(std::to_string(capped.num_triangles()) + " → " +
+               std::to_string(r.surface.num_triangles()) + " triangles, smallest wall angle " +
+               fmt(r.min_wall_angle_deg, "%.1f") + " deg");
     // Remeshing may make walls that nearly touch cross. Then the input is meshed as it
     // is (when it is itself free of crossings; otherwise TetGen's check below names it).
     const SelfIntersection made = find_self_intersection(r.surface);
@@ -92,10 +95,11 @@ VolumeResult mesh_volume(const TriMesh& capped, const VolumeParams& p) {
            fmt(signed_volume(r.surface), "%.4g") + " mm3 at h = " + fmt(r.min_edge) + " … " +
            fmt(r.max_edge) + " mm)");
   if (r.expected_tets > p.max_tets)
-    log_warning("volume: about " + count(r.expected_tets) + " tets expected, more than volume.max_tets = " +
-                count(p.max_tets) + "; this may take long and need much memory: " +
-                (uniform ? std::string("raise volume.edge_length (or set it to 0 to size from the radius)")
-                         : std::string("lower volume.cells_per_radius or raise volume.min_edge")));
+    log_warning(
+        "volume: about " + count(r.expected_tets) + " tets expected, more than volume.max_tets = " +
+        count(p.max_tets) + "; this may take long and need much memory: " +
+        (uniform ? std::string("raise volume.edge_length (or set it to 0 to size from the radius)")
+                 : std::string("lower volume.cells_per_radius or raise volume.min_edge")));
 
   clock.restart();
   VolumeParams tp = p;
@@ -103,15 +107,17 @@ VolumeResult mesh_volume(const TriMesh& capped, const VolumeParams& p) {
   r.seconds_tetgen = clock.seconds();
   if (p.min_dihedral_deg > 0) {
     clock.restart();
-    StageLog log("volume: sliver removal (interior vertices, target " + fmt(p.min_dihedral_deg) + " deg)");
+    StageLog log("volume: sliver removal (interior vertices, target " + fmt(p.min_dihedral_deg) +
+                 " deg)");
     SliverParams sp;
     sp.target_deg = p.min_dihedral_deg;
     const SliverResult s = improve_slivers(r.mesh, sp);
     r.slivers_before = s.bad_before, r.slivers_after = s.bad_after;
     log.finish(std::to_string(s.bad_before) + " → " + std::to_string(s.bad_after) + " tets below " +
-               fmt(p.min_dihedral_deg) + " deg, " + std::to_string(s.non_orthogonal_before) + " → " +
-               std::to_string(s.non_orthogonal_after) + " faces over " + fmt(sp.max_non_orthogonality_deg) +
-               " deg non-orthogonality, " + std::to_string(s.moved) + " vertex moves");
+               fmt(p.min_dihedral_deg) + " deg, " + std::to_string(s.non_orthogonal_before) +
+               " → " + std::to_string(s.non_orthogonal_after) + " faces over " +
+               fmt(sp.max_non_orthogonality_deg) + " deg non-orthogonality, " +
+               std::to_string(s.moved) + " vertex moves");
     if (s.bad_after > 0)
       log_warning("volume: " + std::to_string(s.bad_after) + " tets keep a dihedral angle below " +
                   fmt(p.min_dihedral_deg) + " deg (see mesh-quality.json)");

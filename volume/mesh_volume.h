@@ -10,12 +10,13 @@ namespace arbor {
 /// What mesh_volume did besides the mesh.
 struct VolumeResult {
   TetMesh mesh;
-  TriMesh surface;          ///< the surface TetGen meshed (the remeshed wall and the caps)
+  TriMesh surface;           ///< the surface TetGen meshed (the remeshed wall and the caps)
   double expected_tets = 0;  ///< the estimate printed before TetGen ran
   double min_edge = 0, max_edge = 0;  ///< range of the target edge length (mm)
   double min_wall_angle_deg = 0;      ///< smallest wall triangle angle of `surface`
   bool remesh_fell_back = false;  ///< the remeshed wall crossed itself; the given wall was meshed
-  int64_t slivers_before = 0, slivers_after = 0;  ///< tets below min_dihedral_deg around the sliver pass
+  int64_t slivers_before = 0,
+          slivers_after = 0;  ///< tets below min_dihedral_deg around the sliver pass
   double seconds_sizing = 0, seconds_remesh = 0, seconds_tetgen = 0, seconds_slivers = 0;
 };
 

@@ -105,7 +105,8 @@ MeshQuality mesh_quality(const TetMesh& mesh, const TriMesh& surface) {
     std::vector<Vec3> centre(mesh.tets.size());
     for (size_t t = 0; t < mesh.tets.size(); ++t) {
       const auto& k = mesh.tets[t];
-      centre[t] = 0.25 * (mesh.points[k[0]] + mesh.points[k[1]] + mesh.points[k[2]] + mesh.points[k[3]]);
+      centre[t] =
+          0.25 * (mesh.points[k[0]] + mesh.points[k[1]] + mesh.points[k[2]] + mesh.points[k[3]]);
     }
     const double tiny = 1e-300;
     for (size_t f = 0; f < fm.faces.size(); ++f) {

@@ -16,7 +16,8 @@ struct MeshQuality {
   double median_dihedral_deg = 0;  ///< median over tets of each tet's smallest dihedral angle
   double max_dihedral_deg = 0;     ///< largest dihedral angle of any tet
   int64_t tets_below_10_deg = 0;   ///< tets whose smallest dihedral angle is below 10°
-  int64_t tets_below_10_deg_all_on_surface = 0;  ///< of those, tets whose 4 corners lie on the boundary
+  int64_t tets_below_10_deg_all_on_surface =
+      0;  ///< of those, tets whose 4 corners lie on the boundary
   /// Circumradius / shortest edge (regular tet: √6/4 ≈ 0.612) at the 50th, 90th, 99th,
   /// 99.9th percentile and the maximum (nearest-rank percentiles).
   std::vector<double> radius_edge_percentiles;

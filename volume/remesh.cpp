@@ -137,7 +137,8 @@ class Remesher {
     for (size_t i = 0; i < todo.size(); ++i) key[i] = sq_len(todo[i]) / sq(edge_size(todo[i]));
     std::vector<size_t> order(todo.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) { return key[x] < key[y]; });
+    std::stable_sort(order.begin(), order.end(),
+                     [&](size_t x, size_t y) { return key[x] < key[y]; });
     for (size_t i : order) {
       const E e = todo[i];
       if (sm_.is_removed(e) || !is_wall_edge(e)) continue;
@@ -345,7 +346,8 @@ class Remesher {
     for (H h : CGAL::halfedges_around_target(sm_.halfedge(v), sm_)) {
       const Vec3 a = p(sm_.source(h)), b = p(sm_.target(sm_.next(h))), o = p(v);
       const Vec3 n_old = (a - o).cross(b - o), n_new = (a - q).cross(b - q);
-      if (n_new.norm() < 1e-3 * n_old.norm() || n_new.dot(n_old) <= 0.5 * n_old.norm() * n_new.norm())
+      if (n_new.norm() < 1e-3 * n_old.norm() ||
+          n_new.dot(n_old) <= 0.5 * n_old.norm() * n_new.norm())
         return false;
     }
     return star_min_angle(v, &q) >= std::min(star_min_angle(v), 15.0);
@@ -451,13 +453,15 @@ class Remesher {
 
 }  // namespace
 
-RemeshResult remesh_wall(const TriMesh& capped, const std::vector<double>& edge, const RemeshParams& p) {
+RemeshResult remesh_wall(const TriMesh& capped, const std::vector<double>& edge,
+                         const RemeshParams& p) {
   if (!capped.has_labels()) throw InvalidInput("volume remeshing: the surface has no face labels");
   if (static_cast<int32_t>(edge.size()) != capped.num_vertices())
     throw InvalidInput("volume remeshing: " + std::to_string(edge.size()) + " sizes for " +
                        std::to_string(capped.num_vertices()) + " vertices");
   for (double h : edge)
-    if (!(h > 0) || !std::isfinite(h)) throw InvalidInput("volume remeshing: a target edge length is not > 0");
+    if (!(h > 0) || !std::isfinite(h))
+      throw InvalidInput("volume remeshing: a target edge length is not > 0");
   const Target target(capped, edge);
   if (target.empty()) {
     RemeshResult r;
@@ -476,7 +480,8 @@ RemeshResult remesh_wall(const TriMesh& capped, const std::vector<double>& edge,
   for (int pass = 0; pass < 5; ++pass)
     if (rm.repair(p.repair_angle_deg) == 0) break;
   rm.improve_angles();
-  log_detail("volume remeshing: wall triangles below 10 deg with 0/1/2/3 cap-rim corners: " + rm.bad_census());
+  log_detail("volume remeshing: wall triangles below 10 deg with 0/1/2/3 cap-rim corners: " +
+             rm.bad_census());
   RemeshResult r = rm.result();
   r.iterations = p.iterations;
   return r;

@@ -17,8 +17,8 @@ struct RemeshParams {
 
 /// Result of remesh_wall.
 struct RemeshResult {
-  TriMesh mesh;                ///< the remeshed surface, labels kept
-  std::vector<double> edge;    ///< target edge length at each vertex of `mesh`
+  TriMesh mesh;                   ///< the remeshed surface, labels kept
+  std::vector<double> edge;       ///< target edge length at each vertex of `mesh`
   double min_wall_angle_deg = 0;  ///< smallest triangle angle on the wall after remeshing
   int iterations = 0;
 };

@@ -50,15 +50,18 @@ Rings one_rings(const TriMesh& m) {
 SizingField anatomy_sizing(const TriMesh& m, const SizingParams& p) {
   if (!m.has_labels()) throw InvalidInput("volume sizing: the surface has no face labels");
   if (!(p.cells_per_radius > 0) || !std::isfinite(p.cells_per_radius))
-    throw InvalidInput("volume.cells_per_radius: must be > 0, got " + std::to_string(p.cells_per_radius));
+    throw InvalidInput("volume.cells_per_radius: must be > 0, got " +
+                       std::to_string(p.cells_per_radius));
   if (!(p.min_edge >= 0) || !(p.max_edge >= 0) || (p.max_edge > 0 && p.min_edge > p.max_edge))
-    throw InvalidInput("volume.min_edge / volume.max_edge: need 0 ≤ min_edge ≤ max_edge (0 = unbounded)");
+    throw InvalidInput(
+        "volume.min_edge / volume.max_edge: need 0 ≤ min_edge ≤ max_edge (0 = unbounded)");
   if (!(p.gradation > 0)) throw InvalidInput("volume sizing: gradation must be > 0");
 
   const int32_t nv = m.num_vertices(), nt = m.num_triangles();
   std::vector<Triangle> tris;
   tris.reserve(nt);
-  for (const Tri& t : m.triangles) tris.emplace_back(pt(m.points[t[0]]), pt(m.points[t[1]]), pt(m.points[t[2]]));
+  for (const Tri& t : m.triangles)
+    tris.emplace_back(pt(m.points[t[0]]), pt(m.points[t[1]]), pt(m.points[t[2]]));
 
   // Cap radii from cap areas; a vertex on a cap (or its rim) takes the cap's radius.
   int32_t max_label = 1;
@@ -67,7 +70,8 @@ SizingField anatomy_sizing(const TriMesh& m, const SizingParams& p) {
   for (int32_t t = 0; t < nt; ++t)
     if (m.face_labels[t] >= 2) cap_area[m.face_labels[t]] += triangle_area(m, t);
   double largest_cap = 0;
-  for (int32_t l = 2; l <= max_label; ++l) largest_cap = std::max(largest_cap, std::sqrt(cap_area[l] / M_PI));
+  for (int32_t l = 2; l <= max_label; ++l)
+    largest_cap = std::max(largest_cap, std::sqrt(cap_area[l] / M_PI));
   std::vector<double> cap_r(nv, 0.0);
   std::vector<Vec3> normal(nv, Vec3::Zero());
   for (int32_t t = 0; t < nt; ++t) {
@@ -185,7 +189,8 @@ void match_rims(const TriMesh& m, std::vector<double>& edge, double gradation) {
 }
 
 namespace {
-constexpr double kTetGenRatio = 0.7;  // TetGen tets per ideal regular-tet count (measured 0.66–0.72)
+constexpr double kTetGenRatio =
+    0.7;  // TetGen tets per ideal regular-tet count (measured 0.66–0.72)
 double regular_tet_volume(double h) { return h * h * h / (6.0 * std::sqrt(2.0)); }
 }  // namespace
 

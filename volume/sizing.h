@@ -10,9 +10,9 @@ namespace arbor {
 
 struct SizingParams {
   double cells_per_radius = 4.0;  ///< k in h = r / k (edges per local vessel radius), > 0
-  double min_edge = 0.0;  ///< smallest h in mm (0: no bound below)
-  double max_edge = 0.0;  ///< largest h in mm (0: no bound above)
-  double gradation = 0.25;  ///< h may grow by at most this much per mm along the surface, > 0
+  double min_edge = 0.0;          ///< smallest h in mm (0: no bound below)
+  double max_edge = 0.0;          ///< largest h in mm (0: no bound above)
+  double gradation = 0.25;        ///< h may grow by at most this much per mm along the surface, > 0
 };
 
 /// Per-vertex local radius and target edge length of a capped surface.

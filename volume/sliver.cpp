@@ -42,7 +42,8 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p) {
   auto tet_min = [&](int32_t t) { return min_dihedral(m, t, -1, Vec3::Zero()); };
   auto star_min = [&](int32_t v, const Vec3& at) {
     double lo = 180;
-    for (int32_t i = start[v]; i < start[v + 1]; ++i) lo = std::min(lo, min_dihedral(m, star[i], v, at));
+    for (int32_t i = start[v]; i < start[v + 1]; ++i)
+      lo = std::min(lo, min_dihedral(m, star[i], v, at));
     return lo;
   };
   auto shortest_edge_around = [&](int32_t v) {
@@ -108,7 +109,8 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p) {
       for (int32_t v : m.tets[t])
         for (int32_t i = start[v]; i < start[v + 1]; ++i)
           for (int32_t w : m.tets[star[i]])
-            if (!on_boundary[w] && std::find(m.tets[t].begin(), m.tets[t].end(), w) == m.tets[t].end())
+            if (!on_boundary[w] &&
+                std::find(m.tets[t].begin(), m.tets[t].end(), w) == m.tets[t].end())
               around.push_back(w);
       std::sort(around.begin(), around.end());
       around.erase(std::unique(around.begin(), around.end()), around.end());

@@ -5,24 +5,24 @@
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <new>
-#include <cerrno>
 #include <functional>
+#include <new>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "checks/self_intersection.h"
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/log.h"
 #include "core/mesh_check.h"
 #include "volume/internal/tetgen_terminate.h"
-#include "checks/self_intersection.h"
 
 namespace arbor {
 namespace {
@@ -48,7 +48,8 @@ std::string at(const Vec3& p) {
 // and hands each complete line to `on_line` as it arrives (progress during long runs).
 class StdoutPipe {
  public:
-  explicit StdoutPipe(std::function<void(const std::string&)> on_line) : on_line_(std::move(on_line)) {
+  explicit StdoutPipe(std::function<void(const std::string&)> on_line)
+      : on_line_(std::move(on_line)) {
     std::fflush(stdout);
     int fds[2];
     if (::pipe(fds) != 0) return;  // without a pipe TetGen prints to stdout; meshing still works
@@ -227,14 +228,16 @@ TetMesh tetrahedralize_surface(const TriMesh& capped, const VolumeParams& p,
   if (sized) {
     h = 0, h_min = 1e300;
     for (double s : sizes) {
-      if (!(s > 0) || !std::isfinite(s)) throw InvalidInput("volume: a point size is not a number > 0");
+      if (!(s > 0) || !std::isfinite(s))
+        throw InvalidInput("volume: a point size is not a number > 0");
       h = std::max(h, s), h_min = std::min(h_min, s);
     }
   }
   const double max_volume = h * h * h / (6.0 * std::sqrt(2.0));
   const std::string switches = tetgen_switches(p, max_volume, sized);
-  StageLog log("volume: tetrahedralize (TetGen -" + switches +
-               (sized ? ", h = " + fmt(h_min) + " … " + fmt(h) + " mm)" : ", H = " + fmt(h) + " mm)"));
+  StageLog log(
+      "volume: tetrahedralize (TetGen -" + switches +
+      (sized ? ", h = " + fmt(h_min) + " … " + fmt(h) + " mm)" : ", H = " + fmt(h) + " mm)"));
 
   tetgenio in, out;
   in.firstnumber = 0;
@@ -266,9 +269,10 @@ TetMesh tetrahedralize_surface(const TriMesh& capped, const VolumeParams& p,
   // points until memory runs out), so the number of added points is capped far above
   // what a converging run needs (measured: up to ~10 tets per H³/(6√2) of volume).
   const double enclosed = std::abs(signed_volume(capped));
-  const double ideal = sized ? enclosed / (h_min * h_min * h_min / (6.0 * std::sqrt(2.0)))
-                             : enclosed / max_volume;
-  const double steiner_cap = std::min(1.5e9, std::max(1e5, 20.0 * ideal + 4.0 * capped.num_vertices()));
+  const double ideal =
+      sized ? enclosed / (h_min * h_min * h_min / (6.0 * std::sqrt(2.0))) : enclosed / max_volume;
+  const double steiner_cap =
+      std::min(1.5e9, std::max(1e5, 20.0 * ideal + 4.0 * capped.num_vertices()));
 
   tetgenbehavior b;
   std::vector<char> sw(switches.begin(), switches.end());
@@ -287,8 +291,8 @@ TetMesh tetrahedralize_surface(const TriMesh& capped, const VolumeParams& p,
         const size_t at_key = line.find(ph.key);
         if (at_key == std::string::npos) continue;
         const std::string secs = line.substr(at_key + std::strlen(ph.key));
-        log_info("volume: TetGen " + std::string(ph.name) + ": " +
-                 fmt(std::atof(secs.c_str())) + " s (" + fmt(phase_clock.seconds()) + " s in TetGen)");
+        log_info("volume: TetGen " + std::string(ph.name) + ": " + fmt(std::atof(secs.c_str())) +
+                 " s (" + fmt(phase_clock.seconds()) + " s in TetGen)");
       }
       if (!pass_all && line.find("Warning") != std::string::npos) warnings.push_back(line);
     });
@@ -317,7 +321,8 @@ TetMesh tetrahedralize_surface(const TriMesh& capped, const VolumeParams& p,
     const size_t shown = std::min<size_t>(warnings.size(), 10);
     for (size_t i = 0; i < shown; ++i) log_warning("tetgen: " + warnings[i]);
     if (warnings.size() > shown)
-      log_warning("tetgen: " + std::to_string(warnings.size() - shown) + " more warnings like these");
+      log_warning("tetgen: " + std::to_string(warnings.size() - shown) +
+                  " more warnings like these");
   }
   if (static_cast<double>(out.numberofpoints) - in.numberofpoints >= steiner_cap)
     throw StageError("volume: TetGen did not converge (-" + switches + "): it reached the cap of " +

@@ -15,9 +15,9 @@ struct VolumeParams {
   /// sizes from the anatomy (`sizing`); tetrahedralize_surface without sizes then takes
   /// the surface's median edge length.
   double edge_length = 0;
-  SizingParams sizing;       ///< h = r / k from the local vessel radius (edge_length 0)
-  bool remesh = true;        ///< mesh_volume remeshes the wall to the size before TetGen
-  double max_tets = 20e6;    ///< mesh_volume warns when it expects more tets than this
+  SizingParams sizing;     ///< h = r / k from the local vessel radius (edge_length 0)
+  bool remesh = true;      ///< mesh_volume remeshes the wall to the size before TetGen
+  double max_tets = 20e6;  ///< mesh_volume warns when it expects more tets than this
   /// TetGen -O level (0 … 9, one digit; its default is 2) of the optimisation after
   /// refinement: edge/face flips, vertex smoothing, vertex insertion and deletion (-O<level>/7).
   int optimize_level = 9;
@@ -37,7 +37,8 @@ struct VolumeParams {
   /// volume bounds. Measured figures: docs/measurements.md.
   double min_dihedral_deg = 10;
   bool preserve_surface = true;  ///< -Y (and -M): keep the surface triangulation exactly
-  bool quiet = true;  ///< only the phase progress lines; false: TetGen's whole report on stderr (never stdout)
+  bool quiet = true;  ///< only the phase progress lines; false: TetGen's whole report on stderr
+                      ///< (never stdout)
 };
 
 /// Tetrahedralizes the region enclosed by `capped` (TetGen switches p, q<radius_edge>/<dihedral>,

@@ -105,7 +105,9 @@ FoamMesh foam_mesh(const TetMesh& m, int32_t inlet_id) {
     if (j - i > 2)
       throw InvalidInput("openfoam: a face is shared by " + std::to_string(j - i) + " tets (tet " +
                          std::to_string(all[i].tet) + ")");
-    if (j - i == 2) internal.push_back({all[i].tet, all[i + 1].tet, all[i].local});  // tets sorted: owner < neighbour
+    if (j - i == 2)
+      internal.push_back(
+          {all[i].tet, all[i + 1].tet, all[i].local});  // tets sorted: owner < neighbour
     i = j;
   }
   std::sort(internal.begin(), internal.end(), [](const Internal& a, const Internal& b) {
@@ -121,7 +123,8 @@ FoamMesh foam_mesh(const TetMesh& m, int32_t inlet_id) {
   std::vector<int32_t> order(m.boundary_faces.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int32_t a, int32_t b) {
-    if (m.boundary_labels[a] != m.boundary_labels[b]) return m.boundary_labels[a] < m.boundary_labels[b];
+    if (m.boundary_labels[a] != m.boundary_labels[b])
+      return m.boundary_labels[a] < m.boundary_labels[b];
     return m.boundary_face_tet[a] < m.boundary_face_tet[b];
   });
   for (int32_t id : ids) {
@@ -156,7 +159,8 @@ void write_openfoam(const TetMesh& m, const std::string& dir, int32_t inlet_id) 
     Out o(poly / "points");
     o.put(header("vectorField", "points"));
     std::fprintf(o.get(), "%zu\n(\n", m.points.size());
-    for (const Vec3& p : m.points) std::fprintf(o.get(), "(%.17g %.17g %.17g)\n", p.x(), p.y(), p.z());
+    for (const Vec3& p : m.points)
+      std::fprintf(o.get(), "(%.17g %.17g %.17g)\n", p.x(), p.y(), p.z());
     o.put(")\n");
     o.close();
   }
@@ -175,7 +179,8 @@ void write_openfoam(const TetMesh& m, const std::string& dir, int32_t inlet_id) 
     o.put(header("polyBoundaryMesh", "boundary"));
     std::fprintf(o.get(), "%zu\n(\n", fm.patches.size());
     for (const auto& p : fm.patches) {
-      std::fprintf(o.get(), "    %s\n    {\n        type            %s;\n", p.name.c_str(), p.type.c_str());
+      std::fprintf(o.get(), "    %s\n    {\n        type            %s;\n", p.name.c_str(),
+                   p.type.c_str());
       if (p.type == "wall") std::fprintf(o.get(), "        inGroups        List<word> 1(wall);\n");
       std::fprintf(o.get(), "        nFaces          %lld;\n        startFace       %lld;\n    }\n",
                    static_cast<long long>(p.size), static_cast<long long>(p.start));
@@ -186,39 +191,45 @@ void write_openfoam(const TetMesh& m, const std::string& dir, int32_t inlet_id) 
   {
     Out o(sys / "controlDict");
     o.put(header("dictionary", "controlDict", "", "system"));
-    o.put("application     simpleFoam;\nstartFrom       startTime;\nstartTime       0;\n"
-          "stopAt          endTime;\nendTime         1;\ndeltaT          1;\n"
-          "writeControl    timeStep;\nwriteInterval   1;\npurgeWrite      0;\n"
-          "writeFormat     ascii;\nwritePrecision  12;\nwriteCompression off;\n"
-          "timeFormat      general;\ntimePrecision   6;\nrunTimeModifiable true;\n");
+    o.put(
+        "application     simpleFoam;\nstartFrom       startTime;\nstartTime       0;\n"
+        "stopAt          endTime;\nendTime         1;\ndeltaT          1;\n"
+        "writeControl    timeStep;\nwriteInterval   1;\npurgeWrite      0;\n"
+        "writeFormat     ascii;\nwritePrecision  12;\nwriteCompression off;\n"
+        "timeFormat      general;\ntimePrecision   6;\nrunTimeModifiable true;\n");
     o.close();
   }
   {
     Out o(sys / "fvSchemes");
     o.put(header("dictionary", "fvSchemes", "", "system"));
-    o.put("ddtSchemes\n{\n    default         steadyState;\n}\n"
-          "gradSchemes\n{\n    default         Gauss linear;\n}\n"
-          "divSchemes\n{\n    default         none;\n    div(phi,U)      bounded Gauss linearUpwind grad(U);\n"
-          "    div((nuEff*dev2(T(grad(U))))) Gauss linear;\n}\n"
-          "laplacianSchemes\n{\n    default         Gauss linear corrected;\n}\n"
-          "interpolationSchemes\n{\n    default         linear;\n}\n"
-          "snGradSchemes\n{\n    default         corrected;\n}\n");
+    o.put(
+        "ddtSchemes\n{\n    default         steadyState;\n}\n"
+        "gradSchemes\n{\n    default         Gauss linear;\n}\n"
+        "divSchemes\n{\n    default         none;\n    div(phi,U)      bounded Gauss linearUpwind "
+        "grad(U);\n"
+        "    div((nuEff*dev2(T(grad(U))))) Gauss linear;\n}\n"
+        "laplacianSchemes\n{\n    default         Gauss linear corrected;\n}\n"
+        "interpolationSchemes\n{\n    default         linear;\n}\n"
+        "snGradSchemes\n{\n    default         corrected;\n}\n");
     o.close();
   }
   {
     Out o(sys / "fvSolution");
     o.put(header("dictionary", "fvSolution", "", "system"));
-    o.put("solvers\n{\n    p\n    {\n        solver          GAMG;\n        smoother        GaussSeidel;\n"
-          "        tolerance       1e-06;\n        relTol          0.1;\n    }\n"
-          "    U\n    {\n        solver          smoothSolver;\n        smoother        symGaussSeidel;\n"
-          "        tolerance       1e-06;\n        relTol          0.1;\n    }\n}\n"
-          "SIMPLE\n{\n    nNonOrthogonalCorrectors 0;\n    consistent      yes;\n}\n"
-          "relaxationFactors\n{\n    equations\n    {\n        U               0.9;\n    }\n}\n");
+    o.put(
+        "solvers\n{\n    p\n    {\n        solver          GAMG;\n        smoother        "
+        "GaussSeidel;\n"
+        "        tolerance       1e-06;\n        relTol          0.1;\n    }\n"
+        "    U\n    {\n        solver          smoothSolver;\n        smoother        "
+        "symGaussSeidel;\n"
+        "        tolerance       1e-06;\n        relTol          0.1;\n    }\n}\n"
+        "SIMPLE\n{\n    nNonOrthogonalCorrectors 0;\n    consistent      yes;\n}\n"
+        "relaxationFactors\n{\n    equations\n    {\n        U               0.9;\n    }\n}\n");
     o.close();
   }
   tmp.commit(fs::path(dir));
-  log.finish(std::to_string(m.tets.size()) + " cells, " + std::to_string(fm.faces.size()) + " faces, " +
-             std::to_string(fm.patches.size()) + " patches");
+  log.finish(std::to_string(m.tets.size()) + " cells, " + std::to_string(fm.faces.size()) +
+             " faces, " + std::to_string(fm.patches.size()) + " patches");
 }
 
 }  // namespace arbor

@@ -13,8 +13,8 @@ namespace arbor {
 /// The tet mesh as OpenFOAM's face-based polyMesh.
 struct FoamMesh {
   std::vector<std::array<int32_t, 3>> faces;  ///< internal faces first, then patch by patch
-  std::vector<int32_t> owner;      ///< one per face
-  std::vector<int32_t> neighbour;  ///< one per internal face
+  std::vector<int32_t> owner;                 ///< one per face
+  std::vector<int32_t> neighbour;             ///< one per internal face
   struct Patch {
     std::string name, type;  ///< "wall"/"wall", "inlet"/"patch", "outlet_<id>"/"patch"
     int32_t id = 0;          ///< the surface id (CellEntityIds)

@@ -28,8 +28,6 @@ namespace fs = std::filesystem;
 namespace arbor {
 namespace {
 
-
-
 // The faces f with keep(f), on their own compact points, with the SimVascular arrays.
 template <class Keep>
 vtkSmartPointer<vtkPolyData> face_set(const TetMesh& m, Keep keep) {

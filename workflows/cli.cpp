@@ -18,7 +18,8 @@ namespace arbor {
 namespace {
 
 // Comma-separated numbers; InvalidInput "<option>: '<text>' is not <what>" otherwise.
-std::vector<double> parse_numbers(const std::string& text, const std::string& option, const std::string& what) {
+std::vector<double> parse_numbers(const std::string& text, const std::string& option,
+                                  const std::string& what) {
   std::stringstream ss(text);
   std::string item;
   std::vector<double> v;
@@ -44,8 +45,10 @@ nlohmann::json parse_point(const std::string& text, const std::string& option) {
 std::vector<std::string> split_commas(const std::string& text) {
   std::vector<std::string> parts(1);
   for (char c : text) {
-    if (c == ',') parts.emplace_back();
-    else parts.back() += c;
+    if (c == ',')
+      parts.emplace_back();
+    else
+      parts.back() += c;
   }
   return parts;
 }
@@ -65,12 +68,18 @@ std::string default_text(const KeySpec& k) {
 
 const char* type_name(KeyType t) {
   switch (t) {
-    case KeyType::integer: return "INT";
-    case KeyType::number: return "FLOAT";
-    case KeyType::point: return "X,Y,Z";
-    case KeyType::point_list: return "X,Y,Z";
-    case KeyType::string_list: return "A,B,...";
-    default: return "TEXT";
+    case KeyType::integer:
+      return "INT";
+    case KeyType::number:
+      return "FLOAT";
+    case KeyType::point:
+      return "X,Y,Z";
+    case KeyType::point_list:
+      return "X,Y,Z";
+    case KeyType::string_list:
+      return "A,B,...";
+    default:
+      return "TEXT";
   }
 }
 
@@ -93,38 +102,57 @@ class CommandLine {
     c_run = app.add_subcommand("run", "run a YAML workflow: image in, labelled CFD mesh out");
     c_run->add_option("WORKFLOW", r.workflow, "workflow file (.yaml)")->required();
     c_run->add_option("--output-dir", r.output_dir, "override output_dir");
-    c_run->add_option("--set", r.sets, "override a key: --set surface.smoothing.iterations=30 (repeatable)");
-    c_run->add_flag("--force", r.force, "re-run every stage, even those whose inputs and settings are unchanged");
+    c_run->add_option("--set", r.sets,
+                      "override a key: --set surface.smoothing.iterations=30 (repeatable)");
+    c_run->add_flag("--force", r.force,
+                    "re-run every stage, even those whose inputs and settings are unchanged");
     c_run->footer(workflow_keys_help());
 
     SegmentConfig& seg = r.stages.segment;
     c_seg = app.add_subcommand("segment", "threshold an image into a binary mask");
-    c_seg->add_option("IMAGE", seg.input, "image file (.nii, .nii.gz, .nrrd, .mha, .mhd) or DICOM folder")->required();
+    c_seg
+        ->add_option("IMAGE", seg.input,
+                     "image file (.nii, .nii.gz, .nrrd, .mha, .mhd) or DICOM folder")
+        ->required();
     c_seg->add_option("-o,--output", seg.output, "mask file to write (.nii.gz)")->required();
     add_registry_options(c_seg, ParamStage::segment);
 
     SurfaceConfig& surf = r.stages.surface;
     c_surf = app.add_subcommand("surface", "mask -> closed smoothed triangle surface");
     c_surf->add_option("MASK", surf.input, "mask image")->required();
-    c_surf->add_option("-o,--output", surf.output, "surface to write (.vtp, .stl, .vtk, .obj, .ply)")->required();
+    c_surf
+        ->add_option("-o,--output", surf.output, "surface to write (.vtp, .stl, .vtk, .obj, .ply)")
+        ->required();
     add_registry_options(c_surf, ParamStage::surface);
 
     add_phantom();
 
     OutletsConfig& out = r.stages.outlets;
-    c_out = app.add_subcommand("outlets", "find the tips, cut them orthogonally, cap and label them");
-    c_out->add_option("SURFACE", out.input, "closed surface (.vtp, .stl, .vtk, .obj, .ply)")->required();
-    c_out->add_option("-o,--output", out.output, "capped surface to write (.vtp with CellEntityIds; .stl without)");
-    c_out->add_option("--report", out.report, "outlet report JSON (default with --tips-only: stdout)");
-    c_out->add_option("--split-caps", out.split_caps_dir, "also write one .vtp per cap into this folder");
+    c_out =
+        app.add_subcommand("outlets", "find the tips, cut them orthogonally, cap and label them");
+    c_out->add_option("SURFACE", out.input, "closed surface (.vtp, .stl, .vtk, .obj, .ply)")
+        ->required();
+    c_out->add_option("-o,--output", out.output,
+                      "capped surface to write (.vtp with CellEntityIds; .stl without)");
+    c_out->add_option("--report", out.report,
+                      "outlet report JSON (default with --tips-only: stdout)");
+    c_out->add_option("--split-caps", out.split_caps_dir,
+                      "also write one .vtp per cap into this folder");
     add_registry_options(c_out, ParamStage::outlets);
 
     VolumeConfig& vol = r.stages.volume;
-    c_vol = app.add_subcommand("volume", "tetrahedral mesh of a capped surface, boundary faces tagged");
-    c_vol->add_option("CAPPED", vol.input, "capped surface with CellEntityIds (from `arbormesh outlets`)")->required();
+    c_vol =
+        app.add_subcommand("volume", "tetrahedral mesh of a capped surface, boundary faces tagged");
+    c_vol
+        ->add_option("CAPPED", vol.input,
+                     "capped surface with CellEntityIds (from `arbormesh outlets`)")
+        ->required();
     c_vol->add_option("-o,--output", vol.output_dir, "output folder")->required();
     // In a workflow the inlet's id comes from the outlets stage, so this is no workflow key.
-    c_vol->add_option("--inlet-id", vol.inlet_id, "surface id named inlet in msh / SimVascular outputs")->capture_default_str();
+    c_vol
+        ->add_option("--inlet-id", vol.inlet_id,
+                     "surface id named inlet in msh / SimVascular outputs")
+        ->capture_default_str();
     add_registry_options(c_vol, ParamStage::volume);
 
     c_demo = app.add_subcommand("demo", "built-in phantom through every stage; outputs in DIR");
@@ -141,10 +169,16 @@ class CommandLine {
       const std::string name = typed_name(o, argc, argv);
       nlohmann::json v;
       switch (k.type) {
-        case KeyType::boolean: v = !k.fallback.get<bool>(); break;
+        case KeyType::boolean:
+          v = !k.fallback.get<bool>();
+          break;
         case KeyType::number:
-        case KeyType::integer: v = parse_option_value(k, o.text, name); break;
-        case KeyType::point: v = parse_point(o.text, name); break;
+        case KeyType::integer:
+          v = parse_option_value(k, o.text, name);
+          break;
+        case KeyType::point:
+          v = parse_point(o.text, name);
+          break;
         case KeyType::point_list:
           v = nlohmann::json::array();
           for (const auto& t : o.texts) v.push_back(parse_point(t, name));
@@ -153,7 +187,8 @@ class CommandLine {
           v = nlohmann::json::array();
           for (const auto& t : split_commas(o.text)) v.push_back(t);
           break;
-        default: v = o.text;
+        default:
+          v = o.text;
       }
       o.param->set(r_.stages, v);
     }
@@ -168,15 +203,20 @@ class CommandLine {
       PhantomConfig& ph = r_.phantom;
       if (ph.output.empty() && ph.truth.empty() && ph.surface.empty() && ph.dicom_dir.empty())
         throw InvalidInput("phantom: nothing to write (give -o, --truth, --surface or --dicom)");
-      const std::vector<double> sp = parse_numbers(ph_spacing_, "--spacing", "a voxel size X or X,Y,Z");
-      if (sp.size() == 1) ph.params.spacing = sp[0];
-      else if (sp.size() == 3) ph.params.spacing_xyz = {sp[0], sp[1], sp[2]};
-      else throw InvalidInput("--spacing: '" + ph_spacing_ + "' is not a voxel size X or X,Y,Z");
+      const std::vector<double> sp =
+          parse_numbers(ph_spacing_, "--spacing", "a voxel size X or X,Y,Z");
+      if (sp.size() == 1)
+        ph.params.spacing = sp[0];
+      else if (sp.size() == 3)
+        ph.params.spacing_xyz = {sp[0], sp[1], sp[2]};
+      else
+        throw InvalidInput("--spacing: '" + ph_spacing_ + "' is not a voxel size X or X,Y,Z");
       ph.params.root_end = parse_phantom_end(ph_root_end_, "--root-end");
     }
   }
 
-  CLI::App app{"arbormesh " + version() + ": image of a vessel or airway tree -> labelled CFD mesh, headless"};
+  CLI::App app{"arbormesh " + version() +
+               ": image of a vessel or airway tree -> labelled CFD mesh, headless"};
   CLI::App *c_run = nullptr, *c_seg = nullptr, *c_surf = nullptr, *c_ph = nullptr, *c_out = nullptr,
            *c_vol = nullptr, *c_demo = nullptr;
 
@@ -204,7 +244,8 @@ class CommandLine {
         const bool negated = p.cli_names.front().rfind("--no-", 0) == 0;
         o.option = c->add_flag(names)->description((negated ? "turn off: " : "") + doc);
       } else {
-        o.option = k.type == KeyType::point_list ? c->add_option(names, o.texts, doc) : c->add_option(names, o.text, doc);
+        o.option = k.type == KeyType::point_list ? c->add_option(names, o.texts, doc)
+                                                 : c->add_option(names, o.text, doc);
         o.option->type_name(type_name(k.type));
         const std::string d = default_text(k);
         if (!k.fallback.is_null() && !d.empty()) o.option->default_str(d);
@@ -217,42 +258,75 @@ class CommandLine {
     for (int i = argc - 1; i > 0; --i)
       for (const std::string& n : o.param->cli_names) {
         const size_t len = n.size();
-        if (std::strncmp(argv[i], n.c_str(), len) == 0 && (argv[i][len] == '\0' || argv[i][len] == '=')) return n;
+        if (std::strncmp(argv[i], n.c_str(), len) == 0 &&
+            (argv[i][len] == '\0' || argv[i][len] == '='))
+          return n;
       }
     return o.param->cli_names.front();
   }
 
   void add_phantom() {
     PhantomConfig& ph = r_.phantom;
-    c_ph = app.add_subcommand("phantom", "synthetic tree image with known tips (for tests and demos)");
+    c_ph =
+        app.add_subcommand("phantom", "synthetic tree image with known tips (for tests and demos)");
     c_ph->add_option("-o,--output", ph.output, "image to write (.nii.gz, .mha, .nrrd)");
     c_ph->add_option("--truth", ph.truth, "write the tips truth as JSON");
     c_ph->add_option("--surface", ph.surface, "write an analytic-quality surface (.vtp, .stl)");
-    c_ph->add_option("--dicom", ph.dicom_dir, "also write the grayscale image as a DICOM series folder");
+    c_ph->add_option("--dicom", ph.dicom_dir,
+                     "also write the grayscale image as a DICOM series folder");
     c_ph->add_flag("--binary", ph.binary, "write the binary mask instead of a CT-like image");
     c_ph->add_option("--seed", ph.params.seed, "random seed")->capture_default_str();
-    c_ph->add_option("--generations", ph.params.generations, "bifurcation levels")->capture_default_str();
-    c_ph->add_option("--root-radius", ph.params.root_radius, "root radius in mm")->capture_default_str();
-    c_ph->add_option("--min-radius", ph.params.min_radius, "stop branching below this radius (mm)")->capture_default_str();
-    c_ph->add_option("--asymmetry", ph.params.asymmetry, "unequal split of the children (0 = equal)")->capture_default_str();
-    c_ph->add_option("--branch-angle", ph.params.branch_angle_deg, "half-angle between children (deg)")->capture_default_str();
-    c_ph->add_option("--curvature", ph.params.curvature, "bending of segments (0 = straight)")->capture_default_str();
-    c_ph->add_option("--spacing", ph_spacing_, "voxel size in mm: X, or X,Y,Z for anisotropic voxels")->capture_default_str();
-    c_ph->add_option("--length-factor", ph.params.length_factor, "segment length / its radius")->capture_default_str();
-    c_ph->add_option("--noise", ph.params.noise_sigma, "Gaussian noise sigma of the grayscale image")->capture_default_str();
-    c_ph->add_flag("--cut-root", ph.params.cut_root_at_border, "the root runs into the image border (flat end)");
-    c_ph->add_option("--stub-share", ph.params.stub_share, "share of the leaves made short stubs (0..1)")->capture_default_str();
-    c_ph->add_option("--stub-min-radii", ph.params.stub_min_radii, "a stub's apex lies at least this many radii beyond its base")
+    c_ph->add_option("--generations", ph.params.generations, "bifurcation levels")
         ->capture_default_str();
-    c_ph->add_option("--stub-max-radii", ph.params.stub_max_radii, "... and at most this many")->capture_default_str();
-    c_ph->add_option("--stub-taper-share", ph.params.stub_taper_share, "share of the stubs that taper (0..1)")->capture_default_str();
-    c_ph->add_option("--stub-taper", ph.params.stub_taper, "a tapered stub ends at U[this, 1) x its start radius")->capture_default_str();
-    c_ph->add_option("--flat-end-share", ph.params.flat_end_share, "share of the leaves cut flat: plain, flared or bulbous (0..1)")
+    c_ph->add_option("--root-radius", ph.params.root_radius, "root radius in mm")
         ->capture_default_str();
-    c_ph->add_option("--flare-ratio", ph.params.flare_ratio, "a flared end widens to this x r over its last 2 r")->capture_default_str();
-    c_ph->add_option("--bulb-ratio", ph.params.bulb_ratio, "a bulbous end swells to this x r, ends at ~1.25 r")->capture_default_str();
-    c_ph->add_option("--root-end", ph_root_end_, "root end: round | flat | flared | bulbous")->capture_default_str();
-    c_ph->add_option("--label-noise", ph.params.label_noise, "--binary: probability that a boundary voxel flips (0..0.5)")
+    c_ph->add_option("--min-radius", ph.params.min_radius, "stop branching below this radius (mm)")
+        ->capture_default_str();
+    c_ph->add_option("--asymmetry", ph.params.asymmetry,
+                     "unequal split of the children (0 = equal)")
+        ->capture_default_str();
+    c_ph->add_option("--branch-angle", ph.params.branch_angle_deg,
+                     "half-angle between children (deg)")
+        ->capture_default_str();
+    c_ph->add_option("--curvature", ph.params.curvature, "bending of segments (0 = straight)")
+        ->capture_default_str();
+    c_ph->add_option("--spacing", ph_spacing_,
+                     "voxel size in mm: X, or X,Y,Z for anisotropic voxels")
+        ->capture_default_str();
+    c_ph->add_option("--length-factor", ph.params.length_factor, "segment length / its radius")
+        ->capture_default_str();
+    c_ph->add_option("--noise", ph.params.noise_sigma,
+                     "Gaussian noise sigma of the grayscale image")
+        ->capture_default_str();
+    c_ph->add_flag("--cut-root", ph.params.cut_root_at_border,
+                   "the root runs into the image border (flat end)");
+    c_ph->add_option("--stub-share", ph.params.stub_share,
+                     "share of the leaves made short stubs (0..1)")
+        ->capture_default_str();
+    c_ph->add_option("--stub-min-radii", ph.params.stub_min_radii,
+                     "a stub's apex lies at least this many radii beyond its base")
+        ->capture_default_str();
+    c_ph->add_option("--stub-max-radii", ph.params.stub_max_radii, "... and at most this many")
+        ->capture_default_str();
+    c_ph->add_option("--stub-taper-share", ph.params.stub_taper_share,
+                     "share of the stubs that taper (0..1)")
+        ->capture_default_str();
+    c_ph->add_option("--stub-taper", ph.params.stub_taper,
+                     "a tapered stub ends at U[this, 1) x its start radius")
+        ->capture_default_str();
+    c_ph->add_option("--flat-end-share", ph.params.flat_end_share,
+                     "share of the leaves cut flat: plain, flared or bulbous (0..1)")
+        ->capture_default_str();
+    c_ph->add_option("--flare-ratio", ph.params.flare_ratio,
+                     "a flared end widens to this x r over its last 2 r")
+        ->capture_default_str();
+    c_ph->add_option("--bulb-ratio", ph.params.bulb_ratio,
+                     "a bulbous end swells to this x r, ends at ~1.25 r")
+        ->capture_default_str();
+    c_ph->add_option("--root-end", ph_root_end_, "root end: round | flat | flared | bulbous")
+        ->capture_default_str();
+    c_ph->add_option("--label-noise", ph.params.label_noise,
+                     "--binary: probability that a boundary voxel flips (0..0.5)")
         ->capture_default_str();
   }
 
@@ -265,7 +339,8 @@ class CommandLine {
 
 void print_cli_error(const std::string& msg) {
   std::stringstream ss(msg);
-  for (std::string line; std::getline(ss, line);) std::fprintf(stderr, "arbormesh: error: %s\n", line.c_str());
+  for (std::string line; std::getline(ss, line);)
+    std::fprintf(stderr, "arbormesh: error: %s\n", line.c_str());
 }
 
 int parse_command_line(int argc, const char* const* argv, CliRequest& request) {
@@ -283,7 +358,8 @@ int parse_command_line(int argc, const char* const* argv, CliRequest& request) {
     // (The options before the command are flags, so the first other word is the command.)
     int first = 1;
     while (first < argc && argv[first][0] == '-') ++first;
-    if (first < argc && cl.app.get_subcommands([&](CLI::App* c) { return c->get_name() == argv[first]; }).empty()) {
+    if (first < argc &&
+        cl.app.get_subcommands([&](CLI::App* c) { return c->get_name() == argv[first]; }).empty()) {
       print_cli_error(std::string("unknown command '") + argv[first] + "' (see arbormesh --help)");
       return 2;
     }
@@ -319,13 +395,19 @@ int run_command_line(const CliRequest& r) {
         RunOptions opt;
         opt.force = r.force;
         const nlohmann::json rep = run_workflow(cfg, opt);
-        log_info("workflow done in " + std::to_string(rep["seconds_total"].get<double>()) + " s; outputs in " +
-                 cfg["output_dir"].get<std::string>());
+        log_info("workflow done in " + std::to_string(rep["seconds_total"].get<double>()) +
+                 " s; outputs in " + cfg["output_dir"].get<std::string>());
         break;
       }
-      case CliCommand::segment: run_segment(r.stages.segment); break;
-      case CliCommand::surface: run_surface(r.stages.surface); break;
-      case CliCommand::phantom: run_phantom(r.phantom); break;
+      case CliCommand::segment:
+        run_segment(r.stages.segment);
+        break;
+      case CliCommand::surface:
+        run_surface(r.stages.surface);
+        break;
+      case CliCommand::phantom:
+        run_phantom(r.phantom);
+        break;
       case CliCommand::outlets: {
         const OutletsConfig& out = r.stages.outlets;
         if (!out.tips_only && out.output.empty())
@@ -334,9 +416,14 @@ int run_command_line(const CliRequest& r) {
         if (out.tips_only && out.report.empty()) std::cout << report.dump(2) << std::endl;
         break;
       }
-      case CliCommand::volume: run_volume(r.stages.volume); break;
-      case CliCommand::demo: run_demo(r.demo_dir); break;
-      case CliCommand::none: break;
+      case CliCommand::volume:
+        run_volume(r.stages.volume);
+        break;
+      case CliCommand::demo:
+        run_demo(r.demo_dir);
+        break;
+      case CliCommand::none:
+        break;
     }
   } catch (const std::exception& e) {
     print_cli_error(e.what());

@@ -20,10 +20,10 @@ struct CliRequest {
   bool quiet = false;    ///< -q/--quiet (before or after the command word)
   bool verbose = false;  ///< -v/--verbose (before or after the command word)
   // run
-  std::string workflow;               ///< WORKFLOW.yaml
-  std::string output_dir;             ///< --output-dir ("" = the workflow's)
-  std::vector<std::string> sets;      ///< --set key.path=value, in order
-  bool force = false;                 ///< --force
+  std::string workflow;           ///< WORKFLOW.yaml
+  std::string output_dir;         ///< --output-dir ("" = the workflow's)
+  std::vector<std::string> sets;  ///< --set key.path=value, in order
+  bool force = false;             ///< --force
   // segment, surface, outlets, volume: the stage configs (registry options and files)
   StageConfigs stages;
   PhantomConfig phantom;              ///< phantom

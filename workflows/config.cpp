@@ -27,11 +27,16 @@ bool is_utf8(const std::string& s) {
     const unsigned char c = static_cast<unsigned char>(s[i]);
     int n = 0;
     uint32_t cp = 0;
-    if (c < 0x80) n = 0, cp = c;
-    else if ((c & 0xE0) == 0xC0) n = 1, cp = c & 0x1F;
-    else if ((c & 0xF0) == 0xE0) n = 2, cp = c & 0x0F;
-    else if ((c & 0xF8) == 0xF0) n = 3, cp = c & 0x07;
-    else return false;
+    if (c < 0x80)
+      n = 0, cp = c;
+    else if ((c & 0xE0) == 0xC0)
+      n = 1, cp = c & 0x1F;
+    else if ((c & 0xF0) == 0xE0)
+      n = 2, cp = c & 0x0F;
+    else if ((c & 0xF8) == 0xF0)
+      n = 3, cp = c & 0x07;
+    else
+      return false;
     for (int k = 1; k <= n; ++k) {
       if (i + k >= s.size()) return false;
       const unsigned char d = static_cast<unsigned char>(s[i + k]);
@@ -39,8 +44,8 @@ bool is_utf8(const std::string& s) {
       cp = (cp << 6) | (d & 0x3F);
     }
     // Overlong forms, surrogates and values above U+10FFFF are not UTF-8.
-    if ((n == 1 && cp < 0x80) || (n == 2 && cp < 0x800) || (n == 3 && cp < 0x10000) || cp > 0x10FFFF ||
-        (cp >= 0xD800 && cp <= 0xDFFF))
+    if ((n == 1 && cp < 0x80) || (n == 2 && cp < 0x800) || (n == 3 && cp < 0x10000) ||
+        cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF))
       return false;
     i += n + 1;
   }
@@ -61,12 +66,18 @@ const std::vector<KeySpec>& workflow_schema() {
       return k;
     };
     const std::vector<KeySpec> own = {
-        key("input", KeyType::path, "", "image file (.nii, .nii.gz, .nrrd, .mha, .mhd) or DICOM folder"),
-        key("output_dir", KeyType::path, "", "folder for every output (default: <workflow name>-out beside the file)"),
-        key("segmentation.input", KeyType::path, "", "start from this mask instead of segmenting `input`"),
-        key("surface.input", KeyType::path, "", "start from this surface file (skips segmentation and extraction)"),
-        key("outlets.enabled", KeyType::boolean, true, "find, cut and cap the outlets (false: stop after the surface)"),
-        key("volume.enabled", KeyType::boolean, true, "make the tetrahedral mesh (false: stop after the outlets)"),
+        key("input", KeyType::path, "",
+            "image file (.nii, .nii.gz, .nrrd, .mha, .mhd) or DICOM folder"),
+        key("output_dir", KeyType::path, "",
+            "folder for every output (default: <workflow name>-out beside the file)"),
+        key("segmentation.input", KeyType::path, "",
+            "start from this mask instead of segmenting `input`"),
+        key("surface.input", KeyType::path, "",
+            "start from this surface file (skips segmentation and extraction)"),
+        key("outlets.enabled", KeyType::boolean, true,
+            "find, cut and cap the outlets (false: stop after the surface)"),
+        key("volume.enabled", KeyType::boolean, true,
+            "make the tetrahedral mesh (false: stop after the outlets)"),
     };
     auto section_of = [](const std::string& path) {
       const size_t dot = path.find('.');
@@ -114,7 +125,8 @@ struct Leaf {
 
 class Loader {
  public:
-  Loader(std::string name, std::string base_dir) : name_(std::move(name)), base_(std::move(base_dir)) {}
+  Loader(std::string name, std::string base_dir)
+      : name_(std::move(name)), base_(std::move(base_dir)) {}
 
   // One CLI option's value: messages name the option only ("--x: value 1 is out of range …").
   json option_value(const KeySpec& k, const YAML::Node& value, const std::string& option) {
@@ -211,7 +223,10 @@ class Loader {
           fail(at, path, "expected a mapping of keys (" + join(children(path)) + ")");
       } else {
         const std::string guess = did_you_mean(key, children(prefix));
-        fail(at, path, "unknown key" + (guess.empty() ? std::string() : " (did you mean '" +
+        fail(at, path,
+             "unknown key" + (guess.empty()
+                                  ? std::string()
+                                  : " (did you mean '" +
                                         (prefix.empty() ? guess : prefix + "." + guess) + "'?)"));
       }
     }
@@ -256,13 +271,16 @@ class Loader {
     switch (k.type) {
       case KeyType::string:
       case KeyType::path: {
-        if (!n.IsScalar()) return fail(at, label(k), "expected a text value, got " + text_of(n)), k.fallback;
+        if (!n.IsScalar())
+          return fail(at, label(k), "expected a text value, got " + text_of(n)), k.fallback;
         const std::string s = n.Scalar();
         if (!is_utf8(s)) return fail(at, label(k), "the text is not valid UTF-8"), k.fallback;
-        if (!k.choices.empty() && std::find(k.choices.begin(), k.choices.end(), s) == k.choices.end()) {
+        if (!k.choices.empty() &&
+            std::find(k.choices.begin(), k.choices.end(), s) == k.choices.end()) {
           const std::string guess = did_you_mean(s, k.choices);
-          fail(at, label(k), "'" + s + "' is not one of " + join(k.choices) +
-                               (guess.empty() ? "" : " (did you mean '" + guess + "'?)"));
+          fail(at, label(k),
+               "'" + s + "' is not one of " + join(k.choices) +
+                   (guess.empty() ? "" : " (did you mean '" + guess + "'?)"));
           return k.fallback;
         }
         return s;
@@ -285,7 +303,8 @@ class Loader {
       }
       case KeyType::number: {
         double v = 0;
-        if (!number(n, v)) return fail(at, label(k), "expected a finite number, got " + text_of(n)), k.fallback;
+        if (!number(n, v))
+          return fail(at, label(k), "expected a finite number, got " + text_of(n)), k.fallback;
         return in_range(v) ? json(v) : k.fallback;
       }
       case KeyType::point:
@@ -302,13 +321,16 @@ class Loader {
         };
         json out;
         if (k.type == KeyType::point) {
-          if (!point(n, out)) return fail(at, label(k), "expected a point [x, y, z], got " + text_of(n)), k.fallback;
+          if (!point(n, out))
+            return fail(at, label(k), "expected a point [x, y, z], got " + text_of(n)), k.fallback;
           return out;
         }
-        if (!n.IsSequence()) return fail(at, label(k), "expected a list of points [[x, y, z], …]"), k.fallback;
+        if (!n.IsSequence())
+          return fail(at, label(k), "expected a list of points [[x, y, z], …]"), k.fallback;
         json list = json::array();
         for (const auto& p : n) {
-          if (!point(p, out)) return fail(at, label(k), "expected a list of points [[x, y, z], …]"), k.fallback;
+          if (!point(p, out))
+            return fail(at, label(k), "expected a list of points [[x, y, z], …]"), k.fallback;
           list.push_back(out);
         }
         return list;
@@ -316,15 +338,18 @@ class Loader {
       case KeyType::string_list: {
         json list = json::array();
         const YAML::Node items = n;
-        if (!items.IsSequence()) return fail(at, label(k), "expected a list, got " + text_of(n)), k.fallback;
+        if (!items.IsSequence())
+          return fail(at, label(k), "expected a list, got " + text_of(n)), k.fallback;
         for (const auto& s : items) {
           if (!s.IsScalar()) return fail(at, label(k), "expected a list of names"), k.fallback;
-          if (!is_utf8(s.Scalar())) return fail(at, label(k), "the text is not valid UTF-8"), k.fallback;
+          if (!is_utf8(s.Scalar()))
+            return fail(at, label(k), "the text is not valid UTF-8"), k.fallback;
           if (!k.choices.empty() &&
               std::find(k.choices.begin(), k.choices.end(), s.Scalar()) == k.choices.end()) {
             const std::string guess = did_you_mean(s.Scalar(), k.choices);
-            fail(at, label(k), "'" + s.Scalar() + "' is not one of " + join(k.choices) +
-                                 (guess.empty() ? "" : " (did you mean '" + guess + "'?)"));
+            fail(at, label(k),
+                 "'" + s.Scalar() + "' is not one of " + join(k.choices) +
+                     (guess.empty() ? "" : " (did you mean '" + guess + "'?)"));
             return k.fallback;
           }
           list.push_back(s.Scalar());
@@ -358,7 +383,8 @@ class Loader {
       std::vector<std::string> all;
       for (const KeySpec& k : workflow_schema()) all.push_back(k.path);
       const std::string guess = did_you_mean(path, all);
-      fail("--set", path, "unknown key" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)"));
+      fail("--set", path,
+           "unknown key" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)"));
       return;
     }
     if (!root.IsMap()) root = YAML::Node(YAML::NodeType::Map);
@@ -368,7 +394,8 @@ class Loader {
     set_path(root, parts, 0, value);
   }
 
-  static void set_path(YAML::Node node, const std::vector<std::string>& parts, size_t i, const YAML::Node& value) {
+  static void set_path(YAML::Node node, const std::vector<std::string>& parts, size_t i,
+                       const YAML::Node& value) {
     if (i + 1 == parts.size()) {
       node[parts[i]] = value;
       return;
@@ -389,7 +416,9 @@ class Loader {
       }
     };
     if (input.empty() && seg_in.empty() && surf_in.empty())
-      fail(name_, "input", "missing: give input (an image), segmentation.input (a mask) or surface.input (a surface)");
+      fail(name_, "input",
+           "missing: give input (an image), segmentation.input (a mask) or surface.input (a "
+           "surface)");
     if (surf_in.empty() && seg_in.empty()) exists("input", input);
     if (surf_in.empty()) exists("segmentation.input", seg_in);
     exists("surface.input", surf_in);
@@ -411,7 +440,8 @@ class Loader {
 }  // namespace
 
 nlohmann::json load_workflow_text(const std::string& yaml_text, const std::string& base_dir,
-                                  const std::string& name, const std::vector<std::string>& overrides) {
+                                  const std::string& name,
+                                  const std::vector<std::string>& overrides) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -423,7 +453,8 @@ nlohmann::json load_workflow_text(const std::string& yaml_text, const std::strin
   return cfg;
 }
 
-nlohmann::json load_workflow(const std::string& yaml_path, const std::vector<std::string>& overrides) {
+nlohmann::json load_workflow(const std::string& yaml_path,
+                             const std::vector<std::string>& overrides) {
   std::error_code ec;
   if (!fs::is_regular_file(yaml_path, ec)) throw IoError(yaml_path + ": no such workflow file");
   std::ifstream in(yaml_path);
@@ -436,7 +467,8 @@ nlohmann::json load_workflow(const std::string& yaml_path, const std::vector<std
   return cfg;
 }
 
-nlohmann::json parse_option_value(const KeySpec& spec, const std::string& text, const std::string& option) {
+nlohmann::json parse_option_value(const KeySpec& spec, const std::string& text,
+                                  const std::string& option) {
   YAML::Node value;
   try {
     value = YAML::Load(text);
@@ -452,10 +484,14 @@ std::string workflow_keys_help() {
   std::ostringstream os;
   os << "Workflow keys (YAML; paths relative to the file):\n";
   for (const KeySpec& k : workflow_schema()) {
-    os << "  " << k.path << " = " << (k.fallback.is_null() ? std::string("(unset)") : k.fallback.dump())
+    os << "  " << k.path << " = "
+       << (k.fallback.is_null() ? std::string("(unset)") : k.fallback.dump())
        << (k.unit.empty() || !k.fallback.is_number() ? "" : " " + k.unit) << "  — " << k.doc
-       << (k.unit.empty() || k.fallback.is_number() ? "" : " (" + k.unit + ")");  // "(unset) mm" reads badly
-    if (!k.choices.empty()) os << " [" << [&] {
+       << (k.unit.empty() || k.fallback.is_number()
+               ? ""
+               : " (" + k.unit + ")");  // "(unset) mm" reads badly
+    if (!k.choices.empty())
+      os << " [" << [&] {
         std::string s;
         for (size_t i = 0; i < k.choices.size(); ++i) s += (i ? "|" : "") + k.choices[i];
         return s;

@@ -17,11 +17,13 @@
 namespace arbor {
 
 DihedralHistogram dihedral_histogram_vtu(const std::string& vtu_path, double bin_deg) {
-  if (!(bin_deg > 0 && bin_deg <= 180)) throw InvalidInput("dihedral histogram: bin width must be in (0, 180] degrees");
+  if (!(bin_deg > 0 && bin_deg <= 180))
+    throw InvalidInput("dihedral histogram: bin width must be in (0, 180] degrees");
   std::error_code ec;
   if (!std::filesystem::is_regular_file(vtu_path, ec)) throw IoError(vtu_path + ": no such file");
   vtkNew<vtkXMLUnstructuredGridReader> reader;
-  vtkSmartPointer<VtkErrorObserver> errors = vtkSmartPointer<VtkErrorObserver>::Take(VtkErrorObserver::New());
+  vtkSmartPointer<VtkErrorObserver> errors =
+      vtkSmartPointer<VtkErrorObserver>::Take(VtkErrorObserver::New());
   errors->watch(reader);
   reader->SetFileName(vtu_path.c_str());
   reader->Update();

@@ -10,10 +10,10 @@
 namespace arbor {
 
 struct DihedralHistogram {
-  double bin_deg = 5;                 ///< width of a bin; bin i holds [i·bin_deg, (i+1)·bin_deg)
-  std::vector<int64_t> min_counts;    ///< tets whose smallest dihedral angle falls in each bin
-  std::vector<int64_t> max_counts;    ///< tets whose largest dihedral angle falls in each bin
-  int64_t tets = 0;                   ///< tetrahedra counted
+  double bin_deg = 5;               ///< width of a bin; bin i holds [i·bin_deg, (i+1)·bin_deg)
+  std::vector<int64_t> min_counts;  ///< tets whose smallest dihedral angle falls in each bin
+  std::vector<int64_t> max_counts;  ///< tets whose largest dihedral angle falls in each bin
+  int64_t tets = 0;                 ///< tetrahedra counted
 };
 
 /// Reads the tetrahedra of a VTU file (other cells, e.g. the boundary triangles of

@@ -18,8 +18,10 @@ bool Range::bounded() const { return std::isfinite(min) || std::isfinite(max); }
 std::string Range::text() const {
   std::ostringstream os;
   auto num = [&](double x) {
-    if (std::isinf(x)) os << (x < 0 ? "-inf" : "inf");
-    else os << x;
+    if (std::isinf(x))
+      os << (x < 0 ? "-inf" : "inf");
+    else
+      os << x;
   };
   os << (min_open || std::isinf(min) ? "(" : "[");
   num(min);
@@ -37,10 +39,14 @@ Range any_value() { return {}; }
 
 const char* stage_command(ParamStage s) {
   switch (s) {
-    case ParamStage::segment: return "segment";
-    case ParamStage::surface: return "surface";
-    case ParamStage::outlets: return "outlets";
-    case ParamStage::volume: return "volume";
+    case ParamStage::segment:
+      return "segment";
+    case ParamStage::surface:
+      return "surface";
+    case ParamStage::outlets:
+      return "outlets";
+    case ParamStage::volume:
+      return "volume";
   }
   return "";
 }
@@ -51,7 +57,8 @@ std::string cli_option_name(const KeySpec& spec) {
     if (rest.rfind(section, 0) == 0) rest = rest.substr(std::string(section).size());
   for (char& c : rest)
     if (c == '.' || c == '_') c = '-';
-  const bool negated = spec.type == KeyType::boolean && spec.fallback.is_boolean() && spec.fallback.get<bool>();
+  const bool negated =
+      spec.type == KeyType::boolean && spec.fallback.is_boolean() && spec.fallback.get<bool>();
   return (negated ? "--no-" : "--") + rest;
 }
 
@@ -94,11 +101,15 @@ struct Codec<std::optional<double>> {  // unset = null
   }
 };
 json point_json(const Eigen::Vector3d& p) { return json::array({p.x(), p.y(), p.z()}); }
-Eigen::Vector3d json_point(const json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
+Eigen::Vector3d json_point(const json& j) {
+  return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+}
 template <>
 struct Codec<std::optional<Eigen::Vector3d>> {  // unset = null
   static constexpr KeyType type = KeyType::point;
-  static json to(const std::optional<Eigen::Vector3d>& v) { return v ? point_json(*v) : json(nullptr); }
+  static json to(const std::optional<Eigen::Vector3d>& v) {
+    return v ? point_json(*v) : json(nullptr);
+  }
   static std::optional<Eigen::Vector3d> from(const json& j) {
     return j.is_null() ? std::nullopt : std::optional<Eigen::Vector3d>(json_point(j));
   }
@@ -122,9 +133,13 @@ struct Codec<std::vector<Eigen::Vector3d>> {
 template <>
 struct Codec<SmoothingMethod> {
   static constexpr KeyType type = KeyType::string;
-  static std::vector<std::string> choices() { return {"volume_conserving", "windowed_sinc", "none"}; }
+  static std::vector<std::string> choices() {
+    return {"volume_conserving", "windowed_sinc", "none"};
+  }
   static json to(SmoothingMethod m) { return smoothing_method_name(m); }
-  static SmoothingMethod from(const json& j) { return parse_smoothing_method(j.get<std::string>()); }
+  static SmoothingMethod from(const json& j) {
+    return parse_smoothing_method(j.get<std::string>());
+  }
 };
 template <>
 struct Codec<Frame> {
@@ -156,24 +171,55 @@ struct has_choices<T, std::void_t<decltype(Codec<T>::choices())>> : std::true_ty
 
 template <class S>
 S& config_of(StageConfigs& c);
-template <> SegmentConfig& config_of(StageConfigs& c) { return c.segment; }
-template <> SurfaceConfig& config_of(StageConfigs& c) { return c.surface; }
-template <> OutletsConfig& config_of(StageConfigs& c) { return c.outlets; }
-template <> VolumeConfig& config_of(StageConfigs& c) { return c.volume; }
+template <>
+SegmentConfig& config_of(StageConfigs& c) {
+  return c.segment;
+}
+template <>
+SurfaceConfig& config_of(StageConfigs& c) {
+  return c.surface;
+}
+template <>
+OutletsConfig& config_of(StageConfigs& c) {
+  return c.outlets;
+}
+template <>
+VolumeConfig& config_of(StageConfigs& c) {
+  return c.volume;
+}
 template <class S>
-const S& config_of(const StageConfigs& c) { return config_of<S>(const_cast<StageConfigs&>(c)); }
+const S& config_of(const StageConfigs& c) {
+  return config_of<S>(const_cast<StageConfigs&>(c));
+}
 
-template <class S> constexpr ParamStage stage_of();
-template <> constexpr ParamStage stage_of<SegmentConfig>() { return ParamStage::segment; }
-template <> constexpr ParamStage stage_of<SurfaceConfig>() { return ParamStage::surface; }
-template <> constexpr ParamStage stage_of<OutletsConfig>() { return ParamStage::outlets; }
-template <> constexpr ParamStage stage_of<VolumeConfig>() { return ParamStage::volume; }
+template <class S>
+constexpr ParamStage stage_of();
+template <>
+constexpr ParamStage stage_of<SegmentConfig>() {
+  return ParamStage::segment;
+}
+template <>
+constexpr ParamStage stage_of<SurfaceConfig>() {
+  return ParamStage::surface;
+}
+template <>
+constexpr ParamStage stage_of<OutletsConfig>() {
+  return ParamStage::outlets;
+}
+template <>
+constexpr ParamStage stage_of<VolumeConfig>() {
+  return ParamStage::volume;
+}
 
 // c.*m1.*m2… (a field of a config, or of a struct inside it; const when c is).
 template <class C, class Owner, class M>
-auto& follow(C& c, M Owner::*m) { return c.*m; }
+auto& follow(C& c, M Owner::*m) {
+  return c.*m;
+}
 template <class C, class Owner, class M, class... Rest>
-auto& follow(C& c, M Owner::*m, Rest... rest) { return follow(c.*m, rest...); }
+auto& follow(C& c, M Owner::*m, Rest... rest) {
+  return follow(c.*m, rest...);
+}
 
 // An entry bound to config Config through the member path `fields`.
 template <class Config, class... Fields>
@@ -188,8 +234,12 @@ Param bind(std::string key, Range range, std::string unit, std::string doc,
   p.spec.unit = std::move(unit);
   p.spec.doc = std::move(doc);
   if constexpr (has_choices<T>::value) p.spec.choices = Codec<T>::choices();
-  p.get = [=](const StageConfigs& c) { return Codec<T>::to(follow(config_of<Config>(c), fields...)); };
-  p.set = [=](StageConfigs& c, const json& v) { follow(config_of<Config>(c), fields...) = Codec<T>::from(v); };
+  p.get = [=](const StageConfigs& c) {
+    return Codec<T>::to(follow(config_of<Config>(c), fields...));
+  };
+  p.set = [=](StageConfigs& c, const json& v) {
+    follow(config_of<Config>(c), fields...) = Codec<T>::from(v);
+  };
   p.spec.fallback = p.get(StageConfigs{});  // the struct's default
   p.cli_names.push_back(cli_option_name(p.spec));
   for (auto& a : aliases) p.cli_names.push_back(std::move(a));
@@ -202,11 +252,13 @@ std::vector<Param> make_registry() {
   // One line per parameter: name below the section, field, range, unit, doc[, older CLI names].
   const auto segment = [](std::string name, auto field, Range r, std::string unit, std::string doc,
                           Aliases a = {}) {
-    return bind<SegmentConfig>("segmentation." + name, r, unit, doc, a, &SegmentConfig::params, field);
+    return bind<SegmentConfig>("segmentation." + name, r, unit, doc, a, &SegmentConfig::params,
+                               field);
   };
   const auto smooth = [](std::string name, auto field, Range r, std::string unit, std::string doc,
                          Aliases a = {}) {
-    return bind<SurfaceConfig>("surface.smoothing." + name, r, unit, doc, a, &SurfaceConfig::smooth, field);
+    return bind<SurfaceConfig>("surface.smoothing." + name, r, unit, doc, a, &SurfaceConfig::smooth,
+                               field);
   };
   const auto outlet = [](std::string name, auto field, Range r, std::string unit, std::string doc,
                          Aliases a = {}) {
@@ -217,37 +269,46 @@ std::vector<Param> make_registry() {
     return bind<VolumeConfig>("volume." + name, r, unit, doc, a, &VolumeConfig::params, field);
   };
   const auto sizing = [](std::string name, auto field, Range r, std::string unit, std::string doc) {
-    return bind<VolumeConfig>("volume." + name, r, unit, doc, {}, &VolumeConfig::params, &VolumeParams::sizing, field);
+    return bind<VolumeConfig>("volume." + name, r, unit, doc, {}, &VolumeConfig::params,
+                              &VolumeParams::sizing, field);
   };
   const Range all = any_value();
   return {
       // segmentation (arbormesh segment)
-      bind<SegmentConfig>("series_uid", all, "", "DICOM series to read (default: the one with most slices)", {},
+      bind<SegmentConfig>("series_uid", all, "",
+                          "DICOM series to read (default: the one with most slices)", {},
                           &SegmentConfig::series_uid),
-      segment("lower", &SegmentParams::lower, all, "", "lower threshold (inclusive); Otsu when no bound is given"),
+      segment("lower", &SegmentParams::lower, all, "",
+              "lower threshold (inclusive); Otsu when no bound is given"),
       segment("upper", &SegmentParams::upper, all, "", "upper threshold (inclusive)"),
-      segment("seeds", &SegmentParams::seeds, all, "mm", "keep the region connected to these physical points",
-              {"--seed"}),
-      segment("largest_component", &SegmentParams::largest_component, all, "", "keep the largest connected component"),
-      segment("fill_holes", &SegmentParams::fill_holes, all, "", "fill cavities not connected to the border"),
+      segment("seeds", &SegmentParams::seeds, all, "mm",
+              "keep the region connected to these physical points", {"--seed"}),
+      segment("largest_component", &SegmentParams::largest_component, all, "",
+              "keep the largest connected component"),
+      segment("fill_holes", &SegmentParams::fill_holes, all, "",
+              "fill cavities not connected to the border"),
       // surface (arbormesh surface)
-      bind<SurfaceConfig>("surface.largest_component", all, "", "keep the largest surface component", {},
-                          &SurfaceConfig::extract, &ExtractParams::largest_component),
+      bind<SurfaceConfig>("surface.largest_component", all, "",
+                          "keep the largest surface component", {}, &SurfaceConfig::extract,
+                          &ExtractParams::largest_component),
       smooth("method", &SmoothParams::method, all, "", "smoothing method", {"--smoothing"}),
       smooth("iterations", &SmoothParams::iterations, closed(0, 10000), "", "smoothing sweeps"),
-      smooth("relaxation", &SmoothParams::relaxation, closed(1e-6, 1.0), "", "smoothing step factor",
-             {"--relaxation"}),
+      smooth("relaxation", &SmoothParams::relaxation, closed(1e-6, 1.0), "",
+             "smoothing step factor", {"--relaxation"}),
       smooth("passband", &SmoothParams::passband, closed(1e-4, 2.0), "", "windowed_sinc pass band"),
       smooth("undo_crossings", &SmoothParams::undo_crossings, all, "",
              "move vertices back where smoothing made two parts of the surface cross"),
-      bind<SurfaceConfig>("surface.frame", all, "",
-                          "frame of every output coordinate: lps (ITK, as read) or ras (x and y negated)", {},
-                          &SurfaceConfig::frame),
+      bind<SurfaceConfig>(
+          "surface.frame", all, "",
+          "frame of every output coordinate: lps (ITK, as read) or ras (x and y negated)", {},
+          &SurfaceConfig::frame),
       // outlets (arbormesh outlets)
-      bind<OutletsConfig>("outlets.tips_only", all, "", "identify and report the tips without cutting (stops there)",
-                          {}, &OutletsConfig::tips_only),
-      bind<OutletsConfig>("outlets.inlet", all, "mm", "the outlet nearest this point is the inlet (default: the largest)",
-                          {}, &OutletsConfig::inlet),
+      bind<OutletsConfig>("outlets.tips_only", all, "",
+                          "identify and report the tips without cutting (stops there)", {},
+                          &OutletsConfig::tips_only),
+      bind<OutletsConfig>("outlets.inlet", all, "mm",
+                          "the outlet nearest this point is the inlet (default: the largest)", {},
+                          &OutletsConfig::inlet),
       outlet("min_radius", &OutletParams::min_tip_radius, closed(0, 1e6), "mm",
              "smallest tip radius (0: only the edge-length bound)"),
       outlet("min_radius_edges", &OutletParams::min_tip_radius_edges, closed(0, 100), "",
@@ -256,16 +317,22 @@ std::vector<Param> make_registry() {
              "sphere enlargement per growth step"),
       outlet("orthogonality_deg", &OutletParams::orthogonality_deg, closed(0, 90), "deg",
              "minimum angle between a cut plane and the surface", {"--orthogonality"}),
-      outlet("steady_orthogonality_deg", &OutletParams::steady_orthogonality_deg, closed_open(0, 90), "deg",
-             "minimum plane/surface angle for a growth to count as steady (swollen ends, ridged thin vessels)"),
-      outlet("rho_max", &OutletParams::rho_max, open_closed(0, 1), "", "largest sigma3/sigma2 of a tube-like cut"),
+      outlet("steady_orthogonality_deg", &OutletParams::steady_orthogonality_deg,
+             closed_open(0, 90), "deg",
+             "minimum plane/surface angle for a growth to count as steady (swollen ends, ridged "
+             "thin vessels)"),
+      outlet("rho_max", &OutletParams::rho_max, open_closed(0, 1), "",
+             "largest sigma3/sigma2 of a tube-like cut"),
       outlet("planarity_max", &OutletParams::planarity_max, open_closed(0, 1), "",
              "largest lambda3/lambda2 of a planar rim curve"),
-      outlet("max_iterations", &OutletParams::max_iterations, closed(1, 1000), "", "sphere-growth iterations per seed"),
+      outlet("max_iterations", &OutletParams::max_iterations, closed(1, 1000), "",
+             "sphere-growth iterations per seed"),
       outlet("radius_steady_tol", &OutletParams::radius_steady_tol, open_closed(0, 1), "",
              "relative radius change below which the sphere is steady"),
-      outlet("accept_unsteady_before_junction", &OutletParams::accept_unsteady_before_junction, all, "",
-             "take the last planar orthogonal disc as the tip when the growth reaches a junction first (short stubs)"),
+      outlet("accept_unsteady_before_junction", &OutletParams::accept_unsteady_before_junction, all,
+             "",
+             "take the last planar orthogonal disc as the tip when the growth reaches a junction "
+             "first (short stubs)"),
       outlet("grow_when_stalled", &OutletParams::grow_when_stalled, all, "",
              "enlarge a growth whose radius settled without a tip by growth_factor (lumpy ends)"),
       outlet("junction_clearance", &OutletParams::junction_clearance, closed(0, 100), "",
@@ -274,7 +341,8 @@ std::vector<Param> make_registry() {
              "radii of vessel below a cut whose sections' centroids give the tube axis (0: never)"),
       outlet("axis_tilt_deg", &OutletParams::axis_tilt_deg, closed(0, 90), "deg",
              "lean of a cut plane on that axis above which the plane takes the axis"),
-      outlet("refinements", &OutletParams::refinements, closed(0, 100), "", "cut-plane refinements"),
+      outlet("refinements", &OutletParams::refinements, closed(0, 100), "",
+             "cut-plane refinements"),
       outlet("fine_tune_steps", &OutletParams::fine_tune_steps, closed(0, 100), "",
              "moves of the plane through the AICC beyond it"),
       outlet("seed_curvature_ratio", &OutletParams::seed_curvature_ratio, closed(0, 1), "",
@@ -283,31 +351,42 @@ std::vector<Param> make_registry() {
              "split edges where the surface turns more than this between neighbours (0: never)"),
       outlet("smooth_cut_normals", &OutletParams::smooth_cut_normals, all, "",
              "along cuts and rims use fitted vertex normals, not facet normals"),
-      outlet("detect_flat_ends", &OutletParams::detect_flat_ends, all, "", "also take planar (image-border) ends as tips"),
+      outlet("detect_flat_ends", &OutletParams::detect_flat_ends, all, "",
+             "also take planar (image-border) ends as tips"),
       outlet("flat_face_angle_deg", &OutletParams::flat_face_angle_deg, closed(0, 90), "deg",
              "largest angle between neighbouring normals inside a flat end face"),
       outlet("flat_rim_angle_deg", &OutletParams::flat_rim_angle_deg, closed(0, 180), "deg",
              "minimum angle between a flat end face and the wall next to its rim"),
-      bind<OutletsConfig>("threads", closed(0, 1024), "", "threads for the parallel stages (0: all cores)", {},
+      bind<OutletsConfig>("threads", closed(0, 1024), "",
+                          "threads for the parallel stages (0: all cores)", {},
                           &OutletsConfig::params, &OutletParams::threads),
       // volume (arbormesh volume)
       volume("edge_length", &VolumeParams::edge_length, closed(0, 1e6), "mm",
              "uniform target edge length (0: sized from the local vessel radius)"),
       sizing("cells_per_radius", &SizingParams::cells_per_radius, closed(0.1, 100), "",
              "edges per local vessel radius: h = r / cells_per_radius"),
-      sizing("min_edge", &SizingParams::min_edge, closed(0, 1e6), "mm", "smallest radius-sized edge length (0: no bound)"),
-      sizing("max_edge", &SizingParams::max_edge, closed(0, 1e6), "mm", "largest radius-sized edge length (0: no bound)"),
+      sizing("min_edge", &SizingParams::min_edge, closed(0, 1e6), "mm",
+             "smallest radius-sized edge length (0: no bound)"),
+      sizing("max_edge", &SizingParams::max_edge, closed(0, 1e6), "mm",
+             "largest radius-sized edge length (0: no bound)"),
       sizing("gradation", &SizingParams::gradation, open_closed(0, 1e6), "mm/mm",
              "growth of the edge length per mm along the surface"),
-      volume("remesh", &VolumeParams::remesh, all, "", "remesh the wall to the size before TetGen (caps kept as they are)"),
-      volume("max_tets", &VolumeParams::max_tets, closed(1, 1e12), "", "warn before meshing when more tets than this are expected"),
-      volume("radius_edge", &VolumeParams::radius_edge, closed(1.0, 10.0), "", "TetGen radius-edge bound"),
-      volume("min_dihedral", &VolumeParams::min_dihedral_deg, closed(0, 30), "deg", "TetGen dihedral target"),
-      volume("optimize_level", &VolumeParams::optimize_level, closed(0, 9), "", "TetGen -O optimisation level"),
-      volume("optimize_max_dihedral_deg", &VolumeParams::optimize_max_dihedral_deg, closed(90, 180), "deg",
-             "TetGen -o/ bound: tets with a larger dihedral angle are optimised"),
-      volume("preserve_surface", &VolumeParams::preserve_surface, all, "", "keep the surface triangulation (TetGen -Y)"),
-      bind<VolumeConfig>("volume.formats", all, "", "volume mesh formats", {}, &VolumeConfig::formats),
+      volume("remesh", &VolumeParams::remesh, all, "",
+             "remesh the wall to the size before TetGen (caps kept as they are)"),
+      volume("max_tets", &VolumeParams::max_tets, closed(1, 1e12), "",
+             "warn before meshing when more tets than this are expected"),
+      volume("radius_edge", &VolumeParams::radius_edge, closed(1.0, 10.0), "",
+             "TetGen radius-edge bound"),
+      volume("min_dihedral", &VolumeParams::min_dihedral_deg, closed(0, 30), "deg",
+             "TetGen dihedral target"),
+      volume("optimize_level", &VolumeParams::optimize_level, closed(0, 9), "",
+             "TetGen -O optimisation level"),
+      volume("optimize_max_dihedral_deg", &VolumeParams::optimize_max_dihedral_deg, closed(90, 180),
+             "deg", "TetGen -o/ bound: tets with a larger dihedral angle are optimised"),
+      volume("preserve_surface", &VolumeParams::preserve_surface, all, "",
+             "keep the surface triangulation (TetGen -Y)"),
+      bind<VolumeConfig>("volume.formats", all, "", "volume mesh formats", {},
+                         &VolumeConfig::formats),
   };
 }
 
@@ -325,12 +404,13 @@ const Param* find_param(const std::string& key) {
 }
 
 void apply_parameters(const json& config, StageConfigs& configs) {
-  for (const Param& p : parameter_registry()) p.set(configs, config.at(json::json_pointer("/" + [&] {
-    std::string s = p.spec.path;
-    for (char& c : s)
-      if (c == '.') c = '/';
-    return s;
-  }())));
+  for (const Param& p : parameter_registry())
+    p.set(configs, config.at(json::json_pointer("/" + [&] {
+      std::string s = p.spec.path;
+      for (char& c : s)
+        if (c == '.') c = '/';
+      return s;
+    }())));
 }
 
 }  // namespace arbor

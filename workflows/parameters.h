@@ -7,7 +7,8 @@
 // Adding a field of a parameter struct (OutletParams, VolumeParams, SmoothParams, …) to
 // the CLI and YAML is one line in the table of parameters.cpp, e.g.
 //
-//   outlet("rho_max", &OutletParams::rho_max, open_closed(0, 1), "", "largest sigma3/sigma2 of a tube-like cut"),
+//   outlet("rho_max", &OutletParams::rho_max, open_closed(0, 1), "", "largest sigma3/sigma2 of a
+//   tube-like cut"),
 //
 // The default is read from a default-constructed config struct, so it cannot drift from
 // the struct. The YAML key is "<section>.<name>", the CLI option "--<name>" with '_' and '.'
@@ -63,13 +64,13 @@ struct StageConfigs {
 
 /// One workflow key: what the YAML loader validates (config.h).
 struct KeySpec {
-  std::string path;         ///< dotted, e.g. "surface.smoothing.iterations"
+  std::string path;  ///< dotted, e.g. "surface.smoothing.iterations"
   KeyType type = KeyType::string;
-  nlohmann::json fallback;  ///< default value (null = unset/optional)
-  std::string doc;          ///< one line
-  Range range;              ///< allowed numbers (number, integer)
+  nlohmann::json fallback;           ///< default value (null = unset/optional)
+  std::string doc;                   ///< one line
+  Range range;                       ///< allowed numbers (number, integer)
   std::vector<std::string> choices;  ///< allowed strings (string, string_list)
-  std::string unit;         ///< "mm", "deg" or "" (a ratio, a count)
+  std::string unit;                  ///< "mm", "deg" or "" (a ratio, a count)
 };
 
 /// One parameter: its key and its field.

@@ -28,8 +28,10 @@ uint64_t mix64(uint64_t z) {
 }
 
 double counter_uniform(uint32_t seed, int64_t index, int slot) {
-  const uint64_t key = mix64(static_cast<uint64_t>(seed) * 0xA24BAED4963EE407ULL + 0x9FB21C651E98DF25ULL);
-  const uint64_t h = mix64(key ^ mix64(static_cast<uint64_t>(index) * 0x9E3779B97F4A7C15ULL + static_cast<uint64_t>(slot) + 1));
+  const uint64_t key =
+      mix64(static_cast<uint64_t>(seed) * 0xA24BAED4963EE407ULL + 0x9FB21C651E98DF25ULL);
+  const uint64_t h = mix64(key ^ mix64(static_cast<uint64_t>(index) * 0x9E3779B97F4A7C15ULL +
+                                       static_cast<uint64_t>(slot) + 1));
   return static_cast<double>(h >> 11) * 0x1.0p-53;
 }
 
@@ -75,12 +77,13 @@ double piece_distance(const Piece& c, const Vec& p) {
 std::vector<double> point_radii(const PhantomSegment& s) {
   if (!s.radii.empty()) {
     if (s.radii.size() != s.axis.size())
-      throw InvalidInput("phantom: a segment has " + std::to_string(s.radii.size()) + " radii for " +
-                         std::to_string(s.axis.size()) + " axis points");
+      throw InvalidInput("phantom: a segment has " + std::to_string(s.radii.size()) +
+                         " radii for " + std::to_string(s.axis.size()) + " axis points");
     return s.radii;
   }
   std::vector<double> arc(s.axis.size(), 0.0);
-  for (size_t i = 1; i < s.axis.size(); ++i) arc[i] = arc[i - 1] + (s.axis[i] - s.axis[i - 1]).norm();
+  for (size_t i = 1; i < s.axis.size(); ++i)
+    arc[i] = arc[i - 1] + (s.axis[i] - s.axis[i - 1]).norm();
   const double total = arc.back();
   std::vector<double> r(s.axis.size());
   for (size_t i = 0; i < r.size(); ++i) {
@@ -97,18 +100,22 @@ Vec end_direction(const PhantomSegment& s) {
 void append_pieces(const PhantomSegment& s, int32_t seg, std::vector<Piece>& out) {
   const std::vector<double> r = point_radii(s);
   const size_t first = out.size();
-  for (size_t i = 0; i + 1 < s.axis.size(); ++i) out.push_back(make_piece(s.axis[i], s.axis[i + 1], r[i], r[i + 1], seg));
+  for (size_t i = 0; i + 1 < s.axis.size(); ++i)
+    out.push_back(make_piece(s.axis[i], s.axis[i + 1], r[i], r[i + 1], seg));
   if (!s.flat_start && !s.flat_end) return;
   for (size_t i = first; i < out.size(); ++i) {
     Piece& c = out[i];
-    if (s.flat_start) c.clip_q[c.nclip] = s.axis.front(), c.clip_n[c.nclip++] = (s.axis[0] - s.axis[1]).normalized();
+    if (s.flat_start)
+      c.clip_q[c.nclip] = s.axis.front(),
+      c.clip_n[c.nclip++] = (s.axis[0] - s.axis[1]).normalized();
     if (s.flat_end) c.clip_q[c.nclip] = s.axis.back(), c.clip_n[c.nclip++] = end_direction(s);
   }
 }
 
 std::vector<Piece> tree_pieces(const PhantomTree& t) {
   std::vector<Piece> pieces;
-  for (size_t s = 0; s < t.segments.size(); ++s) append_pieces(t.segments[s], static_cast<int32_t>(s), pieces);
+  for (size_t s = 0; s < t.segments.size(); ++s)
+    append_pieces(t.segments[s], static_cast<int32_t>(s), pieces);
   return pieces;
 }
 
@@ -130,7 +137,8 @@ double cone_section_radius(const Piece& c, double y) {
   if (std::abs(y) <= c.ra) x = std::max(x, std::sqrt(c.ra * c.ra - y * y));
   const double yb = c.degenerate ? y : y - c.len;
   if (std::abs(yb) <= c.rb) x = std::max(x, std::sqrt(c.rb * c.rb - yb * yb));
-  if (!c.degenerate && y >= c.ra * c.ny && y <= c.len + c.rb * c.ny) x = std::max(x, (c.ra - c.ny * y) / c.nx);
+  if (!c.degenerate && y >= c.ra * c.ny && y <= c.len + c.rb * c.ny)
+    x = std::max(x, (c.ra - c.ny * y) / c.nx);
   return x;
 }
 
@@ -240,8 +248,10 @@ double segment_segment_distance(const Vec& p1, const Vec& q1, const Vec& p2, con
       const double b = d1.dot(d2), den = a * e - b * b;
       s = den > 1e-300 ? std::clamp((b * f - c * e) / den, 0.0, 1.0) : 0.0;
       t = (b * s + f) / e;
-      if (t < 0.0) t = 0.0, s = std::clamp(-c / a, 0.0, 1.0);
-      else if (t > 1.0) t = 1.0, s = std::clamp((b - c) / a, 0.0, 1.0);
+      if (t < 0.0)
+        t = 0.0, s = std::clamp(-c / a, 0.0, 1.0);
+      else if (t > 1.0)
+        t = 1.0, s = std::clamp((b - c) / a, 0.0, 1.0);
     }
   }
   return ((p1 + d1 * s) - (p2 + d2 * t)).norm();
@@ -250,13 +260,15 @@ double segment_segment_distance(const Vec& p1, const Vec& q1, const Vec& p2, con
 double polyline_distance(const std::vector<Vec>& a, const std::vector<Vec>& b) {
   double d = kInf;
   for (size_t i = 0; i + 1 < a.size(); ++i)
-    for (size_t j = 0; j + 1 < b.size(); ++j) d = std::min(d, segment_segment_distance(a[i], a[i + 1], b[j], b[j + 1]));
+    for (size_t j = 0; j + 1 < b.size(); ++j)
+      d = std::min(d, segment_segment_distance(a[i], a[i + 1], b[j], b[j + 1]));
   return d;
 }
 
 double point_polyline_distance(const Vec& p, const std::vector<Vec>& b) {
   double d = kInf;
-  for (size_t j = 0; j + 1 < b.size(); ++j) d = std::min(d, segment_segment_distance(p, p, b[j], b[j + 1]));
+  for (size_t j = 0; j + 1 < b.size(); ++j)
+    d = std::min(d, segment_segment_distance(p, p, b[j], b[j + 1]));
   return d;
 }
 
@@ -266,12 +278,14 @@ void axis_box(const PhantomSegment& s, Vec& lo, Vec& hi) {
 }
 
 Vec rotate_about(const Vec& v, const Vec& axis, double angle) {  // Rodrigues, |axis| = 1
-  return v * std::cos(angle) + axis.cross(v) * std::sin(angle) + axis * axis.dot(v) * (1.0 - std::cos(angle));
+  return v * std::cos(angle) + axis.cross(v) * std::sin(angle) +
+         axis * axis.dot(v) * (1.0 - std::cos(angle));
 }
 
 // Circular arc from `start` leaving along `dir`, bending towards `bend` (⊥ dir) by a total
 // turn `turn` (radians) over arc length `len`; pieces of at most 10°.
-std::vector<Vec> arc_polyline(const Vec& start, const Vec& dir, const Vec& bend, double len, double turn) {
+std::vector<Vec> arc_polyline(const Vec& start, const Vec& dir, const Vec& bend, double len,
+                              double turn) {
   if (turn <= 1e-9) return {start, start + dir * len};
   const int n = std::max(2, static_cast<int>(std::ceil(turn / (10.0 * kPi / 180.0))));
   const double R = len / turn;
@@ -305,7 +319,9 @@ struct Builder {
       const PhantomSegment& o = tree.segments[i];
       if (static_cast<int32_t>(i) == parent || o.parent == parent) continue;
       const double need = 1.5 * (rc + max_radius(o));
-      if ((lo.array() - need > box_hi[i].array()).any() || (hi.array() + need < box_lo[i].array()).any()) continue;
+      if ((lo.array() - need > box_hi[i].array()).any() ||
+          (hi.array() + need < box_lo[i].array()).any())
+        continue;
       if (polyline_distance(c.axis, o.axis) <= need) return false;
     }
     return true;
@@ -319,18 +335,21 @@ struct Builder {
 
 namespace phantom_detail {
 
-Vec clear_base(const PhantomTree& t, int32_t s, const std::vector<int32_t>& others, double margin, double* arc) {
+Vec clear_base(const PhantomTree& t, int32_t s, const std::vector<int32_t>& others, double margin,
+               double* arc) {
   const PhantomSegment& seg = t.segments[s];
   std::vector<Vec> pts = seg.axis;
   std::vector<double> r = point_radii(seg);
   if (s == 0) std::reverse(pts.begin(), pts.end()), std::reverse(r.begin(), r.end());
   // The other tubes' pieces once (the same pieces segment_distance would make).
   std::vector<std::vector<Piece>> other_pieces(others.size());
-  for (size_t o = 0; o < others.size(); ++o) append_pieces(t.segments[others[o]], 0, other_pieces[o]);
+  for (size_t o = 0; o < others.size(); ++o)
+    append_pieces(t.segments[others[o]], 0, other_pieces[o]);
   double walked = 0.0;
   for (size_t i = 0; i + 1 < pts.size(); ++i) {
     const double len = (pts[i + 1] - pts[i]).norm();
-    const int steps = std::max(1, static_cast<int>(std::ceil(len / (0.02 * std::min(r[i], r[i + 1])))));
+    const int steps =
+        std::max(1, static_cast<int>(std::ceil(len / (0.02 * std::min(r[i], r[i + 1])))));
     for (int k = 0; k < steps; ++k) {
       const double f = static_cast<double>(k) / steps;
       const Vec p = pts[i] + (pts[i + 1] - pts[i]) * f;
@@ -438,12 +457,14 @@ void make_tips(PhantomTree& t, const std::vector<std::string>& kinds) {
   if (n == 1) {
     // A lone tube: its far end is a leaf too.
     const bool flat = t.segments[0].flat_end;
-    leaf_tip(0, t.border_cut ? t.border_point : t.segments[0].axis.front(),
-             kinds.size() > 1 && !kinds[1].empty() ? kinds[1] : std::string(flat ? "flat" : "round"));
+    leaf_tip(
+        0, t.border_cut ? t.border_point : t.segments[0].axis.front(),
+        kinds.size() > 1 && !kinds[1].empty() ? kinds[1] : std::string(flat ? "flat" : "round"));
   }
   for (int32_t i = 1; i < n; ++i) {
     if (child_count[i] != 0) continue;
-    leaf_tip(i, clear_base(t, i, junction_others(t, i), t.blend_radius), kind_of(i, t.segments[i].flat_end));
+    leaf_tip(i, clear_base(t, i, junction_others(t, i), t.blend_radius),
+             kind_of(i, t.segments[i].flat_end));
   }
 }
 
@@ -461,39 +482,58 @@ void require(bool ok, const std::string& msg) {
 }
 
 void validate(const PhantomParams& p) {
-  require(p.generations >= 0 && p.generations <= 12, "generations = " + std::to_string(p.generations) + " must be in [0, 12]");
-  require(std::isfinite(p.root_radius) && p.root_radius > 0, "root_radius = " + num(p.root_radius) + " must be positive");
-  require(std::isfinite(p.min_radius) && p.min_radius >= 0, "min_radius = " + num(p.min_radius) + " must be ≥ 0");
-  require(std::isfinite(p.length_factor) && p.length_factor >= 2, "length_factor = " + num(p.length_factor) + " must be ≥ 2");
-  require(p.murray_exponent >= 1 && p.murray_exponent <= 10, "murray_exponent = " + num(p.murray_exponent) + " must be in [1, 10]");
-  require(p.asymmetry >= 0 && p.asymmetry <= 0.9, "asymmetry = " + num(p.asymmetry) + " must be in [0, 0.9]");
+  require(p.generations >= 0 && p.generations <= 12,
+          "generations = " + std::to_string(p.generations) + " must be in [0, 12]");
+  require(std::isfinite(p.root_radius) && p.root_radius > 0,
+          "root_radius = " + num(p.root_radius) + " must be positive");
+  require(std::isfinite(p.min_radius) && p.min_radius >= 0,
+          "min_radius = " + num(p.min_radius) + " must be ≥ 0");
+  require(std::isfinite(p.length_factor) && p.length_factor >= 2,
+          "length_factor = " + num(p.length_factor) + " must be ≥ 2");
+  require(p.murray_exponent >= 1 && p.murray_exponent <= 10,
+          "murray_exponent = " + num(p.murray_exponent) + " must be in [1, 10]");
+  require(p.asymmetry >= 0 && p.asymmetry <= 0.9,
+          "asymmetry = " + num(p.asymmetry) + " must be in [0, 0.9]");
   require(p.branch_angle_deg > 0 && p.branch_angle_deg <= 80,
           "branch_angle_deg = " + num(p.branch_angle_deg) + " must be in (0, 80]");
-  require(p.curvature >= 0 && p.curvature <= 1.5, "curvature = " + num(p.curvature) + " must be in [0, 1.5]");
-  require(std::isfinite(p.spacing) && p.spacing > 0, "spacing = " + num(p.spacing) + " must be positive");
-  require(p.noise_sigma >= 0 && std::isfinite(p.noise_sigma), "noise_sigma = " + num(p.noise_sigma) + " must be ≥ 0");
-  require(p.blur_sigma_mm >= 0 && std::isfinite(p.blur_sigma_mm), "blur_sigma_mm = " + num(p.blur_sigma_mm) + " must be ≥ 0");
-  require(std::isfinite(p.foreground) && std::isfinite(p.background), "foreground and background must be finite");
+  require(p.curvature >= 0 && p.curvature <= 1.5,
+          "curvature = " + num(p.curvature) + " must be in [0, 1.5]");
+  require(std::isfinite(p.spacing) && p.spacing > 0,
+          "spacing = " + num(p.spacing) + " must be positive");
+  require(p.noise_sigma >= 0 && std::isfinite(p.noise_sigma),
+          "noise_sigma = " + num(p.noise_sigma) + " must be ≥ 0");
+  require(p.blur_sigma_mm >= 0 && std::isfinite(p.blur_sigma_mm),
+          "blur_sigma_mm = " + num(p.blur_sigma_mm) + " must be ≥ 0");
+  require(std::isfinite(p.foreground) && std::isfinite(p.background),
+          "foreground and background must be finite");
   auto in01 = [](double v) { return v >= 0 && v <= 1; };
   require(in01(p.stub_share), "stub_share = " + num(p.stub_share) + " must be in [0, 1]");
-  require(in01(p.flat_end_share), "flat_end_share = " + num(p.flat_end_share) + " must be in [0, 1]");
+  require(in01(p.flat_end_share),
+          "flat_end_share = " + num(p.flat_end_share) + " must be in [0, 1]");
   require(p.stub_share + p.flat_end_share <= 1.0 + 1e-12,
           "stub_share + flat_end_share = " + num(p.stub_share + p.flat_end_share) + " must be ≤ 1");
   require(std::isfinite(p.stub_min_radii) && p.stub_min_radii >= 1,
           "stub_min_radii = " + num(p.stub_min_radii) + " must be ≥ 1");
   require(std::isfinite(p.stub_max_radii) && p.stub_max_radii >= p.stub_min_radii,
-          "stub_max_radii = " + num(p.stub_max_radii) + " must be ≥ stub_min_radii (" + num(p.stub_min_radii) + ")");
-  require(in01(p.stub_taper_share), "stub_taper_share = " + num(p.stub_taper_share) + " must be in [0, 1]");
-  require(p.stub_taper > 0 && p.stub_taper < 1, "stub_taper = " + num(p.stub_taper) + " must be in (0, 1)");
-  require(p.flare_ratio >= 1 && p.flare_ratio <= 3, "flare_ratio = " + num(p.flare_ratio) + " must be in [1, 3]");
-  require(p.bulb_ratio >= 1.3 && p.bulb_ratio <= 3, "bulb_ratio = " + num(p.bulb_ratio) + " must be in [1.3, 3]");
+          "stub_max_radii = " + num(p.stub_max_radii) + " must be ≥ stub_min_radii (" +
+              num(p.stub_min_radii) + ")");
+  require(in01(p.stub_taper_share),
+          "stub_taper_share = " + num(p.stub_taper_share) + " must be in [0, 1]");
+  require(p.stub_taper > 0 && p.stub_taper < 1,
+          "stub_taper = " + num(p.stub_taper) + " must be in (0, 1)");
+  require(p.flare_ratio >= 1 && p.flare_ratio <= 3,
+          "flare_ratio = " + num(p.flare_ratio) + " must be in [1, 3]");
+  require(p.bulb_ratio >= 1.3 && p.bulb_ratio <= 3,
+          "bulb_ratio = " + num(p.bulb_ratio) + " must be in [1.3, 3]");
   require(p.root_end == PhantomEnd::round || !p.cut_root_at_border,
-          "root_end = " + phantom_end_name(p.root_end) + " needs cut_root_at_border off (the border cut is the root end)");
+          "root_end = " + phantom_end_name(p.root_end) +
+              " needs cut_root_at_border off (the border cut is the root end)");
   const bool xyz_zero = p.spacing_xyz == Vec::Zero();
   require(xyz_zero || ((p.spacing_xyz.array() > 0).all() && p.spacing_xyz.allFinite()),
-          "spacing_xyz = " + num(p.spacing_xyz[0]) + "," + num(p.spacing_xyz[1]) + "," + num(p.spacing_xyz[2]) +
-              " must be positive on every axis (or all zero)");
-  require(p.label_noise >= 0 && p.label_noise <= 0.5, "label_noise = " + num(p.label_noise) + " must be in [0, 0.5]");
+          "spacing_xyz = " + num(p.spacing_xyz[0]) + "," + num(p.spacing_xyz[1]) + "," +
+              num(p.spacing_xyz[2]) + " must be positive on every axis (or all zero)");
+  require(p.label_noise >= 0 && p.label_noise <= 0.5,
+          "label_noise = " + num(p.label_noise) + " must be in [0, 0.5]");
 }
 
 PhantomSegment straight(const Vec& a, const Vec& b, double r, int32_t parent, int32_t gen) {
@@ -514,15 +554,20 @@ PhantomEnd parse_phantom_end(const std::string& name, const std::string& option)
   if (name == "flat") return PhantomEnd::flat;
   if (name == "flared") return PhantomEnd::flared;
   if (name == "bulbous") return PhantomEnd::bulbous;
-  throw InvalidInput(option + ": '" + name + "' is not an end shape (round, flat, flared or bulbous)");
+  throw InvalidInput(option + ": '" + name +
+                     "' is not an end shape (round, flat, flared or bulbous)");
 }
 
 std::string phantom_end_name(PhantomEnd e) {
   switch (e) {
-    case PhantomEnd::flat: return "flat";
-    case PhantomEnd::flared: return "flared";
-    case PhantomEnd::bulbous: return "bulbous";
-    default: return "round";
+    case PhantomEnd::flat:
+      return "flat";
+    case PhantomEnd::flared:
+      return "flared";
+    case PhantomEnd::bulbous:
+      return "bulbous";
+    default:
+      return "round";
   }
 }
 
@@ -596,7 +641,8 @@ PhantomTree make_phantom_tree(const PhantomParams& p) {
       const double roll = attempt == 0 ? 0.35 * rng.symmetric() : 2.0 * kPi * rng.uniform();
       spread = rotate_about(node.spread, t, roll);
       const double theta = theta0 * (1.0 + 0.15 * rng.symmetric());
-      const double w0 = rc[1] * rc[1] / (rc[0] * rc[0] + rc[1] * rc[1]);  // the thinner child turns more
+      const double w0 =
+          rc[1] * rc[1] / (rc[0] * rc[0] + rc[1] * rc[1]);  // the thinner child turns more
       const double th[2] = {2.0 * theta * w0, 2.0 * theta * (1.0 - w0)};
       const double shrink = std::pow(0.92, attempt);
       bool ok = true;
@@ -638,9 +684,11 @@ PhantomTree make_phantom_tree(const PhantomParams& p) {
 }
 
 PhantomTree make_y_bifurcation(double radius, double angle_deg) {
-  if (!(radius > 0) || !std::isfinite(radius)) throw InvalidInput("make_y_bifurcation: radius " + num(radius) + " must be positive");
+  if (!(radius > 0) || !std::isfinite(radius))
+    throw InvalidInput("make_y_bifurcation: radius " + num(radius) + " must be positive");
   if (!(angle_deg > 0 && angle_deg <= 80))
-    throw InvalidInput("make_y_bifurcation: angle " + num(angle_deg) + " must be in (0, 80] degrees");
+    throw InvalidInput("make_y_bifurcation: angle " + num(angle_deg) +
+                       " must be in (0, 80] degrees");
   PhantomTree t;
   const double L = 7.0 * radius, a = angle_deg * kPi / 180.0;
   const Vec J(0, 0, -L);
@@ -652,7 +700,8 @@ PhantomTree make_y_bifurcation(double radius, double angle_deg) {
 }
 
 PhantomTree make_trifurcation(double radius) {
-  if (!(radius > 0) || !std::isfinite(radius)) throw InvalidInput("make_trifurcation: radius " + num(radius) + " must be positive");
+  if (!(radius > 0) || !std::isfinite(radius))
+    throw InvalidInput("make_trifurcation: radius " + num(radius) + " must be positive");
   PhantomTree t;
   const double L = 7.0 * radius, a = 40.0 * kPi / 180.0;
   const Vec J(0, 0, -L);
@@ -684,23 +733,29 @@ PhantomTree scale_phantom_tree(const PhantomTree& tree, double factor) {
   return t;
 }
 
-ImageGeometry phantom_geometry(const PhantomTree& tree, double spacing, int pad_voxels, const Eigen::Matrix3d& direction) {
-  if (!(spacing > 0) || !std::isfinite(spacing)) throw InvalidInput("phantom_geometry: spacing " + num(spacing) + " must be positive");
+ImageGeometry phantom_geometry(const PhantomTree& tree, double spacing, int pad_voxels,
+                               const Eigen::Matrix3d& direction) {
+  if (!(spacing > 0) || !std::isfinite(spacing))
+    throw InvalidInput("phantom_geometry: spacing " + num(spacing) + " must be positive");
   return phantom_geometry(tree, Vec::Constant(spacing), pad_voxels, direction);
 }
 
-ImageGeometry phantom_geometry(const PhantomTree& tree, const Eigen::Vector3d& spacing, int pad_voxels,
-                               const Eigen::Matrix3d& direction) {
+ImageGeometry phantom_geometry(const PhantomTree& tree, const Eigen::Vector3d& spacing,
+                               int pad_voxels, const Eigen::Matrix3d& direction) {
   static const char* axis_name[3] = {"x", "y", "z"};
   for (int a = 0; a < 3; ++a)
     if (!(spacing[a] > 0) || !std::isfinite(spacing[a]))
-      throw InvalidInput(std::string("phantom_geometry: spacing along ") + axis_name[a] + " = " + num(spacing[a]) +
-                         " must be positive");
+      throw InvalidInput(std::string("phantom_geometry: spacing along ") + axis_name[a] + " = " +
+                         num(spacing[a]) + " must be positive");
   const std::string spacing_text =
-      spacing[0] == spacing[1] && spacing[1] == spacing[2] ? num(spacing[0])
-                                                           : num(spacing[0]) + "," + num(spacing[1]) + "," + num(spacing[2]);
-  if (pad_voxels < 0) throw InvalidInput("phantom_geometry: pad_voxels " + std::to_string(pad_voxels) + " must be ≥ 0");
-  if ((direction.transpose() * direction - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-9)
+      spacing[0] == spacing[1] && spacing[1] == spacing[2]
+          ? num(spacing[0])
+          : num(spacing[0]) + "," + num(spacing[1]) + "," + num(spacing[2]);
+  if (pad_voxels < 0)
+    throw InvalidInput("phantom_geometry: pad_voxels " + std::to_string(pad_voxels) +
+                       " must be ≥ 0");
+  if ((direction.transpose() * direction - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() >
+      1e-9)
     throw InvalidInput("phantom_geometry: the direction matrix is not orthonormal");
   if (tree.segments.empty()) throw InvalidInput("phantom_geometry: the tree has no segment");
   const Eigen::Matrix3d dt = direction.transpose();
@@ -722,7 +777,8 @@ ImageGeometry phantom_geometry(const PhantomTree& tree, const Eigen::Vector3d& s
   g.spacing = spacing;
   g.direction = direction;
   Vec origin_f, last_f;
-  for (int a = 0; a < 3; ++a) origin_f[a] = lo[a] - pad_voxels * spacing[a], last_f[a] = hi[a] + pad_voxels * spacing[a];
+  for (int a = 0; a < 3; ++a)
+    origin_f[a] = lo[a] - pad_voxels * spacing[a], last_f[a] = hi[a] + pad_voxels * spacing[a];
   // A flat face orthogonal to a grid axis lies halfway between two layers of voxel centres
   // (on a layer, the mask would drop it: d = 0 there is outside). The first such face in
   // segment order sets its axis; a border cut keeps its own.
@@ -734,7 +790,8 @@ ImageGeometry phantom_geometry(const PhantomTree& tree, const Eigen::Vector3d& s
       const Vec n = dt * (end == 0 ? Vec((s.axis[0] - s.axis[1]).normalized()) : end_direction(s));
       for (int a = 0; a < 3; ++a) {
         if (aligned[a] || std::abs(std::abs(n[a]) - 1.0) >= 1e-9) continue;
-        if (tree.border_cut && std::abs(std::abs((dt * tree.border_normal)[a]) - 1.0) < 1e-9) continue;
+        if (tree.border_cut && std::abs(std::abs((dt * tree.border_normal)[a]) - 1.0) < 1e-9)
+          continue;
         aligned[a] = true;
         const double u = (q[a] - origin_f[a]) / spacing[a] - 0.5;
         origin_f[a] -= (u - std::floor(u)) * spacing[a];
@@ -746,24 +803,31 @@ ImageGeometry phantom_geometry(const PhantomTree& tree, const Eigen::Vector3d& s
     int axis = -1;
     for (int a = 0; a < 3; ++a)
       if (std::abs(std::abs(nf[a]) - 1.0) < 1e-9) axis = a;
-    if (axis < 0) throw InvalidInput("phantom_geometry: the border cut plane is not perpendicular to a grid axis");
+    if (axis < 0)
+      throw InvalidInput(
+          "phantom_geometry: the border cut plane is not perpendicular to a grid axis");
     const double c = (dt * tree.border_point)[axis];
-    if (nf[axis] > 0) last_f[axis] = c - 0.5 * spacing[axis];
-    else origin_f[axis] = c + 0.5 * spacing[axis];
+    if (nf[axis] > 0)
+      last_f[axis] = c - 0.5 * spacing[axis];
+    else
+      origin_f[axis] = c + 0.5 * spacing[axis];
   }
   double total = 1;
   for (int a = 0; a < 3; ++a) {
-    g.size[a] = std::max<int64_t>(1, static_cast<int64_t>(std::floor((last_f[a] - origin_f[a]) / spacing[a] + 1e-9)) + 1);
+    g.size[a] = std::max<int64_t>(
+        1, static_cast<int64_t>(std::floor((last_f[a] - origin_f[a]) / spacing[a] + 1e-9)) + 1);
     total *= static_cast<double>(g.size[a]);
   }
   if (tree.border_cut) {
     // Keep the border side exact: move the origin so the last (or first) centre sits on it.
     const Vec nf = dt * tree.border_normal;
     for (int a = 0; a < 3; ++a)
-      if (std::abs(std::abs(nf[a]) - 1.0) < 1e-9 && nf[a] > 0) origin_f[a] = last_f[a] - (g.size[a] - 1) * spacing[a];
+      if (std::abs(std::abs(nf[a]) - 1.0) < 1e-9 && nf[a] > 0)
+        origin_f[a] = last_f[a] - (g.size[a] - 1) * spacing[a];
   }
   if (total > 2147483647.0)
-    throw InvalidInput("phantom_geometry: spacing " + spacing_text + " gives " + num(total) + " voxels (more than 2^31)");
+    throw InvalidInput("phantom_geometry: spacing " + spacing_text + " gives " + num(total) +
+                       " voxels (more than 2^31)");
   g.origin = direction * origin_f;
   return g;
 }

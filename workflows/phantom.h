@@ -28,35 +28,50 @@ PhantomEnd parse_phantom_end(const std::string& name, const std::string& option 
 std::string phantom_end_name(PhantomEnd e);
 
 struct PhantomParams {
-  uint32_t seed = 1;               ///< random seed; same seed → identical tree (own generator, platform independent)
-  int32_t generations = 3;         ///< bifurcation levels below the root segment (1 → a Y with 3 tips incl. root end); 0..12 (placement is O(segments²))
-  double root_radius = 2.0;        ///< mm
-  double min_radius = 0.0;         ///< stop branching where a child would be thinner than this (mm; 0 = use generations only)
-  double length_factor = 7.0;      ///< segment length / its radius (jittered ±15 % by the seed)
-  double murray_exponent = 3.0;    ///< r0^k = r1^k + r2^k at every junction
-  double asymmetry = 0.0;          ///< 0 = equal children; up to ~0.5 = lung-like unequal split (max 0.9)
-  double branch_angle_deg = 35.0;  ///< half-angle between children (jittered ±15 % by the seed); (0, 80]
-  double curvature = 0.0;          ///< bending of segments: total turn of a segment = curvature × 60° (0 = straight); 0..1.5
-  double spacing = 0.25;           ///< voxel size in mm for rasterisation
-  double foreground = 400;         ///< grayscale: value inside the tree (CT-like)
-  double background = 0;           ///< grayscale: value outside
-  double noise_sigma = 25;         ///< grayscale: Gaussian noise σ (seeded, per voxel)
-  double blur_sigma_mm = 0.3;      ///< grayscale: Gaussian blur σ in mm (0 = none)
-  bool cut_root_at_border = false; ///< the root runs into the image border (a flat, open-by-segmentation end)
+  uint32_t seed =
+      1;  ///< random seed; same seed → identical tree (own generator, platform independent)
+  int32_t generations = 3;     ///< bifurcation levels below the root segment (1 → a Y with 3 tips
+                               ///< incl. root end); 0..12 (placement is O(segments²))
+  double root_radius = 2.0;    ///< mm
+  double min_radius = 0.0;     ///< stop branching where a child would be thinner than this (mm; 0 =
+                               ///< use generations only)
+  double length_factor = 7.0;  ///< segment length / its radius (jittered ±15 % by the seed)
+  double murray_exponent = 3.0;  ///< r0^k = r1^k + r2^k at every junction
+  double asymmetry = 0.0;  ///< 0 = equal children; up to ~0.5 = lung-like unequal split (max 0.9)
+  double branch_angle_deg =
+      35.0;                ///< half-angle between children (jittered ±15 % by the seed); (0, 80]
+  double curvature = 0.0;  ///< bending of segments: total turn of a segment = curvature × 60° (0 =
+                           ///< straight); 0..1.5
+  double spacing = 0.25;       ///< voxel size in mm for rasterisation
+  double foreground = 400;     ///< grayscale: value inside the tree (CT-like)
+  double background = 0;       ///< grayscale: value outside
+  double noise_sigma = 25;     ///< grayscale: Gaussian noise σ (seeded, per voxel)
+  double blur_sigma_mm = 0.3;  ///< grayscale: Gaussian blur σ in mm (0 = none)
+  bool cut_root_at_border =
+      false;  ///< the root runs into the image border (a flat, open-by-segmentation end)
   // Ends like real anatomy (issue 11). The defaults change nothing; the choices below come
   // from a random stream of their own (counter-based on seed and segment), so the tree
   // itself is the same tree as without them.
-  double stub_share = 0.0;        ///< share of the leaves made short terminal stubs, [0, 1]; stub_share + flat_end_share ≤ 1
-  double stub_min_radii = 1.0;    ///< a stub's apex lies at least this many of its end radii beyond its base, ≥ 1
-  double stub_max_radii = 3.0;    ///< ... and at most this many (uniform in [min, max]), ≥ stub_min_radii
+  double stub_share = 0.0;  ///< share of the leaves made short terminal stubs, [0, 1]; stub_share +
+                            ///< flat_end_share ≤ 1
+  double stub_min_radii =
+      1.0;  ///< a stub's apex lies at least this many of its end radii beyond its base, ≥ 1
+  double stub_max_radii =
+      3.0;  ///< ... and at most this many (uniform in [min, max]), ≥ stub_min_radii
   double stub_taper_share = 0.5;  ///< share of the stubs that taper, [0, 1]
-  double stub_taper = 0.6;        ///< a tapered stub's end radius = start radius × U[stub_taper, 1); in (0, 1)
-  double flat_end_share = 0.0;    ///< share of the leaves that end flat (plain, flared or bulbous, a third each by the seed), [0, 1]
-  double flare_ratio = 1.6;       ///< a flared end grows linearly to flare_ratio × r over its last 2 r, [1, 3]
-  double bulb_ratio = 1.6;        ///< a bulbous end grows to bulb_ratio × r, then back to ~1.25 r over its last 2.5 r, [1.3, 3]
+  double stub_taper =
+      0.6;  ///< a tapered stub's end radius = start radius × U[stub_taper, 1); in (0, 1)
+  double flat_end_share = 0.0;  ///< share of the leaves that end flat (plain, flared or bulbous, a
+                                ///< third each by the seed), [0, 1]
+  double flare_ratio =
+      1.6;  ///< a flared end grows linearly to flare_ratio × r over its last 2 r, [1, 3]
+  double bulb_ratio = 1.6;  ///< a bulbous end grows to bulb_ratio × r, then back to ~1.25 r over
+                            ///< its last 2.5 r, [1.3, 3]
   PhantomEnd root_end = PhantomEnd::round;  ///< shape of the root end (not with cut_root_at_border)
-  Eigen::Vector3d spacing_xyz = Eigen::Vector3d::Zero();  ///< per-axis voxel size (mm); all zero = `spacing` on every axis
-  double label_noise = 0.0;       ///< binary mask: probability that a boundary voxel flips (add_label_noise), [0, 0.5]
+  Eigen::Vector3d spacing_xyz =
+      Eigen::Vector3d::Zero();  ///< per-axis voxel size (mm); all zero = `spacing` on every axis
+  double label_noise =
+      0.0;  ///< binary mask: probability that a boundary voxel flips (add_label_noise), [0, 0.5]
 };
 
 /// One tube: a polyline axis with the radius varying linearly with arc length from
@@ -70,20 +85,27 @@ struct PhantomSegment {
   std::vector<Eigen::Vector3d> axis;  ///< ≥ 2 points, from the junction (or the root end) outwards
   double radius_start = 1.0;          ///< mm, at axis.front()
   double radius_end = 1.0;            ///< mm, at axis.back()
-  int32_t parent = -1;                ///< index of the parent segment (whose axis.back() is our axis.front()), -1 for the root
-  int32_t generation = 0;             ///< 0 for the root
-  std::vector<double> radii;          ///< optional sphere radius at every axis point (same size as axis, > 0); empty = linear
-  bool flat_start = false;            ///< cut orthogonally at axis.front() (normal axis[0] − axis[1])
-  bool flat_end = false;              ///< cut orthogonally at axis.back() (normal along the last piece)
+  int32_t parent =
+      -1;  ///< index of the parent segment (whose axis.back() is our axis.front()), -1 for the root
+  int32_t generation = 0;     ///< 0 for the root
+  std::vector<double> radii;  ///< optional sphere radius at every axis point (same size as axis, >
+                              ///< 0); empty = linear
+  bool flat_start = false;    ///< cut orthogonally at axis.front() (normal axis[0] − axis[1])
+  bool flat_end = false;      ///< cut orthogonally at axis.back() (normal along the last piece)
 };
 
 struct PhantomTip {
-  Eigen::Vector3d end;   ///< apex of the rounded tip on the surface; flat end: centre of the flat face (root with a border cut: centre of the cut on the border plane)
-  Eigen::Vector3d axis;  ///< unit outward tube direction at the tip (flat end: outward normal of the face)
-  double radius = 0;     ///< tube radius at the tip (mm); flat end: the radius of the face (the flared radius)
-  Eigen::Vector3d base;  ///< point on the axis where the terminal tube leaves its junction (a correct cut lies between base and end)
+  Eigen::Vector3d end;  ///< apex of the rounded tip on the surface; flat end: centre of the flat
+                        ///< face (root with a border cut: centre of the cut on the border plane)
+  Eigen::Vector3d
+      axis;  ///< unit outward tube direction at the tip (flat end: outward normal of the face)
+  double radius =
+      0;  ///< tube radius at the tip (mm); flat end: the radius of the face (the flared radius)
+  Eigen::Vector3d base;  ///< point on the axis where the terminal tube leaves its junction (a
+                         ///< correct cut lies between base and end)
   bool is_root = false;
-  std::string kind = "round";  ///< "round", "stub", "tapered_stub", "flat", "flared" or "bulbous" (a border-cut root is "flat")
+  std::string kind = "round";  ///< "round", "stub", "tapered_stub", "flat", "flared" or "bulbous"
+                               ///< (a border-cut root is "flat")
   bool flat = false;           ///< the end is a flat face (flat, flared, bulbous, border cut)
   /// The terminal tube's axis from its junction out to `end` (a curved vessel's local
   /// direction, for scoring planes found on it).
@@ -94,7 +116,8 @@ struct PhantomTree {
   std::vector<PhantomSegment> segments;  ///< segments[0] is the root
   std::vector<PhantomTip> tips;          ///< the root end first, then every leaf in segment order
   double blend_radius = 0.0;             ///< width of the smooth union at junctions (mm)
-  bool border_cut = false;               ///< the root is cut by the plane (border_point, border_normal) = the image border
+  bool border_cut =
+      false;  ///< the root is cut by the plane (border_point, border_normal) = the image border
   Eigen::Vector3d border_point = Eigen::Vector3d::Zero();
   Eigen::Vector3d border_normal = Eigen::Vector3d::UnitZ();  ///< points out of the image
 
@@ -157,14 +180,15 @@ PhantomTree scale_phantom_tree(const PhantomTree& tree, double factor);
 /// half a voxel inside the border plane (the plane normal must then be ± one direction
 /// column). A flat end face orthogonal to a grid axis (a flat root end) lies halfway
 /// between two layers of voxel centres: the origin moves back by up to one voxel on that
-/// axis (the first such face in segment order decides). Throws InvalidInput for spacing ≤ 0, pad < 0, a non-orthonormal direction, a
-/// border plane not along a grid axis, or more than 2^31 voxels.
+/// axis (the first such face in segment order decides). Throws InvalidInput for spacing ≤ 0, pad <
+/// 0, a non-orthonormal direction, a border plane not along a grid axis, or more than 2^31 voxels.
 ImageGeometry phantom_geometry(const PhantomTree& tree, double spacing, int pad_voxels = 4,
                                const Eigen::Matrix3d& direction = Eigen::Matrix3d::Identity());
 
 /// The same with voxels of `spacing` (x, y, z of the grid frame; anisotropic allowed): the
 /// scalar overload is this one with (s, s, s). Throws InvalidInput as above naming the axis.
-ImageGeometry phantom_geometry(const PhantomTree& tree, const Eigen::Vector3d& spacing, int pad_voxels = 4,
+ImageGeometry phantom_geometry(const PhantomTree& tree, const Eigen::Vector3d& spacing,
+                               int pad_voxels = 4,
                                const Eigen::Matrix3d& direction = Eigen::Matrix3d::Identity());
 
 /// The voxel size the parameters ask for: spacing_xyz when it is set, else `spacing` on

@@ -16,8 +16,9 @@ PhantomFamily parse_phantom_family(const std::string& name) {
   if (name == "thin_ridged") return PhantomFamily::thin_ridged;
   if (name == "coarse") return PhantomFamily::coarse;
   if (name == "coarse_extreme") return PhantomFamily::coarse_extreme;
-  throw InvalidInput("phantom family: '" + name +
-                     "' is not one of stubs, flared, flared_open, thin_ridged, coarse, coarse_extreme");
+  throw InvalidInput(
+      "phantom family: '" + name +
+      "' is not one of stubs, flared, flared_open, thin_ridged, coarse, coarse_extreme");
 }
 
 std::string phantom_family_name(PhantomFamily f) {

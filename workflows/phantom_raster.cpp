@@ -49,7 +49,8 @@ PieceGrid build_grid(const std::vector<Piece>& pieces, double band) {
   const Vec ext = (hi - lo).cwiseMax(1e-9);
   // About 64 cells along the longest side, and cells no smaller than the band.
   g.cell = std::max(ext.maxCoeff() / 64.0, band);
-  for (int a = 0; a < 3; ++a) g.n[a] = std::max<int64_t>(1, static_cast<int64_t>(std::ceil(ext[a] / g.cell)));
+  for (int a = 0; a < 3; ++a)
+    g.n[a] = std::max<int64_t>(1, static_cast<int64_t>(std::ceil(ext[a] / g.cell)));
   g.lo = lo;
   const int64_t cells = g.n[0] * g.n[1] * g.n[2];
   g.start.assign(static_cast<size_t>(cells + 1), 0);
@@ -57,8 +58,10 @@ PieceGrid build_grid(const std::vector<Piece>& pieces, double band) {
     Vec a, b;
     piece_box(c, a, b);
     for (int k = 0; k < 3; ++k) {
-      r0[k] = std::clamp<int64_t>(static_cast<int64_t>(std::floor((a[k] - band - g.lo[k]) / g.cell)), 0, g.n[k] - 1);
-      r1[k] = std::clamp<int64_t>(static_cast<int64_t>(std::floor((b[k] + band - g.lo[k]) / g.cell)), 0, g.n[k] - 1);
+      r0[k] = std::clamp<int64_t>(
+          static_cast<int64_t>(std::floor((a[k] - band - g.lo[k]) / g.cell)), 0, g.n[k] - 1);
+      r1[k] = std::clamp<int64_t>(
+          static_cast<int64_t>(std::floor((b[k] + band - g.lo[k]) / g.cell)), 0, g.n[k] - 1);
     }
   };
   for (int pass = 0; pass < 2; ++pass) {
@@ -75,8 +78,10 @@ PieceGrid build_grid(const std::vector<Piece>& pieces, double band) {
         for (int64_t y = r0[1]; y <= r1[1]; ++y)
           for (int64_t x = r0[0]; x <= r1[0]; ++x) {
             const int64_t id = x + g.n[0] * (y + g.n[1] * z);
-            if (pass == 0) ++g.start[id + 1];
-            else g.items[static_cast<size_t>(fill[id]++)] = static_cast<int32_t>(pi);
+            if (pass == 0)
+              ++g.start[id + 1];
+            else
+              g.items[static_cast<size_t>(fill[id]++)] = static_cast<int32_t>(pi);
           }
     }
   }
@@ -84,7 +89,8 @@ PieceGrid build_grid(const std::vector<Piece>& pieces, double band) {
 }
 
 // Signed distance through the grid; `band` where no piece is listed.
-double grid_distance(const PieceGrid& g, const std::vector<Piece>& pieces, double blend, const Vec& p) {
+double grid_distance(const PieceGrid& g, const std::vector<Piece>& pieces, double blend,
+                     const Vec& p) {
   const int64_t c = g.cell_of(p);
   if (c < 0) return g.band;
   const int64_t b = g.start[c], e = g.start[c + 1];
@@ -112,7 +118,8 @@ void for_each_voxel(const ImageGeometry& g, F&& f) {
 #pragma omp parallel for schedule(dynamic, 1)
   for (int64_t k = 0; k < nz; ++k) {
     for (int64_t j = 0; j < ny; ++j) {
-      const Vec row = g.origin + m.col(1) * static_cast<double>(j) + m.col(2) * static_cast<double>(k);
+      const Vec row =
+          g.origin + m.col(1) * static_cast<double>(j) + m.col(2) * static_cast<double>(k);
       const int64_t base = nx * (j + ny * k);
       for (int64_t i = 0; i < nx; ++i) f(base + i, Vec(row + m.col(0) * static_cast<double>(i)));
     }
@@ -129,7 +136,8 @@ MaskImage rasterize_mask(const PhantomTree& tree, const ImageGeometry& g) {
   m.geometry = g;
   m.voxels.assign(static_cast<size_t>(g.num_voxels()), 0);
   for_each_voxel(g, [&](int64_t idx, const Vec& p) {
-    m.voxels[static_cast<size_t>(idx)] = grid_distance(grid, pieces, tree.blend_radius, p) < 0.0 ? 1 : 0;
+    m.voxels[static_cast<size_t>(idx)] =
+        grid_distance(grid, pieces, tree.blend_radius, p) < 0.0 ? 1 : 0;
   });
   return m;
 }
@@ -143,7 +151,8 @@ GrayImage signed_distance_field(const PhantomTree& tree, const ImageGeometry& g)
   out.geometry = g;
   out.voxels.assign(static_cast<size_t>(g.num_voxels()), static_cast<float>(band));
   for_each_voxel(g, [&](int64_t idx, const Vec& p) {
-    out.voxels[static_cast<size_t>(idx)] = static_cast<float>(grid_distance(grid, pieces, tree.blend_radius, p));
+    out.voxels[static_cast<size_t>(idx)] =
+        static_cast<float>(grid_distance(grid, pieces, tree.blend_radius, p));
   });
   return out;
 }
@@ -159,7 +168,8 @@ void blur_axis(GrayImage& img, int axis, double sigma_vox) {
   std::vector<float> w(2 * R + 1);
   double sum = 0;
   for (int i = -R; i <= R; ++i) sum += std::exp(-0.5 * i * i / (sigma_vox * sigma_vox));
-  for (int i = -R; i <= R; ++i) w[i + R] = static_cast<float>(std::exp(-0.5 * i * i / (sigma_vox * sigma_vox)) / sum);
+  for (int i = -R; i <= R; ++i)
+    w[i + R] = static_cast<float>(std::exp(-0.5 * i * i / (sigma_vox * sigma_vox)) / sum);
   const int64_t nx = img.geometry.size[0], ny = img.geometry.size[1], nz = img.geometry.size[2];
   float* v = img.voxels.data();
   if (axis == 0) {
@@ -172,7 +182,8 @@ void blur_axis(GrayImage& img, int axis, double sigma_vox) {
         std::copy(row, row + nx, line.begin());
         for (int64_t i = 0; i < nx; ++i) {
           float acc = 0;
-          for (int o = -R; o <= R; ++o) acc += w[o + R] * line[std::clamp<int64_t>(i + o, 0, nx - 1)];
+          for (int o = -R; o <= R; ++o)
+            acc += w[o + R] * line[std::clamp<int64_t>(i + o, 0, nx - 1)];
           row[i] = acc;
         }
       }
@@ -190,7 +201,8 @@ void blur_axis(GrayImage& img, int axis, double sigma_vox) {
 #pragma omp for schedule(static)
     for (int64_t q = 0; q < outer; ++q) {
       float* base = v + q * outer_stride;
-      for (int64_t m = 0; m < n; ++m) std::copy(base + m * row_stride, base + m * row_stride + nx, plane.begin() + m * nx);
+      for (int64_t m = 0; m < n; ++m)
+        std::copy(base + m * row_stride, base + m * row_stride + nx, plane.begin() + m * nx);
       for (int64_t m = 0; m < n; ++m) {
         float* out = base + m * row_stride;
         std::fill(out, out + nx, 0.0f);
@@ -225,7 +237,8 @@ GrayImage rasterize_gray(const PhantomTree& tree, const ImageGeometry& g, const 
   if (p.blur_sigma_mm > 0)
     for (int a = 0; a < 3; ++a) blur_axis(img, a, p.blur_sigma_mm / g.spacing[a]);
   if (p.noise_sigma > 0) {
-    const uint64_t key = mix64(static_cast<uint64_t>(p.seed) * 0xD1B54A32D192ED03ULL + 0x8CB92BA72F3D8DD7ULL);
+    const uint64_t key =
+        mix64(static_cast<uint64_t>(p.seed) * 0xD1B54A32D192ED03ULL + 0x8CB92BA72F3D8DD7ULL);
     const int64_t n = g.num_voxels();
     const int64_t pairs = (n + 1) / 2;
 #pragma omp parallel for schedule(static)
@@ -239,14 +252,16 @@ GrayImage rasterize_gray(const PhantomTree& tree, const ImageGeometry& g, const 
       const double rad = p.noise_sigma * std::sqrt(-2.0 * std::log(u1));
       const double ang = 2.0 * kPi * u2;
       img.voxels[static_cast<size_t>(2 * m)] += static_cast<float>(rad * std::cos(ang));
-      if (2 * m + 1 < n) img.voxels[static_cast<size_t>(2 * m + 1)] += static_cast<float>(rad * std::sin(ang));
+      if (2 * m + 1 < n)
+        img.voxels[static_cast<size_t>(2 * m + 1)] += static_cast<float>(rad * std::sin(ang));
     }
   }
   return img;
 }
 
 double phantom_volume(const PhantomTree& tree, double spacing) {
-  if (!(spacing > 0) || !std::isfinite(spacing)) throw InvalidInput("phantom_volume: spacing " + num(spacing) + " must be positive");
+  if (!(spacing > 0) || !std::isfinite(spacing))
+    throw InvalidInput("phantom_volume: spacing " + num(spacing) + " must be positive");
   const std::vector<Piece> pieces = tree_pieces(tree);
   if (pieces.empty()) return 0.0;
   Vec lo = Vec::Constant(kInf), hi = Vec::Constant(-kInf);
@@ -264,7 +279,8 @@ double phantom_volume(const PhantomTree& tree, double spacing) {
     total *= static_cast<double>(g.size[a]);
   }
   if (total > 2147483647.0)
-    throw InvalidInput("phantom_volume: spacing " + num(spacing) + " needs " + num(total) + " samples (more than 2^31)");
+    throw InvalidInput("phantom_volume: spacing " + num(spacing) + " needs " + num(total) +
+                       " samples (more than 2^31)");
   const PieceGrid grid = build_grid(pieces, spacing + tree.blend_radius);
   std::vector<double> slice(static_cast<size_t>(g.size[2]), 0.0);
   const int64_t nx = g.size[0], ny = g.size[1], nz = g.size[2];
@@ -273,7 +289,8 @@ double phantom_volume(const PhantomTree& tree, double spacing) {
     double acc = 0;
     for (int64_t j = 0; j < ny; ++j)
       for (int64_t i = 0; i < nx; ++i) {
-        const Vec x = g.origin + spacing * Vec(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
+        const Vec x = g.origin + spacing * Vec(static_cast<double>(i), static_cast<double>(j),
+                                               static_cast<double>(k));
         const double d = grid_distance(grid, pieces, tree.blend_radius, x);
         acc += std::clamp(0.5 - d / spacing, 0.0, 1.0);
       }

@@ -64,7 +64,8 @@ PhantomScore score_against_truth(const std::vector<PhantomTip>& truth,
       if (at.u < -0.1 || at.u > 1.05) continue;
       if (at.off > r) continue;
       if (found[f].normal.normalized().dot(at.dir) < cos_max) continue;
-      pairs.emplace_back((found[f].point - end).norm(), static_cast<int32_t>(f), static_cast<int32_t>(t));
+      pairs.emplace_back((found[f].point - end).norm(), static_cast<int32_t>(f),
+                         static_cast<int32_t>(t));
     }
   }
   std::sort(pairs.begin(), pairs.end());

@@ -40,8 +40,8 @@ AxisPlace place_on_tip(const PhantomTip& tip, const Vec3& x, double scale = 1.0)
 /// the tip's radius × radius_factor of that axis (`scale` multiplies every truth length,
 /// for surfaces in other units), and its normal is within max_angle_deg of the axis
 /// direction there (a curved vessel turns between its cut and its end); a tip without a
-/// path uses the straight base → end and its end axis. Pairs are taken in order of increasing distance from the end, so each tip takes
-/// the nearest plane. O(found · truth).
+/// path uses the straight base → end and its end axis. Pairs are taken in order of increasing
+/// distance from the end, so each tip takes the nearest plane. O(found · truth).
 PhantomScore score_against_truth(const std::vector<PhantomTip>& truth,
                                  const std::vector<FoundPlane>& found, double scale = 1.0,
                                  double radius_factor = 1.0, double max_angle_deg = 30.0);

@@ -27,12 +27,23 @@ std::string html_escape(const std::string& text) {
   out.reserve(text.size());
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -103,7 +114,8 @@ std::string make_picture(const json& report, const fs::path& d, const json& outl
     warnings.push_back("report.html: no picture: the run made no surface");
     return "";
   }
-  if (fs::exists(png) && newer_than(png, surf) && (!fs::exists(d / "outlets.json") || newer_than(png, d / "outlets.json")))
+  if (fs::exists(png) && newer_than(png, surf) &&
+      (!fs::exists(d / "outlets.json") || newer_than(png, d / "outlets.json")))
     return report_picture_name();
   std::string why;
   try {
@@ -144,11 +156,13 @@ std::string svg_histogram(const DihedralHistogram& h) {
   const int w = 760, ht = 280, left = 60, right = 20, top = 20, bottom = 40;
   const double pw = w - left - right, ph = ht - top - bottom;
   int64_t peak = 1;
-  for (size_t i = 0; i < h.min_counts.size(); ++i) peak = std::max({peak, h.min_counts[i], h.max_counts[i]});
+  for (size_t i = 0; i < h.min_counts.size(); ++i)
+    peak = std::max({peak, h.min_counts[i], h.max_counts[i]});
   const size_t bins = h.min_counts.size();
   const double bw = pw / static_cast<double>(bins);
   std::ostringstream s;
-  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << w << "\" height=\"" << ht << "\" role=\"img\" "
+  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << w << "\" height=\"" << ht
+    << "\" role=\"img\" "
     << "aria-label=\"histogram of dihedral angles\">\n";
   s << "<rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << pw << "\" height=\"" << ph
     << "\" fill=\"#fafafa\" stroke=\"#999\"/>\n";
@@ -159,26 +173,32 @@ std::string svg_histogram(const DihedralHistogram& h) {
     const double hmax = ph * static_cast<double>(h.max_counts[i]) / static_cast<double>(peak);
     const double lo = h.bin_deg * static_cast<double>(i), hi = lo + h.bin_deg;
     std::snprintf(buf, sizeof buf,
-                  "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"#3b6fb6\"><title>smallest angle "
+                  "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" "
+                  "fill=\"#3b6fb6\"><title>smallest angle "
                   "%g-%g&#176;: %lld tets</title></rect>\n",
-                  x + 0.5, top + ph - hmin, bw / 2 - 0.5, hmin, lo, hi, static_cast<long long>(h.min_counts[i]));
+                  x + 0.5, top + ph - hmin, bw / 2 - 0.5, hmin, lo, hi,
+                  static_cast<long long>(h.min_counts[i]));
     s << buf;
     std::snprintf(buf, sizeof buf,
-                  "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"#e08a2c\"><title>largest angle "
+                  "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" "
+                  "fill=\"#e08a2c\"><title>largest angle "
                   "%g-%g&#176;: %lld tets</title></rect>\n",
-                  x + bw / 2, top + ph - hmax, bw / 2 - 0.5, hmax, lo, hi, static_cast<long long>(h.max_counts[i]));
+                  x + bw / 2, top + ph - hmax, bw / 2 - 0.5, hmax, lo, hi,
+                  static_cast<long long>(h.max_counts[i]));
     s << buf;
   }
   for (int deg = 0; deg <= 180; deg += 30) {
     const double x = left + pw * deg / 180.0;
     std::snprintf(buf, sizeof buf,
-                  "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#999\"/><text x=\"%.1f\" y=\"%.1f\" "
+                  "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#999\"/><text "
+                  "x=\"%.1f\" y=\"%.1f\" "
                   "font-size=\"12\" text-anchor=\"middle\">%d&#176;</text>\n",
                   x, top + ph, x, top + ph + 5, x, top + ph + 18, deg);
     s << buf;
   }
   std::snprintf(buf, sizeof buf,
-                "<text x=\"%d\" y=\"%d\" font-size=\"12\" text-anchor=\"end\">%lld</text><text x=\"%d\" y=\"%.1f\" "
+                "<text x=\"%d\" y=\"%d\" font-size=\"12\" text-anchor=\"end\">%lld</text><text "
+                "x=\"%d\" y=\"%.1f\" "
                 "font-size=\"12\" text-anchor=\"end\">0</text>\n",
                 left - 6, top + 10, static_cast<long long>(peak), left - 6, top + ph);
   s << buf;
@@ -192,7 +212,9 @@ std::string svg_histogram(const DihedralHistogram& h) {
 void facts_section(std::ostringstream& h, const json& report) {
   const json& cfg = report["config"];
   h << "<table class=\"facts\">\n";
-  auto row = [&](const std::string& k, const std::string& v) { h << "<tr><th>" << k << "</th><td>" << v << "</td></tr>\n"; };
+  auto row = [&](const std::string& k, const std::string& v) {
+    h << "<tr><th>" << k << "</th><td>" << v << "</td></tr>\n";
+  };
   row("status", "<span class=\"" + html_escape(report.value("status", "?")) + "\">" +
                     html_escape(report.value("status", "?")) + "</span>");
   if (cfg.is_object()) {
@@ -216,7 +238,8 @@ void outlets_section(std::ostringstream& h, const json& outlets) {
   const json list = outlets.value("outlets", json::array());
   h << "<p>" << list.size() << " outlets; wall id " << text_of(outlets.value("wall_id", json(1)))
     << ". Radius = &radic;(area/&pi;); the normal points out of the domain.</p>\n";
-  h << "<table class=\"outlets\">\n<tr><th></th><th>id</th><th>role</th><th>radius (mm)</th><th>area (mm&sup2;)</th>"
+  h << "<table class=\"outlets\">\n<tr><th></th><th>id</th><th>role</th><th>radius "
+       "(mm)</th><th>area (mm&sup2;)</th>"
        "<th>normal</th><th>centre (mm)</th></tr>\n";
   for (const auto& o : list) {
     const int id = o.value("id", 0);
@@ -224,11 +247,13 @@ void outlets_section(std::ostringstream& h, const json& outlets) {
       if (!v.is_array() || v.size() != 3) return std::string("&ndash;");
       return "(" + num(v[0], digits) + ", " + num(v[1], digits) + ", " + num(v[2], digits) + ")";
     };
-    h << "<tr id=\"outlet-" << id << "\"><td><span class=\"swatch\" style=\"background:" << label_colour_hex(id)
-      << "\"></span></td><td class=\"outlet-id\">" << id << "</td><td>" << html_escape(o.value("role", ""))
-      << "</td><td>" << num(o.value("radius", json(nullptr))) << "</td><td>" << num(o.value("area", json(nullptr)))
-      << "</td><td>" << vec(o.value("normal", json(nullptr)), 3) << "</td><td>" << vec(o.value("center", json(nullptr)), 2)
-      << "</td></tr>\n";
+    h << "<tr id=\"outlet-" << id
+      << "\"><td><span class=\"swatch\" style=\"background:" << label_colour_hex(id)
+      << "\"></span></td><td class=\"outlet-id\">" << id << "</td><td>"
+      << html_escape(o.value("role", "")) << "</td><td>" << num(o.value("radius", json(nullptr)))
+      << "</td><td>" << num(o.value("area", json(nullptr))) << "</td><td>"
+      << vec(o.value("normal", json(nullptr)), 3) << "</td><td>"
+      << vec(o.value("center", json(nullptr)), 2) << "</td></tr>\n";
   }
   h << "</table>\n";
   const json& summary = outlets.value("summary", json::object());
@@ -237,13 +262,15 @@ void outlets_section(std::ostringstream& h, const json& outlets) {
     h << "<p>Left uncut (" << rejected.size() << "):</p>\n<ul>\n";
     for (const auto& r : rejected)
       h << "<li>centre " << html_escape(r.value("center", json::array()).dump()) << ", radius "
-        << num(r.value("radius", json(nullptr))) << " mm: " << html_escape(r.value("reason", "")) << "</li>\n";
+        << num(r.value("radius", json(nullptr))) << " mm: " << html_escape(r.value("reason", ""))
+        << "</li>\n";
     h << "</ul>\n";
   }
 }
 
 void stages_section(std::ostringstream& h, const json& report) {
-  h << "<h2>Stage times</h2>\n<table class=\"stages\">\n<tr><th>stage</th><th>status</th><th>seconds</th>"
+  h << "<h2>Stage times</h2>\n<table "
+       "class=\"stages\">\n<tr><th>stage</th><th>status</th><th>seconds</th>"
        "<th>peak memory (MiB)</th><th>result</th></tr>\n";
   const json& stages = report.value("stages", json::object());
   std::vector<std::string> order = {"segmentation", "surface", "outlets", "volume"};
@@ -253,64 +280,83 @@ void stages_section(std::ostringstream& h, const json& report) {
     if (!stages.contains(name)) continue;
     const json& s = stages[name];
     std::string result;
-    if (s.contains("error")) result = "<span class=\"failed\">" + html_escape(text_of(s["error"])) + "</span>";
-    else if (s.contains("voxels")) result = count(s["voxels"]) + " voxels inside";
-    else if (s.contains("triangles")) result = count(s["triangles"]) + " triangles";
-    else if (s.contains("outlets")) result = count(s["outlets"]) + " outlets";
-    else if (s.contains("tets")) result = count(s["tets"]) + " tetrahedra";
+    if (s.contains("error"))
+      result = "<span class=\"failed\">" + html_escape(text_of(s["error"])) + "</span>";
+    else if (s.contains("voxels"))
+      result = count(s["voxels"]) + " voxels inside";
+    else if (s.contains("triangles"))
+      result = count(s["triangles"]) + " triangles";
+    else if (s.contains("outlets"))
+      result = count(s["outlets"]) + " outlets";
+    else if (s.contains("tets"))
+      result = count(s["tets"]) + " tetrahedra";
     std::string status = html_escape(s.value("status", "?"));
     if (s.value("skipped", false)) status += " (unchanged, skipped)";
-    const json rss = s.contains("peak_rss_bytes") ? json(s["peak_rss_bytes"].get<double>() / 1048576.0) : json(nullptr);
-    h << "<tr><td>" << html_escape(name) << "</td><td>" << status << "</td><td>" << num(s.value("seconds", json(nullptr)), 2)
-      << "</td><td>" << num(rss, 0) << "</td><td>" << result << "</td></tr>\n";
+    const json rss = s.contains("peak_rss_bytes")
+                         ? json(s["peak_rss_bytes"].get<double>() / 1048576.0)
+                         : json(nullptr);
+    h << "<tr><td>" << html_escape(name) << "</td><td>" << status << "</td><td>"
+      << num(s.value("seconds", json(nullptr)), 2) << "</td><td>" << num(rss, 0) << "</td><td>"
+      << result << "</td></tr>\n";
   }
   h << "</table>\n";
   if (stages.contains("outlets") && stages["outlets"].contains("timings_s")) {
     h << "<p class=\"note\">Outlet steps (s):";
-    for (const auto& [k, v] : stages["outlets"]["timings_s"].items()) h << " " << html_escape(k) << " " << num(v, 3) << ";";
+    for (const auto& [k, v] : stages["outlets"]["timings_s"].items())
+      h << " " << html_escape(k) << " " << num(v, 3) << ";";
     h << "</p>\n";
   }
 }
 
-void quality_section(std::ostringstream& h, const fs::path& d, const json& quality, const ReportHtmlParams& params) {
+void quality_section(std::ostringstream& h, const fs::path& d, const json& quality,
+                     const ReportHtmlParams& params) {
   h << "<h2>Mesh quality</h2>\n";
   if (!quality.is_object()) {
-    h << "<p class=\"note\">No mesh-quality.json in this folder (the volume stage did not run).</p>\n";
+    h << "<p class=\"note\">No mesh-quality.json in this folder (the volume stage did not "
+         "run).</p>\n";
     return;
   }
   h << "<table class=\"facts\">\n";
-  auto row = [&](const std::string& k, const std::string& v) { h << "<tr><th>" << k << "</th><td>" << v << "</td></tr>\n"; };
+  auto row = [&](const std::string& k, const std::string& v) {
+    h << "<tr><th>" << k << "</th><td>" << v << "</td></tr>\n";
+  };
   row("tetrahedra", count(quality.value("tets", json(nullptr))));
   row("points", count(quality.value("points", json(nullptr))));
   row("dihedral angles", "smallest " + num(quality.value("min_dihedral_deg", json(nullptr)), 2) +
                              "&#176;, median of the smallest per tet " +
-                             num(quality.value("median_dihedral_deg", json(nullptr)), 2) + "&#176;, largest " +
+                             num(quality.value("median_dihedral_deg", json(nullptr)), 2) +
+                             "&#176;, largest " +
                              num(quality.value("max_dihedral_deg", json(nullptr)), 2) + "&#176;");
   const json re = quality.value("radius_edge", json::object());
   std::string res;
-  for (const char* k : {"p50", "p90", "p99", "p99.9", "max"}) res += std::string(k) + " " + num(re.value(k, json(nullptr))) + "; ";
+  for (const char* k : {"p50", "p90", "p99", "p99.9", "max"})
+    res += std::string(k) + " " + num(re.value(k, json(nullptr))) + "; ";
   row("radius / shortest edge", res + "(regular tetrahedron 0.612)");
   row("volume", num(quality.value("volume", json(nullptr))) + " mm&sup3; (surface encloses " +
-                    num(quality.value("surface_volume", json(nullptr))) + " mm&sup3;; relative difference " +
+                    num(quality.value("surface_volume", json(nullptr))) +
+                    " mm&sup3;; relative difference " +
                     sci(quality.value("volume_relative_difference", json(nullptr))) + ")");
   std::string faces;
   for (const auto& f : quality.value("surfaces", json::array()))
-    faces += "id " + text_of(f.value("id", json(0))) + ": " + count(f.value("faces", json(0))) + " faces, " +
-             num(f.value("area", json(nullptr)), 2) + " mm&sup2;<br>";
+    faces += "id " + text_of(f.value("id", json(0))) + ": " + count(f.value("faces", json(0))) +
+             " faces, " + num(f.value("area", json(nullptr)), 2) + " mm&sup2;<br>";
   row("boundary faces", faces);
   h << "</table>\n";
 
   fs::path vtu = d / "mesh.vtu";
   if (!fs::exists(vtu)) vtu = d / "mesh-complete" / "mesh-complete.mesh.vtu";
   if (!fs::exists(vtu)) {
-    h << "<p class=\"note\">No histogram: neither mesh.vtu nor mesh-complete/ was written (volume.formats).</p>\n";
+    h << "<p class=\"note\">No histogram: neither mesh.vtu nor mesh-complete/ was written "
+         "(volume.formats).</p>\n";
     return;
   }
   try {
     const DihedralHistogram hist = dihedral_histogram_vtu(vtu.string(), params.histogram_bin_deg);
     h << "<h3>Dihedral angles of the " << count(json(hist.tets)) << " tetrahedra</h3>\n"
-      << "<p><span class=\"swatch\" style=\"background:#3b6fb6\"></span> smallest angle of each tet &nbsp; "
-      << "<span class=\"swatch\" style=\"background:#e08a2c\"></span> largest angle of each tet (read from "
+      << "<p><span class=\"swatch\" style=\"background:#3b6fb6\"></span> smallest angle of each "
+         "tet &nbsp; "
+      << "<span class=\"swatch\" style=\"background:#e08a2c\"></span> largest angle of each tet "
+         "(read from "
       << html_escape(fs::relative(vtu, d).string()) << ")</p>\n"
       << svg_histogram(hist);
     // The tails matter most to a solver and are too thin to see as bars.
@@ -319,8 +365,8 @@ void quality_section(std::ostringstream& h, const fs::path& d, const json& quali
       if ((i + 1) * hist.bin_deg <= 10.0) below10 += hist.min_counts[i];
       if (i * hist.bin_deg >= 160.0) above160 += hist.max_counts[i];
     }
-    h << "<p>Tetrahedra with an angle below 10&#176;: " << count(json(below10)) << "; above 160&#176;: "
-      << count(json(above160)) << ".</p>\n";
+    h << "<p>Tetrahedra with an angle below 10&#176;: " << count(json(below10))
+      << "; above 160&#176;: " << count(json(above160)) << ".</p>\n";
   } catch (const std::exception& e) {
     h << "<p class=\"note\">No histogram: " << html_escape(e.what()) << "</p>\n";
   }
@@ -328,37 +374,47 @@ void quality_section(std::ostringstream& h, const fs::path& d, const json& quali
 
 const char* kStyle =
     "body{font-family:sans-serif;margin:1.5em;max-width:1700px;color:#222}"
-    "table{border-collapse:collapse;margin:0.5em 0}th,td{border:1px solid #ccc;padding:3px 8px;text-align:left}"
+    "table{border-collapse:collapse;margin:0.5em 0}th,td{border:1px solid #ccc;padding:3px "
+    "8px;text-align:left}"
     "th{background:#f0f0f0}td{font-variant-numeric:tabular-nums}"
-    ".swatch{display:inline-block;width:1.1em;height:1.1em;border:1px solid #444;vertical-align:middle}"
+    ".swatch{display:inline-block;width:1.1em;height:1.1em;border:1px solid "
+    "#444;vertical-align:middle}"
     ".note{color:#666}.failed{color:#b00;font-weight:bold}.done{color:#070;font-weight:bold}"
     "img.surface{max-width:100%;border:1px solid #ccc}";
 
 }  // namespace
 
-void write_report_html(json& report, const std::string& output_dir, const ReportHtmlParams& params) {
+void write_report_html(json& report, const std::string& output_dir,
+                       const ReportHtmlParams& params) {
   Stopwatch clock;
   const fs::path d(output_dir);
   const json outlets = read_json(d / "outlets.json");
   const json quality = read_json(d / "mesh-quality.json");
-  if (!report.contains("warnings") || !report["warnings"].is_array()) report["warnings"] = json::array();
+  if (!report.contains("warnings") || !report["warnings"].is_array())
+    report["warnings"] = json::array();
   const std::string picture = make_picture(report, d, outlets, params, report["warnings"]);
 
   std::ostringstream h;
   const json& cfg = report["config"];
-  const std::string name =
-      cfg.is_object() && cfg["input"].is_string() ? fs::path(cfg["input"].get<std::string>()).filename().string() : "";
-  h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>arbormesh report"
-    << (name.empty() ? "" : ": " + html_escape(name)) << "</title>\n<style>" << kStyle << "</style>\n</head>\n<body>\n";
+  const std::string name = cfg.is_object() && cfg["input"].is_string()
+                               ? fs::path(cfg["input"].get<std::string>()).filename().string()
+                               : "";
+  h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>arbormesh "
+       "report"
+    << (name.empty() ? "" : ": " + html_escape(name)) << "</title>\n<style>" << kStyle
+    << "</style>\n</head>\n<body>\n";
   h << "<h1>arbormesh report" << (name.empty() ? "" : ": " + html_escape(name)) << "</h1>\n";
   facts_section(h, report);
 
   h << "<h2>Labelled surface</h2>\n";
   if (!picture.empty())
     h << "<p><img class=\"surface\" src=\"" << html_escape(picture)
-      << "\" alt=\"the labelled surface from two directions\"></p>\n<p class=\"note\">Wall grey, each outlet in its "
-         "colour and numbered with its id (the numbers sit just beyond the caps); left: looking along the shortest "
-         "principal axis of the surface, right: along the middle one, both tilted by 25&#176; along the longest.</p>\n";
+      << "\" alt=\"the labelled surface from two directions\"></p>\n<p class=\"note\">Wall grey, "
+         "each outlet in its "
+         "colour and numbered with its id (the numbers sit just beyond the caps); left: looking "
+         "along the shortest "
+         "principal axis of the surface, right: along the middle one, both tilted by 25&#176; "
+         "along the longest.</p>\n";
   else
     h << "<p class=\"note\">No picture (see the warnings).</p>\n";
 
@@ -368,15 +424,18 @@ void write_report_html(json& report, const std::string& output_dir, const Report
 
   h << "<h2>Warnings</h2>\n";
   const json& warnings = report["warnings"];
-  if (warnings.empty()) h << "<p>None.</p>\n";
+  if (warnings.empty())
+    h << "<p>None.</p>\n";
   else {
     h << "<ul class=\"warnings\">\n";
     for (const auto& w : warnings) h << "<li>" << html_escape(text_of(w)) << "</li>\n";
     h << "</ul>\n";
   }
   if (report.contains("failed_stage"))
-    h << "<p class=\"failed\">Failed at stage " << html_escape(text_of(report["failed_stage"])) << ".</p>\n";
-  h << "<p class=\"note\">Written by arbormesh " << html_escape(report.value("arbormesh_version", "")) << " beside "
+    h << "<p class=\"failed\">Failed at stage " << html_escape(text_of(report["failed_stage"]))
+      << ".</p>\n";
+  h << "<p class=\"note\">Written by arbormesh "
+    << html_escape(report.value("arbormesh_version", "")) << " beside "
     << "report.json (the same figures, machine-readable).</p>\n</body>\n</html>\n";
 
   write_text_file((d / "report.html").string(), h.str());

@@ -11,11 +11,12 @@
 namespace arbor {
 
 struct ReportHtmlParams {
-  bool picture = true;             ///< render report-surface.png (false: a page without picture)
-  int picture_width = 1600;        ///< pixels (two views side by side)
-  int picture_height = 800;        ///< pixels
-  double render_timeout_s = 120;   ///< the renderer is stopped after this long (no picture, a warning)
-  double histogram_bin_deg = 5;    ///< width of a dihedral-angle bin
+  bool picture = true;       ///< render report-surface.png (false: a page without picture)
+  int picture_width = 1600;  ///< pixels (two views side by side)
+  int picture_height = 800;  ///< pixels
+  double render_timeout_s =
+      120;  ///< the renderer is stopped after this long (no picture, a warning)
+  double histogram_bin_deg = 5;  ///< width of a dihedral-angle bin
 };
 
 /// The name of the picture beside report.html.
@@ -29,7 +30,8 @@ inline const char* report_picture_name() { return "report-surface.png"; }
 /// {"path", "picture" (file name or null), "seconds"}. The picture is kept from an earlier
 /// run when it is newer than the surface and outlets.json. Throws IoError only when
 /// report.html itself cannot be written.
-void write_report_html(nlohmann::json& report, const std::string& output_dir, const ReportHtmlParams& params = {});
+void write_report_html(nlohmann::json& report, const std::string& output_dir,
+                       const ReportHtmlParams& params = {});
 
 /// Text with &, <, >, " and ' replaced by HTML entities.
 std::string html_escape(const std::string& text);

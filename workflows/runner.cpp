@@ -57,13 +57,16 @@ json read_previous_report(const fs::path& p) {
 
 }  // namespace
 
-std::string digest_text(const std::string& text) { return hex(fnv(kFnvOffset, text.data(), text.size())); }
+std::string digest_text(const std::string& text) {
+  return hex(fnv(kFnvOffset, text.data(), text.size()));
+}
 
 std::string digest_path(const std::string& path) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) {
     std::vector<fs::path> files;
-    for (const auto& e : fs::directory_iterator(path)) if (e.is_regular_file()) files.push_back(e.path());
+    for (const auto& e : fs::directory_iterator(path))
+      if (e.is_regular_file()) files.push_back(e.path());
     std::sort(files.begin(), files.end());
     uint64_t h = kFnvOffset;
     for (const auto& f : files) {
@@ -183,11 +186,14 @@ json run_workflow(const json& cfg, const RunOptions& options) {
   if (!out.tips_only) out_files.push_back(out.output);
   stage("outlets", out.input, oj, out_files, [&] {
     json r = run_outlets(out);
-    return json{{"outlets", r["summary"]["n_outlets"]}, {"summary", r["summary"]},
-                {"timings_s", r["timings_s"]}, {"seconds", r["timings_s"]["total"]},
+    return json{{"outlets", r["summary"]["n_outlets"]},
+                {"summary", r["summary"]},
+                {"timings_s", r["timings_s"]},
+                {"seconds", r["timings_s"]["total"]},
                 {"warnings", r["warnings"]}};
   });
-  for (const auto& w : report["stages"]["outlets"].value("warnings", json::array())) report["warnings"].push_back(w);
+  for (const auto& w : report["stages"]["outlets"].value("warnings", json::array()))
+    report["warnings"].push_back(w);
 
   const json& vj = cfg["volume"];
   if (!out.tips_only && vj["enabled"].get<bool>()) {
@@ -200,8 +206,7 @@ json run_workflow(const json& cfg, const RunOptions& options) {
     for (const auto& o : orep["outlets"])
       if (o["role"] == "inlet") vol.inlet_id = o["id"];
     std::vector<std::string> vol_files = {(d / "mesh-quality.json").string()};
-    for (VolumeFormat f : vol.formats)
-      vol_files.push_back((d / volume_output_name(f)).string());
+    for (VolumeFormat f : vol.formats) vol_files.push_back((d / volume_output_name(f)).string());
     json settings = vj;
     settings["inlet_id"] = vol.inlet_id;
     stage("volume", vol.input, settings, vol_files, [&] { return run_volume(vol); });
@@ -237,7 +242,8 @@ json run_demo(const std::string& dir) {
   json rep = run_workflow(load_workflow((d / "demo.yaml").string()), opt);
   log_info("demo outputs in " + d.string() +
            ": phantom.nii.gz, phantom-truth.json, demo.yaml, mask.nii.gz, surface.vtp, capped.vtp, "
-           "outlets.json, mesh.vtu, mesh.msh, mesh-complete/, openfoam/, mesh-quality.json, report.json");
+           "outlets.json, mesh.vtu, mesh.msh, mesh-complete/, openfoam/, mesh-quality.json, "
+           "report.json");
   return rep;
 }
 

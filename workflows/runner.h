@@ -15,8 +15,9 @@ struct RunOptions {
 /// Executes the stages in order (segmentation, surface, …; a stage is skipped when the
 /// configuration starts after it). Writes output_dir/report.json after every stage (also
 /// when one fails, with the error) and, when the run finishes, report.html beside it
-/// (workflows/report_html.h; a picture that cannot be made is a warning). Throws the failing stage's error, prefixed with the
-/// stage name; outputs of finished stages are kept. Returns the report.
+/// (workflows/report_html.h; a picture that cannot be made is a warning). Throws the failing
+/// stage's error, prefixed with the stage name; outputs of finished stages are kept. Returns the
+/// report.
 nlohmann::json run_workflow(const nlohmann::json& config, const RunOptions& options = {});
 
 /// The built-in demo: writes a CT-like phantom tree (9 tips) and its truth into `dir`,

@@ -13,8 +13,8 @@
 #include "core/mesh_check.h"
 #include "core/orientation.h"
 #include "core/select.h"
-#include "segmentation/image_io.h"
 #include "outlets/outlet_stage.h"
+#include "segmentation/image_io.h"
 #include "surface/frame.h"
 #include "surface/mesh_io.h"
 #include "volume/mesh_volume.h"
@@ -43,9 +43,9 @@ nlohmann::json run_segment(const SegmentConfig& cfg) {
   const GrayImage image = read_image(cfg.input, cfg.series_uid);
   const SegmentResult r = segment(image, cfg.params);
   write_mask(r.mask, cfg.output);
-  const double seconds = log.finish(std::to_string(r.voxels) + " voxels in [" +
-                                    std::to_string(r.lower) + ", " + std::to_string(r.upper) +
-                                    "]" + (r.otsu ? " (Otsu)" : ""));
+  const double seconds =
+      log.finish(std::to_string(r.voxels) + " voxels in [" + std::to_string(r.lower) + ", " +
+                 std::to_string(r.upper) + "]" + (r.otsu ? " (Otsu)" : ""));
   return {{"voxels", r.voxels},
           {"lower", r.lower},
           {"upper", r.upper},
@@ -68,12 +68,16 @@ nlohmann::json run_surface(const SurfaceConfig& cfg) {
   const double t_smooth = clock.seconds();
   const MeshReport after = check_mesh(mesh, "smoothed surface of " + cfg.input);
   // undo_crossings ends with a surface free of crossings (or throws); otherwise test here.
-  const bool smoothing_checked = cfg.smooth.undo_crossings && cfg.smooth.method != SmoothingMethod::none &&
+  const bool smoothing_checked = cfg.smooth.undo_crossings &&
+                                 cfg.smooth.method != SmoothingMethod::none &&
                                  cfg.smooth.iterations > 0;
   const bool crossing_free = smoothing_checked || !find_self_intersection(mesh).found;
-  if (!crossing_free) log_warning("surface " + cfg.input + ": the surface crosses itself (the volume stage will refuse it)");
+  if (!crossing_free)
+    log_warning("surface " + cfg.input +
+                ": the surface crosses itself (the volume stage will refuse it)");
   if (!after.closed || after.components != 1 || !after.outward)
-    throw StageError("surface " + cfg.input + ": extracted surface is not one closed outward component");
+    throw StageError("surface " + cfg.input +
+                     ": extracted surface is not one closed outward component");
   convert_frame(mesh.points, Frame::lps, cfg.frame);  // the image gives LPS
   const ScopedOutputFrame frame(cfg.frame);
   write_surface(mesh, cfg.output);
@@ -107,7 +111,10 @@ nlohmann::json run_phantom(const PhantomConfig& cfg) {
       MaskImage mask = rasterize_mask(tree, geo);
       if (cfg.params.label_noise > 0) {
         const LabelNoiseSummary n = add_label_noise(mask, cfg.params.label_noise, cfg.params.seed);
-        out["label_noise"] = {{"boundary", n.boundary}, {"removed", n.removed}, {"added", n.added}, {"refused", n.refused}};
+        out["label_noise"] = {{"boundary", n.boundary},
+                              {"removed", n.removed},
+                              {"added", n.added},
+                              {"refused", n.refused}};
       }
       write_mask(mask, cfg.output);
     } else {
@@ -131,9 +138,9 @@ nlohmann::json run_phantom(const PhantomConfig& cfg) {
     out["surface"] = cfg.surface;
     out["surface_triangles"] = mesh.num_triangles();
   }
-  out["seconds"] = log.finish(std::to_string(tree.tips.size()) + " tips, " +
-                              std::to_string(geo.size[0]) + "x" + std::to_string(geo.size[1]) +
-                              "x" + std::to_string(geo.size[2]) + " voxels");
+  out["seconds"] =
+      log.finish(std::to_string(tree.tips.size()) + " tips, " + std::to_string(geo.size[0]) + "x" +
+                 std::to_string(geo.size[1]) + "x" + std::to_string(geo.size[2]) + " voxels");
   return out;
 }
 
@@ -159,7 +166,8 @@ nlohmann::json run_outlets(const OutletsConfig& cfg) {
   const ThreadLimit limit(cfg.params.threads);
   if (!cfg.tips_only) check_in_out(cfg.input, cfg.output, "-o");
   if (!cfg.report.empty()) check_in_out(cfg.input, cfg.report, "--report");
-  if (cfg.tips_only && !fs::exists(cfg.input)) throw IoError(cfg.input + ": no such file or folder");
+  if (cfg.tips_only && !fs::exists(cfg.input))
+    throw IoError(cfg.input + ": no such file or folder");
   StageLog log(std::string(cfg.tips_only ? "outlets (tips only) " : "outlets ") + cfg.input);
   Stopwatch total;
   OutletStageParams sp;
@@ -176,15 +184,15 @@ nlohmann::json run_outlets(const OutletsConfig& cfg) {
   const std::vector<OpenEnd>& open_ends = res.open_ends;
 
   nlohmann::json report = {{"format", "arbormesh.outlets/1"},
-                           {"input", {{"path", cfg.input}, {"vertices", mesh.num_vertices()},
-                                      {"triangles", mesh.num_triangles()}}},
+                           {"input",
+                            {{"path", cfg.input},
+                             {"vertices", mesh.num_vertices()},
+                             {"triangles", mesh.num_triangles()}}},
                            {"wall_id", 1}};
-  nlohmann::json timings = {{"prepare", found.timings.prepare},
-                            {"curvature", found.timings.curvature},
-                            {"seeds", found.timings.seeds},
-                            {"flat_ends", found.timings.flat_ends},
-                            {"growth", found.timings.growth},
-                            {"read", t_read}};
+  nlohmann::json timings = {
+      {"prepare", found.timings.prepare}, {"curvature", found.timings.curvature},
+      {"seeds", found.timings.seeds},     {"flat_ends", found.timings.flat_ends},
+      {"growth", found.timings.growth},   {"read", t_read}};
   double min_plane_angle = 90.0;
   for (const Tip& t : found.tips) min_plane_angle = std::min(min_plane_angle, t.min_angle_deg);
   nlohmann::json outlets = nlohmann::json::array();
@@ -193,7 +201,8 @@ nlohmann::json run_outlets(const OutletsConfig& cfg) {
     // cap or an open end; the inlet is the largest or the nearest.
     size_t inlet = 0;
     for (size_t i = 1; i < plan.cuts.size(); ++i) {
-      const bool nearer = cfg.inlet && (plan.cuts[i].point - *cfg.inlet).norm() < (plan.cuts[inlet].point - *cfg.inlet).norm();
+      const bool nearer = cfg.inlet && (plan.cuts[i].point - *cfg.inlet).norm() <
+                                           (plan.cuts[inlet].point - *cfg.inlet).norm();
       const bool larger = !cfg.inlet && plan.cuts[i].radius > plan.cuts[inlet].radius;
       if (nearer || larger) inlet = i;
     }
@@ -217,7 +226,9 @@ nlohmann::json run_outlets(const OutletsConfig& cfg) {
     const size_t n_cut = capped.outlets.size() - n_old_caps;
     nlohmann::json rejected = nlohmann::json::array();
     for (const RejectedCut& r : capped.rejected) {
-      rejected.push_back({{"center", vec_json(r.center)}, {"radius", r.radius}, {"reason", r.reason},
+      rejected.push_back({{"center", vec_json(r.center)},
+                          {"radius", r.radius},
+                          {"reason", r.reason},
                           {"tries", r.tries}});
     }
     timings["truncation"] = capped.seconds_truncation;
@@ -231,19 +242,21 @@ nlohmann::json run_outlets(const OutletsConfig& cfg) {
                          {"radius", o.radius},
                          {"area", o.area},
                          {"perimeter", o.perimeter}});
-    report["summary"] = {{"n_outlets", capped.outlets.size()},
-                         {"n_tips_found", found.tips.size()},
-                         {"n_caps_of_input", n_old_caps},
-                         {"n_open_ends", open_ends.size()},
-                         {"n_cut", n_cut},
-                         {"n_retried", capped.retried},
-                         {"rejected", rejected},
-                         {"min_plane_surface_angle_deg", min_plane_angle},
-                         // Over the caps made by this run (null when it made none).
-                         {"min_cap_triangle_angle_deg",
-                          n_cut > 0 ? nlohmann::json(capped.min_rim_angle_deg) : nlohmann::json(nullptr)},
-                         {"min_triangle_angle_near_rims_deg",
-                          n_cut > 0 ? nlohmann::json(capped.min_triangle_angle_near_rims_deg) : nlohmann::json(nullptr)}};
+    report["summary"] = {
+        {"n_outlets", capped.outlets.size()},
+        {"n_tips_found", found.tips.size()},
+        {"n_caps_of_input", n_old_caps},
+        {"n_open_ends", open_ends.size()},
+        {"n_cut", n_cut},
+        {"n_retried", capped.retried},
+        {"rejected", rejected},
+        {"min_plane_surface_angle_deg", min_plane_angle},
+        // Over the caps made by this run (null when it made none).
+        {"min_cap_triangle_angle_deg",
+         n_cut > 0 ? nlohmann::json(capped.min_rim_angle_deg) : nlohmann::json(nullptr)},
+        {"min_triangle_angle_near_rims_deg",
+         n_cut > 0 ? nlohmann::json(capped.min_triangle_angle_near_rims_deg)
+                   : nlohmann::json(nullptr)}};
     clock.restart();
     write_surface(capped.mesh, cfg.output);
     timings["write"] = clock.seconds();
@@ -253,8 +266,10 @@ nlohmann::json run_outlets(const OutletsConfig& cfg) {
         std::vector<char> keep(capped.mesh.triangles.size());
         for (size_t t = 0; t < keep.size(); ++t) keep[t] = capped.mesh.face_labels[t] == o.id;
         write_surface(select_triangles(capped.mesh, keep),
-                      (fs::path(cfg.split_caps_dir) / ((o.role == "inlet" ? std::string("inlet_") : std::string("outlet_")) +
-                                                         std::to_string(o.id) + ".vtp")).string());
+                      (fs::path(cfg.split_caps_dir) /
+                       ((o.role == "inlet" ? std::string("inlet_") : std::string("outlet_")) +
+                        std::to_string(o.id) + ".vtp"))
+                          .string());
       }
     }
   }
@@ -269,10 +284,14 @@ nlohmann::json run_outlets(const OutletsConfig& cfg) {
 
 std::string volume_output_name(VolumeFormat f) {
   switch (f) {
-    case VolumeFormat::vtu: return "mesh.vtu";
-    case VolumeFormat::msh: return "mesh.msh";
-    case VolumeFormat::simvascular: return "mesh-complete";
-    case VolumeFormat::openfoam: return "openfoam";
+    case VolumeFormat::vtu:
+      return "mesh.vtu";
+    case VolumeFormat::msh:
+      return "mesh.msh";
+    case VolumeFormat::simvascular:
+      return "mesh-complete";
+    case VolumeFormat::openfoam:
+      return "openfoam";
   }
   return "";
 }
@@ -282,7 +301,8 @@ nlohmann::json run_volume(const VolumeConfig& cfg) {
   StageLog log("volume " + cfg.input);
   const TriMesh surface = read_surface(cfg.input);
   if (!surface.has_labels())
-    throw InvalidInput(cfg.input + ": the surface has no CellEntityIds (run `arbormesh outlets` first)");
+    throw InvalidInput(cfg.input +
+                       ": the surface has no CellEntityIds (run `arbormesh outlets` first)");
   VolumeResult vr;
   try {
     vr = mesh_volume(surface, cfg.params);
@@ -308,16 +328,25 @@ nlohmann::json run_volume(const VolumeConfig& cfg) {
                    {"remeshed", cfg.params.remesh && !vr.remesh_fell_back},
                    {"surface_triangles", vr.surface.num_triangles()},
                    {"min_wall_angle_deg", vr.min_wall_angle_deg}};
-  out["timings_s"] = {{"sizing", vr.seconds_sizing}, {"remesh", vr.seconds_remesh}, {"tetgen", vr.seconds_tetgen}};
+  out["timings_s"] = {
+      {"sizing", vr.seconds_sizing}, {"remesh", vr.seconds_remesh}, {"tetgen", vr.seconds_tetgen}};
   const fs::path d(cfg.output_dir);
   nlohmann::json files = nlohmann::json::array();
   for (VolumeFormat f : cfg.formats) {
     const std::string path = (d / volume_output_name(f)).string();
     switch (f) {
-      case VolumeFormat::vtu: write_vtu(tets, path); break;
-      case VolumeFormat::msh: write_gmsh(tets, path, cfg.inlet_id); break;
-      case VolumeFormat::simvascular: write_simvascular(tets, path, cfg.inlet_id); break;
-      case VolumeFormat::openfoam: write_openfoam(tets, path, cfg.inlet_id); break;
+      case VolumeFormat::vtu:
+        write_vtu(tets, path);
+        break;
+      case VolumeFormat::msh:
+        write_gmsh(tets, path, cfg.inlet_id);
+        break;
+      case VolumeFormat::simvascular:
+        write_simvascular(tets, path, cfg.inlet_id);
+        break;
+      case VolumeFormat::openfoam:
+        write_openfoam(tets, path, cfg.inlet_id);
+        break;
     }
     files.push_back(volume_output_name(f));
   }

@@ -8,11 +8,11 @@
 #include <vector>
 
 #include "core/tri_mesh.h"
+#include "outlets/outlet_params.h"
 #include "segmentation/segment.h"
 #include "surface/extract.h"
 #include "surface/frame.h"
 #include "surface/smooth.h"
-#include "outlets/outlet_params.h"
 #include "volume/tetrahedralize.h"
 #include "volume/volume_formats.h"
 #include "workflows/phantom.h"
@@ -50,11 +50,12 @@ struct PhantomConfig {
 nlohmann::json run_phantom(const PhantomConfig& cfg);
 
 struct OutletsConfig {
-  std::string input;    ///< closed surface
-  std::string output;   ///< capped labelled surface (.vtp with CellEntityIds, .stl without); "" with tips_only
-  std::string report;   ///< OUTLETS.json; "" = none
-  std::string split_caps_dir;  ///< also write one file per cap here; "" = none
-  bool tips_only = false;      ///< identify and report the tips without cutting
+  std::string input;   ///< closed surface
+  std::string output;  ///< capped labelled surface (.vtp with CellEntityIds, .stl without); "" with
+                       ///< tips_only
+  std::string report;  ///< OUTLETS.json; "" = none
+  std::string split_caps_dir;            ///< also write one file per cap here; "" = none
+  bool tips_only = false;                ///< identify and report the tips without cutting
   std::optional<Eigen::Vector3d> inlet;  ///< the outlet nearest this point is the inlet
   OutletParams params;
 };
@@ -66,8 +67,9 @@ struct VolumeConfig {
   std::string input;       ///< capped labelled closed surface (CellEntityIds)
   std::string output_dir;  ///< folder for mesh.vtu, mesh.msh, mesh-complete/, mesh-quality.json
   VolumeParams params;
-  std::vector<VolumeFormat> formats = {VolumeFormat::vtu, VolumeFormat::msh, VolumeFormat::simvascular};
-  int32_t inlet_id = 2;    ///< surface id named "inlet" in the Gmsh and SimVascular outputs
+  std::vector<VolumeFormat> formats = {VolumeFormat::vtu, VolumeFormat::msh,
+                                       VolumeFormat::simvascular};
+  int32_t inlet_id = 2;  ///< surface id named "inlet" in the Gmsh and SimVascular outputs
 };
 /// The file (or folder) a format is written to inside VolumeConfig::output_dir:
 /// mesh.vtu, mesh.msh, mesh-complete.

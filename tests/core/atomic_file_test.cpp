@@ -1,9 +1,10 @@
+#include "core/atomic_file.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 
-#include "core/atomic_file.h"
 #include "core/errors.h"
 
 namespace fs = std::filesystem;

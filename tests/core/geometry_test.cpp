@@ -1,10 +1,11 @@
+#include "core/geometry.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numeric>
 
 #include "core/errors.h"
-#include "core/geometry.h"
 #include "core/shapes.h"
 
 using namespace arbor;
@@ -37,7 +38,8 @@ TEST(Geometry, BoundingBoxAndAngles) {
   const TriMesh m = make_tetrahedron();
   const BoundingBox b = bounding_box(m);
   EXPECT_NEAR(b.size().x(), 2.0 / std::sqrt(3.0), 1e-12);
-  for (int32_t t = 0; t < m.num_triangles(); ++t) EXPECT_NEAR(min_triangle_angle_deg(m, t), 60.0, 1e-9);
+  for (int32_t t = 0; t < m.num_triangles(); ++t)
+    EXPECT_NEAR(min_triangle_angle_deg(m, t), 60.0, 1e-9);
 }
 
 namespace {
@@ -51,13 +53,16 @@ std::string validate_error(const TriMesh& m, const std::string& what) {
 }
 }  // namespace
 
-TEST(ValidateMesh, AcceptsATetrahedron) { EXPECT_NO_THROW(validate_mesh(make_tetrahedron(), "tet")); }
+TEST(ValidateMesh, AcceptsATetrahedron) {
+  EXPECT_NO_THROW(validate_mesh(make_tetrahedron(), "tet"));
+}
 
 // One test per bad input (docs/errors.md), each with its exact message.
 TEST(ValidateMeshBadInput, NanCoordinate) {
   TriMesh nan = make_tetrahedron();
   nan.points[2] = Vec3(0.5, std::nan(""), 2);
-  EXPECT_EQ(validate_error(nan, "in.stl"), "in.stl: vertex 2 has a non-finite coordinate (0.5, nan, 2)");
+  EXPECT_EQ(validate_error(nan, "in.stl"),
+            "in.stl: vertex 2 has a non-finite coordinate (0.5, nan, 2)");
 }
 
 TEST(ValidateMeshBadInput, Empty) {
@@ -67,7 +72,8 @@ TEST(ValidateMeshBadInput, Empty) {
 TEST(ValidateMeshBadInput, VertexIndexOutOfRange) {
   TriMesh bad = make_tetrahedron();
   bad.triangles[1][2] = 17;
-  EXPECT_EQ(validate_error(bad, "bad"), "bad: triangle 1 refers to vertex 17 but there are 4 vertices");
+  EXPECT_EQ(validate_error(bad, "bad"),
+            "bad: triangle 1 refers to vertex 17 but there are 4 vertices");
 }
 
 TEST(ValidateMeshBadInput, DegenerateTriangle) {

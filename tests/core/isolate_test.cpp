@@ -16,7 +16,8 @@ namespace arbor {
 namespace {
 
 TEST(Isolate, ResultAndErrorsComeBackWithTheirType) {
-  EXPECT_EQ(run_isolated([] { return std::string("abc\0def", 7); }, "f.vtp"), std::string("abc\0def", 7));
+  EXPECT_EQ(run_isolated([] { return std::string("abc\0def", 7); }, "f.vtp"),
+            std::string("abc\0def", 7));
   try {
     run_isolated([]() -> std::string { throw InvalidInput("f.vtp: bad"); }, "f.vtp");
     FAIL() << "no exception";
@@ -27,7 +28,9 @@ TEST(Isolate, ResultAndErrorsComeBackWithTheirType) {
     run_isolated([]() -> std::string { std::abort(); }, "f.vtp");
     FAIL() << "no exception";
   } catch (const IoError& e) {
-    EXPECT_STREQ(e.what(), "f.vtp: cannot read the file: the reader crashed on it (a corrupt file, or not of its format)");
+    EXPECT_STREQ(e.what(),
+                 "f.vtp: cannot read the file: the reader crashed on it (a corrupt file, or not of "
+                 "its format)");
   }
 }
 
@@ -60,7 +63,8 @@ TEST(Isolate, ChildHungOnALockHeldAtTheForkIsRetriedThenReported) {
     run_isolated(work, "f.vtp");
     ADD_FAILURE() << "no exception";
   } catch (const IoError& e) {
-    EXPECT_STREQ(e.what(), "f.vtp: cannot read the file: the reader process hung three times at its start");
+    EXPECT_STREQ(e.what(),
+                 "f.vtp: cannot read the file: the reader process hung three times at its start");
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_GE(s, 3 * 2.0);  // each try is given 2 s

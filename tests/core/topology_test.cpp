@@ -1,3 +1,5 @@
+#include "core/topology.h"
+
 #include <gtest/gtest.h>
 
 #include "core/boundary_loops.h"
@@ -5,7 +7,6 @@
 #include "core/errors.h"
 #include "core/orientation.h"
 #include "core/shapes.h"
-#include "core/topology.h"
 
 using namespace arbor;
 
@@ -76,7 +77,8 @@ TEST(Topology, BowTieVertexNamesTheVertex) {
     build_topology(m);
     FAIL() << "no error";
   } catch (const TopologyError& e) {
-    EXPECT_NE(std::string(e.what()).find("bow-tie vertex 0 at (0, 0, 0)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("bow-tie vertex 0 at (0, 0, 0)"), std::string::npos)
+        << e.what();
   }
 }
 
@@ -118,8 +120,9 @@ TEST(MeshCheck, OpenSurfaceNamesABorderVertex) {
     require_closed_manifold(tube, "tube.stl");
     FAIL();
   } catch (const InvalidInput& e) {
-    EXPECT_NE(std::string(e.what()).find("tube.stl: the surface is open (24 border edges in 2 holes)"),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find("tube.stl: the surface is open (24 border edges in 2 holes)"),
+        std::string::npos)
         << e.what();
   }
   const MeshReport r = check_mesh(make_capsule(1.0, 2.0, 24), "capsule");

@@ -32,14 +32,14 @@ namespace arbor::fuzz {
 /// this process) and returns the path. The folder is removed when the process exits.
 inline std::string write_input(const uint8_t* data, size_t size, const std::string& ext) {
   static const std::filesystem::path dir = [] {
-    const std::filesystem::path d = std::filesystem::temp_directory_path() /
-                                    ("arbormesh-fuzz-" + std::to_string(::getpid()));
+    const std::filesystem::path d =
+        std::filesystem::temp_directory_path() / ("arbormesh-fuzz-" + std::to_string(::getpid()));
     std::filesystem::create_directories(d);
     std::atexit([] {
       std::error_code ec;
-      std::filesystem::remove_all(std::filesystem::temp_directory_path() /
-                                      ("arbormesh-fuzz-" + std::to_string(::getpid())),
-                                  ec);
+      std::filesystem::remove_all(
+          std::filesystem::temp_directory_path() / ("arbormesh-fuzz-" + std::to_string(::getpid())),
+          ec);
     });
     return d;
   }();

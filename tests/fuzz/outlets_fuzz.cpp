@@ -75,15 +75,23 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const double unit = 0.45 * base.edge / 127.0;
   for (size_t i = 2; i + 5 <= size; i += 5) {
     const uint32_t v = (uint32_t(data[i]) | uint32_t(data[i + 1]) << 8) % mesh.points.size();
-    mesh.points[v] += unit * arbor::Vec3(int8_t(data[i + 2]), int8_t(data[i + 3]), int8_t(data[i + 4]));
+    mesh.points[v] +=
+        unit * arbor::Vec3(int8_t(data[i + 2]), int8_t(data[i + 3]), int8_t(data[i + 4]));
   }
   arbor::OutletParams params;
   params.threads = 1;
   switch ((data[0] / 3) % 4) {
-    case 1: params.detect_flat_ends = false; break;
-    case 2: params.growth_factor = 1.05, params.seed_curvature_ratio = 0.0; break;
-    case 3: params.smooth_cut_normals = false, params.canonical_order = false; break;
-    default: break;
+    case 1:
+      params.detect_flat_ends = false;
+      break;
+    case 2:
+      params.growth_factor = 1.05, params.seed_curvature_ratio = 0.0;
+      break;
+    case 3:
+      params.smooth_cut_normals = false, params.canonical_order = false;
+      break;
+    default:
+      break;
   }
   const std::string what = "fuzzed surface";
   arbor::Topology topo;
@@ -108,7 +116,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         try {
           const arbor::MeshReport r = arbor::check_mesh(capped.mesh, "capped");
           if (!r.closed || !r.outward)
-            arbor::fuzz::finding("truncate_and_cap returned a surface that is not closed and outward");
+            arbor::fuzz::finding(
+                "truncate_and_cap returned a surface that is not closed and outward");
         } catch (const arbor::InvalidInput& e) {
           arbor::fuzz::finding(std::string("truncate_and_cap returned a bad surface: ") + e.what());
         }

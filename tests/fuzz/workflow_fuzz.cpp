@@ -38,7 +38,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string yaml = parts.front();
   const std::vector<std::string> sets(parts.begin() + 1, parts.end());
   try {
-    const nlohmann::json cfg = arbor::load_workflow_text(yaml, "/nonexistent-base", "wf.yaml", sets);
+    const nlohmann::json cfg =
+        arbor::load_workflow_text(yaml, "/nonexistent-base", "wf.yaml", sets);
     for (const arbor::KeySpec& k : arbor::workflow_schema())
       if (!cfg.contains(nlohmann::json::json_pointer("/" + [&] {
             std::string p = k.path;

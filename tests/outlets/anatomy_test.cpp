@@ -42,10 +42,11 @@ FamilyRun run_family(PhantomFamily f, uint32_t seed, bool cap) {
     for (const CutPlane& c : run.result.plan.cuts) found.push_back({c.point, c.normal});
   }
   run.score = score_against_truth(f == PhantomFamily::flared_open ? openings : tree.tips, found);
-  std::printf("[anatomy] %-12s seed %u: %d triangles, %d ends, %d outlets found, %d matched: "
-              "sensitivity %.3f, precision %.3f\n",
-              phantom_family_name(f).c_str(), seed, surf.num_triangles(), run.score.truth,
-              run.score.found, run.score.matched, run.score.sensitivity(), run.score.precision());
+  std::printf(
+      "[anatomy] %-12s seed %u: %d triangles, %d ends, %d outlets found, %d matched: "
+      "sensitivity %.3f, precision %.3f\n",
+      phantom_family_name(f).c_str(), seed, surf.num_triangles(), run.score.truth, run.score.found,
+      run.score.matched, run.score.sensitivity(), run.score.precision());
   for (size_t t = 0; t < run.score.found_of_truth.size(); ++t)
     if (run.score.found_of_truth[t] < 0) {
       const PhantomTip& tip = (f == PhantomFamily::flared_open ? openings : tree.tips)[t];
@@ -59,17 +60,19 @@ FamilyRun run_family(PhantomFamily f, uint32_t seed, bool cap) {
         const AxisPlace at = place_on_tip(tip, found[best].point);
         u = at.u;
         off = at.off / tip.radius;
-        ang = std::acos(std::clamp(found[best].normal.normalized().dot(at.dir), -1.0, 1.0)) * 180 / M_PI;
+        ang = std::acos(std::clamp(found[best].normal.normalized().dot(at.dir), -1.0, 1.0)) * 180 /
+              M_PI;
       }
-      std::printf("[anatomy]   missed: end (%.3f, %.3f, %.3f), radius %.3f, %s, %.2f radii from its base; "
-                  "nearest plane at u %.2f, %.2f radii off the axis, %.1f deg\n",
-                  tip.end.x(), tip.end.y(), tip.end.z(), tip.radius, tip.kind.c_str(),
-                  (tip.end - tip.base).norm() / tip.radius, u, off, ang);
+      std::printf(
+          "[anatomy]   missed: end (%.3f, %.3f, %.3f), radius %.3f, %s, %.2f radii from its base; "
+          "nearest plane at u %.2f, %.2f radii off the axis, %.1f deg\n",
+          tip.end.x(), tip.end.y(), tip.end.z(), tip.radius, tip.kind.c_str(),
+          (tip.end - tip.base).norm() / tip.radius, u, off, ang);
     }
   for (size_t k = 0; k < run.score.truth_of_found.size(); ++k)
     if (run.score.truth_of_found[k] < 0)
-      std::printf("[anatomy]   spurious: (%.3f, %.3f, %.3f)\n", found[k].point.x(), found[k].point.y(),
-                  found[k].point.z());
+      std::printf("[anatomy]   spurious: (%.3f, %.3f, %.3f)\n", found[k].point.x(),
+                  found[k].point.y(), found[k].point.z());
   return run;
 }
 
@@ -93,7 +96,9 @@ TEST(AnatomyFamilies, FlatFlaredAndBulbousEnds) { expect_family(PhantomFamily::f
 // 0.47 × 0.47 × 0.7 mm voxels); the misses are planes at the right place turned 30–50° from
 // the axis. Measured 0.836 / 0.836 on seed 1 with the defaults, 0.866 / 0.892 with
 // axis_depth_radii = 3 and grow_when_stalled (opt-in for now).
-TEST(AnatomyFamilies, ThinRidgedVesselsFromNoisyLabels) { expect_family(PhantomFamily::thin_ridged, 0.80); }
+TEST(AnatomyFamilies, ThinRidgedVesselsFromNoisyLabels) {
+  expect_family(PhantomFamily::thin_ridged, 0.80);
+}
 
 TEST(AnatomyFamilies, CoarseDecimatedTubes) { expect_family(PhantomFamily::coarse, 0.98); }
 
@@ -130,15 +135,17 @@ TEST(AnatomyFamilies, UnitsDoNotMatter) {
     double worst = 0, worst_angle = 0;
     for (size_t k = 0; k < ref.plan.cuts.size(); ++k) {
       worst = std::max(worst, (r.plan.cuts[k].point / scale - ref.plan.cuts[k].point).norm());
-      worst_angle = std::max(worst_angle, std::acos(std::min(1.0, r.plan.cuts[k].normal.normalized().dot(
-                                                                      ref.plan.cuts[k].normal.normalized()))));
+      worst_angle = std::max(worst_angle,
+                             std::acos(std::min(1.0, r.plan.cuts[k].normal.normalized().dot(
+                                                         ref.plan.cuts[k].normal.normalized()))));
       EXPECT_NEAR(r.plan.cuts[k].radius / scale, ref.plan.cuts[k].radius, 1e-6 * diag);
     }
     EXPECT_LE(worst, 1e-6 * diag) << "scale " << scale;
     EXPECT_LE(worst_angle * 180 / M_PI, 1e-4) << "scale " << scale;
-    std::printf("[anatomy] units: scale %g gives the same %zu tips (largest offset %.2e of the box, "
-                "normals %.2e deg)\n",
-                scale, r.plan.cuts.size(), worst / diag, worst_angle * 180 / M_PI);
+    std::printf(
+        "[anatomy] units: scale %g gives the same %zu tips (largest offset %.2e of the box, "
+        "normals %.2e deg)\n",
+        scale, r.plan.cuts.size(), worst / diag, worst_angle * 180 / M_PI);
   }
 }
 

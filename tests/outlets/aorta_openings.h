@@ -27,7 +27,8 @@ inline std::vector<Opening> read_openings(const std::string& path) {
     std::string f;
     std::vector<double> v;
     while (std::getline(ss, f, ',')) v.push_back(std::stod(f));
-    if (v.size() >= 11) out.push_back({Vec3(v[4], v[5], v[6]), Vec3(v[7], v[8], v[9]).normalized(), 0.5 * v[3]});
+    if (v.size() >= 11)
+      out.push_back({Vec3(v[4], v[5], v[6]), Vec3(v[7], v[8], v[9]).normalized(), 0.5 * v[3]});
   }
   return out;
 }

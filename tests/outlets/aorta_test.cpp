@@ -38,8 +38,10 @@ TEST(AortaOutlets, ThreeTipsAtTheOpenings) {
       if (d < best_d) best_d = d, best = static_cast<int>(k);
     }
     ASSERT_GE(best, 0);
-    const double ang = std::acos(std::clamp(t.normal.dot(open[best].normal), -1.0, 1.0)) * 180 / M_PI;
-    std::printf("[ outlets ] aorta tip at opening %d: %.2f radii away, normal %.1f deg off\n", best, best_d, ang);
+    const double ang =
+        std::acos(std::clamp(t.normal.dot(open[best].normal), -1.0, 1.0)) * 180 / M_PI;
+    std::printf("[ outlets ] aorta tip at opening %d: %.2f radii away, normal %.1f deg off\n", best,
+                best_d, ang);
     EXPECT_LT(best_d, 1.5);
     EXPECT_LT(ang, 25.0);
     EXPECT_FALSE(used[best]) << "two tips at opening " << best;

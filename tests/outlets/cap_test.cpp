@@ -1,7 +1,6 @@
 // Tests of cap_rims, truncate_and_cap and the self-intersection checks on capsules whose
 // truncated volume, cap areas and angles are known in closed form.
 #include "outlets/cap.h"
-#include "outlets/truncate_and_cap.h"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +9,7 @@
 #include <sstream>
 
 #include "capsule_cuts.h"
-#include "rerun_check.h"
+#include "checks/self_intersection.h"
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/log.h"
@@ -18,17 +17,18 @@
 #include "core/orientation.h"
 #include "core/shapes.h"
 #include "core/topology.h"
-#include "checks/self_intersection.h"
+#include "outlets/truncate_and_cap.h"
+#include "rerun_check.h"
 
 namespace arbor {
 namespace {
 
+using test::capsule_with_inner_ball;
 using test::Case;
 using test::kL;
 using test::kR;
 using test::plane_at;
 using test::ring_z;
-using test::capsule_with_inner_ball;
 
 class CapCapsule : public ::testing::TestWithParam<Case> {};
 

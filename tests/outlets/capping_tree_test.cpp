@@ -10,16 +10,16 @@
 #include <cstdio>
 
 #ifdef ARBOR_CAPPING_PHANTOM_TESTS
+#include "checks/self_intersection.h"
 #include "core/boundary_loops.h"
 #include "core/geometry.h"
 #include "core/log.h"
 #include "core/orientation.h"
 #include "core/select.h"
 #include "core/topology.h"
-#include "outlets/truncate_and_cap.h"
 #include "outlets/find_outlets.h"
+#include "outlets/truncate_and_cap.h"
 #include "rerun_check.h"
-#include "checks/self_intersection.h"
 #include "surface/extract.h"
 #include "surface/smooth.h"
 #include "workflows/phantom.h"
@@ -80,8 +80,10 @@ void check_tree(const PhantomParams& pp, bool smooth, const char* name, size_t m
 
   // Every tip found is cut (or, for the largest trees, all but a few left out with their
   // reason), and they are (nearly) all the tree's tips.
-  if (none_rejected) EXPECT_TRUE(s.rejected.empty()) << name << ": " << s.rejected.front().message();
-  for (const RejectedCut& r : s.rejected) std::printf("[capping tree %s] %s\n", name, r.message().c_str());
+  if (none_rejected)
+    EXPECT_TRUE(s.rejected.empty()) << name << ": " << s.rejected.front().message();
+  for (const RejectedCut& r : s.rejected)
+    std::printf("[capping tree %s] %s\n", name, r.message().c_str());
   EXPECT_EQ(s.outlets.size() + s.rejected.size(), cuts.size()) << name;
   std::vector<char> used(cuts.size(), 0);
   for (const RejectedCut& r : s.rejected) used[r.cut] = 1;  // only cuts made count

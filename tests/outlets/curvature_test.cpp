@@ -38,7 +38,8 @@ TEST(Curvature, IcosphereIsUniformlyConvex) {
 }
 
 TEST(Curvature, ErrorFallsWithRefinement) {
-  const SphereErr e3 = sphere_errors(3, 1.0), e4 = sphere_errors(4, 1.0), e5 = sphere_errors(5, 1.0);
+  const SphereErr e3 = sphere_errors(3, 1.0), e4 = sphere_errors(4, 1.0),
+                  e5 = sphere_errors(5, 1.0);
   EXPECT_LT(e4.k_err, e3.k_err);
   EXPECT_LT(e5.k_err, e4.k_err);
   EXPECT_LT(e5.k_err, 0.5 * e3.k_err);

@@ -32,7 +32,8 @@ struct CapsuleFixture : ::testing::Test {
 
 TEST_F(CapsuleFixture, AxialCutIsACircle) {
   PlaneCut cut;
-  ASSERT_TRUE(cut_with_plane(ctx, ws, pole, Vec3(0, 0, 6.03), Vec3::UnitZ(), Vec3(0, 0, L), 4 * r, cut));
+  ASSERT_TRUE(
+      cut_with_plane(ctx, ws, pole, Vec3(0, 0, 6.03), Vec3::UnitZ(), Vec3(0, 0, L), 4 * r, cut));
   EXPECT_TRUE(cut.clean);
   EXPECT_NEAR(cut.rim.length, 2 * M_PI * r, 0.01 * 2 * M_PI * r);
   EXPECT_NEAR(cut.radius, r, 0.01);
@@ -44,12 +45,14 @@ TEST_F(CapsuleFixture, AxialCutIsACircle) {
   for (int32_t t : cut.region)
     for (int32_t v : m.triangles[t]) EXPECT_GT(m.points[v].z(), 6.03 - 0.3);
   // seed on the wrong side
-  EXPECT_FALSE(cut_with_plane(ctx, ws, pole, Vec3(0, 0, 6.03), -Vec3::UnitZ(), Vec3(0, 0, L), 4 * r, cut));
+  EXPECT_FALSE(
+      cut_with_plane(ctx, ws, pole, Vec3(0, 0, 6.03), -Vec3::UnitZ(), Vec3(0, 0, L), 4 * r, cut));
 }
 
 TEST_F(CapsuleFixture, LeakingCutIsNotClean) {
   PlaneCut cut;
-  ASSERT_TRUE(cut_with_plane(ctx, ws, pole, Vec3(0, 0, 2), Vec3::UnitZ(), Vec3(0, 0, L), 2 * r, cut));
+  ASSERT_TRUE(
+      cut_with_plane(ctx, ws, pole, Vec3(0, 0, 2), Vec3::UnitZ(), Vec3(0, 0, L), 2 * r, cut));
   EXPECT_FALSE(cut.clean);  // the region beyond z = 2 leaves the ball of radius 2 at z = L
 }
 

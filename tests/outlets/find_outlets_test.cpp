@@ -56,7 +56,8 @@ TEST(FindOutlets, CapsuleHasTwoAxialTips) {
     for (int32_t f : t.triangles) in_tip[f] = 1;
   for (int32_t f = 0; f < m.num_triangles(); ++f) {
     double zmin = 1e300, zmax = -1e300;
-    for (int32_t v : m.triangles[f]) zmin = std::min(zmin, m.points[v].z()), zmax = std::max(zmax, m.points[v].z());
+    for (int32_t v : m.triangles[f])
+      zmin = std::min(zmin, m.points[v].z()), zmax = std::max(zmax, m.points[v].z());
     if (zmin >= L || zmax <= 0) EXPECT_TRUE(in_tip[f]) << f;
     if (zmin > 0.25 * L && zmax < 0.75 * L) EXPECT_FALSE(in_tip[f]) << f;
   }
@@ -75,7 +76,6 @@ TEST(FindOutlets, FlatEndCapsuleHasTwoTips) {
   EXPECT_GT(bottom.center.z(), 0.0);
   EXPECT_LT(bottom.center.z(), 0.5 * r);
 }
-
 
 TEST(FindOutlets, InwardOrientedInputIsFlippedWithAWarning) {
   const double r = 1.0, L = 8.0;
@@ -169,9 +169,11 @@ TEST(FindOutlets, ShuffledInputGivesTheSameTips) {
     for (size_t i = 0; i < a.tips.size() && i < b.tips.size(); ++i) {
       std::vector<Vec3> ca, cb;
       for (int32_t t : a.tips[i].triangles)
-        ca.push_back(m.points[m.triangles[t][0]] + m.points[m.triangles[t][1]] + m.points[m.triangles[t][2]]);
+        ca.push_back(m.points[m.triangles[t][0]] + m.points[m.triangles[t][1]] +
+                     m.points[m.triangles[t][2]]);
       for (int32_t t : b.tips[i].triangles)
-        cb.push_back(s.points[s.triangles[t][0]] + s.points[s.triangles[t][1]] + s.points[s.triangles[t][2]]);
+        cb.push_back(s.points[s.triangles[t][0]] + s.points[s.triangles[t][1]] +
+                     s.points[s.triangles[t][2]]);
       auto lex = [](const Vec3& p, const Vec3& q) {  // on a 1e-9 grid: sums carry round-off
         for (int k = 0; k < 3; ++k) {
           const long long a = std::llround(p[k] * 1e9), b = std::llround(q[k] * 1e9);
@@ -182,7 +184,9 @@ TEST(FindOutlets, ShuffledInputGivesTheSameTips) {
       std::sort(ca.begin(), ca.end(), lex);
       std::sort(cb.begin(), cb.end(), lex);
       ASSERT_EQ(ca.size(), cb.size());
-      for (size_t k = 0; k < ca.size(); ++k) ASSERT_LT((ca[k] - cb[k]).norm(), 1e-12) << i << " " << k << " " << ca[k].transpose() << " / " << cb[k].transpose();
+      for (size_t k = 0; k < ca.size(); ++k)
+        ASSERT_LT((ca[k] - cb[k]).norm(), 1e-12)
+            << i << " " << k << " " << ca[k].transpose() << " / " << cb[k].transpose();
     }
   }
 }

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "aorta_openings.h"
 #include "checks/self_intersection.h"
 #include "core/boundary_loops.h"
 #include "core/errors.h"
@@ -20,7 +21,6 @@
 #include "core/shapes.h"
 #include "core/topology.h"
 #include "outlets/outlet_stage.h"
-#include "aorta_openings.h"
 #include "rerun_check.h"
 #ifdef ARBOR_CAPPING_PHANTOM_TESTS
 #include "surface/mesh_io.h"
@@ -103,7 +103,8 @@ TEST(OpenEnds, ClippedEndAndRoundedTipOnOneSurface) {
   const double r = 1.0, L = 10.0;
   const TriMesh caps = make_capsule(r, L, 64);
   const Vec3 n = Vec3(0.25, 0, 1).normalized();
-  const TriMesh open = without(caps, [&](const Vec3& c) { return n.dot(c - Vec3(0, 0, L - 0.5)) > 0; });
+  const TriMesh open =
+      without(caps, [&](const Vec3& c) { return n.dot(c - Vec3(0, 0, L - 0.5)) > 0; });
   ASSERT_FALSE(is_closed(build_topology(open)));
   const OutletStageResult res = find_and_cap_outlets(open, {}, "clipped capsule");
   ASSERT_EQ(res.open_ends.size(), 1u);
@@ -182,7 +183,8 @@ TEST(OpenEnds, SharedOpenEndedAortaGivesItsThreeOutlets) {
   if (!std::filesystem::exists(dir + "/aorta-surface-open-ends.stl"))
     GTEST_SKIP() << "no real data at " << dir << " (../shared/data is absent)";
   const TriMesh m = read_surface(dir + "/aorta-surface-open-ends.stl");
-  const std::vector<Opening> truth = read_openings(dir + "/groundtruth_openings_from_open-ends.csv");
+  const std::vector<Opening> truth =
+      read_openings(dir + "/groundtruth_openings_from_open-ends.csv");
   ASSERT_EQ(truth.size(), 3u);
   const OutletStageResult res = find_and_cap_outlets(m, {}, "aorta-surface-open-ends.stl");
   EXPECT_EQ(res.open_ends.size(), 3u);
@@ -192,10 +194,14 @@ TEST(OpenEnds, SharedOpenEndedAortaGivesItsThreeOutlets) {
     int best = -1;
     double bd = 1e300;
     for (int k = 0; k < 3; ++k)
-      if ((o.center - truth[k].center).norm() < bd) bd = (o.center - truth[k].center).norm(), best = k;
-    const double ang = std::acos(std::clamp(o.normal.dot(truth[best].normal), -1.0, 1.0)) * 180 / M_PI;
-    std::printf("[open-ended aorta] outlet %d (%s): %.3f mm = %.3f radii from opening %d, normal %.2f deg off\n",
-                o.id, o.role.c_str(), bd, bd / truth[best].radius, best, ang);
+      if ((o.center - truth[k].center).norm() < bd)
+        bd = (o.center - truth[k].center).norm(), best = k;
+    const double ang =
+        std::acos(std::clamp(o.normal.dot(truth[best].normal), -1.0, 1.0)) * 180 / M_PI;
+    std::printf(
+        "[open-ended aorta] outlet %d (%s): %.3f mm = %.3f radii from opening %d, normal %.2f deg "
+        "off\n",
+        o.id, o.role.c_str(), bd, bd / truth[best].radius, best, ang);
     EXPECT_LT(bd, truth[best].radius);
     EXPECT_LT(ang, 10.0);
     EXPECT_FALSE(used[best]);

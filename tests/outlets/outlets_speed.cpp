@@ -23,8 +23,10 @@ static void time_surface(const char* what, const TriMesh& m) {
     Stopwatch w;
     const Curvatures c = compute_curvatures(m, topo, threads);
     const double wall = w.seconds(), cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
-    std::printf("%s: compute_curvatures, %d thread(s): %.3f s wall, %.3f s CPU = %.3f s wall per M vertices\n",
-                what, threads, wall, cpu, wall / (m.num_vertices() / 1e6));
+    std::printf(
+        "%s: compute_curvatures, %d thread(s): %.3f s wall, %.3f s CPU = %.3f s wall per M "
+        "vertices\n",
+        what, threads, wall, cpu, wall / (m.num_vertices() / 1e6));
   }
   for (int threads : {1, 2}) {
     OutletParams p;
@@ -36,11 +38,13 @@ static void time_surface(const char* what, const TriMesh& m) {
     const OutletResult r = find_outlets(m, topo, p);
     const double wall = w.seconds(), cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
     const int64_t peak = peak_rss_bytes();
-    std::printf("%s: find_outlets, %d thread(s): %d triangles, %zu tips, %.3f s wall, %.3f s CPU "
-                "(curvature %.3f, seeds %.3f, growth %.3f, flat ends %.3f); peak RSS growth %.1f MB = %.0f B/triangle\n",
-                what, threads, m.num_triangles(), r.tips.size(), wall, cpu, r.timings.curvature,
-                r.timings.seeds, r.timings.growth, r.timings.flat_ends, (peak - before) / 1e6,
-                double(peak - before) / m.num_triangles());
+    std::printf(
+        "%s: find_outlets, %d thread(s): %d triangles, %zu tips, %.3f s wall, %.3f s CPU "
+        "(curvature %.3f, seeds %.3f, growth %.3f, flat ends %.3f); peak RSS growth %.1f MB = %.0f "
+        "B/triangle\n",
+        what, threads, m.num_triangles(), r.tips.size(), wall, cpu, r.timings.curvature,
+        r.timings.seeds, r.timings.growth, r.timings.flat_ends, (peak - before) / 1e6,
+        double(peak - before) / m.num_triangles());
   }
 }
 

@@ -19,7 +19,8 @@ namespace arbor::test {
 inline OutletStageResult expect_rerun_unchanged(const CappedSurface& first, const std::string& name,
                                                 const OutletStageParams& p = {}) {
   const OutletStageResult again = find_and_cap_outlets(first.mesh, p, name + " (rerun)");
-  EXPECT_TRUE(again.plan.cuts.empty()) << name << ": the rerun would cut " << again.plan.cuts.size() << " tips again";
+  EXPECT_TRUE(again.plan.cuts.empty())
+      << name << ": the rerun would cut " << again.plan.cuts.size() << " tips again";
   EXPECT_TRUE(again.open_ends.empty()) << name;
   EXPECT_EQ(again.caps_of_input, static_cast<int32_t>(first.outlets.size())) << name;
   EXPECT_EQ(again.capped.outlets.size(), first.outlets.size()) << name;
@@ -32,9 +33,9 @@ inline OutletStageResult expect_rerun_unchanged(const CappedSurface& first, cons
     EXPECT_NEAR(a.area, b.area, 1e-9 * b.area) << name << " outlet " << b.id;
   }
   EXPECT_EQ(again.capped.mesh.triangles, first.mesh.triangles) << name;
-  std::printf("[%s] rerun: %zu tips found, %d of them at caps, %zu cut; %zu outlets\n", name.c_str(),
-              again.found.tips.size(), again.plan.tips_at_caps, again.plan.cuts.size(),
-              again.capped.outlets.size());
+  std::printf("[%s] rerun: %zu tips found, %d of them at caps, %zu cut; %zu outlets\n",
+              name.c_str(), again.found.tips.size(), again.plan.tips_at_caps,
+              again.plan.cuts.size(), again.capped.outlets.size());
   return again;
 }
 

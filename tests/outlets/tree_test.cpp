@@ -22,7 +22,8 @@ struct Match {
 
 // A tip counts as found when a plane point lies within `axis_tol`·r of its axis, strictly
 // between its base and its end, with the normal within `angle_tol` degrees.
-Match match_tips(const PhantomTree& tree, const OutletResult& res, double axis_tol, double angle_tol) {
+Match match_tips(const PhantomTree& tree, const OutletResult& res, double axis_tol,
+                 double angle_tol) {
   Match m;
   std::vector<char> used(res.tips.size(), 0);
   for (const PhantomTip& tt : tree.tips) {
@@ -35,7 +36,8 @@ Match match_tips(const PhantomTree& tree, const OutletResult& res, double axis_t
       const double d = ((t.center - tt.base) - s * ax).norm() / tt.radius;
       const double ang = std::acos(std::clamp(t.normal.dot(tt.axis), -1.0, 1.0)) * 180.0 / M_PI;
       if (d < axis_tol && s > 0 && s < len && ang < angle_tol) {
-        if (!ok) m.worst_angle = std::max(m.worst_angle, ang), m.worst_axis = std::max(m.worst_axis, d);
+        if (!ok)
+          m.worst_angle = std::max(m.worst_angle, ang), m.worst_axis = std::max(m.worst_axis, d);
         ok = true;
         used[i] = 1;
       }
@@ -135,10 +137,11 @@ TEST(TreeOutlets, PhantomTreeSensitivityAndPrecision) {
     const Match mt = match_tips(tree, res, 0.6, 30.0);
     const double sensitivity = double(mt.found) / tree.tips.size();
     const double precision = res.tips.empty() ? 0.0 : double(mt.true_positive) / res.tips.size();
-    std::printf("[ outlets ] tree %s: %d triangles, %zu tips (truth %zu), sensitivity %.4f, "
-                "precision %.4f, %.2f s (curvature %.2f s, growth %.2f s)\n",
-                what, raw.num_triangles(), res.tips.size(), tree.tips.size(), sensitivity, precision,
-                secs, res.timings.curvature, res.timings.growth);
+    std::printf(
+        "[ outlets ] tree %s: %d triangles, %zu tips (truth %zu), sensitivity %.4f, "
+        "precision %.4f, %.2f s (curvature %.2f s, growth %.2f s)\n",
+        what, raw.num_triangles(), res.tips.size(), tree.tips.size(), sensitivity, precision, secs,
+        res.timings.curvature, res.timings.growth);
     EXPECT_GE(sensitivity, 0.98) << what;
     EXPECT_GE(precision, 0.98) << what;
   }

@@ -16,12 +16,12 @@
 namespace arbor {
 namespace {
 
+using test::capsule_with_inner_ball;
 using test::Case;
 using test::kL;
 using test::kR;
 using test::plane_at;
 using test::ring_z;
-using test::capsule_with_inner_ball;
 
 // Signed area of a rim polygon about the plane normal (positive = counter-clockwise).
 double rim_area(const TriMesh& m, const std::vector<int32_t>& rim, const Vec3& n) {
@@ -191,7 +191,8 @@ TEST(Truncate, InputLabelsAreCarried) {
   int32_t n7 = 0;
   for (int32_t t = 0; t < caps.num_triangles(); ++t) {
     const Tri& f = caps.triangles[t];
-    if ((caps.points[f[0]] + caps.points[f[1]] + caps.points[f[2]]).z() < 0) caps.face_labels[t] = 7, ++n7;
+    if ((caps.points[f[0]] + caps.points[f[1]] + caps.points[f[2]]).z() < 0)
+      caps.face_labels[t] = 7, ++n7;
   }
   ASSERT_GT(n7, 0);
   const CutResult r = truncate_surface(caps, build_topology(caps), {plane_at(8.3, 10.0, true)});
@@ -224,12 +225,15 @@ TEST(Truncate, CapsOfTheInputAreNeverCut) {
   EXPECT_EQ(r.rims.size(), 0u);
   ASSERT_EQ(r.rejected.size(), 1u);
   EXPECT_EQ(r.rejected_index, (std::vector<int32_t>{0}));
-  EXPECT_NE(r.rejected_reason[0].find("the part beyond the plane holds the cap labelled 4 of the input"),
-            std::string::npos) << r.rejected_reason[0];
+  EXPECT_NE(
+      r.rejected_reason[0].find("the part beyond the plane holds the cap labelled 4 of the input"),
+      std::string::npos)
+      << r.rejected_reason[0];
   const CutResult q = truncate_surface(caps, topo, {plane_at(kL + 0.7 * kR, 0.0, true)});
   EXPECT_EQ(q.rims.size(), 0u);
   ASSERT_EQ(q.rejected.size(), 1u);
-  EXPECT_NE(q.rejected_reason[0].find("the plane cuts the cap labelled 4 of the input"), std::string::npos)
+  EXPECT_NE(q.rejected_reason[0].find("the plane cuts the cap labelled 4 of the input"),
+            std::string::npos)
       << q.rejected_reason[0];
   // Without the labels both cuts are made.
   caps.face_labels.clear();

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
-
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -54,9 +53,12 @@ GrayImage test_image() {
 
 void expect_same_geometry(const ImageGeometry& a, const ImageGeometry& b, double tol) {
   for (int i = 0; i < 3; ++i) EXPECT_EQ(a.size[i], b.size[i]) << "axis " << i;
-  EXPECT_LT((a.origin - b.origin).cwiseAbs().maxCoeff(), tol) << a.origin.transpose() << " vs " << b.origin.transpose();
-  EXPECT_LT((a.spacing - b.spacing).cwiseAbs().maxCoeff(), tol) << a.spacing.transpose() << " vs " << b.spacing.transpose();
-  EXPECT_LT((a.direction - b.direction).cwiseAbs().maxCoeff(), 1e-6) << a.direction << "\nvs\n" << b.direction;
+  EXPECT_LT((a.origin - b.origin).cwiseAbs().maxCoeff(), tol)
+      << a.origin.transpose() << " vs " << b.origin.transpose();
+  EXPECT_LT((a.spacing - b.spacing).cwiseAbs().maxCoeff(), tol)
+      << a.spacing.transpose() << " vs " << b.spacing.transpose();
+  EXPECT_LT((a.direction - b.direction).cwiseAbs().maxCoeff(), 1e-6) << a.direction << "\nvs\n"
+                                                                     << b.direction;
 }
 
 }  // namespace
@@ -72,7 +74,8 @@ TEST(ImageIo, FloatRoundTripEveryFormatKeepsGeometryAndValues) {
     SCOPED_TRACE(ext);
     expect_same_geometry(img.geometry, back.geometry, 1e-5);
     ASSERT_EQ(back.voxels.size(), img.voxels.size());
-    for (size_t i = 0; i < img.voxels.size(); ++i) ASSERT_EQ(back.voxels[i], img.voxels[i]) << "voxel " << i;
+    for (size_t i = 0; i < img.voxels.size(); ++i)
+      ASSERT_EQ(back.voxels[i], img.voxels[i]) << "voxel " << i;
   }
   // No temporary file left beside the outputs.
   int files = 0;
@@ -125,7 +128,8 @@ TEST(ImageIo, DicomSeriesRoundTripKeepsGeometryAndValues) {
   const GrayImage back = read_image(dir);
   expect_same_geometry(img.geometry, back.geometry, 1e-4);
   ASSERT_EQ(back.voxels.size(), img.voxels.size());
-  for (size_t i = 0; i < img.voxels.size(); ++i) ASSERT_EQ(back.voxels[i], img.voxels[i]) << "voxel " << i;
+  for (size_t i = 0; i < img.voxels.size(); ++i)
+    ASSERT_EQ(back.voxels[i], img.voxels[i]) << "voxel " << i;
   // One slice as a file, with and without extension.
   const std::string single = tmp_dir("dicom_single") + "/slice3";
   fs::copy_file(dir + "/IM_0003.dcm", single);
@@ -177,7 +181,8 @@ TEST(ImageIo, ReadsDetachedHeaders) {
   {
     std::ofstream h(dir + "/v.nhdr");
     h << "NRRD0004\ntype: float\ndimension: 3\nspace: left-posterior-superior\nsizes: 2 2 2\n"
-         "space directions: (-0.5,0,0) (0,-0.7,0) (0,0,1.25)\nspace origin: (1,2,3)\nendian: little\n"
+         "space directions: (-0.5,0,0) (0,-0.7,0) (0,0,1.25)\nspace origin: (1,2,3)\nendian: "
+         "little\n"
          "encoding: raw\ndata file: v.raw\n";
   }
   for (const char* name : {"/v.mhd", "/v.nhdr"}) {
@@ -187,7 +192,9 @@ TEST(ImageIo, ReadsDetachedHeaders) {
     for (int i = 0; i < 8; ++i) EXPECT_EQ(img.voxels[i], data[i]);
     EXPECT_LT((img.geometry.spacing - Eigen::Vector3d(0.5, 0.7, 1.25)).norm(), 1e-9);
     EXPECT_LT((img.geometry.origin - Eigen::Vector3d(1, 2, 3)).norm(), 1e-9);
-    EXPECT_LT((img.geometry.direction - Eigen::Matrix3d(Eigen::Vector3d(-1, -1, 1).asDiagonal())).norm(), 1e-9);
+    EXPECT_LT(
+        (img.geometry.direction - Eigen::Matrix3d(Eigen::Vector3d(-1, -1, 1).asDiagonal())).norm(),
+        1e-9);
   }
   // The raw file cut short: an error naming the header, not garbage.
   std::filesystem::resize_file(dir + "/v.raw", 12);
@@ -201,7 +208,8 @@ TEST(ImageIo, DicomRescaleSlopeKeepsValuesToHalfASlope) {
   const GrayImage back = read_image(dir);
   ASSERT_EQ(back.voxels.size(), img.voxels.size());
   double max_err = 0;
-  for (size_t i = 0; i < img.voxels.size(); ++i) max_err = std::max(max_err, std::abs(double(back.voxels[i]) - img.voxels[i]));
+  for (size_t i = 0; i < img.voxels.size(); ++i)
+    max_err = std::max(max_err, std::abs(double(back.voxels[i]) - img.voxels[i]));
   EXPECT_LE(max_err, 0.25 + 1e-6);
   EXPECT_GE(max_err, 0.2);  // values x.25 cannot be stored exactly with slope 0.5
 }
@@ -224,7 +232,9 @@ TEST(ImageIo, DicomPicksTheLargestSeriesOrTheNamedOne) {
         try {
           read_image(dir + "/a", "1.2.3.4.5.6.7");
         } catch (const IoError& e) {
-          EXPECT_NE(std::string(e.what()).find("no DICOM series with uid 1.2.3.4.5.6.7"), std::string::npos) << e.what();
+          EXPECT_NE(std::string(e.what()).find("no DICOM series with uid 1.2.3.4.5.6.7"),
+                    std::string::npos)
+              << e.what();
           throw;
         }
       },
@@ -233,7 +243,9 @@ TEST(ImageIo, DicomPicksTheLargestSeriesOrTheNamedOne) {
 
 namespace {
 using test::error_of;
-std::string read_error(const std::string& path) { return error_of<IoError>([&] { read_image(path); }); }
+std::string read_error(const std::string& path) {
+  return error_of<IoError>([&] { read_image(path); });
+}
 }  // namespace
 
 // One test per bad input (docs/errors.md), each with its exact message.
@@ -246,48 +258,64 @@ TEST(ImageIoBadInput, UnsupportedExtension) {
   const std::string p = tmp_dir("errors_ext") + "/a.xyz";
   { std::ofstream(p) << "hello"; }
   EXPECT_EQ(read_error(p), "read_image: " + p +
-                               ": unsupported extension \".xyz\" (use .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd, .dcm or a DICOM folder)");
+                               ": unsupported extension \".xyz\" (use .nii, .nii.gz, .nrrd, .nhdr, "
+                               ".mha, .mhd, .dcm or a DICOM folder)");
 }
 
 TEST(ImageIoBadInput, GarbageNifti) {
   const std::string p = tmp_dir("errors_garbage") + "/bad.nii";
   { std::ofstream(p) << "this is not a nifti file at all"; }
-  EXPECT_EQ(read_error(p), "read_image: " + p + ": not a readable NiftiImageIO file (corrupt or of another format)");
+  EXPECT_EQ(read_error(p), "read_image: " + p +
+                               ": not a readable NiftiImageIO file (corrupt or of another format)");
 }
 
 TEST(ImageIoBadInput, MetaImageWithTruncatedData) {
   const std::string p = tmp_dir("errors_mha") + "/bad.mha";
-  { std::ofstream(p) << "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementType = MET_FLOAT\nElementDataFile = LOCAL\n12"; }
-  EXPECT_EQ(read_error(p), "read_image: " + p + ": cannot read: truncated data (" + std::to_string(fs::file_size(p)) +
-                               " bytes in " + p + ", the header announces 256 bytes of pixels)");
+  {
+    std::ofstream(p) << "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementType = "
+                        "MET_FLOAT\nElementDataFile = LOCAL\n12";
+  }
+  EXPECT_EQ(read_error(p), "read_image: " + p + ": cannot read: truncated data (" +
+                               std::to_string(fs::file_size(p)) + " bytes in " + p +
+                               ", the header announces 256 bytes of pixels)");
 }
 
 TEST(ImageIoBadInput, TruncatedNifti) {
   const std::string p = tmp_dir("errors_cut") + "/cut.nii";
   write_image(test_image(), p);
   fs::resize_file(p, fs::file_size(p) / 2);
-  EXPECT_EQ(read_error(p), "read_image: " + p + ": cannot read: truncated data (" + std::to_string(fs::file_size(p)) +
-                               " bytes, header and pixels need at least " + std::to_string(13 * 11 * 7 * 4 + 348) + ")");
+  EXPECT_EQ(read_error(p), "read_image: " + p + ": cannot read: truncated data (" +
+                               std::to_string(fs::file_size(p)) +
+                               " bytes, header and pixels need at least " +
+                               std::to_string(13 * 11 * 7 * 4 + 348) + ")");
 }
 
 TEST(ImageIoBadInput, FolderWithoutDicom) {
   const std::string dir = tmp_dir("errors_empty");
   { std::ofstream(dir + "/notes.txt") << "no dicom here"; }
-  EXPECT_EQ(read_error(dir), "read_image: " + dir + ": the folder holds no DICOM series (no readable DICOM image file)");
+  EXPECT_EQ(
+      read_error(dir),
+      "read_image: " + dir + ": the folder holds no DICOM series (no readable DICOM image file)");
 }
 
 TEST(ImageIoBadInput, WriteUnsupportedExtension) {
   const std::string dir = tmp_dir("errors_write_ext");
   EXPECT_EQ(error_of<IoError>([&] { write_image(test_image(), dir + "/out.xyz"); }),
-            "write_image: " + dir + "/out.xyz: unsupported extension \".xyz\" (use .nii, .nii.gz, .nrrd or .mha)");
+            "write_image: " + dir +
+                "/out.xyz: unsupported extension \".xyz\" (use .nii, .nii.gz, .nrrd or .mha)");
   EXPECT_FALSE(fs::exists(dir + "/out.xyz"));
 }
 
 TEST(ImageIoBadInput, WriteThroughAPlainFile) {
   const std::string dir = tmp_dir("errors_write_dir");
   { std::ofstream(dir + "/plain-file") << "x"; }  // a folder cannot be made through a file
-  const std::string msg = error_of<IoError>([&] { write_image(test_image(), dir + "/plain-file/out.nii"); });
-  EXPECT_EQ(msg.rfind(dir + "/plain-file/out.nii: cannot create the output folder " + dir + "/plain-file", 0), 0u) << msg;
+  const std::string msg =
+      error_of<IoError>([&] { write_image(test_image(), dir + "/plain-file/out.nii"); });
+  EXPECT_EQ(
+      msg.rfind(dir + "/plain-file/out.nii: cannot create the output folder " + dir + "/plain-file",
+                0),
+      0u)
+      << msg;
 }
 
 TEST(ImageIoBadInput, WriteVoxelCountNotMatchingGeometry) {
@@ -317,25 +345,35 @@ TEST(ImageIoBadInput, DicomValueOutsideInt16) {
   hot.voxels[3] = 1e6f;
   const std::string dir = tmp_dir("errors_d1") + "/d1";
   EXPECT_EQ(error_of<InvalidInput>([&] { write_dicom_series(hot, dir); }),
-            "write_dicom_series: " + dir + ": voxel (3, 0, 0) value 1000000 does not fit int16 with rescale slope 1");
+            "write_dicom_series: " + dir +
+                ": voxel (3, 0, 0) value 1000000 does not fit int16 with rescale slope 1");
 }
 
 // Found by fuzzing (tests/fuzz/image_reader_fuzz.cpp): a header may announce any size,
 // and ITK allocated it before reading (out of memory, or std::bad_alloc reaching the CLI).
 TEST(ImageIoBadInput, NrrdAnnouncingMoreVoxelsThanArbormeshReads) {
   const std::string p = tmp_dir("errors_huge_nrrd") + "/huge.nrrd";
-  { std::ofstream(p) << "NRRD0004\ntype: float\ndimension: 3\nsizes: 2000 2000 2000\nendian: little\nencoding: raw\n\n0123"; }
-  EXPECT_EQ(read_error(p), "read_image: " + p + ": the header announces 8000000000 voxels, more than arbormesh reads (2^31)");
+  {
+    std::ofstream(p) << "NRRD0004\ntype: float\ndimension: 3\nsizes: 2000 2000 2000\nendian: "
+                        "little\nencoding: raw\n\n0123";
+  }
+  EXPECT_EQ(read_error(p),
+            "read_image: " + p +
+                ": the header announces 8000000000 voxels, more than arbormesh reads (2^31)");
 }
 
 TEST(ImageIoBadInput, CompressedMetaImageAnnouncingMoreThanTheFileCanHold) {
   const std::string p = tmp_dir("errors_huge_mha") + "/huge.mha";
   {
-    std::ofstream(p) << "ObjectType = Image\nNDims = 3\nDimSize = 1000 1000 100\nElementType = MET_FLOAT\n"
-                        "CompressedData = True\nCompressedDataSize = 4\nElementDataFile = LOCAL\nxxxx";
+    std::ofstream(p)
+        << "ObjectType = Image\nNDims = 3\nDimSize = 1000 1000 100\nElementType = MET_FLOAT\n"
+           "CompressedData = True\nCompressedDataSize = 4\nElementDataFile = LOCAL\nxxxx";
   }
-  EXPECT_EQ(read_error(p), "read_image: " + p + ": cannot read: the header announces 400000000 bytes of pixels, more than a file of " +
-                               std::to_string(fs::file_size(p)) + " bytes can hold");
+  EXPECT_EQ(
+      read_error(p),
+      "read_image: " + p +
+          ": cannot read: the header announces 400000000 bytes of pixels, more than a file of " +
+          std::to_string(fs::file_size(p)) + " bytes can hold");
 }
 
 TEST(ImageIo, RealAortaGeometry) {

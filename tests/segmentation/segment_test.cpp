@@ -6,8 +6,8 @@
 #include <random>
 
 #include "core/errors.h"
-#include "segmentation/image_io.h"
 #include "error_of.h"
+#include "segmentation/image_io.h"
 
 using namespace arbor;
 
@@ -55,7 +55,8 @@ TEST(Segment, OtsuRecoversTheObjectOfANoisyTwoLevelImage) {
   for (int k = 0; k < 40; ++k)
     for (int j = 0; j < 40; ++j)
       for (int i = 0; i < 40; ++i) {
-        const double r2 = (i - 20.0) * (i - 20.0) + (j - 18.0) * (j - 18.0) + (k - 21.0) * (k - 21.0);
+        const double r2 =
+            (i - 20.0) * (i - 20.0) + (j - 18.0) * (j - 18.0) + (k - 21.0) * (k - 21.0);
         const bool in = r2 <= 10.0 * 10.0;
         inside[img.geometry.index(i, j, k)] = in;
         truth += in;
@@ -75,9 +76,9 @@ TEST(Segment, OtsuRecoversTheObjectOfANoisyTwoLevelImage) {
 
 TEST(Segment, SeedKeepsOnlyTheSeededPiece) {
   GrayImage img = blank(30);
-  fill_box(img, 2, 12, 2, 12, 2, 12, 100.0f);   // big piece, 1331 voxels
+  fill_box(img, 2, 12, 2, 12, 2, 12, 100.0f);     // big piece, 1331 voxels
   fill_box(img, 20, 24, 20, 24, 20, 24, 100.0f);  // small piece, 125 voxels
-  fill_box(img, 2, 4, 20, 22, 20, 22, 500.0f);   // bright piece outside the window
+  fill_box(img, 2, 4, 20, 22, 20, 22, 500.0f);    // bright piece outside the window
   SegmentParams p;
   p.lower = 50;
   p.upper = 150;
@@ -99,8 +100,8 @@ TEST(Segment, SeedKeepsOnlyTheSeededPiece) {
 
 TEST(Segment, LargestComponentIsFaceConnected) {
   GrayImage img = blank(20);
-  fill_box(img, 2, 6, 2, 6, 2, 6, 10.0f);     // 125 voxels
-  img.at(7, 7, 7) = 10.0f;                      // touches the cube only at a corner
+  fill_box(img, 2, 6, 2, 6, 2, 6, 10.0f);        // 125 voxels
+  img.at(7, 7, 7) = 10.0f;                       // touches the cube only at a corner
   fill_box(img, 12, 14, 12, 14, 12, 14, 10.0f);  // 27 voxels
   SegmentParams p;
   p.lower = 5;
@@ -161,7 +162,8 @@ TEST(SegmentBadInput, SeedOutsideTheImage) {
   p.seeds = {Eigen::Vector3d(100, 100, 100)};
   // index = ((100+5)/0.5, (100-2)/0.5, (100-10)/0.75) = (210, 196, 120)
   EXPECT_EQ(error_of<InvalidInput>([&] { segment(box_image(), p); }),
-            "segment: seed 0 at (100, 100, 100) lies outside the image (voxel index (210, 196, 120), size 10x10x10)");
+            "segment: seed 0 at (100, 100, 100) lies outside the image (voxel index (210, 196, "
+            "120), size 10x10x10)");
 }
 
 TEST(SegmentBadInput, SeedOutsideTheThreshold) {
@@ -169,9 +171,11 @@ TEST(SegmentBadInput, SeedOutsideTheThreshold) {
   SegmentParams p;
   p.lower = 50;
   p.upper = 150;
-  p.seeds = {img.geometry.to_world(Eigen::Vector3d(3, 3, 3)), img.geometry.to_world(Eigen::Vector3d(8, 8, 8))};
+  p.seeds = {img.geometry.to_world(Eigen::Vector3d(3, 3, 3)),
+             img.geometry.to_world(Eigen::Vector3d(8, 8, 8))};
   EXPECT_EQ(error_of<InvalidInput>([&] { segment(img, p); }),
-            "segment: seed 1 at (-1, 6, 16) (voxel index (8, 8, 8)) has value 0 outside the threshold [50, 150]");
+            "segment: seed 1 at (-1, 6, 16) (voxel index (8, 8, 8)) has value 0 outside the "
+            "threshold [50, 150]");
 }
 
 TEST(SegmentBadInput, ThresholdSelectsNothingIsAStageError) {
@@ -186,7 +190,8 @@ TEST(SegmentBadInput, NanThreshold) {
   SegmentParams p;
   p.lower = std::nan("");
   p.upper = 300;
-  EXPECT_EQ(error_of<InvalidInput>([&] { segment(box_image(), p); }), "segment: threshold bounds must be finite numbers");
+  EXPECT_EQ(error_of<InvalidInput>([&] { segment(box_image(), p); }),
+            "segment: threshold bounds must be finite numbers");
 }
 
 TEST(SegmentBadInput, VoxelCountNotMatchingGeometry) {

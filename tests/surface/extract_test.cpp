@@ -46,9 +46,10 @@ TEST(ExtractSurface, SphereFlippedAxesNonUnitSpacingPhysicalFrame) {
   double max_dev = 0;
   for (const Vec3& p : m.points) max_dev = std::max(max_dev, std::abs((p - center).norm() - R));
   EXPECT_LT(max_dev, 0.9) << "max radial deviation";
-  std::printf("[ figures  ] sphere: V=%d T=%d volume/analytic=%.4f centroid error=%.4f mm "
-              "max radial dev=%.3f mm\n",
-              m.num_vertices(), m.num_triangles(), v / v_true, (c - center).norm(), max_dev);
+  std::printf(
+      "[ figures  ] sphere: V=%d T=%d volume/analytic=%.4f centroid error=%.4f mm "
+      "max radial dev=%.3f mm\n",
+      m.num_vertices(), m.num_triangles(), v / v_true, (c - center).norm(), max_dev);
 }
 
 TEST(ExtractSurface, CapsuleRotatedDirection) {
@@ -58,7 +59,8 @@ TEST(ExtractSurface, CapsuleRotatedDirection) {
   const Vec3 a = mask.geometry.to_world(Vec3(12, 20, 18)),
              b = mask.geometry.to_world(Vec3(36, 21, 17));
   const double r = 5.5;
-  rasterize(mask, [&](const Vec3& p) { return (p - test::closest_on_segment(p, a, b)).norm() <= r; });
+  rasterize(mask,
+            [&](const Vec3& p) { return (p - test::closest_on_segment(p, a, b)).norm() <= r; });
 
   const TriMesh m = extract_surface(mask);
   expect_closed_outward_one(m, "capsule");
@@ -90,8 +92,8 @@ TEST(ExtractSurface, ReflectingDirectionStaysOutward) {
 TEST(ExtractSurface, ObjectTouchingTheBorderIsClosed) {
   // A sphere centred on an image corner: cut by three faces of the image box.
   MaskImage mask;
-  mask.geometry = make_geometry({20, 20, 20}, Vec3::Zero(), Vec3(1, 1, 1),
-                                Eigen::Matrix3d::Identity());
+  mask.geometry =
+      make_geometry({20, 20, 20}, Vec3::Zero(), Vec3(1, 1, 1), Eigen::Matrix3d::Identity());
   const int64_t n = rasterize(mask, [&](const Vec3& p) { return p.norm() <= 12.0; });
   const TriMesh m = extract_surface(mask);
   expect_closed_outward_one(m, "corner sphere");
@@ -101,8 +103,8 @@ TEST(ExtractSurface, ObjectTouchingTheBorderIsClosed) {
 
   // A completely full image: the box itself.
   MaskImage full;
-  full.geometry = make_geometry({6, 7, 8}, Vec3::Zero(), Vec3(0.5, 0.5, 0.5),
-                                Eigen::Matrix3d::Identity());
+  full.geometry =
+      make_geometry({6, 7, 8}, Vec3::Zero(), Vec3(0.5, 0.5, 0.5), Eigen::Matrix3d::Identity());
   full.voxels.assign(full.geometry.num_voxels(), 1);
   const TriMesh box = extract_surface(full);
   expect_closed_outward_one(box, "full image");
@@ -111,8 +113,8 @@ TEST(ExtractSurface, ObjectTouchingTheBorderIsClosed) {
 
 TEST(ExtractSurface, LargestComponentOrAll) {
   MaskImage mask;
-  mask.geometry = make_geometry({40, 20, 20}, Vec3::Zero(), Vec3(1, 1, 1),
-                                Eigen::Matrix3d::Identity());
+  mask.geometry =
+      make_geometry({40, 20, 20}, Vec3::Zero(), Vec3(1, 1, 1), Eigen::Matrix3d::Identity());
   const Vec3 c1(10, 10, 10), c2(30, 10, 10);
   rasterize(mask, [&](const Vec3& p) { return (p - c1).norm() <= 6 || (p - c2).norm() <= 4; });
   const TriMesh big = extract_surface(mask);
@@ -132,8 +134,8 @@ TEST(ExtractSurface, LargestComponentOrAll) {
 
 TEST(ExtractSurface, NonBinaryMaskValuesCountAsSet) {
   MaskImage mask;
-  mask.geometry = make_geometry({16, 16, 16}, Vec3::Zero(), Vec3(1, 1, 1),
-                                Eigen::Matrix3d::Identity());
+  mask.geometry =
+      make_geometry({16, 16, 16}, Vec3::Zero(), Vec3(1, 1, 1), Eigen::Matrix3d::Identity());
   rasterize(mask, [&](const Vec3& p) { return (p - Vec3(8, 8, 8)).norm() <= 5; });
   MaskImage m255 = mask;
   for (uint8_t& v : m255.voxels) v = v ? 255 : 0;
@@ -148,8 +150,8 @@ TEST(ExtractSurface, NonBinaryMaskValuesCountAsSet) {
 
 TEST(ExtractSurface, EmptyMaskIsStageError) {
   MaskImage mask;
-  mask.geometry = make_geometry({8, 8, 8}, Vec3::Zero(), Vec3(1, 1, 1),
-                                Eigen::Matrix3d::Identity());
+  mask.geometry =
+      make_geometry({8, 8, 8}, Vec3::Zero(), Vec3(1, 1, 1), Eigen::Matrix3d::Identity());
   mask.voxels.assign(512, 0);
   try {
     extract_surface(mask);
@@ -162,8 +164,8 @@ TEST(ExtractSurface, EmptyMaskIsStageError) {
 
 TEST(ExtractSurface, BadGeometryIsInvalidInput) {
   MaskImage mask;
-  mask.geometry = make_geometry({8, 8, 8}, Vec3::Zero(), Vec3(1, 1, 1),
-                                Eigen::Matrix3d::Identity());
+  mask.geometry =
+      make_geometry({8, 8, 8}, Vec3::Zero(), Vec3(1, 1, 1), Eigen::Matrix3d::Identity());
   mask.voxels.assign(100, 1);  // wrong count
   EXPECT_THROW(extract_surface(mask), InvalidInput);
   mask.voxels.assign(512, 1);
@@ -208,8 +210,8 @@ TEST(ExtractIsosurface, SignedDistanceSphereIsAnalyticQuality) {
 TEST(ExtractIsosurface, GridValuesExactlyAtTheLevelGiveNoDegenerateTriangles) {
   // Radius 5 on a unit grid centred on a grid point: (5,0,0), (3,4,0), ... lie exactly on
   // the level set, so many contour points would coincide without the nudge.
-  const ImageGeometry g = make_geometry({15, 15, 15}, Vec3::Zero(), Vec3(1, 1, 1),
-                                        Eigen::Matrix3d::Identity());
+  const ImageGeometry g =
+      make_geometry({15, 15, 15}, Vec3::Zero(), Vec3(1, 1, 1), Eigen::Matrix3d::Identity());
   const GrayImage f = sphere_sdf(g, Vec3(7, 7, 7), 5.0);
   int64_t exact = 0;
   for (float x : f.voxels) exact += x == 0.0f;
@@ -217,15 +219,16 @@ TEST(ExtractIsosurface, GridValuesExactlyAtTheLevelGiveNoDegenerateTriangles) {
   const TriMesh m = extract_isosurface(f, 0.0);
   expect_closed_outward_one(m, "exact-level sphere");
   double min_area = 1e300;
-  for (int32_t t = 0; t < m.num_triangles(); ++t) min_area = std::min(min_area, triangle_area(m, t));
+  for (int32_t t = 0; t < m.num_triangles(); ++t)
+    min_area = std::min(min_area, triangle_area(m, t));
   EXPECT_GT(min_area, 0.0);
   // Chords of a radius-5-voxel sphere: the inscribed surface lacks ~2.4 % of the volume.
   EXPECT_NEAR(signed_volume(m) / (4.0 / 3.0 * M_PI * 125.0), 1.0, 0.035);
 }
 
 TEST(ExtractIsosurface, LevelOtherThanZeroAndBadInput) {
-  const ImageGeometry g = make_geometry({20, 20, 20}, Vec3::Zero(), Vec3(1, 1, 1),
-                                        Eigen::Matrix3d::Identity());
+  const ImageGeometry g =
+      make_geometry({20, 20, 20}, Vec3::Zero(), Vec3(1, 1, 1), Eigen::Matrix3d::Identity());
   // Inside is value < level: the level 2 set of a radius-4 SDF is a radius-6 sphere.
   GrayImage f = sphere_sdf(g, Vec3(10, 10, 10), 4.0);
   const TriMesh m = extract_isosurface(f, 2.0);

@@ -3,12 +3,12 @@
 #include <gtest/gtest.h>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
+#include <vtkDoubleArray.h>
 #include <vtkIdList.h>
 #include <vtkLongLongArray.h>
 #include <vtkPoints.h>
-#include <vtkUnsignedCharArray.h>
-#include <vtkDoubleArray.h>
 #include <vtkSTLReader.h>
+#include <vtkUnsignedCharArray.h>
 #include <vtkXMLPolyDataReader.h>
 #include <vtkXMLPolyDataWriter.h>
 
@@ -34,7 +34,8 @@ namespace {
 TriMesh labelled_sphere() {
   TriMesh m = make_icosphere(3.0, 3, Vec3(1.5, -2.25, 0.75));
   m.face_labels.resize(m.triangles.size());
-  for (size_t t = 0; t < m.triangles.size(); ++t) m.face_labels[t] = 1 + static_cast<int32_t>(t % 5);
+  for (size_t t = 0; t < m.triangles.size(); ++t)
+    m.face_labels[t] = 1 + static_cast<int32_t>(t % 5);
   return m;
 }
 
@@ -46,7 +47,8 @@ void write_text(const std::string& path, const std::string& text) {
 // Writes `mesh` to dir/full.EXT and the first `keep(size)` bytes of that file to dir/cut.EXT;
 // returns the path of the cut file.
 template <class Keep>
-std::string write_cut_file(const TriMesh& mesh, const std::string& dir, const std::string& ext, Keep keep) {
+std::string write_cut_file(const TriMesh& mesh, const std::string& dir, const std::string& ext,
+                           Keep keep) {
   write_surface(mesh, dir + "/full." + ext);
   std::ifstream in(dir + "/full." + ext, std::ios::binary);
   const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -84,15 +86,20 @@ TEST(MeshIo, RoundTripEveryFormat) {
     const char* ext;
     bool labels;
     double tol;
-  } cases[] = {{".stl", false, 1e-6}, {".vtp", true, 0.0}, {".vtk", true, 0.0},
-               {".obj", false, 1e-5}, {".ply", true, 0.0}};
+  } cases[] = {{".stl", false, 1e-6},
+               {".vtp", true, 0.0},
+               {".vtk", true, 0.0},
+               {".obj", false, 1e-5},
+               {".ply", true, 0.0}};
   for (const Case& c : cases) {
     const std::string path = dir + "/sphere" + c.ext;
     write_surface(ref, path);
     const TriMesh got = read_surface(path);
     expect_same_surface(ref, got, c.tol, c.ext);
-    if (c.labels) EXPECT_EQ(got.face_labels, ref.face_labels) << c.ext;
-    else EXPECT_TRUE(got.face_labels.empty()) << c.ext;
+    if (c.labels)
+      EXPECT_EQ(got.face_labels, ref.face_labels) << c.ext;
+    else
+      EXPECT_TRUE(got.face_labels.empty()) << c.ext;
     const MeshReport r = check_mesh(got, path);
     EXPECT_TRUE(r.closed) << c.ext;
     EXPECT_TRUE(r.outward) << c.ext;
@@ -276,8 +283,9 @@ TEST(MeshIoBadInput, MissingFile) {
 TEST(MeshIoBadInput, UnsupportedExtension) {
   const std::string p = bad_dir() + "/points.xyz";
   write_text(p, "0 0 0\n");
-  EXPECT_EQ(read_error<IoError>(p),
-            p + ": unsupported surface extension \".xyz\" (expected .stl, .vtp, .vtk, .obj or .ply)");
+  EXPECT_EQ(
+      read_error<IoError>(p),
+      p + ": unsupported surface extension \".xyz\" (expected .stl, .vtp, .vtk, .obj or .ply)");
 }
 
 TEST(MeshIoBadInput, Folder) {
@@ -292,16 +300,20 @@ TEST_P(MeshIoEmptyFile, IsAnIoError) {
   write_text(p, "");
   EXPECT_EQ(read_error<IoError>(p), p + ": the file is empty (0 bytes)");
 }
-INSTANTIATE_TEST_SUITE_P(Formats, MeshIoEmptyFile, ::testing::Values(".stl", ".vtp", ".vtk", ".obj", ".ply"),
-                         [](const ::testing::TestParamInfo<const char*>& i) { return std::string(i.param + 1); });
+INSTANTIATE_TEST_SUITE_P(Formats, MeshIoEmptyFile,
+                         ::testing::Values(".stl", ".vtp", ".vtk", ".obj", ".ply"),
+                         [](const ::testing::TestParamInfo<const char*>& i) {
+                           return std::string(i.param + 1);
+                         });
 
 const char* kGarbage = "this is not a surface file\n\x01\x02\x03 1 2 3 garbage garbage\n";
 
 TEST(MeshIoBadInput, GarbageStl) {
   const std::string p = bad_dir() + "/garbage.stl";
   write_text(p, kGarbage);
-  EXPECT_EQ(read_error<IoError>(p), p + ": not an STL file (binary bytes, and 53 bytes are shorter than a binary STL "
-                                        "header of 84)");
+  EXPECT_EQ(read_error<IoError>(p),
+            p + ": not an STL file (binary bytes, and 53 bytes are shorter than a binary STL "
+                "header of 84)");
 }
 
 TEST(MeshIoBadInput, GarbageVtp) {
@@ -313,8 +325,11 @@ TEST(MeshIoBadInput, GarbageVtp) {
 TEST(MeshIoBadInput, GarbageVtk) {
   const std::string p = bad_dir() + "/garbage.vtk";
   write_text(p, kGarbage);
-  EXPECT_EQ(read_error<IoError>(p), p + ": not a legacy VTK file holding POLYDATA (Unrecognized file type: "
-                                        "this is not a surface file for file: " + p + ")");
+  EXPECT_EQ(read_error<IoError>(p),
+            p +
+                ": not a legacy VTK file holding POLYDATA (Unrecognized file type: "
+                "this is not a surface file for file: " +
+                p + ")");
 }
 
 TEST(MeshIoBadInput, GarbageObjHoldsNoTriangles) {
@@ -335,14 +350,17 @@ TEST(MeshIoBadInput, TruncatedBinaryStl) {
   const std::string dir = bad_dir();
   write_cut_file(make_icosphere(1.0, 2), dir, "stl", [](size_t n) { return n - 10; });
   EXPECT_EQ(read_error<IoError>(dir + "/cut.stl"),
-            dir + "/cut.stl: binary STL announces 320 triangles (16084 bytes) but the file has 16074 bytes (truncated?)");
+            dir +
+                "/cut.stl: binary STL announces 320 triangles (16084 bytes) but the file has 16074 "
+                "bytes (truncated?)");
 }
 
 TEST(MeshIoBadInput, TruncatedBinaryLegacyVtk) {
   // VTK printed "Error reading binary data!" on stderr and returned part of the surface.
   const std::string dir = bad_dir();
   write_cut_file(make_icosphere(1.0, 2), dir, "vtk", [](size_t n) { return n / 2; });
-  EXPECT_EQ(read_error<IoError>(dir + "/cut.vtk"), dir + "/cut.vtk: cannot read the file: Error reading binary data!");
+  EXPECT_EQ(read_error<IoError>(dir + "/cut.vtk"),
+            dir + "/cut.vtk: cannot read the file: Error reading binary data!");
 }
 
 TEST(MeshIoBadInput, NoTriangles) {
@@ -357,7 +375,8 @@ TEST(MeshIoBadInput, NanCoordinatePly) {
              "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
              "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
              "end_header\n0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n");
-  EXPECT_EQ(read_error<InvalidInput>(p), p + ": vertex 1 has a non-finite coordinate (1.000000, nan, 0.000000)");
+  EXPECT_EQ(read_error<InvalidInput>(p),
+            p + ": vertex 1 has a non-finite coordinate (1.000000, nan, 0.000000)");
 }
 
 TEST(MeshIoBadInput, NanCoordinateVtp) {
@@ -369,8 +388,9 @@ TEST(MeshIoBadInput, NanCoordinateVtp) {
   w->SetFileName(p.c_str());
   ASSERT_EQ(w->Write(), 1);
   const Vec3 q = bad.points[2];
-  EXPECT_EQ(read_error<InvalidInput>(p), p + ": vertex 2 has a non-finite coordinate (" + std::to_string(q.x()) +
-                                             ", nan, " + std::to_string(q.z()) + ")");
+  EXPECT_EQ(read_error<InvalidInput>(p), p + ": vertex 2 has a non-finite coordinate (" +
+                                             std::to_string(q.x()) + ", nan, " +
+                                             std::to_string(q.z()) + ")");
 }
 
 TEST(MeshIoBadInput, VertexIndexOutOfRange) {
@@ -385,12 +405,14 @@ TEST(MeshIoBadInput, VertexIndexOutOfRange) {
 TEST(MeshIoBadInput, TruncatedBinaryPly) {
   const std::string dir = bad_dir();
   write_cut_file(labelled_sphere(), dir, "ply", [](size_t n) { return n / 2; });
-  EXPECT_EQ(read_error<IoError>(dir + "/cut.ply"), dir + "/cut.ply: PLY data ends early or holds an unreadable value");
+  EXPECT_EQ(read_error<IoError>(dir + "/cut.ply"),
+            dir + "/cut.ply: PLY data ends early or holds an unreadable value");
 }
 
 TEST(MeshIoBadInput, LegacyVtkThatIsNotPolydata) {
   const std::string p = bad_dir() + "/grid.vtk";
-  write_text(p, "# vtk DataFile Version 3.0\ngrid\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 0 float\n");
+  write_text(
+      p, "# vtk DataFile Version 3.0\ngrid\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 0 float\n");
   EXPECT_EQ(read_error<IoError>(p), p + ": not a legacy VTK file holding POLYDATA");
 }
 
@@ -398,48 +420,61 @@ TEST(MeshIoBadInput, LegacyVtkThatIsNotPolydata) {
 // range converted to int), a hang or a wild read before the fix in surface/.
 std::string ply_header(const std::string& face_props) {
   return "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-         "property float z\nelement face 1\n" + face_props + "end_header\n0 0 0\n1 0 0\n0 1 0\n";
+         "property float z\nelement face 1\n" +
+         face_props + "end_header\n0 0 0\n1 0 0\n0 1 0\n";
 }
 
 TEST(MeshIoBadInput, PlyListCountThatIsNotANumber) {
   const std::string p = bad_dir() + "/count_nan.ply";
   write_text(p, ply_header("property list uchar int vertex_indices\n") + "nan 0 1 2\n");
-  EXPECT_EQ(read_error<IoError>(p), p + ": PLY integer value \"nan\" is not a whole number within int32");
+  EXPECT_EQ(read_error<IoError>(p),
+            p + ": PLY integer value \"nan\" is not a whole number within int32");
 }
 
 TEST(MeshIoBadInput, PlyVertexIndexTooLargeForInt32) {
   const std::string p = bad_dir() + "/index_huge.ply";
   write_text(p, ply_header("property list uchar int vertex_indices\n") + "3 0 1 1e20\n");
-  EXPECT_EQ(read_error<IoError>(p), p + ": PLY integer value \"1e20\" is not a whole number within int32");
+  EXPECT_EQ(read_error<IoError>(p),
+            p + ": PLY integer value \"1e20\" is not a whole number within int32");
 }
 
 TEST(MeshIoBadInput, PlyLabelThatIsNotWhole) {
   const std::string p = bad_dir() + "/label.ply";
-  write_text(p, ply_header("property list uchar int vertex_indices\nproperty int CellEntityIds\n") + "3 0 1 2 2.5\n");
-  EXPECT_EQ(read_error<IoError>(p), p + ": PLY integer value \"2.5\" is not a whole number within int32");
+  write_text(p, ply_header("property list uchar int vertex_indices\nproperty int CellEntityIds\n") +
+                    "3 0 1 2 2.5\n");
+  EXPECT_EQ(read_error<IoError>(p),
+            p + ": PLY integer value \"2.5\" is not a whole number within int32");
 }
 
 TEST(MeshIoBadInput, PlyElementWithoutPropertiesAndAHugeCountReadsNothing) {
   // Before the fix: 10^18 iterations of an empty loop (a hang).
   const std::string p = bad_dir() + "/empty_element.ply";
-  write_text(p, "ply\nformat ascii 1.0\nelement junk 1000000000000000000\nelement vertex 3\nproperty float x\n"
-                "property float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\n"
-                "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  write_text(
+      p,
+      "ply\nformat ascii 1.0\nelement junk 1000000000000000000\nelement vertex 3\nproperty float "
+      "x\n"
+      "property float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+      "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
   EXPECT_EQ(read_surface(p).num_triangles(), 1);
 }
 
 TEST(MeshIoBadInput, LegacyVtkPolygonWithPointOutOfRange) {
   // A quad goes through vtkTriangleFilter, which looked the point up before any check.
   const std::string p = bad_dir() + "/quad_index.vtk";
-  write_text(p, "# vtk DataFile Version 3.0\nq\nASCII\nDATASET POLYDATA\nPOINTS 3 float\n0 0 0 1 0 0 0 1 0\n"
-                "POLYGONS 1 5\n4 0 1 2 99999999\n");
-  EXPECT_EQ(read_error<InvalidInput>(p), p + ": cell 0 refers to point 99999999 but there are 3 points");
+  write_text(
+      p,
+      "# vtk DataFile Version 3.0\nq\nASCII\nDATASET POLYDATA\nPOINTS 3 float\n0 0 0 1 0 0 0 1 0\n"
+      "POLYGONS 1 5\n4 0 1 2 99999999\n");
+  EXPECT_EQ(read_error<InvalidInput>(p),
+            p + ": cell 0 refers to point 99999999 but there are 3 points");
 }
 
 TEST(MeshIoBadInput, LegacyVtkTriangleWithNegativePoint) {
   const std::string p = bad_dir() + "/tri_negative.vtk";
-  write_text(p, "# vtk DataFile Version 3.0\nq\nASCII\nDATASET POLYDATA\nPOINTS 3 float\n0 0 0 1 0 0 0 1 0\n"
-                "POLYGONS 1 4\n3 0 -1 2\n");
+  write_text(
+      p,
+      "# vtk DataFile Version 3.0\nq\nASCII\nDATASET POLYDATA\nPOINTS 3 float\n0 0 0 1 0 0 0 1 0\n"
+      "POLYGONS 1 4\n3 0 -1 2\n");
   EXPECT_EQ(read_error<InvalidInput>(p), p + ": cell 0 refers to point -1 but there are 3 points");
 }
 
@@ -451,27 +486,26 @@ TEST(MeshIo, WriteErrorsAndAtomicity) {
   const std::string nodir = dir + "/plain-file/x.vtp";
   expect_error_naming<IoError>([&] { write_surface(m, nodir); }, nodir, "folder");
   TriMesh empty;
-  expect_error_naming<InvalidInput>([&] { write_surface(empty, dir + "/e.vtp"); },
-                                    dir + "/e.vtp", "empty");
+  expect_error_naming<InvalidInput>([&] { write_surface(empty, dir + "/e.vtp"); }, dir + "/e.vtp",
+                                    "empty");
   EXPECT_FALSE(fs::exists(dir + "/e.vtp"));
   // Overwriting an existing file works and leaves no temporary file behind.
   write_surface(make_tetrahedron(), dir + "/over.vtp");
   write_surface(m, dir + "/over.vtp");
   EXPECT_EQ(read_surface(dir + "/over.vtp").num_triangles(), m.num_triangles());
   for (const auto& entry : fs::directory_iterator(dir))
-    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos)
-        << entry.path();
+    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
 }
 
 TEST(MeshIo, MergeCoincidentPoints) {
   // Two triangles sharing an edge, written with separate corners, plus a degenerate one.
   TriMesh soup;
-  soup.points = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0),
-                 Vec3(1, 0, 0), Vec3(1, 1, 0), Vec3(0, 1, 0), Vec3(5, 5, 5)};
+  soup.points = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(1, 0, 0),
+                 Vec3(1, 1, 0), Vec3(0, 1, 0), Vec3(5, 5, 5)};
   soup.triangles = {{0, 1, 2}, {3, 4, 5}, {0, 3, 1}};
   soup.face_labels = {1, 2, 3};
   const TriMesh m = merge_coincident_points(soup);
-  EXPECT_EQ(m.num_vertices(), 4);  // unused (5,5,5) dropped, duplicates merged
+  EXPECT_EQ(m.num_vertices(), 4);   // unused (5,5,5) dropped, duplicates merged
   ASSERT_EQ(m.num_triangles(), 2);  // {0, 1, 1} degenerate after merging
   EXPECT_EQ(m.triangles[0], (Tri{0, 1, 2}));
   EXPECT_EQ(m.triangles[1], (Tri{1, 3, 2}));
@@ -522,7 +556,8 @@ TEST(MeshIo, HashMergeEqualsTheSortedMergeExactly) {
   std::mt19937 rng(7);
   std::uniform_int_distribution<int> pick(0, 2999), coord(-7, 7);
   std::vector<Vec3> grid(3000);
-  for (Vec3& p : grid) p = Vec3(0.25 * coord(rng), 0.5 * coord(rng), coord(rng) == 0 ? -0.0 : 0.125 * coord(rng));
+  for (Vec3& p : grid)
+    p = Vec3(0.25 * coord(rng), 0.5 * coord(rng), coord(rng) == 0 ? -0.0 : 0.125 * coord(rng));
   TriMesh soup;
   for (int i = 0; i < 20000; ++i) {
     Vec3 p = grid[pick(rng)];
@@ -624,8 +659,10 @@ std::string write_triangles_vtp(const std::string& path, const std::vector<doubl
 
 TEST(MeshIo, TrianglesWithAVertexCellFirstKeepTheirLabels) {
   std::vector<vtkIdType> corners;
-  for (const Tri& t : make_tetrahedron().triangles) corners.insert(corners.end(), t.begin(), t.end());
-  const std::string p = write_triangles_vtp(test::tmp_dir("io") + "/verts_first.vtp", {99, 5, 6, 7, 8}, corners);
+  for (const Tri& t : make_tetrahedron().triangles)
+    corners.insert(corners.end(), t.begin(), t.end());
+  const std::string p =
+      write_triangles_vtp(test::tmp_dir("io") + "/verts_first.vtp", {99, 5, 6, 7, 8}, corners);
   const TriMesh m = read_surface(p);
   EXPECT_EQ(m.triangles, make_tetrahedron().triangles);
   EXPECT_EQ(m.face_labels, (std::vector<int32_t>{5, 6, 7, 8}));
@@ -633,14 +670,18 @@ TEST(MeshIo, TrianglesWithAVertexCellFirstKeepTheirLabels) {
 
 TEST(MeshIoBadInput, VtpTriangleLabelThatIsNotWhole) {
   std::vector<vtkIdType> corners;
-  for (const Tri& t : make_tetrahedron().triangles) corners.insert(corners.end(), t.begin(), t.end());
-  const std::string p = write_triangles_vtp(bad_dir() + "/half_label.vtp", {99, 5, 6.5, 7, 8}, corners);
-  EXPECT_EQ(read_error<InvalidInput>(p),
-            p + ": cell array CellEntityIds value " + std::to_string(6.5) + " of cell 2 is not an Int32 integer");
+  for (const Tri& t : make_tetrahedron().triangles)
+    corners.insert(corners.end(), t.begin(), t.end());
+  const std::string p =
+      write_triangles_vtp(bad_dir() + "/half_label.vtp", {99, 5, 6.5, 7, 8}, corners);
+  EXPECT_EQ(read_error<InvalidInput>(p), p + ": cell array CellEntityIds value " +
+                                             std::to_string(6.5) +
+                                             " of cell 2 is not an Int32 integer");
 }
 
 TEST(MeshIoBadInput, VtpTriangleWithPointOutOfRange) {
-  const std::string p = write_triangles_vtp(bad_dir() + "/point_range.vtp", {99, 5, 6}, {0, 1, 2, 0, 2, 9});
+  const std::string p =
+      write_triangles_vtp(bad_dir() + "/point_range.vtp", {99, 5, 6}, {0, 1, 2, 0, 2, 9});
   EXPECT_EQ(read_error<InvalidInput>(p), p + ": cell 2 refers to point 9 but there are 4 points");
 }
 
@@ -649,7 +690,8 @@ TEST(MeshIo, StlHashMergeEqualsVtksMergingReader) {
   // facets with their corners repeated, as ASCII STL.
   std::ostringstream stl;
   stl.precision(9);
-  stl << "solid s\n facet normal 0 0 0\n  outer loop\n   vertex 9 9 9\n   vertex 1 0 0\n   vertex 1 0 0\n"
+  stl << "solid s\n facet normal 0 0 0\n  outer loop\n   vertex 9 9 9\n   vertex 1 0 0\n   vertex "
+         "1 0 0\n"
          "  endloop\n endfacet\n";
   const TriMesh sphere = make_icosphere(2.0, 2, Vec3(0.5, 0, -1));
   for (const Tri& t : sphere.triangles) {

@@ -68,14 +68,14 @@ TEST(PhantomExtract, TreeOfAboutThirtyTipsIsClosedOutwardAndKeepsItsVolume) {
   EXPECT_TRUE(ri.closed && ri.outward && ri.components == 1);
   EXPECT_NEAR(ri.volume / v_true, 1.0, 0.02);
 
-  std::printf("[ figures  ] phantom: %zu tips, grid %lld x %lld x %lld (h = %.3f mm, r_min = "
-              "%.3f mm), T=%d; mask volume/truth %.4f, sdf volume/truth %.4f; rasterize "
-              "%.2f s, extract %.2f s, smooth x20 %.2f s; vertex distance to the true surface "
-              "mean %.3f -> %.3f mm, max %.3f -> %.3f mm\n",
-              tree.tips.size(), static_cast<long long>(g.size[0]),
-              static_cast<long long>(g.size[1]), static_cast<long long>(g.size[2]), h, r_min,
-              m.num_triangles(), v_mc / v_true, ri.volume / v_true, t_raster, t_extract,
-              t_smooth, d_mean0, d_mean1, d_max0, d_max1);
+  std::printf(
+      "[ figures  ] phantom: %zu tips, grid %lld x %lld x %lld (h = %.3f mm, r_min = "
+      "%.3f mm), T=%d; mask volume/truth %.4f, sdf volume/truth %.4f; rasterize "
+      "%.2f s, extract %.2f s, smooth x20 %.2f s; vertex distance to the true surface "
+      "mean %.3f -> %.3f mm, max %.3f -> %.3f mm\n",
+      tree.tips.size(), static_cast<long long>(g.size[0]), static_cast<long long>(g.size[1]),
+      static_cast<long long>(g.size[2]), h, r_min, m.num_triangles(), v_mc / v_true,
+      ri.volume / v_true, t_raster, t_extract, t_smooth, d_mean0, d_mean1, d_max0, d_max1);
 }
 
 }  // namespace

@@ -44,7 +44,8 @@ Staircase staircase_capsule() {
   const Vec3 a = mask.geometry.to_world(Vec3(10, 15, 14)),
              b = mask.geometry.to_world(Vec3(33, 14.5, 15.5));
   const double r = 4.0;
-  rasterize(mask, [&](const Vec3& p) { return (p - test::closest_on_segment(p, a, b)).norm() <= r; });
+  rasterize(mask,
+            [&](const Vec3& p) { return (p - test::closest_on_segment(p, a, b)).norm() <= r; });
   Staircase s;
   s.mesh = extract_surface(mask);
   s.normal = [a, b](const Vec3& p) { return Vec3(p - test::closest_on_segment(p, a, b)); };
@@ -81,11 +82,12 @@ void check_volume_conserving(const Staircase& s, const std::string& name) {
   EXPECT_TRUE(r.closed && r.outward && r.components == 1);
   // Smoothing the staircase also brings the volume toward the analytic one? It must not
   // change it at all: the volume stays that of the voxel surface.
-  std::printf("[ figures  ] %s: T=%d normal angle mean %.2f -> %.2f deg, stddev %.2f -> %.2f "
-              "deg, max %.1f -> %.1f deg; max |dV|/V over 20 sweeps %.2e; V/analytic %.4f; "
-              "min angle %.1f deg\n",
-              name.c_str(), m.num_triangles(), before.mean, after.mean, before.stddev,
-              after.stddev, before.max, after.max, worst, v0 / s.volume_true, min_quality(m));
+  std::printf(
+      "[ figures  ] %s: T=%d normal angle mean %.2f -> %.2f deg, stddev %.2f -> %.2f "
+      "deg, max %.1f -> %.1f deg; max |dV|/V over 20 sweeps %.2e; V/analytic %.4f; "
+      "min angle %.1f deg\n",
+      name.c_str(), m.num_triangles(), before.mean, after.mean, before.stddev, after.stddev,
+      before.max, after.max, worst, v0 / s.volume_true, min_quality(m));
 }
 
 TEST(VolumeConservingSmooth, StaircaseSphereKeepsVolumeAndGetsSmoother) {
@@ -125,8 +127,8 @@ TEST(VolumeConservingSmooth, ReportCountsMovesAndKeepsLabels) {
   EXPECT_EQ(r.moves + r.undone, 3 * r.edges);
   EXPECT_GT(r.moves, r.undone);
   EXPECT_EQ(s.mesh.face_labels, before.face_labels);
-  std::printf("[ figures  ] 3 sweeps: %lld moves, %lld undone\n",
-              static_cast<long long>(r.moves), static_cast<long long>(r.undone));
+  std::printf("[ figures  ] 3 sweeps: %lld moves, %lld undone\n", static_cast<long long>(r.moves),
+              static_cast<long long>(r.undone));
 }
 
 TEST(VolumeConservingSmooth, RoughSurfaceMovesThatWouldFoldAreUndone) {
@@ -147,15 +149,17 @@ TEST(VolumeConservingSmooth, RoughSurfaceMovesThatWouldFoldAreUndone) {
   EXPECT_GT(r.undone, 0);
   EXPECT_LE(std::abs(signed_volume(m) - v0) / v0, 1e-9);
   double min_area = 1e300;
-  for (int32_t t = 0; t < m.num_triangles(); ++t) min_area = std::min(min_area, triangle_area(m, t));
+  for (int32_t t = 0; t < m.num_triangles(); ++t)
+    min_area = std::min(min_area, triangle_area(m, t));
   EXPECT_GT(min_area, 1e-6);
   const test::AngleStats after = test::normal_angle_stats(m, normal);
   EXPECT_LT(after.stddev, 0.5 * before.stddev);
   EXPECT_LT(after.max, 90.0);
-  std::printf("[ figures  ] rough icosphere: %lld moves, %lld undone; normal angle stddev "
-              "%.1f -> %.1f deg, max %.1f -> %.1f deg\n",
-              static_cast<long long>(r.moves), static_cast<long long>(r.undone), before.stddev,
-              after.stddev, before.max, after.max);
+  std::printf(
+      "[ figures  ] rough icosphere: %lld moves, %lld undone; normal angle stddev "
+      "%.1f -> %.1f deg, max %.1f -> %.1f deg\n",
+      static_cast<long long>(r.moves), static_cast<long long>(r.undone), before.stddev,
+      after.stddev, before.max, after.max);
 }
 
 TEST(VolumeConservingSmooth, SmoothIcosphereStaysSmooth) {
@@ -175,9 +179,10 @@ TEST(VolumeConservingSmooth, SmoothIcosphereStaysSmooth) {
   EXPECT_LT(dev, 0.25 * h);
   const test::AngleStats after = test::normal_angle_stats(m, normal);
   EXPECT_LT(after.max, 5.0);
-  std::printf("[ figures  ] icosphere: max radial dev %.4f (edge %.3f), normal angle mean "
-              "%.2f -> %.2f deg, max %.2f -> %.2f deg\n",
-              dev, h, before.mean, after.mean, before.max, after.max);
+  std::printf(
+      "[ figures  ] icosphere: max radial dev %.4f (edge %.3f), normal angle mean "
+      "%.2f -> %.2f deg, max %.2f -> %.2f deg\n",
+      dev, h, before.mean, after.mean, before.max, after.max);
 }
 
 TEST(VolumeConservingSmooth, OpenSurfaceBorderVerticesStayFixed) {
@@ -185,7 +190,8 @@ TEST(VolumeConservingSmooth, OpenSurfaceBorderVerticesStayFixed) {
   // Roughen the interior so that smoothing has something to do.
   for (size_t i = 0; i < m.points.size(); ++i) {
     const double z = m.points[i].z();
-    if (z > 1e-9 && z < 3.0 - 1e-9) m.points[i] *= 1.0 + 0.05 * (static_cast<int>((i * 7919) % 5) - 2) / 2.0;
+    if (z > 1e-9 && z < 3.0 - 1e-9)
+      m.points[i] *= 1.0 + 0.05 * (static_cast<int>((i * 7919) % 5) - 2) / 2.0;
     m.points[i].z() = z;
   }
   const TriMesh before = m;
@@ -194,10 +200,12 @@ TEST(VolumeConservingSmooth, OpenSurfaceBorderVerticesStayFixed) {
   smooth_surface(m, p);
   int moved_inner = 0;
   for (size_t i = 0; i < m.points.size(); ++i) {
-    const bool border = std::abs(before.points[i].z()) < 1e-9 ||
-                        std::abs(before.points[i].z() - 3.0) < 1e-9;
-    if (border) EXPECT_EQ(m.points[i], before.points[i]) << "border vertex " << i;
-    else moved_inner += m.points[i] != before.points[i];
+    const bool border =
+        std::abs(before.points[i].z()) < 1e-9 || std::abs(before.points[i].z() - 3.0) < 1e-9;
+    if (border)
+      EXPECT_EQ(m.points[i], before.points[i]) << "border vertex " << i;
+    else
+      moved_inner += m.points[i] != before.points[i];
   }
   EXPECT_GT(moved_inner, 0);
   // The roughness (spread of the distance to the axis) drops.
@@ -249,8 +257,8 @@ TEST(SmoothingMethod, ParseNames) {
   EXPECT_EQ(parse_smoothing_method("volume_conserving"), SmoothingMethod::volume_conserving);
   EXPECT_EQ(parse_smoothing_method("windowed_sinc"), SmoothingMethod::windowed_sinc);
   EXPECT_EQ(parse_smoothing_method("none"), SmoothingMethod::none);
-  for (SmoothingMethod m : {SmoothingMethod::volume_conserving, SmoothingMethod::windowed_sinc,
-                            SmoothingMethod::none})
+  for (SmoothingMethod m :
+       {SmoothingMethod::volume_conserving, SmoothingMethod::windowed_sinc, SmoothingMethod::none})
     EXPECT_EQ(parse_smoothing_method(smoothing_method_name(m)), m);
   try {
     parse_smoothing_method("laplace");

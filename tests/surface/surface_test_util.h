@@ -66,10 +66,10 @@ inline AngleStats normal_angle_stats(const TriMesh& m,
   const int32_t nt = m.num_triangles();
   for (int32_t t = 0; t < nt; ++t) {
     const Vec3 n = triangle_normal2(m, t).normalized();
-    const Vec3 c = (m.points[m.triangles[t][0]] + m.points[m.triangles[t][1]] +
-                    m.points[m.triangles[t][2]]) / 3.0;
-    const double a =
-        std::acos(std::clamp(n.dot(normal(c).normalized()), -1.0, 1.0)) * 180.0 / M_PI;
+    const Vec3 c =
+        (m.points[m.triangles[t][0]] + m.points[m.triangles[t][1]] + m.points[m.triangles[t][2]]) /
+        3.0;
+    const double a = std::acos(std::clamp(n.dot(normal(c).normalized()), -1.0, 1.0)) * 180.0 / M_PI;
     s += a, s2 += a * a, mx = std::max(mx, a);
   }
   AngleStats r;

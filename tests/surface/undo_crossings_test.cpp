@@ -36,10 +36,10 @@ MaskImage hairpin(double r, double gap, double spacing, double tilt_deg) {
   const Vec3 lo = box.min - Vec3::Constant(r + 4 * spacing);
   const Vec3 size = box.size() + Vec3::Constant(2 * (r + 4 * spacing));
   MaskImage mask;
-  mask.geometry = make_geometry({static_cast<int64_t>(size.x() / spacing) + 1,
-                                 static_cast<int64_t>(size.y() / spacing) + 1,
-                                 static_cast<int64_t>(size.z() / spacing) + 1},
-                                lo, Vec3::Constant(spacing), Eigen::Matrix3d::Identity());
+  mask.geometry = make_geometry(
+      {static_cast<int64_t>(size.x() / spacing) + 1, static_cast<int64_t>(size.y() / spacing) + 1,
+       static_cast<int64_t>(size.z() / spacing) + 1},
+      lo, Vec3::Constant(spacing), Eigen::Matrix3d::Identity());
   rasterize(mask, [&](const Vec3& p) {
     const double da = (p - closest_on_segment(p, a, b)).norm();
     const double db = (p - closest_on_segment(p, b, c)).norm();
@@ -90,10 +90,11 @@ TEST(UndoCrossings, VesselsHalfAVoxelApartStayApartAndTetGenMeshesThem) {
   vp.edge_length = 2 * spacing;
   const TetMesh tets = tetrahedralize_surface(labelled, vp);
   EXPECT_GT(tets.tets.size(), 100u);
-  std::printf("[hairpin] %d triangles; plain smoothing: %zu crossing pairs; guarded: %d vertices "
-              "restored in %d rounds; volume %.6f -> %.6f; %zu tets\n",
-              surf.num_triangles(), crossings.size(), s.crossings.vertices_restored,
-              s.crossings.rounds, v0, v1, tets.tets.size());
+  std::printf(
+      "[hairpin] %d triangles; plain smoothing: %zu crossing pairs; guarded: %d vertices "
+      "restored in %d rounds; volume %.6f -> %.6f; %zu tets\n",
+      surf.num_triangles(), crossings.size(), s.crossings.vertices_restored, s.crossings.rounds, v0,
+      v1, tets.tets.size());
 }
 
 TEST(UndoCrossings, NothingToUndoLeavesTheSurfaceAlone) {

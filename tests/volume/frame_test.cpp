@@ -1,5 +1,7 @@
 // Output coordinate frame: LPS by default, RAS on request, said in report.json and in
 // the VTK files' field data.
+#include "surface/frame.h"
+
 #include <gtest/gtest.h>
 #include <vtkFieldData.h>
 #include <vtkSmartPointer.h>
@@ -15,7 +17,6 @@
 #include "core/geometry.h"
 #include "core/log.h"
 #include "segmentation/image_io.h"
-#include "surface/frame.h"
 #include "surface/mesh_io.h"
 #include "workflows/config.h"
 #include "workflows/phantom.h"
@@ -37,8 +38,8 @@ std::string vtu_frame(const fs::path& p) {
 
 json run_in(const fs::path& d, const std::string& frame) {
   std::ofstream(d / (frame + ".yaml")) << "input: scan.nii.gz\noutput_dir: " << frame
-                                        << "\nsegmentation: {lower: 200}\nsurface: {frame: " << frame
-                                        << "}\nvolume: {formats: [vtu, simvascular]}\n";
+                                       << "\nsegmentation: {lower: 200}\nsurface: {frame: " << frame
+                                       << "}\nvolume: {formats: [vtu, simvascular]}\n";
   return run_workflow(load_workflow((d / (frame + ".yaml")).string()));
 }
 
@@ -51,7 +52,8 @@ TEST(Frame, LpsByDefaultRasNegatesXAndY) {
   p.generations = 1;
   p.seed = 7;
   const PhantomTree tree = make_phantom_tree(p);
-  write_image(rasterize_gray(tree, phantom_geometry(tree, p.spacing), p), (d / "scan.nii.gz").string());
+  write_image(rasterize_gray(tree, phantom_geometry(tree, p.spacing), p),
+              (d / "scan.nii.gz").string());
   const json lps = run_in(d, "lps"), ras = run_in(d, "ras");
   EXPECT_EQ(lps["frame"], "LPS");
   EXPECT_EQ(ras["frame"], "RAS");
@@ -90,7 +92,8 @@ TEST(Frame, LpsByDefaultRasNegatesXAndY) {
 TEST(FrameBadInput, UnknownFrame) {
   EXPECT_THROW(parse_frame("xyz"), InvalidInput);
   EXPECT_EQ(parse_frame("RAS"), Frame::ras);
-  EXPECT_THROW(load_workflow_text("input: x\nsurface: {frame: rsa}\n", "/tmp", "w.yaml"), InvalidInput);
+  EXPECT_THROW(load_workflow_text("input: x\nsurface: {frame: rsa}\n", "/tmp", "w.yaml"),
+               InvalidInput);
 }
 
 }  // namespace

@@ -31,7 +31,8 @@ std::vector<int32_t> mid_wall_vertices(const TriMesh& m, double length, double m
     for (int32_t v : m.triangles[t]) (m.face_labels[t] == 1 ? wall : cap)[v] = 1;
   std::vector<int32_t> out;
   for (int32_t v = 0; v < m.num_vertices(); ++v)
-    if (wall[v] && !cap[v] && m.points[v].z() > margin && m.points[v].z() < length - margin) out.push_back(v);
+    if (wall[v] && !cap[v] && m.points[v].z() > margin && m.points[v].z() < length - margin)
+      out.push_back(v);
   return out;
 }
 
@@ -143,7 +144,8 @@ TEST(Remesh, CylinderWallToSizeCapsUntouched) {
     bool mid = true;
     for (int32_t v : f) mid = mid && rm.mesh.points[v].z() > 1.0 && rm.mesh.points[v].z() < L - 1.0;
     if (!mid) continue;
-    for (int k = 0; k < 3; ++k) len.push_back((rm.mesh.points[f[k]] - rm.mesh.points[f[(k + 1) % 3]]).norm());
+    for (int k = 0; k < 3; ++k)
+      len.push_back((rm.mesh.points[f[k]] - rm.mesh.points[f[(k + 1) % 3]]).norm());
   }
   ASSERT_FALSE(len.empty());
   std::nth_element(len.begin(), len.begin() + len.size() / 2, len.end());
@@ -268,11 +270,13 @@ TEST(MeshVolume, WarnsWhenMoreTetsThanMaxTets) {
   const std::string err = testing::internal::GetCapturedStderr();
   set_verbosity(Verbosity::quiet);
   EXPECT_NE(err.find("arbormesh: volume: expecting about "), std::string::npos) << err;
-  EXPECT_NE(err.find("more than volume.max_tets = 10; this may take long"), std::string::npos) << err;
-  EXPECT_NE(err.find("lower volume.cells_per_radius or raise volume.min_edge"), std::string::npos) << err;
+  EXPECT_NE(err.find("more than volume.max_tets = 10; this may take long"), std::string::npos)
+      << err;
+  EXPECT_NE(err.find("lower volume.cells_per_radius or raise volume.min_edge"), std::string::npos)
+      << err;
   // One progress line per TetGen phase, with its time.
-  for (const char* phase : {"volume: TetGen Delaunay tetrahedralization: ", "volume: TetGen refinement: ",
-                            "volume: TetGen optimisation: "})
+  for (const char* phase : {"volume: TetGen Delaunay tetrahedralization: ",
+                            "volume: TetGen refinement: ", "volume: TetGen optimisation: "})
     EXPECT_NE(err.find(phase), std::string::npos) << phase << "\n" << err;
 }
 
@@ -289,7 +293,8 @@ TEST(MeshVolume, RemeshThatMakesTheWallCrossFallsBackToTheGivenWall) {
   const std::string err = testing::internal::GetCapturedStderr();
   set_verbosity(Verbosity::quiet);
   EXPECT_TRUE(v.remesh_fell_back);
-  EXPECT_NE(err.find("the remeshed wall: input surface self-intersects near"), std::string::npos) << err;
+  EXPECT_NE(err.find("the remeshed wall: input surface self-intersects near"), std::string::npos)
+      << err;
   EXPECT_NE(err.find("meshing the wall as it was given instead"), std::string::npos) << err;
   EXPECT_EQ(v.surface.num_triangles(), s.num_triangles());
   EXPECT_EQ(v.surface.points, s.points);

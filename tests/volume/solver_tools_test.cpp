@@ -66,7 +66,8 @@ json read_json(const fs::path& p) {
 std::set<std::string> expected_patches(const json& outlets) {
   std::set<std::string> names{"wall"};
   for (const auto& o : outlets["outlets"])
-    names.insert(o["role"] == "inlet" ? std::string("inlet") : "outlet_" + std::to_string(o["id"].get<int>()));
+    names.insert(o["role"] == "inlet" ? std::string("inlet")
+                                      : "outlet_" + std::to_string(o["id"].get<int>()));
   return names;
 }
 
@@ -78,7 +79,8 @@ std::set<std::string> patch_names(const fs::path& boundary) {
   const std::string text = ss.str();
   std::set<std::string> names;
   const std::regex re(R"(\n\s+([A-Za-z_][A-Za-z0-9_]*)\s*\n\s*\{)");
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), re); it != std::sregex_iterator(); ++it)
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), re); it != std::sregex_iterator();
+       ++it)
     names.insert((*it)[1]);
   return names;
 }
@@ -91,12 +93,16 @@ void expect_check_mesh_ok(const fs::path& foam_case, size_t patches) {
   EXPECT_EQ(r.out.find("***"), std::string::npos) << "a failed check:\n" << r.out;
   EXPECT_EQ(r.out.find("severely non-orthogonal"), std::string::npos) << r.out;
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(r.out, m, std::regex(R"(Mesh non-orthogonality Max: ([0-9.eE+-]+))"))) << r.out;
+  ASSERT_TRUE(
+      std::regex_search(r.out, m, std::regex(R"(Mesh non-orthogonality Max: ([0-9.eE+-]+))")))
+      << r.out;
   EXPECT_LT(std::stod(m[1]), 70.0);
   ASSERT_TRUE(std::regex_search(r.out, m, std::regex(R"(boundary patches: (\d+))"))) << r.out;
   EXPECT_EQ(std::stoul(m[1]), patches);
   std::fprintf(stderr, "checkMesh %s: Mesh OK, max non-orthogonality %s\n", foam_case.c_str(),
-               std::regex_search(r.out, m, std::regex(R"(non-orthogonality Max: ([0-9.]+))")) ? m[1].str().c_str() : "?");
+               std::regex_search(r.out, m, std::regex(R"(non-orthogonality Max: ([0-9.]+))"))
+                   ? m[1].str().c_str()
+                   : "?");
 }
 
 class SolverCase : public testing::TestWithParam<std::string> {
@@ -127,7 +133,8 @@ TEST_P(MshCase, GmshToFoamOfMeshMshThenCheckMesh) {
   fs::create_directories(c / "system");
   for (const char* f : {"controlDict", "fvSchemes", "fvSolution"})
     fs::copy_file(dir() / "openfoam" / "system" / f, c / "system" / f);
-  const Shell r = run("gmshToFoam -case '" + c.string() + "' '" + (dir() / "mesh.msh").string() + "'");
+  const Shell r =
+      run("gmshToFoam -case '" + c.string() + "' '" + (dir() / "mesh.msh").string() + "'");
   ASSERT_EQ(r.status, 0) << r.out;
   const std::set<std::string> want = expected_patches(outlets());
   EXPECT_EQ(patch_names(c / "constant" / "polyMesh" / "boundary"), want);
@@ -136,14 +143,17 @@ TEST_P(MshCase, GmshToFoamOfMeshMshThenCheckMesh) {
 
 TEST_P(MshCase, DolfinxReadsMeshMshFacetAreasEqualCapAreas) {
   if (!have_tool("/usr/bin/python3", "python3")) return;
-  const Shell r = run("/usr/bin/python3 '" ARBOR_DOLFINX_SCRIPT "' '" + (dir() / "mesh.msh").string() + "'");
-  ASSERT_EQ(r.status, 0) << "dolfinx (python3-dolfinx, python3-gmsh, libgmsh-dev) failed:\n" << r.out;
+  const Shell r =
+      run("/usr/bin/python3 '" ARBOR_DOLFINX_SCRIPT "' '" + (dir() / "mesh.msh").string() + "'");
+  ASSERT_EQ(r.status, 0) << "dolfinx (python3-dolfinx, python3-gmsh, libgmsh-dev) failed:\n"
+                         << r.out;
   std::map<int, double> area;
   long long cells = -1;
   std::istringstream is(r.out);
   for (std::string line; std::getline(is, line);) {
     std::smatch m;
-    if (std::regex_match(line, m, std::regex(R"((\d+) ([0-9.eE+-]+) (\d+))"))) area[std::stoi(m[1])] = std::stod(m[2]);
+    if (std::regex_match(line, m, std::regex(R"((\d+) ([0-9.eE+-]+) (\d+))")))
+      area[std::stoi(m[1])] = std::stod(m[2]);
     if (std::regex_match(line, m, std::regex(R"(cells (\d+))"))) cells = std::stoll(m[1]);
   }
   const json q = read_json(dir() / "mesh-quality.json");

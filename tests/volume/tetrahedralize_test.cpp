@@ -191,20 +191,21 @@ TEST(Tetrahedralize, EdgeLengthBoundsTetVolume) {
   // TetGen's optimisation (-O9/7 by default) moves and inserts vertices after the
   // refinement and may then exceed the bound a little (measured 18 % at H = 0.25); with
   // -O0 it holds exactly.
-  for (double h : {0.5, 0.25}) for (int level : {0, 9}) {
-    VolumeParams p;
-    p.edge_length = h;
-    p.preserve_surface = false;
-    p.optimize_level = level;
-    const TetMesh m = tetrahedralize_surface(s, p);
-    const double vmax = h * h * h / (6.0 * std::sqrt(2.0));
-    double largest = 0;
-    for (int64_t t = 0; t < m.num_tets(); ++t) largest = std::max(largest, tet_volume(m, t));
-    EXPECT_LE(largest, vmax * (level == 0 ? 1 + 1e-9 : 1.25)) << "H = " << h << ", -O" << level;
-    // At least the count a volume bound allows, and not absurdly more.
-    EXPECT_GE(m.num_tets(), 8.0 / vmax) << "H = " << h;
-    EXPECT_LE(m.num_tets(), 20 * 8.0 / vmax) << "H = " << h;
-  }
+  for (double h : {0.5, 0.25})
+    for (int level : {0, 9}) {
+      VolumeParams p;
+      p.edge_length = h;
+      p.preserve_surface = false;
+      p.optimize_level = level;
+      const TetMesh m = tetrahedralize_surface(s, p);
+      const double vmax = h * h * h / (6.0 * std::sqrt(2.0));
+      double largest = 0;
+      for (int64_t t = 0; t < m.num_tets(); ++t) largest = std::max(largest, tet_volume(m, t));
+      EXPECT_LE(largest, vmax * (level == 0 ? 1 + 1e-9 : 1.25)) << "H = " << h << ", -O" << level;
+      // At least the count a volume bound allows, and not absurdly more.
+      EXPECT_GE(m.num_tets(), 8.0 / vmax) << "H = " << h;
+      EXPECT_LE(m.num_tets(), 20 * 8.0 / vmax) << "H = " << h;
+    }
 }
 
 TEST(Tetrahedralize, DefaultEdgeLengthIsMedianSurfaceEdge) {
@@ -427,8 +428,8 @@ TEST(VolumeBenchmark, DISABLED_MillionTetCylinder) {
 // into TetGen: the checks of the cylinder tests, on caps cut by the outlet stage.
 
 #include "core/mesh_check.h"
-#include "outlets/truncate_and_cap.h"
 #include "outlets/find_outlets.h"
+#include "outlets/truncate_and_cap.h"
 #include "surface/extract.h"
 #include "surface/smooth.h"
 #include "volume/mesh_volume.h"

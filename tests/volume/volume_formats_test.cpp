@@ -25,7 +25,9 @@ TEST(VolumeFormats, UnknownOrEmptyNamesAreInvalidInput) {
     FAIL() << "no exception";
   } catch (const InvalidInput& e) {
     EXPECT_NE(std::string(e.what()).find("'stl'"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("(known: vtu, msh, simvascular, openfoam)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("(known: vtu, msh, simvascular, openfoam)"),
+              std::string::npos)
+        << e.what();
   }
   EXPECT_THROW(parse_volume_formats(""), InvalidInput);
   EXPECT_THROW(parse_volume_formats("vtu,,msh"), InvalidInput);

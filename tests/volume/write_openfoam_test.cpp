@@ -38,8 +38,8 @@ TEST(FoamMesh, UpperTriangularOrientedAndPatched) {
   for (size_t f = 0; f < ni; ++f) {
     EXPECT_LT(fm.owner[f], fm.neighbour[f]);
     if (f > 0) {
-      const bool ordered = fm.owner[f - 1] < fm.owner[f] ||
-                           (fm.owner[f - 1] == fm.owner[f] && fm.neighbour[f - 1] < fm.neighbour[f]);
+      const bool ordered = fm.owner[f - 1] < fm.owner[f] || (fm.owner[f - 1] == fm.owner[f] &&
+                                                             fm.neighbour[f - 1] < fm.neighbour[f]);
       EXPECT_TRUE(ordered) << "face " << f << " out of upper-triangular order";
     }
     const auto& t = fm.faces[f];
@@ -61,7 +61,8 @@ TEST(FoamMesh, UpperTriangularOrientedAndPatched) {
     for (int64_t f = p.start; f < p.start + p.size; ++f) {
       const auto& t = fm.faces[f];
       const Vec3 n = (m.points[t[1]] - m.points[t[0]]).cross(m.points[t[2]] - m.points[t[0]]);
-      EXPECT_LT(n.dot(centroid(m, fm.owner[f]) - m.points[t[0]]), 0) << "boundary face " << f << " not outward";
+      EXPECT_LT(n.dot(centroid(m, fm.owner[f]) - m.points[t[0]]), 0)
+          << "boundary face " << f << " not outward";
     }
   }
   EXPECT_EQ(next, static_cast<int64_t>(fm.faces.size()));
@@ -79,15 +80,19 @@ TEST(WriteOpenFoam, CaseFolderWithCounts) {
   const FoamMesh fm = foam_mesh(m, 2);
   const std::string owner = slurp(poly / "owner");
   std::smatch mt;
-  ASSERT_TRUE(std::regex_search(owner, mt, std::regex(R"(nPoints:(\d+)  nCells:(\d+)  nFaces:(\d+)  nInternalFaces:(\d+))")));
+  ASSERT_TRUE(std::regex_search(
+      owner, mt, std::regex(R"(nPoints:(\d+)  nCells:(\d+)  nFaces:(\d+)  nInternalFaces:(\d+))")));
   EXPECT_EQ(std::stoll(mt[1]), m.num_points());
   EXPECT_EQ(std::stoll(mt[2]), m.num_tets());
   EXPECT_EQ(std::stoull(mt[3]), fm.faces.size());
   EXPECT_EQ(std::stoull(mt[4]), fm.neighbour.size());
   const std::string boundary = slurp(poly / "boundary");
-  EXPECT_NE(boundary.find("    wall\n    {\n        type            wall;"), std::string::npos) << boundary;
-  EXPECT_NE(boundary.find("    inlet\n    {\n        type            patch;"), std::string::npos) << boundary;
-  EXPECT_NE(boundary.find("    outlet_3\n    {\n        type            patch;"), std::string::npos) << boundary;
+  EXPECT_NE(boundary.find("    wall\n    {\n        type            wall;"), std::string::npos)
+      << boundary;
+  EXPECT_NE(boundary.find("    inlet\n    {\n        type            patch;"), std::string::npos)
+      << boundary;
+  EXPECT_NE(boundary.find("    outlet_3\n    {\n        type            patch;"), std::string::npos)
+      << boundary;
   // Replaced as a whole on a second write; no temporary folder left beside it.
   write_openfoam(m, dir, 2);
   int entries = 0;
@@ -97,8 +102,8 @@ TEST(WriteOpenFoam, CaseFolderWithCounts) {
 
 TEST(WriteOpenFoamBadInput, InletAndMesh) {
   const TetMesh& m = test::small_cylinder_mesh();
-  EXPECT_THROW(foam_mesh(m, 1), InvalidInput);   // the wall cannot be the inlet
-  EXPECT_THROW(foam_mesh(m, 9), InvalidInput);   // no such id
+  EXPECT_THROW(foam_mesh(m, 1), InvalidInput);  // the wall cannot be the inlet
+  EXPECT_THROW(foam_mesh(m, 9), InvalidInput);  // no such id
   TetMesh empty;
   EXPECT_THROW(foam_mesh(empty, -1), InvalidInput);
 }

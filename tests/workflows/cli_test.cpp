@@ -2,10 +2,10 @@
 // outputs, and the demo on the built-in phantom.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
-#include <unistd.h>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -30,8 +30,10 @@ struct CliRun {
 
 // Runs arbormesh with `args`, capturing stderr.
 CliRun run(const std::string& args) {
-  const fs::path errf = fs::path(ARBOR_TEST_TMP) / ("stderr-" + std::to_string(::getpid()) + ".txt");
-  const std::string cmd = std::string(ARBORMESH_EXE) + " " + args + " 2> " + errf.string() + " > /dev/null";
+  const fs::path errf =
+      fs::path(ARBOR_TEST_TMP) / ("stderr-" + std::to_string(::getpid()) + ".txt");
+  const std::string cmd =
+      std::string(ARBORMESH_EXE) + " " + args + " 2> " + errf.string() + " > /dev/null";
   const int rc = std::system(cmd.c_str());
   CliRun r;
   r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
@@ -50,7 +52,9 @@ fs::path scratch(const std::string& name) {
 // Lines of stderr that are errors (progress lines may precede them).
 int count_error_lines(const std::string& s) {
   int n = 0;
-  for (size_t p = s.find("arbormesh: error: "); p != std::string::npos; p = s.find("arbormesh: error: ", p + 1)) ++n;
+  for (size_t p = s.find("arbormesh: error: "); p != std::string::npos;
+       p = s.find("arbormesh: error: ", p + 1))
+    ++n;
   return n;
 }
 
@@ -67,14 +71,15 @@ std::vector<std::string> files_in(const fs::path& d) {
 TEST(Cli, VersionAndHelp) {
   EXPECT_EQ(run("--version").status, 0);
   EXPECT_EQ(run("segment --help").status, 0);
-  EXPECT_EQ(run("").status, 2);                 // a command is required
+  EXPECT_EQ(run("").status, 2);  // a command is required
   const CliRun r = run("frobnicate");
   EXPECT_EQ(r.status, 2);
 }
 
 TEST(Cli, MissingInputIsExit2WithOneLine) {
   const fs::path d = scratch("missing");
-  const CliRun r = run("segment " + (d / "nope.nii.gz").string() + " -o " + (d / "m.nii.gz").string());
+  const CliRun r =
+      run("segment " + (d / "nope.nii.gz").string() + " -o " + (d / "m.nii.gz").string());
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(count_error_lines(r.err), 1) << r.err;
   EXPECT_NE(r.err.find("nope.nii.gz"), std::string::npos) << r.err;
@@ -84,7 +89,8 @@ TEST(Cli, MissingInputIsExit2WithOneLine) {
 TEST(Cli, UnsupportedExtensionIsExit2) {
   const fs::path d = scratch("ext");
   std::ofstream(d / "image.xyz") << "not an image";
-  const CliRun r = run("segment " + (d / "image.xyz").string() + " -o " + (d / "m.nii.gz").string());
+  const CliRun r =
+      run("segment " + (d / "image.xyz").string() + " -o " + (d / "m.nii.gz").string());
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("image.xyz"), std::string::npos) << r.err;
   EXPECT_EQ(files_in(d), std::vector<std::string>{"image.xyz"});
@@ -148,9 +154,10 @@ TEST(Cli, DemoProducesMaskAndClosedSmoothedSurface) {
   const fs::path d = scratch("demo");
   const CliRun r = run("demo " + d.string());
   ASSERT_EQ(r.status, 0) << r.err;
-  for (const char* f : {"phantom.nii.gz", "phantom-truth.json", "demo.yaml", "mask.nii.gz", "surface.vtp",
-                        "capped.vtp", "outlets.json", "mesh.vtu", "mesh.msh", "mesh-complete/mesh-complete.exterior.vtp",
-                        "mesh-quality.json", "report.json"})
+  for (const char* f :
+       {"phantom.nii.gz", "phantom-truth.json", "demo.yaml", "mask.nii.gz", "surface.vtp",
+        "capped.vtp", "outlets.json", "mesh.vtu", "mesh.msh",
+        "mesh-complete/mesh-complete.exterior.vtp", "mesh-quality.json", "report.json"})
     EXPECT_TRUE(fs::exists(d / f)) << f;
   const TriMesh m = read_surface((d / "surface.vtp").string());
   const MeshReport rep = check_mesh(m, "demo surface");
@@ -181,12 +188,16 @@ TEST(Cli, DemoProducesMaskAndClosedSmoothedSurface) {
 TEST(Cli, OutletsOnItsOwnOutputFindsTheSameOutlets) {
   const fs::path d = scratch("again");
   const std::string img = (d / "ph.nii.gz").string(), mask = (d / "m.nii.gz").string(),
-                    surf = (d / "s.vtp").string(), cap1 = (d / "c1.vtp").string(), cap2 = (d / "c2.vtp").string();
+                    surf = (d / "s.vtp").string(), cap1 = (d / "c1.vtp").string(),
+                    cap2 = (d / "c2.vtp").string();
   ASSERT_EQ(run("--quiet phantom -o " + img + " --generations 2 --seed 5").status, 0);
   ASSERT_EQ(run("--quiet segment " + img + " -o " + mask + " --lower 200").status, 0);
   ASSERT_EQ(run("--quiet surface " + mask + " -o " + surf).status, 0);
-  ASSERT_EQ(run("--quiet outlets " + surf + " -o " + cap1 + " --report " + (d / "o1.json").string()).status, 0);
-  const CliRun again = run("outlets " + cap1 + " -o " + cap2 + " --report " + (d / "o2.json").string());
+  ASSERT_EQ(run("--quiet outlets " + surf + " -o " + cap1 + " --report " + (d / "o1.json").string())
+                .status,
+            0);
+  const CliRun again =
+      run("outlets " + cap1 + " -o " + cap2 + " --report " + (d / "o2.json").string());
   ASSERT_EQ(again.status, 0) << again.err;
   std::ifstream i1(d / "o1.json"), i2(d / "o2.json");
   const auto a = nlohmann::json::parse(i1), b = nlohmann::json::parse(i2);
@@ -211,10 +222,11 @@ TEST(Cli, OutletsOnItsOwnOutputFindsTheSameOutlets) {
 // caps each hole, and `run` from that surface meshes it.
 TEST(Cli, OpenEndedSurfaceBecomesOutletsAndAMesh) {
   const fs::path data = fs::path(ARBOR_DATA_DIR) / "vmtk-aorta" / "aorta-surface-open-ends.stl";
-  if (!fs::exists(data)) GTEST_SKIP() << "no real data at " << data << " (../shared/data is absent)";
+  if (!fs::exists(data))
+    GTEST_SKIP() << "no real data at " << data << " (../shared/data is absent)";
   const fs::path d = scratch("open-ends");
-  const CliRun r = run("--quiet outlets " + data.string() + " -o " + (d / "c.vtp").string() + " --report " +
-                       (d / "o.json").string());
+  const CliRun r = run("--quiet outlets " + data.string() + " -o " + (d / "c.vtp").string() +
+                       " --report " + (d / "o.json").string());
   ASSERT_EQ(r.status, 0) << r.err;
   std::ifstream in(d / "o.json");
   const auto o = nlohmann::json::parse(in);

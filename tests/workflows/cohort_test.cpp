@@ -33,8 +33,8 @@ struct Shell {
 Shell sh(const fs::path& dir, const std::string& command) {
   const fs::path log = dir / ("shell-" + std::to_string(::getpid()) + ".txt");
   const std::string exe_dir = fs::path(ARBORMESH_EXE).parent_path().string();
-  const std::string cmd = "cd '" + dir.string() + "' && PATH='" + exe_dir + "':\"$PATH\" " + command + " > '" +
-                          log.string() + "' 2>&1";
+  const std::string cmd = "cd '" + dir.string() + "' && PATH='" + exe_dir + "':\"$PATH\" " +
+                          command + " > '" + log.string() + "' 2>&1";
   const int rc = std::system(cmd.c_str());
   Shell r;
   r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
@@ -45,8 +45,8 @@ Shell sh(const fs::path& dir, const std::string& command) {
 }
 
 std::string snakemake(const std::string& config, const std::string& extra = "") {
-  return "snakemake -s '" + std::string(ARBOR_SOURCE_DIR) + "/workflows/snakemake/Snakefile' --cores 2 " + extra +
-         " --config " + config;
+  return "snakemake -s '" + std::string(ARBOR_SOURCE_DIR) +
+         "/workflows/snakemake/Snakefile' --cores 2 " + extra + " --config " + config;
 }
 
 fs::path scratch(const std::string& name) {
@@ -71,7 +71,8 @@ int phantom(const fs::path& d, const std::string& file, PhantomParams p, bool di
 }
 
 void write_template(const fs::path& d) {
-  std::ofstream(d / "template.yaml") << "segmentation: {lower: 200}\nvolume: {edge_length: 0.6, formats: [vtu]}\n";
+  std::ofstream(d / "template.yaml")
+      << "segmentation: {lower: 200}\nvolume: {edge_length: 0.6, formats: [vtu]}\n";
 }
 
 using Row = std::map<std::string, std::string>;
@@ -112,7 +113,8 @@ json read_json(const fs::path& p) {
 std::map<std::string, std::pair<long, long>> dry_run_resources(const std::string& out) {
   std::map<std::string, std::pair<long, long>> r;
   const std::regex job(R"(wildcards: scan=(\S+)\s+resources: ([^\n]*))");
-  for (auto it = std::sregex_iterator(out.begin(), out.end(), job); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(out.begin(), out.end(), job); it != std::sregex_iterator();
+       ++it) {
     const std::string res = (*it)[2];
     std::smatch m1, m2;
     std::regex_search(res, m1, std::regex(R"(\bmem_mb=(\d+))"));
@@ -127,9 +129,9 @@ std::map<std::string, std::pair<long, long>> dry_run_resources(const std::string
 TEST(Cohort, ThreePhantomsOfDifferentShapesGiveTheirTruthAndARerunDoesNothing) {
   const fs::path d = scratch("three");
   PhantomParams fork, lung, bent;
-  fork.generations = 1, fork.seed = 3;                                  // a Y: 3 tips
-  lung.generations = 2, lung.asymmetry = 0.35, lung.seed = 5;           // unequal split
-  bent.generations = 2, bent.curvature = 0.6, bent.seed = 7;            // curved segments
+  fork.generations = 1, fork.seed = 3;                         // a Y: 3 tips
+  lung.generations = 2, lung.asymmetry = 0.35, lung.seed = 5;  // unequal split
+  bent.generations = 2, bent.curvature = 0.6, bent.seed = 7;   // curved segments
   std::map<std::string, int> truth = {{"fork", phantom(d, "fork.nii.gz", fork)},
                                       {"lung", phantom(d, "lung.mha", lung)},
                                       {"bent", phantom(d, "bent", bent, /*dicom=*/true)}};
@@ -143,8 +145,10 @@ TEST(Cohort, ThreePhantomsOfDifferentShapesGiveTheirTruthAndARerunDoesNothing) {
   ASSERT_EQ(res.size(), 3u) << dry.out;
   for (const std::string& scan : {"fork", "lung"}) {
     const std::string file = scan == "fork" ? "fork.nii.gz" : "lung.mha";
-    const double voxels = static_cast<double>(read_image((d / "scans" / file).string()).geometry.num_voxels());
-    EXPECT_EQ(res.at(scan).first, 1024 + static_cast<long>(std::ceil(voxels * 64 / 1048576.0))) << scan;
+    const double voxels =
+        static_cast<double>(read_image((d / "scans" / file).string()).geometry.num_voxels());
+    EXPECT_EQ(res.at(scan).first, 1024 + static_cast<long>(std::ceil(voxels * 64 / 1048576.0)))
+        << scan;
     EXPECT_EQ(res.at(scan).second, 10 + static_cast<long>(std::ceil(voxels / 1e6 * 2.0))) << scan;
   }
   EXPECT_GT(res.at("lung").first, res.at("fork").first);
@@ -172,7 +176,8 @@ TEST(Cohort, ThreePhantomsOfDifferentShapesGiveTheirTruthAndARerunDoesNothing) {
   for (const auto& [scan, tips] : truth) {
     EXPECT_NE(html.find("<tr id=\"scan-" + scan + "\">"), std::string::npos) << scan;
     if (fs::exists(d / "out" / scan / "report-surface.png"))
-      EXPECT_NE(html.find("<img src=\"" + scan + "/report-surface.png\""), std::string::npos) << scan;
+      EXPECT_NE(html.find("<img src=\"" + scan + "/report-surface.png\""), std::string::npos)
+          << scan;
   }
 
   // A rerun runs nothing, and leaves every scan's status untouched.

@@ -1,10 +1,11 @@
+#include "workflows/config.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 
 #include "core/errors.h"
-#include "workflows/config.h"
 
 namespace fs = std::filesystem;
 using namespace arbor;
@@ -54,18 +55,27 @@ TEST(WorkflowConfig, WrongTypesAndRangesOneLineEach) {
       "    relaxation: 3\n"
       "    method: gaussian\n"
       "segmentation: {seeds: [[1, 2]], fill_holes: maybe}\n");
-  EXPECT_NE(e.find("wf.yaml:4: surface.smoothing.iterations: expected a whole number, got 'many'"), std::string::npos) << e;
-  EXPECT_NE(e.find("wf.yaml:5: surface.smoothing.relaxation: value 3 is out of range"), std::string::npos) << e;
-  EXPECT_NE(e.find("wf.yaml:6: surface.smoothing.method: 'gaussian' is not one of"), std::string::npos) << e;
-  EXPECT_NE(e.find("wf.yaml:7: segmentation.seeds: expected a list of points"), std::string::npos) << e;
-  EXPECT_NE(e.find("wf.yaml:7: segmentation.fill_holes: expected true or false"), std::string::npos) << e;
+  EXPECT_NE(e.find("wf.yaml:4: surface.smoothing.iterations: expected a whole number, got 'many'"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("wf.yaml:5: surface.smoothing.relaxation: value 3 is out of range"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("wf.yaml:6: surface.smoothing.method: 'gaussian' is not one of"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("wf.yaml:7: segmentation.seeds: expected a list of points"), std::string::npos)
+      << e;
+  EXPECT_NE(e.find("wf.yaml:7: segmentation.fill_holes: expected true or false"), std::string::npos)
+      << e;
   EXPECT_EQ(std::count(e.begin(), e.end(), '\n'), 4) << e;  // five lines
 }
 
 // One test per bad input (docs/errors.md), each with its exact message.
 TEST(WorkflowConfigBadInput, MissingInput) {
   EXPECT_EQ(error_of("output_dir: out\n"),
-            "wf.yaml: input: missing: give input (an image), segmentation.input (a mask) or surface.input (a surface)");
+            "wf.yaml: input: missing: give input (an image), segmentation.input (a mask) or "
+            "surface.input (a surface)");
 }
 
 TEST(WorkflowConfigBadInput, InputNotFound) {
@@ -74,11 +84,13 @@ TEST(WorkflowConfigBadInput, InputNotFound) {
 }
 
 TEST(WorkflowConfigBadInput, NotValidYaml) {
-  EXPECT_EQ(error_of("input: [1, 2\n"), "wf.yaml:2: not valid YAML: end of sequence flow not found");
+  EXPECT_EQ(error_of("input: [1, 2\n"),
+            "wf.yaml:2: not valid YAML: end of sequence flow not found");
 }
 
 TEST(WorkflowConfigBadInput, NotAMapping) {
-  EXPECT_EQ(error_of("- a\n- b\n"), "wf.yaml:1: the workflow must be a mapping of keys (input:, output_dir:, …)");
+  EXPECT_EQ(error_of("- a\n- b\n"),
+            "wf.yaml:1: the workflow must be a mapping of keys (input:, output_dir:, …)");
 }
 
 TEST(WorkflowConfigBadInput, WrongType) {
@@ -97,20 +109,22 @@ TEST(WorkflowConfigBadInput, SectionThatIsNotAMapping) {
 }
 
 TEST(WorkflowConfig, SetOverridesAnyKey) {
-  const json c = load_workflow_text("input: scan.nii.gz\n", dir().string(), "wf.yaml",
-                                    {"surface.smoothing.iterations=7", "segmentation.seeds=[[1,2,3]]",
-                                     "segmentation.lower=100"});
+  const json c = load_workflow_text(
+      "input: scan.nii.gz\n", dir().string(), "wf.yaml",
+      {"surface.smoothing.iterations=7", "segmentation.seeds=[[1,2,3]]", "segmentation.lower=100"});
   EXPECT_EQ(c["surface"]["smoothing"]["iterations"], 7);
   EXPECT_EQ(c["segmentation"]["seeds"], json::parse("[[1.0,2.0,3.0]]"));
   EXPECT_DOUBLE_EQ(c["segmentation"]["lower"].get<double>(), 100.0);
   EXPECT_EQ(error_of("input: scan.nii.gz\n", {"surface.smoothing.iteration=7"}),
-            "--set: surface.smoothing.iteration: unknown key (did you mean 'surface.smoothing.iterations'?)");
+            "--set: surface.smoothing.iteration: unknown key (did you mean "
+            "'surface.smoothing.iterations'?)");
   EXPECT_EQ(error_of("input: scan.nii.gz\n", {"surface.smoothing.iterations=x"}),
             "--set: surface.smoothing.iterations: expected a whole number, got 'x'");
 }
 
 TEST(WorkflowConfig, LowerAboveUpper) {
-  EXPECT_NE(error_of("input: scan.nii.gz\nsegmentation: {lower: 5, upper: 1}\n").find("segmentation.lower: lower threshold is above"),
+  EXPECT_NE(error_of("input: scan.nii.gz\nsegmentation: {lower: 5, upper: 1}\n")
+                .find("segmentation.lower: lower threshold is above"),
             std::string::npos);
 }
 
@@ -126,13 +140,16 @@ TEST(WorkflowConfig, SeedCurvatureRatioDefaultAndRange) {
                                     dir().string(), "wf.yaml");
   EXPECT_DOUBLE_EQ(d["outlets"]["seed_curvature_ratio"].get<double>(), 0.0);
   const std::string e = error_of("input: scan.nii.gz\noutlets: {seed_curvature_ratio: 1.5}\n");
-  EXPECT_NE(e.find("wf.yaml:2: outlets.seed_curvature_ratio: value 1.5 is out of range"), std::string::npos) << e;
+  EXPECT_NE(e.find("wf.yaml:2: outlets.seed_curvature_ratio: value 1.5 is out of range"),
+            std::string::npos)
+      << e;
 }
 
 // Found by fuzzing (tests/fuzz/workflow_fuzz.cpp) or review; each was a foreign exception
 // (exit 3, unclear message) or undefined behaviour before the fix in workflows/config.cpp.
 TEST(WorkflowConfigBadInput, KeyThatIsAList) {
-  EXPECT_EQ(error_of("input: scan.nii.gz\n[a, b]: 1\n"), "wf.yaml:2: a key must be a plain name, got a list");
+  EXPECT_EQ(error_of("input: scan.nii.gz\n[a, b]: 1\n"),
+            "wf.yaml:2: a key must be a plain name, got a list");
 }
 
 TEST(WorkflowConfigBadInput, NestedKeyThatIsAMapping) {
@@ -151,14 +168,17 @@ TEST(WorkflowConfigBadInput, InfinitePointCoordinate) {
 }
 
 TEST(WorkflowConfigBadInput, WholeNumberTooLargeToConvert) {
-  EXPECT_EQ(error_of("input: scan.nii.gz\nthreads: 1e300\n"), "wf.yaml:2: threads: expected a whole number, got '1e300'");
+  EXPECT_EQ(error_of("input: scan.nii.gz\nthreads: 1e300\n"),
+            "wf.yaml:2: threads: expected a whole number, got '1e300'");
 }
 
 TEST(WorkflowConfigBadInput, TextThatIsNotUtf8) {
-  EXPECT_EQ(error_of("input: scan.nii.gz\nseries_uid: a\xc3\n"), "wf.yaml:2: series_uid: the text is not valid UTF-8");
+  EXPECT_EQ(error_of("input: scan.nii.gz\nseries_uid: a\xc3\n"),
+            "wf.yaml:2: series_uid: the text is not valid UTF-8");
 }
 
 TEST(WorkflowConfigBadInput, KeyWithALineBreakStaysOneLine) {
   // Found by tests/fuzz/workflow_fuzz.cpp: the key was quoted as it was, a two-line message.
-  EXPECT_EQ(error_of("input: scan.nii.gz\n\"in\\nput\": 1\n"), "wf.yaml:2: in?put: unknown key (did you mean 'input'?)");
+  EXPECT_EQ(error_of("input: scan.nii.gz\n\"in\\nput\": 1\n"),
+            "wf.yaml:2: in?put: unknown key (did you mean 'input'?)");
 }

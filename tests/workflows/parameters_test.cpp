@@ -1,6 +1,8 @@
 // The parameter registry (workflows/parameters.h): every entry reaches the YAML schema and
 // loader, the runner's mapping, its command's CLI options, both helps and report.json.
 // Each entry is given a value other than its default and followed through each surface.
+#include "workflows/parameters.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,7 +14,6 @@
 
 #include "workflows/cli.h"
 #include "workflows/config.h"
-#include "workflows/parameters.h"
 #include "workflows/runner.h"
 
 namespace fs = std::filesystem;
@@ -40,7 +41,8 @@ json::json_pointer pointer(const std::string& dotted) {
 json other_value(const KeySpec& k) {
   const json& d = k.fallback;
   switch (k.type) {
-    case KeyType::boolean: return !d.get<bool>();
+    case KeyType::boolean:
+      return !d.get<bool>();
     case KeyType::integer:
     case KeyType::number: {
       if (d.is_null()) return 7.5;
@@ -61,8 +63,10 @@ json other_value(const KeySpec& k) {
       for (const std::string& c : k.choices)
         if (c != d) return c;
       return "1.2.840.99";
-    case KeyType::point: return json::array({1.5, 2.0, 3.25});
-    case KeyType::point_list: return json::array({json::array({1.5, 2.0, 3.25}), json::array({4.0, 5.0, 6.0})});
+    case KeyType::point:
+      return json::array({1.5, 2.0, 3.25});
+    case KeyType::point_list:
+      return json::array({json::array({1.5, 2.0, 3.25}), json::array({4.0, 5.0, 6.0})});
     case KeyType::string_list: {
       const json last = json::array({k.choices.back()});
       return last != d ? last : json::array({k.choices.front()});
@@ -83,15 +87,20 @@ std::string yaml_of(const std::string& path, const json& v) {
 
 // The command line that sets `p` to `v` through the option spelled `name`.
 std::vector<std::string> command_line(const Param& p, const json& v, const std::string& name) {
-  std::vector<std::string> args = {"arbormesh", stage_command(p.stage), "in.file", "-o", "out.file"};
+  std::vector<std::string> args = {"arbormesh", stage_command(p.stage), "in.file", "-o",
+                                   "out.file"};
   auto point = [](const json& x) {
     std::ostringstream os;
     os << x[0].get<double>() << "," << x[1].get<double>() << "," << x[2].get<double>();
     return os.str();
   };
   switch (p.spec.type) {
-    case KeyType::boolean: args.push_back(name); break;
-    case KeyType::point: args.insert(args.end(), {name, point(v)}); break;
+    case KeyType::boolean:
+      args.push_back(name);
+      break;
+    case KeyType::point:
+      args.insert(args.end(), {name, point(v)});
+      break;
     case KeyType::point_list:
       for (const auto& x : v) args.insert(args.end(), {name, point(x)});
       break;
@@ -102,8 +111,11 @@ std::vector<std::string> command_line(const Param& p, const json& v, const std::
       break;
     }
     case KeyType::string:
-    case KeyType::path: args.insert(args.end(), {name, v.get<std::string>()}); break;
-    default: args.insert(args.end(), {name, v.dump()});
+    case KeyType::path:
+      args.insert(args.end(), {name, v.get<std::string>()});
+      break;
+    default:
+      args.insert(args.end(), {name, v.dump()});
   }
   return args;
 }
@@ -111,7 +123,9 @@ std::vector<std::string> command_line(const Param& p, const json& v, const std::
 // Every other entry still holds its default (no two entries share a field).
 void expect_others_default(const StageConfigs& c, const Param& set, const std::string& how) {
   for (const Param& q : parameter_registry())
-    if (&q != &set) EXPECT_EQ(q.get(c), q.spec.fallback) << how << " " << set.spec.path << " also changed " << q.spec.path;
+    if (&q != &set)
+      EXPECT_EQ(q.get(c), q.spec.fallback)
+          << how << " " << set.spec.path << " also changed " << q.spec.path;
 }
 
 }  // namespace
@@ -127,13 +141,15 @@ TEST(ParameterRegistry, CoversTheStageParametersOnce) {
     EXPECT_EQ(find_param(p.spec.path), &p);
     // The default is the struct's and lies in the range.
     EXPECT_EQ(p.get(StageConfigs{}), p.spec.fallback) << p.spec.path;
-    if (p.spec.fallback.is_number()) EXPECT_TRUE(p.spec.range.contains(p.spec.fallback.get<double>())) << p.spec.path;
+    if (p.spec.fallback.is_number())
+      EXPECT_TRUE(p.spec.range.contains(p.spec.fallback.get<double>())) << p.spec.path;
   }
   // The figures the issue names: growth_factor = 1 is refused, min_dihedral reaches 30.
   EXPECT_FALSE(find_param("outlets.growth_factor")->spec.range.contains(1.0));
   EXPECT_TRUE(find_param("volume.min_dihedral")->spec.range.contains(30.0));
   EXPECT_EQ(cli_option_name(find_param("volume.remesh")->spec), "--no-remesh");
-  EXPECT_EQ(cli_option_name(find_param("surface.smoothing.iterations")->spec), "--smoothing-iterations");
+  EXPECT_EQ(cli_option_name(find_param("surface.smoothing.iterations")->spec),
+            "--smoothing-iterations");
 }
 
 TEST(ParameterRegistry, EveryEntryIsAWorkflowKeyTheRunnerMaps) {
@@ -198,7 +214,8 @@ TEST(ParameterRegistry, EveryEntryIsInBothHelps) {
     EXPECT_NE(help.find("YAML " + p.spec.path), std::string::npos) << p.spec.path;
     for (const std::string& name : p.cli_names) {
       const std::regex option("(^|[ ,])" + name + "([ ,=\\n]|$)");
-      EXPECT_TRUE(std::regex_search(help, option)) << stage_command(p.stage) << " --help lacks " << name;
+      EXPECT_TRUE(std::regex_search(help, option))
+          << stage_command(p.stage) << " --help lacks " << name;
     }
   }
 }
@@ -208,7 +225,8 @@ TEST(ParameterRegistry, EveryEntryIsInTheReportsResolvedConfig) {
   const fs::path d = dir("report");
   std::string yaml = "surface: {input: surface.vtp}\noutlets: {enabled: false}\noutput_dir: out\n";
   std::vector<std::string> sets;
-  for (const Param& p : parameter_registry()) sets.push_back(p.spec.path + "=" + other_value(p.spec).dump());
+  for (const Param& p : parameter_registry())
+    sets.push_back(p.spec.path + "=" + other_value(p.spec).dump());
   const json cfg = load_workflow_text(yaml, d.string(), "wf.yaml", sets);
   fs::remove_all(d / "out");
   run_workflow(cfg, RunOptions{});

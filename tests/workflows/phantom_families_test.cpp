@@ -50,7 +50,8 @@ TEST(PhantomFamilies, EveryPresetHasFiftyEndsOfItsKind) {
         EXPECT_GE(rmin / phantom_spacing(p).minCoeff(), 0.99);  // ends of 1–3 voxels
         EXPECT_EQ(phantom_spacing(p), Eigen::Vector3d(0.47, 0.47, 0.7));
       } else if (f == PhantomFamily::coarse) {
-        EXPECT_GE(rmin / phantom_spacing(p).minCoeff(), 1.25);  // 0.32 mm voxels: ends of 1.3+ voxels
+        EXPECT_GE(rmin / phantom_spacing(p).minCoeff(),
+                  1.25);  // 0.32 mm voxels: ends of 1.3+ voxels
       } else {
         EXPECT_GE(rmin / phantom_spacing(p).minCoeff(), 2.0);
       }

@@ -2,10 +2,10 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
-#include <filesystem>
 #include <array>
+#include <chrono>
 #include <cmath>
+#include <filesystem>
 
 #include "core/errors.h"
 #include "segmentation/image_io.h"
@@ -35,7 +35,8 @@ double segment_gap(const PhantomSegment& a, const PhantomSegment& b) {
   double best = 1e300;
   auto sample = [](const PhantomSegment& s, std::vector<Vec>& out) {
     for (size_t i = 0; i + 1 < s.axis.size(); ++i)
-      for (int k = 0; k < 40; ++k) out.push_back(s.axis[i] + (s.axis[i + 1] - s.axis[i]) * (k / 40.0));
+      for (int k = 0; k < 40; ++k)
+        out.push_back(s.axis[i] + (s.axis[i + 1] - s.axis[i]) * (k / 40.0));
     out.push_back(s.axis.back());
   };
   std::vector<Vec> pa, pb;
@@ -98,7 +99,8 @@ TEST(Phantom, MurraysLawAtEveryJunction) {
       const double r0k = std::pow(t.segments[i].radius_end, 2.7);
       EXPECT_NEAR(sum[i] / r0k, 1.0, 1e-12) << "junction at the end of segment " << i;
       for (const auto& s : t.segments)
-        if (s.parent == static_cast<int32_t>(i)) min_ratio = std::min(min_ratio, s.radius_start / t.segments[i].radius_end);
+        if (s.parent == static_cast<int32_t>(i))
+          min_ratio = std::min(min_ratio, s.radius_start / t.segments[i].radius_end);
     }
     EXPECT_GE(junctions, 31);
     if (asym > 0) EXPECT_LT(min_ratio, 0.7);  // unequal children exist
@@ -116,7 +118,8 @@ TEST(Phantom, SignedDistanceOfCapsulesMatchesTheAnalyticFormula) {
   EXPECT_NEAR((a - b).norm(), 7.0 * 1.5, 1e-12);
   double max_err = 0;
   for (int i = 0; i < 2000; ++i) {
-    const Vec q(std::sin(i * 1.3) * 4, std::cos(i * 0.7) * 4, -13.0 + 16.0 * ((i * 37) % 101) / 100.0);
+    const Vec q(std::sin(i * 1.3) * 4, std::cos(i * 0.7) * 4,
+                -13.0 + 16.0 * ((i * 37) % 101) / 100.0);
     max_err = std::max(max_err, std::abs(tube.signed_distance(q) - capsule_distance(q, a, b, 1.5)));
   }
   EXPECT_LT(max_err, 1e-12);
@@ -126,9 +129,11 @@ TEST(Phantom, SignedDistanceOfCapsulesMatchesTheAnalyticFormula) {
   ASSERT_EQ(y.tips.size(), 3u);
   int checked = 0;
   for (int i = 0; i < 3000; ++i) {
-    const Vec q(std::sin(i * 1.7) * 6, std::cos(i * 0.3) * 3, -14.0 + 16.0 * ((i * 53) % 97) / 96.0);
+    const Vec q(std::sin(i * 1.7) * 6, std::cos(i * 0.3) * 3,
+                -14.0 + 16.0 * ((i * 53) % 97) / 96.0);
     double d[3];
-    for (int s = 0; s < 3; ++s) d[s] = capsule_distance(q, y.segments[s].axis[0], y.segments[s].axis[1], 1.0);
+    for (int s = 0; s < 3; ++s)
+      d[s] = capsule_distance(q, y.segments[s].axis[0], y.segments[s].axis[1], 1.0);
     std::sort(d, d + 3);
     if (d[1] - d[0] < y.blend_radius) continue;
     ++checked;
@@ -149,7 +154,8 @@ TEST(Phantom, VolumeOfAStraightTubeWithRoundEnds) {
   const double exact = kPi * r * r * L + 4.0 / 3.0 * kPi * r * r * r;
   const double v = phantom_volume(tube, r / 10.0);
   EXPECT_NEAR(v / exact, 1.0, 0.005);
-  std::printf("  tube volume: %.5f vs %.5f exact (rel. error %.2e, h = r/10)\n", v, exact, v / exact - 1.0);
+  std::printf("  tube volume: %.5f vs %.5f exact (rel. error %.2e, h = r/10)\n", v, exact,
+              v / exact - 1.0);
   const double v_fine = phantom_volume(tube, r / 20.0);
   std::printf("  tube volume at h = r/20: rel. error %.2e\n", v_fine / exact - 1.0);
   EXPECT_LT(std::abs(v_fine / exact - 1.0), std::abs(v / exact - 1.0) + 1e-5);
@@ -170,18 +176,21 @@ TEST(Phantom, MaskVoxelsMatchTheVolume) {
     const double mv = static_cast<double>(count(m)) * g.voxel_volume();
     EXPECT_NEAR(mv / vol, 1.0, 0.03) << "mask " << mv << " mm³, integrated " << vol << " mm³";
     std::printf("  mask %.2f mm3 vs integrated %.2f mm3 (%.3f %%), grid %lldx%lldx%lld\n", mv, vol,
-                100.0 * (mv / vol - 1.0), (long long)g.size[0], (long long)g.size[1], (long long)g.size[2]);
+                100.0 * (mv / vol - 1.0), (long long)g.size[0], (long long)g.size[1],
+                (long long)g.size[2]);
     // Padding: nothing on the border faces.
     int64_t border = 0;
     for (int64_t k = 0; k < g.size[2]; ++k)
       for (int64_t j = 0; j < g.size[1]; ++j)
         for (int64_t i = 0; i < g.size[0]; ++i)
-          if (i == 0 || j == 0 || k == 0 || i == g.size[0] - 1 || j == g.size[1] - 1 || k == g.size[2] - 1)
+          if (i == 0 || j == 0 || k == 0 || i == g.size[0] - 1 || j == g.size[1] - 1 ||
+              k == g.size[2] - 1)
             border += m.at(i, j, k);
     EXPECT_EQ(border, 0);
     // Spot check against the exact signed distance.
     for (int64_t idx = 0; idx < g.num_voxels(); idx += 997) {
-      const int64_t i = idx % g.size[0], j = (idx / g.size[0]) % g.size[1], k = idx / (g.size[0] * g.size[1]);
+      const int64_t i = idx % g.size[0], j = (idx / g.size[0]) % g.size[1],
+                    k = idx / (g.size[0] * g.size[1]);
       const double d = t.signed_distance(g.to_world(Vec(double(i), double(j), double(k))));
       if (std::abs(d) > 1e-9) ASSERT_EQ(m.voxels[idx], d < 0 ? 1 : 0) << "voxel " << idx;
     }
@@ -193,7 +202,8 @@ TEST(Phantom, TipTruthIsOnTheSurfaceAndBaseInside) {
   p.generations = 4;
   p.asymmetry = 0.3;
   p.curvature = 0.5;
-  for (const PhantomTree& t : {make_phantom_tree(p), make_y_bifurcation(1.0, 35.0), make_trifurcation(1.0)}) {
+  for (const PhantomTree& t :
+       {make_phantom_tree(p), make_y_bifurcation(1.0, 35.0), make_trifurcation(1.0)}) {
     for (const PhantomTip& tip : t.tips) {
       EXPECT_NEAR(t.signed_distance(tip.end), 0.0, 1e-9);
       EXPECT_NEAR(tip.axis.norm(), 1.0, 1e-12);
@@ -215,24 +225,29 @@ TEST(Phantom, LargeTreeHasManyTipsAndNoCrossingSegments) {
   p.seed = 11;
   const auto t0 = std::chrono::steady_clock::now();
   const PhantomTree t = make_phantom_tree(p);
-  const double build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double build_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_GE(t.tips.size(), 200u);
-  std::printf("  %zu tips, %zu segments, built in %.2f s\n", t.tips.size(), t.segments.size(), build_s);
+  std::printf("  %zu tips, %zu segments, built in %.2f s\n", t.tips.size(), t.segments.size(),
+              build_s);
   int64_t pairs = 0;
   const size_t n = t.segments.size();
   for (size_t i = 0; i < n; ++i)
     for (size_t j = i + 1; j < n; ++j) {
       const auto& a = t.segments[i];
       const auto& b = t.segments[j];
-      const bool adjacent = a.parent == static_cast<int32_t>(j) || b.parent == static_cast<int32_t>(i) ||
-                            (a.parent == b.parent);
+      const bool adjacent = a.parent == static_cast<int32_t>(j) ||
+                            b.parent == static_cast<int32_t>(i) || (a.parent == b.parent);
       if (adjacent) continue;
-      const double ra = std::max(a.radius_start, a.radius_end), rb = std::max(b.radius_start, b.radius_end);
+      const double ra = std::max(a.radius_start, a.radius_end),
+                   rb = std::max(b.radius_start, b.radius_end);
       // Cheap reject on axis boxes.
       Vec alo = a.axis[0], ahi = a.axis[0], blo = b.axis[0], bhi = b.axis[0];
       for (const Vec& q : a.axis) alo = alo.cwiseMin(q), ahi = ahi.cwiseMax(q);
       for (const Vec& q : b.axis) blo = blo.cwiseMin(q), bhi = bhi.cwiseMax(q);
-      if (((alo.array() - (ra + rb)) > bhi.array()).any() || ((ahi.array() + (ra + rb)) < blo.array()).any()) continue;
+      if (((alo.array() - (ra + rb)) > bhi.array()).any() ||
+          ((ahi.array() + (ra + rb)) < blo.array()).any())
+        continue;
       ++pairs;
       ASSERT_GT(segment_gap(a, b), ra + rb) << "segments " << i << " and " << j;
     }
@@ -244,9 +259,11 @@ TEST(Phantom, LargeTreeHasManyTipsAndNoCrossingSegments) {
   const ImageGeometry g = phantom_geometry(t, h);
   const auto t1 = std::chrono::steady_clock::now();
   const MaskImage m = rasterize_mask(t, g);
-  const double rast_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-  std::printf("  rasterize_mask %lldx%lldx%lld (%.1f M voxels) in %.2f s, %lld inside\n", (long long)g.size[0],
-              (long long)g.size[1], (long long)g.size[2], g.num_voxels() / 1e6, rast_s, (long long)count(m));
+  const double rast_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  std::printf("  rasterize_mask %lldx%lldx%lld (%.1f M voxels) in %.2f s, %lld inside\n",
+              (long long)g.size[0], (long long)g.size[1], (long long)g.size[2],
+              g.num_voxels() / 1e6, rast_s, (long long)count(m));
   EXPECT_LT(rast_s, 30.0);
   EXPECT_GT(count(m), 0);
 }
@@ -263,14 +280,15 @@ TEST(Phantom, GrayLevelsMatchForegroundAndBackground) {
   const double margin = p.spacing + 3.0 * p.blur_sigma_mm;
   for (size_t i = 0; i < img.voxels.size(); ++i) {
     if (sdf.voxels[i] < -margin) in_sum += img.voxels[i], ++in_n;
-    if (sdf.voxels[i] > margin) out_sum += img.voxels[i], out_sq += double(img.voxels[i]) * img.voxels[i], ++out_n;
+    if (sdf.voxels[i] > margin)
+      out_sum += img.voxels[i], out_sq += double(img.voxels[i]) * img.voxels[i], ++out_n;
   }
   ASSERT_GT(in_n, 1000);
   ASSERT_GT(out_n, 1000);
   const double in_mean = in_sum / in_n, out_mean = out_sum / out_n;
   const double out_sd = std::sqrt(out_sq / out_n - out_mean * out_mean);
-  std::printf("  inside mean %.2f (n=%lld), outside mean %.2f sd %.2f (n=%lld)\n", in_mean, (long long)in_n, out_mean, out_sd,
-              (long long)out_n);
+  std::printf("  inside mean %.2f (n=%lld), outside mean %.2f sd %.2f (n=%lld)\n", in_mean,
+              (long long)in_n, out_mean, out_sd, (long long)out_n);
   EXPECT_NEAR(in_mean, p.foreground, 2 * p.noise_sigma);
   EXPECT_NEAR(out_mean, p.background, 2 * p.noise_sigma);
   // Much tighter in fact: within 4 standard errors σ/√n.
@@ -292,7 +310,8 @@ TEST(Phantom, SignedDistanceFieldIsExactNearTheSurface) {
   double max_err = 0;
   int64_t n = 0;
   for (int64_t idx = 0; idx < g.num_voxels(); idx += 7) {
-    const int64_t i = idx % g.size[0], j = (idx / g.size[0]) % g.size[1], k = idx / (g.size[0] * g.size[1]);
+    const int64_t i = idx % g.size[0], j = (idx / g.size[0]) % g.size[1],
+                  k = idx / (g.size[0] * g.size[1]);
     const double d = t.signed_distance(g.to_world(Vec(double(i), double(j), double(k))));
     if (d < band - t.blend_radius) {
       max_err = std::max(max_err, std::abs(d - f.voxels[idx]));
@@ -384,7 +403,8 @@ TEST(Phantom, BadParameters) {
       phantom_geometry(make_phantom_tree(c), 0.25, 4, rot);
       ADD_FAILURE() << "expected InvalidInput";
     } catch (const InvalidInput& e) {
-      EXPECT_NE(std::string(e.what()).find("not perpendicular to a grid axis"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("not perpendicular to a grid axis"), std::string::npos)
+          << e.what();
     }
   }
   EXPECT_THROW(phantom_geometry(t, 0.0), InvalidInput);
@@ -403,7 +423,8 @@ TEST(Phantom, GrayPhantomThroughDicomSegmentsLikeTheTruth) {
   PhantomParams p;
   p.generations = 2;
   const PhantomTree t = make_phantom_tree(p);
-  const ImageGeometry g = phantom_geometry(t, p.spacing, 4, Eigen::Vector3d(-1, -1, 1).asDiagonal());
+  const ImageGeometry g =
+      phantom_geometry(t, p.spacing, 4, Eigen::Vector3d(-1, -1, 1).asDiagonal());
   GrayImage img = rasterize_gray(t, g, p);
   for (float& v : img.voxels) v = std::round(v);  // int16 CT values: DICOM keeps them exactly
   const std::string dir = std::string(ARBOR_TEST_TMP) + "/phantom_dicom";
@@ -428,7 +449,8 @@ TEST(Phantom, GrayPhantomThroughDicomSegmentsLikeTheTruth) {
     nt += truth.voxels[i];
   }
   const double dice = 2.0 * both / double(na + nt);
-  std::printf("  Otsu threshold %.1f, %lld voxels vs %lld truth, Dice %.4f\n", b.lower, (long long)na, (long long)nt, dice);
+  std::printf("  Otsu threshold %.1f, %lld voxels vs %lld truth, Dice %.4f\n", b.lower,
+              (long long)na, (long long)nt, dice);
   EXPECT_GT(dice, 0.95);
 }
 
@@ -503,17 +525,20 @@ TEST(Phantom, DefaultParametersGiveTheTreesOfBefore) {
     size_t segs, tips;
     uint64_t tip_hash, mask_hash;
   };
-  for (const Case& c : {Case{11, 8, 0.25, 0.3, false, 511, 257, 2115834528985152533ULL, 0},
-                        Case{7, 5, 0.3, 0.5, false, 61, 32, 11810958556005402965ULL, 13257457385471136819ULL},
-                        Case{3, 2, 0, 0, true, 7, 5, 2307380021818621163ULL, 9572762823277539763ULL}}) {
+  for (const Case& c :
+       {Case{11, 8, 0.25, 0.3, false, 511, 257, 2115834528985152533ULL, 0},
+        Case{7, 5, 0.3, 0.5, false, 61, 32, 11810958556005402965ULL, 13257457385471136819ULL},
+        Case{3, 2, 0, 0, true, 7, 5, 2307380021818621163ULL, 9572762823277539763ULL}}) {
     PhantomParams p;
-    p.seed = c.seed, p.generations = c.gen, p.asymmetry = c.asym, p.curvature = c.curv, p.cut_root_at_border = c.cut;
+    p.seed = c.seed, p.generations = c.gen, p.asymmetry = c.asym, p.curvature = c.curv,
+    p.cut_root_at_border = c.cut;
     const PhantomTree u = make_phantom_tree(p);
     EXPECT_EQ(u.segments.size(), c.segs) << "seed " << c.seed;
     EXPECT_EQ(u.tips.size(), c.tips) << "seed " << c.seed;
     uint64_t h = 1469598103934665603ULL;
     for (const auto& tip : u.tips) {
-      h = fnv(tip.end.data(), 24, h), h = fnv(tip.base.data(), 24, h), h = fnv(tip.axis.data(), 24, h);
+      h = fnv(tip.end.data(), 24, h), h = fnv(tip.base.data(), 24, h),
+      h = fnv(tip.axis.data(), 24, h);
       h = fnv(&tip.radius, 8, h);
     }
     EXPECT_EQ(h, c.tip_hash) << "seed " << c.seed;

@@ -1,6 +1,8 @@
 // report.html beside report.json: the picture (made without a display), the outlet table,
 // the dihedral histogram, and a page without picture (and a warning) when rendering is
 // impossible.
+#include "workflows/report_html.h"
+
 #include <gtest/gtest.h>
 #include <unistd.h>
 #include <vtkImageData.h>
@@ -18,7 +20,6 @@
 #include "surface/render.h"
 #include "workflows/config.h"
 #include "workflows/dihedral_histogram.h"
-#include "workflows/report_html.h"
 #include "workflows/runner.h"
 #include "workflows/stages.h"
 
@@ -45,12 +46,16 @@ class EnvVar {
     const char* old = std::getenv(name);
     had_ = old != nullptr;
     if (had_) old_ = old;
-    if (value) ::setenv(name, value, 1);
-    else ::unsetenv(name);
+    if (value)
+      ::setenv(name, value, 1);
+    else
+      ::unsetenv(name);
   }
   ~EnvVar() {
-    if (had_) ::setenv(name_.c_str(), old_.c_str(), 1);
-    else ::unsetenv(name_.c_str());
+    if (had_)
+      ::setenv(name_.c_str(), old_.c_str(), 1);
+    else
+      ::unsetenv(name_.c_str());
   }
 
  private:
@@ -62,7 +67,9 @@ class EnvVar {
 class ReportHtml : public ::testing::Test {
  protected:
   // Per process: CTest runs every test of this suite as a process of its own, in parallel.
-  static fs::path dir() { return fs::path(ARBOR_TEST_TMP) / "report-html" / ("run-" + std::to_string(::getpid())); }
+  static fs::path dir() {
+    return fs::path(ARBOR_TEST_TMP) / "report-html" / ("run-" + std::to_string(::getpid()));
+  }
 
   static void SetUpTestSuite() {
     fs::remove_all(dir());
@@ -74,8 +81,9 @@ class ReportHtml : public ::testing::Test {
     ph.params.asymmetry = 0.3;
     ph.output = (dir() / "phantom.nii.gz").string();
     run_phantom(ph);
-    std::ofstream(dir() / "w.yaml") << "input: phantom.nii.gz\noutput_dir: .\nsegmentation: {lower: 200}\n"
-                                       "volume: {edge_length: 0.6, formats: [vtu]}\n";
+    std::ofstream(dir() / "w.yaml")
+        << "input: phantom.nii.gz\noutput_dir: .\nsegmentation: {lower: 200}\n"
+           "volume: {edge_length: 0.6, formats: [vtu]}\n";
     // No display: the report must still get its picture (a private Xvfb).
     EnvVar no_display("DISPLAY", nullptr);
     RunOptions opt;
@@ -90,7 +98,9 @@ class ReportHtml : public ::testing::Test {
   static void TearDownTestSuite() {
     std::error_code ec;
     fs::remove_all(dir(), ec);
-    fs::remove_all(fs::path(ARBOR_TEST_TMP) / "report-html" / ("no-display-" + std::to_string(::getpid())), ec);
+    fs::remove_all(
+        fs::path(ARBOR_TEST_TMP) / "report-html" / ("no-display-" + std::to_string(::getpid())),
+        ec);
     delete report_;
     report_ = nullptr;
   }
@@ -143,16 +153,19 @@ TEST_F(ReportHtml, TableListsEveryOutletOfOutletsJson) {
   for (const auto& o : outlets["outlets"]) {
     const int id = o["id"];
     EXPECT_NE(html.find("<tr id=\"outlet-" + std::to_string(id) + "\">"), std::string::npos) << id;
-    EXPECT_NE(html.find("<td class=\"outlet-id\">" + std::to_string(id) + "</td><td>" + o["role"].get<std::string>()),
+    EXPECT_NE(html.find("<td class=\"outlet-id\">" + std::to_string(id) + "</td><td>" +
+                        o["role"].get<std::string>()),
               std::string::npos)
         << id;
     EXPECT_NE(html.find("background:" + label_colour_hex(id)), std::string::npos) << id;
   }
   size_t rows = 0;
-  for (size_t p = html.find("<tr id=\"outlet-"); p != std::string::npos; p = html.find("<tr id=\"outlet-", p + 1)) ++rows;
+  for (size_t p = html.find("<tr id=\"outlet-"); p != std::string::npos;
+       p = html.find("<tr id=\"outlet-", p + 1))
+    ++rows;
   EXPECT_EQ(rows, outlets["outlets"].size());
   EXPECT_NE(html.find("<img class=\"surface\" src=\"report-surface.png\""), std::string::npos);
-  EXPECT_NE(html.find("<svg"), std::string::npos);  // the dihedral histogram
+  EXPECT_NE(html.find("<svg"), std::string::npos);             // the dihedral histogram
   EXPECT_NE(html.find("<td>volume</td>"), std::string::npos);  // the stage-time table
   EXPECT_EQ(html.find("http://"), html.find("http://www.w3.org/2000/svg"));  // nothing fetched
   EXPECT_EQ(html.find("https://"), std::string::npos);
@@ -180,7 +193,8 @@ TEST_F(ReportHtml, HistogramCountsEveryTetAndHoldsTheExtremes) {
 }
 
 TEST_F(ReportHtml, WithoutAnyDisplayThePageHasNoPictureAndAWarning) {
-  const fs::path d = fs::path(ARBOR_TEST_TMP) / "report-html" / ("no-display-" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::path(ARBOR_TEST_TMP) / "report-html" / ("no-display-" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::copy(dir(), d, fs::copy_options::recursive);
   fs::remove(d / report_picture_name());
@@ -197,7 +211,10 @@ TEST_F(ReportHtml, WithoutAnyDisplayThePageHasNoPictureAndAWarning) {
   EXPECT_TRUE(report["report_html"]["picture"].is_null());
   ASSERT_EQ(report["warnings"].size(), 1u) << report["warnings"].dump();
   const std::string w = report["warnings"][0];
-  EXPECT_EQ(w.rfind("report.html: no picture of the surface: on DISPLAY=:4711: the renderer failed", 0), 0u) << w;
+  EXPECT_EQ(
+      w.rfind("report.html: no picture of the surface: on DISPLAY=:4711: the renderer failed", 0),
+      0u)
+      << w;
   EXPECT_NE(w.find("Xvfb is not installed"), std::string::npos) << w;
   const std::string html = slurp(d / "report.html");
   EXPECT_EQ(html.find("<img"), std::string::npos);
@@ -215,6 +232,7 @@ TEST(LabelColour, WallGreyOutletsDistinct) {
   for (int id = 2; id < 40; ++id) {
     EXPECT_NE(label_colour_hex(id), label_colour_hex(id + 1)) << id;
     const auto c = label_colour(id);
-    EXPECT_GT(std::max({c[0], c[1], c[2]}) - std::min({c[0], c[1], c[2]}), 0.5) << id;  // saturated, not grey
+    EXPECT_GT(std::max({c[0], c[1], c[2]}) - std::min({c[0], c[1], c[2]}), 0.5)
+        << id;  // saturated, not grey
   }
 }

@@ -30,16 +30,20 @@ Shell sh(const std::string& command) {
 }
 
 // Process ids of the Slurm and munge daemons running now, sorted, comma-separated.
-std::string daemons() { return sh("pgrep -d, -x 'slurmctld|slurmd|slurmstepd|munged' || true").out; }
+std::string daemons() {
+  return sh("pgrep -d, -x 'slurmctld|slurmd|slurmstepd|munged' || true").out;
+}
 
 }  // namespace
 
 TEST(Slurm, TestScriptExitsZeroAndLeavesNoDaemonRunning) {
   const std::string before = daemons();
   const std::string build = fs::path(ARBORMESH_EXE).parent_path().string();
-  const Shell r = sh("env -u ARBOR_SLURM_KEEP '" + std::string(ARBOR_SOURCE_DIR) + "/scripts/test-slurm.sh' '" + build + "'");
+  const Shell r = sh("env -u ARBOR_SLURM_KEEP '" + std::string(ARBOR_SOURCE_DIR) +
+                     "/scripts/test-slurm.sh' '" + build + "'");
   EXPECT_EQ(r.status, 0) << r.out;
-  EXPECT_NE(r.out.find("test-slurm: ok: two scans meshed as Slurm jobs"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("test-slurm: ok: two scans meshed as Slurm jobs"), std::string::npos)
+      << r.out;
   EXPECT_EQ(daemons(), before) << "daemons before: " << before;
   std::smatch m;
   ASSERT_TRUE(std::regex_search(r.out, m, std::regex("test-slurm: folder (\\S+)"))) << r.out;

@@ -1,9 +1,9 @@
 // The YAML workflow runner end to end on phantoms.
 #include <gtest/gtest.h>
 
-#include <filesystem>
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 
 #include "core/errors.h"
@@ -37,7 +37,8 @@ PhantomTree write_phantom(const fs::path& image) {
   return tree;
 }
 
-json load(const fs::path& yaml, const std::string& text, const std::vector<std::string>& sets = {}) {
+json load(const fs::path& yaml, const std::string& text,
+          const std::vector<std::string>& sets = {}) {
   std::ofstream(yaml) << text;
   return load_workflow(yaml.string(), sets);
 }
@@ -56,8 +57,9 @@ TEST(Workflow, NoisyImageToLabelledVolumeMesh) {
   EXPECT_EQ(cfg["output_dir"], (d / "out").string());
   const json rep = run_workflow(cfg);
   EXPECT_EQ(rep["status"], "done");
-  for (const char* f : {"mask.nii.gz", "surface.vtp", "capped.vtp", "outlets.json", "mesh.vtu", "mesh.msh",
-                        "mesh-complete/mesh-complete.mesh.vtu", "mesh-quality.json", "report.json"})
+  for (const char* f :
+       {"mask.nii.gz", "surface.vtp", "capped.vtp", "outlets.json", "mesh.vtu", "mesh.msh",
+        "mesh-complete/mesh-complete.mesh.vtu", "mesh-quality.json", "report.json"})
     EXPECT_TRUE(fs::exists(d / "out" / f)) << f;
   // One outlet per phantom tip, each at a true tip: centre within 1.5 r of the tip's axis
   // segment between its base and its end, normal within 30° of its axis.
@@ -72,7 +74,9 @@ TEST(Workflow, NoisyImageToLabelledVolumeMesh) {
       const PhantomTip& t = tree.tips[k];
       const double along = (c - t.base).dot(t.axis), len = (t.end - t.base).dot(t.axis);
       const double off = ((c - t.base) - along * t.axis).norm();
-      if (along > 0 && along < len && off < 0.5 * t.radius && n.dot(t.axis) > std::cos(30.0 * M_PI / 180)) ++matched[k];
+      if (along > 0 && along < len && off < 0.5 * t.radius &&
+          n.dot(t.axis) > std::cos(30.0 * M_PI / 180))
+        ++matched[k];
     }
   }
   for (size_t k = 0; k < tree.tips.size(); ++k) EXPECT_EQ(matched[k], 1) << "tip " << k;
@@ -108,7 +112,8 @@ TEST(Workflow, UnchangedStagesAreSkippedAndForceReruns) {
   const fs::path d = fresh("rerun");
   write_phantom(d / "scan.nii.gz");
   const std::string text =
-      "input: scan.nii.gz\nsegmentation: {lower: 200}\nsurface: {smoothing: {iterations: 2}}\noutlets: {enabled: false}\n";
+      "input: scan.nii.gz\nsegmentation: {lower: 200}\nsurface: {smoothing: {iterations: "
+      "2}}\noutlets: {enabled: false}\n";
   const json cfg = load(d / "w.yaml", text);
   run_workflow(cfg);
   const auto t0 = fs::last_write_time(d / "w-out" / "surface.vtp");
@@ -152,9 +157,11 @@ TEST(Workflow, StartsFromASurfaceFile) {
   const fs::path d = fresh("from-surface");
   const PhantomTree tree = write_phantom(d / "scan.nii.gz");
   // Make a surface through the runner once, then start a second workflow from it.
-  run_workflow(load(d / "a.yaml", "input: scan.nii.gz\nsegmentation: {lower: 200}\noutlets: {enabled: false}\n"));
+  run_workflow(load(d / "a.yaml",
+                    "input: scan.nii.gz\nsegmentation: {lower: 200}\noutlets: {enabled: false}\n"));
   fs::copy(d / "a-out" / "surface.vtp", d / "model.vtp");
-  const json rep = run_workflow(load(d / "b.yaml", "surface: {input: model.vtp}\nvolume: {enabled: false}\n"));
+  const json rep =
+      run_workflow(load(d / "b.yaml", "surface: {input: model.vtp}\nvolume: {enabled: false}\n"));
   EXPECT_FALSE(rep["stages"].contains("segmentation"));
   EXPECT_FALSE(rep["stages"].contains("surface"));
   EXPECT_EQ(rep["status"], "done");
@@ -172,7 +179,8 @@ TEST(Workflow, DicomSeriesFolderToLabelledVolumeMesh) {
   p.generations = 1;
   p.seed = 7;
   const PhantomTree tree = make_phantom_tree(p);
-  write_dicom_series(rasterize_gray(tree, phantom_geometry(tree, p.spacing), p), (d / "series").string());
+  write_dicom_series(rasterize_gray(tree, phantom_geometry(tree, p.spacing), p),
+                     (d / "series").string());
   const json rep = run_workflow(load(d / "w.yaml",
                                      "input: series\n"
                                      "segmentation: {lower: 200}\n"
@@ -190,12 +198,14 @@ TEST(Workflow, DicomSeriesFolderToLabelledVolumeMesh) {
 // The real CT level set of an abdominal aorta (vmtk test data): one inlet and two outlets.
 TEST(Workflow, RealAortaLevelSetGivesInletAndTwoOutlets) {
   const fs::path data = fs::path(ARBOR_DATA_DIR) / "vmtk-aorta" / "aorta-final-levelset.mha";
-  if (!fs::exists(data)) GTEST_SKIP() << "no real data at " << data << " (../shared/data is absent)";
+  if (!fs::exists(data))
+    GTEST_SKIP() << "no real data at " << data << " (../shared/data is absent)";
   const fs::path d = fresh("aorta");
-  const json rep = run_workflow(load(d / "aorta.yaml",
-                                     "input: " + data.string() + "\n"
-                                     "segmentation: {upper: -1.0e-6}\n"
-                                     "volume: {edge_length: 1.0, formats: [msh]}\n"));
+  const json rep =
+      run_workflow(load(d / "aorta.yaml", "input: " + data.string() +
+                                              "\n"
+                                              "segmentation: {upper: -1.0e-6}\n"
+                                              "volume: {edge_length: 1.0, formats: [msh]}\n"));
   EXPECT_EQ(rep["stages"]["segmentation"]["voxels"], 11590);
   std::ifstream oin(d / "aorta-out" / "outlets.json");
   const json o = json::parse(oin);
@@ -231,12 +241,15 @@ TEST(Workflow, RealAortaLevelSetGivesInletAndTwoOutlets) {
 // it cross itself and TetGen refused it. Every stage now completes.
 TEST(Workflow, RealAortaCtWholeArterialTreeMeshes) {
   const fs::path data = fs::path(ARBOR_DATA_DIR) / "vmtk-aorta" / "aorta.mha";
-  if (!fs::exists(data)) GTEST_SKIP() << "no real data at " << data << " (../shared/data is absent)";
+  if (!fs::exists(data))
+    GTEST_SKIP() << "no real data at " << data << " (../shared/data is absent)";
   const fs::path d = fresh("aorta-ct");
-  const json rep = run_workflow(load(d / "ct.yaml",
-                                     "input: " + data.string() + "\n"
-                                     "segmentation: {lower: 1100, upper: 4000, seeds: [[-218.85, -174.03, 18.0]]}\n"
-                                     "volume: {edge_length: 1.5, formats: [msh]}\n"));
+  const json rep = run_workflow(
+      load(d / "ct.yaml",
+           "input: " + data.string() +
+               "\n"
+               "segmentation: {lower: 1100, upper: 4000, seeds: [[-218.85, -174.03, 18.0]]}\n"
+               "volume: {edge_length: 1.5, formats: [msh]}\n"));
   EXPECT_EQ(rep["status"], "done");
   const json& surf = rep["stages"]["surface"];
   EXPECT_TRUE(surf["crossing_free"].get<bool>());

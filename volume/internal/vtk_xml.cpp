@@ -1,16 +1,14 @@
 #include "volume/internal/vtk_xml.h"
 
-#include <vtkDataObject.h>
-#include <vtkFieldData.h>
-#include <vtkStringArray.h>
-
 #include <vtkCallbackCommand.h>
 #include <vtkCellArray.h>
 #include <vtkCommand.h>
 #include <vtkDataObject.h>
+#include <vtkFieldData.h>
 #include <vtkIdTypeArray.h>
 #include <vtkIntArray.h>
 #include <vtkPoints.h>
+#include <vtkStringArray.h>
 #include <vtkXMLWriter.h>
 
 #include "core/atomic_file.h"
