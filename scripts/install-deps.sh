@@ -12,8 +12,8 @@ packages=(
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   # ITK's CMake package refers to these; listed so a --no-install-recommends machine has them
   libgdcm-dev libfftw3-dev uuid-dev
-  # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev
+  # tests and benchmarks; clang-format checks the sources' format (scripts/check-format.sh)
+  libgtest-dev libgmock-dev libbenchmark-dev clang-format
   # offscreen rendering of surfaces for inspection (scripts/render.sh) and report.html
   xvfb xauth
   # cohorts: workflows/snakemake (Snakemake 7) and the single-node Slurm that

@@ -48,6 +48,10 @@ function(arbor_add_test_runner name)
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${ARBOR_LABEL_LISTS})
 endfunction()
 
+# The sources agree with .clang-format (clang-format 14 from install-deps.sh).
+add_test(NAME SourceFormat COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
+set_tests_properties(SourceFormat PROPERTIES LABELS unit TIMEOUT 300)
+
 foreach(module core segmentation surface outlets volume workflows)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt")
     add_subdirectory(${module})
