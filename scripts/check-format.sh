@@ -12,10 +12,14 @@ if [[ "${1:-}" == "--fix" ]]; then
   "$fmt" -i "${files[@]}"
   exit 0
 fi
-bad=()
-for f in "${files[@]}"; do
-  "$fmt" --dry-run -Werror "$f" >/dev/null 2>&1 || bad+=("$f")
-done
+# One clang-format for all files (a process per file is 20x slower); its messages name
+# each file that differs ("path:line:col: error: code should be clang-formatted").
+log=$("$fmt" --dry-run -Werror "${files[@]}" 2>&1 >/dev/null || true)
+mapfile -t bad < <(grep -oE '^[^:]+:[0-9]+:[0-9]+: error' <<<"$log" | cut -d: -f1 | sort -u)
+if [[ ${#bad[@]} -eq 0 && -n "$log" ]]; then
+  echo "check-format: clang-format failed: ${log%%$'\n'*}" >&2
+  exit 1
+fi
 if [[ ${#bad[@]} -gt 0 ]]; then
   echo "check-format: ${#bad[@]} of ${#files[@]} files differ from .clang-format (scripts/check-format.sh --fix):" >&2
   printf '  %s\n' "${bad[@]}" >&2
