@@ -28,7 +28,7 @@ struct CapParams {
 /// Refinement points that would encroach a rim edge are dropped, so a triangle touching
 /// the rim may stay below min_angle_deg when the rim itself is badly shaped (very short
 /// or very long edges; truncate_surface's band step evens them out, keeping rim edges
-/// between band_rim_edge and band_long_rim_edge × their mean where it can).
+/// between band.rim_edge and band.long_rim_edge × their mean where it can).
 ///
 /// Preconditions (InvalidInput): rims, planes and cap_labels have the same size; each rim
 /// has ≥ 3 distinct valid vertex ids lying on its plane (distance ≤ 1e-9 × bounding box

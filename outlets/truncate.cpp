@@ -11,19 +11,6 @@
 
 namespace arbor {
 
-BandRemeshParams band_remesh_params(const TruncateParams& p) {
-  BandRemeshParams b;
-  b.passes = p.band_passes;
-  b.rim_edge = p.band_rim_edge;
-  b.long_rim_edge = p.band_long_rim_edge;
-  b.short_edge = p.band_short_edge;
-  b.good_angle_deg = p.band_good_angle_deg;
-  b.work_below_deg = p.band_work_below_deg;
-  b.flip_normal_deg = p.band_flip_normal_deg;
-  b.normal_change_deg = p.band_normal_change_deg;
-  return b;
-}
-
 namespace detail {
 
 Truncator::Truncator(const TriMesh& m, const Topology& topo, const TruncateParams& p)
@@ -97,7 +84,7 @@ bool Truncator::improve_band(int32_t a, const CutPlane& cut) {
       band_.on_other_rim[v] = 1;
   band_.rim.clear();
   for (int32_t g : rims_[a]) band_.rim.push_back(band_local_id_[g]);
-  const bool changed = remesh_band(band_, band_params_) > 0;
+  const bool changed = remesh_band(band_, params_.band) > 0;
   if (changed) {
     // Only the triangles that changed (rewritten, or a vertex moved) are replaced: the
     // others stay where they are in the mesh (memory order for the later passes).
@@ -138,14 +125,13 @@ bool Truncator::improve_band(int32_t a, const CutPlane& cut) {
 }
 
 void Truncator::improve_bands(const std::vector<CutPlane>& cuts) {
-  if (params_.band_passes <= 0 || rims_.empty()) return;
+  if (params_.band.passes <= 0 || rims_.empty()) return;
   const int32_t nall = mesh_.num_vertices() + static_cast<int32_t>(new_points_.size());
   band_local_id_.assign(nall, -1);
   rim_owner_.assign(nall, -1);
   for (size_t a = 0; a < rims_.size(); ++a)
     for (int32_t g : rims_[a]) rim_owner_[g] = static_cast<int32_t>(a);
   band_stamp_.assign(mesh_.num_triangles(), -1);
-  band_params_ = band_remesh_params(params_);
   for (size_t a = 0; a < rims_.size(); ++a)
     if (cuts[accepted_[a]].improve_band) improve_band(static_cast<int32_t>(a), cuts[accepted_[a]]);
 }
@@ -323,18 +309,18 @@ CutResult truncate_surface(const TriMesh& closed, const Topology& topo,
       throw InvalidInput("truncate_surface: the surface is open at vertex " + std::to_string(v) +
                          " " + format_point(closed.points[v]));
     }
-  if (p.band_rings < 0 || p.band_passes < 0)
-    throw InvalidInput("truncate_surface: band_rings and band_passes must be >= 0, got " +
-                       std::to_string(p.band_rings) + " and " + std::to_string(p.band_passes));
-  if (!(p.band_rim_edge >= 0.0) || !(p.band_short_edge >= 0.0) ||
-      !(p.band_long_rim_edge > 2.0 * p.band_rim_edge))
+  const BandRemeshParams& b = p.band;
+  if (p.band_rings < 0 || b.passes < 0)
+    throw InvalidInput("truncate_surface: band_rings and band.passes must be >= 0, got " +
+                       std::to_string(p.band_rings) + " and " + std::to_string(b.passes));
+  if (!(b.rim_edge >= 0.0) || !(b.short_edge >= 0.0) || !(b.long_rim_edge > 2.0 * b.rim_edge))
     throw InvalidInput(
-        "truncate_surface: band edge bounds must satisfy band_rim_edge >= 0, band_short_edge >= 0 "
-        "and band_long_rim_edge > 2 band_rim_edge (got " +
-        std::to_string(p.band_rim_edge) + ", " + std::to_string(p.band_short_edge) + ", " +
-        std::to_string(p.band_long_rim_edge) + ")");
-  for (const double deg : {p.band_good_angle_deg, p.band_work_below_deg, p.band_flip_normal_deg,
-                           p.band_normal_change_deg})
+        "truncate_surface: band edge bounds must satisfy band.rim_edge >= 0, band.short_edge >= 0 "
+        "and band.long_rim_edge > 2 band.rim_edge (got " +
+        std::to_string(b.rim_edge) + ", " + std::to_string(b.short_edge) + ", " +
+        std::to_string(b.long_rim_edge) + ")");
+  for (const double deg :
+       {b.good_angle_deg, b.work_below_deg, b.flip_normal_deg, b.normal_change_deg})
     if (!(deg > 0.0 && deg <= 90.0))
       throw InvalidInput("truncate_surface: band angles must be in (0, 90] degrees, got " +
                          std::to_string(deg));

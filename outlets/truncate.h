@@ -59,29 +59,10 @@ struct TruncateParams {
   /// Tracing of a candidate loop stops beyond this many radii from `point`.
   double trace_radius_factor = 3.0;
   /// Rings of wall triangles, beyond the cut triangles, improved next to each rim after
-  /// the cut (0 = no band improvement). The band_* fields below are the band remesher's
-  /// (BandRemeshParams, outlets/band_remesh.h; band_remesh_params copies them there).
+  /// the cut (0 = no band improvement).
   int band_rings = 2;
-  /// Rounds of collapse, flip and relaxation passes over each band.
-  int band_passes = 4;
-  /// Rim edges shorter than this × the mean rim edge are collapsed where that is safe.
-  double band_rim_edge = 0.5;
-  /// Rim edges longer than this × the mean rim edge are split at their midpoint (so the
-  /// cap meets no edge much longer than its own).
-  double band_long_rim_edge = 1.6;
-  /// Band edges shorter than this × the mean rim edge are collapsed where that is safe.
-  double band_short_edge = 0.4;
-  /// Smallest angle a band operation may leave when it does not improve on what it
-  /// replaces (degrees).
-  double band_good_angle_deg = 20.0;
-  /// Band edges are flipped, and band vertices relaxed, only at triangles whose smallest
-  /// angle is below this (degrees): good triangles are left as they are.
-  double band_work_below_deg = 30.0;
-  /// Edges are flipped only between triangles whose normals differ by at most this, and
-  /// the new triangles stay within it of both (degrees).
-  double band_flip_normal_deg = 15.0;
-  /// Collapses and vertex moves turn no triangle's normal by more than this (degrees).
-  double band_normal_change_deg = 25.0;
+  /// How remesh_band improves each band (band.passes = 0: not at all).
+  BandRemeshParams band;
 };
 
 /// Cuts the tips off a closed surface, one plane per cut.
@@ -97,7 +78,7 @@ struct TruncateParams {
 /// mean rim edge are then collapsed where the link condition holds and no triangle flips.
 /// Then the wall band next to each rim of a cut with improve_band (the cut triangles and
 /// band_rings rings beyond) is remeshed by remesh_band (outlets/band_remesh.h) with
-/// band_remesh_params(p): local collapses, splits, flips and moves that keep the surface
+/// p.band: local collapses, splits, flips and moves that keep the surface
 /// manifold, the rim a simple polygon in its plane, inner vertices off the plane, the
 /// labels, and everything outside the band as it was. Candidates everywhere are ordered by
 /// geometry (lengths, angles, positions), never by index, so the result does not depend on
@@ -120,8 +101,8 @@ struct TruncateParams {
 ///
 /// Preconditions (InvalidInput when violated): `topo` is build_topology(closed) and the
 /// surface is closed; each cut has a finite point, a non-zero normal (normalised here)
-/// and a positive radius; band_rings, band_passes, band_rim_edge, band_short_edge ≥ 0,
-/// band_long_rim_edge > 2 band_rim_edge (a split half is never collapsed again), band
+/// and a positive radius; band_rings, band.passes, band.rim_edge, band.short_edge ≥ 0,
+/// band.long_rim_edge > 2 band.rim_edge (a split half is never collapsed again), band
 /// angles in (0°, 90°].
 ///
 /// Complexity: O(V + T) once (a vertex grid and the final compaction), then per cut
@@ -130,8 +111,5 @@ struct TruncateParams {
 /// its tip. The band improvement costs O(band size) per rim (local arrays, stamps).
 CutResult truncate_surface(const TriMesh& closed, const Topology& topo,
                            const std::vector<CutPlane>& cuts, const TruncateParams& p = {});
-
-/// The band remesher's parameters held in `p` (its band_* fields other than band_rings).
-BandRemeshParams band_remesh_params(const TruncateParams& p);
 
 }  // namespace arbor

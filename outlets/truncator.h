@@ -127,7 +127,6 @@ class Truncator {
   std::vector<int32_t> band_local_id_;  // combined vertex id → band-local id, or -1
   std::vector<int32_t> rim_owner_;      // combined vertex id → the rim holding it, or -1
   std::vector<int32_t> band_stamp_;     // input triangle → the last band that took it
-  BandRemeshParams band_params_;
   BandMesh band_;
   std::vector<int32_t> band_global_;  // band-local → combined vertex id (-1: new)
   std::vector<int32_t> band_source_;  // band triangle → input triangle t, or -1 − new triangle

@@ -42,7 +42,7 @@ CutBand make_cut_band(double tilt_deg) {
   const TriMesh caps = make_capsule(kR, kL, kSegments);
   cb.cut = plane_at(6.0, tilt_deg, true);
   TruncateParams p;
-  p.band_passes = 0;
+  p.band.passes = 0;
   CutResult res = truncate_surface(caps, build_topology(caps), {cb.cut}, p);
   EXPECT_EQ(res.rims.size(), 1u);
   cb.cut_mesh = std::move(res.mesh);
@@ -284,31 +284,6 @@ TEST(TruncateBandRemeshParams, NoPassesLeaveTheBandAlone) {
   EXPECT_EQ(cb.band.points, before.points);
   EXPECT_EQ(cb.band.triangles, before.triangles);
   EXPECT_EQ(cb.band.rim, before.rim);
-}
-
-TEST(TruncateBandRemeshParams, TruncateDefaultsAreTheRemeshersDefaults) {
-  const BandRemeshParams a = band_remesh_params(TruncateParams{}), b;
-  EXPECT_EQ(a.passes, b.passes);
-  EXPECT_EQ(a.rim_edge, b.rim_edge);
-  EXPECT_EQ(a.long_rim_edge, b.long_rim_edge);
-  EXPECT_EQ(a.short_edge, b.short_edge);
-  EXPECT_EQ(a.good_angle_deg, b.good_angle_deg);
-  EXPECT_EQ(a.work_below_deg, b.work_below_deg);
-  EXPECT_EQ(a.flip_normal_deg, b.flip_normal_deg);
-  EXPECT_EQ(a.normal_change_deg, b.normal_change_deg);
-  TruncateParams t;
-  t.band_passes = 7, t.band_rim_edge = 0.3, t.band_long_rim_edge = 1.9, t.band_short_edge = 0.2;
-  t.band_good_angle_deg = 11, t.band_work_below_deg = 12, t.band_flip_normal_deg = 13;
-  t.band_normal_change_deg = 14;
-  const BandRemeshParams c = band_remesh_params(t);
-  EXPECT_EQ(c.passes, 7);
-  EXPECT_EQ(c.rim_edge, 0.3);
-  EXPECT_EQ(c.long_rim_edge, 1.9);
-  EXPECT_EQ(c.short_edge, 0.2);
-  EXPECT_EQ(c.good_angle_deg, 11);
-  EXPECT_EQ(c.work_below_deg, 12);
-  EXPECT_EQ(c.flip_normal_deg, 13);
-  EXPECT_EQ(c.normal_change_deg, 14);
 }
 
 }  // namespace

@@ -186,7 +186,7 @@ TEST(CappingTree, BandImprovementOnTheY) {
   for (const PhantomTip& tip : tree.tips)
     cuts.push_back(CutPlane{tip.end - 2.0 * tip.radius * tip.axis, tip.axis, tip.radius});
   TruncateParams off;
-  off.band_passes = 0;
+  off.band.passes = 0;
   const CutResult plain = truncate_surface(surf, topo, cuts, off);
   const CutResult band = truncate_surface(surf, topo, cuts);
   const CutResult again = truncate_surface(surf, topo, cuts);

@@ -268,24 +268,24 @@ TEST(Truncate, BadBandParams) {
   };
   EXPECT_THROW(truncate_surface(caps, topo, cuts, with([](auto& p) { p.band_rings = -1; })),
                InvalidInput);
-  EXPECT_THROW(truncate_surface(caps, topo, cuts, with([](auto& p) { p.band_passes = -2; })),
+  EXPECT_THROW(truncate_surface(caps, topo, cuts, with([](auto& p) { p.band.passes = -2; })),
                InvalidInput);
-  EXPECT_THROW(truncate_surface(caps, topo, cuts, with([](auto& p) { p.band_short_edge = -0.1; })),
+  EXPECT_THROW(truncate_surface(caps, topo, cuts, with([](auto& p) { p.band.short_edge = -0.1; })),
                InvalidInput);
   // A split half would be collapsed again.
   EXPECT_THROW(truncate_surface(caps, topo, cuts, with([](auto& p) {
-                                  p.band_rim_edge = 0.5;
-                                  p.band_long_rim_edge = 0.9;
+                                  p.band.rim_edge = 0.5;
+                                  p.band.long_rim_edge = 0.9;
                                 })),
                InvalidInput);
   EXPECT_THROW(
-      truncate_surface(caps, topo, cuts, with([](auto& p) { p.band_flip_normal_deg = 0; })),
+      truncate_surface(caps, topo, cuts, with([](auto& p) { p.band.flip_normal_deg = 0; })),
       InvalidInput);
   EXPECT_THROW(
-      truncate_surface(caps, topo, cuts, with([](auto& p) { p.band_good_angle_deg = 95; })),
+      truncate_surface(caps, topo, cuts, with([](auto& p) { p.band.good_angle_deg = 95; })),
       InvalidInput);
   // No band improvement at all is valid: the rim is the cut's.
-  const CutResult r = truncate_surface(caps, topo, cuts, with([](auto& p) { p.band_passes = 0; }));
+  const CutResult r = truncate_surface(caps, topo, cuts, with([](auto& p) { p.band.passes = 0; }));
   EXPECT_EQ(r.rims.size(), 1u);
 }
 
