@@ -37,4 +37,15 @@ CutPlan plan_cuts(const TriMesh& mesh, const std::vector<Tip>& tips,
   return plan;
 }
 
+size_t inlet_cut(const CutPlan& plan, const std::optional<Vec3>& inlet) {
+  size_t best = 0;
+  for (size_t i = 1; i < plan.cuts.size(); ++i) {
+    const bool nearer =
+        inlet && (plan.cuts[i].point - *inlet).norm() < (plan.cuts[best].point - *inlet).norm();
+    const bool larger = !inlet && plan.cuts[i].radius > plan.cuts[best].radius;
+    if (nearer || larger) best = i;
+  }
+  return best;
+}
+
 }  // namespace arbor

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "core/tri_mesh.h"
@@ -26,5 +27,10 @@ struct CutPlan {
 /// Precondition: the tips were found on `mesh` (InvalidInput for a triangle out of range).
 CutPlan plan_cuts(const TriMesh& mesh, const std::vector<Tip>& tips,
                   const std::vector<OpenEnd>& open_ends = {});
+
+/// The cut that is the inlet when nothing is cut yet (tips only): the one whose centre is
+/// nearest `inlet` when given, else the one of largest radius (the first on ties). 0 when
+/// there are no cuts. O(cuts).
+size_t inlet_cut(const CutPlan& plan, const std::optional<Vec3>& inlet);
 
 }  // namespace arbor

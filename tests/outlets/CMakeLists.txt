@@ -1,5 +1,6 @@
 set(outlets_test_sources
-  curvature_test.cpp aicc_test.cpp grow_tip_test.cpp cut_plane_test.cpp find_outlets_test.cpp)
+  curvature_test.cpp aicc_test.cpp grow_tip_test.cpp cut_plane_test.cpp find_outlets_test.cpp
+  plan_cuts_test.cpp)
 set(outlets_test_libs arbor::outlets arbor::core)
 # Trees from the phantom generator and real data read by the surface module.
 if(TARGET arbor::workflows AND TARGET arbor::surface AND EXISTS "${ARBOR_SOURCE_ROOT}/workflows/phantom.h")
