@@ -350,7 +350,11 @@ GrayImage deserialize(const std::string& in) {
 
 }  // namespace
 
-GrayImage read_image(const std::string& path, const std::string& series_uid) {
+namespace {
+
+// read_image's work; with `header_only`, the geometry without the voxels (a file only).
+GrayImage read_file_or_folder(const std::string& path, const std::string& series_uid,
+                              bool header_only) {
   // Failures are reported as exceptions; ITK's warning printouts would only add noise
   // on stderr ("No Series were found", …).
   itk::Object::GlobalWarningDisplayOff();
@@ -388,6 +392,19 @@ GrayImage read_image(const std::string& path, const std::string& series_uid) {
         try {
           reader->UpdateOutputInformation();
           check_announced_size(io.GetPointer(), path);
+          if (header_only) {
+            GrayImage header;
+            const auto* out = reader->GetOutput();
+            const auto size = out->GetLargestPossibleRegion().GetSize();
+            for (int a = 0; a < 3; ++a) {
+              header.geometry.size[a] = static_cast<int64_t>(size[a]);
+              header.geometry.origin[a] = out->GetOrigin()[a];
+              header.geometry.spacing[a] = out->GetSpacing()[a];
+              for (int b = 0; b < 3; ++b)
+                header.geometry.direction(a, b) = out->GetDirection()(a, b);
+            }
+            return serialize(header);
+          }
           check_meta_image_data(io.GetPointer(), path);
           reader->Update();
         } catch (const itk::ExceptionObject& e) {
@@ -405,6 +422,16 @@ GrayImage read_image(const std::string& path, const std::string& series_uid) {
   if (img.geometry.num_voxels() == 0)
     throw IoError("read_image: " + path + ": the image holds no voxel");
   return img;
+}
+
+}  // namespace
+
+GrayImage read_image(const std::string& path, const std::string& series_uid) {
+  return read_file_or_folder(path, series_uid, false);
+}
+
+ImageGeometry read_image_geometry(const std::string& path) {
+  return read_file_or_folder(path, "", true).geometry;
 }
 
 MaskImage read_mask(const std::string& path) {

@@ -22,6 +22,10 @@ namespace arbor {
 /// Complexity O(voxels).
 GrayImage read_image(const std::string& path, const std::string& series_uid = "");
 
+/// The geometry read_image() gives for `path`, from the file's header alone (the voxels are
+/// not read; a DICOM folder is read whole). Same errors as read_image().
+ImageGeometry read_image_geometry(const std::string& path);
+
 /// read_image() and every nonzero voxel → 1, zero → 0. Same errors.
 MaskImage read_mask(const std::string& path);
 

@@ -98,6 +98,9 @@ json run_workflow(const json& cfg, const RunOptions& options) {
                  {"warnings", json::array()},
                  {"status", "running"}};
   Stopwatch total;
+  // Each stage hands its result to the next in memory; a skipped stage hands on nothing,
+  // so the next reads the file (workflows/stages.h).
+  StageHandoff handoff;
 
   auto save = [&] { write_text_file(report_path.string(), report.dump(2) + "\n"); };
 
@@ -114,6 +117,7 @@ json run_workflow(const json& cfg, const RunOptions& options) {
                            : json(nullptr);
     if (!options.force && have_outputs && prev.is_object() && prev.value("digest", "") == digest &&
         prev.value("status", "") == "done") {
+      handoff = StageHandoff{};
       json s = prev;
       s["skipped"] = true;
       report["stages"][name] = s;
@@ -159,7 +163,8 @@ json run_workflow(const json& cfg, const RunOptions& options) {
     const json& sj = cfg["segmentation"];
     json settings = sj;
     settings["series_uid"] = cfg["series_uid"];
-    stage("segmentation", seg.input, settings, {seg.output}, [&] { return run_segment(seg); });
+    stage("segmentation", seg.input, settings, {seg.output},
+          [&] { return run_segment(seg, &handoff); });
     mask_path = seg.output;
   }
   if (surface_in.empty()) {
@@ -167,7 +172,7 @@ json run_workflow(const json& cfg, const RunOptions& options) {
     surf.input = mask_path;
     surf.output = (d / "surface.vtp").string();
     const json& sj = cfg["surface"];
-    stage("surface", surf.input, sj, {surf.output}, [&] { return run_surface(surf); });
+    stage("surface", surf.input, sj, {surf.output}, [&] { return run_surface(surf, &handoff); });
     surface_path = surf.output;
   }
   const json& oj = cfg["outlets"];
@@ -185,7 +190,7 @@ json run_workflow(const json& cfg, const RunOptions& options) {
   std::vector<std::string> out_files = {out.report};
   if (!out.tips_only) out_files.push_back(out.output);
   stage("outlets", out.input, oj, out_files, [&] {
-    json r = run_outlets(out);
+    json r = run_outlets(out, &handoff);
     return json{{"outlets", r["summary"]["n_outlets"]},
                 {"summary", r["summary"]},
                 {"timings_s", r["timings_s"]},
@@ -200,16 +205,20 @@ json run_workflow(const json& cfg, const RunOptions& options) {
     VolumeConfig& vol = stages.volume;
     vol.input = out.output;
     vol.output_dir = out_dir;
-    // The inlet's id comes from the outlet report.
-    std::ifstream rin(out.report);
-    const json orep = json::parse(rin);
-    for (const auto& o : orep["outlets"])
-      if (o["role"] == "inlet") vol.inlet_id = o["id"];
+    // The inlet's id: from the outlet stage, or from its report when it was skipped.
+    if (handoff.inlet_id) {
+      vol.inlet_id = *handoff.inlet_id;
+    } else {
+      std::ifstream rin(out.report);
+      const json orep = json::parse(rin);
+      for (const auto& o : orep["outlets"])
+        if (o["role"] == "inlet") vol.inlet_id = o["id"];
+    }
     std::vector<std::string> vol_files = {(d / "mesh-quality.json").string()};
     for (VolumeFormat f : vol.formats) vol_files.push_back((d / volume_output_name(f)).string());
     json settings = vj;
     settings["inlet_id"] = vol.inlet_id;
-    stage("volume", vol.input, settings, vol_files, [&] { return run_volume(vol); });
+    stage("volume", vol.input, settings, vol_files, [&] { return run_volume(vol, &handoff); });
   }
 
   report["status"] = "done";

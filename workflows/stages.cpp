@@ -37,12 +37,18 @@ void check_in_out(const std::string& input, const std::string& output, const std
     throw InvalidInput(output + ": the output would overwrite the input (" + option + ")");
 }
 
-nlohmann::json run_segment(const SegmentConfig& cfg) {
+nlohmann::json run_segment(const SegmentConfig& cfg, StageHandoff* handoff) {
   check_in_out(cfg.input, cfg.output, "-o");
   StageLog log("segment " + cfg.input);
   const GrayImage image = read_image(cfg.input, cfg.series_uid);
-  const SegmentResult r = segment(image, cfg.params);
+  SegmentResult r = segment(image, cfg.params);
   write_mask(r.mask, cfg.output);
+  if (handoff) {
+    // The voxels are stored as they are (uint8); the geometry as the file stores it
+    // (NIfTI: float32), read back from its header.
+    handoff->mask = std::move(r.mask);
+    handoff->mask->geometry = read_image_geometry(cfg.output);
+  }
   const double seconds =
       log.finish(std::to_string(r.voxels) + " voxels in [" + std::to_string(r.lower) + ", " +
                  std::to_string(r.upper) + "]" + (r.otsu ? " (Otsu)" : ""));
@@ -55,10 +61,22 @@ nlohmann::json run_segment(const SegmentConfig& cfg) {
           {"seconds", seconds}};
 }
 
-nlohmann::json run_surface(const SurfaceConfig& cfg) {
+// The handoff's field when it is set (moved out of it), else `read(path)`.
+template <class T, class Read>
+T take_or_read(std::optional<T>* held, const std::string& path, Read read) {
+  if (held && *held) {
+    T value = std::move(**held);
+    held->reset();
+    return value;
+  }
+  return read(path);
+}
+
+nlohmann::json run_surface(const SurfaceConfig& cfg, StageHandoff* handoff) {
   check_in_out(cfg.input, cfg.output, "-o");
   StageLog log("surface " + cfg.input);
-  const MaskImage mask = read_mask(cfg.input);
+  const MaskImage mask = take_or_read(handoff ? &handoff->mask : nullptr, cfg.input,
+                                      [](const std::string& f) { return read_mask(f); });
   Stopwatch clock;
   TriMesh mesh = extract_surface(mask, cfg.extract);
   const double t_extract = clock.seconds();
@@ -81,6 +99,10 @@ nlohmann::json run_surface(const SurfaceConfig& cfg) {
   convert_frame(mesh.points, Frame::lps, cfg.frame);  // the image gives LPS
   const ScopedOutputFrame frame(cfg.frame);
   write_surface(mesh, cfg.output);
+  if (handoff) {
+    handoff->surface = merge_coincident_points(std::move(mesh));  // as read_surface gives it
+    handoff->frame = cfg.frame;
+  }
   const double seconds = log.finish(std::to_string(after.triangles) + " triangles, volume " +
                                     std::to_string(after.volume) + " mm3");
   return {{"triangles", after.triangles},
@@ -162,7 +184,7 @@ struct ThreadLimit {
 };
 }  // namespace
 
-nlohmann::json run_outlets(const OutletsConfig& cfg) {
+nlohmann::json run_outlets(const OutletsConfig& cfg, StageHandoff* handoff) {
   const ThreadLimit limit(cfg.params.threads);
   if (!cfg.tips_only) check_in_out(cfg.input, cfg.output, "-o");
   if (!cfg.report.empty()) check_in_out(cfg.input, cfg.report, "--report");
@@ -175,9 +197,11 @@ nlohmann::json run_outlets(const OutletsConfig& cfg) {
   sp.tips_only = cfg.tips_only;
   sp.inlet = cfg.inlet;
   Stopwatch clock;
-  TriMesh input = read_surface(cfg.input);
+  TriMesh input = take_or_read(handoff ? &handoff->surface : nullptr, cfg.input,
+                               [](const std::string& f) { return read_surface(f); });
+  if (handoff) handoff->frame.reset();
   const double t_read = clock.seconds();
-  const OutletStageResult res = find_and_cap_outlets(std::move(input), sp, cfg.input);
+  OutletStageResult res = find_and_cap_outlets(std::move(input), sp, cfg.input);
   const TriMesh& mesh = res.searched;
   const OutletResult& found = res.found;
   const CutPlan& plan = res.plan;
@@ -199,13 +223,7 @@ nlohmann::json run_outlets(const OutletsConfig& cfg) {
   if (cfg.tips_only) {
     // The open ends, then the tips ordered by radius (largest first), without those at a
     // cap or an open end; the inlet is the largest or the nearest.
-    size_t inlet = 0;
-    for (size_t i = 1; i < plan.cuts.size(); ++i) {
-      const bool nearer = cfg.inlet && (plan.cuts[i].point - *cfg.inlet).norm() <
-                                           (plan.cuts[inlet].point - *cfg.inlet).norm();
-      const bool larger = !cfg.inlet && plan.cuts[i].radius > plan.cuts[inlet].radius;
-      if (nearer || larger) inlet = i;
-    }
+    const size_t inlet = inlet_cut(plan, cfg.inlet);
     for (size_t i = 0; i < plan.cuts.size(); ++i) {
       const CutPlane& c = plan.cuts[i];
       const int32_t t = plan.tip_of_cut[i];
@@ -260,6 +278,10 @@ nlohmann::json run_outlets(const OutletsConfig& cfg) {
     clock.restart();
     write_surface(capped.mesh, cfg.output);
     timings["write"] = clock.seconds();
+    if (handoff) {
+      for (const OutletInfo& o : capped.outlets)
+        if (o.role == "inlet") handoff->inlet_id = o.id;
+    }
     if (!cfg.split_caps_dir.empty()) {
       ensure_directory(cfg.split_caps_dir);
       for (const OutletInfo& o : capped.outlets) {
@@ -278,6 +300,10 @@ nlohmann::json run_outlets(const OutletsConfig& cfg) {
   report["timings_s"] = timings;
   report["warnings"] = res.warnings;
   if (!cfg.report.empty()) write_text_file(cfg.report, report.dump(2) + "\n");
+  if (handoff && !cfg.tips_only) {
+    handoff->surface = merge_coincident_points(std::move(res.capped.mesh));  // as read back
+    handoff->frame = output_frame();
+  }
   log.finish(std::to_string(outlets.size()) + " outlets");
   return report;
 }
@@ -296,10 +322,13 @@ std::string volume_output_name(VolumeFormat f) {
   return "";
 }
 
-nlohmann::json run_volume(const VolumeConfig& cfg) {
+nlohmann::json run_volume(const VolumeConfig& cfg, StageHandoff* handoff) {
   check_in_out(cfg.input, cfg.output_dir, "-o");
   StageLog log("volume " + cfg.input);
-  const TriMesh surface = read_surface(cfg.input);
+  const bool handed = handoff && handoff->surface;
+  const TriMesh surface = take_or_read(handoff ? &handoff->surface : nullptr, cfg.input,
+                                       [](const std::string& f) { return read_surface(f); });
+  const Frame frame = handed && handoff->frame ? *handoff->frame : read_surface_frame(cfg.input);
   if (!surface.has_labels())
     throw InvalidInput(cfg.input +
                        ": the surface has no CellEntityIds (run `arbormesh outlets` first)");
@@ -313,8 +342,8 @@ nlohmann::json run_volume(const VolumeConfig& cfg) {
     if (m.rfind(generic, 0) == 0) throw InvalidInput(cfg.input + m.substr(generic.size()));
     throw;
   }
-  ensure_directory(cfg.output_dir);  // only now: a refused input leaves no empty folder
-  vr.mesh.frame = frame_name(read_surface_frame(cfg.input));  // the input's frame carries over
+  ensure_directory(cfg.output_dir);   // only now: a refused input leaves no empty folder
+  vr.mesh.frame = frame_name(frame);  // the input's frame carries over
   const TetMesh& tets = vr.mesh;
   const MeshQuality q = mesh_quality(tets, vr.surface);
   nlohmann::json out = quality_json(q);

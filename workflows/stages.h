@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "core/image.h"
 #include "core/tri_mesh.h"
 #include "outlets/outlet_params.h"
 #include "segmentation/segment.h"
@@ -19,6 +20,19 @@
 
 namespace arbor {
 
+/// What one stage hands to the next within a workflow run, so that no stage reads the file
+/// the previous one has just written (the files are still written: they are the run's
+/// checkpoints and outputs). A stage given a handoff takes its input from it when the field
+/// is set (moving it out) and reads its input file otherwise (the previous stage was
+/// skipped), and puts its own result there. Each field holds exactly what reading the
+/// written file would give, so a stage's outputs are the same either way.
+struct StageHandoff {
+  std::optional<MaskImage> mask;    ///< segmentation → surface (geometry as the file stores it)
+  std::optional<TriMesh> surface;   ///< surface → outlets, and outlets (capped) → volume
+  std::optional<Frame> frame;       ///< the frame `surface` is written in
+  std::optional<int32_t> inlet_id;  ///< outlets → volume: the label of the inlet's cap
+};
+
 struct SegmentConfig {
   std::string input;       ///< image file or DICOM folder
   std::string series_uid;  ///< DICOM series to read ("" = the one with most slices)
@@ -26,7 +40,7 @@ struct SegmentConfig {
   SegmentParams params;
 };
 /// Reads the image, segments it and writes the mask. Returns counts for the report.
-nlohmann::json run_segment(const SegmentConfig& cfg);
+nlohmann::json run_segment(const SegmentConfig& cfg, StageHandoff* handoff = nullptr);
 
 struct SurfaceConfig {
   std::string input;   ///< mask image file (or DICOM folder)
@@ -36,7 +50,7 @@ struct SurfaceConfig {
   Frame frame = Frame::lps;  ///< frame of the written coordinates (RAS: x and y negated)
 };
 /// Mask → closed surface → smoothing → checks → file.
-nlohmann::json run_surface(const SurfaceConfig& cfg);
+nlohmann::json run_surface(const SurfaceConfig& cfg, StageHandoff* handoff = nullptr);
 
 struct PhantomConfig {
   PhantomParams params;
@@ -61,7 +75,7 @@ struct OutletsConfig {
 };
 /// Finds the tips; unless tips_only, truncates and caps them and writes the labelled
 /// surface. Writes the outlet report (DESIGN.md §4) and returns it.
-nlohmann::json run_outlets(const OutletsConfig& cfg);
+nlohmann::json run_outlets(const OutletsConfig& cfg, StageHandoff* handoff = nullptr);
 
 struct VolumeConfig {
   std::string input;       ///< capped labelled closed surface (CellEntityIds)
@@ -77,7 +91,7 @@ std::string volume_output_name(VolumeFormat f);
 
 /// Tetrahedralizes the capped surface, writes the chosen formats and mesh-quality.json,
 /// and returns the quality summary.
-nlohmann::json run_volume(const VolumeConfig& cfg);
+nlohmann::json run_volume(const VolumeConfig& cfg, StageHandoff* handoff = nullptr);
 
 /// Throws InvalidInput when `output` names the same file as `input` (inputs are never
 /// modified), or when `input` does not exist.

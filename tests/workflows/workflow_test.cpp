@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "core/errors.h"
 #include "core/mesh_check.h"
@@ -129,6 +130,52 @@ TEST(Workflow, UnchangedStagesAreSkippedAndForceReruns) {
   force.force = true;
   const json forced = run_workflow(cfg, force);
   EXPECT_FALSE(forced["stages"]["segmentation"]["skipped"].get<bool>());
+}
+
+namespace {
+std::string file_bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+}  // namespace
+
+// Within a run each stage hands its result on in memory; what it hands on is what reading
+// the checkpoint would give. A stage whose predecessor was skipped reads the file: its
+// outputs must be the same bytes as those of the run that handed everything on.
+TEST(Workflow, HandedOnInMemoryEqualsReadFromFile) {
+  const fs::path d = fresh("handoff");
+  // MetaImage keeps the geometry in full precision, the mask's NIfTI in float32: a spacing
+  // of 0.3 mm changes on the way through the checkpoint.
+  PhantomParams p;
+  p.generations = 1;
+  p.seed = 7;
+  const PhantomTree tree = make_phantom_tree(p);
+  const Eigen::Vector3d spacing(0.3, 0.3, 0.3);
+  write_image(rasterize_gray(tree, phantom_geometry(tree, spacing), p), (d / "scan.mha").string());
+  ASSERT_NE(static_cast<double>(static_cast<float>(0.3)), 0.3);
+  const std::string text =
+      "input: scan.mha\nsegmentation: {lower: 200}\nsurface: {smoothing: {iterations: "
+      "5}}\nvolume: {edge_length: 0.6, formats: [vtu, msh]}\n";
+  const json cfg = load(d / "w.yaml", text);
+  const fs::path out = d / "w-out";
+  run_workflow(cfg);
+  std::map<std::string, std::string> handed;
+  for (const char* f : {"surface.vtp", "capped.vtp", "mesh.vtu", "mesh.msh"}) {
+    handed[f] = file_bytes(out / f);
+    ASSERT_GT(handed[f].size(), 1000u) << f;
+  }
+  // Each output removed in turn: its stage runs again from the file before it (the stages
+  // before it are skipped), the stages after it are skipped (their input is unchanged).
+  const std::vector<std::pair<std::string, std::string>> reruns = {
+      {"surface.vtp", "surface"}, {"capped.vtp", "outlets"}, {"mesh.vtu", "volume"}};
+  for (const auto& [file, stage] : reruns) {
+    fs::remove(out / file);
+    const json rep = run_workflow(cfg);
+    for (const char* s : {"segmentation", "surface", "outlets", "volume"})
+      EXPECT_EQ(rep["stages"][s]["skipped"].get<bool>(), s != stage) << file << ": " << s;
+    for (const auto& [f, bytes] : handed)
+      EXPECT_TRUE(file_bytes(out / f) == bytes) << f << " differs after re-running " << stage;
+  }
 }
 
 TEST(Workflow, FailingStageIsNamedAndEarlierOutputsKept) {
