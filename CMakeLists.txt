@@ -57,6 +57,7 @@ add_subdirectory(segmentation)
 add_subdirectory(surface)
 add_subdirectory(outlets)
 add_subdirectory(volume)
+add_subdirectory(phantoms)
 add_subdirectory(workflows)
 
 if(ARBOR_BUILD_TESTS)

@@ -24,9 +24,9 @@
 #include <vector>
 
 #include "core/log.h"
+#include "phantoms/phantom_score.h"
 #include "surface/mesh_io.h"
 #include "workflows/phantom_families.h"
-#include "workflows/phantom_score.h"
 
 namespace fs = std::filesystem;
 using namespace arbor;

@@ -20,10 +20,10 @@
 #include "core/log.h"
 #include "core/topology.h"
 #include "core/tri_mesh.h"
+#include "phantoms/phantom.h"
 #include "surface/extract.h"
 #include "surface/mesh_io.h"
 #include "surface/smooth.h"
-#include "workflows/phantom.h"
 
 namespace arbor::bench {
 

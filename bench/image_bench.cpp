@@ -11,10 +11,10 @@
 
 #include "core/geometry.h"
 #include "core/log.h"
+#include "phantoms/phantom.h"
 #include "segmentation/segment.h"
 #include "surface/extract.h"
 #include "surface/smooth.h"
-#include "workflows/phantom.h"
 
 using namespace arbor;
 

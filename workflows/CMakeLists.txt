@@ -1,15 +1,15 @@
-# arbor::workflows: phantom generator, stage functions, YAML workflows and the runner;
+# arbor::workflows: stage functions, YAML workflows and the runner, the phantom families
+# (phantoms made into surfaces as real anatomy looks);
 # the arbormesh executable (a thin CLI over the same config structs).
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
-add_library(arbor_workflows STATIC cli.cpp config.cpp dihedral_histogram.cpp parameters.cpp phantom.cpp phantom_ends.cpp phantom_raster.cpp
-            phantom_label_noise.cpp phantom_open_ends.cpp phantom_families.cpp phantom_score.cpp report_html.cpp
-            runner.cpp stages.cpp version.cpp)
+add_library(arbor_workflows STATIC cli.cpp config.cpp dihedral_histogram.cpp parameters.cpp phantom_families.cpp
+            report_html.cpp runner.cpp stages.cpp version.cpp)
 add_library(arbor::workflows ALIAS arbor_workflows)
 target_link_libraries(arbor_workflows
   PUBLIC arbor::core arbor::segmentation arbor::surface arbor::outlets arbor::outlets_capping
-         arbor::volume nlohmann_json::nlohmann_json
+         arbor::volume arbor::phantoms nlohmann_json::nlohmann_json
   PRIVATE arbor::checks yaml-cpp CLI11::CLI11 OpenMP::OpenMP_CXX arbor::render VTK::IOXML)
 target_compile_definitions(arbor_workflows PRIVATE ARBOR_VERSION="${PROJECT_VERSION}")
 target_compile_options(arbor_workflows PRIVATE -Wall -Wextra)

@@ -1,11 +1,11 @@
 #include "workflows/phantom_families.h"
 
 #include "core/errors.h"
+#include "phantoms/phantom_label_noise.h"
+#include "phantoms/phantom_open_ends.h"
 #include "surface/decimate.h"
 #include "surface/extract.h"
 #include "surface/smooth.h"
-#include "workflows/phantom_label_noise.h"
-#include "workflows/phantom_open_ends.h"
 
 namespace arbor {
 

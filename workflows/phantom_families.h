@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "core/tri_mesh.h"
-#include "workflows/phantom.h"
+#include "phantoms/phantom.h"
 
 namespace arbor {
 

@@ -14,6 +14,7 @@
 #include "core/orientation.h"
 #include "core/select.h"
 #include "outlets/outlet_stage.h"
+#include "phantoms/phantom_label_noise.h"
 #include "segmentation/image_io.h"
 #include "surface/frame.h"
 #include "surface/mesh_io.h"
@@ -23,7 +24,6 @@
 #include "volume/write_openfoam.h"
 #include "volume/write_simvascular.h"
 #include "volume/write_vtu.h"
-#include "workflows/phantom_label_noise.h"
 
 namespace fs = std::filesystem;
 

@@ -10,13 +10,13 @@
 #include "core/image.h"
 #include "core/tri_mesh.h"
 #include "outlets/outlet_params.h"
+#include "phantoms/phantom.h"
 #include "segmentation/segment.h"
 #include "surface/extract.h"
 #include "surface/frame.h"
 #include "surface/smooth.h"
 #include "volume/tetrahedralize.h"
 #include "volume/volume_formats.h"
-#include "workflows/phantom.h"
 
 namespace arbor {
 

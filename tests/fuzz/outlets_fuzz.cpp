@@ -23,8 +23,8 @@
 #include "outlets/cap.h"
 #include "outlets/find_outlets.h"
 #include "outlets/truncate_and_cap.h"
+#include "phantoms/phantom.h"
 #include "surface/extract.h"
-#include "workflows/phantom.h"
 
 namespace {
 

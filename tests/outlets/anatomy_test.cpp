@@ -13,8 +13,8 @@
 #include "core/log.h"
 #include "core/orientation.h"
 #include "outlets/outlet_stage.h"
+#include "phantoms/phantom_score.h"
 #include "workflows/phantom_families.h"
-#include "workflows/phantom_score.h"
 
 namespace arbor {
 namespace {

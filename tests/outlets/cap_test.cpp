@@ -272,8 +272,8 @@ TEST(TruncateAndCap, ThousandsOfCutsOnTwoMillionTriangles) {
 }  // namespace arbor
 
 #ifdef ARBOR_CAPPING_PHANTOM_TESTS
+#include "phantoms/phantom.h"
 #include "surface/extract.h"
-#include "workflows/phantom.h"
 
 namespace arbor {
 namespace {

@@ -19,10 +19,10 @@
 #include "core/topology.h"
 #include "outlets/find_outlets.h"
 #include "outlets/truncate_and_cap.h"
+#include "phantoms/phantom.h"
 #include "rerun_check.h"
 #include "surface/extract.h"
 #include "surface/smooth.h"
-#include "workflows/phantom.h"
 
 namespace arbor {
 namespace {

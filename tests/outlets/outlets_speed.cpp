@@ -10,9 +10,9 @@
 #include "core/shapes.h"
 #include "outlets/curvature.h"
 #include "outlets/find_outlets.h"
+#include "phantoms/phantom.h"
 #include "surface/extract.h"
 #include "surface/smooth.h"
-#include "workflows/phantom.h"
 
 using namespace arbor;
 

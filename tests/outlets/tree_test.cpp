@@ -1,4 +1,4 @@
-// Outlets of synthetic trees with known tips (workflows/phantom.h) on surfaces from the
+// Outlets of synthetic trees with known tips (phantoms/phantom.h) on surfaces from the
 // surface module: the signed-distance isosurface, the raw (staircase) mask surface and
 // the smoothed mask surface.
 #include <gtest/gtest.h>
@@ -8,9 +8,9 @@
 
 #include "core/log.h"
 #include "outlets/find_outlets.h"
+#include "phantoms/phantom.h"
 #include "surface/extract.h"
 #include "surface/smooth.h"
-#include "workflows/phantom.h"
 
 namespace arbor {
 namespace {

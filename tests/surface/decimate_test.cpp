@@ -11,9 +11,9 @@
 #include "core/log.h"
 #include "core/mesh_check.h"
 #include "core/shapes.h"
+#include "phantoms/phantom.h"
 #include "surface/extract.h"
 #include "surface/smooth.h"
-#include "workflows/phantom.h"
 #include "workflows/phantom_families.h"
 
 namespace arbor {

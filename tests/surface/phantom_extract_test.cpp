@@ -1,12 +1,12 @@
-// Extraction of a synthetic vessel tree (workflows/phantom.h) against its known volume.
+// Extraction of a synthetic vessel tree (phantoms/phantom.h) against its known volume.
 #include <gtest/gtest.h>
 
 #include "core/geometry.h"
 #include "core/log.h"
 #include "core/mesh_check.h"
+#include "phantoms/phantom.h"
 #include "surface/extract.h"
 #include "surface/smooth.h"
-#include "workflows/phantom.h"
 
 namespace arbor {
 namespace {

@@ -16,10 +16,10 @@
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/log.h"
+#include "phantoms/phantom.h"
 #include "segmentation/image_io.h"
 #include "surface/mesh_io.h"
 #include "workflows/config.h"
-#include "workflows/phantom.h"
 #include "workflows/runner.h"
 
 namespace arbor {

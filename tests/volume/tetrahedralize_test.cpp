@@ -430,10 +430,10 @@ TEST(VolumeBenchmark, DISABLED_MillionTetCylinder) {
 #include "core/mesh_check.h"
 #include "outlets/find_outlets.h"
 #include "outlets/truncate_and_cap.h"
+#include "phantoms/phantom.h"
 #include "surface/extract.h"
 #include "surface/smooth.h"
 #include "volume/mesh_volume.h"
-#include "workflows/phantom.h"
 
 namespace arbor {
 namespace {

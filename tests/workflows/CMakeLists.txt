@@ -1,4 +1,5 @@
-arbor_add_test_runner(phantom_tests SOURCES phantom_test.cpp phantom_ends_test.cpp phantom_label_noise_test.cpp phantom_open_ends_test.cpp phantom_families_test.cpp LIBS arbor::workflows arbor::segmentation)
+# The phantom families (workflows/phantom_families.h); the generator's own tests are in tests/phantoms.
+arbor_add_test_runner(phantom_families_tests SOURCES phantom_families_test.cpp LIBS arbor::workflows)
 arbor_add_test_runner(config_tests SOURCES config_test.cpp LIBS arbor::workflows)
 # The parameter registry through YAML, CLI, helps and report (workflows/parameters.h).
 arbor_add_test_runner(parameters_tests SOURCES parameters_test.cpp LIBS arbor::workflows)

@@ -9,10 +9,10 @@
 
 #include "core/errors.h"
 #include "core/mesh_check.h"
+#include "phantoms/phantom.h"
 #include "segmentation/image_io.h"
 #include "surface/mesh_io.h"
 #include "workflows/config.h"
-#include "workflows/phantom.h"
 #include "workflows/runner.h"
 
 namespace fs = std::filesystem;

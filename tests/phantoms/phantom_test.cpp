@@ -1,4 +1,4 @@
-#include "workflows/phantom.h"
+#include "phantoms/phantom.h"
 
 #include <gtest/gtest.h>
 

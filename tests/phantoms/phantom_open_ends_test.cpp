@@ -1,5 +1,5 @@
-// Open-ended phantom surfaces (workflows/phantom_open_ends.h).
-#include "workflows/phantom_open_ends.h"
+// Open-ended phantom surfaces (phantoms/phantom_open_ends.h).
+#include "phantoms/phantom_open_ends.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "workflows/phantom_label_noise.h"
+#include "phantoms/phantom_label_noise.h"
 
 #include <array>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "core/errors.h"
-#include "workflows/phantom_detail.h"
+#include "phantoms/phantom_detail.h"
 
 namespace arbor {
 namespace {

@@ -1,4 +1,4 @@
-#include "workflows/phantom_score.h"
+#include "phantoms/phantom_score.h"
 
 #include <algorithm>
 #include <cmath>

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "workflows/phantom_detail.h"
+#include "phantoms/phantom_detail.h"
 
 namespace arbor {
 namespace phantom_detail {

@@ -6,7 +6,7 @@
 #include <map>
 
 #include "core/errors.h"
-#include "workflows/phantom.h"
+#include "phantoms/phantom.h"
 #include "workflows/phantom_families.h"
 
 using namespace arbor;

@@ -1,5 +1,6 @@
-// Internals of the phantom generator shared by its source files (phantom.cpp: distance,
-// rasterisers, tree construction; phantom_ends.cpp: shaping the ends). Not a public API.
+// Internals of the phantom generator shared by its source files (phantom_pieces.cpp: the
+// solid pieces and their distances; phantom.cpp: tree construction; phantom_raster.cpp:
+// image geometry and rasterisers; phantom_ends.cpp: shaping the ends). Not a public API.
 #pragma once
 
 #include <Eigen/Core>
@@ -10,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "workflows/phantom.h"
+#include "phantoms/phantom.h"
 
 namespace arbor {
 namespace phantom_detail {

@@ -1,4 +1,4 @@
-#include "workflows/phantom_open_ends.h"
+#include "phantoms/phantom_open_ends.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,12 +1,13 @@
-// The rasterisers of the phantom tree: mask, CT-like grayscale, signed distance field,
-// and the volume integral, all through a coarse grid of piece lists.
+// The rasterisers of the phantom tree: the image geometry around it, mask, CT-like
+// grayscale, signed distance field and the volume integral, all through a coarse grid of
+// piece lists.
 #include <algorithm>
 #include <cmath>
 #include <string>
 
 #include "core/errors.h"
-#include "workflows/phantom.h"
-#include "workflows/phantom_detail.h"
+#include "phantoms/phantom.h"
+#include "phantoms/phantom_detail.h"
 
 namespace arbor {
 using namespace phantom_detail;
@@ -299,6 +300,110 @@ double phantom_volume(const PhantomTree& tree, double spacing) {
   double sum = 0;
   for (double v : slice) sum += v;  // fixed order: deterministic for any thread count
   return sum * spacing * spacing * spacing;
+}
+
+ImageGeometry phantom_geometry(const PhantomTree& tree, double spacing, int pad_voxels,
+                               const Eigen::Matrix3d& direction) {
+  if (!(spacing > 0) || !std::isfinite(spacing))
+    throw InvalidInput("phantom_geometry: spacing " + num(spacing) + " must be positive");
+  return phantom_geometry(tree, Vec::Constant(spacing), pad_voxels, direction);
+}
+
+ImageGeometry phantom_geometry(const PhantomTree& tree, const Eigen::Vector3d& spacing,
+                               int pad_voxels, const Eigen::Matrix3d& direction) {
+  static const char* axis_name[3] = {"x", "y", "z"};
+  for (int a = 0; a < 3; ++a)
+    if (!(spacing[a] > 0) || !std::isfinite(spacing[a]))
+      throw InvalidInput(std::string("phantom_geometry: spacing along ") + axis_name[a] + " = " +
+                         num(spacing[a]) + " must be positive");
+  const std::string spacing_text =
+      spacing[0] == spacing[1] && spacing[1] == spacing[2]
+          ? num(spacing[0])
+          : num(spacing[0]) + "," + num(spacing[1]) + "," + num(spacing[2]);
+  if (pad_voxels < 0)
+    throw InvalidInput("phantom_geometry: pad_voxels " + std::to_string(pad_voxels) +
+                       " must be ≥ 0");
+  if ((direction.transpose() * direction - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() >
+      1e-9)
+    throw InvalidInput("phantom_geometry: the direction matrix is not orthonormal");
+  if (tree.segments.empty()) throw InvalidInput("phantom_geometry: the tree has no segment");
+  const Eigen::Matrix3d dt = direction.transpose();
+  // Box in the grid frame: spheres are rotation invariant, so a piece's box there is the
+  // box of its rotated end points grown by the radii (flat ends: see clipped_piece_box).
+  Vec lo = Vec::Constant(kInf), hi = Vec::Constant(-kInf);
+  for (const Piece& c : tree_pieces(tree)) {
+    if (c.nclip > 0) {
+      Vec l, h;
+      clipped_piece_box(c, dt, l, h);
+      if ((l.array() <= h.array()).all()) lo = lo.cwiseMin(l), hi = hi.cwiseMax(h);
+      continue;
+    }
+    const Vec a = dt * c.a, b = dt * c.b;
+    lo = lo.cwiseMin((a.array() - c.ra).min(b.array() - c.rb).matrix());
+    hi = hi.cwiseMax((a.array() + c.ra).max(b.array() + c.rb).matrix());
+  }
+  ImageGeometry g;
+  g.spacing = spacing;
+  g.direction = direction;
+  Vec origin_f, last_f;
+  for (int a = 0; a < 3; ++a)
+    origin_f[a] = lo[a] - pad_voxels * spacing[a], last_f[a] = hi[a] + pad_voxels * spacing[a];
+  // A flat face orthogonal to a grid axis lies halfway between two layers of voxel centres
+  // (on a layer, the mask would drop it: d = 0 there is outside). The first such face in
+  // segment order sets its axis; a border cut keeps its own.
+  bool aligned[3] = {false, false, false};
+  for (const PhantomSegment& s : tree.segments) {
+    for (int end = 0; end < 2; ++end) {
+      if (!(end == 0 ? s.flat_start : s.flat_end)) continue;
+      const Vec q = dt * (end == 0 ? s.axis.front() : s.axis.back());
+      const Vec n = dt * (end == 0 ? Vec((s.axis[0] - s.axis[1]).normalized()) : end_direction(s));
+      for (int a = 0; a < 3; ++a) {
+        if (aligned[a] || std::abs(std::abs(n[a]) - 1.0) >= 1e-9) continue;
+        if (tree.border_cut && std::abs(std::abs((dt * tree.border_normal)[a]) - 1.0) < 1e-9)
+          continue;
+        aligned[a] = true;
+        const double u = (q[a] - origin_f[a]) / spacing[a] - 0.5;
+        origin_f[a] -= (u - std::floor(u)) * spacing[a];
+      }
+    }
+  }
+  if (tree.border_cut) {
+    const Vec nf = dt * tree.border_normal;
+    int axis = -1;
+    for (int a = 0; a < 3; ++a)
+      if (std::abs(std::abs(nf[a]) - 1.0) < 1e-9) axis = a;
+    if (axis < 0)
+      throw InvalidInput(
+          "phantom_geometry: the border cut plane is not perpendicular to a grid axis");
+    const double c = (dt * tree.border_point)[axis];
+    if (nf[axis] > 0)
+      last_f[axis] = c - 0.5 * spacing[axis];
+    else
+      origin_f[axis] = c + 0.5 * spacing[axis];
+  }
+  double total = 1;
+  for (int a = 0; a < 3; ++a) {
+    g.size[a] = std::max<int64_t>(
+        1, static_cast<int64_t>(std::floor((last_f[a] - origin_f[a]) / spacing[a] + 1e-9)) + 1);
+    total *= static_cast<double>(g.size[a]);
+  }
+  if (tree.border_cut) {
+    // Keep the border side exact: move the origin so the last (or first) centre sits on it.
+    const Vec nf = dt * tree.border_normal;
+    for (int a = 0; a < 3; ++a)
+      if (std::abs(std::abs(nf[a]) - 1.0) < 1e-9 && nf[a] > 0)
+        origin_f[a] = last_f[a] - (g.size[a] - 1) * spacing[a];
+  }
+  if (total > 2147483647.0)
+    throw InvalidInput("phantom_geometry: spacing " + spacing_text + " gives " + num(total) +
+                       " voxels (more than 2^31)");
+  g.origin = direction * origin_f;
+  return g;
+}
+
+Eigen::Vector3d phantom_spacing(const PhantomParams& p) {
+  if (p.spacing_xyz != Vec::Zero()) return p.spacing_xyz;
+  return Vec::Constant(p.spacing);
 }
 
 }  // namespace arbor

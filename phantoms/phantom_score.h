@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "core/geometry.h"
-#include "workflows/phantom.h"
+#include "phantoms/phantom.h"
 
 namespace arbor {
 

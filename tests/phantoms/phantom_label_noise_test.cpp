@@ -1,13 +1,13 @@
-// Label noise on binary phantom masks (workflows/phantom_label_noise.h).
-#include "workflows/phantom_label_noise.h"
+// Label noise on binary phantom masks (phantoms/phantom_label_noise.h).
+#include "phantoms/phantom_label_noise.h"
 
 #include <gtest/gtest.h>
 #include <omp.h>
 
 #include "core/errors.h"
 #include "core/mesh_check.h"
+#include "phantoms/phantom.h"
 #include "surface/extract.h"
-#include "workflows/phantom.h"
 #include "workflows/phantom_families.h"
 
 using namespace arbor;
