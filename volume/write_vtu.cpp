@@ -3,12 +3,14 @@
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkCellType.h>
-#include <vtkIdTypeArray.h>
 #include <vtkIntArray.h>
 #include <vtkPoints.h>
 #include <vtkUnsignedCharArray.h>
 #include <vtkUnstructuredGrid.h>
 #include <vtkXMLUnstructuredGridWriter.h>
+
+#include <algorithm>
+#include <vector>
 
 #include "core/log.h"
 #include "volume/internal/vtk_xml.h"
@@ -19,28 +21,18 @@ void write_vtu(const TetMesh& m, const std::string& path) {
   validate_tet_mesh(m, path);
   StageLog log("volume: write " + path);
   const int64_t nt = m.num_tets(), nf = m.num_boundary_faces();
-  auto offsets = vtkSmartPointer<vtkIdTypeArray>::New();
-  offsets->SetNumberOfTuples(nt + nf + 1);
-  auto conn = vtkSmartPointer<vtkIdTypeArray>::New();
-  conn->SetNumberOfTuples(4 * nt + 3 * nf);
+  static_assert(sizeof(m.tets[0]) == 4 * sizeof(int32_t) && sizeof(Tri) == 3 * sizeof(int32_t),
+                "tets and triangles must be packed int32");
+  vtkSmartPointer<vtkCellArray> cells =
+      vtk_xml::cells({{m.tets.front().data(), nt, 4},
+                      {nf > 0 ? m.boundary_faces.front().data() : nullptr, nf, 3}});
   auto types = vtkSmartPointer<vtkUnsignedCharArray>::New();
   types->SetNumberOfTuples(nt + nf);
+  unsigned char* type = types->GetPointer(0);
+  std::fill(type, type + nt, static_cast<unsigned char>(VTK_TETRA));
+  std::fill(type + nt, type + nt + nf, static_cast<unsigned char>(VTK_TRIANGLE));
   std::vector<int32_t> ids(static_cast<size_t>(nt + nf), 0);
-  vtkIdType o = 0;
-  for (int64_t t = 0; t < nt; ++t) {
-    offsets->SetValue(t, o);
-    for (int j = 0; j < 4; ++j) conn->SetValue(o++, m.tets[t][j]);
-    types->SetValue(t, VTK_TETRA);
-  }
-  for (int64_t f = 0; f < nf; ++f) {
-    offsets->SetValue(nt + f, o);
-    for (int j = 0; j < 3; ++j) conn->SetValue(o++, m.boundary_faces[f][j]);
-    types->SetValue(nt + f, VTK_TRIANGLE);
-    ids[nt + f] = m.boundary_labels[f];
-  }
-  offsets->SetValue(nt + nf, o);
-  auto cells = vtkSmartPointer<vtkCellArray>::New();
-  cells->SetData(offsets, conn);
+  std::copy(m.boundary_labels.begin(), m.boundary_labels.end(), ids.begin() + nt);
 
   auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
   grid->SetPoints(vtk_xml::make_points(m.points));

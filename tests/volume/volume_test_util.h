@@ -2,6 +2,8 @@
 #pragma once
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include "core/log.h"
@@ -32,6 +34,15 @@ inline int64_t count_id(const TetMesh& m, int32_t id) {
   int64_t n = 0;
   for (int32_t l : m.boundary_labels) n += l == id;
   return n;
+}
+
+/// The XML of a VTK XML file up to its appended data (the text before "<AppendedData"
+/// and that tag), or the whole file when it has none.
+inline std::string vtk_xml_head(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  const std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t at = s.find("<AppendedData");
+  return at == std::string::npos ? s : s.substr(0, s.find('>', at) + 1);
 }
 
 }  // namespace arbor::test

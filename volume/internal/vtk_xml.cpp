@@ -4,12 +4,16 @@
 #include <vtkCellArray.h>
 #include <vtkCommand.h>
 #include <vtkDataObject.h>
+#include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
-#include <vtkIdTypeArray.h>
 #include <vtkIntArray.h>
 #include <vtkPoints.h>
 #include <vtkStringArray.h>
 #include <vtkXMLWriter.h>
+
+#include <algorithm>
+#include <cstring>
+#include <limits>
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
@@ -34,11 +38,13 @@ struct ErrorSink {
 }  // namespace
 
 vtkSmartPointer<vtkPoints> make_points(const std::vector<Vec3>& points) {
+  static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles");
+  auto xyz = vtkSmartPointer<vtkDoubleArray>::New();
+  xyz->SetNumberOfComponents(3);
+  xyz->SetNumberOfTuples(static_cast<vtkIdType>(points.size()));
+  if (!points.empty()) std::memcpy(xyz->GetPointer(0), points.data(), sizeof(Vec3) * points.size());
   auto p = vtkSmartPointer<vtkPoints>::New();
-  p->SetDataTypeToDouble();
-  p->SetNumberOfPoints(static_cast<vtkIdType>(points.size()));
-  for (size_t i = 0; i < points.size(); ++i)
-    p->SetPoint(static_cast<vtkIdType>(i), points[i].x(), points[i].y(), points[i].z());
+  p->SetData(xyz);
   return p;
 }
 
@@ -47,20 +53,47 @@ vtkSmartPointer<vtkIntArray> int_array(const char* name, const std::vector<int32
   a->SetName(name);
   a->SetNumberOfComponents(1);
   a->SetNumberOfTuples(static_cast<vtkIdType>(values.size()));
-  for (size_t i = 0; i < values.size(); ++i) a->SetValue(static_cast<vtkIdType>(i), values[i]);
+  if (!values.empty())
+    std::memcpy(a->GetPointer(0), values.data(), sizeof(int32_t) * values.size());
   return a;
 }
 
-vtkSmartPointer<vtkCellArray> cells(const int32_t* corners, int64_t count, int width) {
-  auto offsets = vtkSmartPointer<vtkIdTypeArray>::New();
-  offsets->SetNumberOfTuples(count + 1);
-  auto conn = vtkSmartPointer<vtkIdTypeArray>::New();
-  conn->SetNumberOfTuples(count * width);
-  for (int64_t c = 0; c <= count; ++c) offsets->SetValue(c, c * width);
-  for (int64_t i = 0; i < count * width; ++i) conn->SetValue(i, corners[i]);
+namespace {
+// Offsets and connectivity of `blocks` in one array type (Int32 or Int64).
+template <class Array>
+vtkSmartPointer<vtkCellArray> fill_cells(const std::vector<CellBlock>& blocks, int64_t count,
+                                         int64_t size) {
+  using T = typename Array::ValueType;
+  auto offsets = vtkSmartPointer<Array>::New();
+  offsets->SetNumberOfValues(static_cast<vtkIdType>(count + 1));
+  auto conn = vtkSmartPointer<Array>::New();
+  conn->SetNumberOfValues(static_cast<vtkIdType>(size));
+  T* o = offsets->GetPointer(0);
+  T* c = conn->GetPointer(0);
+  int64_t next = 0;
+  for (const CellBlock& b : blocks) {
+    for (int64_t i = 0; i < b.count; ++i) *o++ = static_cast<T>(next + i * b.width);
+    const int64_t n = b.count * b.width;
+    std::copy(b.corners, b.corners + n, c + next);
+    next += n;
+  }
+  *o = static_cast<T>(next);
   auto ca = vtkSmartPointer<vtkCellArray>::New();
   ca->SetData(offsets, conn);
   return ca;
+}
+}  // namespace
+
+vtkSmartPointer<vtkCellArray> cells(const std::vector<CellBlock>& blocks) {
+  int64_t count = 0, size = 0;
+  for (const CellBlock& b : blocks) count += b.count, size += b.count * b.width;
+  if (size <= std::numeric_limits<vtkTypeInt32>::max())
+    return fill_cells<vtkCellArray::ArrayType32>(blocks, count, size);
+  return fill_cells<vtkCellArray::ArrayType64>(blocks, count, size);
+}
+
+vtkSmartPointer<vtkCellArray> cells(const int32_t* corners, int64_t count, int width) {
+  return cells({CellBlock{corners, count, width}});
 }
 
 void write(vtkXMLWriter* writer, vtkDataObject* data, const std::string& path,
@@ -81,7 +114,8 @@ void write(vtkXMLWriter* writer, vtkDataObject* data, const std::string& path,
   writer->SetFileName(out.temp_path().c_str());
   writer->SetDataModeToAppended();
   writer->EncodeAppendedDataOff();
-  writer->SetCompressorTypeToZLib();
+  writer->SetCompressorTypeToNone();
+  writer->SetHeaderTypeToUInt64();  // arrays over 4 GiB
   const int ok = writer->Write();
   writer->RemoveObserver(cb);
   if (ok != 1 || !sink.text.empty())
