@@ -11,7 +11,7 @@
 #include <vtkXMLPolyDataWriter.h>
 #include <vtkXMLUnstructuredGridWriter.h>
 
-#include <atomic>
+#include <algorithm>
 #include <filesystem>
 #include <numeric>
 #include <vector>
@@ -28,14 +28,16 @@ namespace fs = std::filesystem;
 namespace arbor {
 namespace {
 
-// The faces f with keep(f), on their own compact points, with the SimVascular arrays.
-template <class Keep>
-vtkSmartPointer<vtkPolyData> face_set(const TetMesh& m, Keep keep) {
-  std::vector<int32_t> local(static_cast<size_t>(m.num_points()), -1);
+// The boundary faces `faces` (increasing), on their own compact points in order of first
+// use, with the SimVascular arrays. `local` (size P, all -1) is scratch, left all -1.
+vtkSmartPointer<vtkPolyData> face_set(const TetMesh& m, const std::vector<int32_t>& faces,
+                                      std::vector<int32_t>& local) {
   std::vector<Vec3> points;
   std::vector<int32_t> global_node, corners, face_id, element_id;
-  for (int64_t f = 0; f < m.num_boundary_faces(); ++f) {
-    if (!keep(f)) continue;
+  corners.reserve(3 * faces.size());
+  face_id.reserve(faces.size());
+  element_id.reserve(faces.size());
+  for (int32_t f : faces) {
     for (int32_t v : m.boundary_faces[f]) {
       if (local[v] < 0) {
         local[v] = static_cast<int32_t>(points.size());
@@ -47,6 +49,7 @@ vtkSmartPointer<vtkPolyData> face_set(const TetMesh& m, Keep keep) {
     face_id.push_back(m.boundary_labels[f]);
     element_id.push_back(m.boundary_face_tet[f] + 1);
   }
+  for (int32_t g : global_node) local[g - 1] = -1;
   auto pd = vtkSmartPointer<vtkPolyData>::New();
   pd->SetPoints(vtk_xml::make_points(points));
   pd->SetPolys(vtk_xml::cells(corners.data(), static_cast<int64_t>(face_id.size()), 3));
@@ -90,13 +93,21 @@ void write_simvascular(const TetMesh& m, const std::string& dir, int32_t inlet_i
     auto w = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
     vtk_xml::write(w, grid, (tmp.path() / "mesh-complete.mesh.vtu").string(), m.frame);
   }
-  write_polydata(face_set(m, [](int64_t) { return true; }),
-                 tmp.path() / "mesh-complete.exterior.vtp", m.frame);
-  write_polydata(face_set(m, [&](int64_t f) { return m.boundary_labels[f] == 1; }),
-                 tmp.path() / "walls_combined.vtp", m.frame);
-  for (int32_t id : ids)
-    write_polydata(face_set(m, [&](int64_t f) { return m.boundary_labels[f] == id; }),
-                   tmp.path() / "mesh-surfaces" / (surface_name(id, inlet_id) + ".vtp"), m.frame);
+  // The faces of each id in increasing order (ids[g]'s faces are by_id[g]), in one pass.
+  std::vector<std::vector<int32_t>> by_id(ids.size());
+  for (int32_t f = 0; f < static_cast<int32_t>(m.num_boundary_faces()); ++f)
+    by_id[static_cast<size_t>(std::lower_bound(ids.begin(), ids.end(), m.boundary_labels[f]) -
+                              ids.begin())]
+        .push_back(f);
+  std::vector<int32_t> all(static_cast<size_t>(m.num_boundary_faces()));
+  std::iota(all.begin(), all.end(), 0);
+  std::vector<int32_t> local(static_cast<size_t>(m.num_points()), -1);
+  write_polydata(face_set(m, all, local), tmp.path() / "mesh-complete.exterior.vtp", m.frame);
+  write_polydata(face_set(m, by_id.front(), local), tmp.path() / "walls_combined.vtp", m.frame);
+  for (size_t g = 0; g < ids.size(); ++g)
+    write_polydata(face_set(m, by_id[g], local),
+                   tmp.path() / "mesh-surfaces" / (surface_name(ids[g], inlet_id) + ".vtp"),
+                   m.frame);
   tmp.commit(final_dir);
   log.finish(std::to_string(ids.size()) + " surfaces");
 }

@@ -135,6 +135,13 @@ TEST(WriteSimVascular, FilesArraysAndOneBasedIds) {
   int siblings = 0;
   for (const auto& e : fs::directory_iterator(dir.parent_path())) ++siblings, (void)e;
   EXPECT_EQ(siblings, 1);
+  // Appended raw binary, uncompressed, as write_vtu (the readers above took it).
+  for (const char* name : {"mesh-complete.mesh.vtu", "mesh-complete.exterior.vtp",
+                           "walls_combined.vtp", "mesh-surfaces/inlet.vtp"}) {
+    const std::string head = test::vtk_xml_head((dir / name).string());
+    EXPECT_EQ(head.find("compressor="), std::string::npos) << name;
+    EXPECT_NE(head.find("<AppendedData encoding=\"raw\">"), std::string::npos) << name;
+  }
 }
 
 TEST(WriteSimVascular, ReplacesAnExistingFolderWhole) {
