@@ -1,8 +1,10 @@
 #include "volume/write_gmsh.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <fstream>
+#include <initializer_list>
 #include <numeric>
 #include <vector>
 
@@ -22,6 +24,31 @@ void put(std::string& s, const char* f, A... a) {
   char buf[256];
   const int n = std::snprintf(buf, sizeof buf, f, a...);
   s.append(buf, static_cast<size_t>(std::max(0, std::min<int>(n, sizeof buf - 1))));
+}
+
+// Appends the integers separated by spaces and a newline, as printf's %lld would.
+void put_ints(std::string& s, std::initializer_list<long long> v) {
+  char buf[24 * 8];
+  char* p = buf;
+  for (long long x : v) {
+    if (p != buf) *p++ = ' ';
+    p = std::to_chars(p, buf + sizeof buf, x).ptr;
+  }
+  *p++ = '\n';
+  s.append(buf, p);
+}
+
+// Appends x, y and z as printf's "%.17g %.17g %.17g\n" would (std::to_chars with a
+// precision is specified as printf with that precision, and is faster).
+void put_xyz(std::string& s, const Vec3& v) {
+  char buf[3 * 32];
+  char* p = buf;
+  for (int i = 0; i < 3; ++i) {
+    if (i > 0) *p++ = ' ';
+    p = std::to_chars(p, buf + sizeof buf, v[i], std::chars_format::general, 17).ptr;
+  }
+  *p++ = '\n';
+  s.append(buf, p);
 }
 
 void flush(std::string& s, std::ofstream& out, bool force = false) {
@@ -92,12 +119,11 @@ void write_gmsh(const TetMesh& m, const std::string& path, int32_t inlet_id) {
     put(s, "1 %lld 1 %lld\n", static_cast<long long>(np), static_cast<long long>(np));
     put(s, "3 1 0 %lld\n", static_cast<long long>(np));
     for (int64_t v = 0; v < np; ++v) {
-      put(s, "%lld\n", static_cast<long long>(v + 1));
+      put_ints(s, {static_cast<long long>(v + 1)});
       flush(s, f);
     }
     for (int64_t v = 0; v < np; ++v) {
-      const Vec3& p = m.points[v];
-      put(s, "%.17g %.17g %.17g\n", p.x(), p.y(), p.z());
+      put_xyz(s, m.points[v]);
       flush(s, f);
     }
     s += "$EndNodes\n";
@@ -108,8 +134,7 @@ void write_gmsh(const TetMesh& m, const std::string& path, int32_t inlet_id) {
     put(s, "3 1 4 %lld\n", static_cast<long long>(nt));
     for (int64_t t = 0; t < nt; ++t) {
       const auto& k = m.tets[t];
-      put(s, "%lld %d %d %d %d\n", static_cast<long long>(t + 1), k[0] + 1, k[1] + 1, k[2] + 1,
-          k[3] + 1);
+      put_ints(s, {static_cast<long long>(t + 1), k[0] + 1LL, k[1] + 1LL, k[2] + 1LL, k[3] + 1LL});
       flush(s, f);
     }
     int64_t tag = nt + 1, next = 0;
@@ -117,8 +142,7 @@ void write_gmsh(const TetMesh& m, const std::string& path, int32_t inlet_id) {
       put(s, "2 %d 2 %lld\n", ids[g], static_cast<long long>(counts[g]));
       for (int64_t i = 0; i < counts[g]; ++i, ++next) {
         const Tri& tri = m.boundary_faces[order[next]];
-        put(s, "%lld %d %d %d\n", static_cast<long long>(tag++), tri[0] + 1, tri[1] + 1,
-            tri[2] + 1);
+        put_ints(s, {static_cast<long long>(tag++), tri[0] + 1LL, tri[1] + 1LL, tri[2] + 1LL});
         flush(s, f);
       }
     }
