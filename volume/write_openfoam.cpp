@@ -15,11 +15,6 @@ namespace fs = std::filesystem;
 namespace arbor {
 namespace {
 
-struct TetFace {
-  std::array<int32_t, 3> key;  // sorted corners
-  int32_t tet, local;          // local = the corner the face is opposite
-};
-
 // Corners of face `local` of tet k, oriented with the normal pointing out of the tet.
 std::array<int32_t, 3> outward_face(const TetMesh& m, int32_t t, int local) {
   const auto& k = m.tets[t];
@@ -77,49 +72,106 @@ void write_labels(const fs::path& p, const char* object, const std::string& note
   o.close();
 }
 
+// For each tet face 4t+i (the face opposite corner i of tet t), the other tet that has it,
+// or -1 when no other tet has it. The faces are bucketed by their smallest corner in tet
+// order and each bucket is sorted by the other two corners, then by face: the order of
+// all faces sorted by (sorted corners, tet). Throws InvalidInput for the first face in
+// that order shared by more than two tets. O(T) plus small sorts, parallel over buckets.
+std::vector<int32_t> face_neighbours(const TetMesh& m) {
+  const int64_t nt = m.num_tets(), np = m.num_points(), nf = 4 * nt;
+  std::vector<std::array<int32_t, 3>> key(static_cast<size_t>(nf));
+#pragma omp parallel for schedule(static)
+  for (int64_t t = 0; t < nt; ++t)
+    for (int i = 0; i < 4; ++i) {
+      const auto& k = m.tets[t];
+      std::array<int32_t, 3> f{k[(i + 1) % 4], k[(i + 2) % 4], k[(i + 3) % 4]};
+      std::sort(f.begin(), f.end());
+      key[4 * t + i] = f;
+    }
+  std::vector<int64_t> start(static_cast<size_t>(np + 1), 0);
+  for (const auto& k : key) ++start[k[0] + 1];
+  for (int64_t v = 0; v < np; ++v) start[v + 1] += start[v];
+  std::vector<int64_t> slot(static_cast<size_t>(nf));
+  {
+    std::vector<int64_t> next(start.begin(), start.end() - 1);
+    for (int64_t f = 0; f < nf; ++f) slot[next[key[f][0]]++] = f;
+  }
+  std::vector<int32_t> nb(static_cast<size_t>(nf), -1);
+  std::vector<char> crowded(static_cast<size_t>(np), 0);
+  const auto less = [&key](int64_t x, int64_t y) {
+    return key[x][1] != key[y][1]   ? key[x][1] < key[y][1]
+           : key[x][2] != key[y][2] ? key[x][2] < key[y][2]
+                                    : x < y;
+  };
+  const auto same = [&key](int64_t x, int64_t y) {
+    return key[x][1] == key[y][1] && key[x][2] == key[y][2];
+  };
+#pragma omp parallel for schedule(dynamic, 1024)
+  for (int64_t v = 0; v < np; ++v) {
+    int64_t* b = slot.data() + start[v];
+    int64_t* e = slot.data() + start[v + 1];
+    std::sort(b, e, less);
+    for (int64_t* i = b; i < e;) {
+      int64_t* j = i + 1;
+      while (j < e && same(*i, *j)) ++j;
+      if (j - i == 2) {
+        nb[i[0]] = static_cast<int32_t>(i[1] / 4);
+        nb[i[1]] = static_cast<int32_t>(i[0] / 4);
+      } else if (j - i > 2) {
+        crowded[v] = 1;
+      }
+      i = j;
+    }
+  }
+  for (int64_t v = 0; v < np; ++v) {
+    if (!crowded[v]) continue;
+    for (int64_t i = start[v], j = i; i < start[v + 1]; i = j) {
+      while (j < start[v + 1] && same(slot[i], slot[j])) ++j;
+      if (j - i > 2)
+        throw InvalidInput("openfoam: a face is shared by " + std::to_string(j - i) +
+                           " tets (tet " + std::to_string(slot[i] / 4) + ")");
+    }
+  }
+  return nb;
+}
+
 }  // namespace
 
 FoamMesh foam_mesh(const TetMesh& m, int32_t inlet_id) {
   validate_tet_mesh(m, "openfoam");
   const std::vector<int32_t> ids = boundary_ids(m);
   check_inlet_id(ids, inlet_id, "openfoam");
-  std::vector<TetFace> all;
-  all.reserve(4 * m.tets.size());
-  for (int32_t t = 0; t < static_cast<int32_t>(m.tets.size()); ++t)
-    for (int i = 0; i < 4; ++i) {
-      const auto& k = m.tets[t];
-      std::array<int32_t, 3> key{k[(i + 1) % 4], k[(i + 2) % 4], k[(i + 3) % 4]};
-      std::sort(key.begin(), key.end());
-      all.push_back({key, t, i});
-    }
-  std::sort(all.begin(), all.end(), [](const TetFace& a, const TetFace& b) {
-    return a.key != b.key ? a.key < b.key : a.tet < b.tet;
-  });
+  const std::vector<int32_t> nb = face_neighbours(m);
+  // Internal faces by owner then neighbour: each tet t owns its faces towards higher tets.
   struct Internal {
     int32_t owner, neighbour, local;
   };
   std::vector<Internal> internal;
-  for (size_t i = 0; i < all.size();) {
-    size_t j = i;
-    while (j < all.size() && all[j].key == all[i].key) ++j;
-    if (j - i > 2)
-      throw InvalidInput("openfoam: a face is shared by " + std::to_string(j - i) + " tets (tet " +
-                         std::to_string(all[i].tet) + ")");
-    if (j - i == 2)
-      internal.push_back(
-          {all[i].tet, all[i + 1].tet, all[i].local});  // tets sorted: owner < neighbour
-    i = j;
+  internal.reserve(2 * m.tets.size());
+  for (int32_t t = 0; t < static_cast<int32_t>(m.tets.size()); ++t) {
+    Internal own[4];
+    int n = 0;
+    for (int i = 0; i < 4; ++i)
+      if (nb[4 * static_cast<size_t>(t) + i] > t)
+        own[n++] = {t, nb[4 * static_cast<size_t>(t) + i], i};
+    std::sort(own, own + n, [](const Internal& a, const Internal& b) {
+      return a.neighbour != b.neighbour ? a.neighbour < b.neighbour : a.local < b.local;
+    });
+    internal.insert(internal.end(), own, own + n);
   }
-  std::sort(internal.begin(), internal.end(), [](const Internal& a, const Internal& b) {
-    return a.owner != b.owner ? a.owner < b.owner : a.neighbour < b.neighbour;
-  });
   FoamMesh fm;
-  fm.faces.reserve(internal.size() + m.boundary_faces.size());
-  for (const Internal& f : internal) {
-    fm.faces.push_back(outward_face(m, f.owner, f.local));
-    fm.owner.push_back(f.owner);
-    fm.neighbour.push_back(f.neighbour);
+  const size_t ni = internal.size();
+  fm.faces.resize(ni);
+  fm.owner.resize(ni);
+  fm.neighbour.resize(ni);
+#pragma omp parallel for schedule(static)
+  for (size_t f = 0; f < ni; ++f) {
+    fm.faces[f] = outward_face(m, internal[f].owner, internal[f].local);
+    fm.owner[f] = internal[f].owner;
+    fm.neighbour[f] = internal[f].neighbour;
   }
+  fm.faces.reserve(ni + m.boundary_faces.size());
+  fm.owner.reserve(ni + m.boundary_faces.size());
   std::vector<int32_t> order(m.boundary_faces.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int32_t a, int32_t b) {
@@ -127,17 +179,17 @@ FoamMesh foam_mesh(const TetMesh& m, int32_t inlet_id) {
       return m.boundary_labels[a] < m.boundary_labels[b];
     return m.boundary_face_tet[a] < m.boundary_face_tet[b];
   });
+  size_t next = 0;  // order is grouped by id, in the order of ids
   for (int32_t id : ids) {
     FoamMesh::Patch p;
     p.id = id;
     p.name = surface_name(id, inlet_id);
     p.type = id == 1 ? "wall" : "patch";
     p.start = static_cast<int64_t>(fm.faces.size());
-    for (int32_t f : order)
-      if (m.boundary_labels[f] == id) {
-        fm.faces.push_back(m.boundary_faces[f]);  // already outward
-        fm.owner.push_back(m.boundary_face_tet[f]);
-      }
+    for (; next < order.size() && m.boundary_labels[order[next]] == id; ++next) {
+      fm.faces.push_back(m.boundary_faces[order[next]]);  // already outward
+      fm.owner.push_back(m.boundary_face_tet[order[next]]);
+    }
     p.size = static_cast<int64_t>(fm.faces.size()) - p.start;
     fm.patches.push_back(p);
   }

@@ -2,9 +2,12 @@
 #include "volume/write_openfoam.h"
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <sstream>
 
@@ -66,6 +69,66 @@ TEST(FoamMesh, UpperTriangularOrientedAndPatched) {
     }
   }
   EXPECT_EQ(next, static_cast<int64_t>(fm.faces.size()));
+}
+
+// The corners of tet t other than corner `local`, sorted.
+std::array<int32_t, 3> sorted_face(const TetMesh& m, int32_t t, int local) {
+  std::array<int32_t, 3> f{m.tets[t][(local + 1) % 4], m.tets[t][(local + 2) % 4],
+                           m.tets[t][(local + 3) % 4]};
+  std::sort(f.begin(), f.end());
+  return f;
+}
+
+TEST(FoamMesh, InternalFacesAreThoseTheTwoTetsShare) {
+  const TetMesh& m = test::small_cylinder_mesh();
+  const FoamMesh fm = foam_mesh(m, 3);
+  // Brute force: for every pair of tets owner < neighbour sharing three corners, the
+  // face must be listed once, between those two tets.
+  std::map<std::array<int32_t, 3>, std::vector<int32_t>> tets_of;
+  for (int32_t t = 0; t < m.num_tets(); ++t)
+    for (int i = 0; i < 4; ++i) tets_of[sorted_face(m, t, i)].push_back(t);
+  std::map<std::pair<int32_t, int32_t>, std::array<int32_t, 3>> expected;
+  for (const auto& [face, ts] : tets_of) {
+    ASSERT_LE(ts.size(), 2u);
+    if (ts.size() == 2) expected[{ts[0], ts[1]}] = face;
+  }
+  ASSERT_EQ(fm.neighbour.size(), expected.size());
+  size_t f = 0;
+  for (const auto& [pair, face] : expected) {  // std::map: by owner, then neighbour
+    EXPECT_EQ(fm.owner[f], pair.first) << f;
+    EXPECT_EQ(fm.neighbour[f], pair.second) << f;
+    std::array<int32_t, 3> got = fm.faces[f];
+    std::sort(got.begin(), got.end());
+    EXPECT_EQ(got, face) << f;
+    ++f;
+  }
+}
+
+TEST(FoamMesh, SameForAnyThreadCount) {
+  const TetMesh& m = test::small_cylinder_mesh();
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const FoamMesh a = foam_mesh(m, 2);
+  omp_set_num_threads(2);
+  const FoamMesh b = foam_mesh(m, 2);
+  omp_set_num_threads(saved);
+  EXPECT_EQ(a.faces, b.faces);
+  EXPECT_EQ(a.owner, b.owner);
+  EXPECT_EQ(a.neighbour, b.neighbour);
+}
+
+TEST(FoamMesh, FaceOfThreeTetsIsInvalidInput) {
+  // Three tets on the triangle (0, 1, 2): a face shared by more than two tets.
+  TetMesh m;
+  m.points = {Vec3(0, 0, 0), Vec3(1, 0, 0),  Vec3(0, 1, 0),
+              Vec3(0, 0, 1), Vec3(0, 0, -1), Vec3(0.2, 0.2, 2)};
+  m.tets = {{0, 1, 2, 3}, {0, 2, 1, 4}, {0, 1, 2, 5}};
+  try {
+    foam_mesh(m, -1);
+    ADD_FAILURE() << "no exception";
+  } catch (const InvalidInput& e) {
+    EXPECT_EQ(std::string(e.what()), "openfoam: a face is shared by 3 tets (tet 0)");
+  }
 }
 
 TEST(WriteOpenFoam, CaseFolderWithCounts) {
