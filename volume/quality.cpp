@@ -66,32 +66,42 @@ double tet_radius_edge(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& 
 
 MeshQuality mesh_quality(const TetMesh& mesh, const TriMesh& surface) {
   StageLog log("volume: quality");
+  // Per-element figures in parallel, each reduced serially in element order: the same
+  // numbers for any thread count.
   MeshQuality q;
   q.tets = mesh.num_tets();
   q.points = mesh.num_points();
-  std::vector<double> min_dihedral(mesh.tets.size()), radius_edge(mesh.tets.size());
-  q.min_dihedral_deg = 180.0;
-  q.max_dihedral_deg = 0.0;
-  double volume = 0.0;
-  std::vector<char> on_surface(mesh.points.size(), 0);
-  for (const Tri& f : mesh.boundary_faces)
-    for (int32_t v : f) on_surface[v] = 1;
-  for (size_t t = 0; t < mesh.tets.size(); ++t) {
+  const int64_t nt = mesh.num_tets();
+  std::vector<double> min_dihedral(mesh.tets.size()), max_dihedral(mesh.tets.size()),
+      radius_edge(mesh.tets.size()), volumes(mesh.tets.size());
+  std::vector<Vec3> centre(mesh.tets.size());
+#pragma omp parallel for schedule(static)
+  for (int64_t t = 0; t < nt; ++t) {
     const auto& k = mesh.tets[t];
     const Vec3 &a = mesh.points[k[0]], &b = mesh.points[k[1]], &c = mesh.points[k[2]],
                &d = mesh.points[k[3]];
-    double lo, hi;
-    tet_dihedral_range_deg(a, b, c, d, lo, hi);
-    min_dihedral[t] = lo;
+    tet_dihedral_range_deg(a, b, c, d, min_dihedral[t], max_dihedral[t]);
+    radius_edge[t] = tet_radius_edge(a, b, c, d);
+    volumes[t] = (b - a).dot((c - a).cross(d - a)) / 6.0;
+    centre[t] = 0.25 * (a + b + c + d);
+  }
+  std::vector<char> on_surface(mesh.points.size(), 0);
+  for (const Tri& f : mesh.boundary_faces)
+    for (int32_t v : f) on_surface[v] = 1;
+  q.min_dihedral_deg = 180.0;
+  q.max_dihedral_deg = 0.0;
+  double volume = 0.0;
+  for (int64_t t = 0; t < nt; ++t) {
+    const double lo = min_dihedral[t];
     if (lo < 10.0) {
+      const auto& k = mesh.tets[t];
       ++q.tets_below_10_deg;
       q.tets_below_10_deg_all_on_surface +=
           on_surface[k[0]] && on_surface[k[1]] && on_surface[k[2]] && on_surface[k[3]];
     }
     q.min_dihedral_deg = std::min(q.min_dihedral_deg, lo);
-    q.max_dihedral_deg = std::max(q.max_dihedral_deg, hi);
-    radius_edge[t] = tet_radius_edge(a, b, c, d);
-    volume += (b - a).dot((c - a).cross(d - a)) / 6.0;
+    q.max_dihedral_deg = std::max(q.max_dihedral_deg, max_dihedral[t]);
+    volume += volumes[t];
   }
   q.volume = volume;
   q.median_dihedral_deg = percentile(min_dihedral, 50.0);
@@ -100,49 +110,60 @@ MeshQuality mesh_quality(const TetMesh& mesh, const TriMesh& surface) {
   q.surface_volume = surface.triangles.empty() ? 0.0 : signed_volume(surface);
 
   {
-    // OpenFOAM's face measures on the same faces write_openfoam writes.
+    // OpenFOAM's face measures on the same faces write_openfoam writes; per face the
+    // non-orthogonality in degrees (-1 for a boundary face) and the skewness.
     const FoamMesh fm = foam_mesh(mesh, -1);
-    std::vector<Vec3> centre(mesh.tets.size());
-    for (size_t t = 0; t < mesh.tets.size(); ++t) {
-      const auto& k = mesh.tets[t];
-      centre[t] =
-          0.25 * (mesh.points[k[0]] + mesh.points[k[1]] + mesh.points[k[2]] + mesh.points[k[3]]);
-    }
+    const int64_t nfaces = static_cast<int64_t>(fm.faces.size());
+    const int64_t ninternal = static_cast<int64_t>(fm.neighbour.size());
+    std::vector<double> ortho_deg(fm.faces.size()), skewness(fm.faces.size());
     const double tiny = 1e-300;
-    for (size_t f = 0; f < fm.faces.size(); ++f) {
+#pragma omp parallel for schedule(static)
+    for (int64_t f = 0; f < nfaces; ++f) {
       const auto& tri = fm.faces[f];
       const Vec3 &a = mesh.points[tri[0]], &b = mesh.points[tri[1]], &c = mesh.points[tri[2]];
       const Vec3 sf = 0.5 * (b - a).cross(c - a), cf = (a + b + c) / 3.0;
       const Vec3 cpf = cf - centre[fm.owner[f]];
       Vec3 d;
-      if (f < fm.neighbour.size()) {
+      if (f < ninternal) {
         d = centre[fm.neighbour[f]] - centre[fm.owner[f]];
         const double ortho = std::clamp(d.dot(sf) / (d.norm() * sf.norm() + tiny), -1.0, 1.0);
-        const double deg = std::acos(ortho) * 180.0 / M_PI;
-        q.max_non_orthogonality_deg = std::max(q.max_non_orthogonality_deg, deg);
-        q.faces_non_orthogonal_over_70 += deg > 70.0;
+        ortho_deg[f] = std::acos(ortho) * 180.0 / M_PI;
       } else {
         const Vec3 n = sf / (sf.norm() + tiny);
         d = n * n.dot(cpf);
+        ortho_deg[f] = -1.0;
       }
       // primitiveMeshTools::faceSkewness.
       const Vec3 sv = cpf - (sf.dot(cpf) / (sf.dot(d) + tiny)) * d;
       const Vec3 sv_hat = sv / (sv.norm() + tiny);
       double fd = 0.2 * d.norm() + tiny;
       for (int32_t v : tri) fd = std::max(fd, std::abs(sv_hat.dot(mesh.points[v] - cf)));
-      q.max_skewness = std::max(q.max_skewness, sv.norm() / fd);
+      skewness[f] = sv.norm() / fd;
+    }
+    for (int64_t f = 0; f < nfaces; ++f) {
+      if (f < ninternal) {
+        q.max_non_orthogonality_deg = std::max(q.max_non_orthogonality_deg, ortho_deg[f]);
+        q.faces_non_orthogonal_over_70 += ortho_deg[f] > 70.0;
+      }
+      q.max_skewness = std::max(q.max_skewness, skewness[f]);
     }
   }
 
   const std::vector<int32_t> ids = boundary_ids(mesh);
   for (int32_t id : ids) q.per_id.push_back({id, 0, 0.0});
-  for (size_t f = 0; f < mesh.boundary_faces.size(); ++f) {
-    const auto it = std::lower_bound(ids.begin(), ids.end(), mesh.boundary_labels[f]);
-    MeshQuality::Face& face = q.per_id[static_cast<size_t>(it - ids.begin())];
+  const int64_t nb = mesh.num_boundary_faces();
+  std::vector<double> area(mesh.boundary_faces.size());
+#pragma omp parallel for schedule(static)
+  for (int64_t f = 0; f < nb; ++f) {
     const Tri& tri = mesh.boundary_faces[f];
     const Vec3& a = mesh.points[tri[0]];
+    area[f] = 0.5 * (mesh.points[tri[1]] - a).cross(mesh.points[tri[2]] - a).norm();
+  }
+  for (int64_t f = 0; f < nb; ++f) {
+    const auto it = std::lower_bound(ids.begin(), ids.end(), mesh.boundary_labels[f]);
+    MeshQuality::Face& face = q.per_id[static_cast<size_t>(it - ids.begin())];
     face.faces += 1;
-    face.area += 0.5 * (mesh.points[tri[1]] - a).cross(mesh.points[tri[2]] - a).norm();
+    face.area += area[f];
   }
   log.finish("min dihedral " + std::to_string(q.min_dihedral_deg) + " deg");
   return q;

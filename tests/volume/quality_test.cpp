@@ -1,11 +1,13 @@
 #include "volume/quality.h"
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <cmath>
 
 #include "core/log.h"
 #include "fixtures.h"
+#include "volume_test_util.h"
 
 namespace arbor {
 namespace {
@@ -154,6 +156,22 @@ TEST(Quality, PercentilesAreNearestRank) {
   EXPECT_NEAR(q.radius_edge_percentiles[3], reg, 1e-12);  // 99.9 %: rank 999 of 1000
   EXPECT_GT(q.radius_edge_percentiles[4], reg + 0.1);     // the stretched one
   EXPECT_EQ(q.surface_volume, 0.0);
+}
+
+TEST(Quality, SameFiguresForAnyThreadCount) {
+  const TetMesh& m = test::small_cylinder_mesh();
+  const TriMesh s = test::make_capped_cylinder(1.0, 2.0, 16, 6);
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const nlohmann::json one = quality_json(mesh_quality(m, s));
+  omp_set_num_threads(2);
+  const nlohmann::json two = quality_json(mesh_quality(m, s));
+  omp_set_num_threads(saved);
+  // dump(): every double printed to round-trip, so equal text is equal numbers.
+  EXPECT_EQ(one.dump(), two.dump());
+  EXPECT_GT(one.at("tets").get<int64_t>(), 100);
+  EXPECT_GT(one.at("openfoam").at("max_skewness").get<double>(), 0.0);
+  EXPECT_GT(one.at("openfoam").at("max_non_orthogonality_deg").get<double>(), 0.0);
 }
 
 }  // namespace
