@@ -65,6 +65,7 @@ double tet_radius_edge(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& 
 }
 
 MeshQuality mesh_quality(const TetMesh& mesh, const TriMesh& surface) {
+  validate_tet_mesh(mesh, "mesh quality");
   StageLog log("volume: quality");
   // Per-element figures in parallel, each reduced serially in element order: the same
   // numbers for any thread count.
@@ -110,43 +111,54 @@ MeshQuality mesh_quality(const TetMesh& mesh, const TriMesh& surface) {
   q.surface_volume = surface.triangles.empty() ? 0.0 : signed_volume(surface);
 
   {
-    // OpenFOAM's face measures on the same faces write_openfoam writes; per face the
-    // non-orthogonality in degrees (-1 for a boundary face) and the skewness.
-    const FoamMesh fm = foam_mesh(mesh, -1);
-    const int64_t nfaces = static_cast<int64_t>(fm.faces.size());
-    const int64_t ninternal = static_cast<int64_t>(fm.neighbour.size());
-    std::vector<double> ortho_deg(fm.faces.size()), skewness(fm.faces.size());
+    // OpenFOAM's face measures on the faces write_openfoam writes (foam_mesh): each
+    // internal face once, as its lower tet's outward face, and the boundary faces. Max and
+    // count do not depend on the order, so the reductions give the serial figures.
+    const std::vector<int32_t> nb = tet_face_neighbours(mesh);
     const double tiny = 1e-300;
-#pragma omp parallel for schedule(static)
-    for (int64_t f = 0; f < nfaces; ++f) {
-      const auto& tri = fm.faces[f];
-      const Vec3 &a = mesh.points[tri[0]], &b = mesh.points[tri[1]], &c = mesh.points[tri[2]];
-      const Vec3 sf = 0.5 * (b - a).cross(c - a), cf = (a + b + c) / 3.0;
-      const Vec3 cpf = cf - centre[fm.owner[f]];
-      Vec3 d;
-      if (f < ninternal) {
-        d = centre[fm.neighbour[f]] - centre[fm.owner[f]];
-        const double ortho = std::clamp(d.dot(sf) / (d.norm() * sf.norm() + tiny), -1.0, 1.0);
-        ortho_deg[f] = std::acos(ortho) * 180.0 / M_PI;
-      } else {
-        const Vec3 n = sf / (sf.norm() + tiny);
-        d = n * n.dot(cpf);
-        ortho_deg[f] = -1.0;
-      }
-      // primitiveMeshTools::faceSkewness.
+    // primitiveMeshTools::faceSkewness of face `tri` of tet `owner`, with d the vector
+    // from the owner's centre to the neighbour's (internal) or to the face (boundary).
+    const auto skewness = [&](const std::array<int32_t, 3>& tri, const Vec3& sf, const Vec3& cf,
+                              const Vec3& cpf, const Vec3& d) {
       const Vec3 sv = cpf - (sf.dot(cpf) / (sf.dot(d) + tiny)) * d;
       const Vec3 sv_hat = sv / (sv.norm() + tiny);
       double fd = 0.2 * d.norm() + tiny;
       for (int32_t v : tri) fd = std::max(fd, std::abs(sv_hat.dot(mesh.points[v] - cf)));
-      skewness[f] = sv.norm() / fd;
-    }
-    for (int64_t f = 0; f < nfaces; ++f) {
-      if (f < ninternal) {
-        q.max_non_orthogonality_deg = std::max(q.max_non_orthogonality_deg, ortho_deg[f]);
-        q.faces_non_orthogonal_over_70 += ortho_deg[f] > 70.0;
+      return sv.norm() / fd;
+    };
+    double max_ortho = 0.0, max_skew = 0.0;
+    int64_t over_70 = 0;
+#pragma omp parallel for schedule(static) reduction(max : max_ortho, max_skew) \
+    reduction(+ : over_70)
+    for (int64_t t = 0; t < nt; ++t)
+      for (int i = 0; i < 4; ++i) {
+        const int32_t n = nb[4 * t + i];
+        if (n <= t) continue;  // a boundary face, or the lower tet's
+        const std::array<int32_t, 3> tri = outward_tet_face(mesh, static_cast<int32_t>(t), i);
+        const Vec3 &a = mesh.points[tri[0]], &b = mesh.points[tri[1]], &c = mesh.points[tri[2]];
+        const Vec3 sf = 0.5 * (b - a).cross(c - a), cf = (a + b + c) / 3.0;
+        const Vec3 cpf = cf - centre[t];
+        const Vec3 d = centre[n] - centre[t];
+        const double ortho = std::clamp(d.dot(sf) / (d.norm() * sf.norm() + tiny), -1.0, 1.0);
+        const double deg = std::acos(ortho) * 180.0 / M_PI;
+        max_ortho = std::max(max_ortho, deg);
+        over_70 += deg > 70.0;
+        max_skew = std::max(max_skew, skewness(tri, sf, cf, cpf, d));
       }
-      q.max_skewness = std::max(q.max_skewness, skewness[f]);
+    const int64_t nbf = mesh.num_boundary_faces();
+#pragma omp parallel for schedule(static) reduction(max : max_skew)
+    for (int64_t f = 0; f < nbf; ++f) {
+      const Tri& tri = mesh.boundary_faces[f];
+      const Vec3 &a = mesh.points[tri[0]], &b = mesh.points[tri[1]], &c = mesh.points[tri[2]];
+      const Vec3 sf = 0.5 * (b - a).cross(c - a), cf = (a + b + c) / 3.0;
+      const Vec3 cpf = cf - centre[mesh.boundary_face_tet[f]];
+      const Vec3 nrm = sf / (sf.norm() + tiny);
+      const Vec3 d = nrm * nrm.dot(cpf);
+      max_skew = std::max(max_skew, skewness(tri, sf, cf, cpf, d));
     }
+    q.max_non_orthogonality_deg = max_ortho;
+    q.faces_non_orthogonal_over_70 = over_70;
+    q.max_skewness = max_skew;
   }
 
   const std::vector<int32_t> ids = boundary_ids(mesh);

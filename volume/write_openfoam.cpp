@@ -15,15 +15,6 @@ namespace fs = std::filesystem;
 namespace arbor {
 namespace {
 
-// Corners of face `local` of tet k, oriented with the normal pointing out of the tet.
-std::array<int32_t, 3> outward_face(const TetMesh& m, int32_t t, int local) {
-  const auto& k = m.tets[t];
-  std::array<int32_t, 3> f{k[(local + 1) % 4], k[(local + 2) % 4], k[(local + 3) % 4]};
-  const Vec3 &a = m.points[f[0]], &b = m.points[f[1]], &c = m.points[f[2]];
-  if ((b - a).cross(c - a).dot(m.points[k[local]] - a) > 0) std::swap(f[1], f[2]);
-  return f;
-}
-
 std::string header(const char* cls, const char* object, const std::string& note = "",
                    const char* location = "constant/polyMesh") {
   std::string s =
@@ -72,51 +63,61 @@ void write_labels(const fs::path& p, const char* object, const std::string& note
   o.close();
 }
 
-// For each tet face 4t+i (the face opposite corner i of tet t), the other tet that has it,
-// or -1 when no other tet has it. The faces are bucketed by their smallest corner in tet
-// order and each bucket is sorted by the other two corners, then by face: the order of
-// all faces sorted by (sorted corners, tet). Throws InvalidInput for the first face in
-// that order shared by more than two tets. O(T) plus small sorts, parallel over buckets.
-std::vector<int32_t> face_neighbours(const TetMesh& m) {
-  const int64_t nt = m.num_tets(), np = m.num_points(), nf = 4 * nt;
-  std::vector<std::array<int32_t, 3>> key(static_cast<size_t>(nf));
-#pragma omp parallel for schedule(static)
-  for (int64_t t = 0; t < nt; ++t)
-    for (int i = 0; i < 4; ++i) {
-      const auto& k = m.tets[t];
-      std::array<int32_t, 3> f{k[(i + 1) % 4], k[(i + 2) % 4], k[(i + 3) % 4]};
-      std::sort(f.begin(), f.end());
-      key[4 * t + i] = f;
-    }
+}  // namespace
+
+std::array<int32_t, 3> outward_tet_face(const TetMesh& m, int32_t t, int local) {
+  const auto& k = m.tets[t];
+  std::array<int32_t, 3> f{k[(local + 1) % 4], k[(local + 2) % 4], k[(local + 3) % 4]};
+  const Vec3 &a = m.points[f[0]], &b = m.points[f[1]], &c = m.points[f[2]];
+  if ((b - a).cross(c - a).dot(m.points[k[local]] - a) > 0) std::swap(f[1], f[2]);
+  return f;
+}
+
+std::vector<int32_t> tet_face_neighbours(const TetMesh& m) {
+  // Faces bucketed by their smallest corner in tet order, each bucket sorted by the other
+  // two corners then by face: the order of all faces sorted by (sorted corners, tet).
+  const int64_t nt = m.num_tets(), np = m.num_points();
+  const auto sorted_face = [&m](int64_t t, int i) {
+    const auto& k = m.tets[t];
+    std::array<int32_t, 3> f{k[(i + 1) % 4], k[(i + 2) % 4], k[(i + 3) % 4]};
+    if (f[0] > f[1]) std::swap(f[0], f[1]);
+    if (f[1] > f[2]) std::swap(f[1], f[2]);
+    if (f[0] > f[1]) std::swap(f[0], f[1]);
+    return f;
+  };
   std::vector<int64_t> start(static_cast<size_t>(np + 1), 0);
-  for (const auto& k : key) ++start[k[0] + 1];
+  for (int64_t t = 0; t < nt; ++t)
+    for (int i = 0; i < 4; ++i) ++start[sorted_face(t, i)[0] + 1];
   for (int64_t v = 0; v < np; ++v) start[v + 1] += start[v];
-  std::vector<int64_t> slot(static_cast<size_t>(nf));
+  struct Entry {
+    int32_t b, c;  // the two larger corners
+    int64_t face;  // 4t + i
+  };
+  std::vector<Entry> entry(static_cast<size_t>(4 * nt));
   {
     std::vector<int64_t> next(start.begin(), start.end() - 1);
-    for (int64_t f = 0; f < nf; ++f) slot[next[key[f][0]]++] = f;
+    for (int64_t t = 0; t < nt; ++t)
+      for (int i = 0; i < 4; ++i) {
+        const std::array<int32_t, 3> f = sorted_face(t, i);
+        entry[next[f[0]]++] = {f[1], f[2], 4 * t + i};
+      }
   }
-  std::vector<int32_t> nb(static_cast<size_t>(nf), -1);
+  const auto same = [](const Entry& x, const Entry& y) { return x.b == y.b && x.c == y.c; };
+  std::vector<int32_t> nb(static_cast<size_t>(4 * nt), -1);
   std::vector<char> crowded(static_cast<size_t>(np), 0);
-  const auto less = [&key](int64_t x, int64_t y) {
-    return key[x][1] != key[y][1]   ? key[x][1] < key[y][1]
-           : key[x][2] != key[y][2] ? key[x][2] < key[y][2]
-                                    : x < y;
-  };
-  const auto same = [&key](int64_t x, int64_t y) {
-    return key[x][1] == key[y][1] && key[x][2] == key[y][2];
-  };
 #pragma omp parallel for schedule(dynamic, 1024)
   for (int64_t v = 0; v < np; ++v) {
-    int64_t* b = slot.data() + start[v];
-    int64_t* e = slot.data() + start[v + 1];
-    std::sort(b, e, less);
-    for (int64_t* i = b; i < e;) {
-      int64_t* j = i + 1;
+    Entry* b = entry.data() + start[v];
+    Entry* e = entry.data() + start[v + 1];
+    std::sort(b, e, [](const Entry& x, const Entry& y) {
+      return x.b != y.b ? x.b < y.b : x.c != y.c ? x.c < y.c : x.face < y.face;
+    });
+    for (Entry* i = b; i < e;) {
+      Entry* j = i + 1;
       while (j < e && same(*i, *j)) ++j;
       if (j - i == 2) {
-        nb[i[0]] = static_cast<int32_t>(i[1] / 4);
-        nb[i[1]] = static_cast<int32_t>(i[0] / 4);
+        nb[i[0].face] = static_cast<int32_t>(i[1].face / 4);
+        nb[i[1].face] = static_cast<int32_t>(i[0].face / 4);
       } else if (j - i > 2) {
         crowded[v] = 1;
       }
@@ -126,22 +127,20 @@ std::vector<int32_t> face_neighbours(const TetMesh& m) {
   for (int64_t v = 0; v < np; ++v) {
     if (!crowded[v]) continue;
     for (int64_t i = start[v], j = i; i < start[v + 1]; i = j) {
-      while (j < start[v + 1] && same(slot[i], slot[j])) ++j;
+      while (j < start[v + 1] && same(entry[i], entry[j])) ++j;
       if (j - i > 2)
         throw InvalidInput("openfoam: a face is shared by " + std::to_string(j - i) +
-                           " tets (tet " + std::to_string(slot[i] / 4) + ")");
+                           " tets (tet " + std::to_string(entry[i].face / 4) + ")");
     }
   }
   return nb;
 }
 
-}  // namespace
-
 FoamMesh foam_mesh(const TetMesh& m, int32_t inlet_id) {
   validate_tet_mesh(m, "openfoam");
   const std::vector<int32_t> ids = boundary_ids(m);
   check_inlet_id(ids, inlet_id, "openfoam");
-  const std::vector<int32_t> nb = face_neighbours(m);
+  const std::vector<int32_t> nb = tet_face_neighbours(m);
   // Internal faces by owner then neighbour: each tet t owns its faces towards higher tets.
   struct Internal {
     int32_t owner, neighbour, local;
@@ -166,7 +165,7 @@ FoamMesh foam_mesh(const TetMesh& m, int32_t inlet_id) {
   fm.neighbour.resize(ni);
 #pragma omp parallel for schedule(static)
   for (size_t f = 0; f < ni; ++f) {
-    fm.faces[f] = outward_face(m, internal[f].owner, internal[f].local);
+    fm.faces[f] = outward_tet_face(m, internal[f].owner, internal[f].local);
     fm.owner[f] = internal[f].owner;
     fm.neighbour[f] = internal[f].neighbour;
   }
