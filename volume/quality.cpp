@@ -67,8 +67,8 @@ double tet_radius_edge(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& 
 MeshQuality mesh_quality(const TetMesh& mesh, const TriMesh& surface) {
   validate_tet_mesh(mesh, "mesh quality");
   StageLog log("volume: quality");
-  // Per-element figures in parallel, each reduced serially in element order: the same
-  // numbers for any thread count.
+  // Per-element figures in parallel; sums reduced serially in element order, min, max and
+  // counts in any order: the same numbers for any thread count.
   MeshQuality q;
   q.tets = mesh.num_tets();
   q.points = mesh.num_points();
@@ -116,8 +116,9 @@ MeshQuality mesh_quality(const TetMesh& mesh, const TriMesh& surface) {
     // count do not depend on the order, so the reductions give the serial figures.
     const std::vector<int32_t> nb = tet_face_neighbours(mesh);
     const double tiny = 1e-300;
-    // primitiveMeshTools::faceSkewness of face `tri` of tet `owner`, with d the vector
-    // from the owner's centre to the neighbour's (internal) or to the face (boundary).
+    // primitiveMeshTools::faceSkewness of face `tri` (area vector sf, centre cf, cpf from
+    // its owner's centre to cf), d from the owner's centre to the neighbour's (internal
+    // face) or cpf's part along the normal (boundary face).
     const auto skewness = [&](const std::array<int32_t, 3>& tri, const Vec3& sf, const Vec3& cf,
                               const Vec3& cpf, const Vec3& d) {
       const Vec3 sv = cpf - (sf.dot(cpf) / (sf.dot(d) + tiny)) * d;

@@ -39,9 +39,9 @@ vtkSmartPointer<vtkCellArray> cells(const std::vector<CellBlock>& blocks);
 vtkSmartPointer<vtkCellArray> cells(const int32_t* corners, int64_t count, int width);
 
 /// Writes `data` with `writer` (appended raw binary: no base64, no compression, UInt64
-/// headers; what every VTK XML reader reads) to a temporary name and
-/// renames it onto `path`, with the string field data array "Frame" = `frame` unless
-/// empty. VTK's error events become IoError naming the path.
+/// headers; what every VTK XML reader reads) to a temporary name and renames it onto
+/// `path`, with the string field data array "Frame" = `frame` unless empty. VTK's error
+/// events become IoError naming the path.
 void write(vtkXMLWriter* writer, vtkDataObject* data, const std::string& path,
            const std::string& frame);
 
