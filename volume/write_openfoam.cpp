@@ -15,20 +15,6 @@ namespace fs = std::filesystem;
 namespace arbor {
 namespace {
 
-struct TetFace {
-  std::array<int32_t, 3> key;  // sorted corners
-  int32_t tet, local;          // local = the corner the face is opposite
-};
-
-// Corners of face `local` of tet k, oriented with the normal pointing out of the tet.
-std::array<int32_t, 3> outward_face(const TetMesh& m, int32_t t, int local) {
-  const auto& k = m.tets[t];
-  std::array<int32_t, 3> f{k[(local + 1) % 4], k[(local + 2) % 4], k[(local + 3) % 4]};
-  const Vec3 &a = m.points[f[0]], &b = m.points[f[1]], &c = m.points[f[2]];
-  if ((b - a).cross(c - a).dot(m.points[k[local]] - a) > 0) std::swap(f[1], f[2]);
-  return f;
-}
-
 std::string header(const char* cls, const char* object, const std::string& note = "",
                    const char* location = "constant/polyMesh") {
   std::string s =
@@ -79,47 +65,112 @@ void write_labels(const fs::path& p, const char* object, const std::string& note
 
 }  // namespace
 
+std::array<int32_t, 3> outward_tet_face(const TetMesh& m, int32_t t, int local) {
+  const auto& k = m.tets[t];
+  std::array<int32_t, 3> f{k[(local + 1) % 4], k[(local + 2) % 4], k[(local + 3) % 4]};
+  const Vec3 &a = m.points[f[0]], &b = m.points[f[1]], &c = m.points[f[2]];
+  if ((b - a).cross(c - a).dot(m.points[k[local]] - a) > 0) std::swap(f[1], f[2]);
+  return f;
+}
+
+std::vector<int32_t> tet_face_neighbours(const TetMesh& m) {
+  // Faces bucketed by their smallest corner in tet order, each bucket sorted by the other
+  // two corners then by face: the order of all faces sorted by (sorted corners, tet).
+  const int64_t nt = m.num_tets(), np = m.num_points();
+  const auto sorted_face = [&m](int64_t t, int i) {
+    const auto& k = m.tets[t];
+    std::array<int32_t, 3> f{k[(i + 1) % 4], k[(i + 2) % 4], k[(i + 3) % 4]};
+    if (f[0] > f[1]) std::swap(f[0], f[1]);
+    if (f[1] > f[2]) std::swap(f[1], f[2]);
+    if (f[0] > f[1]) std::swap(f[0], f[1]);
+    return f;
+  };
+  std::vector<int64_t> start(static_cast<size_t>(np + 1), 0);
+  for (int64_t t = 0; t < nt; ++t)
+    for (int i = 0; i < 4; ++i) ++start[sorted_face(t, i)[0] + 1];
+  for (int64_t v = 0; v < np; ++v) start[v + 1] += start[v];
+  struct Entry {
+    int32_t b, c;  // the two larger corners
+    int64_t face;  // 4t + i
+  };
+  std::vector<Entry> entry(static_cast<size_t>(4 * nt));
+  {
+    std::vector<int64_t> next(start.begin(), start.end() - 1);
+    for (int64_t t = 0; t < nt; ++t)
+      for (int i = 0; i < 4; ++i) {
+        const std::array<int32_t, 3> f = sorted_face(t, i);
+        entry[next[f[0]]++] = {f[1], f[2], 4 * t + i};
+      }
+  }
+  const auto same = [](const Entry& x, const Entry& y) { return x.b == y.b && x.c == y.c; };
+  std::vector<int32_t> nb(static_cast<size_t>(4 * nt), -1);
+  std::vector<char> crowded(static_cast<size_t>(np), 0);
+#pragma omp parallel for schedule(dynamic, 1024)
+  for (int64_t v = 0; v < np; ++v) {
+    Entry* b = entry.data() + start[v];
+    Entry* e = entry.data() + start[v + 1];
+    std::sort(b, e, [](const Entry& x, const Entry& y) {
+      return x.b != y.b ? x.b < y.b : x.c != y.c ? x.c < y.c : x.face < y.face;
+    });
+    for (Entry* i = b; i < e;) {
+      Entry* j = i + 1;
+      while (j < e && same(*i, *j)) ++j;
+      if (j - i == 2) {
+        nb[i[0].face] = static_cast<int32_t>(i[1].face / 4);
+        nb[i[1].face] = static_cast<int32_t>(i[0].face / 4);
+      } else if (j - i > 2) {
+        crowded[v] = 1;
+      }
+      i = j;
+    }
+  }
+  for (int64_t v = 0; v < np; ++v) {
+    if (!crowded[v]) continue;
+    for (int64_t i = start[v], j = i; i < start[v + 1]; i = j) {
+      while (j < start[v + 1] && same(entry[i], entry[j])) ++j;
+      if (j - i > 2)
+        throw InvalidInput("openfoam: a face is shared by " + std::to_string(j - i) +
+                           " tets (tet " + std::to_string(entry[i].face / 4) + ")");
+    }
+  }
+  return nb;
+}
+
 FoamMesh foam_mesh(const TetMesh& m, int32_t inlet_id) {
   validate_tet_mesh(m, "openfoam");
   const std::vector<int32_t> ids = boundary_ids(m);
   check_inlet_id(ids, inlet_id, "openfoam");
-  std::vector<TetFace> all;
-  all.reserve(4 * m.tets.size());
-  for (int32_t t = 0; t < static_cast<int32_t>(m.tets.size()); ++t)
-    for (int i = 0; i < 4; ++i) {
-      const auto& k = m.tets[t];
-      std::array<int32_t, 3> key{k[(i + 1) % 4], k[(i + 2) % 4], k[(i + 3) % 4]};
-      std::sort(key.begin(), key.end());
-      all.push_back({key, t, i});
-    }
-  std::sort(all.begin(), all.end(), [](const TetFace& a, const TetFace& b) {
-    return a.key != b.key ? a.key < b.key : a.tet < b.tet;
-  });
+  const std::vector<int32_t> nb = tet_face_neighbours(m);
+  // Internal faces by owner then neighbour: each tet t owns its faces towards higher tets.
   struct Internal {
     int32_t owner, neighbour, local;
   };
   std::vector<Internal> internal;
-  for (size_t i = 0; i < all.size();) {
-    size_t j = i;
-    while (j < all.size() && all[j].key == all[i].key) ++j;
-    if (j - i > 2)
-      throw InvalidInput("openfoam: a face is shared by " + std::to_string(j - i) + " tets (tet " +
-                         std::to_string(all[i].tet) + ")");
-    if (j - i == 2)
-      internal.push_back(
-          {all[i].tet, all[i + 1].tet, all[i].local});  // tets sorted: owner < neighbour
-    i = j;
+  internal.reserve(2 * m.tets.size());
+  for (int32_t t = 0; t < static_cast<int32_t>(m.tets.size()); ++t) {
+    Internal own[4];
+    int n = 0;
+    for (int i = 0; i < 4; ++i)
+      if (nb[4 * static_cast<size_t>(t) + i] > t)
+        own[n++] = {t, nb[4 * static_cast<size_t>(t) + i], i};
+    std::sort(own, own + n, [](const Internal& a, const Internal& b) {
+      return a.neighbour != b.neighbour ? a.neighbour < b.neighbour : a.local < b.local;
+    });
+    internal.insert(internal.end(), own, own + n);
   }
-  std::sort(internal.begin(), internal.end(), [](const Internal& a, const Internal& b) {
-    return a.owner != b.owner ? a.owner < b.owner : a.neighbour < b.neighbour;
-  });
   FoamMesh fm;
-  fm.faces.reserve(internal.size() + m.boundary_faces.size());
-  for (const Internal& f : internal) {
-    fm.faces.push_back(outward_face(m, f.owner, f.local));
-    fm.owner.push_back(f.owner);
-    fm.neighbour.push_back(f.neighbour);
+  const size_t ni = internal.size();
+  fm.faces.resize(ni);
+  fm.owner.resize(ni);
+  fm.neighbour.resize(ni);
+#pragma omp parallel for schedule(static)
+  for (size_t f = 0; f < ni; ++f) {
+    fm.faces[f] = outward_tet_face(m, internal[f].owner, internal[f].local);
+    fm.owner[f] = internal[f].owner;
+    fm.neighbour[f] = internal[f].neighbour;
   }
+  fm.faces.reserve(ni + m.boundary_faces.size());
+  fm.owner.reserve(ni + m.boundary_faces.size());
   std::vector<int32_t> order(m.boundary_faces.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int32_t a, int32_t b) {
@@ -127,17 +178,17 @@ FoamMesh foam_mesh(const TetMesh& m, int32_t inlet_id) {
       return m.boundary_labels[a] < m.boundary_labels[b];
     return m.boundary_face_tet[a] < m.boundary_face_tet[b];
   });
+  size_t next = 0;  // order is grouped by id, in the order of ids
   for (int32_t id : ids) {
     FoamMesh::Patch p;
     p.id = id;
     p.name = surface_name(id, inlet_id);
     p.type = id == 1 ? "wall" : "patch";
     p.start = static_cast<int64_t>(fm.faces.size());
-    for (int32_t f : order)
-      if (m.boundary_labels[f] == id) {
-        fm.faces.push_back(m.boundary_faces[f]);  // already outward
-        fm.owner.push_back(m.boundary_face_tet[f]);
-      }
+    for (; next < order.size() && m.boundary_labels[order[next]] == id; ++next) {
+      fm.faces.push_back(m.boundary_faces[order[next]]);  // already outward
+      fm.owner.push_back(m.boundary_face_tet[order[next]]);
+    }
     p.size = static_cast<int64_t>(fm.faces.size()) - p.start;
     fm.patches.push_back(p);
   }
