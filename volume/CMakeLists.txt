@@ -7,6 +7,7 @@ find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
 add_library(arbor_volume STATIC
   internal/tetgen_terminate.cpp
   internal/vtk_xml.cpp
+  boundary_slivers.cpp
   mesh_volume.cpp
   quality.cpp
   remesh.cpp

@@ -9,6 +9,7 @@
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/log.h"
+#include "volume/boundary_slivers.h"
 #include "volume/remesh.h"
 #include "volume/sizing.h"
 #include "volume/sliver.h"
@@ -118,10 +119,42 @@ VolumeResult mesh_volume(const TriMesh& capped, const VolumeParams& p) {
                " → " + std::to_string(s.non_orthogonal_after) + " faces over " +
                fmt(sp.max_non_orthogonality_deg) + " deg non-orthogonality, " +
                std::to_string(s.moved) + " vertex moves");
-    if (s.bad_after > 0)
-      log_warning("volume: " + std::to_string(s.bad_after) + " tets keep a dihedral angle below " +
-                  fmt(p.min_dihedral_deg) + " deg (see mesh-quality.json)");
     r.seconds_slivers = clock.seconds();
+
+    // Slivers with all four corners on the kept surface: refine the surface there, TetGen
+    // again (only when there are some).
+    clock.restart();
+    SliverResult kept = s;
+    r.boundary_slivers = remove_boundary_slivers(r.mesh, r.surface, sizes, kept, p, sp);
+    r.seconds_boundary_slivers = clock.seconds();
+    r.slivers_after = kept.bad_after;
+    const BoundarySliverResult& b = r.boundary_slivers;
+    if (b.retries > 0)
+      log_info("volume: " + std::to_string(b.before) + " → " + std::to_string(b.after) +
+               " tets with all corners on the surface below " + fmt(p.min_dihedral_deg) +
+               " deg after " + std::to_string(b.retries) + " TetGen retries (" +
+               std::to_string(b.edges_split) + " surface edges split; kept " +
+               (b.kept_retry > 0 ? "retry " + std::to_string(b.kept_retry) : "the first mesh") +
+               ")");
+    if (kept.bad_after > 0)
+      log_warning("volume: " + std::to_string(kept.bad_after) +
+                  " tets keep a dihedral angle below " + fmt(p.min_dihedral_deg) +
+                  " deg (see mesh-quality.json)");
+    if (b.after > 0) {
+      std::string where;
+      const size_t shown = std::min<size_t>(b.remaining.size(), 5);
+      for (size_t i = 0; i < shown; ++i)
+        where += (i ? ", (" : "(") + fmt(b.remaining[i].x()) + ", " + fmt(b.remaining[i].y()) +
+                 ", " + fmt(b.remaining[i].z()) + ")";
+      if (b.remaining.size() > shown)
+        where += " and " + std::to_string(b.remaining.size() - shown) + " more";
+      log_warning("volume: " + std::to_string(b.after) +
+                  " of them have all four corners on the surface" +
+                  (b.retries > 0 ? " (" + std::to_string(b.retries) +
+                                       " retries on a locally refined surface did not remove them)"
+                                 : std::string()) +
+                  ", at " + where);
+    }
   }
   return r;
 }

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "core/tri_mesh.h"
+#include "volume/boundary_slivers.h"
 #include "volume/tet_mesh.h"
 #include "volume/tetrahedralize.h"
 
@@ -17,7 +18,10 @@ struct VolumeResult {
   bool remesh_fell_back = false;  ///< the remeshed wall crossed itself; the given wall was meshed
   int64_t slivers_before = 0,
           slivers_after = 0;  ///< tets below min_dihedral_deg around the sliver pass
+  /// The retries for slivers with all corners on the surface (remove_boundary_slivers).
+  BoundarySliverResult boundary_slivers;
   double seconds_sizing = 0, seconds_remesh = 0, seconds_tetgen = 0, seconds_slivers = 0;
+  double seconds_boundary_slivers = 0;  ///< finding them, and the retries when there were some
 };
 
 /// Sizes, remeshes and tetrahedralizes `capped` (closed, labelled: wall 1, caps ≥ 2):
@@ -28,7 +32,11 @@ struct VolumeResult {
 ///     volume.cells_per_radius / volume.min_edge / volume.edge_length, when it exceeds
 ///     p.max_tets;
 ///  4. tetrahedralize_surface with the sizes as TetGen's point metric;
-///  5. improve_slivers towards p.min_dihedral_deg (interior vertices only).
+///  5. improve_slivers towards p.min_dihedral_deg (interior vertices only);
+///  6. when tets below it are left whose four corners are all on the surface,
+///     remove_boundary_slivers: the surface refined around them and steps 4–5 again (then
+///     `surface` is the refined surface and slivers_after counts the mesh kept); the ones
+///     left are named in a warning.
 /// Throws what those throw. Deterministic. O(T log T) before TetGen.
 VolumeResult mesh_volume(const TriMesh& capped, const VolumeParams& p = {});
 

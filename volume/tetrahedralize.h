@@ -37,6 +37,9 @@ struct VolumeParams {
   /// volume bounds. Measured figures: docs/measurements.md.
   double min_dihedral_deg = 10;
   bool preserve_surface = true;  ///< -Y (and -M): keep the surface triangulation exactly
+  /// mesh_volume: TetGen reruns at most, each on the surface refined around the tets below
+  /// min_dihedral_deg whose four corners are on the surface (remove_boundary_slivers).
+  int boundary_sliver_retries = 3;
   bool quiet = true;  ///< only the phase progress lines; false: TetGen's whole report on stderr
                       ///< (never stdout)
 };
