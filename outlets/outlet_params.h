@@ -35,9 +35,8 @@ struct OutletParams {
   double refine_coarse_deg = 30.0;
   /// When a growth's radius is steady but the disc is not accepted (its rim leans: a lumpy
   /// end whose AICC moves out with the patch), the next sphere is at least growth_factor
-  /// times the last one, so the growth moves on down the vessel instead of stalling
-  /// (off by default, like axis_depth_radii).
-  bool grow_when_stalled = false;
+  /// times the last one, so the growth moves on down the vessel instead of stalling.
+  bool grow_when_stalled = true;
   /// Maximum number of sphere-growth iterations per seed.
   int max_iterations = 40;
   /// Relative change of the sphere radius below which it counts as steady.
@@ -53,9 +52,8 @@ struct OutletParams {
   double junction_clearance = 1.0;
   /// Radii of vessel below the cut whose cross-sections give the tube's axis (their
   /// centroids' line): where the plane from the rim's normals leans on the axis by more than
-  /// axis_tilt_deg (voxel ridges, a bulb above a stem), it takes that axis (0 = never;
-  /// off by default until the volume stage copes with the cuts it gives, see issue 11).
-  double axis_depth_radii = 0.0;
+  /// axis_tilt_deg (voxel ridges, a bulb above a stem), it takes that axis (0 = never).
+  double axis_depth_radii = 3.0;
   /// Lean in degrees between the plane's normal and the tube axis below it above which
   /// the plane is re-oriented along the axis (axis_depth_radii).
   double axis_tilt_deg = 3.0;

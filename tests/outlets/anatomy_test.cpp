@@ -88,14 +88,14 @@ void expect_family(PhantomFamily f, double bar) {
 
 TEST(AnatomyFamilies, ShortStubs) { expect_family(PhantomFamily::stubs, 0.98); }
 
-// Not yet at 0.98 with the defaults: two bulbous ends (measured 0.969 / 0.969 on seed 1;
-// 0.985 / 0.985 with axis_depth_radii = 3 and grow_when_stalled, which are opt-in for now).
+// Measured 0.969 / 0.969 on seed 1 without axis_depth_radii and grow_when_stalled (two
+// bulbous ends), 0.985 / 0.985 with them (the defaults).
 TEST(AnatomyFamilies, FlatFlaredAndBulbousEnds) { expect_family(PhantomFamily::flared, 0.95); }
 
 // Not yet at 0.98: every end of this family is one voxel in radius (0.47–0.61 mm on
 // 0.47 × 0.47 × 0.7 mm voxels); the misses are planes at the right place turned 30–50° from
-// the axis. Measured 0.836 / 0.836 on seed 1 with the defaults, 0.866 / 0.892 with
-// axis_depth_radii = 3 and grow_when_stalled (opt-in for now).
+// the axis. Measured 0.836 / 0.836 on seed 1 without axis_depth_radii and
+// grow_when_stalled, 0.866 / 0.892 with them (the defaults).
 TEST(AnatomyFamilies, ThinRidgedVesselsFromNoisyLabels) {
   expect_family(PhantomFamily::thin_ridged, 0.80);
 }

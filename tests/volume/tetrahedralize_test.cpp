@@ -499,10 +499,34 @@ TEST(TetrahedralizePhantom, TreeWithFiftyOutlets) {
   const MeshQuality q = mesh_quality(sized.mesh, sized.surface);
   EXPECT_GE(q.min_dihedral_deg, 10.0);
   EXPECT_EQ(q.faces_non_orthogonal_over_70, 0);
+  // With the outlet defaults (axis_depth_radii 3, grow_when_stalled) TetGen leaves tets
+  // with all four corners on the surface here (measured 2, at 4.8° and 7.2°); one retry on
+  // the surface refined around them removes them. Each outlet keeps its plane and area.
+  EXPECT_EQ(sized.boundary_slivers.after, 0);
+  EXPECT_LE(sized.boundary_slivers.retries, 1);
+  const double tol = 1e-9 * bounding_box(c.mesh).diagonal();
+  for (const OutletInfo& o : c.outlets) {
+    double area = 0, off = 0;
+    for (int64_t f = 0; f < sized.mesh.num_boundary_faces(); ++f) {
+      if (sized.mesh.boundary_labels[f] != o.id) continue;
+      const Tri& t = sized.mesh.boundary_faces[f];
+      const auto& P = sized.mesh.points;
+      for (int32_t v : t) off = std::max(off, std::abs((P[v] - o.center).dot(o.normal)));
+      area += 0.5 * (P[t[1]] - P[t[0]]).cross(P[t[2]] - P[t[0]]).norm();
+    }
+    EXPECT_LE(off, tol) << "outlet " << o.id << " faces leave its plane";
+    EXPECT_NEAR(area, o.area, 1e-6 * o.area) << "outlet " << o.id;
+  }
   RecordProperty("uniform_tets", std::to_string(uniform_tets));
   RecordProperty("sized_tets", std::to_string(sized.mesh.num_tets()));
-  std::fprintf(stderr, "56-outlet tree: uniform median edge %lld tets, radius-sized %lld tets\n",
-               static_cast<long long>(uniform_tets), static_cast<long long>(sized.mesh.num_tets()));
+  RecordProperty("boundary_sliver_retries", std::to_string(sized.boundary_slivers.retries));
+  std::fprintf(
+      stderr,
+      "56-outlet tree: uniform median edge %lld tets, radius-sized %lld tets (min dihedral "
+      "%.2f deg, %d retries for boundary slivers, %lld before)\n",
+      static_cast<long long>(uniform_tets), static_cast<long long>(sized.mesh.num_tets()),
+      q.min_dihedral_deg, sized.boundary_slivers.retries,
+      static_cast<long long>(sized.boundary_slivers.before));
 }
 
 }  // namespace
