@@ -357,8 +357,18 @@ nlohmann::json run_volume(const VolumeConfig& cfg, StageHandoff* handoff) {
                    {"remeshed", cfg.params.remesh && !vr.remesh_fell_back},
                    {"surface_triangles", vr.surface.num_triangles()},
                    {"min_wall_angle_deg", vr.min_wall_angle_deg}};
-  out["timings_s"] = {
-      {"sizing", vr.seconds_sizing}, {"remesh", vr.seconds_remesh}, {"tetgen", vr.seconds_tetgen}};
+  // Slivers with all four corners on the surface, and the TetGen retries on the surface
+  // refined around them (volume/boundary_slivers.h).
+  const BoundarySliverResult& bs = vr.boundary_slivers;
+  nlohmann::json remaining = nlohmann::json::array();
+  for (const Vec3& c : bs.remaining) remaining.push_back(vec_json(c));
+  out["boundary_slivers"] = {{"before", bs.before},         {"after", bs.after},
+                             {"retries", bs.retries},       {"edges_split", bs.edges_split},
+                             {"kept_retry", bs.kept_retry}, {"remaining", remaining}};
+  out["timings_s"] = {{"sizing", vr.seconds_sizing},
+                      {"remesh", vr.seconds_remesh},
+                      {"tetgen", vr.seconds_tetgen},
+                      {"boundary_slivers", vr.seconds_boundary_slivers}};
   const fs::path d(cfg.output_dir);
   nlohmann::json files = nlohmann::json::array();
   for (VolumeFormat f : cfg.formats) {
