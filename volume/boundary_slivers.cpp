@@ -160,7 +160,9 @@ BoundarySliverResult remove_boundary_slivers(TetMesh& mesh, TriMesh& surface,
     for (const BoundarySliver& b : left) r.remaining.push_back(b.centroid);
   };
   remaining(found);
-  if (found.empty() || !p.preserve_surface || p.boundary_sliver_retries <= 0) return r;
+  if (found.empty() || !p.preserve_surface || p.boundary_sliver_retries <= 0 ||
+      static_cast<int64_t>(found.size()) > p.boundary_sliver_max)
+    return r;
 
   std::pair<int64_t, double> best = below_and_min(mesh, sp.target_deg);
   // The surface, sizes and mesh of the last try (the next retry refines that surface).

@@ -56,7 +56,8 @@ struct BoundarySliverResult {
 /// p.boundary_sliver_retries. The
 /// best try is kept in mesh, surface, sizes and sliver: the larger smallest dihedral angle,
 /// then fewer tets below the target, then the earlier try. Does nothing (no copy, no
-/// change) when there is no boundary sliver or p.preserve_surface is false. A retry that
+/// change) when there is no boundary sliver, more than p.boundary_sliver_max of them, or
+/// p.preserve_surface is false. A retry that
 /// throws (TetGen) ends the retries and keeps the best mesh so far; the stage never fails
 /// here. Deterministic.
 BoundarySliverResult remove_boundary_slivers(TetMesh& mesh, TriMesh& surface,

@@ -152,7 +152,9 @@ VolumeResult mesh_volume(const TriMesh& capped, const VolumeParams& p) {
                   " of them have all four corners on the surface" +
                   (b.retries > 0 ? " (" + std::to_string(b.retries) +
                                        " retries on a locally refined surface did not remove them)"
-                                 : std::string()) +
+                   : b.after > p.boundary_sliver_max
+                       ? " (more than " + std::to_string(p.boundary_sliver_max) + ": not retried)"
+                       : std::string()) +
                   ", at " + where);
     }
   }

@@ -40,6 +40,10 @@ struct VolumeParams {
   /// mesh_volume: TetGen reruns at most, each on the surface refined around the tets below
   /// min_dihedral_deg whose four corners are on the surface (remove_boundary_slivers).
   int boundary_sliver_retries = 3;
+  /// ... and only when there are at most this many such tets: more mean a surface uneven
+  /// as a whole (e.g. the wall meshed as given), where local refinement does not help and
+  /// each retry is a whole TetGen run and sliver pass (minutes on a large mesh).
+  int boundary_sliver_max = 20;
   bool quiet = true;  ///< only the phase progress lines; false: TetGen's whole report on stderr
                       ///< (never stdout)
 };

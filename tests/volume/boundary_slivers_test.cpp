@@ -185,6 +185,31 @@ TEST(BoundarySlivers, WhenNoRetryHelpsTheFirstMeshIsKept) {
   for (size_t i = 0; i < left.size(); ++i) EXPECT_EQ(left[i].centroid, res.remaining[i]);
 }
 
+// More boundary slivers than boundary_sliver_max: no retry (a whole TetGen run each), the
+// mesh left as it is and every one of them reported.
+TEST(BoundarySlivers, MoreThanTheMaximumAreNotRetried) {
+  TriMesh s = test::make_capped_cylinder(1.0, 2.0, 12, 2);
+  const TriMesh s0 = s;
+  VolumeParams p;
+  SliverParams sp;
+  sp.target_deg = p.min_dihedral_deg;
+  TetMesh m = tetrahedralize_surface(s, p);
+  SliverResult sr = improve_slivers(m, sp);
+  const TetMesh m0 = m;
+  const size_t found = find_boundary_slivers(m, sp.target_deg).size();
+  ASSERT_GE(found, 1u);
+  p.boundary_sliver_max = static_cast<int>(found) - 1;
+  std::vector<double> sizes;
+  const BoundarySliverResult res = remove_boundary_slivers(m, s, sizes, sr, p, sp);
+  EXPECT_EQ(res.retries, 0);
+  EXPECT_EQ(res.before, static_cast<int64_t>(found));
+  EXPECT_EQ(res.after, res.before);
+  EXPECT_EQ(res.remaining.size(), found);
+  EXPECT_EQ(m.points, m0.points);
+  EXPECT_EQ(m.tets, m0.tets);
+  EXPECT_EQ(s.triangles, s0.triangles);
+}
+
 TEST(BoundarySlivers, NothingToDoChangesNothing) {
   TriMesh s = test::make_capped_cylinder(1.0, 4.0, 16, 8);
   const TriMesh s0 = s;
