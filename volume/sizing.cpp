@@ -4,6 +4,7 @@
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Simple_cartesian.h>
 
 #include <algorithm>
 #include <cmath>
@@ -17,6 +18,10 @@
 namespace arbor {
 namespace {
 
+// A chord whose midpoint is nearer the wall than this share of its half length did
+// not cross its vessel (a coarse hexagonal tube gives cos 30° = 0.87, a junction far less).
+constexpr double kOffAxis = 0.5;
+
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Triangle = K::Triangle_3;
 using TriIt = std::vector<Triangle>::const_iterator;
@@ -24,6 +29,13 @@ using Primitive = CGAL::AABB_triangle_primitive<K, TriIt>;
 using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
 
 K::Point_3 pt(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+// The wall alone, for distance tests that need no exact predicates.
+using KD = CGAL::Simple_cartesian<double>;
+using WallTriIt = std::vector<KD::Triangle_3>::const_iterator;
+using WallTree =
+    CGAL::AABB_tree<CGAL::AABB_traits<KD, CGAL::AABB_triangle_primitive<KD, WallTriIt>>>;
+KD::Point_3 dpt(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
 // Vertex 1-rings as a flat CSR array (neighbour lists built once).
 struct Rings {
@@ -69,9 +81,6 @@ SizingField anatomy_sizing(const TriMesh& m, const SizingParams& p) {
   std::vector<double> cap_area(max_label + 1, 0.0);
   for (int32_t t = 0; t < nt; ++t)
     if (m.face_labels[t] >= 2) cap_area[m.face_labels[t]] += triangle_area(m, t);
-  double largest_cap = 0;
-  for (int32_t l = 2; l <= max_label; ++l)
-    largest_cap = std::max(largest_cap, std::sqrt(cap_area[l] / M_PI));
   std::vector<double> cap_r(nv, 0.0);
   std::vector<Vec3> normal(nv, Vec3::Zero());
   for (int32_t t = 0; t < nt; ++t) {
@@ -87,10 +96,20 @@ SizingField anatomy_sizing(const TriMesh& m, const SizingParams& p) {
   }
 
   Tree tree(tris.begin(), tris.end());
-  tree.accelerate_distance_queries();
-  const double diag = bounding_box(m).diagonal();
-  const double ceiling = largest_cap > 0 ? 1.5 * largest_cap : 0.25 * diag;
-  std::vector<double> raw(nv, ceiling);
+  tree.build();  // built here, not lazily by the first of the threads below
+  // The clearance of a chord's midpoint is measured to the wall alone: next to a cap
+  // the vessel is as wide as elsewhere.
+  std::vector<KD::Triangle_3> wall_tris;
+  for (int32_t t = 0; t < nt; ++t)
+    if (m.face_labels[t] == 1) {
+      const Tri& f = m.triangles[t];
+      wall_tris.emplace_back(dpt(m.points[f[0]]), dpt(m.points[f[1]]), dpt(m.points[f[2]]));
+    }
+  WallTree wall(wall_tris.begin(), wall_tris.end());
+  wall.build();
+  const double miss =
+      0.25 * bounding_box(m).diagonal();  // a ray that leaves (never on a closed surface)
+  std::vector<double> raw(nv, miss);
   const Rings rings = one_rings(m);
 #pragma omp parallel for schedule(dynamic, 256)
   for (int32_t v = 0; v < nv; ++v) {
@@ -111,8 +130,17 @@ SizingField anatomy_sizing(const TriMesh& m, const SizingParams& p) {
     const auto hit = tree.first_intersection(ray, skip);
     if (!hit) continue;
     if (const K::Point_3* q = boost::get<K::Point_3>(&hit->first)) {
-      const double d = (Vec3(q->x(), q->y(), q->z()) - o).norm();
-      raw[v] = std::min(ceiling, 0.5 * d);
+      const double half = 0.5 * (Vec3(q->x(), q->y(), q->z()) - o).norm();
+      // Across a vessel the chord's midpoint is on its axis, as far from the wall as
+      // from v. A midpoint much nearer the wall means the ray ran down a junction into
+      // another branch: the value is then twice that distance (less than the half chord).
+      const Vec3 mid = o + half * dir;
+      raw[v] = half;
+      const double near = kOffAxis * half;
+      if (wall.do_intersect(KD::Sphere_3(dpt(mid), near * near))) {  // cheap: rarely true
+        const double clearance = std::sqrt(wall.squared_distance(dpt(mid), dpt(o)));
+        raw[v] = clearance / kOffAxis;
+      }
     }
   }
   // Median over the 1-ring, three passes (outliers from rays that slip along junctions).

@@ -28,9 +28,10 @@ struct SizingField {
 /// to the first other surface triangle hit (a ray cast on a CGAL AABB tree); on a tube
 /// of radius r this is r exactly. The raw values are then smoothed by three passes of a
 /// median over each vertex's 1-ring (a ray that slips along a junction is an outlier).
-/// A cap's vertices (and its rim) take the cap's radius sqrt(area / π), and a ray value
-/// is never allowed above the largest cap radius times 1.5 (a ray that runs down a
-/// junction into another branch). Throws InvalidInput when the surface has no labels or
+/// A ray that runs down a junction into another branch is recognised by its midpoint,
+/// which lies off that branch's axis (its distance to the wall is below half the
+/// half chord): the value there is twice that distance. A cap's vertices (and its rim) take
+/// the cap's radius sqrt(area / π). Throws InvalidInput when the surface has no labels or
 /// the parameters are out of range. O(T log T).
 SizingField anatomy_sizing(const TriMesh& capped, const SizingParams& p = {});
 

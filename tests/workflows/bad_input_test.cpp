@@ -292,7 +292,7 @@ std::vector<BadInput> cases() {
                  write_surface(a, (d / "touching.vtp").string());
                },
                "volume {d}/touching.vtp -o {d}/vol --no-preserve-surface --no-remesh",
-               "volume: TetGen failed (-pq1.4/10a4.228640e-04mO9/7o/150nz): it found a "
+               "volume: TetGen failed (-pq1.4/10a2.301780e-04mO9/7o/150nz): it found a "
                "self-intersection of the surface; TetGen said: "
                "Found two duplicated facets. 1st: [3, 1, 7] #11 2nd: [3, 1, 7] #22",
                3});
