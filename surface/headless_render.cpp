@@ -9,6 +9,7 @@
 #include <unistd.h>
 #include <vtkPolyData.h>
 #include <vtkSMPTools.h>
+#include <vtkSmartPointer.h>
 
 #include <cctype>
 #include <cerrno>
@@ -16,6 +17,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <vector>
 
 #include "core/atomic_file.h"
@@ -182,10 +184,16 @@ class Xvfb {
   std::string display_;
 };
 
-// Draws in a child process on `display`; "" when `temp_png` was written.
-std::string draw_in_child(vtkPolyData& surface, const std::string& temp_png,
-                          const RenderParams& params, const std::string& display,
-                          double timeout_s) {
+// A drawing child started by start_drawing: its pid and the read end of its stderr.
+struct Drawing {
+  pid_t pid = -1;
+  int err = -1;
+};
+
+// Forks a child that draws `surface` into `temp_png` on `display` and returns at once;
+// "" when it started, else why not.
+std::string start_drawing(vtkPolyData& surface, const std::string& temp_png,
+                          const RenderParams& params, const std::string& display, Drawing& child) {
   int err[2];
   if (::pipe2(err, O_CLOEXEC) != 0) return std::string("pipe: ") + std::strerror(errno);
   std::fflush(nullptr);  // nothing buffered is written twice
@@ -216,11 +224,20 @@ std::string draw_in_child(vtkPolyData& surface, const std::string& temp_png,
     ::_exit(code);
   }
   ::close(err[1]);
+  child.pid = pid;
+  child.err = err[0];
+  return "";
+}
+
+// Waits (at most timeout_s from now) for a drawing child; "" when `temp_png` was written.
+std::string finish_drawing(Drawing& child, const std::string& temp_png, double timeout_s) {
   std::string text;
-  const bool in_time = read_fd(err[0], text,
+  const bool in_time = read_fd(child.err, text,
                                Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                                   std::chrono::duration<double>(timeout_s)));
-  ::close(err[0]);
+  ::close(child.err);
+  const pid_t pid = child.pid;
+  child = Drawing{};
   if (!in_time) {
     stop_child(pid, SIGKILL);
     return "the renderer did not finish within " + std::to_string(static_cast<int>(timeout_s)) +
@@ -240,37 +257,84 @@ std::string draw_in_child(vtkPolyData& surface, const std::string& temp_png,
 
 }  // namespace
 
-std::string render_png_headless(vtkPolyData& surface, const std::string& png_path,
-                                const RenderParams& params, const HeadlessParams& headless) {
+struct BackgroundRender::State {
+  vtkSmartPointer<vtkPolyData> surface;
+  RenderParams params;
+  HeadlessParams headless;
+  AtomicOutput out;
+  std::vector<std::string> reasons;
+  int next = 0;  // the next way to try: 0 $DISPLAY, 1 a private Xvfb, 2 none left
+  std::unique_ptr<Xvfb> server;
+  Drawing child;
+  bool done = false;
+  State(vtkPolyData& s, const std::string& png, const RenderParams& p, const HeadlessParams& h)
+      : surface(&s), params(p), headless(h), out(png) {}
+
+  // Starts the next way that can be tried; false when none is left.
+  bool start_next() {
+    while (next < 2) {
+      const int way = next++;
+      if (way == 0) {
+        const char* d = std::getenv("DISPLAY");
+        if (!headless.try_display || d == nullptr || *d == '\0') continue;
+        const std::string why = start_drawing(*surface, out.temp_path(), params, d, child);
+        if (why.empty()) return true;
+        reasons.push_back("on DISPLAY=" + std::string(d) + ": " + why);
+      } else {
+        if (!headless.try_xvfb) continue;
+        server = std::make_unique<Xvfb>();
+        std::string why = server->start(std::min(headless.timeout_s, 20.0));
+        if (why.empty())
+          why = start_drawing(*surface, out.temp_path(), params, server->display(), child);
+        if (why.empty()) return true;
+        reasons.push_back(why);
+        server.reset();
+      }
+    }
+    return false;
+  }
+};
+
+BackgroundRender::BackgroundRender(vtkPolyData& surface, const std::string& png_path,
+                                   const RenderParams& params, const HeadlessParams& headless) {
   if (surface.GetNumberOfCells() == 0)
     throw InvalidInput(png_path + ": the surface to render has no cells");
-  AtomicOutput out(png_path);
-  std::vector<std::string> reasons;
-  const char* env_display = std::getenv("DISPLAY");
-  if (headless.try_display && env_display != nullptr && *env_display != '\0') {
-    const std::string why =
-        draw_in_child(surface, out.temp_path(), params, env_display, headless.timeout_s);
+  state_ = std::make_unique<State>(surface, png_path, params, headless);
+  state_->start_next();
+}
+
+BackgroundRender::~BackgroundRender() {
+  if (state_ && state_->child.pid > 0) {
+    ::close(state_->child.err);
+    stop_child(state_->child.pid, SIGKILL);
+  }
+}
+
+std::string BackgroundRender::finish() {
+  State& st = *state_;
+  if (st.done) return "already finished";
+  st.done = true;
+  while (st.child.pid > 0) {
+    const bool on_display = st.server == nullptr;
+    const std::string why = finish_drawing(st.child, st.out.temp_path(), st.headless.timeout_s);
+    st.server.reset();  // the private server is stopped as soon as its drawing ends
     if (why.empty()) {
-      out.commit();
+      st.out.commit();
       return "";
     }
-    reasons.push_back("on DISPLAY=" + std::string(env_display) + ": " + why);
+    const char* d = std::getenv("DISPLAY");
+    st.reasons.push_back(on_display ? "on DISPLAY=" + std::string(d ? d : "") + ": " + why : why);
+    if (!st.start_next()) break;
   }
-  if (headless.try_xvfb) {
-    Xvfb server;
-    std::string why = server.start(std::min(headless.timeout_s, 20.0));
-    if (why.empty())
-      why = draw_in_child(surface, out.temp_path(), params, server.display(), headless.timeout_s);
-    if (why.empty()) {
-      out.commit();
-      return "";
-    }
-    reasons.push_back(why);
-  }
-  if (reasons.empty()) return "no display to render on ($DISPLAY unset and Xvfb not allowed)";
+  if (st.reasons.empty()) return "no display to render on ($DISPLAY unset and Xvfb not allowed)";
   std::string all;
-  for (const auto& r : reasons) all += (all.empty() ? "" : "; ") + r;
+  for (const auto& r : st.reasons) all += (all.empty() ? "" : "; ") + r;
   return all;
+}
+
+std::string render_png_headless(vtkPolyData& surface, const std::string& png_path,
+                                const RenderParams& params, const HeadlessParams& headless) {
+  return BackgroundRender(surface, png_path, params, headless).finish();
 }
 
 }  // namespace arbor

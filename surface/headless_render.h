@@ -4,6 +4,7 @@
 // $DISPLAY when that works, else on a private Xvfb server started and stopped here.
 #pragma once
 
+#include <memory>
 #include <string>
 
 #include "surface/render.h"
@@ -25,5 +26,25 @@ struct HeadlessParams {
 std::string render_png_headless(vtkPolyData& surface, const std::string& png_path,
                                 const RenderParams& params = {},
                                 const HeadlessParams& headless = {});
+
+/// The same picture drawn while the caller goes on: the constructor starts the drawing
+/// child (and Xvfb when needed) and returns; finish() waits for it (at most timeout_s
+/// from then), tries the next way if it failed, and returns what render_png_headless
+/// returns. Destroyed unfinished, the child is killed and no PNG appears. The surface
+/// must not change until finish() has returned. Throws InvalidInput for a surface
+/// without cells.
+class BackgroundRender {
+ public:
+  BackgroundRender(vtkPolyData& surface, const std::string& png_path,
+                   const RenderParams& params = {}, const HeadlessParams& headless = {});
+  ~BackgroundRender();
+  BackgroundRender(const BackgroundRender&) = delete;
+  BackgroundRender& operator=(const BackgroundRender&) = delete;
+  std::string finish();
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 }  // namespace arbor

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <vector>
 
@@ -104,21 +105,36 @@ fs::path surface_to_draw(const json& report, const fs::path& d) {
   return {};
 }
 
-// Makes report-surface.png; returns its name, or "" and a warning saying why not.
-std::string make_picture(const json& report, const fs::path& d, const json& outlets,
-                         const ReportHtmlParams& params, json& warnings) {
+}  // namespace
+
+struct ReportPicture::State {
+  std::string name;  // the picture's file name once it is there (or kept from before)
+  std::string why;   // why there is none, when that is already known
+  std::unique_ptr<BackgroundRender> drawing;
+  bool quiet = false;  // no picture wanted: no warning either
+};
+
+ReportPicture::ReportPicture(const json& report, const std::string& output_dir,
+                             const ReportHtmlParams& params)
+    : s_(std::make_unique<State>()) {
+  const fs::path d(output_dir);
   const fs::path png = d / report_picture_name();
-  if (!params.picture) return "";
+  if (!params.picture) {
+    s_->quiet = true;
+    return;
+  }
   const fs::path surf = surface_to_draw(report, d);
   if (surf.empty()) {
-    warnings.push_back("report.html: no picture: the run made no surface");
-    return "";
+    s_->why = "no picture: the run made no surface";
+    return;
   }
   if (fs::exists(png) && newer_than(png, surf) &&
-      (!fs::exists(d / "outlets.json") || newer_than(png, d / "outlets.json")))
-    return report_picture_name();
-  std::string why;
+      (!fs::exists(d / "outlets.json") || newer_than(png, d / "outlets.json"))) {
+    s_->name = report_picture_name();
+    return;
+  }
   try {
+    const json outlets = read_json(d / "outlets.json");
     const TriMesh mesh = read_surface(surf.string());
     vtkSmartPointer<vtkPolyData> poly = to_vtk(mesh);
     RenderParams rp;
@@ -140,17 +156,36 @@ std::string make_picture(const json& report, const fs::path& d, const json& outl
       }
     HeadlessParams hp;
     hp.timeout_s = params.render_timeout_s;
-    why = render_png_headless(*poly, png.string(), rp, hp);
+    s_->drawing = std::make_unique<BackgroundRender>(*poly, png.string(), rp, hp);
   } catch (const std::exception& e) {
-    why = e.what();
+    s_->why = std::string("no picture of the surface: ") + e.what();
   }
-  if (why.empty()) return report_picture_name();
-  std::error_code ec;
-  fs::remove(png, ec);  // a picture of an older result would mislead
-  warnings.push_back("report.html: no picture of the surface: " + why);
-  log_warning("report.html: no picture of the surface: " + why);
-  return "";
+  if (!s_->drawing) {
+    std::error_code ec;
+    fs::remove(png, ec);  // a picture of an older result would mislead
+  }
 }
+
+ReportPicture::~ReportPicture() = default;
+
+std::string ReportPicture::finish(json& warnings) {
+  if (s_->drawing) {
+    const std::string why = s_->drawing->finish();
+    s_->drawing.reset();
+    if (why.empty())
+      s_->name = report_picture_name();
+    else
+      s_->why = "no picture of the surface: " + why;
+  }
+  if (s_->name.empty() && !s_->quiet && !s_->why.empty()) {
+    warnings.push_back("report.html: " + s_->why);
+    log_warning("report.html: " + s_->why);
+    s_->quiet = true;  // said once
+  }
+  return s_->name;
+}
+
+namespace {
 
 std::string svg_histogram(const DihedralHistogram& h) {
   const int w = 760, ht = 280, left = 60, right = 20, top = 20, bottom = 40;
@@ -384,15 +419,20 @@ const char* kStyle =
 
 }  // namespace
 
-void write_report_html(json& report, const std::string& output_dir,
-                       const ReportHtmlParams& params) {
+void write_report_html(json& report, const std::string& output_dir, const ReportHtmlParams& params,
+                       ReportPicture* started) {
   Stopwatch clock;
   const fs::path d(output_dir);
   const json outlets = read_json(d / "outlets.json");
   const json quality = read_json(d / "mesh-quality.json");
   if (!report.contains("warnings") || !report["warnings"].is_array())
     report["warnings"] = json::array();
-  const std::string picture = make_picture(report, d, outlets, params, report["warnings"]);
+  std::unique_ptr<ReportPicture> own;
+  if (started == nullptr) {
+    own = std::make_unique<ReportPicture>(report, output_dir, params);
+    started = own.get();
+  }
+  const std::string picture = started->finish(report["warnings"]);
 
   std::ostringstream h;
   const json& cfg = report["config"];

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <vector>
 
 #include "core/atomic_file.h"
@@ -201,7 +202,11 @@ json run_workflow(const json& cfg, const RunOptions& options) {
     report["warnings"].push_back(w);
 
   const json& vj = cfg["volume"];
+  std::unique_ptr<ReportPicture> picture;
   if (!out.tips_only && vj["enabled"].get<bool>()) {
+    // The picture shows the capped surface and its outlets, which the volume stage
+    // leaves as they are: it is drawn on the side while the volume is meshed.
+    picture = std::make_unique<ReportPicture>(report, out_dir);
     VolumeConfig& vol = stages.volume;
     vol.input = out.output;
     vol.output_dir = out_dir;
@@ -224,7 +229,7 @@ json run_workflow(const json& cfg, const RunOptions& options) {
   report["status"] = "done";
   report["seconds_total"] = total.seconds();
   report["peak_rss_bytes"] = peak_rss_bytes();
-  write_report_html(report, out_dir);
+  write_report_html(report, out_dir, {}, picture.get());
   save();
   return report;
 }

@@ -56,6 +56,27 @@ TEST(Sizing, RadiusOfACylinderAndItsCaps) {
       for (int32_t v : s.triangles[t]) EXPECT_NEAR(f.radius[v], cap_r, 1e-12);
 }
 
+// A vessel whose own ends are not capped (a CT's aorta that ends in the image, its
+// rounded ends left as wall) keeps its radius although the only cap is a small one.
+TEST(Sizing, UncappedVesselKeepsItsRadiusBesideASmallCap) {
+  const double r = 4.0, L = 24.0;
+  TriMesh s = test::make_capped_cylinder(r, L, 64, 96);
+  const Vec3 centre(0, 0, L);  // the end cap at z = L: its middle stays a (small) cap
+  double small_area = 0;
+  for (int32_t t = 0; t < s.num_triangles(); ++t) {
+    if (s.face_labels[t] == 1) continue;
+    const Tri& f = s.triangles[t];
+    const Vec3 c = (s.points[f[0]] + s.points[f[1]] + s.points[f[2]]) / 3.0;
+    const bool small = (c - centre).norm() < 1.0;
+    s.face_labels[t] = small ? 2 : 1;
+    if (small) small_area += triangle_area(s, t);
+  }
+  ASSERT_GT(small_area, 0);
+  ASSERT_LT(std::sqrt(small_area / M_PI), 1.0);
+  const SizingField f = anatomy_sizing(s);
+  for (int32_t v : mid_wall_vertices(s, L, 2 * r)) EXPECT_NEAR(f.radius[v], r, 0.01 * r) << v;
+}
+
 TEST(Sizing, BoundsAndGradation) {
   const TriMesh s = test::make_capped_cylinder(1.0, 6.0, 32, 30);
   SizingParams p;

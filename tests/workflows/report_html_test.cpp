@@ -146,6 +146,28 @@ TEST_F(ReportHtml, PictureShowsTheSurfaceWithoutADisplay) {
   EXPECT_GT(coloured, 500) << "pixels in outlet colours";
 }
 
+// The picture `run` starts before the volume stage: finished, it is the page's picture;
+// dropped unfinished (a stage failed), it leaves no file behind.
+TEST_F(ReportHtml, PictureStartedEarlyIsFinishedOrLeavesNothing) {
+  const fs::path d = dir().parent_path() / ("early-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  for (const char* f : {"capped.vtp", "outlets.json"}) fs::copy_file(dir() / f, d / f);
+  EnvVar no_display("DISPLAY", nullptr);
+  { ReportPicture dropped(*report_, d.string()); }
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(d)) left.push_back(e.path().filename().string());
+  std::sort(left.begin(), left.end());
+  EXPECT_EQ(left, (std::vector<std::string>{"capped.vtp", "outlets.json"}));
+
+  ReportPicture early(*report_, d.string());
+  json warnings = json::array();
+  EXPECT_EQ(early.finish(warnings), report_picture_name());
+  EXPECT_TRUE(warnings.empty()) << warnings.dump();
+  EXPECT_GT(fs::file_size(d / report_picture_name()), 10000u);
+  fs::remove_all(d);
+}
+
 TEST_F(ReportHtml, TableListsEveryOutletOfOutletsJson) {
   const std::string html = slurp(dir() / "report.html");
   const json outlets = read_json(dir() / "outlets.json");
