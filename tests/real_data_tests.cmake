@@ -10,5 +10,6 @@ set_tests_properties(
   outlets_capping_tests.OpenEnds.SharedOpenEndedAortaGivesItsThreeOutlets
   workflow_tests.Workflow.RealAortaLevelSetGivesInletAndTwoOutlets
   workflow_tests.Workflow.RealAortaCtWholeArterialTreeMeshes
+  workflow_tests.Workflow.RealAortaCtWithDefaultsSizesTheAortaByItsRadius
   cli_tests.Cli.OpenEndedSurfaceBecomesOutletsAndAMesh
   PROPERTIES LABELS real-data)

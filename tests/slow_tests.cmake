@@ -32,6 +32,7 @@ set_tests_properties(
   outlets_capping_tests.AnatomyFamilies.OpenEndsAreCutAndCapped
   outlets_capping_tests.AnatomyFamilies.UnitsDoNotMatter
   workflow_tests.Workflow.RealAortaCtWholeArterialTreeMeshes
+  workflow_tests.Workflow.RealAortaCtWithDefaultsSizesTheAortaByItsRadius
   cli_tests.Cli.OpenEndedSurfaceBecomesOutletsAndAMesh
   volume_solver_cases
   volume_solver_tests.SolverCases.PhantomHasAtLeastAHundredOutlets

@@ -311,3 +311,30 @@ TEST(Workflow, RealAortaCtWholeArterialTreeMeshes) {
   EXPECT_TRUE(o["summary"]["rejected"].empty()) << o["summary"]["rejected"].dump();
   EXPECT_GT(rep["stages"]["volume"]["tets"].get<int64_t>(), 10000);
 }
+
+// The same CT with the defaults: the mesh is sized from the local radius. The aorta's
+// own ends are not capped (it runs out of the segmented region), so its radius (about
+// 10 mm) must come from the rays across it, not from the largest cap (about 1.6 mm):
+// sized by the caps, the mesh had 3.6 M tets; by the aorta, under a million.
+TEST(Workflow, RealAortaCtWithDefaultsSizesTheAortaByItsRadius) {
+  const fs::path data = fs::path(ARBOR_DATA_DIR) / "vmtk-aorta" / "aorta.mha";
+  if (!fs::exists(data))
+    GTEST_SKIP() << "no real data at " << data << " (../shared/data is absent)";
+  const fs::path d = fresh("aorta-ct-defaults");
+  const json rep = run_workflow(
+      load(d / "ct.yaml",
+           "input: " + data.string() +
+               "\n"
+               "segmentation: {lower: 1100, upper: 4000, seeds: [[-218.85, -174.03, 18.0]]}\n"
+               "volume: {formats: [msh]}\n"));
+  ASSERT_EQ(rep["status"], "done");
+  const json& vol = rep["stages"]["volume"];
+  double largest_cap = 0;
+  for (const auto& f : vol["surfaces"])
+    if (f["id"].get<int>() >= 2) largest_cap = std::max(largest_cap, f["area"].get<double>());
+  EXPECT_LT(std::sqrt(largest_cap / M_PI), 2.0);
+  EXPECT_GT(vol["sizing"]["max_edge"].get<double>(), 8.0 / 4);  // aorta r ≥ 8 mm, h = r / 4
+  EXPECT_LT(vol["tets"].get<int64_t>(), 1000000);
+  EXPECT_GT(vol["tets"].get<int64_t>(), 100000);
+  EXPECT_GE(vol["min_dihedral_deg"].get<double>(), 10.0);
+}
