@@ -20,11 +20,18 @@ double min_dihedral(const TetMesh& m, int32_t t, int32_t v, const Vec3& at) {
   return lo;
 }
 
+// Sorts `v` and drops repeats.
+void sort_unique(std::vector<int32_t>& v) {
+  std::sort(v.begin(), v.end());
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+}
+
 }  // namespace
 
 SliverResult improve_slivers(TetMesh& m, const SliverParams& p) {
   SliverResult r;
   const int32_t np = static_cast<int32_t>(m.points.size());
+  const int32_t nt = static_cast<int32_t>(m.tets.size());
   std::vector<char> on_boundary(np, 0);
   for (const Tri& f : m.boundary_faces)
     for (int32_t v : f) on_boundary[v] = 1;
@@ -36,7 +43,7 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p) {
   star.resize(start[np]);
   {
     std::vector<int32_t> fill(start.begin(), start.end() - 1);
-    for (int32_t t = 0; t < static_cast<int32_t>(m.tets.size()); ++t)
+    for (int32_t t = 0; t < nt; ++t)
       for (int32_t v : m.tets[t]) star[fill[v]++] = t;
   }
   auto tet_min = [&](int32_t t) { return min_dihedral(m, t, -1, Vec3::Zero()); };
@@ -59,18 +66,46 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p) {
       for (int z = -1; z <= 1; ++z)
         if (x || y || z) dirs.push_back(Vec3(x, y, z).normalized());
 
+  // Moves are numbered; changed[v] is the number of v's last move, settled[v] that of the
+  // last move before a search of v that kept it in place (-1: none). A search depends only
+  // on the points of v's star, so it is skipped while none of them moved since v settled.
+  int64_t moves = 0;
+  std::vector<int64_t> changed(np, 0), settled(np, -1);
+  std::vector<int32_t> touched;  // tets with a corner moved since the last re-measurement
+  auto move = [&](int32_t v, const Vec3& to) {
+    m.points[v] = to;
+    ++r.moved;
+    changed[v] = ++moves;
+    touched.insert(touched.end(), star.begin() + start[v], star.begin() + start[v + 1]);
+  };
+  auto unchanged_since_settled = [&](int32_t v) {
+    if (settled[v] < 0) return false;
+    for (int32_t i = start[v]; i < start[v + 1]; ++i)
+      for (int32_t w : m.tets[star[i]])
+        if (changed[w] > settled[v]) return false;
+    return true;
+  };
+
+  // The one whole-mesh measurement, in parallel; the list in tet order.
   std::vector<int32_t> bad;
-  for (int32_t t = 0; t < static_cast<int32_t>(m.tets.size()); ++t)
-    if (tet_min(t) < p.target_deg) bad.push_back(t);
+  {
+    std::vector<char> below(nt, 0);
+#pragma omp parallel for schedule(static)
+    for (int32_t t = 0; t < nt; ++t) below[t] = tet_min(t) < p.target_deg;
+    for (int32_t t = 0; t < nt; ++t)
+      if (below[t]) bad.push_back(t);
+  }
   r.bad_before = static_cast<int64_t>(bad.size());
   // Pattern search of one interior vertex for the largest smallest angle of its star.
   auto optimise = [&](int32_t v) {
+    if (unchanged_since_settled(v)) return;
+    ++r.searches;
     Vec3 best = m.points[v];
     double best_val = star_min(v, best);
     double step = shortest_edge_around(v) / 3.0;
     for (int shrink = 0; shrink < 5; ++shrink, step *= 0.5) {
       bool improved = true;
-      while (improved) {
+      for (int it = 0; improved && it < p.max_steps; ++it) {
         improved = false;
         const Vec3 base = best;
         for (const Vec3& d : dirs) {
@@ -81,15 +116,19 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p) {
       }
     }
     if (best != m.points[v]) {
-      m.points[v] = best;
-      ++r.moved;
+      move(v, best);
+    } else {
+      settled[v] = moves;
     }
   };
+  // The bad tets after moves: only the listed and the touched tets can have changed.
   auto collect_bad = [&]() {
-    std::vector<int32_t> still;
-    for (int32_t t = 0; t < static_cast<int32_t>(m.tets.size()); ++t)
-      if (tet_min(t) < p.target_deg) still.push_back(t);
-    bad.swap(still);
+    bad.insert(bad.end(), touched.begin(), touched.end());
+    touched.clear();
+    sort_unique(bad);
+    bad.erase(std::remove_if(bad.begin(), bad.end(),
+                             [&](int32_t t) { return tet_min(t) >= p.target_deg; }),
+              bad.end());
   };
   for (int round = 0; round < p.rounds && !bad.empty(); ++round) {
     for (int32_t t : bad) {
@@ -100,22 +139,31 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p) {
     collect_bad();
   }
   // A sliver whose own corners are held by their other tets: first give the interior
-  // vertices around it (those of the tets at its corners) their best places, then its
-  // corners again.
+  // vertices around it (those of the tets at its corners, at most around_per_tet nearest
+  // its centroid, in index order) their best places, then its corners again.
+  std::vector<int32_t> around;
   for (int round = 0; round < p.rounds && !bad.empty(); ++round) {
     for (int32_t t : bad) {
       if (tet_min(t) >= p.target_deg) continue;
-      std::vector<int32_t> around;
-      for (int32_t v : m.tets[t])
+      const auto& k = m.tets[t];
+      around.clear();
+      for (int32_t v : k)
         for (int32_t i = start[v]; i < start[v + 1]; ++i)
           for (int32_t w : m.tets[star[i]])
-            if (!on_boundary[w] &&
-                std::find(m.tets[t].begin(), m.tets[t].end(), w) == m.tets[t].end())
-              around.push_back(w);
-      std::sort(around.begin(), around.end());
-      around.erase(std::unique(around.begin(), around.end()), around.end());
+            if (!on_boundary[w] && std::find(k.begin(), k.end(), w) == k.end()) around.push_back(w);
+      sort_unique(around);
+      if (static_cast<int64_t>(around.size()) > p.around_per_tet) {
+        const Vec3 c = 0.25 * (m.points[k[0]] + m.points[k[1]] + m.points[k[2]] + m.points[k[3]]);
+        const auto nearer = [&](int32_t a, int32_t b) {
+          const double da = (m.points[a] - c).squaredNorm(), db = (m.points[b] - c).squaredNorm();
+          return da != db ? da < db : a < b;
+        };
+        std::nth_element(around.begin(), around.begin() + p.around_per_tet, around.end(), nearer);
+        around.resize(static_cast<size_t>(p.around_per_tet));
+        std::sort(around.begin(), around.end());
+      }
       for (int32_t w : around) optimise(w);
-      for (int32_t v : m.tets[t])
+      for (int32_t v : k)
         if (!on_boundary[v]) optimise(v);
     }
     collect_bad();
@@ -123,31 +171,7 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p) {
   r.bad_after = static_cast<int64_t>(bad.size());
 
   // Non-orthogonality: the neighbour across each tet face (-1 on the boundary).
-  const int32_t nt = static_cast<int32_t>(m.tets.size());
-  std::vector<int32_t> across(4 * static_cast<size_t>(nt), -1);
-  {
-    struct FaceRef {
-      std::array<int32_t, 3> key;
-      int32_t slot;
-    };
-    std::vector<FaceRef> all;
-    all.reserve(4 * static_cast<size_t>(nt));
-    for (int32_t t = 0; t < nt; ++t)
-      for (int i = 0; i < 4; ++i) {
-        const auto& k = m.tets[t];
-        std::array<int32_t, 3> key{k[(i + 1) % 4], k[(i + 2) % 4], k[(i + 3) % 4]};
-        std::sort(key.begin(), key.end());
-        all.push_back({key, 4 * t + i});
-      }
-    std::sort(all.begin(), all.end(), [](const FaceRef& a, const FaceRef& b) {
-      return a.key != b.key ? a.key < b.key : a.slot < b.slot;
-    });
-    for (size_t i = 0; i + 1 < all.size(); ++i)
-      if (all[i].key == all[i + 1].key) {
-        across[all[i].slot] = all[i + 1].slot / 4;
-        across[all[i + 1].slot] = all[i].slot / 4;
-      }
-  }
+  const std::vector<int32_t> across = tet_face_neighbours(m, "sliver removal");
   // Tet corners with v at `at` (v = -1: as they are).
   auto corners = [&](int32_t t, int32_t v, const Vec3& at, Vec3* q) {
     for (int j = 0; j < 4; ++j) q[j] = m.tets[t][j] == v ? at : m.points[m.tets[t][j]];
@@ -173,22 +197,30 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p) {
       for (int i = 0; i < 4; ++i) hi = std::max(hi, face_angle(star[s], i, v, at));
     return hi;
   };
-  auto count_non_ortho = [&](std::vector<int32_t>* list) {
-    int64_t n = 0;
+  // Internal faces are measured as face 4t+i of their lower tet t.
+  auto skewed_face = [&](int64_t slot) {
+    return face_angle(static_cast<int32_t>(slot / 4), static_cast<int>(slot % 4), -1,
+                      Vec3::Zero()) > p.max_non_orthogonality_deg;
+  };
+  std::vector<int64_t> skewed;  // faces above the bound, increasing
+  {
+    std::vector<char> above(4 * static_cast<size_t>(nt), 0);
+#pragma omp parallel for schedule(static)
     for (int32_t t = 0; t < nt; ++t)
       for (int i = 0; i < 4; ++i) {
-        const int32_t o = across[4 * static_cast<size_t>(t) + i];
-        if (o > t && face_angle(t, i, -1, Vec3::Zero()) > p.max_non_orthogonality_deg) {
-          ++n;
-          if (list) list->push_back(t), list->push_back(o);
-        }
+        const int64_t slot = 4 * static_cast<int64_t>(t) + i;
+        above[slot] = across[slot] > t && skewed_face(slot);
       }
-    return n;
-  };
-  std::vector<int32_t> skewed;
-  r.non_orthogonal_before = count_non_ortho(&skewed);
+    for (size_t s = 0; s < above.size(); ++s)
+      if (above[s]) skewed.push_back(static_cast<int64_t>(s));
+  }
+  r.non_orthogonal_before = static_cast<int64_t>(skewed.size());
+  touched.clear();
+  const int non_ortho_steps = std::min(p.max_steps, 20);
   for (int round = 0; round < p.rounds && !skewed.empty(); ++round) {
-    for (int32_t t : skewed)
+    std::vector<int32_t> tets;  // each face's lower then upper tet
+    for (int64_t s : skewed) tets.push_back(static_cast<int32_t>(s / 4)), tets.push_back(across[s]);
+    for (int32_t t : tets)
       for (int32_t v : m.tets[t]) {
         if (on_boundary[v]) continue;
         const double floor = std::min(p.target_deg, star_min(v, m.points[v]));
@@ -197,7 +229,7 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p) {
         double step = shortest_edge_around(v) / 3.0;
         for (int shrink = 0; shrink < 5; ++shrink, step *= 0.5) {
           bool improved = true;
-          for (int guard = 0; improved && guard < 20; ++guard) {
+          for (int guard = 0; improved && guard < non_ortho_steps; ++guard) {
             improved = false;
             const Vec3 base = best;
             for (const Vec3& d : dirs) {
@@ -208,15 +240,29 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p) {
             }
           }
         }
-        if (best != m.points[v]) {
-          m.points[v] = best;
-          ++r.moved;
+        if (best != m.points[v]) move(v, best);
+      }
+    // Only the listed faces and those of tets with a moved corner can have changed.
+    for (int32_t t : touched)
+      for (int i = 0; i < 4; ++i) {
+        const int32_t n = across[4 * static_cast<size_t>(t) + i];
+        if (n < 0) continue;
+        if (n > t) {
+          skewed.push_back(4 * static_cast<int64_t>(t) + i);
+        } else {
+          for (int j = 0; j < 4; ++j)
+            if (across[4 * static_cast<size_t>(n) + j] == t)
+              skewed.push_back(4 * static_cast<int64_t>(n) + j);
         }
       }
-    skewed.clear();
-    count_non_ortho(&skewed);
+    touched.clear();
+    std::sort(skewed.begin(), skewed.end());
+    skewed.erase(std::unique(skewed.begin(), skewed.end()), skewed.end());
+    skewed.erase(
+        std::remove_if(skewed.begin(), skewed.end(), [&](int64_t s) { return !skewed_face(s); }),
+        skewed.end());
   }
-  r.non_orthogonal_after = count_non_ortho(nullptr);
+  r.non_orthogonal_after = static_cast<int64_t>(skewed.size());
   return r;
 }
 

@@ -40,4 +40,10 @@ std::vector<int32_t> boundary_ids(const TetMesh& mesh);
 /// differ in size, or the mesh has no tets. O(P + T + F).
 void validate_tet_mesh(const TetMesh& mesh, const std::string& what);
 
+/// For each tet face 4t+i (face i of tet t, the one opposite corner i), the other tet
+/// that has the same three corners, or -1 when none has. Throws InvalidInput naming `what` for
+/// the first face, in the order of (sorted corners, tet), shared by more than two tets.
+/// Precondition: validate_tet_mesh passes. O(T) plus a small sort per point, parallel.
+std::vector<int32_t> tet_face_neighbours(const TetMesh& m, const std::string& what = "tet mesh");
+
 }  // namespace arbor

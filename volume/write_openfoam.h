@@ -27,12 +27,6 @@ struct FoamMesh {
 /// right-hand normal points out of the tet. O(1).
 std::array<int32_t, 3> outward_tet_face(const TetMesh& m, int32_t t, int local);
 
-/// For each tet face 4t+i (face i of tet t, the one opposite corner i), the other tet
-/// that has the same three corners, or -1 when none has. Throws InvalidInput for the first
-/// face, in the order of (sorted corners, tet), shared by more than two tets.
-/// Precondition: validate_tet_mesh passes. O(T) plus a small sort per point, parallel.
-std::vector<int32_t> tet_face_neighbours(const TetMesh& m);
-
 /// OpenFOAM's upper-triangular order: internal faces (shared by two tets) sorted by owner
 /// then neighbour, owner < neighbour, each oriented so its right-hand normal points from
 /// owner to neighbour; then the boundary faces grouped by surface id (increasing; wall

@@ -3,6 +3,7 @@ arbor_add_test_runner(volume_tests
   SOURCES tetrahedralize_test.cpp quality_test.cpp write_vtu_test.cpp write_gmsh_test.cpp
           write_simvascular_test.cpp volume_formats_test.cpp self_intersection_test.cpp
           sizing_remesh_test.cpp write_openfoam_test.cpp frame_test.cpp boundary_slivers_test.cpp
+          sliver_test.cpp
   LIBS arbor::volume arbor::checks arbor::outlets_capping arbor::phantoms arbor::workflows arbor::core OpenMP::OpenMP_CXX VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 
 # The solver tools' own checks (OpenFOAM checkMesh and gmshToFoam, dolfinx with gmsh) on
