@@ -104,7 +104,8 @@ VolumeResult mesh_volume(const TriMesh& capped, const VolumeParams& p) {
 
   clock.restart();
   VolumeParams tp = p;
-  r.mesh = tetrahedralize_surface(r.surface, tp, sizes);
+  std::vector<int32_t> neighbours;
+  r.mesh = tetrahedralize_surface(r.surface, tp, sizes, &neighbours);
   r.seconds_tetgen = clock.seconds();
   if (p.min_dihedral_deg > 0) {
     clock.restart();
@@ -112,7 +113,7 @@ VolumeResult mesh_volume(const TriMesh& capped, const VolumeParams& p) {
                  " deg)");
     SliverParams sp;
     sp.target_deg = p.min_dihedral_deg;
-    const SliverResult s = improve_slivers(r.mesh, sp);
+    const SliverResult s = improve_slivers(r.mesh, sp, &neighbours);
     r.slivers_before = s.bad_before, r.slivers_after = s.bad_after;
     log.finish(std::to_string(s.bad_before) + " → " + std::to_string(s.bad_after) + " tets below " +
                fmt(p.min_dihedral_deg) + " deg, " + std::to_string(s.non_orthogonal_before) +

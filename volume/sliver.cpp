@@ -20,6 +20,27 @@ double min_dihedral(const TetMesh& m, int32_t t, int32_t v, const Vec3& at) {
   return lo;
 }
 
+// True when tet t is positively oriented and all its dihedral angles exceed the one whose
+// cosine is `cos_target` by a margin far above rounding: then min_dihedral(t) > target.
+bool clearly_above(const TetMesh& m, int32_t t, double cos_target) {
+  const auto& k = m.tets[t];
+  const Vec3 p[4] = {m.points[k[0]], m.points[k[1]], m.points[k[2]], m.points[k[3]]};
+  if ((p[1] - p[0]).dot((p[2] - p[0]).cross(p[3] - p[0])) <= 0) return false;
+  Vec3 n[4];
+  for (int i = 0; i < 4; ++i) {
+    const Vec3& q0 = p[(i + 1) % 4];
+    Vec3 a = (p[(i + 2) % 4] - q0).cross(p[(i + 3) % 4] - q0);
+    if (a.dot(p[i] - q0) > 0) a = -a;
+    const double len = a.norm();
+    if (!(len > 0)) return false;
+    n[i] = a / len;
+  }
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j)
+      if (-n[i].dot(n[j]) > cos_target - 1e-9) return false;
+  return true;
+}
+
 // Sorts `v` and drops repeats.
 void sort_unique(std::vector<int32_t>& v) {
   std::sort(v.begin(), v.end());
@@ -28,7 +49,8 @@ void sort_unique(std::vector<int32_t>& v) {
 
 }  // namespace
 
-SliverResult improve_slivers(TetMesh& m, const SliverParams& p) {
+SliverResult improve_slivers(TetMesh& m, const SliverParams& p,
+                             const std::vector<int32_t>* neighbours) {
   SliverResult r;
   const int32_t np = static_cast<int32_t>(m.points.size());
   const int32_t nt = static_cast<int32_t>(m.tets.size());
@@ -47,9 +69,11 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p) {
       for (int32_t v : m.tets[t]) star[fill[v]++] = t;
   }
   auto tet_min = [&](int32_t t) { return min_dihedral(m, t, -1, Vec3::Zero()); };
-  auto star_min = [&](int32_t v, const Vec3& at) {
+  // The smallest dihedral angle of v's star with v at `at`, or, as soon as a tet of it has
+  // one ≤ stop, that tet's (a value ≤ stop either way).
+  auto star_min = [&](int32_t v, const Vec3& at, double stop = -2) {
     double lo = 180;
-    for (int32_t i = start[v]; i < start[v + 1]; ++i)
+    for (int32_t i = start[v]; i < start[v + 1] && lo > stop; ++i)
       lo = std::min(lo, min_dihedral(m, star[i], v, at));
     return lo;
   };
@@ -90,8 +114,10 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p) {
   std::vector<int32_t> bad;
   {
     std::vector<char> below(nt, 0);
+    const double cos_target = std::cos(p.target_deg * M_PI / 180.0);
 #pragma omp parallel for schedule(static)
-    for (int32_t t = 0; t < nt; ++t) below[t] = tet_min(t) < p.target_deg;
+    for (int32_t t = 0; t < nt; ++t)
+      below[t] = !clearly_above(m, t, cos_target) && tet_min(t) < p.target_deg;
     for (int32_t t = 0; t < nt; ++t)
       if (below[t]) bad.push_back(t);
   }
@@ -110,7 +136,7 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p) {
         const Vec3 base = best;
         for (const Vec3& d : dirs) {
           const Vec3 c = base + step * d;
-          const double val = star_min(v, c);
+          const double val = star_min(v, c, best_val + 1e-9);
           if (val > best_val + 1e-9) best_val = val, best = c, improved = true;
         }
       }
@@ -171,15 +197,18 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p) {
   r.bad_after = static_cast<int64_t>(bad.size());
 
   // Non-orthogonality: the neighbour across each tet face (-1 on the boundary).
-  const std::vector<int32_t> across = tet_face_neighbours(m, "sliver removal");
+  const bool given = neighbours && neighbours->size() == 4 * static_cast<size_t>(nt);
+  const std::vector<int32_t> computed =
+      given ? std::vector<int32_t>() : tet_face_neighbours(m, "sliver removal");
+  const std::vector<int32_t>& across = given ? *neighbours : computed;
   // Tet corners with v at `at` (v = -1: as they are).
   auto corners = [&](int32_t t, int32_t v, const Vec3& at, Vec3* q) {
     for (int j = 0; j < 4; ++j) q[j] = m.tets[t][j] == v ? at : m.points[m.tets[t][j]];
   };
-  // Non-orthogonality (degrees) of face i of tet t with v at `at`.
-  auto face_angle = [&](int32_t t, int i, int32_t v, const Vec3& at) {
+  // Cosine of the non-orthogonality of face i of tet t with v at `at` (1 on the boundary).
+  auto face_cos = [&](int32_t t, int i, int32_t v, const Vec3& at) {
     const int32_t n = across[4 * static_cast<size_t>(t) + i];
-    if (n < 0) return 0.0;
+    if (n < 0) return 1.0;
     Vec3 a[4], b[4];
     corners(t, v, at, a);
     corners(n, v, at, b);
@@ -188,13 +217,22 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p) {
     Vec3 sf = (p1 - p0).cross(p2 - p0);
     if (sf.dot(a[i] - p0) > 0) sf = -sf;  // out of t
     const Vec3 d = cb - ca;
-    const double c = std::clamp(d.dot(sf) / (d.norm() * sf.norm() + 1e-300), -1.0, 1.0);
-    return std::acos(c) * 180.0 / M_PI;
+    return std::clamp(d.dot(sf) / (d.norm() * sf.norm() + 1e-300), -1.0, 1.0);
   };
-  auto star_non_ortho = [&](int32_t v, const Vec3& at) {
+  // Non-orthogonality (degrees) of face i of tet t with v at `at`.
+  auto face_angle = [&](int32_t t, int i, int32_t v, const Vec3& at) {
+    if (across[4 * static_cast<size_t>(t) + i] < 0) return 0.0;
+    return std::acos(face_cos(t, i, v, at)) * 180.0 / M_PI;
+  };
+  // The largest non-orthogonality of the faces of v's star with v at `at`, or, as soon as
+  // one is ≥ stop, that one's (a value ≥ stop either way).
+  auto star_non_ortho = [&](int32_t v, const Vec3& at, double stop = 1e300) {
     double hi = 0;
     for (int32_t s = start[v]; s < start[v + 1]; ++s)
-      for (int i = 0; i < 4; ++i) hi = std::max(hi, face_angle(star[s], i, v, at));
+      for (int i = 0; i < 4; ++i) {
+        hi = std::max(hi, face_angle(star[s], i, v, at));
+        if (hi >= stop) return hi;
+      }
     return hi;
   };
   // Internal faces are measured as face 4t+i of their lower tet t.
@@ -205,11 +243,14 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p) {
   std::vector<int64_t> skewed;  // faces above the bound, increasing
   {
     std::vector<char> above(4 * static_cast<size_t>(nt), 0);
+    const double cos_bound = std::cos(p.max_non_orthogonality_deg * M_PI / 180.0);
 #pragma omp parallel for schedule(static)
     for (int32_t t = 0; t < nt; ++t)
       for (int i = 0; i < 4; ++i) {
         const int64_t slot = 4 * static_cast<int64_t>(t) + i;
-        above[slot] = across[slot] > t && skewed_face(slot);
+        // A cosine clearly above the bound's needs no angle.
+        above[slot] = across[slot] > t && face_cos(t, i, -1, Vec3::Zero()) <= cos_bound + 1e-9 &&
+                      skewed_face(slot);
       }
     for (size_t s = 0; s < above.size(); ++s)
       if (above[s]) skewed.push_back(static_cast<int64_t>(s));
@@ -234,8 +275,9 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p) {
             const Vec3 base = best;
             for (const Vec3& d : dirs) {
               const Vec3 c = base + step * d;
-              if (star_min(v, c) < floor) continue;
-              const double val = star_non_ortho(v, c);
+              const double val = star_non_ortho(v, c, best_val - 1e-9);
+              if (val >= best_val - 1e-9) continue;
+              if (star_min(v, c, std::nextafter(floor, -1.0)) < floor) continue;
               if (val < best_val - 1e-9) best_val = val, best = c, improved = true;
             }
           }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "volume/tet_mesh.h"
 
@@ -48,6 +49,8 @@ struct SliverResult {
 /// measurement of the whole mesh (and tet_face_neighbours); after that only the bad
 /// elements and the tets around moved vertices are measured again:
 /// O(rounds · (bad tets · around_per_tet + bad faces) · max_steps · star size).
-SliverResult improve_slivers(TetMesh& mesh, const SliverParams& p = {});
+/// `neighbours`, when given, is tet_face_neighbours(mesh) (from tetrahedralize_surface).
+SliverResult improve_slivers(TetMesh& mesh, const SliverParams& p = {},
+                             const std::vector<int32_t>* neighbours = nullptr);
 
 }  // namespace arbor

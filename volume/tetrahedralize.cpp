@@ -212,7 +212,8 @@ std::string tetgen_switches(const VolumeParams& p, double max_volume, bool sized
 }
 
 TetMesh tetrahedralize_surface(const TriMesh& capped, const VolumeParams& p,
-                               const std::vector<double>& sizes) {
+                               const std::vector<double>& sizes,
+                               std::vector<int32_t>* face_neighbours) {
   if (detail::tetgen_terminate_replaced() != 1) throw StageError("volume: TetGen not set up");
   check_params(p);
   require_closed_manifold(capped, kWhat);
@@ -446,6 +447,19 @@ TetMesh tetrahedralize_surface(const TriMesh& capped, const VolumeParams& p,
                      "tets have " +
                      std::to_string(open.size()) + " faces without a neighbour");
 
+  if (face_neighbours) {
+    // TetGen's neighbour i is across the face opposite corner i (-1: none); the corners
+    // swapped for orientation above swap their faces too.
+    std::vector<int32_t>& nb = *face_neighbours;
+    nb.assign(out.neighborlist, out.neighborlist + 4 * static_cast<size_t>(out.numberoftetrahedra));
+    for (int t = 0; t < out.numberoftetrahedra; ++t) {
+      const size_t o = 4 * static_cast<size_t>(t);
+      if (mesh.tets[t][2] != remap[out.tetrahedronlist[o + 2] - base])
+        std::swap(nb[o + 2], nb[o + 3]);
+      for (size_t j = o; j < o + 4; ++j)
+        if (nb[j] >= 0) nb[j] -= base;
+    }
+  }
   const double s = log.seconds();
   log.finish(std::to_string(mesh.tets.size()) + " tets, " + std::to_string(mesh.points.size()) +
              " points, " + std::to_string(nf) + " boundary faces, " +

@@ -78,8 +78,11 @@ struct VolumeParams {
 /// added points and reported as StageError "did not converge". Redirects file descriptor 1 to a
 /// temporary file while TetGen runs, so it is not safe to call from two threads at once.
 /// Complexity: O(T log T) for the checks, TetGen's near-linear refinement after.
+/// With `face_neighbours`, also stores there TetGen's neighbour list in the order of
+/// tet_face_neighbours (the same array, without its O(T) pass).
 TetMesh tetrahedralize_surface(const TriMesh& capped, const VolumeParams& p = {},
-                               const std::vector<double>& sizes = {});
+                               const std::vector<double>& sizes = {},
+                               std::vector<int32_t>* face_neighbours = nullptr);
 
 /// The TetGen switch string tetrahedralize_surface uses for these parameters and target
 /// tet volume (for logs and reports), e.g. "pq1.4/10a1.178511e-04O10/7o/150YMnz"; with

@@ -85,6 +85,15 @@ TEST(Sliver, UnreachableTargetEndsWithinTheBudget) {
   for (int64_t t = 0; t < nt; ++t) EXPECT_GT(tet_volume(m, t), 0) << "tet " << t;
 }
 
+TEST(Sliver, TetGenNeighboursAreTheFaceNeighbours) {
+  std::vector<int32_t> nb;
+  const TetMesh m = tetrahedralize_surface(test::make_labelled_box(2, 3, 1, 4, 5, 3), {}, {}, &nb);
+  EXPECT_EQ(nb, tet_face_neighbours(m));
+  int64_t open = 0;
+  for (int32_t n : nb) open += n < 0;
+  EXPECT_EQ(open, m.num_boundary_faces());
+}
+
 TEST(Sliver, SameResultForAnyThreadCount) {
   SliverParams p;
   p.target_deg = 25;
