@@ -28,11 +28,17 @@ fs::path fresh(const std::string& name) {
   return d;
 }
 
-// A small noisy grayscale Y phantom and its truth.
-PhantomTree write_phantom(const fs::path& image) {
+// The small noisy grayscale Y phantom of these tests.
+PhantomParams y_phantom_params() {
   PhantomParams p;
   p.generations = 1;
   p.seed = 7;
+  return p;
+}
+
+// The Y phantom written to `image`, and its truth.
+PhantomTree write_phantom(const fs::path& image) {
+  const PhantomParams p = y_phantom_params();
   const PhantomTree tree = make_phantom_tree(p);
   write_image(rasterize_gray(tree, phantom_geometry(tree, p.spacing), p), image.string());
   return tree;
@@ -146,9 +152,7 @@ TEST(Workflow, HandedOnInMemoryEqualsReadFromFile) {
   const fs::path d = fresh("handoff");
   // MetaImage keeps the geometry in full precision, the mask's NIfTI in float32: a spacing
   // of 0.3 mm changes on the way through the checkpoint.
-  PhantomParams p;
-  p.generations = 1;
-  p.seed = 7;
+  const PhantomParams p = y_phantom_params();
   const PhantomTree tree = make_phantom_tree(p);
   const Eigen::Vector3d spacing(0.3, 0.3, 0.3);
   write_image(rasterize_gray(tree, phantom_geometry(tree, spacing), p), (d / "scan.mha").string());
@@ -222,9 +226,7 @@ TEST(Workflow, StartsFromASurfaceFile) {
 
 TEST(Workflow, DicomSeriesFolderToLabelledVolumeMesh) {
   const fs::path d = fresh("dicom");
-  PhantomParams p;
-  p.generations = 1;
-  p.seed = 7;
+  const PhantomParams p = y_phantom_params();
   const PhantomTree tree = make_phantom_tree(p);
   write_dicom_series(rasterize_gray(tree, phantom_geometry(tree, p.spacing), p),
                      (d / "series").string());
@@ -283,20 +285,32 @@ TEST(Workflow, RealAortaLevelSetGivesInletAndTwoOutlets) {
     EXPECT_NE(msh.find(name), std::string::npos) << name;
 }
 
+namespace {
+
+fs::path real_ct() { return fs::path(ARBOR_DATA_DIR) / "vmtk-aorta" / "aorta.mha"; }
+
+// The real CT thresholded to its whole visible arterial tree, run in `d` (outputs in
+// d/ct-out) with the given `volume:` settings.
+json run_real_ct(const fs::path& d, const std::string& volume) {
+  return run_workflow(
+      load(d / "ct.yaml",
+           "input: " + real_ct().string() +
+               "\n"
+               "segmentation: {lower: 1100, upper: 4000, seeds: [[-218.85, -174.03, 18.0]]}\n"
+               "volume: " +
+               volume + "\n"));
+}
+
+}  // namespace
+
 // The real CT itself, thresholded to the whole visible arterial tree (renal and iliac
 // branches): the smoothed surface has vessels that nearly touch, where plain smoothing made
 // it cross itself and TetGen refused it. Every stage now completes.
 TEST(Workflow, RealAortaCtWholeArterialTreeMeshes) {
-  const fs::path data = fs::path(ARBOR_DATA_DIR) / "vmtk-aorta" / "aorta.mha";
-  if (!fs::exists(data))
-    GTEST_SKIP() << "no real data at " << data << " (../shared/data is absent)";
+  if (!fs::exists(real_ct()))
+    GTEST_SKIP() << "no real data at " << real_ct() << " (../shared/data is absent)";
   const fs::path d = fresh("aorta-ct");
-  const json rep = run_workflow(
-      load(d / "ct.yaml",
-           "input: " + data.string() +
-               "\n"
-               "segmentation: {lower: 1100, upper: 4000, seeds: [[-218.85, -174.03, 18.0]]}\n"
-               "volume: {edge_length: 1.5, formats: [msh]}\n"));
+  const json rep = run_real_ct(d, "{edge_length: 1.5, formats: [msh]}");
   EXPECT_EQ(rep["status"], "done");
   const json& surf = rep["stages"]["surface"];
   EXPECT_TRUE(surf["crossing_free"].get<bool>());
@@ -317,16 +331,9 @@ TEST(Workflow, RealAortaCtWholeArterialTreeMeshes) {
 // 10 mm) must come from the rays across it, not from the largest cap (about 1.6 mm):
 // sized by the caps, the mesh had 3.6 M tets; by the aorta, under a million.
 TEST(Workflow, RealAortaCtWithDefaultsSizesTheAortaByItsRadius) {
-  const fs::path data = fs::path(ARBOR_DATA_DIR) / "vmtk-aorta" / "aorta.mha";
-  if (!fs::exists(data))
-    GTEST_SKIP() << "no real data at " << data << " (../shared/data is absent)";
-  const fs::path d = fresh("aorta-ct-defaults");
-  const json rep = run_workflow(
-      load(d / "ct.yaml",
-           "input: " + data.string() +
-               "\n"
-               "segmentation: {lower: 1100, upper: 4000, seeds: [[-218.85, -174.03, 18.0]]}\n"
-               "volume: {formats: [msh]}\n"));
+  if (!fs::exists(real_ct()))
+    GTEST_SKIP() << "no real data at " << real_ct() << " (../shared/data is absent)";
+  const json rep = run_real_ct(fresh("aorta-ct-defaults"), "{formats: [msh]}");
   ASSERT_EQ(rep["status"], "done");
   const json& vol = rep["stages"]["volume"];
   double largest_cap = 0;
