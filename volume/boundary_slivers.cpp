@@ -148,9 +148,10 @@ int64_t split_surface_around(TriMesh& s, std::vector<double>& sizes,
   return static_cast<int64_t>(marked.size());
 }
 
-BoundarySliverResult remove_boundary_slivers(TetMesh& mesh, TriMesh& surface,
-                                             std::vector<double>& sizes, SliverResult& sliver,
-                                             const VolumeParams& p, const SliverParams& sp) {
+BoundarySliverResult remove_boundary_slivers(TetMesh& mesh, std::vector<int32_t>& neighbours,
+                                             TriMesh& surface, std::vector<double>& sizes,
+                                             SliverResult& sliver, const VolumeParams& p,
+                                             const SliverParams& sp) {
   BoundarySliverResult r;
   std::vector<BoundarySliver> found = find_boundary_slivers(mesh, sp.target_deg);
   r.before = r.after = static_cast<int64_t>(found.size());
@@ -169,6 +170,7 @@ BoundarySliverResult remove_boundary_slivers(TetMesh& mesh, TriMesh& surface,
   TriMesh tried = surface;
   std::vector<double> tried_sizes = sizes;
   TetMesh current = mesh;
+  std::vector<int32_t> current_neighbours;
   for (int retry = 1; retry <= p.boundary_sliver_retries && !found.empty(); ++retry) {
     // With -Y the surface vertices keep their indices in the tet mesh.
     std::vector<int32_t> corners;
@@ -188,8 +190,8 @@ BoundarySliverResult remove_boundary_slivers(TetMesh& mesh, TriMesh& surface,
              " surface edges split around them, TetGen again");
     SliverResult s;
     try {
-      current = tetrahedralize_surface(tried, p, tried_sizes);
-      s = improve_slivers(current, sp);
+      current = tetrahedralize_surface(tried, p, tried_sizes, &current_neighbours);
+      s = improve_slivers(current, sp, &current_neighbours);
     } catch (const std::exception& e) {
       log_warning("volume: retry " + std::to_string(retry) +
                   " on the refined surface failed, keeping the best mesh so far: " + e.what());
@@ -203,6 +205,7 @@ BoundarySliverResult remove_boundary_slivers(TetMesh& mesh, TriMesh& surface,
     if (got.second > best.second || (got.second == best.second && got.first < best.first)) {
       best = got;
       mesh = current;
+      neighbours = current_neighbours;
       surface = tried;
       sizes = tried_sizes;
       sliver = s;

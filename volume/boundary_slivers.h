@@ -54,14 +54,16 @@ struct BoundarySliverResult {
 /// number, on the surface of the previous try), reruns tetrahedralize_surface and
 /// improve_slivers, and stops when no boundary sliver is left or after
 /// p.boundary_sliver_retries. The
-/// best try is kept in mesh, surface, sizes and sliver: the larger smallest dihedral angle,
+/// best try is kept in mesh (with `neighbours`, its tet_face_neighbours), surface, sizes
+/// and sliver: the larger smallest dihedral angle,
 /// then fewer tets below the target, then the earlier try. Does nothing (no copy, no
 /// change) when there is no boundary sliver, more than p.boundary_sliver_max of them, or
 /// p.preserve_surface is false. A retry that
 /// throws (TetGen) ends the retries and keeps the best mesh so far; the stage never fails
 /// here. Deterministic.
-BoundarySliverResult remove_boundary_slivers(TetMesh& mesh, TriMesh& surface,
-                                             std::vector<double>& sizes, SliverResult& sliver,
-                                             const VolumeParams& p, const SliverParams& sp);
+BoundarySliverResult remove_boundary_slivers(TetMesh& mesh, std::vector<int32_t>& neighbours,
+                                             TriMesh& surface, std::vector<double>& sizes,
+                                             SliverResult& sliver, const VolumeParams& p,
+                                             const SliverParams& sp);
 
 }  // namespace arbor

@@ -104,8 +104,7 @@ VolumeResult mesh_volume(const TriMesh& capped, const VolumeParams& p) {
 
   clock.restart();
   VolumeParams tp = p;
-  std::vector<int32_t> neighbours;
-  r.mesh = tetrahedralize_surface(r.surface, tp, sizes, &neighbours);
+  r.mesh = tetrahedralize_surface(r.surface, tp, sizes, &r.face_neighbours);
   r.seconds_tetgen = clock.seconds();
   if (p.min_dihedral_deg > 0) {
     clock.restart();
@@ -113,7 +112,7 @@ VolumeResult mesh_volume(const TriMesh& capped, const VolumeParams& p) {
                  " deg)");
     SliverParams sp;
     sp.target_deg = p.min_dihedral_deg;
-    const SliverResult s = improve_slivers(r.mesh, sp, &neighbours);
+    const SliverResult s = improve_slivers(r.mesh, sp, &r.face_neighbours);
     r.slivers_before = s.bad_before, r.slivers_after = s.bad_after;
     log.finish(std::to_string(s.bad_before) + " → " + std::to_string(s.bad_after) + " tets below " +
                fmt(p.min_dihedral_deg) + " deg, " + std::to_string(s.non_orthogonal_before) +
@@ -126,7 +125,8 @@ VolumeResult mesh_volume(const TriMesh& capped, const VolumeParams& p) {
     // again (only when there are some).
     clock.restart();
     SliverResult kept = s;
-    r.boundary_slivers = remove_boundary_slivers(r.mesh, r.surface, sizes, kept, p, sp);
+    r.boundary_slivers =
+        remove_boundary_slivers(r.mesh, r.face_neighbours, r.surface, sizes, kept, p, sp);
     r.seconds_boundary_slivers = clock.seconds();
     r.slivers_after = kept.bad_after;
     const BoundarySliverResult& b = r.boundary_slivers;

@@ -11,6 +11,8 @@ namespace arbor {
 /// What mesh_volume did besides the mesh.
 struct VolumeResult {
   TetMesh mesh;
+  /// tet_face_neighbours(mesh), as TetGen gave it (for mesh_quality and write_openfoam).
+  std::vector<int32_t> face_neighbours;
   TriMesh surface;           ///< the surface TetGen meshed (the remeshed wall and the caps)
   double expected_tets = 0;  ///< the estimate printed before TetGen ran
   double min_edge = 0, max_edge = 0;  ///< range of the target edge length (mm)

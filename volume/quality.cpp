@@ -64,7 +64,8 @@ double tet_radius_edge(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& 
   return r.norm() / std::sqrt(lmin2);
 }
 
-MeshQuality mesh_quality(const TetMesh& mesh, const TriMesh& surface) {
+MeshQuality mesh_quality(const TetMesh& mesh, const TriMesh& surface,
+                         const std::vector<int32_t>* neighbours) {
   validate_tet_mesh(mesh, "mesh quality");
   StageLog log("volume: quality");
   // Per-element figures in parallel; sums reduced serially in element order, min, max and
@@ -114,7 +115,10 @@ MeshQuality mesh_quality(const TetMesh& mesh, const TriMesh& surface) {
     // OpenFOAM's face measures on the faces write_openfoam writes (foam_mesh): each
     // internal face once, as its lower tet's outward face, and the boundary faces. Max and
     // count do not depend on the order, so the reductions give the serial figures.
-    const std::vector<int32_t> nb = tet_face_neighbours(mesh);
+    if (neighbours && neighbours->size() != 4 * mesh.tets.size()) neighbours = nullptr;
+    std::vector<int32_t> computed;
+    if (!neighbours) computed = tet_face_neighbours(mesh);
+    const std::vector<int32_t>& nb = neighbours ? *neighbours : computed;
     const double tiny = 1e-300;
     // primitiveMeshTools::faceSkewness of face `tri` (area vector sf, centre cf, cpf from
     // its owner's centre to cf), d from the owner's centre to the neighbour's (internal

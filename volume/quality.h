@@ -53,8 +53,10 @@ double tet_radius_edge(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& 
 
 /// Measures the mesh. `surface` is the surface it was made from (for surface_volume; an
 /// empty TriMesh gives 0). Precondition: validate_tet_mesh passes. O(T) plus
-/// O(T) selection for the percentiles.
-MeshQuality mesh_quality(const TetMesh& mesh, const TriMesh& surface);
+/// O(T) selection for the percentiles. `neighbours`: tet_face_neighbours(mesh) when the
+/// caller has it (VolumeResult::face_neighbours); computed here when absent or not 4T long.
+MeshQuality mesh_quality(const TetMesh& mesh, const TriMesh& surface,
+                         const std::vector<int32_t>* neighbours = nullptr);
 
 /// {"format": "arbormesh.mesh-quality/1", "tets", "points", "min_dihedral_deg",
 ///  "median_dihedral_deg", "max_dihedral_deg", "tets_below_10_deg",

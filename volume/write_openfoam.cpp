@@ -73,11 +73,14 @@ std::array<int32_t, 3> outward_tet_face(const TetMesh& m, int32_t t, int local) 
   return f;
 }
 
-FoamMesh foam_mesh(const TetMesh& m, int32_t inlet_id) {
+FoamMesh foam_mesh(const TetMesh& m, int32_t inlet_id, const std::vector<int32_t>* neighbours) {
   validate_tet_mesh(m, "openfoam");
   const std::vector<int32_t> ids = boundary_ids(m);
   check_inlet_id(ids, inlet_id, "openfoam");
-  const std::vector<int32_t> nb = tet_face_neighbours(m, "openfoam");
+  if (neighbours && neighbours->size() != 4 * m.tets.size()) neighbours = nullptr;
+  std::vector<int32_t> computed;
+  if (!neighbours) computed = tet_face_neighbours(m, "openfoam");
+  const std::vector<int32_t>& nb = neighbours ? *neighbours : computed;
   // Internal faces by owner then neighbour: each tet t owns its faces towards higher tets.
   struct Internal {
     int32_t owner, neighbour, local;
@@ -132,9 +135,10 @@ FoamMesh foam_mesh(const TetMesh& m, int32_t inlet_id) {
   return fm;
 }
 
-void write_openfoam(const TetMesh& m, const std::string& dir, int32_t inlet_id) {
+void write_openfoam(const TetMesh& m, const std::string& dir, int32_t inlet_id,
+                    const std::vector<int32_t>* neighbours) {
   StageLog log("volume: write " + dir + "/");
-  const FoamMesh fm = foam_mesh(m, inlet_id);
+  const FoamMesh fm = foam_mesh(m, inlet_id, neighbours);
   detail::TempDir tmp{fs::path(dir)};
   const fs::path poly = tmp.path() / "constant" / "polyMesh", sys = tmp.path() / "system";
   ensure_directory(poly.string());

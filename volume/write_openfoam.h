@@ -33,14 +33,17 @@ std::array<int32_t, 3> outward_tet_face(const TetMesh& m, int32_t t, int local);
 /// first), oriented outward, ordered by owner within a patch. Patches: `wall` (type
 /// wall) for id 1, `inlet` for inlet_id, `outlet_<id>` otherwise (type patch), as in
 /// mesh.msh. Throws InvalidInput for an inconsistent mesh (validate_tet_mesh) or a face
-/// shared by more than two tets. O(T log T).
-FoamMesh foam_mesh(const TetMesh& m, int32_t inlet_id);
+/// shared by more than two tets. O(T log T). `neighbours`: tet_face_neighbours(m) when the
+/// caller has it (VolumeResult::face_neighbours); computed here when absent or not 4T long.
+FoamMesh foam_mesh(const TetMesh& m, int32_t inlet_id,
+                   const std::vector<int32_t>* neighbours = nullptr);
 
 /// Writes the folder `dir` (created or replaced as a whole, through a temporary folder):
 /// constant/polyMesh/{points,faces,owner,neighbour,boundary} (ASCII, points with 17
 /// significant digits) and system/{controlDict,fvSchemes,fvSolution}, a minimal case on
 /// which `checkMesh -case DIR` runs as is. Throws InvalidInput as foam_mesh, IoError
 /// naming the file that cannot be written. O(T log T).
-void write_openfoam(const TetMesh& m, const std::string& dir, int32_t inlet_id);
+void write_openfoam(const TetMesh& m, const std::string& dir, int32_t inlet_id,
+                    const std::vector<int32_t>* neighbours = nullptr);
 
 }  // namespace arbor

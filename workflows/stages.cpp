@@ -345,7 +345,7 @@ nlohmann::json run_volume(const VolumeConfig& cfg, StageHandoff* handoff) {
   ensure_directory(cfg.output_dir);   // only now: a refused input leaves no empty folder
   vr.mesh.frame = frame_name(frame);  // the input's frame carries over
   const TetMesh& tets = vr.mesh;
-  const MeshQuality q = mesh_quality(tets, vr.surface);
+  const MeshQuality q = mesh_quality(tets, vr.surface, &vr.face_neighbours);
   nlohmann::json out = quality_json(q);
   out["input_surface_volume"] = signed_volume(surface);
   out["frame"] = tets.frame;
@@ -384,7 +384,7 @@ nlohmann::json run_volume(const VolumeConfig& cfg, StageHandoff* handoff) {
         write_simvascular(tets, path, cfg.inlet_id);
         break;
       case VolumeFormat::openfoam:
-        write_openfoam(tets, path, cfg.inlet_id);
+        write_openfoam(tets, path, cfg.inlet_id, &vr.face_neighbours);
         break;
     }
     files.push_back(volume_output_name(f));

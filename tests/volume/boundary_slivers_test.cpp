@@ -134,7 +134,8 @@ TEST(BoundarySlivers, RetryOnTheLocallyRefinedSurfaceRemovesTheSliver) {
   EXPECT_LT(min_dihedral(m), 10.0);
 
   std::vector<double> sizes;
-  const BoundarySliverResult res = remove_boundary_slivers(m, s, sizes, sr, p, sp);
+  std::vector<int32_t> nb = tet_face_neighbours(m);
+  const BoundarySliverResult res = remove_boundary_slivers(m, nb, s, sizes, sr, p, sp);
   EXPECT_EQ(res.before, static_cast<int64_t>(found.size()));
   EXPECT_EQ(res.after, 0);
   EXPECT_TRUE(res.remaining.empty());
@@ -142,6 +143,7 @@ TEST(BoundarySlivers, RetryOnTheLocallyRefinedSurfaceRemovesTheSliver) {
   EXPECT_GE(res.kept_retry, 1);
   EXPECT_GT(res.edges_split, 0);
   EXPECT_GE(min_dihedral(m), 10.0);
+  EXPECT_EQ(nb, tet_face_neighbours(m));  // the kept retry's own neighbours
   EXPECT_EQ(sr.bad_after, 0);
   EXPECT_GT(s.num_triangles(), s0.num_triangles());  // the surface returned is the refined one
   ASSERT_NO_THROW(validate_tet_mesh(m, "retry"));
@@ -171,7 +173,8 @@ TEST(BoundarySlivers, WhenNoRetryHelpsTheFirstMeshIsKept) {
   SliverResult sr = improve_slivers(m, sp);
   const TetMesh m0 = m;
   std::vector<double> sizes;
-  const BoundarySliverResult res = remove_boundary_slivers(m, s, sizes, sr, p, sp);
+  std::vector<int32_t> nb = tet_face_neighbours(m);
+  const BoundarySliverResult res = remove_boundary_slivers(m, nb, s, sizes, sr, p, sp);
   EXPECT_GE(res.before, 1);
   EXPECT_EQ(res.retries, p.boundary_sliver_retries);
   EXPECT_EQ(res.kept_retry, 0);
@@ -200,7 +203,8 @@ TEST(BoundarySlivers, MoreThanTheMaximumAreNotRetried) {
   ASSERT_GE(found, 1u);
   p.boundary_sliver_max = static_cast<int>(found) - 1;
   std::vector<double> sizes;
-  const BoundarySliverResult res = remove_boundary_slivers(m, s, sizes, sr, p, sp);
+  std::vector<int32_t> nb = tet_face_neighbours(m);
+  const BoundarySliverResult res = remove_boundary_slivers(m, nb, s, sizes, sr, p, sp);
   EXPECT_EQ(res.retries, 0);
   EXPECT_EQ(res.before, static_cast<int64_t>(found));
   EXPECT_EQ(res.after, res.before);
@@ -220,7 +224,8 @@ TEST(BoundarySlivers, NothingToDoChangesNothing) {
   ASSERT_TRUE(find_boundary_slivers(m, sp.target_deg).empty());
   const TetMesh m0 = m;
   std::vector<double> sizes(s.points.size(), 0.3);
-  const BoundarySliverResult res = remove_boundary_slivers(m, s, sizes, sr, p, sp);
+  std::vector<int32_t> nb = tet_face_neighbours(m);
+  const BoundarySliverResult res = remove_boundary_slivers(m, nb, s, sizes, sr, p, sp);
   EXPECT_EQ(res.before, 0);
   EXPECT_EQ(res.retries, 0);
   EXPECT_EQ(m.points, m0.points);
