@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_options.h"
 #include "core/log.h"
 #include "phantoms/phantom_score.h"
 #include "surface/mesh_io.h"
@@ -32,14 +33,6 @@ namespace fs = std::filesystem;
 using namespace arbor;
 
 namespace {
-
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  for (std::string x; std::getline(ss, x, ',');)
-    if (!x.empty()) out.push_back(x);
-  return out;
-}
 
 std::string shell_quote(const std::string& s) { return "'" + s + "'"; }
 
@@ -71,9 +64,9 @@ int main(int argc, char** argv) {
     else if (a == "--cache")
       cache = next();
     else if (a == "--families")
-      families = split(next());
+      families = split_list(next());
     else if (a == "--seeds")
-      seeds = split(next());
+      seeds = split_list(next());
     else if (a == "--scale")
       scale = std::stod(next());
     else if (a == "--min-radius")

@@ -34,6 +34,7 @@
 #include <map>
 
 #include "bench/bench_common.h"
+#include "bench/bench_options.h"
 #include "core/mesh_check.h"
 #include "segmentation/image_io.h"
 #include "surface/undo_crossings.h"
@@ -107,13 +108,6 @@ double vtk_read_seconds(const std::string& path) {
   if (r->GetOutput() == nullptr || r->GetOutput()->GetNumberOfCells() == 0)
     throw std::runtime_error("command_bench: VTK read nothing from " + path);
   return s;
-}
-
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  for (std::string item; std::getline(ss, item, ',');) out.push_back(item);
-  return out;
 }
 
 bool has(const std::vector<std::string>& v, const std::string& x) {
@@ -448,36 +442,37 @@ nlohmann::json bench_volume(const Options& o, const std::string& work) {
 
 int main(int argc, char** argv) {
   Options o;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string a = argv[i], v = argv[i + 1];
-    if (a == "--cache")
-      o.cache = v;
-    else if (a == "--runs")
-      o.runs = std::max(1, std::atoi(v.c_str()));
-    else if (a == "--volume-runs")
-      o.volume_runs = std::max(1, std::atoi(v.c_str()));
-    else if (a == "--sizes")
-      o.sizes = split(v);
-    else if (a == "--threads")
-      o.threads = std::max(1, std::atoi(v.c_str()));
-    else if (a == "--stages")
-      o.stages = split(v);
-    else if (a == "--grids") {
-      o.grids.clear();
-      for (const std::string& g : split(v)) o.grids.push_back(std::stoi(g));
-    } else if (a == "--volume-size")
-      o.volume_size = v;
-    else if (a == "--arbormesh")
-      o.exe = v;
-    else if (a == "--input")
-      o.input = v;
-    else if (a == "--results")
-      o.results = v;
-    else {
-      std::fprintf(stderr, "command_bench: unknown option %s\n", a.c_str());
-      return 2;
-    }
-  }
+  parse_bench_options(argc, argv, "command_bench",
+                      "command_bench [--cache DIR] [--runs N] [--sizes 100k,1M,3M] [--threads N] "
+                      "[--stages outlets,io,surface,volume] [--grids 256,512] [--volume-size 100k] "
+                      "[--volume-runs N] [--arbormesh EXE] [--input FILE] [--results FILE.json]",
+                      [&](const std::string& a, const std::string& v) {
+                        if (a == "--cache")
+                          o.cache = v;
+                        else if (a == "--runs")
+                          o.runs = std::max(1, std::atoi(v.c_str()));
+                        else if (a == "--volume-runs")
+                          o.volume_runs = std::max(1, std::atoi(v.c_str()));
+                        else if (a == "--sizes")
+                          o.sizes = split_list(v);
+                        else if (a == "--threads")
+                          o.threads = std::max(1, std::atoi(v.c_str()));
+                        else if (a == "--stages")
+                          o.stages = split_list(v);
+                        else if (a == "--grids")
+                          o.grids = split_ints(v);
+                        else if (a == "--volume-size")
+                          o.volume_size = v;
+                        else if (a == "--arbormesh")
+                          o.exe = v;
+                        else if (a == "--input")
+                          o.input = v;
+                        else if (a == "--results")
+                          o.results = v;
+                        else
+                          return false;
+                        return true;
+                      });
   set_verbosity(Verbosity::quiet);
   const std::string work = o.cache + "/commands";
   std::filesystem::create_directories(work);

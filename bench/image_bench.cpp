@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_options.h"
 #include "core/geometry.h"
 #include "core/log.h"
 #include "phantoms/phantom.h"
@@ -25,25 +26,21 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-std::vector<int> parse_list(const std::string& s) {
-  std::vector<int> out;
-  std::stringstream ss(s);
-  for (std::string item; std::getline(ss, item, ',');) out.push_back(std::stoi(item));
-  return out;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   std::vector<int> sizes = {128, 256, 512};
   int runs = 3;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string a = argv[i];
-    if (a == "--sizes")
-      sizes = parse_list(argv[i + 1]);
-    else if (a == "--runs")
-      runs = std::atoi(argv[i + 1]);
-  }
+  parse_bench_options(argc, argv, "image_bench", "image_bench [--sizes 128,256,512] [--runs 3]",
+                      [&](const std::string& a, const std::string& v) {
+                        if (a == "--sizes")
+                          sizes = split_ints(v);
+                        else if (a == "--runs")
+                          runs = std::max(1, std::atoi(v.c_str()));
+                        else
+                          return false;
+                        return true;
+                      });
   set_verbosity(Verbosity::quiet);
   std::printf("%-6s %12s %8s %10s %10s %10s %10s %12s %10s\n", "grid", "voxels", "tips",
               "segment_s", "mcubes_s", "smooth_s", "triangles", "tri_per_s", "peak_MiB");

@@ -16,6 +16,7 @@
 #include <optional>
 
 #include "bench/bench_common.h"
+#include "bench/bench_options.h"
 #include "outlets/find_outlets.h"
 #include "outlets/truncate_and_cap.h"
 
@@ -64,13 +65,6 @@ struct Cell {  // medians over the runs for one surface and thread count
   double peak_mib, bytes_per_tri, added_bytes_per_tri;
 };
 
-std::vector<int> parse_ints(const std::string& s) {
-  std::vector<int> out;
-  std::stringstream ss(s);
-  for (std::string item; std::getline(ss, item, ',');) out.push_back(std::stoi(item));
-  return out;
-}
-
 int probe(const std::string& arg) {
   std::vector<double> v;
   std::stringstream ss(arg);
@@ -104,25 +98,29 @@ int main(int argc, char** argv) {
   std::string cache = "/tmp/arbormesh-bench", sizes, results;
   int runs = 5;
   std::vector<int> threads = {1, 2};
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string a = argv[i];
-    if (a == "--cache")
-      cache = argv[i + 1];
-    else if (a == "--runs")
-      runs = std::max(1, std::atoi(argv[i + 1]));
-    else if (a == "--sizes")
-      sizes = argv[i + 1];
-    else if (a == "--threads")
-      threads = parse_ints(argv[i + 1]);
-    else if (a == "--results")
-      results = argv[i + 1];
-    else if (a == "--probe")
-      return probe(argv[i + 1]);
-    else {
-      std::fprintf(stderr, "outlets_bench: unknown option %s\n", a.c_str());
-      return 2;
-    }
-  }
+  std::string probe_arg;
+  parse_bench_options(
+      argc, argv, "outlets_bench",
+      "outlets_bench [--cache DIR] [--runs N] [--sizes 100k,250k,...] [--threads 1,2] "
+      "[--results FILE.json] [--probe R,min_radius,spacing[,generations[,length_factor]]]",
+      [&](const std::string& a, const std::string& v) {
+        if (a == "--cache")
+          cache = v;
+        else if (a == "--runs")
+          runs = std::max(1, std::atoi(v.c_str()));
+        else if (a == "--sizes")
+          sizes = v;
+        else if (a == "--threads")
+          threads = split_ints(v);
+        else if (a == "--results")
+          results = v;
+        else if (a == "--probe")
+          probe_arg = v;
+        else
+          return false;
+        return true;
+      });
+  if (!probe_arg.empty()) return probe(probe_arg);
   set_verbosity(Verbosity::quiet);
   const std::vector<SurfaceSpec> specs = select_specs(sizes);
 

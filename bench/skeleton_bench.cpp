@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "bench/bench_common.h"
+#include "bench/bench_options.h"
 
 using namespace arbor;
 using namespace arbor::bench;
@@ -78,21 +79,22 @@ bool end_matches(const TruthTip& t, const Vec3& e) {
 int main(int argc, char** argv) {
   std::string cache = "/tmp/arbormesh-bench", sizes, results;
   double cap = 600;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string a = argv[i];
-    if (a == "--cache")
-      cache = argv[i + 1];
-    else if (a == "--cap-seconds")
-      cap = std::atof(argv[i + 1]);
-    else if (a == "--sizes")
-      sizes = argv[i + 1];
-    else if (a == "--results")
-      results = argv[i + 1];
-    else {
-      std::fprintf(stderr, "skeleton_bench: unknown option %s\n", a.c_str());
-      return 2;
-    }
-  }
+  parse_bench_options(argc, argv, "skeleton_bench",
+                      "skeleton_bench [--cache DIR] [--cap-seconds S] [--sizes 100k,250k,...] "
+                      "[--results outlets_bench.json]",
+                      [&](const std::string& a, const std::string& v) {
+                        if (a == "--cache")
+                          cache = v;
+                        else if (a == "--cap-seconds")
+                          cap = std::atof(v.c_str());
+                        else if (a == "--sizes")
+                          sizes = v;
+                        else if (a == "--results")
+                          results = v;
+                        else
+                          return false;
+                        return true;
+                      });
   set_verbosity(Verbosity::quiet);
   nlohmann::json arbor_rows;
   if (!results.empty() && std::filesystem::exists(results)) {

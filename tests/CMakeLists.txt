@@ -52,7 +52,7 @@ endfunction()
 add_test(NAME SourceFormat COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
 set_tests_properties(SourceFormat PROPERTIES LABELS unit TIMEOUT 300)
 
-foreach(module core segmentation surface outlets volume phantoms workflows)
+foreach(module core segmentation surface outlets volume phantoms workflows bench)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt")
     add_subdirectory(${module})
   endif()
