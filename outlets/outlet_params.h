@@ -14,8 +14,10 @@ struct OutletParams {
   /// settled); a growth that never gets there may still end at its last state above
   /// orthogonality_deg before a junction (accept_unsteady_before_junction).
   double steady_orthogonality_deg = 60.0;
-  /// Largest ρ = σ3/σ2 of the cut's normal covariance for a tube-like cross-section.
-  double rho_max = 0.6;
+  /// Largest ρ = σ3/σ2 of the cut's normal covariance for a tube-like cross-section
+  /// (DESIGN.md: 0.6; 0.7 because a real vessel end just past a bend measured 0.62–0.71;
+  /// no phantom family's result changes between 0.6 and 0.7: docs/measurements.md).
+  double rho_max = 0.7;
   /// Largest ratio λ3/λ2 of the rim curve's point covariance for a "planar" rim.
   double planarity_max = 0.08;
   /// Smallest accepted tip radius in mesh units (0: only the edge-length bound applies).
