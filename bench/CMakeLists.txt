@@ -2,7 +2,7 @@
 # memory); they are not tests. Run them with scripts/bench.sh.
 add_executable(image_bench image_bench.cpp)
 target_link_libraries(image_bench PRIVATE arbor::workflows arbor::segmentation arbor::surface
-                      arbor::huge_page_new)
+                      OpenMP::OpenMP_CXX arbor::huge_page_new)
 
 add_executable(outlets_bench outlets_bench.cpp)
 target_include_directories(outlets_bench PRIVATE ${PROJECT_SOURCE_DIR})

@@ -1,7 +1,9 @@
 // Times the image half of the pipeline (segmentation, marching cubes, smoothing) on
 // phantom volumes of a given grid size; prints one row per size with the median of
 // several runs and the peak memory.
-//   image_bench [--sizes 128,256,512] [--runs 3]
+//   image_bench [--sizes 128,256,512] [--runs 3] [--threads N]   (N: OpenMP threads; default all)
+#include <omp.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -31,16 +33,20 @@ double median(std::vector<double> v) {
 int main(int argc, char** argv) {
   std::vector<int> sizes = {128, 256, 512};
   int runs = 3;
-  parse_bench_options(argc, argv, "image_bench", "image_bench [--sizes 128,256,512] [--runs 3]",
+  parse_bench_options(argc, argv, "image_bench",
+                      "image_bench [--sizes 128,256,512] [--runs 3] [--threads N]",
                       [&](const std::string& a, const std::string& v) {
                         if (a == "--sizes")
                           sizes = split_ints(v);
                         else if (a == "--runs")
                           runs = std::max(1, std::atoi(v.c_str()));
+                        else if (a == "--threads")
+                          omp_set_num_threads(std::max(1, std::atoi(v.c_str())));
                         else
                           return false;
                         return true;
                       });
+  std::printf("OpenMP threads: %d\n", omp_get_max_threads());
   set_verbosity(Verbosity::quiet);
   std::printf("%-6s %12s %8s %10s %10s %10s %10s %12s %10s\n", "grid", "voxels", "tips",
               "segment_s", "mcubes_s", "smooth_s", "triangles", "tri_per_s", "peak_MiB");

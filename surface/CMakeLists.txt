@@ -24,7 +24,8 @@ target_include_directories(arbor_surface PUBLIC ${ARBOR_SOURCE_ROOT})
 # readers, writers and filters stay private.
 target_link_libraries(arbor_surface
   PUBLIC arbor::core VTK::CommonCore VTK::CommonDataModel
-  PRIVATE arbor::checks VTK::CommonExecutionModel VTK::FiltersCore VTK::IOGeometry VTK::IOLegacy VTK::IOXML)
+  PRIVATE arbor::checks OpenMP::OpenMP_CXX VTK::CommonExecutionModel VTK::FiltersCore VTK::IOGeometry
+          VTK::IOLegacy VTK::IOXML)
 target_compile_options(arbor_surface PRIVATE -Wall -Wextra)
 vtk_module_autoinit(TARGETS arbor_surface MODULES ${VTK_LIBRARIES})
 

@@ -120,18 +120,30 @@ TriMesh extract_surface(const MaskImage& mask, const ExtractParams& p) {
   auto scalars = vtkSmartPointer<vtkUnsignedCharArray>::New();
   scalars->SetNumberOfTuples(px * py * pz);
   uint8_t* dst = scalars->GetPointer(0);
-  std::fill(dst, dst + px * py * pz, uint8_t(0));
+  // One padded slice per iteration: the padding is zeroed, the inside copied as 0 / 1.
   int64_t set = 0;
-  for (int64_t k = 0; k < nz; ++k)
+#pragma omp parallel for schedule(static) reduction(+ : set)
+  for (int64_t kk = 0; kk < pz; ++kk) {
+    uint8_t* slice = dst + px * py * kk;
+    if (kk == 0 || kk == pz - 1) {
+      std::fill(slice, slice + px * py, uint8_t(0));
+      continue;
+    }
+    std::fill(slice, slice + px, uint8_t(0));
+    std::fill(slice + px * (py - 1), slice + px * py, uint8_t(0));
     for (int64_t j = 0; j < ny; ++j) {
-      const uint8_t* src = mask.voxels.data() + g.index(0, j, k);
-      uint8_t* row = dst + 1 + px * ((j + 1) + py * (k + 1));
+      const uint8_t* src = mask.voxels.data() + g.index(0, j, kk - 1);
+      uint8_t* row = slice + px * (j + 1);
+      row[0] = row[px - 1] = 0;
+      int64_t n = 0;
       for (int64_t i = 0; i < nx; ++i) {
         const uint8_t v = src[i] != 0;
-        row[i] = v;
-        set += v;
+        row[i + 1] = v;
+        n += v;
       }
+      set += n;
     }
+  }
   if (set == 0) throw StageError(what + ": mask is empty (no voxel set)");
 
   auto image = padded_image(g);

@@ -1,6 +1,7 @@
 #include "surface/smooth.h"
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include "core/errors.h"
 #include "core/geometry.h"
@@ -219,6 +220,81 @@ TEST(VolumeConservingSmooth, OpenSurfaceBorderVerticesStayFixed) {
     return std::sqrt(std::max(0.0, s2 / n - (s / n) * (s / n)));
   };
   EXPECT_LT(spread(m), 0.5 * spread(before));
+}
+
+// A voxelised sphere of radius R = 12 mm on a 0.5 mm grid (24 voxels), centre off the grid.
+struct BigSphere {
+  TriMesh mesh;
+  Vec3 c;
+  double R = 12.0;
+};
+BigSphere big_sphere() {
+  BigSphere s;
+  MaskImage mask;
+  mask.geometry = make_geometry({56, 56, 56}, Vec3(-1, 2, 0.5), Vec3(0.5, 0.5, 0.5),
+                                Eigen::Matrix3d::Identity());
+  s.c = mask.geometry.to_world(Vec3(27.3, 27.6, 27.9));
+  rasterize(mask, [&](const Vec3& p) { return (p - s.c).norm() <= s.R; });
+  s.mesh = extract_surface(mask);
+  return s;
+}
+
+double rms_sphere_distance(const TriMesh& m, const Vec3& c, double R) {
+  double s2 = 0;
+  for (const Vec3& q : m.points) s2 += ((q - c).norm() - R) * ((q - c).norm() - R);
+  return std::sqrt(s2 / static_cast<double>(m.points.size()));
+}
+
+TEST(VolumeConservingSmooth, SameResultForAnyThreadCount) {
+  const BigSphere s = big_sphere();
+  const int saved = omp_get_max_threads();
+  std::vector<TriMesh> out;
+  std::vector<SmoothReport> reps;
+  for (int threads : {1, 2, 4, 8}) {
+    omp_set_num_threads(threads);
+    TriMesh m = s.mesh;
+    const Topology topo = build_topology(m);
+    reps.push_back(volume_conserving_smooth(m, topo, 20, 0.5));
+    out.push_back(std::move(m));
+  }
+  omp_set_num_threads(saved);
+  // The sweeps must really run in parallel: many chunks in each colour.
+  EXPECT_GT(reps[0].chunks, 8 * reps[0].colours) << "too few chunks per colour";
+  for (size_t r = 1; r < out.size(); ++r) {
+    EXPECT_EQ(reps[r].moves, reps[0].moves);
+    EXPECT_EQ(reps[r].undone, reps[0].undone);
+    ASSERT_EQ(out[r].points.size(), out[0].points.size());
+    for (size_t i = 0; i < out[0].points.size(); ++i)
+      for (int k = 0; k < 3; ++k)
+        ASSERT_EQ(out[r].points[i][k], out[0].points[i][k])
+            << "run " << r << " vertex " << i << " coordinate " << k;
+  }
+  // And it did move the vertices.
+  EXPECT_NE(out[0].points, s.mesh.points);
+  std::printf("[ figures  ] sphere T=%d: %lld chunks in %lld colours, %lld moves, %lld undone\n",
+              s.mesh.num_triangles(), static_cast<long long>(reps[0].chunks),
+              static_cast<long long>(reps[0].colours), static_cast<long long>(reps[0].moves),
+              static_cast<long long>(reps[0].undone));
+}
+
+TEST(VolumeConservingSmooth, VoxelisedSphereGetsCloserToTheTrueSphere) {
+  BigSphere s = big_sphere();
+  const double v0 = signed_volume(s.mesh);
+  const double rms0 = rms_sphere_distance(s.mesh, s.c, s.R);
+  SmoothParams p;  // 20 sweeps, relaxation 0.5, crossings undone
+  smooth_surface(s.mesh, p);
+  const double rms1 = rms_sphere_distance(s.mesh, s.c, s.R);
+  const double dv = std::abs(signed_volume(s.mesh) - v0) / v0;
+  EXPECT_LE(dv, 1e-12);
+  // The staircase is 0.10 mm (0.2 voxel) from the sphere in RMS; 20 sweeps must bring it
+  // under 30 % of that. The earlier single-threaded sweep (one global scrambled
+  // order) measured 0.02700 mm here: the parallel, coloured order must stay within 2 %.
+  EXPECT_LT(rms1, 0.3 * rms0);
+  EXPECT_LT(rms1, 1.02 * 0.02700);
+  std::printf(
+      "[ figures  ] sphere R=%.1f mm, h=0.5 mm, T=%d: RMS distance to the sphere %.5f -> "
+      "%.5f mm; |dV|/V %.2e; V/analytic %.5f\n",
+      s.R, s.mesh.num_triangles(), rms0, rms1, dv, v0 / (4.0 / 3.0 * M_PI * s.R * s.R * s.R));
 }
 
 TEST(WindowedSinc, ReducesSpread) {
