@@ -333,8 +333,19 @@ TEST(Workflow, RealAortaCtWholeArterialTreeMeshes) {
 TEST(Workflow, RealAortaCtWithDefaultsSizesTheAortaByItsRadius) {
   if (!fs::exists(real_ct()))
     GTEST_SKIP() << "no real data at " << real_ct() << " (../shared/data is absent)";
-  const json rep = run_real_ct(fresh("aorta-ct-defaults"), "{formats: [msh]}");
+  const fs::path d = fresh("aorta-ct-defaults");
+  const json rep = run_real_ct(d, "{formats: [msh]}");
   ASSERT_EQ(rep["status"], "done");
+  // A rounded vessel end about 1.5 radii past a bend: its growth ends on a disc whose
+  // normals give rho 0.62-0.71 (0.59 with the serial smoothing), so rho_max 0.6 lost it.
+  std::ifstream oin(d / "ct-out" / "outlets.json");
+  const json o = json::parse(oin);
+  double nearest = 1e300;
+  for (const auto& x : o["outlets"])
+    nearest = std::min(nearest, std::hypot(x["center"][0].get<double>() + 215.6,
+                                           x["center"][1].get<double>() + 297.6,
+                                           x["center"][2].get<double>() - 19.1));
+  EXPECT_LT(nearest, 1.5) << "no outlet at the end past the bend (-215.6, -297.6, 19.1)";
   const json& vol = rep["stages"]["volume"];
   double largest_cap = 0;
   for (const auto& f : vol["surfaces"])
