@@ -35,6 +35,8 @@ struct OutletParams {
   /// neighbouring vertices (degrees; thin tubes of 6–10 triangles around; 0 = never):
   /// refine_coarse_regions, applied by find_and_cap_outlets.
   double refine_coarse_deg = 30.0;
+  /// RefineCoarseParams::coarse_crease_share for that refinement (1 = creases never split).
+  double refine_coarse_crease_share = 0.4;
   /// When a growth's radius is steady but the disc is not accepted (its rim leans: a lumpy
   /// end whose AICC moves out with the patch), the next sphere is at least growth_factor
   /// times the last one, so the growth moves on down the vessel instead of stalling.

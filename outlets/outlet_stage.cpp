@@ -39,6 +39,7 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
   if (p.find.refine_coarse_deg > 0) {
     RefineCoarseParams rp;
     rp.max_normal_turn_deg = p.find.refine_coarse_deg;
+    rp.coarse_crease_share = p.find.refine_coarse_crease_share;
     TriMesh refined = refine_coarse_regions(mesh, topo, rp, &r.refined);
     if (r.refined.levels > 0) {
       // Rounder tubes must not come to cross another part of the surface (vessels that

@@ -27,12 +27,35 @@ int32_t refine_once(const TriMesh& m, const Topology& topo, const RefineCoarsePa
   for (Vec3& n : fn) n = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::Zero();
   // Vertices on a crease or next to a triangle that is not wall: their normals mix two
   // faces of a feature, so nothing next to them is split.
+  // A crease where most edges around turn sharply is the facet edge of a tube of 4–5
+  // vertices around (every edge of such a tube turns 70–120°), not a feature: sharp[v] is
+  // the share of v's edges whose end normals differ by more than 60°, ring_sharp[v] its mean
+  // over v and its 1-ring.
+  std::vector<float> sharp(nv, 0), ring_sharp(nv, 0);
+  if (p.coarse_crease_share < 1) {
+    const double cos_sharp = 0.5;  // cos 60°
+    std::vector<int32_t> degree(nv, 0);
+    for (int32_t h = 0; h < 3 * nt; ++h) {
+      const int32_t a = he_origin(m, h), b = he_target(m, h);
+      ++degree[a];
+      if (vn[a].dot(vn[b]) < cos_sharp) sharp[a] += 1;
+    }
+    for (int32_t v = 0; v < nv; ++v) sharp[v] = degree[v] > 0 ? sharp[v] / degree[v] : 0;
+    for (int32_t v = 0; v < nv; ++v) {
+      double sum = sharp[v];
+      int n = 1;
+      for_each_outgoing(m, topo, v, [&](int32_t h) { sum += sharp[he_target(m, h)], ++n; });
+      ring_sharp[v] = static_cast<float>(sum / n);
+    }
+  }
   std::vector<char> feature(nv, 0);
   for (int32_t h = 0; h < 3 * nt; ++h) {
     const int32_t o = topo.opposite[h];
     const int32_t ta = he_face(h), tb = he_face(o);
-    if (!wall(ta) || !wall(tb) || fn[ta].dot(fn[tb]) < cos_crease)
-      feature[he_origin(m, h)] = feature[he_target(m, h)] = 1;
+    const int32_t a = he_origin(m, h), b = he_target(m, h);
+    const bool crease = fn[ta].dot(fn[tb]) < cos_crease &&
+                        !(0.5 * (ring_sharp[a] + ring_sharp[b]) >= p.coarse_crease_share);
+    if (!wall(ta) || !wall(tb) || crease) feature[a] = feature[b] = 1;
   }
   // Normals averaged over each 1-ring: a staircase's corners average out, a coarse tube's
   // facets do not.
@@ -108,10 +131,11 @@ int32_t refine_once(const TriMesh& m, const Topology& topo, const RefineCoarsePa
 TriMesh refine_coarse_regions(const TriMesh& mesh, const Topology& topo,
                               const RefineCoarseParams& p, RefineCoarseReport* report) {
   if (!(p.max_normal_turn_deg >= 0 && p.max_normal_turn_deg < 180) ||
-      !(p.crease_deg > 0 && p.crease_deg <= 180) || p.max_levels < 0)
+      !(p.crease_deg > 0 && p.crease_deg <= 180) || p.max_levels < 0 ||
+      !(p.coarse_crease_share > 0 && p.coarse_crease_share <= 1))
     throw InvalidInput(
         "refine_coarse_regions: max_normal_turn_deg in [0, 180), crease_deg in (0, 180], "
-        "max_levels >= 0");
+        "max_levels >= 0, coarse_crease_share in (0, 1]");
   RefineCoarseReport rep;
   TriMesh cur = mesh;
   if (p.max_normal_turn_deg > 0) {

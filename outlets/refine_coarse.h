@@ -16,6 +16,10 @@ struct RefineCoarseParams {
   /// Edges whose two triangles meet at more than this (degrees) are creases (the rim of a
   /// flat end, a cap), not coarse tubes: never split for their own sake.
   double crease_deg = 70.0;
+  /// A crease is a facet edge of a tube with 4–5 vertices around, not a feature, where at
+  /// least this share of the edges at its ends and their neighbours (averaged over the two
+  /// 1-rings) join vertex normals more than 60° apart (1 = every crease is a feature).
+  double coarse_crease_share = 0.4;
   /// Rounds of refinement (each halves the edges where the surface is still coarse).
   int max_levels = 2;
   /// New points on the curve through the edge (true) or at its midpoint (false: the
@@ -36,10 +40,11 @@ struct RefineCoarseReport {
 /// point lies on the cubic curve through the edge's end points tangent to their surfaces
 /// (the PN-triangle midpoint: (a+b)/2 − ((b−a)·n_a n_a + (a−b)·n_b n_b)/8), so a coarse
 /// tube becomes rounder. Only wall edges (label 1, or no labels) are split, and none at a
-/// vertex on a crease or next to a cap or an open end's fan (their normals mix the faces of
-/// a feature); labels are carried. Vertices keep their ids; new points follow in edge order, so the
-/// result is deterministic. Returns `mesh` unchanged when nothing is coarse.
-/// Precondition: closed manifold mesh and its topology. O(V + T) per level.
+/// vertex on a crease (unless the crease lies where most edges turn sharply:
+/// coarse_crease_share) or next to a cap or an open end's fan (their normals mix the faces
+/// of a feature); labels are carried. Vertices keep their ids; new points follow in edge order, so
+/// the result is deterministic. Returns `mesh` unchanged when nothing is coarse. Precondition:
+/// closed manifold mesh and its topology. O(V + T) per level.
 TriMesh refine_coarse_regions(const TriMesh& mesh, const Topology& topo,
                               const RefineCoarseParams& p = {},
                               RefineCoarseReport* report = nullptr);

@@ -349,6 +349,10 @@ std::vector<Param> make_registry() {
              "a seed needs kappa2 <= ratio * kappa1 (0: every doubly convex vertex)"),
       outlet("refine_coarse_deg", &OutletParams::refine_coarse_deg, closed(0, 180), "deg",
              "split edges where the surface turns more than this between neighbours (0: never)"),
+      outlet("refine_coarse_crease_share", &OutletParams::refine_coarse_crease_share,
+             open_closed(0, 1), "",
+             "share of sharply turning edges around a crease above which it is refined as a "
+             "facet of a coarse tube (1: never)"),
       outlet("smooth_cut_normals", &OutletParams::smooth_cut_normals, all, "",
              "along cuts and rims use fitted vertex normals, not facet normals"),
       outlet("detect_flat_ends", &OutletParams::detect_flat_ends, all, "",

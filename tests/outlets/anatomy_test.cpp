@@ -102,6 +102,17 @@ TEST(AnatomyFamilies, ThinRidgedVesselsFromNoisyLabels) {
 
 TEST(AnatomyFamilies, CoarseDecimatedTubes) { expect_family(PhantomFamily::coarse, 0.98); }
 
+// Not yet at 0.98: a cross-section of a thin vessel crosses 8–10 triangles (the real
+// coronary STL), 4–5 vertices around, whose every edge is a crease by the 70° rule.
+// Measured on seed 1: 0.031 / 0.50 before RefineCoarseParams::coarse_crease_share (those
+// tubes were not refined at all), 0.375 / 0.828 with it.
+TEST(AnatomyFamilies, ExtremelyCoarseDecimatedTubes) {
+  const FamilyRun run = run_family(PhantomFamily::coarse_extreme, 1, false);
+  EXPECT_GE(run.score.truth, 50);
+  EXPECT_GE(run.score.sensitivity(), 0.30);
+  EXPECT_GE(run.score.precision(), 0.70);
+}
+
 TEST(AnatomyFamilies, OpenEndsAreCutAndCapped) {
   const FamilyRun run = run_family(PhantomFamily::flared_open, 1, true);
   EXPECT_GE(run.score.truth, 50);
