@@ -99,7 +99,13 @@ int main(int argc, char** argv) {
           fs::path(cache) / (name.str() + (f == PhantomFamily::flared_open ? ".stl" : ".vtp"));
       const fs::path truth_file = fs::path(cache) / (name.str() + ".truth.json");
       if (!fs::exists(surf) || !fs::exists(truth_file)) {
-        TriMesh m = family_surface(f, tree, p, &openings);
+        TriMesh m;
+        try {
+          m = family_surface(f, tree, p, &openings);
+        } catch (const std::exception& e) {
+          std::printf("  %-24s not generated (left out): %s\n", name.str().c_str(), e.what());
+          continue;
+        }
         for (Vec3& x : m.points) x *= scale;
         write_surface(m, surf.string());
         nlohmann::json tj = nlohmann::json::array();

@@ -51,6 +51,8 @@ TriMesh open_flat_ends(const TriMesh& surface, const PhantomTree& tree, const Op
   if (!(p.max_normal_angle_deg > 0 && p.max_normal_angle_deg < 90))
     throw InvalidInput("open_flat_ends: max_normal_angle_deg must be in (0, 90)");
   if (!(p.reach >= 1)) throw InvalidInput("open_flat_ends: reach must be ≥ 1");
+  if (!(p.depth_scale > 0) || !std::isfinite(p.depth_scale))
+    throw InvalidInput("open_flat_ends: depth_scale must be > 0");
   const Topology topo = require_closed_manifold(surface, "open_flat_ends");
   if (openings) openings->clear();
   const int32_t T = surface.num_triangles();
@@ -75,6 +77,7 @@ TriMesh open_flat_ends(const TriMesh& surface, const PhantomTree& tree, const Op
     return Vec3((out.points[v[0]] + out.points[v[1]] + out.points[v[2]]) / 3.0);
   };
   int32_t opened = 0;
+  std::vector<std::pair<Vec3, Vec3>> planes;  // (point, normal) of each opened end's cut
   std::vector<int32_t> region, stack;
   std::vector<char> in_region(T, 0);
   for (size_t k = 0; k < tree.tips.size(); ++k) {
@@ -82,7 +85,8 @@ TriMesh open_flat_ends(const TriMesh& surface, const PhantomTree& tree, const Op
     if (!tip.flat) continue;
     const Vec3 c = tip.end, n = tip.axis;
     const double R = tip.radius;
-    const double depth = p.cut_depth > 0 ? p.cut_depth : std::min(2.0 * edge, 0.5 * R);
+    const double depth =
+        p.cut_depth > 0 ? p.cut_depth : p.depth_scale * std::min(2.0 * edge, 0.5 * R);
     const Vec3 q = c - depth * n;
     auto s_of = [&](int32_t v) { return (out.points[v] - q).dot(n); };
     // The face triangle nearest the centre.
@@ -191,6 +195,7 @@ TriMesh open_flat_ends(const TriMesh& surface, const PhantomTree& tree, const Op
       o.radius = section_radius(tree, q, n, R);
       openings->push_back(o);
     }
+    planes.emplace_back(q, n);
     ++opened;
   }
   if (opened == 0) return surface;
@@ -213,10 +218,27 @@ TriMesh open_flat_ends(const TriMesh& surface, const PhantomTree& tree, const Op
     throw StageError(std::string("open_flat_ends: the opened surface is not manifold: ") +
                      e.what());
   }
-  const size_t loops = boundary_loops(cut, ct).size();
-  if (loops != static_cast<size_t>(opened))
+  const auto loops = boundary_loops(cut, ct);
+  if (loops.size() != static_cast<size_t>(opened))
     throw StageError("open_flat_ends: " + std::to_string(opened) + " flat ends opened gave " +
-                     std::to_string(loops) + " border loops");
+                     std::to_string(loops.size()) + " border loops");
+  // Every loop lies on one cut plane (a triangle beyond the plane but outside the cut
+  // region, reach × R from the centre, would leave the rim off it).
+  for (const auto& loop : loops) {
+    bool on_a_plane = false;
+    for (const auto& [q, n] : planes) {
+      bool all = true;
+      for (int32_t v : loop) all = all && std::abs((cut.points[v] - q).dot(n)) <= 1e-6 * edge;
+      on_a_plane = on_a_plane || all;
+    }
+    if (!on_a_plane) {
+      const Vec3& x = cut.points[loop.front()];
+      std::ostringstream os;
+      os << "open_flat_ends: the border loop through (" << x.x() << ", " << x.y() << ", "
+         << x.z() << ") does not lie on a cut plane";
+      throw StageError(os.str());
+    }
+  }
   return cut;
 }
 

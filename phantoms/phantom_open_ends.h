@@ -13,6 +13,7 @@ namespace arbor {
 struct OpenEndsParams {
   double cut_depth =
       0.0;  ///< mm behind each face where the plane cuts; 0 = min(2 × the median edge length, R/2)
+  double depth_scale = 1.0;  ///< multiplies the automatic cut depth (cut_depth 0)
   double max_normal_angle_deg =
       30.0;  ///< the face triangle nearest the centre has its normal within this angle of the axis
   double reach =

@@ -63,7 +63,19 @@ TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomPa
   const ImageGeometry g = phantom_geometry(tree, phantom_spacing(p));
   if (f == PhantomFamily::flared || f == PhantomFamily::flared_open) {
     const TriMesh s = extract_isosurface(signed_distance_field(tree, g), 0.0);
-    return f == PhantomFamily::flared ? s : open_flat_ends(s, tree, {}, openings);
+    if (f == PhantomFamily::flared) return s;
+    // A vertex snapped onto a cut plane can leave a rim touching itself (a bow-tie; the
+    // flared tree of seed 5), a deeper cut a rim off its plane: then other depths.
+    OpenEndsParams op;
+    for (const double scale : {1.0, 0.75, 1.25, 0.5, 1.5}) {
+      op.depth_scale = scale;
+      try {
+        if (openings) openings->clear();
+        return open_flat_ends(s, tree, op, openings);
+      } catch (const StageError&) {
+        if (scale == 1.5) throw;  // the last depth tried
+      }
+    }
   }
   MaskImage mask = rasterize_mask(tree, g);
   SmoothParams sp;

@@ -107,7 +107,9 @@ PhantomParams family_params(PhantomFamily f, uint32_t seed);
 /// - stubs: mask (rasterize_mask on phantom_geometry(tree, phantom_spacing(p))), marching
 ///   cubes, default smoothing (volume conserving, 20 sweeps).
 /// - flared: marching cubes of the signed distance field on that grid (flat faces exact).
-/// - flared_open: the same cut open at every flat end (open_flat_ends); `openings` (if
+/// - flared_open: the same cut open at every flat end (open_flat_ends; where a rim comes out
+///   touching itself or off its plane, all ends again with depth_scale 0.75, 1.25, 0.5,
+///   1.5, the first that opens them all); `openings` (if
 ///   given) receives the holes' truth, one per flat tip in tip order.
 /// - thin_ridged: mask, add_label_noise(p.label_noise, p.seed), marching cubes, light
 ///   smoothing (volume conserving, 5 sweeps).

@@ -75,6 +75,32 @@ TEST(PhantomFamilies, ThinRidgedSurfaceIsOneClosedTree) {
   EXPECT_GT(r.triangles, 30000);
 }
 
+// Seed 5's flared tree opened at the default depth left a rim touching itself at a vertex
+// snapped onto its cut plane (a bow-tie; family_surface threw): now every end is opened
+// deeper instead, one border loop per flat end, each opening's truth on its rim's plane.
+TEST(PhantomFamilies, OpenEndsOfSeedFiveAreOneLoopEach) {
+  const PhantomParams p = family_params(PhantomFamily::flared_open, 5);
+  const PhantomTree t = make_phantom_tree(p);
+  std::vector<PhantomTip> openings;
+  const TriMesh s = family_surface(PhantomFamily::flared_open, t, p, &openings);
+  const Topology topo = build_topology(s);  // throws on a bow-tie
+  const auto loops = boundary_loops(s, topo);
+  int flat = 0;
+  for (const PhantomTip& tip : t.tips) flat += tip.flat;
+  EXPECT_EQ(static_cast<int>(loops.size()), flat);
+  ASSERT_EQ(static_cast<int>(openings.size()), flat);
+  for (const auto& loop : loops) {
+    // Every rim vertex lies on the plane of one opening.
+    double best = 1e300;
+    for (const PhantomTip& o : openings) {
+      double worst = 0;
+      for (int32_t v : loop) worst = std::max(worst, std::abs((s.points[v] - o.end).dot(o.axis)));
+      best = std::min(best, worst);
+    }
+    EXPECT_LT(best, 1e-9);
+  }
+}
+
 // Builds every family's surface for seed 1 and prints the figures of the header's table
 // (about a minute; run by hand: phantom_tests --gtest_also_run_disabled_tests
 // --gtest_filter=*PrintFamilyFigures).
