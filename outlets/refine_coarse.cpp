@@ -25,8 +25,6 @@ int32_t refine_once(const TriMesh& m, const Topology& topo, const RefineCoarsePa
   }
   for (Vec3& n : vn) n = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::Zero();
   for (Vec3& n : fn) n = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::Zero();
-  // Vertices on a crease or next to a triangle that is not wall: their normals mix two
-  // faces of a feature, so nothing next to them is split.
   // A crease where most edges around turn sharply is the facet edge of a tube of 4–5
   // vertices around (every edge of such a tube turns 70–120°), not a feature: sharp[v] is
   // the share of v's edges whose end normals differ by more than 60°, ring_sharp[v] its mean
@@ -48,6 +46,8 @@ int32_t refine_once(const TriMesh& m, const Topology& topo, const RefineCoarsePa
       ring_sharp[v] = static_cast<float>(sum / n);
     }
   }
+  // Vertices on a crease or next to a triangle that is not wall: their normals mix two
+  // faces of a feature, so nothing next to them is split.
   std::vector<char> feature(nv, 0);
   for (int32_t h = 0; h < 3 * nt; ++h) {
     const int32_t o = topo.opposite[h];

@@ -33,8 +33,9 @@ struct OpenEndsParams {
 /// radius in the cut plane, base and kind = the tip's. Meant for the marching-cubes surface
 /// of the signed distance field or of a mask (border cut). Throws InvalidInput when
 /// `surface` is not closed and manifold or a parameter is out of range, StageError naming
-/// the tip (index and centre) when no triangle near its centre faces along its axis or the
-/// cuts do not leave one loop each. O(T + flat tips × T).
+/// the tip (index and centre) when no triangle near its centre faces along its axis, or
+/// StageError when the cuts do not leave one manifold loop each on its plane (another
+/// depth_scale may then succeed). O(T + flat tips × T).
 TriMesh open_flat_ends(const TriMesh& surface, const PhantomTree& tree,
                        const OpenEndsParams& p = {}, std::vector<PhantomTip>* openings = nullptr);
 
