@@ -50,35 +50,27 @@ int main(int argc, char** argv) {
                                        "thin_ridged", "coarse", "coarse_extreme"};
   std::vector<std::string> seeds = {"1", "2", "3"};
   double scale = 1.0, min_radius = 0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "anatomy_bench: %s needs a value\n", a.c_str());
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--exe")
-      exe = next();
-    else if (a == "--cache")
-      cache = next();
-    else if (a == "--families")
-      families = split_list(next());
-    else if (a == "--seeds")
-      seeds = split_list(next());
-    else if (a == "--scale")
-      scale = std::stod(next());
-    else if (a == "--min-radius")
-      min_radius = std::stod(next());
-    else {
-      std::fprintf(
-          stderr,
-          "usage: anatomy_bench [--exe ARBORMESH] [--families stubs,flared,flared_open,"
-          "thin_ridged,coarse] [--seeds 1,2,3] [--scale S] [--min-radius R] [--cache DIR]\n");
-      return a == "--help" ? 0 : 2;
-    }
-  }
+  parse_bench_options(argc, argv, "anatomy_bench",
+                      "anatomy_bench [--exe ARBORMESH] [--families stubs,flared,flared_open,"
+                      "thin_ridged,coarse,coarse_extreme] [--seeds 1,2,3] [--scale S] "
+                      "[--min-radius R] [--cache DIR]",
+                      [&](const std::string& a, const std::string& v) {
+                        if (a == "--exe")
+                          exe = v;
+                        else if (a == "--cache")
+                          cache = v;
+                        else if (a == "--families")
+                          families = split_list(v);
+                        else if (a == "--seeds")
+                          seeds = split_list(v);
+                        else if (a == "--scale")
+                          scale = std::stod(v);
+                        else if (a == "--min-radius")
+                          min_radius = std::stod(v);
+                        else
+                          return false;
+                        return true;
+                      });
   set_verbosity(Verbosity::quiet);
   fs::create_directories(cache);
   std::map<std::string, Row> rows;

@@ -1,5 +1,6 @@
 // Shared by the benchmark programs: the lung-like phantom surfaces (generated once and
-// cached as .vtp with their tip truth as .json), option parsing, medians and least squares.
+// cached as .vtp with their tip truth as .json), medians and least squares. Options and
+// lists: bench_options.h.
 #pragma once
 
 #include <sys/stat.h>
@@ -16,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_options.h"
 #include "core/atomic_file.h"
 #include "core/log.h"
 #include "core/topology.h"
@@ -200,12 +202,9 @@ inline std::vector<SurfaceSpec> select_specs(const std::string& list) {
   std::vector<SurfaceSpec> all = default_specs();
   if (list.empty()) return all;
   std::vector<SurfaceSpec> out;
-  std::stringstream ss(list);
-  for (std::string item; std::getline(ss, item, ',');) {
+  for (const std::string& item : split_list(list)) {
     if (item.rfind("tree:", 0) == 0) {
-      std::vector<std::string> f;
-      std::stringstream fs(item.substr(5));
-      for (std::string x; std::getline(fs, x, ':');) f.push_back(x);
+      const std::vector<std::string> f = split_list(item.substr(5), ':');
       if (f.size() < 5)
         throw std::runtime_error("bench: " + item + ": expected tree:R:m:h:g:L[:raw]");
       SurfaceSpec c;

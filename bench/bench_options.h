@@ -34,11 +34,11 @@ void parse_bench_options(int argc, char** argv, const char* program, const char*
   }
 }
 
-/// The non-empty items of a comma-separated list.
-inline std::vector<std::string> split_list(const std::string& s) {
+/// The non-empty items of a list separated by `sep` (default: comma).
+inline std::vector<std::string> split_list(const std::string& s, char sep = ',') {
   std::vector<std::string> out;
   std::stringstream ss(s);
-  for (std::string x; std::getline(ss, x, ',');)
+  for (std::string x; std::getline(ss, x, sep);)
     if (!x.empty()) out.push_back(x);
   return out;
 }

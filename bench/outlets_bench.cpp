@@ -67,8 +67,7 @@ struct Cell {  // medians over the runs for one surface and thread count
 
 int probe(const std::string& arg) {
   std::vector<double> v;
-  std::stringstream ss(arg);
-  for (std::string item; std::getline(ss, item, ',');) v.push_back(std::stod(item));
+  for (const std::string& item : split_list(arg)) v.push_back(std::stod(item));
   SurfaceSpec s;
   s.name = "probe";
   s.root_radius = v.at(0);

@@ -26,26 +26,28 @@ int32_t refine_once(const TriMesh& m, const Topology& topo, const RefineCoarsePa
   for (Vec3& n : vn) n = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::Zero();
   for (Vec3& n : fn) n = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::Zero();
   // A crease where most edges around turn sharply is the facet edge of a tube of 4–5
-  // vertices around (every edge of such a tube turns 70–120°), not a feature: sharp[v] is
-  // the share of v's edges whose end normals differ by more than 60°, ring_sharp[v] its mean
-  // over v and its 1-ring.
-  std::vector<float> sharp(nv, 0), ring_sharp(nv, 0);
-  if (p.coarse_crease_share < 1) {
-    const double cos_sharp = 0.5;  // cos 60°
-    std::vector<int32_t> degree(nv, 0);
-    for (int32_t h = 0; h < 3 * nt; ++h) {
-      const int32_t a = he_origin(m, h), b = he_target(m, h);
-      ++degree[a];
-      if (vn[a].dot(vn[b]) < cos_sharp) sharp[a] += 1;
+  // vertices around (every edge of such a tube turns 70–120°), not a feature. sharp(v): the
+  // share of v's edges whose end normals differ by more than 60°; ring_sharp(v): its mean
+  // over v and its 1-ring. Evaluated only at the ends of creases (few on a fine surface).
+  std::vector<float> sharp_memo(nv, -1.0f);
+  auto sharp = [&](int32_t v) {
+    float& s = sharp_memo[v];
+    if (s < 0) {
+      int degree = 0, turning = 0;
+      for_each_outgoing(m, topo, v, [&](int32_t h) {
+        ++degree;
+        turning += vn[v].dot(vn[he_target(m, h)]) < 0.5;  // cos 60°
+      });
+      s = degree > 0 ? static_cast<float>(turning) / degree : 0.0f;
     }
-    for (int32_t v = 0; v < nv; ++v) sharp[v] = degree[v] > 0 ? sharp[v] / degree[v] : 0;
-    for (int32_t v = 0; v < nv; ++v) {
-      double sum = sharp[v];
-      int n = 1;
-      for_each_outgoing(m, topo, v, [&](int32_t h) { sum += sharp[he_target(m, h)], ++n; });
-      ring_sharp[v] = static_cast<float>(sum / n);
-    }
-  }
+    return static_cast<double>(s);
+  };
+  auto ring_sharp = [&](int32_t v) {
+    double sum = sharp(v);
+    int n = 1;
+    for_each_outgoing(m, topo, v, [&](int32_t h) { sum += sharp(he_target(m, h)), ++n; });
+    return static_cast<double>(static_cast<float>(sum / n));  // as stored before: float
+  };
   // Vertices on a crease or next to a triangle that is not wall: their normals mix two
   // faces of a feature, so nothing next to them is split.
   std::vector<char> feature(nv, 0);
@@ -54,7 +56,8 @@ int32_t refine_once(const TriMesh& m, const Topology& topo, const RefineCoarsePa
     const int32_t ta = he_face(h), tb = he_face(o);
     const int32_t a = he_origin(m, h), b = he_target(m, h);
     const bool crease = fn[ta].dot(fn[tb]) < cos_crease &&
-                        !(0.5 * (ring_sharp[a] + ring_sharp[b]) >= p.coarse_crease_share);
+                        !(p.coarse_crease_share < 1 &&
+                          0.5 * (ring_sharp(a) + ring_sharp(b)) >= p.coarse_crease_share);
     if (!wall(ta) || !wall(tb) || crease) feature[a] = feature[b] = 1;
   }
   // Normals averaged over each 1-ring: a staircase's corners average out, a coarse tube's

@@ -55,5 +55,6 @@ TEST(BenchOptions, ListsDropEmptyItems) {
   EXPECT_EQ(split_list("100k,,1M,"), (std::vector<std::string>{"100k", "1M"}));
   EXPECT_EQ(split_ints("256,512"), (std::vector<int>{256, 512}));
   EXPECT_TRUE(split_list("").empty());
+  EXPECT_EQ(split_list("4.45:0.5::12", ':'), (std::vector<std::string>{"4.45", "0.5", "12"}));
   EXPECT_THROW(split_ints("256,x"), std::invalid_argument);
 }
