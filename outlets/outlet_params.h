@@ -37,6 +37,9 @@ struct OutletParams {
   double refine_coarse_deg = 30.0;
   /// RefineCoarseParams::coarse_crease_share for that refinement (1 = creases never split).
   double refine_coarse_crease_share = 0.4;
+  /// RefineCoarseParams::long_edge_ratio for that refinement (0 = long edges along a coarse
+  /// tube are not split for their own sake).
+  double refine_coarse_long_edge_ratio = 0.5;
   /// When a growth's radius is steady but the disc is not accepted (its rim leans: a lumpy
   /// end whose AICC moves out with the patch), the next sphere is at least growth_factor
   /// times the last one, so the growth moves on down the vessel instead of stalling.

@@ -40,20 +40,29 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
     RefineCoarseParams rp;
     rp.max_normal_turn_deg = p.find.refine_coarse_deg;
     rp.coarse_crease_share = p.find.refine_coarse_crease_share;
+    rp.long_edge_ratio = p.find.refine_coarse_long_edge_ratio;
     TriMesh refined = refine_coarse_regions(mesh, topo, rp, &r.refined);
     if (r.refined.levels > 0) {
       // Rounder tubes must not come to cross another part of the surface (vessels that
       // nearly touch): where they would, refine at the edge midpoints instead.
-      std::vector<char> focus(refined.triangles.size(), 0);
-      for (int32_t t = 0; t < refined.num_triangles(); ++t)
-        for (int32_t v : refined.triangles[t]) focus[t] = focus[t] || v >= mesh.num_vertices();
-      const auto crossing = find_self_intersections_near(refined, focus, what + " refined");
-      if (!crossing.empty()) {
-        rp.curved = false;
+      auto crosses = [&](const TriMesh& x) {
+        std::vector<char> focus(x.triangles.size(), 0);
+        for (int32_t t = 0; t < x.num_triangles(); ++t)
+          for (int32_t v : x.triangles[t]) focus[t] = focus[t] || v >= mesh.num_vertices();
+        return !find_self_intersections_near(x, focus, what + " refined").empty();
+      };
+      if (crosses(refined)) {
+        // First the long edges at their midpoints (their rounding is the smaller part),
+        // then every split point.
+        rp.curved_long_edges = false;
         refined = refine_coarse_regions(mesh, topo, rp, &r.refined);
-        r.warnings.push_back(what +
-                             ": rounding the coarse tubes would make the surface cross itself; "
-                             "refined without rounding");
+        if (crosses(refined)) {
+          rp.curved = false;
+          refined = refine_coarse_regions(mesh, topo, rp, &r.refined);
+          r.warnings.push_back(what +
+                               ": rounding the coarse tubes would make the surface cross itself; "
+                               "refined without rounding");
+        }
       }
       unrefined = std::move(mesh);
       unrefined_topo = std::move(topo);

@@ -9,6 +9,10 @@
 namespace arbor {
 namespace {
 
+// Vertex normals more than 60° apart across an edge: a facet edge of a tube of 3–5
+// vertices around (the crease share and the long-edge rule).
+constexpr double kSharpTurnCos = 0.5;
+
 // One round; returns the number of split edges (0: `out` untouched).
 int32_t refine_once(const TriMesh& m, const Topology& topo, const RefineCoarseParams& p,
                     TriMesh& out) {
@@ -36,7 +40,7 @@ int32_t refine_once(const TriMesh& m, const Topology& topo, const RefineCoarsePa
       int degree = 0, turning = 0;
       for_each_outgoing(m, topo, v, [&](int32_t h) {
         ++degree;
-        turning += vn[v].dot(vn[he_target(m, h)]) < 0.5;  // cos 60°
+        turning += vn[v].dot(vn[he_target(m, h)]) < kSharpTurnCos;
       });
       s = degree > 0 ? static_cast<float>(turning) / degree : 0.0f;
     }
@@ -70,6 +74,14 @@ int32_t refine_once(const TriMesh& m, const Topology& topo, const RefineCoarsePa
   }
   std::vector<int32_t> mid(3 * static_cast<size_t>(nt), -1);
   out.points = m.points;
+  auto new_point = [&](int32_t a, int32_t b, bool curved) {
+    const Vec3 &pa = m.points[a], &pb = m.points[b];
+    const Vec3 e = pb - pa;
+    Vec3 x = 0.5 * (pa + pb);
+    if (curved) x -= (e.dot(vn[a]) * vn[a] - e.dot(vn[b]) * vn[b]) / 8.0;
+    out.points.push_back(x);
+    return static_cast<int32_t>(out.points.size()) - 1;
+  };
   int32_t split = 0;
   for (int32_t h = 0; h < 3 * nt; ++h) {
     const int32_t o = topo.opposite[h];
@@ -77,15 +89,34 @@ int32_t refine_once(const TriMesh& m, const Topology& topo, const RefineCoarsePa
     const int32_t a = he_origin(m, h), b = he_target(m, h);
     if (feature[a] || feature[b]) continue;
     if (sn[a].dot(sn[b]) >= cos_turn) continue;
-    const Vec3 &pa = m.points[a], &pb = m.points[b];
-    const Vec3 e = pb - pa;
-    Vec3 x = 0.5 * (pa + pb);
-    if (p.curved) x -= (e.dot(vn[a]) * vn[a] - e.dot(vn[b]) * vn[b]) / 8.0;
-    mid[h] = mid[o] = static_cast<int32_t>(out.points.size());
-    out.points.push_back(x);
+    mid[h] = mid[o] = new_point(a, b, p.curved);
     ++split;
   }
   if (split == 0) return 0;
+  // A decimated tube keeps long straight edges along the vessel, which never turn: next to
+  // an edge split because its end normals are more than 60° apart (a tube of 3–5 vertices
+  // around), every edge longer than long_edge_ratio times it is split too, so that the
+  // refined tube's triangles are about as long as wide and a vertex's 2-ring stays near it.
+  if (p.long_edge_ratio > 0) {
+    std::vector<double> coarse_len(nv, 0.0);  // longest very coarse split edge at a vertex
+    for (int32_t h = 0; h < 3 * nt; ++h) {
+      const int32_t a = he_origin(m, h), b = he_target(m, h);
+      if (mid[h] < 0 || !(vn[a].dot(vn[b]) < kSharpTurnCos)) continue;
+      const double l = (m.points[b] - m.points[a]).norm();
+      coarse_len[a] = std::max(coarse_len[a], l);
+      coarse_len[b] = std::max(coarse_len[b], l);
+    }
+    for (int32_t h = 0; h < 3 * nt; ++h) {
+      const int32_t o = topo.opposite[h];
+      if (o < h || mid[h] >= 0) continue;
+      const int32_t a = he_origin(m, h), b = he_target(m, h);
+      const double ref = std::max(coarse_len[a], coarse_len[b]);
+      if (!(ref > 0) || feature[a] || feature[b]) continue;
+      if (!((m.points[b] - m.points[a]).norm() > p.long_edge_ratio * ref)) continue;
+      mid[h] = mid[o] = new_point(a, b, p.curved && p.curved_long_edges);
+      ++split;
+    }
+  }
   out.triangles.clear();
   out.face_labels.clear();
   auto emit = [&](int32_t t, int32_t x, int32_t y, int32_t z) {
@@ -135,10 +166,10 @@ TriMesh refine_coarse_regions(const TriMesh& mesh, const Topology& topo,
                               const RefineCoarseParams& p, RefineCoarseReport* report) {
   if (!(p.max_normal_turn_deg >= 0 && p.max_normal_turn_deg < 180) ||
       !(p.crease_deg > 0 && p.crease_deg <= 180) || p.max_levels < 0 ||
-      !(p.coarse_crease_share > 0 && p.coarse_crease_share <= 1))
+      !(p.coarse_crease_share > 0 && p.coarse_crease_share <= 1) || !(p.long_edge_ratio >= 0))
     throw InvalidInput(
         "refine_coarse_regions: max_normal_turn_deg in [0, 180), crease_deg in (0, 180], "
-        "max_levels >= 0, coarse_crease_share in (0, 1]");
+        "max_levels >= 0, coarse_crease_share in (0, 1], long_edge_ratio >= 0");
   RefineCoarseReport rep;
   TriMesh cur = mesh;
   if (p.max_normal_turn_deg > 0) {

@@ -20,11 +20,16 @@ struct RefineCoarseParams {
   /// least this share of the edges at its ends and their neighbours (averaged over the two
   /// 1-rings) join vertex normals more than 60° apart (1 = every crease is a feature).
   double coarse_crease_share = 0.4;
+  /// Next to an edge split where its end normals are more than 60° apart, edges longer than
+  /// this times it are split too (the long straight edges along a decimated tube; 0 = never).
+  double long_edge_ratio = 0.5;
   /// Rounds of refinement (each halves the edges where the surface is still coarse).
   int max_levels = 2;
   /// New points on the curve through the edge (true) or at its midpoint (false: the
   /// surface keeps its shape exactly, so it cannot come to cross itself).
   bool curved = true;
+  /// The same for the points that split long edges (long_edge_ratio).
+  bool curved_long_edges = true;
 };
 
 struct RefineCoarseReport {
@@ -43,8 +48,9 @@ struct RefineCoarseReport {
 /// vertex on a crease (unless the crease lies where most edges turn sharply:
 /// coarse_crease_share) or next to a cap or an open end's fan (their normals mix the faces
 /// of a feature); labels are carried. Vertices keep their ids; new points follow in edge order, so
-/// the result is deterministic. Returns `mesh` unchanged when nothing is coarse. Precondition:
-/// closed manifold mesh and its topology. O(V + T) per level.
+/// the result is deterministic. Next to the edges whose end normals are more than 60° apart,
+/// the long edges along the tube are split too (long_edge_ratio). Returns `mesh` unchanged when
+/// nothing is coarse. Precondition: closed manifold mesh and its topology. O(V + T) per level.
 TriMesh refine_coarse_regions(const TriMesh& mesh, const Topology& topo,
                               const RefineCoarseParams& p = {},
                               RefineCoarseReport* report = nullptr);

@@ -353,6 +353,10 @@ std::vector<Param> make_registry() {
              open_closed(0, 1), "",
              "share of sharply turning edges around a crease above which it is refined as a "
              "facet of a coarse tube (1: never)"),
+      outlet("refine_coarse_long_edge_ratio", &OutletParams::refine_coarse_long_edge_ratio,
+             closed(0, 100), "",
+             "next to a split edge whose end normals differ by more than 60 deg, also split "
+             "edges longer than this times it (0: never)"),
       outlet("smooth_cut_normals", &OutletParams::smooth_cut_normals, all, "",
              "along cuts and rims use fitted vertex normals, not facet normals"),
       outlet("detect_flat_ends", &OutletParams::detect_flat_ends, all, "",

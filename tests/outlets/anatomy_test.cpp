@@ -102,15 +102,16 @@ TEST(AnatomyFamilies, ThinRidgedVesselsFromNoisyLabels) {
 
 TEST(AnatomyFamilies, CoarseDecimatedTubes) { expect_family(PhantomFamily::coarse, 0.98); }
 
-// Not yet at 0.98: a cross-section of a thin vessel crosses 8–10 triangles (the real
-// coronary STL), 4–5 vertices around, whose every edge is a crease by the 70° rule.
-// Measured on seed 1: 0.031 / 0.50 before RefineCoarseParams::coarse_crease_share (those
-// tubes were not refined at all), 0.375 / 0.828 with it.
+// Not yet at 0.98: a cross-section of a thin vessel crosses 6–10 triangles (the real
+// coronary STL), 3–5 vertices around, whose every edge is a crease by the 70° rule, and
+// the decimation leaves long straight edges along it. Measured on seed 1: 0.031 / 0.50
+// before RefineCoarseParams::coarse_crease_share (those tubes were not refined at all),
+// 0.375 / 0.828 with it, 0.844 / 0.982 with long_edge_ratio as well (the long edges split).
 TEST(AnatomyFamilies, ExtremelyCoarseDecimatedTubes) {
   const FamilyRun run = run_family(PhantomFamily::coarse_extreme, 1, false);
   EXPECT_GE(run.score.truth, 50);
-  EXPECT_GE(run.score.sensitivity(), 0.30);
-  EXPECT_GE(run.score.precision(), 0.70);
+  EXPECT_GE(run.score.sensitivity(), 0.80);
+  EXPECT_GE(run.score.precision(), 0.95);
 }
 
 TEST(AnatomyFamilies, OpenEndsAreCutAndCapped) {

@@ -5,13 +5,50 @@
 #include <cmath>
 
 #include "core/errors.h"
+#include "core/orientation.h"
 #include "core/shapes.h"
 #include "core/topology.h"
 #include "outlets/find_outlets.h"
 
 using namespace arbor;
 
-namespace {}  // namespace
+namespace {
+
+// A decimated thin vessel: a triangular prism of circumradius 1 whose sides run the whole
+// `length` in `segments` long quads (edges `length / segments` along, √3 around), closed by
+// a pyramid of height 1 at each end. Outward-oriented.
+TriMesh make_decimated_prism(double length, int segments) {
+  TriMesh m;
+  for (int k = 0; k <= segments; ++k)
+    for (int i = 0; i < 3; ++i) {
+      const double a = 2.0 * M_PI * i / 3.0 + 0.3 * k;  // a slight twist, as decimation leaves
+      m.points.emplace_back(std::cos(a), std::sin(a), length * k / segments);
+    }
+  const int32_t bottom = static_cast<int32_t>(m.points.size());
+  m.points.emplace_back(0.0, 0.0, -1.0);
+  m.points.emplace_back(0.0, 0.0, length + 1.0);
+  const int32_t top = bottom + 1;
+  auto v = [](int k, int i) { return static_cast<int32_t>(3 * k + (i % 3)); };
+  for (int k = 0; k < segments; ++k)
+    for (int i = 0; i < 3; ++i) {
+      m.triangles.push_back({v(k, i), v(k, i + 1), v(k + 1, i + 1)});
+      m.triangles.push_back({v(k, i), v(k + 1, i + 1), v(k + 1, i)});
+    }
+  for (int i = 0; i < 3; ++i) {
+    m.triangles.push_back({bottom, v(0, i + 1), v(0, i)});
+    m.triangles.push_back({top, v(segments, i), v(segments, i + 1)});
+  }
+  return m;
+}
+
+double longest_edge(const TriMesh& m) {
+  double l = 0;
+  for (const Tri& t : m.triangles)
+    for (int k = 0; k < 3; ++k) l = std::max(l, (m.points[t[(k + 1) % 3]] - m.points[t[k]]).norm());
+  return l;
+}
+
+}  // namespace
 
 // A capsule of 4 points around (a decimated thin vessel): every edge of its square tube
 // and its pointed ends turns 90°, a crease by the 70° rule. Before coarse_crease_share
@@ -82,5 +119,42 @@ TEST(RefineCoarse, InvalidShareIsRefused) {
   const TriMesh capsule = make_capsule(1.0, 4.0, 8);
   RefineCoarseParams p;
   p.coarse_crease_share = 0;
+  EXPECT_THROW(refine_coarse_regions(capsule, build_topology(capsule), p), InvalidInput);
+}
+
+// A decimated thin vessel keeps its long straight edges along the tube (4 here, against √3
+// around), which never turn and so are never split by the normal rule: the refined tube's
+// triangles stay needles and a vertex's 2-ring spans the vessel's length (on the
+// coarse_extreme family that sphere starts at 3–4 radii and the growth ends as a tube band).
+// With long_edge_ratio they are split too, and both ends are still tips cut across the axis.
+// (On this clean prism the needles also give both tips; the family test,
+// AnatomyFamilies.ExtremelyCoarseDecimatedTubes, is the one that fails without the rule.)
+TEST(RefineCoarse, LongEdgesAlongADecimatedTubeAreSplit) {
+  const TriMesh prism = make_decimated_prism(12.0, 3);
+  const Topology topo = build_topology(prism);
+  ASSERT_TRUE(is_closed(topo));
+  ASSERT_TRUE(is_outward(prism, topo));
+  RefineCoarseParams needles;
+  needles.long_edge_ratio = 0;
+  const TriMesh thin = refine_coarse_regions(prism, topo, needles);
+  const TriMesh refined = refine_coarse_regions(prism, topo, RefineCoarseParams{});
+  EXPECT_GE(longest_edge(thin), 3.9);  // the sides' edges along the tube, unsplit
+  // Each of them split at least once (the quads' diagonals are the longest edges left).
+  EXPECT_LT(longest_edge(refined), 0.6 * longest_edge(thin));
+  EXPECT_GT(refined.num_triangles(), thin.num_triangles());
+  OutletParams fp;
+  fp.fail_without_tips = false;
+  const OutletResult tips = find_outlets(refined, build_topology(refined), fp);
+  ASSERT_EQ(tips.tips.size(), 2u);
+  for (const Tip& t : tips.tips) {
+    EXPECT_GT(std::abs(t.normal.normalized().z()), 0.9);
+    EXPECT_GT(t.radius, 0.5);
+  }
+}
+
+TEST(RefineCoarse, NegativeLongEdgeRatioIsRefused) {
+  const TriMesh capsule = make_capsule(1.0, 4.0, 8);
+  RefineCoarseParams p;
+  p.long_edge_ratio = -1;
   EXPECT_THROW(refine_coarse_regions(capsule, build_topology(capsule), p), InvalidInput);
 }
