@@ -45,23 +45,42 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
     if (r.refined.levels > 0) {
       // Rounder tubes must not come to cross another part of the surface (vessels that
       // nearly touch): where they would, refine at the edge midpoints instead.
-      auto crosses = [&](const TriMesh& x) {
+      auto crossings = [&](const TriMesh& x) {
         std::vector<char> focus(x.triangles.size(), 0);
         for (int32_t t = 0; t < x.num_triangles(); ++t)
           for (int32_t v : x.triangles[t]) focus[t] = focus[t] || v >= mesh.num_vertices();
-        return !find_self_intersections_near(x, focus, what + " refined").empty();
+        return find_self_intersections_near(x, focus, what + " refined");
       };
-      if (crosses(refined)) {
-        // First the long edges at their midpoints (their rounding is the smaller part),
-        // then every split point.
-        rp.curved_long_edges = false;
+      // Where the rounding crosses, the new points near the crossing triangles are put at
+      // their edges' midpoints (up to three rounds); only when crossings remain, or are too
+      // many to treat one by one, is the whole surface refined without rounding.
+      std::vector<TrianglePair> cross = crossings(refined);
+      for (int round = 0; round < 3 && !cross.empty() && cross.size() <= 256; ++round) {
+        for (const auto& [ta, tb] : cross)
+          for (int32_t t : {ta, tb}) {
+            const Tri& f = refined.triangles[t];
+            const Vec3 c =
+                (refined.points[f[0]] + refined.points[f[1]] + refined.points[f[2]]) / 3.0;
+            double reach = 0;
+            for (int32_t v : f) reach = std::max(reach, (refined.points[v] - c).norm());
+            rp.straight_near.emplace_back(c, 3.0 * reach);
+          }
         refined = refine_coarse_regions(mesh, topo, rp, &r.refined);
-        if (crosses(refined)) {
-          rp.curved = false;
-          refined = refine_coarse_regions(mesh, topo, rp, &r.refined);
+        cross = crossings(refined);
+      }
+      if (!cross.empty()) {
+        RefineCoarseParams straight = rp;
+        straight.curved = false;
+        RefineCoarseReport straight_report;
+        TriMesh unrounded = refine_coarse_regions(mesh, topo, straight, &straight_report);
+        // Crossings the input has already (a decimated model can cross itself) are no
+        // reason to drop the rounding: only more of them than without it are.
+        if (crossings(unrounded).size() < cross.size()) {
+          refined = std::move(unrounded);
+          r.refined = straight_report;
           r.warnings.push_back(what +
-                               ": rounding the coarse tubes would make the surface cross itself; "
-                               "refined without rounding");
+                               ": rounding the coarse tubes would make the surface cross "
+                               "itself; refined without rounding");
         }
       }
       unrefined = std::move(mesh);

@@ -74,11 +74,16 @@ int32_t refine_once(const TriMesh& m, const Topology& topo, const RefineCoarsePa
   }
   std::vector<int32_t> mid(3 * static_cast<size_t>(nt), -1);
   out.points = m.points;
-  auto new_point = [&](int32_t a, int32_t b, bool curved) {
+  auto straight_here = [&](const Vec3& x) {
+    for (const auto& [c, r] : p.straight_near)
+      if ((x - c).squaredNorm() <= r * r) return true;
+    return false;
+  };
+  auto new_point = [&](int32_t a, int32_t b) {
     const Vec3 &pa = m.points[a], &pb = m.points[b];
     const Vec3 e = pb - pa;
     Vec3 x = 0.5 * (pa + pb);
-    if (curved) x -= (e.dot(vn[a]) * vn[a] - e.dot(vn[b]) * vn[b]) / 8.0;
+    if (p.curved && !straight_here(x)) x -= (e.dot(vn[a]) * vn[a] - e.dot(vn[b]) * vn[b]) / 8.0;
     out.points.push_back(x);
     return static_cast<int32_t>(out.points.size()) - 1;
   };
@@ -89,7 +94,7 @@ int32_t refine_once(const TriMesh& m, const Topology& topo, const RefineCoarsePa
     const int32_t a = he_origin(m, h), b = he_target(m, h);
     if (feature[a] || feature[b]) continue;
     if (sn[a].dot(sn[b]) >= cos_turn) continue;
-    mid[h] = mid[o] = new_point(a, b, p.curved);
+    mid[h] = mid[o] = new_point(a, b);
     ++split;
   }
   if (split == 0) return 0;
@@ -113,7 +118,7 @@ int32_t refine_once(const TriMesh& m, const Topology& topo, const RefineCoarsePa
       const double ref = std::max(coarse_len[a], coarse_len[b]);
       if (!(ref > 0) || feature[a] || feature[b]) continue;
       if (!((m.points[b] - m.points[a]).norm() > p.long_edge_ratio * ref)) continue;
-      mid[h] = mid[o] = new_point(a, b, p.curved && p.curved_long_edges);
+      mid[h] = mid[o] = new_point(a, b);
       ++split;
     }
   }

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <cstdint>
+#include <utility>
+#include <vector>
 
 #include "core/topology.h"
 
@@ -28,8 +30,9 @@ struct RefineCoarseParams {
   /// New points on the curve through the edge (true) or at its midpoint (false: the
   /// surface keeps its shape exactly, so it cannot come to cross itself).
   bool curved = true;
-  /// The same for the points that split long edges (long_edge_ratio).
-  bool curved_long_edges = true;
+  /// Balls (centre, radius) inside which new points are edge midpoints even when `curved`
+  /// (where the rounding made the surface cross itself).
+  std::vector<std::pair<Vec3, double>> straight_near;
 };
 
 struct RefineCoarseReport {

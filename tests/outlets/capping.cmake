@@ -7,6 +7,7 @@ arbor_add_test_runner(outlets_capping_tests
           ${CMAKE_CURRENT_LIST_DIR}/capping_tree_test.cpp
           ${CMAKE_CURRENT_LIST_DIR}/open_ends_test.cpp
           ${CMAKE_CURRENT_LIST_DIR}/plan_cuts_test.cpp
+          ${CMAKE_CURRENT_LIST_DIR}/outlet_stage_test.cpp
   LIBS arbor::outlets_capping arbor::checks arbor::core)
 # Phantom trees (Y, trifurcation) through marching cubes; the trees with a hundred tips
 # find their tips with find_outlets; the phantom families of real anatomy
