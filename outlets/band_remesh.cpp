@@ -1,6 +1,7 @@
 // The passes of the band remesher (outlets/band_remesh.h) over one band.
 #include "outlets/band_remesh.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "outlets/band_remesher.h"
@@ -217,7 +218,15 @@ int64_t BandRemesher::run() {
 
 int64_t remesh_band(BandMesh& band, const BandRemeshParams& p) {
   if (p.passes <= 0 || band.rim.empty()) return 0;
-  detail::BandRemesher remesher(band, p);
+  // On a coarse tube neighbouring wall triangles turn by about 360°/n (n rim vertices):
+  // flips and moves are allowed turns of that order there.
+  BandRemeshParams q = p;
+  if (p.rim_turn_factor > 0) {
+    const double turn = p.rim_turn_factor * 360.0 / static_cast<double>(band.rim.size());
+    q.flip_normal_deg = std::max(q.flip_normal_deg, std::min(60.0, turn));
+    q.normal_change_deg = std::max(q.normal_change_deg, std::min(60.0, turn));
+  }
+  detail::BandRemesher remesher(band, q);
   return remesher.run();
 }
 

@@ -34,6 +34,11 @@ struct BandRemeshParams {
   double flip_normal_deg = 15.0;
   /// Collapses and vertex moves turn no triangle's normal by more than this (degrees).
   double normal_change_deg = 25.0;
+  /// On a rim of n vertices (a coarse tube, whose neighbouring wall triangles turn by about
+  /// 360°/n), flip_normal_deg and normal_change_deg are raised to this × 360°/n, at most
+  /// 60° (0 = never): the slivers a cut leaves on a tube of 6–12 vertices around can then be
+  /// flipped away.
+  double rim_turn_factor = 2.0;
 };
 
 /// One band in its own (local) numbering: the input of remesh_band, which rewrites it.

@@ -324,6 +324,9 @@ CutResult truncate_surface(const TriMesh& closed, const Topology& topo,
     if (!(deg > 0.0 && deg <= 90.0))
       throw InvalidInput("truncate_surface: band angles must be in (0, 90] degrees, got " +
                          std::to_string(deg));
+  if (!(b.rim_turn_factor >= 0.0 && b.rim_turn_factor <= 10.0))
+    throw InvalidInput("truncate_surface: band.rim_turn_factor must be in [0, 10], got " +
+                       std::to_string(b.rim_turn_factor));
   detail::Truncator tr(closed, topo, p);
   return tr.run(cuts);
 }

@@ -114,6 +114,24 @@ TEST(AnatomyFamilies, ExtremelyCoarseDecimatedTubes) {
   EXPECT_GE(run.score.precision(), 0.95);
 }
 
+// The same tubes cut and capped: on a tube of 6–12 vertices around a cut leaves wall
+// slivers at its rim that the band remesh could not flip while it kept flips within 15°
+// (BandRemeshParams::rim_turn_factor). Measured on seed 1: 15 of the 55 cuts left uncut
+// without it (40 outlets), 3 with it (52).
+TEST(AnatomyFamilies, ExtremelyCoarseTubesAreCutAndCapped) {
+  const FamilyRun run = run_family(PhantomFamily::coarse_extreme, 1, true);
+  EXPECT_LE(run.result.capped.rejected.size(), 5u);
+  EXPECT_GE(run.score.sensitivity(), 0.75);
+  EXPECT_GE(run.score.precision(), 0.95);
+  const TriMesh& m = run.result.capped.mesh;
+  const Topology t = build_topology(m);
+  EXPECT_TRUE(is_closed(t));
+  EXPECT_TRUE(is_outward(m, t));
+  EXPECT_FALSE(find_self_intersection(m).found);
+  EXPECT_GE(run.result.capped.min_rim_angle_deg, 20.0);
+  EXPECT_GE(run.result.capped.min_triangle_angle_near_rims_deg, 10.0);
+}
+
 TEST(AnatomyFamilies, OpenEndsAreCutAndCapped) {
   const FamilyRun run = run_family(PhantomFamily::flared_open, 1, true);
   EXPECT_GE(run.score.truth, 50);
