@@ -86,6 +86,17 @@ void expect_family(PhantomFamily f, double bar) {
   EXPECT_GE(run.score.precision(), bar) << phantom_family_name(f);
 }
 
+// The capped surface is closed, outward, free of crossings, with sound caps and rims.
+void expect_capped_well(const FamilyRun& run) {
+  const TriMesh& m = run.result.capped.mesh;
+  const Topology t = build_topology(m);
+  EXPECT_TRUE(is_closed(t));
+  EXPECT_TRUE(is_outward(m, t));
+  EXPECT_FALSE(find_self_intersection(m).found);
+  EXPECT_GE(run.result.capped.min_rim_angle_deg, 20.0);
+  EXPECT_GE(run.result.capped.min_triangle_angle_near_rims_deg, 10.0);
+}
+
 TEST(AnatomyFamilies, ShortStubs) { expect_family(PhantomFamily::stubs, 0.98); }
 
 // Measured 0.969 / 0.969 on seed 1 without axis_depth_radii and grow_when_stalled (two
@@ -123,13 +134,7 @@ TEST(AnatomyFamilies, ExtremelyCoarseTubesAreCutAndCapped) {
   EXPECT_LE(run.result.capped.rejected.size(), 5u);
   EXPECT_GE(run.score.sensitivity(), 0.75);
   EXPECT_GE(run.score.precision(), 0.95);
-  const TriMesh& m = run.result.capped.mesh;
-  const Topology t = build_topology(m);
-  EXPECT_TRUE(is_closed(t));
-  EXPECT_TRUE(is_outward(m, t));
-  EXPECT_FALSE(find_self_intersection(m).found);
-  EXPECT_GE(run.result.capped.min_rim_angle_deg, 20.0);
-  EXPECT_GE(run.result.capped.min_triangle_angle_near_rims_deg, 10.0);
+  expect_capped_well(run);
 }
 
 TEST(AnatomyFamilies, OpenEndsAreCutAndCapped) {
@@ -138,13 +143,7 @@ TEST(AnatomyFamilies, OpenEndsAreCutAndCapped) {
   EXPECT_EQ(static_cast<int>(run.result.open_ends.size()), run.score.truth);
   EXPECT_GE(run.score.sensitivity(), 0.98);
   EXPECT_GE(run.score.precision(), 0.98);
-  const TriMesh& m = run.result.capped.mesh;
-  const Topology t = build_topology(m);
-  EXPECT_TRUE(is_closed(t));
-  EXPECT_TRUE(is_outward(m, t));
-  EXPECT_FALSE(find_self_intersection(m).found);
-  EXPECT_GE(run.result.capped.min_rim_angle_deg, 20.0);
-  EXPECT_GE(run.result.capped.min_triangle_angle_near_rims_deg, 10.0);
+  expect_capped_well(run);
 }
 
 // The same tree in metres, centimetres and millimetres gives the same tips, scaled.

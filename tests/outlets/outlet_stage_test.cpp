@@ -24,6 +24,14 @@ bool has_warning(const OutletStageResult& r, const std::string& text) {
   return false;
 }
 
+// The outlet stage with tips only, no error without tips.
+OutletStageResult tips_only(const TriMesh& m, const std::string& what) {
+  OutletStageParams p;
+  p.tips_only = true;
+  p.find.fail_without_tips = false;
+  return find_and_cap_outlets(m, p, what);
+}
+
 }  // namespace
 
 // Two coarse capsules (4 vertices around, circumradius 1) side by side with their facing
@@ -39,10 +47,7 @@ TEST(OutletStage, RoundingIsDroppedOnlyWhereItWouldCross) {
   append_moved(m, capsule, beside);
   append_moved(m, capsule, far);
   ASSERT_FALSE(find_self_intersection(m).found);
-  OutletStageParams p;
-  p.tips_only = true;
-  p.find.fail_without_tips = false;
-  const OutletStageResult r = find_and_cap_outlets(m, p, "three capsules");
+  const OutletStageResult r = tips_only(m, "three capsules");
   EXPECT_GT(r.refined.split_edges, 0);
   EXPECT_FALSE(has_warning(r, "without rounding"));
   EXPECT_FALSE(find_self_intersection(r.searched).found);
@@ -81,10 +86,7 @@ TEST(OutletStage, CrossingsOfTheInputDoNotDropTheRounding) {
   TriMesh m = capsule;
   append_moved(m, capsule, Vec3(1.0, 0.0, 0.0));
   ASSERT_TRUE(find_self_intersection(m).found);
-  OutletStageParams p;
-  p.tips_only = true;
-  p.find.fail_without_tips = false;
-  const OutletStageResult r = find_and_cap_outlets(m, p, "overlapping capsules");
+  const OutletStageResult r = tips_only(m, "overlapping capsules");
   EXPECT_GT(r.refined.split_edges, 0);
   EXPECT_FALSE(has_warning(r, "without rounding"));
 }
