@@ -172,6 +172,9 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p,
     for (int32_t t : bad) {
       if (tet_min(t) >= p.target_deg) continue;
       const auto& k = m.tets[t];
+      // A tet with every corner on the boundary keeps its angles whatever moves.
+      if (on_boundary[k[0]] && on_boundary[k[1]] && on_boundary[k[2]] && on_boundary[k[3]])
+        continue;
       around.clear();
       for (int32_t v : k)
         for (int32_t i = start[v]; i < start[v + 1]; ++i)
@@ -259,31 +262,35 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p,
   touched.clear();
   const int non_ortho_steps = std::min(p.max_steps, 20);
   for (int round = 0; round < p.rounds && !skewed.empty(); ++round) {
-    std::vector<int32_t> tets;  // each face's lower then upper tet
-    for (int64_t s : skewed) tets.push_back(static_cast<int32_t>(s / 4)), tets.push_back(across[s]);
-    for (int32_t t : tets)
-      for (int32_t v : m.tets[t]) {
-        if (on_boundary[v]) continue;
-        const double floor = std::min(p.target_deg, star_min(v, m.points[v]));
-        Vec3 best = m.points[v];
-        double best_val = star_non_ortho(v, best);
-        double step = shortest_edge_around(v) / 3.0;
-        for (int shrink = 0; shrink < 5; ++shrink, step *= 0.5) {
-          bool improved = true;
-          for (int guard = 0; improved && guard < non_ortho_steps; ++guard) {
-            improved = false;
-            const Vec3 base = best;
-            for (const Vec3& d : dirs) {
-              const Vec3 c = base + step * d;
-              const double val = star_non_ortho(v, c, best_val - 1e-9);
-              if (val >= best_val - 1e-9) continue;
-              if (star_min(v, c, std::nextafter(floor, -1.0)) < floor) continue;
-              if (val < best_val - 1e-9) best_val = val, best = c, improved = true;
-            }
+    // The interior corners of the tets on either side of each face, each searched once per
+    // round (in index order: a vertex shared by many skewed faces was searched for each).
+    std::vector<int32_t> corners_to_move;
+    for (int64_t s : skewed)
+      for (int32_t t : {static_cast<int32_t>(s / 4), across[s]})
+        for (int32_t v : m.tets[t])
+          if (!on_boundary[v]) corners_to_move.push_back(v);
+    sort_unique(corners_to_move);
+    for (int32_t v : corners_to_move) {
+      const double floor = std::min(p.target_deg, star_min(v, m.points[v]));
+      Vec3 best = m.points[v];
+      double best_val = star_non_ortho(v, best);
+      double step = shortest_edge_around(v) / 3.0;
+      for (int shrink = 0; shrink < 5; ++shrink, step *= 0.5) {
+        bool improved = true;
+        for (int guard = 0; improved && guard < non_ortho_steps; ++guard) {
+          improved = false;
+          const Vec3 base = best;
+          for (const Vec3& d : dirs) {
+            const Vec3 c = base + step * d;
+            const double val = star_non_ortho(v, c, best_val - 1e-9);
+            if (val >= best_val - 1e-9) continue;
+            if (star_min(v, c, std::nextafter(floor, -1.0)) < floor) continue;
+            if (val < best_val - 1e-9) best_val = val, best = c, improved = true;
           }
         }
-        if (best != m.points[v]) move(v, best);
       }
+      if (best != m.points[v]) move(v, best);
+    }
     // Only the listed faces and those of tets with a moved corner can have changed.
     for (int32_t t : touched)
       for (int i = 0; i < 4; ++i) {
