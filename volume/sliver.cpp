@@ -261,17 +261,28 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p,
   r.non_orthogonal_before = static_cast<int64_t>(skewed.size());
   touched.clear();
   const int non_ortho_steps = std::min(p.max_steps, 20);
+  std::vector<double> floors;  // per tet of the star being searched
   for (int round = 0; round < p.rounds && !skewed.empty(); ++round) {
-    // The interior corners of the tets on either side of each face, each searched once per
-    // round (in index order: a vertex shared by many skewed faces was searched for each).
+    // The interior corners of each face's lower then upper tet, in face order (a vertex of
+    // many skewed faces is searched once for each: searching each once per round, 3× faster
+    // on a bad wall, left 34 % more faces above 70°).
     std::vector<int32_t> corners_to_move;
     for (int64_t s : skewed)
       for (int32_t t : {static_cast<int32_t>(s / 4), across[s]})
         for (int32_t v : m.tets[t])
           if (!on_boundary[v]) corners_to_move.push_back(v);
-    sort_unique(corners_to_move);
     for (int32_t v : corners_to_move) {
-      const double floor = std::min(p.target_deg, star_min(v, m.points[v]));
+      // No tet of the star may end below the target, or below its value now if it is
+      // below the target already (a star minimum kept could still make new slivers).
+      floors.clear();
+      for (int32_t i = start[v]; i < start[v + 1]; ++i)
+        floors.push_back(std::min(p.target_deg, min_dihedral(m, star[i], v, m.points[v])));
+      auto keeps_floors = [&](const Vec3& c) {
+        for (int32_t i = start[v]; i < start[v + 1]; ++i)
+          if (min_dihedral(m, star[i], v, c) < floors[static_cast<size_t>(i - start[v])])
+            return false;
+        return true;
+      };
       Vec3 best = m.points[v];
       double best_val = star_non_ortho(v, best);
       double step = shortest_edge_around(v) / 3.0;
@@ -284,7 +295,7 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p,
             const Vec3 c = base + step * d;
             const double val = star_non_ortho(v, c, best_val - 1e-9);
             if (val >= best_val - 1e-9) continue;
-            if (star_min(v, c, std::nextafter(floor, -1.0)) < floor) continue;
+            if (!keeps_floors(c)) continue;
             if (val < best_val - 1e-9) best_val = val, best = c, improved = true;
           }
         }

@@ -14,7 +14,7 @@ struct SliverParams {
   int rounds = 6;            ///< passes over the remaining bad tets
   /// Then internal faces whose OpenFOAM non-orthogonality exceeds this (degrees) are
   /// worked on the same way, minimising the largest non-orthogonality around each moved
-  /// vertex while its smallest dihedral angle stays ≥ min(target_deg, its value before).
+  /// vertex while no tet around it ends below min(target_deg, its own value before).
   double max_non_orthogonality_deg = 65.0;
   /// Pattern-search iterations at one step size (each tries the 26 directions); the
   /// non-orthogonality search makes at most 20.

@@ -85,6 +85,25 @@ TEST(Sliver, UnreachableTargetEndsWithinTheBudget) {
   for (int64_t t = 0; t < nt; ++t) EXPECT_GT(tet_volume(m, t), 0) << "tet " << t;
 }
 
+// The non-orthogonality search never makes a new sliver: every tet around a moved vertex
+// stays at or above min(target, its angle before), so the tets below the target after it
+// are no more than after the dihedral search alone. (With only the star's minimum kept, the
+// count rose: on the capped coarse_extreme seed 1, 531 → 545 tets below 10°.)
+TEST(Sliver, NonOrthogonalityMovesMakeNoNewSlivers) {
+  for (const double target : {20.0, 25.0, 30.0}) {
+    SliverParams dihedral_only, both;
+    dihedral_only.target_deg = both.target_deg = target;
+    dihedral_only.max_non_orthogonality_deg = 180;
+    both.max_non_orthogonality_deg = 35;
+    TetMesh a = shaken_box(4), b = shaken_box(4);
+    improve_slivers(a, dihedral_only);
+    const SliverResult rb = improve_slivers(b, both);
+    EXPECT_GT(rb.non_orthogonal_before, 0);
+    EXPECT_LE(count_bad(b, target, 180).first, count_bad(a, target, 180).first)
+        << "target " << target;
+  }
+}
+
 TEST(Sliver, TetGenNeighboursAreTheFaceNeighbours) {
   std::vector<int32_t> nb;
   const TetMesh m = tetrahedralize_surface(test::make_labelled_box(2, 3, 1, 4, 5, 3), {}, {}, &nb);
