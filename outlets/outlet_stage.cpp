@@ -11,6 +11,55 @@
 #include "outlets/refine_coarse.h"
 
 namespace arbor {
+namespace {
+
+// refine_coarse_regions with the rounding kept where it makes the surface cross nothing
+// (vessels that nearly touch): the new points near each crossing the rounding makes are put
+// at their edges' midpoints, for up to three rounds while the crossings change (a fixed
+// point: the input crosses itself there); only when more crossings remain than without any
+// rounding, or too many to treat one by one, is the whole surface refined without rounding
+// (with a warning in `r`). Crossings the input has already (a decimated model can cross
+// itself) are no reason to drop the rounding. Fills r.refined.
+TriMesh refine_without_crossings(const TriMesh& mesh, const Topology& topo, RefineCoarseParams rp,
+                                 const std::string& what, OutletStageResult& r) {
+  TriMesh refined = refine_coarse_regions(mesh, topo, rp, &r.refined);
+  if (r.refined.levels == 0) return refined;
+  auto crossings = [&](const TriMesh& x) {  // among the triangles with a new vertex
+    std::vector<char> focus(x.triangles.size(), 0);
+    for (int32_t t = 0; t < x.num_triangles(); ++t)
+      for (int32_t v : x.triangles[t]) focus[t] = focus[t] || v >= mesh.num_vertices();
+    return find_self_intersections_near(x, focus, what + " refined");
+  };
+  std::vector<TrianglePair> cross = crossings(refined);
+  for (int round = 0; round < 3 && !cross.empty() && cross.size() <= 256; ++round) {
+    for (const auto& [ta, tb] : cross)
+      for (int32_t t : {ta, tb}) {
+        const Tri& f = refined.triangles[t];
+        const Vec3 c = (refined.points[f[0]] + refined.points[f[1]] + refined.points[f[2]]) / 3.0;
+        double reach = 0;
+        for (int32_t v : f) reach = std::max(reach, (refined.points[v] - c).norm());
+        rp.straight_near.emplace_back(c, 3.0 * reach);
+      }
+    refined = refine_coarse_regions(mesh, topo, rp, &r.refined);
+    std::vector<TrianglePair> next = crossings(refined);
+    const bool fixed_point = next == cross;  // more rounds would add the same balls
+    cross = std::move(next);
+    if (fixed_point) break;
+  }
+  if (cross.empty()) return refined;
+  RefineCoarseParams straight = rp;
+  straight.curved = false;
+  RefineCoarseReport straight_report;
+  TriMesh unrounded = refine_coarse_regions(mesh, topo, straight, &straight_report);
+  if (!(crossings(unrounded).size() < cross.size())) return refined;
+  r.refined = straight_report;
+  r.warnings.push_back(what +
+                       ": rounding the coarse tubes would make the surface cross itself; "
+                       "refined without rounding");
+  return unrounded;
+}
+
+}  // namespace
 
 OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
                                        const std::string& what) {
@@ -41,48 +90,8 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
     rp.max_normal_turn_deg = p.find.refine_coarse_deg;
     rp.coarse_crease_share = p.find.refine_coarse_crease_share;
     rp.long_edge_ratio = p.find.refine_coarse_long_edge_ratio;
-    TriMesh refined = refine_coarse_regions(mesh, topo, rp, &r.refined);
+    TriMesh refined = refine_without_crossings(mesh, topo, rp, what, r);
     if (r.refined.levels > 0) {
-      // Rounder tubes must not come to cross another part of the surface (vessels that
-      // nearly touch): where they would, refine at the edge midpoints instead.
-      auto crossings = [&](const TriMesh& x) {
-        std::vector<char> focus(x.triangles.size(), 0);
-        for (int32_t t = 0; t < x.num_triangles(); ++t)
-          for (int32_t v : x.triangles[t]) focus[t] = focus[t] || v >= mesh.num_vertices();
-        return find_self_intersections_near(x, focus, what + " refined");
-      };
-      // Where the rounding crosses, the new points near the crossing triangles are put at
-      // their edges' midpoints (up to three rounds); only when crossings remain, or are too
-      // many to treat one by one, is the whole surface refined without rounding.
-      std::vector<TrianglePair> cross = crossings(refined);
-      for (int round = 0; round < 3 && !cross.empty() && cross.size() <= 256; ++round) {
-        for (const auto& [ta, tb] : cross)
-          for (int32_t t : {ta, tb}) {
-            const Tri& f = refined.triangles[t];
-            const Vec3 c =
-                (refined.points[f[0]] + refined.points[f[1]] + refined.points[f[2]]) / 3.0;
-            double reach = 0;
-            for (int32_t v : f) reach = std::max(reach, (refined.points[v] - c).norm());
-            rp.straight_near.emplace_back(c, 3.0 * reach);
-          }
-        refined = refine_coarse_regions(mesh, topo, rp, &r.refined);
-        cross = crossings(refined);
-      }
-      if (!cross.empty()) {
-        RefineCoarseParams straight = rp;
-        straight.curved = false;
-        RefineCoarseReport straight_report;
-        TriMesh unrounded = refine_coarse_regions(mesh, topo, straight, &straight_report);
-        // Crossings the input has already (a decimated model can cross itself) are no
-        // reason to drop the rounding: only more of them than without it are.
-        if (crossings(unrounded).size() < cross.size()) {
-          refined = std::move(unrounded);
-          r.refined = straight_report;
-          r.warnings.push_back(what +
-                               ": rounding the coarse tubes would make the surface cross "
-                               "itself; refined without rounding");
-        }
-      }
       unrefined = std::move(mesh);
       unrefined_topo = std::move(topo);
       mesh = std::move(refined);

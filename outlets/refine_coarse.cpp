@@ -50,7 +50,7 @@ int32_t refine_once(const TriMesh& m, const Topology& topo, const RefineCoarsePa
     double sum = sharp(v);
     int n = 1;
     for_each_outgoing(m, topo, v, [&](int32_t h) { sum += sharp(he_target(m, h)), ++n; });
-    return static_cast<double>(static_cast<float>(sum / n));  // as stored before: float
+    return static_cast<double>(static_cast<float>(sum / n));  // in float, as the rule was measured
   };
   // Vertices on a crease or next to a triangle that is not wall: their normals mix two
   // faces of a feature, so nothing next to them is split.

@@ -1,5 +1,7 @@
 #include "workflows/phantom_families.h"
 
+#include <iterator>
+
 #include "core/errors.h"
 #include "phantoms/phantom_label_noise.h"
 #include "phantoms/phantom_open_ends.h"
@@ -66,14 +68,15 @@ TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomPa
     if (f == PhantomFamily::flared) return s;
     // A vertex snapped onto a cut plane can leave a rim touching itself (a bow-tie; the
     // flared tree of seed 5), a deeper cut a rim off its plane: then other depths.
+    const double scales[] = {1.0, 0.75, 1.25, 0.5, 1.5};
     OpenEndsParams op;
-    for (const double scale : {1.0, 0.75, 1.25, 0.5, 1.5}) {
-      op.depth_scale = scale;
+    for (size_t i = 0;; ++i) {
+      op.depth_scale = scales[i];
       try {
         if (openings) openings->clear();
         return open_flat_ends(s, tree, op, openings);
       } catch (const StageError&) {
-        if (scale == 1.5) throw;  // the last depth tried
+        if (i + 1 == std::size(scales)) throw;  // the last depth tried
       }
     }
   }

@@ -76,8 +76,9 @@ TEST(PhantomFamilies, ThinRidgedSurfaceIsOneClosedTree) {
 }
 
 // Seed 5's flared tree opened at the default depth left a rim touching itself at a vertex
-// snapped onto its cut plane (a bow-tie; family_surface threw): now every end is opened
-// deeper instead, one border loop per flat end, each opening's truth on its rim's plane.
+// snapped onto its cut plane (a bow-tie; family_surface threw): now every end is opened at
+// another depth instead (0.75 × for this seed), one border loop per flat end, each
+// opening's truth on its rim's plane.
 TEST(PhantomFamilies, OpenEndsOfSeedFiveAreOneLoopEach) {
   const PhantomParams p = family_params(PhantomFamily::flared_open, 5);
   const PhantomTree t = make_phantom_tree(p);
