@@ -122,12 +122,14 @@ MeshQuality mesh_quality(const TetMesh& mesh, const TriMesh& surface,
     const double tiny = 1e-300;
     // primitiveMeshTools::faceSkewness of face `tri` (area vector sf, centre cf, cpf from
     // its owner's centre to cf), d from the owner's centre to the neighbour's (internal
-    // face) or cpf's part along the normal (boundary face).
+    // face) or cpf's part along the normal (boundary face, where OpenFOAM's
+    // boundaryFaceSkewness takes twice the internal floor of the normalising distance:
+    // d reaches only the face, not a cell beyond it).
     const auto skewness = [&](const std::array<int32_t, 3>& tri, const Vec3& sf, const Vec3& cf,
-                              const Vec3& cpf, const Vec3& d) {
+                              const Vec3& cpf, const Vec3& d, double floor) {
       const Vec3 sv = cpf - (sf.dot(cpf) / (sf.dot(d) + tiny)) * d;
       const Vec3 sv_hat = sv / (sv.norm() + tiny);
-      double fd = 0.2 * d.norm() + tiny;
+      double fd = floor * d.norm() + tiny;
       for (int32_t v : tri) fd = std::max(fd, std::abs(sv_hat.dot(mesh.points[v] - cf)));
       return sv.norm() / fd;
     };
@@ -148,7 +150,7 @@ MeshQuality mesh_quality(const TetMesh& mesh, const TriMesh& surface,
         const double deg = std::acos(ortho) * 180.0 / M_PI;
         max_ortho = std::max(max_ortho, deg);
         over_70 += deg > 70.0;
-        max_skew = std::max(max_skew, skewness(tri, sf, cf, cpf, d));
+        max_skew = std::max(max_skew, skewness(tri, sf, cf, cpf, d, 0.2));
       }
     const int64_t nbf = mesh.num_boundary_faces();
 #pragma omp parallel for schedule(static) reduction(max : max_skew)
@@ -159,7 +161,7 @@ MeshQuality mesh_quality(const TetMesh& mesh, const TriMesh& surface,
       const Vec3 cpf = cf - centre[mesh.boundary_face_tet[f]];
       const Vec3 nrm = sf / (sf.norm() + tiny);
       const Vec3 d = nrm * nrm.dot(cpf);
-      max_skew = std::max(max_skew, skewness(tri, sf, cf, cpf, d));
+      max_skew = std::max(max_skew, skewness(tri, sf, cf, cpf, d, 0.4));
     }
     q.max_non_orthogonality_deg = max_ortho;
     q.faces_non_orthogonal_over_70 = over_70;

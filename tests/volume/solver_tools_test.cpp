@@ -85,8 +85,11 @@ std::set<std::string> patch_names(const fs::path& boundary) {
   return names;
 }
 
-// checkMesh's verdict: "Mesh OK.", no failed check, no severely non-orthogonal face.
-void expect_check_mesh_ok(const fs::path& foam_case, size_t patches) {
+// checkMesh's verdict: "Mesh OK.", no failed check, no severely non-orthogonal face; and
+// its maximum non-orthogonality and skewness are the ones mesh-quality.json says (when
+// `quality` is given: the same mesh).
+void expect_check_mesh_ok(const fs::path& foam_case, size_t patches,
+                          const json* quality = nullptr) {
   const Shell r = run("checkMesh -case '" + foam_case.string() + "'");
   EXPECT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("\nMesh OK."), std::string::npos) << r.out;
@@ -97,6 +100,15 @@ void expect_check_mesh_ok(const fs::path& foam_case, size_t patches) {
       std::regex_search(r.out, m, std::regex(R"(Mesh non-orthogonality Max: ([0-9.eE+-]+))")))
       << r.out;
   EXPECT_LT(std::stod(m[1]), 70.0);
+  if (quality) {
+    const json& of = (*quality)["openfoam"];
+    const double ortho = of["max_non_orthogonality_deg"];
+    EXPECT_NEAR(std::stod(m[1]), ortho, 1e-6 * ortho) << "non-orthogonality";
+    ASSERT_TRUE(std::regex_search(r.out, m, std::regex(R"(Max skewness = ([0-9.eE+-]+))")))
+        << r.out;
+    const double skew = of["max_skewness"];
+    EXPECT_NEAR(std::stod(m[1]), skew, 1e-6 * skew) << "skewness";
+  }
   ASSERT_TRUE(std::regex_search(r.out, m, std::regex(R"(boundary patches: (\d+))"))) << r.out;
   EXPECT_EQ(std::stoul(m[1]), patches);
   std::fprintf(stderr, "checkMesh %s: Mesh OK, max non-orthogonality %s\n", foam_case.c_str(),
@@ -117,7 +129,8 @@ TEST_P(SolverCase, CheckMeshOnTheOpenFoamCase) {
   const json o = outlets();
   const std::set<std::string> want = expected_patches(o);
   EXPECT_EQ(patch_names(dir() / "openfoam" / "constant" / "polyMesh" / "boundary"), want);
-  expect_check_mesh_ok(dir() / "openfoam", want.size());
+  const json q = read_json(dir() / "mesh-quality.json");
+  expect_check_mesh_ok(dir() / "openfoam", want.size(), &q);
 }
 
 // gmshToFoam and dolfinx read mesh.msh of the demo only: on the 1.6 M-tet phantom each
