@@ -20,6 +20,7 @@ set_tests_properties(
   cli_tests.Cli.PhantomSegmentSurfaceChain
   workflow_tests.Workflow.NoisyImageToLabelledVolumeMesh
   workflow_tests.Workflow.DicomSeriesFolderToLabelledVolumeMesh
+  workflow_tests.Workflow.CoarseDecimatedTreeMeshesToSolverQuality
   workflow_tests.Workflow.RealAortaLevelSetGivesInletAndTwoOutlets
   surface_tests.PhantomExtract.TreeOfAboutThirtyTipsIsClosedOutwardAndKeepsItsVolume
   # Trees of a thousand tips, the anatomy families, the real CT, the solver cases, cohorts.

@@ -85,8 +85,9 @@ class Target {
 
 class Remesher {
  public:
-  Remesher(const TriMesh& in, const std::vector<double>& edge, const Target& target)
-      : target_(target) {
+  Remesher(const TriMesh& in, const std::vector<double>& edge, const Target& target,
+           const RemeshParams& p)
+      : target_(target), p_(p) {
     std::vector<V> vs;
     vs.reserve(in.points.size());
     for (const Vec3& p : in.points) vs.push_back(sm_.add_vertex(pt(p)));
@@ -166,8 +167,10 @@ class Remesher {
     }
   }
 
+  // Tangential smoothing, one vertex at a time: each move is checked against where its
+  // neighbours are now (moved all at once, two neighbours' moves could together fold the
+  // wall, e.g. on the coarse phantom's trunk).
   void relax() {
-    std::vector<std::pair<V, Point>> moves;
     for (V v : sm_.vertices()) {
       if (fixed_[v]) continue;
       Vec3 c = Vec3::Zero(), n = Vec3::Zero();
@@ -189,10 +192,9 @@ class Remesher {
       double h;
       target_.project(q, onto, h);
       if (!star_stays_valid(v, onto)) continue;
-      moves.push_back({v, pt(onto)});
+      sm_.point(v) = pt(onto);
       size_[v] = h;
     }
-    for (const auto& [v, q] : moves) sm_.point(v) = q;
   }
 
   // Flips the longest edge of obtuse slivers and collapses the shortest edge of needles.
@@ -340,6 +342,51 @@ class Remesher {
     return lo;
   }
 
+  // Unit normal of face f with vertex v at q (v's own position when q is null).
+  Vec3 face_normal(F f, V v, const Vec3* q) const {
+    Vec3 c[3];
+    int k = 0;
+    for (V w : CGAL::vertices_around_face(sm_.halfedge(f), sm_)) c[k++] = (q && w == v) ? *q : p(w);
+    const Vec3 n = (c[1] - c[0]).cross(c[2] - c[0]);
+    const double len = n.norm();
+    return len > 0 ? Vec3(n / len) : Vec3::Zero();
+  }
+
+  // The largest angles (degrees) between the normals of two edge-adjacent triangles
+  // among the triangles around v and their neighbours across the link (v at q when
+  // given), wall to wall and wall to cap: a move that folds the surface over itself
+  // turns such a pair by nearly 180 degrees.
+  struct Folds {
+    double wall = 0, rim = 0;
+  };
+  Folds star_folds(V v, const Vec3* q = nullptr) const {
+    double wall = 1.0, rim = 1.0;
+    for (H h : CGAL::halfedges_around_target(sm_.halfedge(v), sm_)) {
+      const F f = sm_.face(h);
+      const Vec3 n = face_normal(f, v, q);
+      for (H across : {sm_.opposite(h), sm_.opposite(sm_.next(sm_.next(h)))}) {
+        const F g = sm_.face(across);
+        if (g == SM::null_face()) continue;
+        double& lo = (label_[f] == 1 && label_[g] == 1) ? wall : rim;
+        lo = std::min(lo, n.dot(face_normal(g, v, q)));
+      }
+    }
+    auto deg = [](double c) { return std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / M_PI; };
+    return {deg(wall), deg(rim)};
+  }
+
+  // Would v at q fold the surface more than it is: a wall pair turned beyond
+  // max(its largest turn now, fold_wall_deg), or a wall-cap pair beyond
+  // max(now, fold_rim_deg)? A cap meets the wall at about 90 degrees. The turns now are
+  // measured only when those after the move exceed the bounds.
+  bool folds_more(V v, const Vec3& q) const {
+    const Folds after = star_folds(v, &q);
+    if (after.wall <= p_.fold_wall_deg && after.rim <= p_.fold_rim_deg) return false;
+    const Folds now = star_folds(v);
+    return after.wall > std::max(now.wall, p_.fold_wall_deg) ||
+           after.rim > std::max(now.rim, p_.fold_rim_deg);
+  }
+
   // Would moving v to q flip or degenerate a triangle around it, or take the smallest
   // angle around it below min(its current value, 15°)?
   bool star_stays_valid(V v, const Vec3& q) const {
@@ -350,7 +397,59 @@ class Remesher {
           n_new.dot(n_old) <= 0.5 * n_old.norm() * n_new.norm())
         return false;
     }
+    if (folds_more(v, q)) return false;
     return star_min_angle(v, &q) >= std::min(star_min_angle(v), 15.0);
+  }
+
+  // Would the triangles around v, with v at q, cross a triangle of the surface within
+  // kCrossRings rings of v (exact predicates; triangles sharing a corner are left to the
+  // fold check)? Where two walls are close (a sharp ridge of a coarse input, a narrow
+  // crotch) a move that keeps every normal may still push a triangle through the other wall.
+  bool star_crosses_nearby(V v, const Vec3& q) const {
+    constexpr int kCrossRings = 3;
+    std::vector<V> ring{v};
+    std::vector<F> near;
+    std::vector<V> seen{v};
+    auto is_seen = [&](V w) { return std::find(seen.begin(), seen.end(), w) != seen.end(); };
+    for (int depth = 0; depth < kCrossRings; ++depth) {
+      std::vector<V> next;
+      for (V w : ring)
+        for (H h : CGAL::halfedges_around_target(sm_.halfedge(w), sm_)) {
+          const F f = sm_.face(h);
+          if (f != SM::null_face() && std::find(near.begin(), near.end(), f) == near.end())
+            near.push_back(f);
+          const V s = sm_.source(h);
+          if (!is_seen(s)) seen.push_back(s), next.push_back(s);
+        }
+      ring = std::move(next);
+    }
+    auto corners = [&](F f, V out[3]) {
+      int k = 0;
+      for (V w : CGAL::vertices_around_face(sm_.halfedge(f), sm_)) out[k++] = w;
+    };
+    auto tri = [&](const V c[3]) {
+      auto at = [&](V w) { return w == v ? pt(q) : sm_.point(w); };
+      return Triangle(at(c[0]), at(c[1]), at(c[2]));
+    };
+    for (H h : CGAL::halfedges_around_target(sm_.halfedge(v), sm_)) {
+      const F f = sm_.face(h);
+      if (f == SM::null_face()) continue;
+      V a[3];
+      corners(f, a);
+      const Triangle ta = tri(a);
+      for (F g : near) {
+        V b[3];
+        corners(g, b);
+        bool shares = false;
+        for (V x : a)
+          for (V y : b) shares |= x == y;
+        if (shares) continue;
+        const Triangle tb = tri(b);
+        if (ta.is_degenerate() || tb.is_degenerate()) continue;
+        if (CGAL::do_intersect(ta, tb)) return true;
+      }
+    }
+    return false;
   }
 
   // Pattern search of a free vertex's position on the input wall for the largest
@@ -388,12 +487,14 @@ class Remesher {
             if (n_new.dot(n_old) <= 0.5 * n_old.norm() * n_new.norm()) valid = false;
           }
           if (!valid) continue;
+          if (folds_more(v, onto)) continue;
           const double val = star_min_angle(v, &onto);
           if (val > best_val + 1e-9) best_val = val, best = onto, size = hs, improved = true;
         }
       }
     }
     if (best_val <= start) return false;
+    if (star_crosses_nearby(v, best)) return false;
     sm_.point(v) = pt(best);
     size_[v] = size;
     return true;
@@ -445,6 +546,7 @@ class Remesher {
   }
 
   const Target& target_;
+  const RemeshParams& p_;
   SM sm_;
   SM::Property_map<F, int32_t> label_;
   SM::Property_map<V, bool> fixed_;
@@ -469,7 +571,7 @@ RemeshResult remesh_wall(const TriMesh& capped, const std::vector<double>& edge,
     r.edge = edge;
     return r;
   }
-  Remesher rm(capped, edge, target);
+  Remesher rm(capped, edge, target, p);
   for (int it = 0; it < p.iterations; ++it) {
     rm.split_long_edges();
     rm.collapse_short_edges();

@@ -13,6 +13,11 @@ struct RemeshParams {
   /// Triangles whose smallest angle is below this (degrees) are repaired by flips and
   /// collapses after the rounds.
   double repair_angle_deg = 20.0;
+  /// A vertex move may turn two adjacent wall triangles apart by at most
+  /// max(this, their largest turn before) degrees: no move folds the wall over itself.
+  double fold_wall_deg = 90.0;
+  /// The same bound for a wall triangle and the cap beside it (they meet at about 90°).
+  double fold_rim_deg = 135.0;
 };
 
 /// Result of remesh_wall.
@@ -26,11 +31,13 @@ struct RemeshResult {
 /// Isotropic remeshing of the wall (label 1) of `capped` to the target length `edge`
 /// (one value per vertex, interpolated linearly over the input triangles): edges longer
 /// than 4/3·h are split, shorter than 4/5·h collapsed, flips equalise valences, vertices
-/// are relaxed tangentially and projected back onto the input wall (CGAL AABB tree). Our
+/// are relaxed tangentially one at a time and projected back onto the input wall (CGAL
+/// AABB tree); no move folds the wall (fold_wall_deg, fold_rim_deg). Our
 /// own loop on a CGAL Surface_mesh: CGAL 5.5's isotropic_remeshing takes only a uniform
 /// length. The caps (labels ≥ 2) and their rims are kept exactly: their vertices, edges
 /// and triangles are untouched, so caps stay planar with the same area. Finally
-/// triangles with an angle below repair_angle_deg are repaired by flipping their longest
+/// triangles with an angle below repair_angle_deg are repaired by moving their corners
+/// (a move that would cross a triangle within 3 rings is refused), flipping their longest
 /// edge (when the two triangles are nearly coplanar) or collapsing their shortest one.
 /// Precondition: closed, manifold, outward, face_labels present. Throws InvalidInput
 /// otherwise. O(T log T) per round.

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "checks/self_intersection.h"
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/log.h"
@@ -182,6 +183,34 @@ TEST(Remesh, CylinderWallToSizeCapsUntouched) {
   // circle has 1.5 % less area than it (measured here 1.0 % less volume).
   EXPECT_LT(signed_volume(rm.mesh), signed_volume(s));
   EXPECT_GT(signed_volume(rm.mesh), 0.985 * signed_volume(s));
+}
+
+// Decimated tubes: 5–12 vertices around, 1–3 rings along 20 mm (triangles up to 20 mm
+// long on a 2 mm radius), straight and twisted by half a radian, sized from their radius
+// as mesh_volume does. Moving every vertex at once, the relaxation folded 5 of these 24
+// walls over themselves (6 to 114 crossing pairs); then the volume stage meshed the input
+// as given, with its needles (docs/measurements.md, "Folds in the wall remesh").
+TEST(Remesh, DecimatedTubesNeitherFoldNorCross) {
+  for (int n : {5, 6, 8, 12})
+    for (int along : {1, 2, 3})
+      for (double twist : {0.0, 0.5}) {
+        TriMesh s = test::make_capped_cylinder(2.0, 20.0, n, along);
+        for (Vec3& q : s.points) {
+          const double a = twist * q.z() / 20.0;
+          q = Vec3(std::cos(a) * q.x() - std::sin(a) * q.y(),
+                   std::sin(a) * q.x() + std::cos(a) * q.y(), q.z());
+        }
+        std::vector<double> sizes = anatomy_sizing(s).edge;
+        match_rims(s, sizes, 0.25);
+        const RemeshResult rm = remesh_wall(s, sizes);
+        const std::string what = std::to_string(n) + " around, " + std::to_string(along) +
+                                 " along, twist " + std::to_string(twist);
+        ASSERT_NO_THROW(require_closed_manifold(rm.mesh, "remeshed")) << what;
+        EXPECT_EQ(find_self_intersections(rm.mesh, "remeshed").size(), 0u) << what;
+        EXPECT_GE(rm.min_wall_angle_deg, 12.0) << what;  // measured 13.0 at the least
+        EXPECT_GT(rm.mesh.num_triangles(), 10 * s.num_triangles()) << what;
+        expect_same_caps(s, rm.mesh);
+      }
 }
 
 TEST(Remesh, DeterministicAndBadInput) {

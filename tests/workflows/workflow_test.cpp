@@ -13,6 +13,7 @@
 #include "segmentation/image_io.h"
 #include "surface/mesh_io.h"
 #include "workflows/config.h"
+#include "workflows/phantom_families.h"
 #include "workflows/runner.h"
 
 namespace fs = std::filesystem;
@@ -222,6 +223,31 @@ TEST(Workflow, StartsFromASurfaceFile) {
   EXPECT_EQ(*std::max_element(capped.face_labels.begin(), capped.face_labels.end()),
             static_cast<int32_t>(tree.tips.size()) + 1);
   EXPECT_FALSE(fs::exists(d / "b-out" / "mesh.vtu"));
+}
+
+// A decimated tree (the coarse family: a 2 mm trunk whose wall triangles run several
+// radii along it) from its surface to the volume mesh with the defaults. The wall remesh
+// folded over itself on its trunk (19 crossing pairs), so the volume stage meshed the
+// decimated wall as given: min dihedral 0.12 deg, 875 tets below 10 deg, 2,132 faces
+// over 70 deg non-orthogonality, 387 s. Now the remesh is used, and in 10 s the mesh meets
+// the bars the solver tests set for the demo.
+TEST(Workflow, CoarseDecimatedTreeMeshesToSolverQuality) {
+  const fs::path d = fresh("coarse-tree");
+  const PhantomParams p = family_params(PhantomFamily::coarse, 1);
+  const PhantomTree tree = make_phantom_tree(p);
+  write_surface(family_surface(PhantomFamily::coarse, tree, p), (d / "coarse.vtp").string());
+  const json rep =
+      run_workflow(load(d / "c.yaml", "surface: {input: coarse.vtp}\nvolume: {formats: [vtu]}\n"));
+  ASSERT_EQ(rep["status"], "done") << rep.dump();
+  EXPECT_GE(rep["stages"]["outlets"]["outlets"].get<size_t>(), 55u);  // 62 of 64 ends
+  std::ifstream in(d / "c-out" / "mesh-quality.json");
+  const json q = json::parse(in);
+  EXPECT_TRUE(q["sizing"]["remeshed"].get<bool>());
+  EXPECT_EQ(q["tets_below_10_deg"].get<long long>(), 0);
+  EXPECT_GE(q["min_dihedral_deg"].get<double>(), 9.99);
+  EXPECT_EQ(q["openfoam"]["severely_non_orthogonal_faces"].get<long long>(), 0);
+  EXPECT_LT(q["openfoam"]["max_non_orthogonality_deg"].get<double>(), 70.0);
+  EXPECT_LT(q["openfoam"]["max_skewness"].get<double>(), 4.0);
 }
 
 TEST(Workflow, DicomSeriesFolderToLabelledVolumeMesh) {
