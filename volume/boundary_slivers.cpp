@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <exception>
+#include <map>
+#include <set>
 #include <string>
 #include <utility>
 
@@ -43,6 +46,78 @@ using Edge = std::pair<int32_t, int32_t>;
 Edge edge(int32_t a, int32_t b) { return a < b ? Edge{a, b} : Edge{b, a}; }
 
 }  // namespace
+
+int64_t flip_roof_slivers(TriMesh& surface, const TetMesh& mesh,
+                          const std::vector<BoundarySliver>& slivers, double max_turn_deg) {
+  const int32_t nv = surface.num_vertices();
+  const bool labelled = surface.has_labels();
+  // Surface triangles by their sorted corners, and the surface's edges.
+  std::map<std::array<int32_t, 3>, int32_t> by_corners;
+  std::set<Edge> edges;
+  for (int32_t t = 0; t < surface.num_triangles(); ++t) {
+    std::array<int32_t, 3> k = surface.triangles[t];
+    for (int i = 0; i < 3; ++i) edges.insert(edge(k[i], k[(i + 1) % 3]));
+    std::sort(k.begin(), k.end());
+    by_corners[k] = t;
+  }
+  const double min_cos = std::cos(max_turn_deg * M_PI / 180.0);
+  std::vector<char> touched(surface.triangles.size(), 0);
+  int64_t flips = 0;
+  for (const BoundarySliver& b : slivers) {
+    const auto& k = mesh.tets[b.tet];
+    bool on_surface = true;  // with -Y the surface vertices keep their indices
+    for (int32_t v : k) on_surface = on_surface && v < nv && mesh.points[v] == surface.points[v];
+    if (!on_surface) continue;
+    // The tet's faces that are surface triangles (face i leaves out corner i).
+    std::vector<int> faces;
+    std::array<int32_t, 4> tri_of{-1, -1, -1, -1};
+    for (int i = 0; i < 4; ++i) {
+      std::array<int32_t, 3> f;
+      for (int j = 0, n = 0; j < 4; ++j)
+        if (j != i) f[n++] = k[j];
+      std::sort(f.begin(), f.end());
+      const auto it = by_corners.find(f);
+      if (it != by_corners.end()) faces.push_back(i), tri_of[i] = it->second;
+    }
+    if (faces.size() != 2) continue;
+    // The surface triangles (b, p, q) and (a, p, q) leave out a = k[faces[0]] and
+    // b = k[faces[1]]: the tet's other two faces (a, b, p) and (a, b, q) replace them, and
+    // the tet falls outside the domain (a concave kink where the roof was convex).
+    const int32_t va = k[faces[0]], vb = k[faces[1]];
+    const int32_t t_b = tri_of[faces[0]], t_a = tri_of[faces[1]];  // (b,p,q), (a,p,q)
+    if (touched[t_a] || touched[t_b]) continue;
+    if (labelled && surface.face_labels[t_a] != surface.face_labels[t_b]) continue;
+    if (edges.count(edge(va, vb))) continue;
+    std::array<int32_t, 2> pq{-1, -1};
+    for (int i = 0, n = 0; i < 4; ++i)
+      if (i != faces[0] && i != faces[1]) pq[n++] = k[i];
+    auto normal = [&](const Tri& f) {
+      return Vec3((surface.points[f[1]] - surface.points[f[0]])
+                      .cross(surface.points[f[2]] - surface.points[f[0]])
+                      .normalized());
+    };
+    const Vec3 na = normal(surface.triangles[t_a]), nb = normal(surface.triangles[t_b]);
+    if (na.dot(nb) < min_cos) continue;  // a shallow roof only
+    // The new triangles run along (a, p) and (a, q) as (a, p, q) does: the neighbours
+    // across those edges stay consistently oriented.
+    const Tri& old_a = surface.triangles[t_a];
+    auto runs = [](const Tri& f, int32_t x, int32_t y) {
+      for (int i = 0; i < 3; ++i)
+        if (f[i] == x && f[(i + 1) % 3] == y) return true;
+      return false;
+    };
+    const Tri n1 = runs(old_a, va, pq[0]) ? Tri{va, pq[0], vb} : Tri{pq[0], va, vb};
+    const Tri n2 = runs(old_a, va, pq[1]) ? Tri{va, pq[1], vb} : Tri{pq[1], va, vb};
+    const Vec3 m1 = normal(n1), m2 = normal(n2);
+    if (!(m1.dot(na + nb) > 0 && m2.dot(na + nb) > 0)) continue;
+    surface.triangles[t_a] = n1;
+    surface.triangles[t_b] = n2;
+    touched[t_a] = touched[t_b] = 1;
+    edges.insert(edge(va, vb));
+    ++flips;
+  }
+  return flips;
+}
 
 std::vector<BoundarySliver> find_boundary_slivers(const TetMesh& m, double target_deg) {
   std::vector<char> on_boundary(m.points.size(), 0);
@@ -180,14 +255,22 @@ BoundarySliverResult remove_boundary_slivers(TetMesh& mesh, std::vector<int32_t>
     std::sort(corners.begin(), corners.end());
     corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
     if (corners.empty()) break;
-    const int64_t split = split_surface_around(tried, tried_sizes, corners, retry);
-    if (split == 0) break;
+    const int64_t flipped =
+        p.boundary_sliver_flip_deg > 0
+            ? flip_roof_slivers(tried, current, found, p.boundary_sliver_flip_deg)
+            : 0;
+    const int64_t split =
+        flipped > 0 ? 0 : split_surface_around(tried, tried_sizes, corners, retry);
+    if (flipped == 0 && split == 0) break;
+    r.roofs_flipped += flipped;
     r.edges_split += split;
     ++r.retries;
     log_info("volume: " + std::to_string(found.size()) +
              " tets with all four corners on the surface are below " + fmt(sp.target_deg) +
-             " deg; retry " + std::to_string(retry) + ": " + std::to_string(split) +
-             " surface edges split around them, TetGen again");
+             " deg; retry " + std::to_string(retry) + ": " +
+             (flipped > 0 ? std::to_string(flipped) + " surface edges flipped under them"
+                          : std::to_string(split) + " surface edges split around them") +
+             ", TetGen again");
     SliverResult s;
     try {
       current = tetrahedralize_surface(tried, p, tried_sizes, &current_neighbours);

@@ -38,20 +38,34 @@ std::vector<BoundarySliver> find_boundary_slivers(const TetMesh& mesh, double ta
 int64_t split_surface_around(TriMesh& surface, std::vector<double>& sizes,
                              const std::vector<int32_t>& around, int rings = 1);
 
+/// Flips the surface under each "roof" sliver: a tet of `slivers` (found in `mesh`,
+/// tetrahedralize_surface of `surface` with -Y) two of whose faces are surface triangles
+/// (b, p, q) and (a, p, q) with the same label, whose outward normals are at most
+/// max_turn_deg apart, and whose edge (a, b) is not yet a surface edge: those two triangles
+/// become the tet's other two faces (a, b, p) and (a, b, q), so the convex kink along
+/// p–q becomes a concave one along a–b and the sliver is no longer inside. No vertex moves
+/// or is added; the enclosed volume shrinks by the tets' volumes. A triangle is flipped
+/// at most once per call. Returns the number of flips. O(T log T).
+int64_t flip_roof_slivers(TriMesh& surface, const TetMesh& mesh,
+                          const std::vector<BoundarySliver>& slivers, double max_turn_deg);
+
 /// What remove_boundary_slivers did.
 struct BoundarySliverResult {
   int64_t before = 0;           ///< boundary slivers in the mesh it was given
   int64_t after = 0;            ///< boundary slivers in the mesh it kept
   int retries = 0;              ///< TetGen reruns on a refined surface
   int64_t edges_split = 0;      ///< surface edges split over all retries
+  int64_t roofs_flipped = 0;    ///< surface edges flipped under roof slivers (flip_roof_slivers)
   int kept_retry = 0;           ///< the retry whose mesh was kept (0: the mesh given)
   std::vector<Vec3> remaining;  ///< centroids of the boundary slivers left, tet order
 };
 
 /// When `mesh` (tetrahedralize_surface(surface, p, sizes) followed by improve_slivers
 /// with `sp`, whose result is `sliver`) has boundary slivers below sp.target_deg, retries:
-/// refines `surface` around their corners (split_surface_around with rings = retry
-/// number, on the surface of the previous try), reruns tetrahedralize_surface and
+/// flips the surface under the roof slivers (flip_roof_slivers, turn ≤
+/// p.boundary_sliver_flip_deg) or, when there
+/// is none to flip, refines `surface` around their corners (split_surface_around with
+/// rings = retry number, on the surface of the previous try), reruns tetrahedralize_surface and
 /// improve_slivers, and stops when no boundary sliver is left or after
 /// p.boundary_sliver_retries. The
 /// best try is kept in mesh (with `neighbours`, its tet_face_neighbours), surface, sizes

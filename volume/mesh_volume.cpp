@@ -131,12 +131,12 @@ VolumeResult mesh_volume(const TriMesh& capped, const VolumeParams& p) {
     r.slivers_after = kept.bad_after;
     const BoundarySliverResult& b = r.boundary_slivers;
     if (b.retries > 0)
-      log_info("volume: " + std::to_string(b.before) + " → " + std::to_string(b.after) +
-               " tets with all corners on the surface below " + fmt(p.min_dihedral_deg) +
-               " deg after " + std::to_string(b.retries) + " TetGen retries (" +
-               std::to_string(b.edges_split) + " surface edges split; kept " +
-               (b.kept_retry > 0 ? "retry " + std::to_string(b.kept_retry) : "the first mesh") +
-               ")");
+      log_info(
+          "volume: " + std::to_string(b.before) + " → " + std::to_string(b.after) +
+          " tets with all corners on the surface below " + fmt(p.min_dihedral_deg) + " deg after " +
+          std::to_string(b.retries) + " TetGen retries (" + std::to_string(b.roofs_flipped) +
+          " surface edges flipped, " + std::to_string(b.edges_split) + " split; kept " +
+          (b.kept_retry > 0 ? "retry " + std::to_string(b.kept_retry) : "the first mesh") + ")");
     if (kept.bad_after > 0)
       log_warning("volume: " + std::to_string(kept.bad_after) +
                   " tets keep a dihedral angle below " + fmt(p.min_dihedral_deg) +
@@ -151,8 +151,9 @@ VolumeResult mesh_volume(const TriMesh& capped, const VolumeParams& p) {
         where += " and " + std::to_string(b.remaining.size() - shown) + " more";
       log_warning("volume: " + std::to_string(b.after) +
                   " of them have all four corners on the surface" +
-                  (b.retries > 0 ? " (" + std::to_string(b.retries) +
-                                       " retries on a locally refined surface did not remove them)"
+                  (b.retries > 0
+                       ? " (" + std::to_string(b.retries) +
+                             " retries on a locally flipped or refined surface did not remove them)"
                    : b.after > p.boundary_sliver_max
                        ? " (more than " + std::to_string(p.boundary_sliver_max) + ": not retried)"
                        : std::string()) +

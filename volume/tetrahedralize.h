@@ -44,6 +44,10 @@ struct VolumeParams {
   /// as a whole (e.g. the wall meshed as given), where local refinement does not help and
   /// each retry is a whole TetGen run and sliver pass (minutes on a large mesh).
   int boundary_sliver_max = 20;
+  /// ... a retry first flips the surface edge under each such tet that rests on two
+  /// surface triangles whose normals are at most this many degrees apart (a shallow
+  /// convex roof, flip_roof_slivers); 0: only refinement.
+  double boundary_sliver_flip_deg = 20.0;
   bool quiet = true;  ///< only the phase progress lines; false: TetGen's whole report on stderr
                       ///< (never stdout)
 };

@@ -362,9 +362,13 @@ nlohmann::json run_volume(const VolumeConfig& cfg, StageHandoff* handoff) {
   const BoundarySliverResult& bs = vr.boundary_slivers;
   nlohmann::json remaining = nlohmann::json::array();
   for (const Vec3& c : bs.remaining) remaining.push_back(vec_json(c));
-  out["boundary_slivers"] = {{"before", bs.before},         {"after", bs.after},
-                             {"retries", bs.retries},       {"edges_split", bs.edges_split},
-                             {"kept_retry", bs.kept_retry}, {"remaining", remaining}};
+  out["boundary_slivers"] = {{"before", bs.before},
+                             {"after", bs.after},
+                             {"retries", bs.retries},
+                             {"edges_split", bs.edges_split},
+                             {"roofs_flipped", bs.roofs_flipped},
+                             {"kept_retry", bs.kept_retry},
+                             {"remaining", remaining}};
   out["timings_s"] = {{"sizing", vr.seconds_sizing},
                       {"remesh", vr.seconds_remesh},
                       {"tetgen", vr.seconds_tetgen},

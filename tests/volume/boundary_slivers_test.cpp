@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 
+#include "checks/self_intersection.h"
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/log.h"
@@ -115,12 +116,14 @@ TEST(BoundarySlivers, SplitAroundKeepsTheSurfaceItsLabelsAndItsPlanes) {
 
 // A capped cylinder of 12 × 2 long wall triangles: TetGen (-Y) leaves a tet whose four
 // corners are surface vertices (measured 7.66°), which no interior vertex move can reach.
+// Refinement alone (no roof flips) removes it.
 TEST(BoundarySlivers, RetryOnTheLocallyRefinedSurfaceRemovesTheSliver) {
   const double r = 1.0, L = 2.0;
   const int n = 12;
   TriMesh s = test::make_capped_cylinder(r, L, n, 2);
   const TriMesh s0 = s;
-  const VolumeParams p;
+  VolumeParams p;
+  p.boundary_sliver_flip_deg = 0;
   SliverParams sp;
   sp.target_deg = p.min_dihedral_deg;
   TetMesh m = tetrahedralize_surface(s, p);
@@ -168,6 +171,7 @@ TEST(BoundarySlivers, WhenNoRetryHelpsTheFirstMeshIsKept) {
   const TriMesh s0 = s;
   VolumeParams p;
   p.boundary_sliver_retries = 2;
+  p.boundary_sliver_flip_deg = 0;  // refinement only (the flips remove them: below)
   SliverParams sp;
   TetMesh m = tetrahedralize_surface(s, p);
   SliverResult sr = improve_slivers(m, sp);
@@ -186,6 +190,50 @@ TEST(BoundarySlivers, WhenNoRetryHelpsTheFirstMeshIsKept) {
   const std::vector<BoundarySliver> left = find_boundary_slivers(m, sp.target_deg);
   ASSERT_EQ(left.size(), res.remaining.size());
   for (size_t i = 0; i < left.size(); ++i) EXPECT_EQ(left[i].centroid, res.remaining[i]);
+}
+
+// The same two cylinders with the defaults: each boundary sliver rests on two wall
+// triangles of a shallow convex roof; flipping their common edge leaves the sliver
+// outside, where refining did not help the 10-around one (7.28° on both retries). The
+// surface stays closed, outward and free of crossings, keeps its vertices, labels, caps
+// and their areas; the wall loses the slivers' volume (0.18 % and 0.32 % of these coarse
+// cylinders, whose roofs are a wall triangle wide).
+TEST(BoundarySlivers, RoofSliversAreFlippedOutOfTheDomain) {
+  for (int n : {12, 10}) {
+    const double r = 1.0, L = n == 12 ? 2.0 : 3.0;
+    TriMesh s = test::make_capped_cylinder(r, L, n, 2);
+    const TriMesh s0 = s;
+    const VolumeParams p;
+    SliverParams sp;
+    sp.target_deg = p.min_dihedral_deg;
+    TetMesh m = tetrahedralize_surface(s, p);
+    SliverResult sr = improve_slivers(m, sp);
+    const std::vector<BoundarySliver> found = find_boundary_slivers(m, sp.target_deg);
+    ASSERT_GE(found.size(), 1u) << n;
+    std::vector<double> sizes;
+    std::vector<int32_t> nb = tet_face_neighbours(m);
+    const BoundarySliverResult res = remove_boundary_slivers(m, nb, s, sizes, sr, p, sp);
+    EXPECT_GE(res.roofs_flipped, 1) << n;
+    EXPECT_EQ(res.edges_split, 0) << n;
+    EXPECT_EQ(res.retries, 1) << n;
+    EXPECT_EQ(res.after, 0) << n;
+    EXPECT_GE(min_dihedral(m), 10.0) << n;
+    EXPECT_EQ(s.points, s0.points) << n;
+    EXPECT_EQ(s.num_triangles(), s0.num_triangles()) << n;
+    const MeshReport rep = check_mesh(s, "flipped");
+    EXPECT_TRUE(rep.closed && rep.outward && rep.components == 1) << n;
+    EXPECT_FALSE(find_self_intersection(s).found) << n;
+    std::map<int32_t, double> got = area_per_label(m), want = area_per_label(s0);
+    EXPECT_NEAR(got[2], want[2], 1e-12) << n;
+    EXPECT_NEAR(got[3], want[3], 1e-12) << n;
+    EXPECT_NE(got[1], want[1]) << n;  // the wall's triangles changed
+    double vol = 0;
+    for (int64_t t = 0; t < m.num_tets(); ++t) vol += tet_volume(m, t);
+    const double v0 = test::capped_cylinder_volume(r, L, n);
+    EXPECT_LT(vol, v0) << n;
+    EXPECT_GT(vol, (1 - 5e-3) * v0) << n;
+    EXPECT_NEAR(vol, signed_volume(s), 1e-9 * v0) << n;
+  }
 }
 
 // More boundary slivers than boundary_sliver_max: no retry (a whole TetGen run each), the
