@@ -239,6 +239,12 @@ BoundarySliverResult remove_boundary_slivers(TetMesh& mesh, std::vector<int32_t>
   if (found.empty() || !p.preserve_surface || p.boundary_sliver_retries <= 0 ||
       static_cast<int64_t>(found.size()) > p.boundary_sliver_max)
     return r;
+  // Other tets below the target that the sliver pass could not raise stay whatever a
+  // retry does: each retry is a whole TetGen run (minutes on a large tree), so none is made.
+  if (sliver.bad_after > static_cast<int64_t>(found.size())) {
+    r.others_left = sliver.bad_after - static_cast<int64_t>(found.size());
+    return r;
+  }
 
   std::pair<int64_t, double> best = below_and_min(mesh, sp.target_deg);
   // The surface, sizes and mesh of the last try (the next retry refines that surface).

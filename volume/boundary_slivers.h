@@ -57,6 +57,7 @@ struct BoundarySliverResult {
   int64_t edges_split = 0;      ///< surface edges split over all retries
   int64_t roofs_flipped = 0;    ///< surface edges flipped under roof slivers (flip_roof_slivers)
   int kept_retry = 0;           ///< the retry whose mesh was kept (0: the mesh given)
+  int64_t others_left = 0;      ///< tets below the target not on the surface (no retry then)
   std::vector<Vec3> remaining;  ///< centroids of the boundary slivers left, tet order
 };
 
@@ -71,8 +72,9 @@ struct BoundarySliverResult {
 /// best try is kept in mesh (with `neighbours`, its tet_face_neighbours), surface, sizes
 /// and sliver: the larger smallest dihedral angle,
 /// then fewer tets below the target, then the earlier try. Does nothing (no copy, no
-/// change) when there is no boundary sliver, more than p.boundary_sliver_max of them, or
-/// p.preserve_surface is false. A retry that
+/// change) when there is no boundary sliver, more than p.boundary_sliver_max of them,
+/// other tets below the target that `sliver` left (a retry could not make the mesh clean,
+/// and costs a whole TetGen run), or p.preserve_surface is false. A retry that
 /// throws (TetGen) ends the retries and keeps the best mesh so far; the stage never fails
 /// here. Deterministic.
 BoundarySliverResult remove_boundary_slivers(TetMesh& mesh, std::vector<int32_t>& neighbours,

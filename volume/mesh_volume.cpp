@@ -120,6 +120,13 @@ VolumeResult mesh_volume(const TriMesh& capped, const VolumeParams& p) {
                fmt(sp.max_non_orthogonality_deg) + " deg non-orthogonality, " +
                std::to_string(s.moved) + " vertex moves");
     r.seconds_slivers = clock.seconds();
+    if (s.bad_after > 0) {
+      const auto& c = s.bad_by_boundary_corners;
+      log_detail("volume: tets left below " + fmt(p.min_dihedral_deg) +
+                 " deg with 0/1/2/3/4 corners on the surface: " + std::to_string(c[0]) + "/" +
+                 std::to_string(c[1]) + "/" + std::to_string(c[2]) + "/" + std::to_string(c[3]) +
+                 "/" + std::to_string(c[4]));
+    }
 
     // Slivers with all four corners on the kept surface: refine the surface there, TetGen
     // again (only when there are some).
@@ -156,7 +163,9 @@ VolumeResult mesh_volume(const TriMesh& capped, const VolumeParams& p) {
                              " retries on a locally flipped or refined surface did not remove them)"
                    : b.after > p.boundary_sliver_max
                        ? " (more than " + std::to_string(p.boundary_sliver_max) + ": not retried)"
-                       : std::string()) +
+                   : b.others_left > 0 ? " (not retried: " + std::to_string(b.others_left) +
+                                             " other tets stay below the target anyway)"
+                                       : std::string()) +
                   ", at " + where);
     }
   }

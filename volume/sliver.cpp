@@ -198,6 +198,11 @@ SliverResult improve_slivers(TetMesh& m, const SliverParams& p,
     collect_bad();
   }
   r.bad_after = static_cast<int64_t>(bad.size());
+  for (int32_t t : bad) {
+    int k = 0;
+    for (int32_t v : m.tets[t]) k += on_boundary[v];
+    ++r.bad_by_boundary_corners[k];
+  }
 
   // Non-orthogonality: the neighbour across each tet face (-1 on the boundary).
   const bool given = neighbours && neighbours->size() == 4 * static_cast<size_t>(nt);

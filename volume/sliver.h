@@ -2,6 +2,7 @@
 // smallest dihedral angle of the tets around them.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -27,7 +28,10 @@ struct SliverParams {
 /// What improve_slivers did.
 struct SliverResult {
   int64_t bad_before = 0, bad_after = 0;  ///< tets below the target before and after
-  int64_t moved = 0;                      ///< vertex moves accepted
+  /// Of bad_after (after the dihedral phase), those with 0, 1, 2, 3 and 4 corners on the
+  /// boundary.
+  std::array<int64_t, 5> bad_by_boundary_corners{0, 0, 0, 0, 0};
+  int64_t moved = 0;  ///< vertex moves accepted
   /// Pattern searches run for the dihedral angle (a search whose vertex and star have not
   /// changed since it last kept the vertex in place is not rerun). Each round searches at
   /// most 4 vertices (first phase) or around_per_tet + 4 (second) per tet then below the

@@ -367,6 +367,7 @@ nlohmann::json run_volume(const VolumeConfig& cfg, StageHandoff* handoff) {
                              {"retries", bs.retries},
                              {"edges_split", bs.edges_split},
                              {"roofs_flipped", bs.roofs_flipped},
+                             {"others_left", bs.others_left},
                              {"kept_retry", bs.kept_retry},
                              {"remaining", remaining}};
   out["timings_s"] = {{"sizing", vr.seconds_sizing},

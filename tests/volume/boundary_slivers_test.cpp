@@ -262,6 +262,31 @@ TEST(BoundarySlivers, MoreThanTheMaximumAreNotRetried) {
   EXPECT_EQ(s.triangles, s0.triangles);
 }
 
+// Other tets below the target left by the sliver pass: a retry (a whole TetGen run, 22
+// minutes of a 28-minute run on a 12 M-tet tree of 927 outlets) could not make the mesh
+// clean, so none is made and the mesh is kept as it is.
+TEST(BoundarySlivers, NoRetryWhenOtherSliversStayAnyway) {
+  TriMesh s = test::make_capped_cylinder(1.0, 2.0, 12, 2);
+  const TriMesh s0 = s;
+  const VolumeParams p;
+  SliverParams sp;
+  TetMesh m = tetrahedralize_surface(s, p);
+  SliverResult sr = improve_slivers(m, sp);
+  const TetMesh m0 = m;
+  const int64_t found = static_cast<int64_t>(find_boundary_slivers(m, sp.target_deg).size());
+  ASSERT_GE(found, 1);
+  ASSERT_EQ(sr.bad_after, found);  // here the boundary slivers are all that is left ...
+  sr.bad_after += 5;               // ... as if the pass had left five others
+  std::vector<double> sizes;
+  std::vector<int32_t> nb = tet_face_neighbours(m);
+  const BoundarySliverResult res = remove_boundary_slivers(m, nb, s, sizes, sr, p, sp);
+  EXPECT_EQ(res.retries, 0);
+  EXPECT_EQ(res.others_left, 5);
+  EXPECT_EQ(res.after, found);
+  EXPECT_EQ(m.tets, m0.tets);
+  EXPECT_EQ(s.triangles, s0.triangles);
+}
+
 TEST(BoundarySlivers, NothingToDoChangesNothing) {
   TriMesh s = test::make_capped_cylinder(1.0, 4.0, 16, 8);
   const TriMesh s0 = s;
