@@ -211,8 +211,22 @@ void match_rims(const TriMesh& m, std::vector<double>& edge, double gradation) {
     const double len = (m.points[a] - m.points[b]).norm();
     sum[a] += len, sum[b] += len, ++cnt[a], ++cnt[b];
   }
-  for (int32_t v = 0; v < nv; ++v)
+  // A cap's own vertices: the mean length of their cap edges (each seen from both sides).
+  // The caps are kept as they are, and are as fine as their rims: sized by the vessel's
+  // radius instead, TetGen filled a 24 k-triangle cap of 0.06 mm edges (the 3.5 mm root
+  // of a 927-outlet tree, h 0.88 mm) with slivers the sliver pass could not raise.
+  std::vector<double> cap_sum(nv, 0.0);
+  std::vector<int32_t> cap_cnt(nv, 0);
+  for (int32_t h = 0; h < 3 * m.num_triangles(); ++h) {
+    if (m.face_labels[he_face(h)] == 1) continue;
+    const int32_t a = he_origin(m, h), b = he_target(m, h);
+    const double len = (m.points[a] - m.points[b]).norm();
+    cap_sum[a] += len, cap_sum[b] += len, ++cap_cnt[a], ++cap_cnt[b];
+  }
+  for (int32_t v = 0; v < nv; ++v) {
     if (cnt[v] > 0) edge[v] = std::min(edge[v], sum[v] / cnt[v]);
+    if (cnt[v] == 0 && cap_cnt[v] > 0) edge[v] = std::min(edge[v], cap_sum[v] / cap_cnt[v]);
+  }
   limit_gradation(m, edge, gradation);
 }
 

@@ -41,7 +41,8 @@ void limit_gradation(const TriMesh& m, std::vector<double>& edge, double gradati
 
 /// Caps' rims fix the wall's edge length next to them: the target at each rim vertex
 /// (a vertex of both a wall and a cap triangle) is lowered to the mean length of its rim
-/// edges, then limit_gradation spreads that onto the wall. O(T log T).
+/// edges, and at each other cap vertex to the mean length of its cap edges (the caps are
+/// meshed as they are); then limit_gradation spreads that onto the wall. O(T log T).
 void match_rims(const TriMesh& m, std::vector<double>& edge, double gradation);
 
 /// Expected number of TetGen tetrahedra for the sizing: each wall triangle stands for the

@@ -102,6 +102,35 @@ TEST(Sizing, BoundsAndGradation) {
   EXPECT_LT(h[1], 1.0);
 }
 
+// The caps are kept as they are, so their own vertices are sized by their own edges (as
+// the rims are by theirs): a cap 30× finer than the wall's size keeps that size across,
+// instead of growing from its rim by the gradation to the radius-sized h at its centre.
+TEST(Sizing, CapVerticesTakeTheLengthOfTheirCapEdges) {
+  const double r = 3.0;
+  const TriMesh s = test::make_capped_cylinder(r, 6.0, 200, 4);  // caps of edge ≈ 0.094
+  std::vector<double> h(s.points.size(), 3.0);
+  match_rims(s, h, 0.25);
+  double longest_cap_edge = 0;
+  std::vector<char> cap(s.points.size(), 0);
+  for (int32_t t = 0; t < s.num_triangles(); ++t) {
+    if (s.face_labels[t] == 1) continue;
+    for (int k = 0; k < 3; ++k) {
+      cap[s.triangles[t][k]] = 1;
+      const Vec3 e = s.points[s.triangles[t][k]] - s.points[s.triangles[t][(k + 1) % 3]];
+      longest_cap_edge = std::max(longest_cap_edge, e.norm());
+    }
+  }
+  ASSERT_LT(longest_cap_edge, 0.2);
+  int32_t centre = -1;  // the vertex at the middle of the cap at z = 0
+  for (int32_t v = 0; v < s.num_vertices(); ++v)
+    if (cap[v] && s.points[v].head<2>().norm() < 1e-12 && std::abs(s.points[v].z()) < 1e-12)
+      centre = v;
+  ASSERT_GE(centre, 0);
+  EXPECT_LE(h[centre], longest_cap_edge);  // was 3.0 ∧ (0.094 + 0.25 · 3) ≈ 0.84
+  for (int32_t v = 0; v < s.num_vertices(); ++v)
+    if (cap[v]) EXPECT_LE(h[v], longest_cap_edge + 1e-12) << "cap vertex " << v;
+}
+
 TEST(Sizing, EstimateMatchesATubeInClosedForm) {
   // Σ area·r/2 over the wall is π r² L, so the estimate is 0.7·πr²L/(h³/(6√2)).
   const double r = 1.0, L = 10.0, h = 0.25;
