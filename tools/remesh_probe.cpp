@@ -1,10 +1,11 @@
 // Runs the volume stage's sizing and wall remesh on a capped surface and says where the
 // remeshed wall crosses itself (a developer tool for locating bad walls).
-//   build/tools/remesh_probe CAPPED.vtp [REMESHED.vtp]
+//   build/tools/remesh_probe CAPPED.vtp [REMESHED.vtp [X Y Z]]
 // Prints one line per crossing pair: its position, the target edge length and the local
 // radius at the nearest input vertex, and the angle between the two triangles' normals.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 
 #include "checks/self_intersection.h"
@@ -37,6 +38,15 @@ int main(int argc, char** argv) {
     const arbor::SizingField sizing = arbor::anatomy_sizing(in);
     std::vector<double> sizes = sizing.edge;
     arbor::match_rims(in, sizes, arbor::SizingParams{}.gradation);
+    if (argc >= 6) {  // the sizing at the input vertex nearest to a point
+      const arbor::Vec3 at(std::atof(argv[3]), std::atof(argv[4]), std::atof(argv[5]));
+      int32_t best = 0;
+      for (int32_t v = 1; v < in.num_vertices(); ++v)
+        if ((in.points[v] - at).squaredNorm() < (in.points[best] - at).squaredNorm()) best = v;
+      std::printf("nearest input vertex %d, %.3g away: radius %.4g, h %.4g, after the rims %.4g\n",
+                  best, (in.points[best] - at).norm(), sizing.radius[best], sizing.edge[best],
+                  sizes[best]);
+    }
     const arbor::RemeshResult rm = arbor::remesh_wall(in, sizes);
     if (argc > 2) arbor::write_surface(rm.mesh, argv[2]);
     const auto pairs = arbor::find_self_intersections(rm.mesh, "remeshed");
