@@ -300,6 +300,10 @@ BoundarySliverResult remove_boundary_slivers(TetMesh& mesh, std::vector<int32_t>
       sliver = s;
       r.kept_retry = retry;
       remaining(found);
+    } else {
+      // Refining a surface that came out worse makes it worse again (thin_ridged seed 1:
+      // 1 → 2 → 6 → 49 such tets over three retries, 32 s instead of 11).
+      break;
     }
   }
   return r;

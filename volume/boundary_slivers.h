@@ -67,8 +67,8 @@ struct BoundarySliverResult {
 /// p.boundary_sliver_flip_deg) or, when there
 /// is none to flip, refines `surface` around their corners (split_surface_around with
 /// rings = retry number, on the surface of the previous try), reruns tetrahedralize_surface and
-/// improve_slivers, and stops when no boundary sliver is left or after
-/// p.boundary_sliver_retries. The
+/// improve_slivers, and stops when no boundary sliver is left, after a try no better than
+/// the best so far, or after p.boundary_sliver_retries. The
 /// best try is kept in mesh (with `neighbours`, its tet_face_neighbours), surface, sizes
 /// and sliver: the larger smallest dihedral angle,
 /// then fewer tets below the target, then the earlier try. Does nothing (no copy, no

@@ -163,9 +163,9 @@ TEST(BoundarySlivers, RetryOnTheLocallyRefinedSurfaceRemovesTheSliver) {
   EXPECT_NEAR(vol, test::capped_cylinder_volume(r, L, n), 1e-9);
 }
 
-// 10 × 2 wall triangles 1.5 radii long: neither of two retries gets above the smallest
-// angle TetGen gave (measured 7.28°, and 7.28° on both retries); the mesh given is kept and
-// its slivers are named.
+// 10 × 2 wall triangles 1.5 radii long: a refinement retry does not get above the smallest
+// angle TetGen gave (measured 7.28°, and 7.28° on the retry), so the retries stop there;
+// the mesh given is kept and its slivers are named.
 TEST(BoundarySlivers, WhenNoRetryHelpsTheFirstMeshIsKept) {
   TriMesh s = test::make_capped_cylinder(1.0, 3.0, 10, 2);
   const TriMesh s0 = s;
@@ -180,7 +180,7 @@ TEST(BoundarySlivers, WhenNoRetryHelpsTheFirstMeshIsKept) {
   std::vector<int32_t> nb = tet_face_neighbours(m);
   const BoundarySliverResult res = remove_boundary_slivers(m, nb, s, sizes, sr, p, sp);
   EXPECT_GE(res.before, 1);
-  EXPECT_EQ(res.retries, p.boundary_sliver_retries);
+  EXPECT_EQ(res.retries, 1);  // of at most p.boundary_sliver_retries = 2
   EXPECT_EQ(res.kept_retry, 0);
   EXPECT_EQ(res.after, res.before);
   ASSERT_EQ(res.remaining.size(), static_cast<size_t>(res.after));
