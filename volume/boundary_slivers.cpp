@@ -5,8 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
-#include <map>
-#include <set>
 #include <string>
 #include <utility>
 
@@ -42,6 +40,11 @@ std::pair<int64_t, double> below_and_min(const TetMesh& m, double target_deg) {
   return {n, lo};
 }
 
+// With -Y the surface's vertices keep their indices in the tet mesh: v is one of them.
+bool kept_surface_vertex(const TetMesh& mesh, const TriMesh& surface, int32_t v) {
+  return v < surface.num_vertices() && mesh.points[v] == surface.points[v];
+}
+
 using Edge = std::pair<int32_t, int32_t>;
 Edge edge(int32_t a, int32_t b) { return a < b ? Edge{a, b} : Edge{b, a}; }
 
@@ -49,35 +52,55 @@ Edge edge(int32_t a, int32_t b) { return a < b ? Edge{a, b} : Edge{b, a}; }
 
 int64_t flip_roof_slivers(TriMesh& surface, const TetMesh& mesh,
                           const std::vector<BoundarySliver>& slivers, double max_turn_deg) {
-  const int32_t nv = surface.num_vertices();
   const bool labelled = surface.has_labels();
-  // Surface triangles by their sorted corners, and the surface's edges.
-  std::map<std::array<int32_t, 3>, int32_t> by_corners;
-  std::set<Edge> edges;
-  for (int32_t t = 0; t < surface.num_triangles(); ++t) {
-    std::array<int32_t, 3> k = surface.triangles[t];
-    for (int i = 0; i < 3; ++i) edges.insert(edge(k[i], k[(i + 1) % 3]));
-    std::sort(k.begin(), k.end());
-    by_corners[k] = t;
-  }
+  // The surface triangles at the slivers' corners: one pass, not an index of the surface.
+  std::vector<char> corner(surface.points.size(), 0);
+  for (const BoundarySliver& b : slivers)
+    for (int32_t v : mesh.tets[b.tet])
+      if (kept_surface_vertex(mesh, surface, v)) corner[v] = 1;
+  std::vector<std::vector<int32_t>> at(surface.points.size());
+  for (int32_t t = 0; t < surface.num_triangles(); ++t)
+    for (int32_t v : surface.triangles[t])
+      if (corner[v]) at[v].push_back(t);
+  auto has = [&](int32_t t, int32_t v) {
+    const Tri& f = surface.triangles[t];
+    return f[0] == v || f[1] == v || f[2] == v;
+  };
+  // The triangle with corners x, y, z now, or -1. A flipped triangle stays in the lists
+  // of its old corners (so it is found by the corners it kept), and is never flipped again.
+  auto triangle = [&](int32_t x, int32_t y, int32_t z) {
+    for (int32_t t : at[x])
+      if (has(t, x) && has(t, y) && has(t, z)) return t;
+    return -1;
+  };
+  auto is_edge = [&](int32_t x, int32_t y) {
+    for (int32_t v : {x, y})
+      for (int32_t t : at[v])
+        if (has(t, x) && has(t, y)) return true;
+    return false;
+  };
+  auto normal = [&](const Tri& f) {
+    return Vec3((surface.points[f[1]] - surface.points[f[0]])
+                    .cross(surface.points[f[2]] - surface.points[f[0]])
+                    .normalized());
+  };
+  auto runs = [](const Tri& f, int32_t x, int32_t y) {
+    for (int i = 0; i < 3; ++i)
+      if (f[i] == x && f[(i + 1) % 3] == y) return true;
+    return false;
+  };
   const double min_cos = std::cos(max_turn_deg * M_PI / 180.0);
   std::vector<char> touched(surface.triangles.size(), 0);
   int64_t flips = 0;
   for (const BoundarySliver& b : slivers) {
     const auto& k = mesh.tets[b.tet];
-    bool on_surface = true;  // with -Y the surface vertices keep their indices
-    for (int32_t v : k) on_surface = on_surface && v < nv && mesh.points[v] == surface.points[v];
-    if (!on_surface) continue;
+    if (!std::all_of(k.begin(), k.end(), [&](int32_t v) { return corner[v]; })) continue;
     // The tet's faces that are surface triangles (face i leaves out corner i).
     std::vector<int> faces;
     std::array<int32_t, 4> tri_of{-1, -1, -1, -1};
     for (int i = 0; i < 4; ++i) {
-      std::array<int32_t, 3> f;
-      for (int j = 0, n = 0; j < 4; ++j)
-        if (j != i) f[n++] = k[j];
-      std::sort(f.begin(), f.end());
-      const auto it = by_corners.find(f);
-      if (it != by_corners.end()) faces.push_back(i), tri_of[i] = it->second;
+      tri_of[i] = triangle(k[(i + 1) % 4], k[(i + 2) % 4], k[(i + 3) % 4]);
+      if (tri_of[i] >= 0) faces.push_back(i);
     }
     if (faces.size() != 2) continue;
     // The surface triangles (b, p, q) and (a, p, q) leave out a = k[faces[0]] and
@@ -87,33 +110,21 @@ int64_t flip_roof_slivers(TriMesh& surface, const TetMesh& mesh,
     const int32_t t_b = tri_of[faces[0]], t_a = tri_of[faces[1]];  // (b,p,q), (a,p,q)
     if (touched[t_a] || touched[t_b]) continue;
     if (labelled && surface.face_labels[t_a] != surface.face_labels[t_b]) continue;
-    if (edges.count(edge(va, vb))) continue;
+    if (is_edge(va, vb)) continue;
     std::array<int32_t, 2> pq{-1, -1};
     for (int i = 0, n = 0; i < 4; ++i)
       if (i != faces[0] && i != faces[1]) pq[n++] = k[i];
-    auto normal = [&](const Tri& f) {
-      return Vec3((surface.points[f[1]] - surface.points[f[0]])
-                      .cross(surface.points[f[2]] - surface.points[f[0]])
-                      .normalized());
-    };
     const Vec3 na = normal(surface.triangles[t_a]), nb = normal(surface.triangles[t_b]);
     if (na.dot(nb) < min_cos) continue;  // a shallow roof only
     // The new triangles run along (a, p) and (a, q) as (a, p, q) does: the neighbours
     // across those edges stay consistently oriented.
     const Tri& old_a = surface.triangles[t_a];
-    auto runs = [](const Tri& f, int32_t x, int32_t y) {
-      for (int i = 0; i < 3; ++i)
-        if (f[i] == x && f[(i + 1) % 3] == y) return true;
-      return false;
-    };
     const Tri n1 = runs(old_a, va, pq[0]) ? Tri{va, pq[0], vb} : Tri{pq[0], va, vb};
     const Tri n2 = runs(old_a, va, pq[1]) ? Tri{va, pq[1], vb} : Tri{pq[1], va, vb};
-    const Vec3 m1 = normal(n1), m2 = normal(n2);
-    if (!(m1.dot(na + nb) > 0 && m2.dot(na + nb) > 0)) continue;
+    if (!(normal(n1).dot(na + nb) > 0 && normal(n2).dot(na + nb) > 0)) continue;
     surface.triangles[t_a] = n1;
     surface.triangles[t_b] = n2;
     touched[t_a] = touched[t_b] = 1;
-    edges.insert(edge(va, vb));
     ++flips;
   }
   return flips;
@@ -257,7 +268,7 @@ BoundarySliverResult remove_boundary_slivers(TetMesh& mesh, std::vector<int32_t>
     std::vector<int32_t> corners;
     for (const BoundarySliver& b : found)
       for (int32_t v : current.tets[b.tet])
-        if (v < tried.num_vertices() && current.points[v] == tried.points[v]) corners.push_back(v);
+        if (kept_surface_vertex(current, tried, v)) corners.push_back(v);
     std::sort(corners.begin(), corners.end());
     corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
     if (corners.empty()) break;
@@ -302,7 +313,7 @@ BoundarySliverResult remove_boundary_slivers(TetMesh& mesh, std::vector<int32_t>
       remaining(found);
     } else {
       // Refining a surface that came out worse makes it worse again (thin_ridged seed 1:
-      // 1 → 2 → 6 → 49 such tets over three retries, 32 s instead of 11).
+      // 1 → 2 → 6 → 49 such tets over three retries, 32 s; 17 s stopping after the first).
       break;
     }
   }

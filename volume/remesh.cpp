@@ -437,6 +437,7 @@ class Remesher {
       V a[3];
       corners(f, a);
       const Triangle ta = tri(a);
+      if (ta.is_degenerate()) continue;
       for (F g : near) {
         V b[3];
         corners(g, b);
@@ -445,7 +446,7 @@ class Remesher {
           for (V y : b) shares |= x == y;
         if (shares) continue;
         const Triangle tb = tri(b);
-        if (ta.is_degenerate() || tb.is_degenerate()) continue;
+        if (tb.is_degenerate()) continue;
         if (CGAL::do_intersect(ta, tb)) return true;
       }
     }

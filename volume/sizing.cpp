@@ -199,33 +199,30 @@ void limit_gradation(const TriMesh& m, std::vector<double>& edge, double gradati
 
 void match_rims(const TriMesh& m, std::vector<double>& edge, double gradation) {
   const int32_t nv = m.num_vertices();
-  // Rim edges: a wall triangle's edge whose other side is a cap triangle. Each rim edge
-  // is seen once from its wall side (the half-edge v -> w of the wall triangle).
+  // The half-edges of the cap triangles. One with a wall triangle across is a rim edge
+  // (seen once); the others are inside a cap (seen from both sides). A rim vertex takes
+  // the mean of its rim edges, a cap's own vertex the mean of its cap edges: the caps are
+  // kept as they are, and are as fine as their rims. (Sized by the vessel's radius
+  // instead, TetGen filled a 24 k-triangle cap of 0.06 mm edges, the 3.5 mm root of a
+  // 927-outlet tree with h 0.88 mm, with slivers the sliver pass could not raise.)
   const Topology topo = build_topology(m);
-  std::vector<double> sum(nv, 0.0);
-  std::vector<int32_t> cnt(nv, 0);
+  std::vector<double> rim_sum(nv, 0.0), cap_sum(nv, 0.0);
+  std::vector<int32_t> rim_cnt(nv, 0), cap_cnt(nv, 0);
   for (int32_t h = 0; h < 3 * m.num_triangles(); ++h) {
+    if (m.face_labels[he_face(h)] == 1) continue;
     const int32_t o = topo.opposite[h];
-    if (o < 0 || m.face_labels[he_face(h)] != 1 || m.face_labels[he_face(o)] == 1) continue;
+    const bool rim = o >= 0 && m.face_labels[he_face(o)] == 1;
+    std::vector<double>& sum = rim ? rim_sum : cap_sum;
+    std::vector<int32_t>& cnt = rim ? rim_cnt : cap_cnt;
     const int32_t a = he_origin(m, h), b = he_target(m, h);
     const double len = (m.points[a] - m.points[b]).norm();
     sum[a] += len, sum[b] += len, ++cnt[a], ++cnt[b];
   }
-  // A cap's own vertices: the mean length of their cap edges (each seen from both sides).
-  // The caps are kept as they are, and are as fine as their rims: sized by the vessel's
-  // radius instead, TetGen filled a 24 k-triangle cap of 0.06 mm edges (the 3.5 mm root
-  // of a 927-outlet tree, h 0.88 mm) with slivers the sliver pass could not raise.
-  std::vector<double> cap_sum(nv, 0.0);
-  std::vector<int32_t> cap_cnt(nv, 0);
-  for (int32_t h = 0; h < 3 * m.num_triangles(); ++h) {
-    if (m.face_labels[he_face(h)] == 1) continue;
-    const int32_t a = he_origin(m, h), b = he_target(m, h);
-    const double len = (m.points[a] - m.points[b]).norm();
-    cap_sum[a] += len, cap_sum[b] += len, ++cap_cnt[a], ++cap_cnt[b];
-  }
   for (int32_t v = 0; v < nv; ++v) {
-    if (cnt[v] > 0) edge[v] = std::min(edge[v], sum[v] / cnt[v]);
-    if (cnt[v] == 0 && cap_cnt[v] > 0) edge[v] = std::min(edge[v], cap_sum[v] / cap_cnt[v]);
+    if (rim_cnt[v] > 0)
+      edge[v] = std::min(edge[v], rim_sum[v] / rim_cnt[v]);
+    else if (cap_cnt[v] > 0)
+      edge[v] = std::min(edge[v], cap_sum[v] / cap_cnt[v]);
   }
   limit_gradation(m, edge, gradation);
 }

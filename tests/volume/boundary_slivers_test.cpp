@@ -47,6 +47,34 @@ void expect_same_areas(const std::map<int32_t, double>& got,
   }
 }
 
+// A capped cylinder (n around, 2 rings of wall triangles) meshed by TetGen and the sliver
+// pass as mesh_volume does, with what remove_boundary_slivers takes; s0 and m0 are the
+// surface and mesh before it.
+struct MeshedCylinder {
+  double r = 0, length = 0;
+  int n = 0;
+  TriMesh s, s0;
+  TetMesh m, m0;
+  SliverResult sr;
+  std::vector<int32_t> nb;
+  std::vector<double> sizes;
+  BoundarySliverResult remove(const VolumeParams& p, const SliverParams& sp) {
+    return remove_boundary_slivers(m, nb, s, sizes, sr, p, sp);
+  }
+};
+
+MeshedCylinder mesh_cylinder(double r, double length, int n, const VolumeParams& p,
+                             const SliverParams& sp) {
+  MeshedCylinder c;
+  c.r = r, c.length = length, c.n = n;
+  c.s = c.s0 = test::make_capped_cylinder(r, length, n, 2);
+  c.m = tetrahedralize_surface(c.s, p);
+  c.sr = improve_slivers(c.m, sp);
+  c.m0 = c.m;
+  c.nb = tet_face_neighbours(c.m);
+  return c;
+}
+
 // Largest distance of a vertex of a face with `label` from the plane z = z0.
 double off_plane(const TetMesh& m, int32_t label, double z0) {
   double off = 0;
@@ -167,26 +195,21 @@ TEST(BoundarySlivers, RetryOnTheLocallyRefinedSurfaceRemovesTheSliver) {
 // angle TetGen gave (measured 7.28°, and 7.28° on the retry), so the retries stop there;
 // the mesh given is kept and its slivers are named.
 TEST(BoundarySlivers, WhenNoRetryHelpsTheFirstMeshIsKept) {
-  TriMesh s = test::make_capped_cylinder(1.0, 3.0, 10, 2);
-  const TriMesh s0 = s;
   VolumeParams p;
   p.boundary_sliver_retries = 2;
   p.boundary_sliver_flip_deg = 0;  // refinement only (the flips remove them: below)
-  SliverParams sp;
-  TetMesh m = tetrahedralize_surface(s, p);
-  SliverResult sr = improve_slivers(m, sp);
-  const TetMesh m0 = m;
-  std::vector<double> sizes;
-  std::vector<int32_t> nb = tet_face_neighbours(m);
-  const BoundarySliverResult res = remove_boundary_slivers(m, nb, s, sizes, sr, p, sp);
+  const SliverParams sp;
+  MeshedCylinder c = mesh_cylinder(1.0, 3.0, 10, p, sp);
+  TetMesh& m = c.m;
+  const BoundarySliverResult res = c.remove(p, sp);
   EXPECT_GE(res.before, 1);
   EXPECT_EQ(res.retries, 1);  // of at most p.boundary_sliver_retries = 2
   EXPECT_EQ(res.kept_retry, 0);
   EXPECT_EQ(res.after, res.before);
   ASSERT_EQ(res.remaining.size(), static_cast<size_t>(res.after));
-  EXPECT_EQ(m.points, m0.points);
-  EXPECT_EQ(m.tets, m0.tets);
-  EXPECT_EQ(s.triangles, s0.triangles);
+  EXPECT_EQ(m.points, c.m0.points);
+  EXPECT_EQ(m.tets, c.m0.tets);
+  EXPECT_EQ(c.s.triangles, c.s0.triangles);
   const std::vector<BoundarySliver> left = find_boundary_slivers(m, sp.target_deg);
   ASSERT_EQ(left.size(), res.remaining.size());
   for (size_t i = 0; i < left.size(); ++i) EXPECT_EQ(left[i].centroid, res.remaining[i]);
@@ -199,92 +222,73 @@ TEST(BoundarySlivers, WhenNoRetryHelpsTheFirstMeshIsKept) {
 // and their areas; the wall loses the slivers' volume (0.18 % and 0.32 % of these coarse
 // cylinders, whose roofs are a wall triangle wide).
 TEST(BoundarySlivers, RoofSliversAreFlippedOutOfTheDomain) {
+  const VolumeParams p;
+  SliverParams sp;
+  sp.target_deg = p.min_dihedral_deg;
   for (int n : {12, 10}) {
-    const double r = 1.0, L = n == 12 ? 2.0 : 3.0;
-    TriMesh s = test::make_capped_cylinder(r, L, n, 2);
-    const TriMesh s0 = s;
-    const VolumeParams p;
-    SliverParams sp;
-    sp.target_deg = p.min_dihedral_deg;
-    TetMesh m = tetrahedralize_surface(s, p);
-    SliverResult sr = improve_slivers(m, sp);
-    const std::vector<BoundarySliver> found = find_boundary_slivers(m, sp.target_deg);
-    ASSERT_GE(found.size(), 1u) << n;
-    std::vector<double> sizes;
-    std::vector<int32_t> nb = tet_face_neighbours(m);
-    const BoundarySliverResult res = remove_boundary_slivers(m, nb, s, sizes, sr, p, sp);
+    MeshedCylinder c = mesh_cylinder(1.0, n == 12 ? 2.0 : 3.0, n, p, sp);
+    ASSERT_GE(find_boundary_slivers(c.m, sp.target_deg).size(), 1u) << n;
+    const BoundarySliverResult res = c.remove(p, sp);
     EXPECT_GE(res.roofs_flipped, 1) << n;
     EXPECT_EQ(res.edges_split, 0) << n;
     EXPECT_EQ(res.retries, 1) << n;
     EXPECT_EQ(res.after, 0) << n;
-    EXPECT_GE(min_dihedral(m), 10.0) << n;
-    EXPECT_EQ(s.points, s0.points) << n;
-    EXPECT_EQ(s.num_triangles(), s0.num_triangles()) << n;
-    const MeshReport rep = check_mesh(s, "flipped");
+    EXPECT_GE(min_dihedral(c.m), 10.0) << n;
+    EXPECT_EQ(c.s.points, c.s0.points) << n;
+    EXPECT_EQ(c.s.num_triangles(), c.s0.num_triangles()) << n;
+    const MeshReport rep = check_mesh(c.s, "flipped");
     EXPECT_TRUE(rep.closed && rep.outward && rep.components == 1) << n;
-    EXPECT_FALSE(find_self_intersection(s).found) << n;
-    std::map<int32_t, double> got = area_per_label(m), want = area_per_label(s0);
+    EXPECT_FALSE(find_self_intersection(c.s).found) << n;
+    std::map<int32_t, double> got = area_per_label(c.m), want = area_per_label(c.s0);
     EXPECT_NEAR(got[2], want[2], 1e-12) << n;
     EXPECT_NEAR(got[3], want[3], 1e-12) << n;
     EXPECT_NE(got[1], want[1]) << n;  // the wall's triangles changed
     double vol = 0;
-    for (int64_t t = 0; t < m.num_tets(); ++t) vol += tet_volume(m, t);
-    const double v0 = test::capped_cylinder_volume(r, L, n);
+    for (int64_t t = 0; t < c.m.num_tets(); ++t) vol += tet_volume(c.m, t);
+    const double v0 = test::capped_cylinder_volume(c.r, c.length, n);
     EXPECT_LT(vol, v0) << n;
     EXPECT_GT(vol, (1 - 5e-3) * v0) << n;
-    EXPECT_NEAR(vol, signed_volume(s), 1e-9 * v0) << n;
+    EXPECT_NEAR(vol, signed_volume(c.s), 1e-9 * v0) << n;
   }
 }
 
 // More boundary slivers than boundary_sliver_max: no retry (a whole TetGen run each), the
 // mesh left as it is and every one of them reported.
 TEST(BoundarySlivers, MoreThanTheMaximumAreNotRetried) {
-  TriMesh s = test::make_capped_cylinder(1.0, 2.0, 12, 2);
-  const TriMesh s0 = s;
   VolumeParams p;
   SliverParams sp;
   sp.target_deg = p.min_dihedral_deg;
-  TetMesh m = tetrahedralize_surface(s, p);
-  SliverResult sr = improve_slivers(m, sp);
-  const TetMesh m0 = m;
-  const size_t found = find_boundary_slivers(m, sp.target_deg).size();
+  MeshedCylinder c = mesh_cylinder(1.0, 2.0, 12, p, sp);
+  const size_t found = find_boundary_slivers(c.m, sp.target_deg).size();
   ASSERT_GE(found, 1u);
   p.boundary_sliver_max = static_cast<int>(found) - 1;
-  std::vector<double> sizes;
-  std::vector<int32_t> nb = tet_face_neighbours(m);
-  const BoundarySliverResult res = remove_boundary_slivers(m, nb, s, sizes, sr, p, sp);
+  const BoundarySliverResult res = c.remove(p, sp);
   EXPECT_EQ(res.retries, 0);
   EXPECT_EQ(res.before, static_cast<int64_t>(found));
   EXPECT_EQ(res.after, res.before);
   EXPECT_EQ(res.remaining.size(), found);
-  EXPECT_EQ(m.points, m0.points);
-  EXPECT_EQ(m.tets, m0.tets);
-  EXPECT_EQ(s.triangles, s0.triangles);
+  EXPECT_EQ(c.m.points, c.m0.points);
+  EXPECT_EQ(c.m.tets, c.m0.tets);
+  EXPECT_EQ(c.s.triangles, c.s0.triangles);
 }
 
 // Other tets below the target left by the sliver pass: a retry (a whole TetGen run, 22
 // minutes of a 28-minute run on a 12 M-tet tree of 927 outlets) could not make the mesh
 // clean, so none is made and the mesh is kept as it is.
 TEST(BoundarySlivers, NoRetryWhenOtherSliversStayAnyway) {
-  TriMesh s = test::make_capped_cylinder(1.0, 2.0, 12, 2);
-  const TriMesh s0 = s;
   const VolumeParams p;
-  SliverParams sp;
-  TetMesh m = tetrahedralize_surface(s, p);
-  SliverResult sr = improve_slivers(m, sp);
-  const TetMesh m0 = m;
-  const int64_t found = static_cast<int64_t>(find_boundary_slivers(m, sp.target_deg).size());
+  const SliverParams sp;
+  MeshedCylinder c = mesh_cylinder(1.0, 2.0, 12, p, sp);
+  const int64_t found = static_cast<int64_t>(find_boundary_slivers(c.m, sp.target_deg).size());
   ASSERT_GE(found, 1);
-  ASSERT_EQ(sr.bad_after, found);  // here the boundary slivers are all that is left ...
-  sr.bad_after += 5;               // ... as if the pass had left five others
-  std::vector<double> sizes;
-  std::vector<int32_t> nb = tet_face_neighbours(m);
-  const BoundarySliverResult res = remove_boundary_slivers(m, nb, s, sizes, sr, p, sp);
+  ASSERT_EQ(c.sr.bad_after, found);  // here the boundary slivers are all that is left ...
+  c.sr.bad_after += 5;               // ... as if the pass had left five others
+  const BoundarySliverResult res = c.remove(p, sp);
   EXPECT_EQ(res.retries, 0);
   EXPECT_EQ(res.others_left, 5);
   EXPECT_EQ(res.after, found);
-  EXPECT_EQ(m.tets, m0.tets);
-  EXPECT_EQ(s.triangles, s0.triangles);
+  EXPECT_EQ(c.m.tets, c.m0.tets);
+  EXPECT_EQ(c.s.triangles, c.s0.triangles);
 }
 
 TEST(BoundarySlivers, NothingToDoChangesNothing) {

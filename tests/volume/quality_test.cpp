@@ -104,6 +104,29 @@ TetMesh kuhn_cube() {
   return m;
 }
 
+// OpenFOAM's boundaryFaceSkewness: a tet on a small base face (legs 0.1 at z = 0) whose
+// apex leans 2 sideways at height 4. The base's skewness is the owner centroid's lateral
+// offset from the face centre, |sv| = |(s/3 − (s + x0)/4, s/12)|, over 0.4 times its height
+// above the face (H/4): the base is too small to set the normalising distance. The
+// internal faces' floor, 0.2 |d|, would give twice this (2.459); checkMesh's 3.33 on the
+// capped coarse phantom was reported as 6.67 so. The long side faces are far less skewed.
+TEST(Quality, BoundaryFaceSkewnessIsOpenFoams) {
+  const double s = 0.1, x0 = 2.0, h = 4.0;
+  TetMesh m;
+  m.points = {Vec3(0, 0, 0), Vec3(s, 0, 0), Vec3(0, s, 0), Vec3(x0, 0, h)};
+  m.tets = {{0, 1, 2, 3}};
+  ASSERT_GT(tet_volume(m, 0), 0);
+  for (int i = 0; i < 4; ++i) {
+    m.boundary_faces.push_back({(i + 1) % 4, (i + 2) % 4, (i + 3) % 4});
+    m.boundary_labels.push_back(1);
+    m.boundary_face_tet.push_back(0);
+  }
+  const MeshQuality q = mesh_quality(m, TriMesh{});
+  const double sv = std::hypot(s / 3 - (s + x0) / 4, s / 12);
+  EXPECT_NEAR(q.max_skewness, sv / (0.4 * h / 4), 1e-12);  // 1.2294
+  EXPECT_EQ(q.max_non_orthogonality_deg, 0.0);             // no internal face
+}
+
 TEST(Quality, KuhnCube) {
   const TetMesh m = kuhn_cube();
   ASSERT_EQ(m.boundary_faces.size(), 12u);

@@ -229,11 +229,14 @@ TEST(Workflow, StartsFromASurfaceFile) {
 // radii along it) from its surface to the volume mesh with the defaults. The wall remesh
 // folded over itself on its trunk (19 crossing pairs), so the volume stage meshed the
 // decimated wall as given: min dihedral 0.12 deg, 875 tets below 10 deg, 2,132 faces
-// over 70 deg non-orthogonality, 387 s. Now the remesh is used, and in about 10 s
-// checkMesh accepts the mesh. Measured: 0 tets below 10 deg and no face over 70 deg with
-// the caps sized by the vessel's radius; 9 tets at 8.1-9.5 deg (each on a 0.06 mm wall
-// edge of the trunk) and one face at 73.8 deg since the caps' vertices are sized by their
-// own edges: the remeshed trunk moves with any change of the sizing.
+// over 70 deg non-orthogonality, 387 s. Now the remesh is used, and in about 10 s the mesh
+// meets checkMesh's bounds (by hand: "Mesh OK", one face over 70 deg as a warning; the
+// skewness below is checkMesh's formula, Quality.BoundaryFaceSkewnessIsOpenFoams).
+// Measured: 0 tets below 10 deg and no face over 70 deg with the caps sized by the
+// vessel's radius; 9 tets at 8.1-9.5 deg (each on a 0.06 mm wall edge of the trunk) and
+// one face at 73.8 deg since the caps' vertices are sized by their own edges: the
+// remeshed trunk moves with any change of the sizing (gradation 0.2499 / 0.2501 / 0.26:
+// 0 / 1 / 6 tets below 10 deg).
 TEST(Workflow, CoarseDecimatedTreeMeshesToSolverQuality) {
   const fs::path d = fresh("coarse-tree");
   const PhantomParams p = family_params(PhantomFamily::coarse, 1);
