@@ -271,17 +271,21 @@ CutResult Truncator::compact() {
     if (map[v] >= 0) res.mesh.points[map[v]] = v < nv ? positions_[v] : new_points_[v - nv];
   res.mesh.triangles.reserve(nt + new_tris_.size());
   res.mesh.face_labels.reserve(nt + new_tris_.size());
+  res.changed.reserve(nt + new_tris_.size());
+  auto moved = [&](int32_t v) { return positions_[v] != mesh_.points[v]; };
   for (int32_t t = 0; t < nt; ++t) {
     if (removed_[t]) continue;
     const Tri& f = mesh_.triangles[t];
     res.mesh.triangles.push_back({map[f[0]], map[f[1]], map[f[2]]});
     res.mesh.face_labels.push_back(mesh_.has_labels() ? mesh_.face_labels[t] : 1);
+    res.changed.push_back(moved(f[0]) || moved(f[1]) || moved(f[2]));
   }
   for (size_t i = 0; i < new_tris_.size(); ++i) {
     if (new_dead_[i]) continue;
     const Tri& f = new_tris_[i];
     res.mesh.triangles.push_back({map[f[0]], map[f[1]], map[f[2]]});
     res.mesh.face_labels.push_back(new_labels_[i]);
+    res.changed.push_back(1);
   }
   for (auto& rim : rims_)
     for (int32_t& v : rim) v = map[v];

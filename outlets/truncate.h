@@ -33,6 +33,10 @@ struct CutResult {
   std::vector<std::string> rejected;         ///< "cut k at (x, y, z): <reason>" per cut not made
   std::vector<int32_t> rejected_index;       ///< per entry of `rejected`: k, its input cut
   std::vector<std::string> rejected_reason;  ///< per entry of `rejected`: the reason alone
+  /// Per triangle of `mesh`: 1 when the truncation made it or moved one of its corners (rim
+  /// fragments, remeshed bands), 0 for an input triangle as it was: what a check of the
+  /// result has to look at again.
+  std::vector<char> changed;
 };
 
 /// Parameters of truncate_surface (defaults suit marching-cubes surfaces).

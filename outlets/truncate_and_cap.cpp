@@ -176,7 +176,8 @@ CappedSurface truncate_and_cap(const TriMesh& closed, const Topology& topo,
     res.seconds_capping += clock.seconds();
 
     // Quality next to each rim, and the focus of the crossing test: the caps and every wall
-    // triangle touching a rim.
+    // triangle the truncation made or moved (a band remeshed next to a rim can reach
+    // through a nearby wall: coarse_extreme seed 7).
     clock.restart();
     std::vector<char> focus(mesh.triangles.size(), 0);
     for (int32_t t = 0; t < mesh.num_triangles(); ++t) {
@@ -184,6 +185,7 @@ CappedSurface truncate_and_cap(const TriMesh& closed, const Topology& topo,
         focus[t] = 1;
         continue;
       }
+      focus[t] = cut.changed[t];
       const Tri& f = mesh.triangles[t];
       const int32_t a = std::max({rim_of[f[0]], rim_of[f[1]], rim_of[f[2]]});
       if (a < 0) continue;

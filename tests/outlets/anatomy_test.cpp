@@ -137,6 +137,20 @@ TEST(AnatomyFamilies, ExtremelyCoarseTubesAreCutAndCapped) {
   expect_capped_well(run);
 }
 
+// Seeds 5 and 7 cut and capped: a band remeshed next to a rim reached through a nearby wall
+// (3 and 4 crossing pairs in the written surface, which the volume stage then refused) while
+// the crossing test looked only at the caps and the triangles touching a rim. Now every
+// triangle the truncation made or moved is tested, and such a cut is tried again or left
+// out.
+TEST(AnatomyFamilies, ExtremelyCoarseBandsCrossNoNearbyWall) {
+  for (const uint32_t seed : {5u, 7u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const FamilyRun run = run_family(PhantomFamily::coarse_extreme, seed, true);
+    EXPECT_LE(run.result.capped.rejected.size(), 5u);
+    expect_capped_well(run);
+  }
+}
+
 TEST(AnatomyFamilies, OpenEndsAreCutAndCapped) {
   const FamilyRun run = run_family(PhantomFamily::flared_open, 1, true);
   EXPECT_GE(run.score.truth, 50);

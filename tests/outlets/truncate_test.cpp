@@ -3,7 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <set>
+#include <string>
 
 #include "capsule_cuts.h"
 #include "core/boundary_loops.h"
@@ -89,6 +92,28 @@ TEST_P(TruncateCapsule, TwoPlanarRimsOnAnOpenTube) {
   // Labels: none in the input → wall 1 everywhere.
   ASSERT_EQ(r.mesh.face_labels.size(), r.mesh.triangles.size());
   for (int32_t l : r.mesh.face_labels) EXPECT_EQ(l, 1);
+  // `changed` marks exactly the triangles that are not input triangles as they were.
+  ASSERT_EQ(r.changed.size(), r.mesh.triangles.size());
+  std::set<std::array<double, 9>> input;
+  auto corners = [](const TriMesh& m, int32_t t) {
+    std::array<double, 9> x;
+    for (int k = 0; k < 3; ++k)
+      for (int d = 0; d < 3; ++d) x[3 * k + d] = m.points[m.triangles[t][k]][d];
+    return x;
+  };
+  for (int32_t t = 0; t < caps.num_triangles(); ++t) input.insert(corners(caps, t));
+  int changed = 0;
+  for (int32_t t = 0; t < r.mesh.num_triangles(); ++t) {
+    const bool as_input = input.count(corners(r.mesh, t)) > 0;
+    EXPECT_EQ(r.changed[t] != 0, !as_input) << "triangle " << t;
+    changed += r.changed[t] != 0;
+  }
+  // Cuts along the rings keep every triangle as it was.
+  if (std::string(c.name) == "on_rings")
+    EXPECT_EQ(changed, 0);
+  else
+    EXPECT_GT(changed, 0);
+  RecordProperty("changed_triangles", std::to_string(changed));
 }
 
 // Cuts through the rings (ring_z) are the degenerate case: every rim vertex is an
