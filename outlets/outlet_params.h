@@ -40,6 +40,11 @@ struct OutletParams {
   /// RefineCoarseParams::long_edge_ratio for that refinement (0 = long edges along a coarse
   /// tube are not split for their own sake).
   double refine_coarse_long_edge_ratio = 0.5;
+  /// RefineCoarseParams::needle_length for that refinement: needles whose long side exceeds
+  /// this many median edges are split first (0 = never).
+  double refine_needle_length = 2.5;
+  /// RefineCoarseParams::needle_aspect: a needle's long side exceeds this many heights.
+  double refine_needle_aspect = 6.0;
   /// When a growth's radius is steady but the disc is not accepted (its rim leans: a lumpy
   /// end whose AICC moves out with the patch), the next sphere is at least growth_factor
   /// times the last one, so the growth moves on down the vessel instead of stalling.

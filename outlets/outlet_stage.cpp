@@ -90,6 +90,8 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
     rp.max_normal_turn_deg = p.find.refine_coarse_deg;
     rp.coarse_crease_share = p.find.refine_coarse_crease_share;
     rp.long_edge_ratio = p.find.refine_coarse_long_edge_ratio;
+    rp.needle_length = p.find.refine_needle_length;
+    rp.needle_aspect = p.find.refine_needle_aspect;
     TriMesh refined = refine_without_crossings(mesh, topo, rp, what, r);
     if (r.refined.levels > 0) {
       unrefined = std::move(mesh);
@@ -97,7 +99,8 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
       mesh = std::move(refined);
       topo = build_topology(mesh);
       log_info(what + ": refined where too coarse for the curvature fit (" +
-               std::to_string(r.refined.split_edges) + " edges split, " +
+               std::to_string(r.refined.split_edges) + " edges split (" +
+               std::to_string(r.refined.needle_splits) + " of them needles), " +
                std::to_string(r.refined.added_triangles) + " triangles added)");
     }
   }

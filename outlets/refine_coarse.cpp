@@ -13,6 +13,53 @@ namespace {
 // vertices around (the crease share and the long-edge rule).
 constexpr double kSharpTurnCos = 0.5;
 
+// Replaces each triangle of m by its pieces where mid[h] >= 0 marks a split edge (the new
+// point's id in out.points): three split edges give four triangles, one gives two, two give
+// the corner between them and the quad left along its shorter diagonal. Labels carried.
+void emit_split(const TriMesh& m, const std::vector<int32_t>& mid, TriMesh& out) {
+  const int32_t nt = m.num_triangles();
+  out.triangles.clear();
+  out.face_labels.clear();
+  auto emit = [&](int32_t t, int32_t x, int32_t y, int32_t z) {
+    out.triangles.push_back({x, y, z});
+    if (m.has_labels()) out.face_labels.push_back(m.face_labels[t]);
+  };
+  for (int32_t t = 0; t < nt; ++t) {
+    const Tri& f = m.triangles[t];
+    const int32_t e[3] = {mid[3 * t], mid[3 * t + 1], mid[3 * t + 2]};  // on edge f[i] → f[i+1]
+    const int n_split = (e[0] >= 0) + (e[1] >= 0) + (e[2] >= 0);
+    if (n_split == 0) {
+      emit(t, f[0], f[1], f[2]);
+    } else if (n_split == 3) {
+      emit(t, f[0], e[0], e[2]);
+      emit(t, e[0], f[1], e[1]);
+      emit(t, e[2], e[1], f[2]);
+      emit(t, e[0], e[1], e[2]);
+    } else if (n_split == 1) {
+      const int i = e[0] >= 0 ? 0 : (e[1] >= 0 ? 1 : 2);
+      const int32_t a = f[i], b = f[(i + 1) % 3], c = f[(i + 2) % 3];
+      emit(t, a, e[i], c);
+      emit(t, e[i], b, c);
+    } else {
+      // Two split edges: the corner between them, then the quad left along its shorter
+      // diagonal.
+      const int i = e[0] < 0 ? 1 : (e[1] < 0 ? 2 : 0);  // edges i and i+1 are split
+      const int32_t a = f[i], b = f[(i + 1) % 3], c = f[(i + 2) % 3];
+      const int32_t mab = e[i], mbc = e[(i + 1) % 3];
+      emit(t, mab, b, mbc);
+      const double d1 = (out.points[a] - out.points[mbc]).squaredNorm();
+      const double d2 = (out.points[mab] - out.points[c]).squaredNorm();
+      if (d1 <= d2) {
+        emit(t, a, mab, mbc);
+        emit(t, a, mbc, c);
+      } else {
+        emit(t, a, mab, c);
+        emit(t, mab, mbc, c);
+      }
+    }
+  }
+}
+
 // One round; returns the number of split edges (0: `out` untouched).
 int32_t refine_once(const TriMesh& m, const Topology& topo, const RefineCoarseParams& p,
                     TriMesh& out) {
@@ -122,47 +169,51 @@ int32_t refine_once(const TriMesh& m, const Topology& topo, const RefineCoarsePa
       ++split;
     }
   }
-  out.triangles.clear();
-  out.face_labels.clear();
-  auto emit = [&](int32_t t, int32_t x, int32_t y, int32_t z) {
-    out.triangles.push_back({x, y, z});
-    if (m.has_labels()) out.face_labels.push_back(m.face_labels[t]);
-  };
-  for (int32_t t = 0; t < nt; ++t) {
-    const Tri& f = m.triangles[t];
-    const int32_t e[3] = {mid[3 * t], mid[3 * t + 1], mid[3 * t + 2]};  // on edge f[i] → f[i+1]
-    const int n_split = (e[0] >= 0) + (e[1] >= 0) + (e[2] >= 0);
-    if (n_split == 0) {
-      emit(t, f[0], f[1], f[2]);
-    } else if (n_split == 3) {
-      emit(t, f[0], e[0], e[2]);
-      emit(t, e[0], f[1], e[1]);
-      emit(t, e[2], e[1], f[2]);
-      emit(t, e[0], e[1], e[2]);
-    } else if (n_split == 1) {
-      const int i = e[0] >= 0 ? 0 : (e[1] >= 0 ? 1 : 2);
-      const int32_t a = f[i], b = f[(i + 1) % 3], c = f[(i + 2) % 3];
-      emit(t, a, e[i], c);
-      emit(t, e[i], b, c);
-    } else {
-      // Two split edges: the corner between them, then the quad left along its shorter
-      // diagonal.
-      const int i = e[0] < 0 ? 1 : (e[1] < 0 ? 2 : 0);  // edges i and i+1 are split
-      const int32_t a = f[i], b = f[(i + 1) % 3], c = f[(i + 2) % 3];
-      const int32_t mab = e[i], mbc = e[(i + 1) % 3];
-      emit(t, mab, b, mbc);
-      const double d1 = (out.points[a] - out.points[mbc]).squaredNorm();
-      const double d2 = (out.points[mab] - out.points[c]).squaredNorm();
-      if (d1 <= d2) {
-        emit(t, a, mab, mbc);
-        emit(t, a, mbc, c);
-      } else {
-        emit(t, a, mab, c);
-        emit(t, mab, mbc, c);
-      }
-    }
-  }
+  emit_split(m, mid, out);
   return split;
+}
+
+// One round of needle splitting: every wall edge longer than needle_length × `ref` (the
+// input's median edge) and than needle_aspect × the height over it of one of its two
+// triangles is split at its midpoint (the shape stays exact). Returns the split count.
+int32_t split_needles_once(const TriMesh& m, const Topology& topo, const RefineCoarseParams& p,
+                           double ref, TriMesh& out) {
+  const int32_t nt = m.num_triangles();
+  auto wall = [&](int32_t t) { return !m.has_labels() || m.face_labels[t] == 1; };
+  std::vector<int32_t> mid(3 * static_cast<size_t>(nt), -1);
+  out.points = m.points;
+  int32_t split = 0;
+  for (int32_t h = 0; h < 3 * nt; ++h) {
+    const int32_t o = topo.opposite[h];
+    if (o < h) continue;  // each edge once (closed: o >= 0)
+    const int32_t ta = he_face(h), tb = he_face(o);
+    if (!wall(ta) || !wall(tb)) continue;
+    const Vec3 &pa = m.points[he_origin(m, h)], &pb = m.points[he_target(m, h)];
+    const double l = (pb - pa).norm();
+    if (!(l > p.needle_length * ref)) continue;
+    // Height over the edge = 2 area / l; the edge is a needle's long side when l exceeds
+    // needle_aspect times it, i.e. 2 area < l² / needle_aspect.
+    const double area2 = std::min(triangle_normal2(m, ta).norm(), triangle_normal2(m, tb).norm());
+    if (!(area2 * p.needle_aspect < l * l)) continue;
+    out.points.push_back(0.5 * (pa + pb));
+    mid[h] = mid[o] = static_cast<int32_t>(out.points.size()) - 1;
+    ++split;
+  }
+  if (split == 0) return 0;
+  emit_split(m, mid, out);
+  return split;
+}
+
+// The median length of the edges of a closed mesh (each edge once).
+double median_edge_length(const TriMesh& m, const Topology& topo) {
+  std::vector<double> len;
+  len.reserve(3 * static_cast<size_t>(m.num_triangles()) / 2);
+  for (int32_t h = 0; h < 3 * m.num_triangles(); ++h)
+    if (topo.opposite[h] > h)
+      len.push_back((m.points[he_target(m, h)] - m.points[he_origin(m, h)]).norm());
+  if (len.empty()) return 0;
+  std::nth_element(len.begin(), len.begin() + len.size() / 2, len.end());
+  return len[len.size() / 2];
 }
 
 }  // namespace
@@ -171,14 +222,30 @@ TriMesh refine_coarse_regions(const TriMesh& mesh, const Topology& topo,
                               const RefineCoarseParams& p, RefineCoarseReport* report) {
   if (!(p.max_normal_turn_deg >= 0 && p.max_normal_turn_deg < 180) ||
       !(p.crease_deg > 0 && p.crease_deg <= 180) || p.max_levels < 0 ||
-      !(p.coarse_crease_share > 0 && p.coarse_crease_share <= 1) || !(p.long_edge_ratio >= 0))
+      !(p.coarse_crease_share > 0 && p.coarse_crease_share <= 1) || !(p.long_edge_ratio >= 0) ||
+      p.needle_levels < 0 || !(p.needle_length >= 0) || !(p.needle_aspect >= 1))
     throw InvalidInput(
         "refine_coarse_regions: max_normal_turn_deg in [0, 180), crease_deg in (0, 180], "
-        "max_levels >= 0, coarse_crease_share in (0, 1], long_edge_ratio >= 0");
+        "max_levels >= 0, coarse_crease_share in (0, 1], long_edge_ratio >= 0, needle_levels "
+        ">= 0, needle_length >= 0, needle_aspect >= 1");
   RefineCoarseReport rep;
   TriMesh cur = mesh;
+  Topology t = topo;
+  if (p.needle_levels > 0 && p.needle_length > 0) {
+    const double ref = median_edge_length(mesh, topo);
+    for (int level = 0; level < p.needle_levels; ++level) {
+      TriMesh next;
+      const int32_t split = split_needles_once(cur, t, p, ref, next);
+      if (split == 0) break;
+      rep.needle_splits += split;
+      rep.split_edges += split;
+      rep.added_triangles += next.num_triangles() - cur.num_triangles();
+      rep.levels = std::max(rep.levels, 1);
+      cur = std::move(next);
+      t = build_topology(cur);
+    }
+  }
   if (p.max_normal_turn_deg > 0) {
-    Topology t = topo;
     for (int level = 0; level < p.max_levels; ++level) {
       TriMesh next;
       const int32_t split = refine_once(cur, t, p, next);

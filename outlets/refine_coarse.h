@@ -25,6 +25,15 @@ struct RefineCoarseParams {
   /// Next to an edge split where its end normals are more than 60° apart, edges longer than
   /// this times it are split too (the long straight edges along a decimated tube; 0 = never).
   double long_edge_ratio = 0.5;
+  /// Needles first (a decimated model's triangles that run the length of a vessel, the
+  /// root of coarse_extreme: its 2-ring spanned the tube, and the sphere growth cut it at its
+  /// junction), in up to needle_levels rounds: a wall edge longer than needle_length × the
+  /// input's median edge and than needle_aspect × its height in one of its triangles is split
+  /// at its midpoint, so the shape stays exact (needle_length 0 = never; why these values:
+  /// docs/measurements.md).
+  int needle_levels = 4;
+  double needle_length = 2.5;
+  double needle_aspect = 6.0;
   /// Rounds of refinement (each halves the edges where the surface is still coarse).
   int max_levels = 2;
   /// New points on the curve through the edge (true) or at its midpoint (false: the
@@ -36,8 +45,9 @@ struct RefineCoarseParams {
 };
 
 struct RefineCoarseReport {
-  int levels = 0;           ///< rounds that split something
-  int32_t split_edges = 0;  ///< edges split in all rounds
+  int levels = 0;             ///< rounds that split something
+  int32_t split_edges = 0;    ///< edges split in all rounds
+  int32_t needle_splits = 0;  ///< of which needles' long sides
   int32_t added_triangles = 0;
 };
 

@@ -357,6 +357,10 @@ std::vector<Param> make_registry() {
              closed(0, 100), "",
              "next to a split edge whose end normals differ by more than 60 deg, also split "
              "edges longer than this times it (0: never)"),
+      outlet("refine_needle_length", &OutletParams::refine_needle_length, closed(0, 1000), "",
+             "first split needles whose long side exceeds this many median edges (0: never)"),
+      outlet("refine_needle_aspect", &OutletParams::refine_needle_aspect, closed(1, 1000), "",
+             "a needle's long side is longer than this many of its heights"),
       outlet("smooth_cut_normals", &OutletParams::smooth_cut_normals, all, "",
              "along cuts and rims use fitted vertex normals, not facet normals"),
       outlet("detect_flat_ends", &OutletParams::detect_flat_ends, all, "",

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/errors.h"
+#include "core/geometry.h"
 #include "core/orientation.h"
 #include "core/shapes.h"
 #include "core/topology.h"
@@ -136,6 +137,7 @@ TEST(RefineCoarse, LongEdgesAlongADecimatedTubeAreSplit) {
   ASSERT_TRUE(is_outward(prism, topo));
   RefineCoarseParams needles;
   needles.long_edge_ratio = 0;
+  needles.needle_length = 0;
   const TriMesh thin = refine_coarse_regions(prism, topo, needles);
   const TriMesh refined = refine_coarse_regions(prism, topo, RefineCoarseParams{});
   EXPECT_GE(longest_edge(thin), 3.9);  // the sides' edges along the tube, unsplit
@@ -150,6 +152,56 @@ TEST(RefineCoarse, LongEdgesAlongADecimatedTubeAreSplit) {
     EXPECT_GT(std::abs(t.normal.normalized().z()), 0.9);
     EXPECT_GT(t.radius, 0.5);
   }
+}
+
+// A wide decimated tube (the root of a decimated tree): 14 points around a radius of 2,
+// sides of single triangles 20 long, flat fan ends. Nothing turns fast enough for the
+// normal rule, but every side is a needle (20 long, 0.87 high; the median edge is a fan
+// spoke of 2): split at midpoints until no needle is left, the shape exactly kept.
+TEST(RefineCoarse, NeedlesAreSplitAndTheShapeKept) {
+  const int n = 14;
+  const double r = 2.0, len = 20.0;
+  TriMesh m;
+  for (int k = 0; k < 2; ++k)
+    for (int i = 0; i < n; ++i) {
+      const double a = 2.0 * M_PI * i / n;
+      m.points.emplace_back(r * std::cos(a), r * std::sin(a), len * k);
+    }
+  m.points.emplace_back(0.0, 0.0, 0.0);
+  m.points.emplace_back(0.0, 0.0, len);
+  for (int i = 0; i < n; ++i) {
+    const int32_t a = i, b = (i + 1) % n;
+    m.triangles.push_back({a, b, n + b});
+    m.triangles.push_back({a, n + b, n + a});
+    m.triangles.push_back({2 * n, b, a});
+    m.triangles.push_back({2 * n + 1, n + a, n + b});
+  }
+  const Topology topo = build_topology(m);
+  ASSERT_TRUE(is_closed(topo));
+  ASSERT_TRUE(is_outward(m, topo));
+  RefineCoarseParams p;
+  p.max_normal_turn_deg = 0;  // the needle rule alone
+  RefineCoarseReport rep;
+  const TriMesh out = refine_coarse_regions(m, topo, p, &rep);
+  const Topology t2 = build_topology(out);
+  EXPECT_TRUE(is_closed(t2));
+  EXPECT_GT(rep.needle_splits, 0);
+  EXPECT_EQ(rep.needle_splits, rep.split_edges);
+  // Midpoints only: the enclosed volume and every point's distance from the axis are kept.
+  EXPECT_NEAR(signed_volume(out), signed_volume(m), 1e-9 * signed_volume(m));
+  for (const Vec3& x : out.points) {
+    const double d = std::hypot(x.x(), x.y());
+    if (x.z() > 1e-9 && x.z() < len - 1e-9) EXPECT_GT(d, r * std::cos(M_PI / n) - 1e-9);
+  }
+  // No needle left: every edge at most 2.5 spokes long or at most 6 of its heights.
+  for (int32_t h = 0; h < 3 * out.num_triangles(); ++h) {
+    const double l = (out.points[he_target(out, h)] - out.points[he_origin(out, h)]).norm();
+    const double height = triangle_normal2(out, he_face(h)).norm() / l;
+    EXPECT_TRUE(l <= 2.5 * r + 1e-9 || l <= 6.0 * height + 1e-9) << "edge of length " << l;
+  }
+  // Four rounds split a side 20 long down to 20 / 16 at least, 20 / 4 at most.
+  EXPECT_LE(longest_edge(out), 0.3 * len);
+  EXPECT_GE(longest_edge(out), len / 16);
 }
 
 TEST(RefineCoarse, NegativeLongEdgeRatioIsRefused) {
