@@ -21,6 +21,8 @@ set_tests_properties(
   workflow_tests.Workflow.NoisyImageToLabelledVolumeMesh
   workflow_tests.Workflow.DicomSeriesFolderToLabelledVolumeMesh
   workflow_tests.Workflow.CoarseDecimatedTreeMeshesToSolverQuality
+  workflow_tests.Workflow.RemeshThatCrossesKeepsTheGivenWallOnlyThere
+  outlets_capping_tests.AnatomyFamilies.ExtremelyCoarseBandsCrossNoNearbyWall
   workflow_tests.Workflow.RealAortaLevelSetGivesInletAndTwoOutlets
   surface_tests.PhantomExtract.TreeOfAboutThirtyTipsIsClosedOutwardAndKeepsItsVolume
   # Trees of a thousand tips, the anatomy families, the real CT, the solver cases, cohorts.

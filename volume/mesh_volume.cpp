@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 
 #include "checks/self_intersection.h"
 #include "core/errors.h"
+#include "core/format.h"
 #include "core/geometry.h"
 #include "core/log.h"
 #include "volume/boundary_slivers.h"
@@ -16,6 +18,10 @@
 
 namespace arbor {
 namespace {
+
+// The label of wall triangles the remesh keeps as they are (treated like a cap), restored
+// to 1 afterwards.
+constexpr int32_t kKeptWall = std::numeric_limits<int32_t>::max();
 
 std::string fmt(double v, const char* f = "%.4g") {
   char buf[64];
@@ -55,21 +61,56 @@ VolumeResult mesh_volume(const TriMesh& capped, const VolumeParams& p) {
   match_rims(capped, sizes, p.sizing.gradation);
   if (p.remesh) {
     StageLog log("volume: remesh the wall to size");
-    RemeshResult rm = remesh_wall(capped, sizes);
-    r.surface = std::move(rm.mesh);
-    sizes = std::move(rm.edge);
-    r.min_wall_angle_deg = rm.min_wall_angle_deg;
+    // Remeshing may make walls that nearly touch cross (a thin ridge of a decimated model).
+    // Then it is done again with the given wall kept as it is around each crossing, up to
+    // kept_wall_retries times; if it still crosses, the whole given wall is meshed (when it
+    // is itself free of crossings; otherwise TetGen's check below names it).
+    const RemeshParams rp;
+    TriMesh input = capped;  // its wall triangles near crossings relabelled kKeptWall
+    std::vector<std::pair<Vec3, double>> kept;
+    for (int attempt = 0;; ++attempt) {
+      RemeshResult rm = remesh_wall(input, sizes, rp);
+      const SelfIntersection made = find_self_intersection(rm.mesh);
+      if (!made.found || find_self_intersection(capped).found) {
+        for (int32_t& l : rm.mesh.face_labels)
+          if (l == kKeptWall) l = 1;
+        r.surface = std::move(rm.mesh);
+        r.min_wall_angle_deg = rm.min_wall_angle_deg;
+        sizes = std::move(rm.edge);
+        r.remesh_kept_regions = static_cast<int32_t>(kept.size());
+        break;
+      }
+      const std::vector<TrianglePair> pairs =
+          attempt < rp.kept_wall_retries ? find_self_intersections(rm.mesh, "the remeshed wall")
+                                         : std::vector<TrianglePair>();
+      if (pairs.empty() || pairs.size() > 64) {
+        log_warning("volume: " + describe_self_intersection(made, "the remeshed wall") +
+                    (attempt > 0 ? " (also with the given wall kept around its crossings)"
+                                 : std::string()) +
+                    "; meshing the wall as it was given instead");
+        r.remesh_fell_back = true;
+        break;
+      }
+      for (const auto& [ta, tb] : pairs)
+        for (int32_t t : {ta, tb}) {
+          const Tri& f = rm.mesh.triangles[t];
+          const Vec3 c = (rm.mesh.points[f[0]] + rm.mesh.points[f[1]] + rm.mesh.points[f[2]]) / 3.0;
+          kept.emplace_back(
+              c, rp.kept_wall_radius * std::max({rm.edge[f[0]], rm.edge[f[1]], rm.edge[f[2]]}));
+        }
+      for (int32_t t = 0; t < input.num_triangles(); ++t) {
+        if (input.face_labels[t] != 1) continue;
+        for (int32_t v : input.triangles[t])
+          for (const auto& [c, rad] : kept)
+            if ((input.points[v] - c).squaredNorm() <= rad * rad) input.face_labels[t] = kKeptWall;
+      }
+      log_info("volume: the remeshed wall crosses itself in " + std::to_string(pairs.size()) +
+               " pairs of triangles near " + format_point(made.where) +
+               "; remeshing it with the given wall kept there");
+    }
     log.finish(std::to_string(capped.num_triangles()) + " → " +
                std::to_string(r.surface.num_triangles()) + " triangles, smallest wall angle " +
                fmt(r.min_wall_angle_deg, "%.1f") + " deg");
-    // Remeshing may make walls that nearly touch cross. Then the input is meshed as it
-    // is (when it is itself free of crossings; otherwise TetGen's check below names it).
-    const SelfIntersection made = find_self_intersection(r.surface);
-    if (made.found && !find_self_intersection(capped).found) {
-      log_warning("volume: " + describe_self_intersection(made, "the remeshed wall") +
-                  "; meshing the wall as it was given instead");
-      r.remesh_fell_back = true;
-    }
   }
   if (!p.remesh || r.remesh_fell_back) {
     r.surface = capped;

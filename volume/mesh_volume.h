@@ -17,7 +17,8 @@ struct VolumeResult {
   double expected_tets = 0;  ///< the estimate printed before TetGen ran
   double min_edge = 0, max_edge = 0;  ///< range of the target edge length (mm)
   double min_wall_angle_deg = 0;      ///< smallest wall triangle angle of `surface`
-  bool remesh_fell_back = false;  ///< the remeshed wall crossed itself; the given wall was meshed
+  bool remesh_fell_back = false;    ///< the remeshed wall crossed itself; the given wall was meshed
+  int32_t remesh_kept_regions = 0;  ///< balls around crossings where the given wall was kept
   int64_t slivers_before = 0,
           slivers_after = 0;  ///< tets below min_dihedral_deg around the sliver pass
   /// The retries for slivers with all corners on the surface (remove_boundary_slivers).
@@ -29,7 +30,9 @@ struct VolumeResult {
 /// Sizes, remeshes and tetrahedralizes `capped` (closed, labelled: wall 1, caps ≥ 2):
 ///  1. target edge length: p.edge_length when > 0, else anatomy_sizing (h = r / k);
 ///  2. with p.remesh, remesh_wall to that size (caps and rims untouched); when the remeshed
-///     wall crosses itself and the given one does not, the given one is kept (a warning);
+///     wall crosses itself and the given one does not, it is remeshed again with the given
+///     wall kept as it is around each crossing (RemeshParams::kept_wall_retries), and when
+///     it still crosses the whole given wall is kept (a warning);
 ///  3. logs the expected number of tets (estimate_tets) and warns, naming
 ///     volume.cells_per_radius / volume.min_edge / volume.edge_length, when it exceeds
 ///     p.max_tets;

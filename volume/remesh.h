@@ -18,6 +18,11 @@ struct RemeshParams {
   double fold_wall_deg = 90.0;
   /// The same bound for a wall triangle and the cap beside it (they meet at about 90°).
   double fold_rim_deg = 135.0;
+  /// mesh_volume: when the remeshed wall crosses itself, remesh again at most this many
+  /// times with the given wall kept as it is within kept_wall_radius targets of each
+  /// crossing triangle.
+  int kept_wall_retries = 3;
+  double kept_wall_radius = 4.0;
 };
 
 /// Result of remesh_wall.

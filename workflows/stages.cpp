@@ -355,6 +355,7 @@ nlohmann::json run_volume(const VolumeConfig& cfg, StageHandoff* handoff) {
                    {"max_edge", vr.max_edge},
                    {"expected_tets", vr.expected_tets},
                    {"remeshed", cfg.params.remesh && !vr.remesh_fell_back},
+                   {"remesh_kept_regions", vr.remesh_kept_regions},
                    {"surface_triangles", vr.surface.num_triangles()},
                    {"min_wall_angle_deg", vr.min_wall_angle_deg}};
   // Slivers with all four corners on the surface, and the TetGen retries on the surface

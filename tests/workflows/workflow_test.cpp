@@ -236,7 +236,9 @@ TEST(Workflow, StartsFromASurfaceFile) {
 // vessel's radius; 9 tets at 8.1-9.5 deg (each on a 0.06 mm wall edge of the trunk) and
 // one face at 73.8 deg since the caps' vertices are sized by their own edges: the
 // remeshed trunk moves with any change of the sizing (gradation 0.2499 / 0.2501 / 0.26:
-// 0 / 1 / 6 tets below 10 deg).
+// 0 / 1 / 6 tets below 10 deg). Since the needles of the decimated wall are split before
+// the cuts (RefineCoarseParams::needle_length): 0 tets below 10 deg, no face over 70 deg,
+// skewness 0.92.
 TEST(Workflow, CoarseDecimatedTreeMeshesToSolverQuality) {
   const fs::path d = fresh("coarse-tree");
   const PhantomParams p = family_params(PhantomFamily::coarse, 1);
@@ -254,6 +256,29 @@ TEST(Workflow, CoarseDecimatedTreeMeshesToSolverQuality) {
   EXPECT_LE(q["openfoam"]["severely_non_orthogonal_faces"].get<long long>(), 5);
   EXPECT_LT(q["openfoam"]["max_non_orthogonality_deg"].get<double>(), 80.0);
   EXPECT_LT(q["openfoam"]["max_skewness"].get<double>(), 4.0);  // checkMesh fails above 4
+}
+
+// The extremely coarse tree of seed 6: the wall remesh crossed itself where two walls of a
+// thin ridge nearly touch (6 pairs of triangles), so the volume stage meshed the whole
+// decimated wall as given: min dihedral 0.37 deg, 482 tets below 10 deg, 2,541 faces over
+// 70 deg, 287 s. Now the remesh is done again with the given wall kept around the crossing
+// (one region): measured 3 tets below 10 deg (all corners on the kept ridge), 23 faces over
+// 70 deg, skewness 2.6, 18 s.
+TEST(Workflow, RemeshThatCrossesKeepsTheGivenWallOnlyThere) {
+  const fs::path d = fresh("ce6-tree");
+  const PhantomParams p = family_params(PhantomFamily::coarse_extreme, 6);
+  const PhantomTree tree = make_phantom_tree(p);
+  write_surface(family_surface(PhantomFamily::coarse_extreme, tree, p), (d / "ce6.vtp").string());
+  const json rep =
+      run_workflow(load(d / "c.yaml", "surface: {input: ce6.vtp}\nvolume: {formats: [vtu]}\n"));
+  ASSERT_EQ(rep["status"], "done") << rep.dump();
+  std::ifstream in(d / "c-out" / "mesh-quality.json");
+  const json q = json::parse(in);
+  EXPECT_TRUE(q["sizing"]["remeshed"].get<bool>());
+  EXPECT_GE(q["sizing"]["remesh_kept_regions"].get<int>(), 1);
+  EXPECT_LE(q["tets_below_10_deg"].get<long long>(), 20);
+  EXPECT_LE(q["openfoam"]["severely_non_orthogonal_faces"].get<long long>(), 100);
+  EXPECT_LT(q["openfoam"]["max_skewness"].get<double>(), 4.0);
 }
 
 TEST(Workflow, DicomSeriesFolderToLabelledVolumeMesh) {
