@@ -291,7 +291,8 @@ GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed,
       return res;
     }
     stalled = steady;  // and not accepted
-    if (planar && orthogonal && disc_before && params.accept_unsteady_before_junction) {
+    if (planar && orthogonal && (disc_before || params.accept_first_disc) &&
+        params.accept_unsteady_before_junction) {
       last_good = res;
       have_good = true;
     }

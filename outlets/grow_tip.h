@@ -84,7 +84,8 @@ struct GrowResult {
 /// as χ ≠ 1 (0: tube, < 0: junction), when the sphere outgrows the component or after
 /// max_iterations, unless (with params.accept_unsteady_before_junction) an earlier disc
 /// was planar and orthogonal (≥ orthogonality_deg) but not steady: the last such disc is
-/// then accepted (a short stub, a tapered end). O(Σ patch sizes).
+/// then accepted (a short stub, a tapered end; the first sphere's disc too with
+/// params.accept_first_disc). O(Σ patch sizes).
 GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed, const OutletParams& params);
 
 /// Plane fitted to the rim points: normal = smallest-eigenvalue eigenvector of the

@@ -58,6 +58,10 @@ struct OutletParams {
   /// still changing, take that disc as the tip: short terminal stubs (1–3 radii) reach
   /// their junction before the radius settles (the paper's steady-radius criterion).
   bool accept_unsteady_before_junction = true;
+  /// That last disc may be the first sphere's (the seed's 2-ring): on a decimated thin
+  /// vessel the 2-ring already spans the end, and the next sphere leans on the tube
+  /// (false: from the second sphere on, as a steady state needs).
+  bool accept_first_disc = true;
   /// Radii of vessel the cut must leave below it (a parallel cut that deep is clean, of
   /// about the same radius); a plane closer to a junction (short stubs) moves out towards
   /// the tip until it is (0 = never moved).

@@ -333,6 +333,8 @@ std::vector<Param> make_registry() {
              "",
              "take the last planar orthogonal disc as the tip when the growth reaches a junction "
              "first (short stubs)"),
+      outlet("accept_first_disc", &OutletParams::accept_first_disc, all, "",
+             "that disc may be the first sphere's (decimated thin vessels)"),
       outlet("grow_when_stalled", &OutletParams::grow_when_stalled, all, "",
              "enlarge a growth whose radius settled without a tip by growth_factor (lumpy ends)"),
       outlet("junction_clearance", &OutletParams::junction_clearance, closed(0, 100), "",

@@ -120,12 +120,14 @@ TEST(AnatomyFamilies, CoarseDecimatedTubes) { expect_family(PhantomFamily::coars
 // 0.375 / 0.828 with it, 0.844 / 0.982 with long_edge_ratio as well (the long edges split).
 // Its root (radius 2, a tube of 14 needles each running the whole 10 mm from the end to
 // the first junction) was cut at the junction on 8 of seeds 1–15 until the needles were
-// split (RefineCoarseParams::needle_length): the seed's 2-ring spanned the tube.
+// split (RefineCoarseParams::needle_length): the seed's 2-ring spanned the tube. Then
+// 54 / 64 ends; 56 since a growth may fall back on its first sphere's disc
+// (OutletParams::accept_first_disc): a thin end's 2-ring already spans it.
 TEST(AnatomyFamilies, ExtremelyCoarseDecimatedTubes) {
   const FamilyRun run = run_family(PhantomFamily::coarse_extreme, 1, false);
   EXPECT_GE(run.score.truth, 50);
   EXPECT_GE(run.score.found_of_truth[0], 0) << "the root";
-  EXPECT_GE(run.score.sensitivity(), 0.80);
+  EXPECT_GE(run.score.sensitivity(), 0.86);
   EXPECT_GE(run.score.precision(), 0.95);
 }
 
