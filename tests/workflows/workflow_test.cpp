@@ -225,6 +225,23 @@ TEST(Workflow, StartsFromASurfaceFile) {
   EXPECT_FALSE(fs::exists(d / "b-out" / "mesh.vtu"));
 }
 
+namespace {
+
+// A family's tree (workflows/phantom_families.h) from its surface through `run` to the
+// volume mesh with the defaults: the run's report and mesh-quality.json.
+void run_family_tree(PhantomFamily f, uint32_t seed, json* rep, json* quality) {
+  const std::string name = phantom_family_name(f) + std::to_string(seed);
+  const fs::path d = fresh(name);
+  const PhantomParams p = family_params(f, seed);
+  write_surface(family_surface(f, make_phantom_tree(p), p), (d / "tree.vtp").string());
+  *rep = run_workflow(load(d / "c.yaml", "surface: {input: tree.vtp}\nvolume: {formats: [vtu]}\n"));
+  ASSERT_EQ((*rep)["status"], "done") << rep->dump();
+  std::ifstream in(d / "c-out" / "mesh-quality.json");
+  *quality = json::parse(in);
+}
+
+}  // namespace
+
 // A decimated tree (the coarse family: a 2 mm trunk whose wall triangles run several
 // radii along it) from its surface to the volume mesh with the defaults. The wall remesh
 // folded over itself on its trunk (19 crossing pairs), so the volume stage meshed the
@@ -240,16 +257,9 @@ TEST(Workflow, StartsFromASurfaceFile) {
 // the cuts (RefineCoarseParams::needle_length): 0 tets below 10 deg, no face over 70 deg,
 // skewness 0.92.
 TEST(Workflow, CoarseDecimatedTreeMeshesToSolverQuality) {
-  const fs::path d = fresh("coarse-tree");
-  const PhantomParams p = family_params(PhantomFamily::coarse, 1);
-  const PhantomTree tree = make_phantom_tree(p);
-  write_surface(family_surface(PhantomFamily::coarse, tree, p), (d / "coarse.vtp").string());
-  const json rep =
-      run_workflow(load(d / "c.yaml", "surface: {input: coarse.vtp}\nvolume: {formats: [vtu]}\n"));
-  ASSERT_EQ(rep["status"], "done") << rep.dump();
+  json rep, q;
+  run_family_tree(PhantomFamily::coarse, 1, &rep, &q);
   EXPECT_GE(rep["stages"]["outlets"]["outlets"].get<size_t>(), 55u);  // 62 of 64 ends
-  std::ifstream in(d / "c-out" / "mesh-quality.json");
-  const json q = json::parse(in);
   EXPECT_TRUE(q["sizing"]["remeshed"].get<bool>());
   EXPECT_LE(q["tets_below_10_deg"].get<long long>(), 20);
   EXPECT_GE(q["min_dihedral_deg"].get<double>(), 5.0);
@@ -265,15 +275,8 @@ TEST(Workflow, CoarseDecimatedTreeMeshesToSolverQuality) {
 // (one region): measured 3 tets below 10 deg (all corners on the kept ridge), 23 faces over
 // 70 deg, skewness 2.6, 18 s.
 TEST(Workflow, RemeshThatCrossesKeepsTheGivenWallOnlyThere) {
-  const fs::path d = fresh("ce6-tree");
-  const PhantomParams p = family_params(PhantomFamily::coarse_extreme, 6);
-  const PhantomTree tree = make_phantom_tree(p);
-  write_surface(family_surface(PhantomFamily::coarse_extreme, tree, p), (d / "ce6.vtp").string());
-  const json rep =
-      run_workflow(load(d / "c.yaml", "surface: {input: ce6.vtp}\nvolume: {formats: [vtu]}\n"));
-  ASSERT_EQ(rep["status"], "done") << rep.dump();
-  std::ifstream in(d / "c-out" / "mesh-quality.json");
-  const json q = json::parse(in);
+  json rep, q;
+  run_family_tree(PhantomFamily::coarse_extreme, 6, &rep, &q);
   EXPECT_TRUE(q["sizing"]["remeshed"].get<bool>());
   EXPECT_GE(q["sizing"]["remesh_kept_regions"].get<int>(), 1);
   EXPECT_LE(q["tets_below_10_deg"].get<long long>(), 20);
