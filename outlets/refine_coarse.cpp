@@ -180,28 +180,30 @@ int32_t split_needles_once(const TriMesh& m, const Topology& topo, const RefineC
                            double ref, TriMesh& out) {
   const int32_t nt = m.num_triangles();
   auto wall = [&](int32_t t) { return !m.has_labels() || m.face_labels[t] == 1; };
-  std::vector<int32_t> mid(3 * static_cast<size_t>(nt), -1);
-  out.points = m.points;
-  int32_t split = 0;
+  // The needles' long sides first: on a smooth surface there is none, and nothing is copied.
+  std::vector<int32_t> needles;
   for (int32_t h = 0; h < 3 * nt; ++h) {
     const int32_t o = topo.opposite[h];
     if (o < h) continue;  // each edge once (closed: o >= 0)
+    const Vec3 &pa = m.points[he_origin(m, h)], &pb = m.points[he_target(m, h)];
+    const double l2 = (pb - pa).squaredNorm();
+    if (!(l2 > p.needle_length * ref * p.needle_length * ref)) continue;
     const int32_t ta = he_face(h), tb = he_face(o);
     if (!wall(ta) || !wall(tb)) continue;
-    const Vec3 &pa = m.points[he_origin(m, h)], &pb = m.points[he_target(m, h)];
-    const double l = (pb - pa).norm();
-    if (!(l > p.needle_length * ref)) continue;
     // Height over the edge = 2 area / l; the edge is a needle's long side when l exceeds
     // needle_aspect times it, i.e. 2 area < l² / needle_aspect.
     const double area2 = std::min(triangle_normal2(m, ta).norm(), triangle_normal2(m, tb).norm());
-    if (!(area2 * p.needle_aspect < l * l)) continue;
-    out.points.push_back(0.5 * (pa + pb));
-    mid[h] = mid[o] = static_cast<int32_t>(out.points.size()) - 1;
-    ++split;
+    if (area2 * p.needle_aspect < l2) needles.push_back(h);
   }
-  if (split == 0) return 0;
+  if (needles.empty()) return 0;
+  std::vector<int32_t> mid(3 * static_cast<size_t>(nt), -1);
+  out.points = m.points;
+  for (int32_t h : needles) {
+    out.points.push_back(0.5 * (m.points[he_origin(m, h)] + m.points[he_target(m, h)]));
+    mid[h] = mid[topo.opposite[h]] = static_cast<int32_t>(out.points.size()) - 1;
+  }
   emit_split(m, mid, out);
-  return split;
+  return static_cast<int32_t>(needles.size());
 }
 
 // The median length of the edges of a closed mesh (each edge once).
@@ -230,31 +232,33 @@ TriMesh refine_coarse_regions(const TriMesh& mesh, const Topology& topo,
         ">= 0, needle_length >= 0, needle_aspect >= 1");
   RefineCoarseReport rep;
   TriMesh cur = mesh;
-  Topology t = topo;
+  Topology own;  // the topology of `cur` once it differs from `mesh`
+  const Topology* t = &topo;
   if (p.needle_levels > 0 && p.needle_length > 0) {
     const double ref = median_edge_length(mesh, topo);
     for (int level = 0; level < p.needle_levels; ++level) {
       TriMesh next;
-      const int32_t split = split_needles_once(cur, t, p, ref, next);
+      const int32_t split = split_needles_once(cur, *t, p, ref, next);
       if (split == 0) break;
       rep.needle_splits += split;
       rep.split_edges += split;
       rep.added_triangles += next.num_triangles() - cur.num_triangles();
       rep.levels = std::max(rep.levels, 1);
       cur = std::move(next);
-      t = build_topology(cur);
+      own = build_topology(cur);
+      t = &own;
     }
   }
   if (p.max_normal_turn_deg > 0) {
     for (int level = 0; level < p.max_levels; ++level) {
       TriMesh next;
-      const int32_t split = refine_once(cur, t, p, next);
+      const int32_t split = refine_once(cur, *t, p, next);
       if (split == 0) break;
       rep.levels = level + 1;
       rep.split_edges += split;
       rep.added_triangles += next.num_triangles() - cur.num_triangles();
       cur = std::move(next);
-      if (level + 1 < p.max_levels) t = build_topology(cur);
+      if (level + 1 < p.max_levels) own = build_topology(cur), t = &own;
     }
   }
   if (report) *report = rep;
