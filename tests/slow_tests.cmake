@@ -35,6 +35,7 @@ set_tests_properties(
   outlets_capping_tests.AnatomyFamilies.ExtremelyCoarseDecimatedTubes
   outlets_capping_tests.AnatomyFamilies.OpenEndsAreCutAndCapped
   outlets_capping_tests.AnatomyFamilies.UnitsDoNotMatter
+  outlets_capping_tests.AnatomyFamilies.UnitsDoNotMatterOnADecimatedTree
   workflow_tests.Workflow.RealAortaCtWholeArterialTreeMeshes
   workflow_tests.Workflow.RealAortaCtWithDefaultsSizesTheAortaByItsRadius
   cli_tests.Cli.OpenEndedSurfaceBecomesOutletsAndAMesh

@@ -166,15 +166,16 @@ TEST(AnatomyFamilies, OpenEndsAreCutAndCapped) {
   expect_capped_well(run);
 }
 
-// The same tree in metres, centimetres and millimetres gives the same tips, scaled.
-TEST(AnatomyFamilies, UnitsDoNotMatter) {
-  const PhantomParams p = family_params(PhantomFamily::stubs, 2);
+// The same tree in metres, centimetres and millimetres gives the same tips, scaled: a
+// smooth one, and a decimated one (its needles, refinement and first-sphere fallbacks).
+void expect_units_do_not_matter(PhantomFamily family, uint32_t seed) {
+  const PhantomParams p = family_params(family, seed);
   const PhantomTree tree = make_phantom_tree(p);
-  const TriMesh mm = family_surface(PhantomFamily::stubs, tree, p);
+  const TriMesh mm = family_surface(family, tree, p);
   OutletStageParams sp;
   sp.tips_only = true;
   const OutletStageResult ref = find_and_cap_outlets(mm, sp, "mm");
-  ASSERT_GE(ref.plan.cuts.size(), 50u);
+  ASSERT_GE(ref.plan.cuts.size(), 50u) << phantom_family_name(family);
   const double diag = bounding_box(mm).diagonal();
   for (const double scale : {0.001, 0.1}) {
     TriMesh scaled = mm;
@@ -196,6 +197,12 @@ TEST(AnatomyFamilies, UnitsDoNotMatter) {
         "normals %.2e deg)\n",
         scale, r.plan.cuts.size(), worst / diag, worst_angle * 180 / M_PI);
   }
+}
+
+TEST(AnatomyFamilies, UnitsDoNotMatter) { expect_units_do_not_matter(PhantomFamily::stubs, 2); }
+
+TEST(AnatomyFamilies, UnitsDoNotMatterOnADecimatedTree) {
+  expect_units_do_not_matter(PhantomFamily::coarse_extreme, 1);
 }
 
 }  // namespace
