@@ -243,7 +243,7 @@ TriMesh refine_coarse_regions(const TriMesh& mesh, const Topology& topo,
       rep.needle_splits += split;
       rep.split_edges += split;
       rep.added_triangles += next.num_triangles() - cur.num_triangles();
-      rep.levels = std::max(rep.levels, 1);
+      ++rep.levels;
       cur = std::move(next);
       own = build_topology(cur);
       t = &own;
@@ -254,7 +254,7 @@ TriMesh refine_coarse_regions(const TriMesh& mesh, const Topology& topo,
       TriMesh next;
       const int32_t split = refine_once(cur, *t, p, next);
       if (split == 0) break;
-      rep.levels = level + 1;
+      ++rep.levels;
       rep.split_edges += split;
       rep.added_triangles += next.num_triangles() - cur.num_triangles();
       cur = std::move(next);

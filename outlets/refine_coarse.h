@@ -45,7 +45,7 @@ struct RefineCoarseParams {
 };
 
 struct RefineCoarseReport {
-  int levels = 0;             ///< rounds that split something
+  int levels = 0;             ///< rounds that split something (needle rounds included)
   int32_t split_edges = 0;    ///< edges split in all rounds
   int32_t needle_splits = 0;  ///< of which needles' long sides
   int32_t added_triangles = 0;

@@ -67,23 +67,28 @@ VolumeResult mesh_volume(const TriMesh& capped, const VolumeParams& p) {
     // is itself free of crossings; otherwise TetGen's check below names it).
     const RemeshParams rp;
     TriMesh input = capped;  // its wall triangles near crossings relabelled kKeptWall
-    std::vector<std::pair<Vec3, double>> kept;
+    std::vector<char> kept_vertex(capped.points.size(), 0);
+    int input_crosses = -1;  // find_self_intersection(capped), once it is needed
     for (int attempt = 0;; ++attempt) {
       RemeshResult rm = remesh_wall(input, sizes, rp);
-      const SelfIntersection made = find_self_intersection(rm.mesh);
-      if (!made.found || find_self_intersection(capped).found) {
+      const std::vector<TrianglePair> pairs = find_self_intersections(rm.mesh, "the remeshed wall");
+      if (!pairs.empty() && input_crosses < 0)
+        input_crosses = find_self_intersection(capped).found ? 1 : 0;
+      if (pairs.empty() || input_crosses == 1) {
         for (int32_t& l : rm.mesh.face_labels)
           if (l == kKeptWall) l = 1;
         r.surface = std::move(rm.mesh);
         r.min_wall_angle_deg = rm.min_wall_angle_deg;
         sizes = std::move(rm.edge);
-        r.remesh_kept_regions = static_cast<int32_t>(kept.size());
+        r.remesh_kept_rounds = attempt;
         break;
       }
-      const std::vector<TrianglePair> pairs =
-          attempt < rp.kept_wall_retries ? find_self_intersections(rm.mesh, "the remeshed wall")
-                                         : std::vector<TrianglePair>();
-      if (pairs.empty() || pairs.size() > 64) {
+      SelfIntersection made;
+      made.found = true;
+      made.triangle_a = pairs[0].first, made.triangle_b = pairs[0].second;
+      const Tri& f0 = rm.mesh.triangles[pairs[0].first];
+      made.where = (rm.mesh.points[f0[0]] + rm.mesh.points[f0[1]] + rm.mesh.points[f0[2]]) / 3.0;
+      if (attempt >= rp.kept_wall_retries || pairs.size() > 64) {
         log_warning("volume: " + describe_self_intersection(made, "the remeshed wall") +
                     (attempt > 0 ? " (also with the given wall kept around its crossings)"
                                  : std::string()) +
@@ -91,22 +96,32 @@ VolumeResult mesh_volume(const TriMesh& capped, const VolumeParams& p) {
         r.remesh_fell_back = true;
         break;
       }
+      // The input vertices within kept_wall_radius targets of a crossing triangle, then
+      // every wall triangle with such a corner.
+      std::vector<std::pair<Vec3, double>> balls;
       for (const auto& [ta, tb] : pairs)
         for (int32_t t : {ta, tb}) {
           const Tri& f = rm.mesh.triangles[t];
           const Vec3 c = (rm.mesh.points[f[0]] + rm.mesh.points[f[1]] + rm.mesh.points[f[2]]) / 3.0;
-          kept.emplace_back(
-              c, rp.kept_wall_radius * std::max({rm.edge[f[0]], rm.edge[f[1]], rm.edge[f[2]]}));
+          const double rad =
+              rp.kept_wall_radius * std::max({rm.edge[f[0]], rm.edge[f[1]], rm.edge[f[2]]});
+          balls.emplace_back(c, rad * rad);
         }
+      for (int32_t v = 0; v < input.num_vertices(); ++v)
+        for (const auto& [c, rad2] : balls)
+          if ((input.points[v] - c).squaredNorm() <= rad2) kept_vertex[v] = 1;
       for (int32_t t = 0; t < input.num_triangles(); ++t) {
-        if (input.face_labels[t] != 1) continue;
-        for (int32_t v : input.triangles[t])
-          for (const auto& [c, rad] : kept)
-            if ((input.points[v] - c).squaredNorm() <= rad * rad) input.face_labels[t] = kKeptWall;
+        const Tri& f = input.triangles[t];
+        if (input.face_labels[t] == 1 &&
+            (kept_vertex[f[0]] || kept_vertex[f[1]] || kept_vertex[f[2]])) {
+          input.face_labels[t] = kKeptWall;
+          ++r.remesh_kept_triangles;
+        }
       }
       log_info("volume: the remeshed wall crosses itself in " + std::to_string(pairs.size()) +
                " pairs of triangles near " + format_point(made.where) +
-               "; remeshing it with the given wall kept there");
+               "; remeshing it with the given wall kept there (" +
+               std::to_string(r.remesh_kept_triangles) + " triangles)");
     }
     log.finish(std::to_string(capped.num_triangles()) + " → " +
                std::to_string(r.surface.num_triangles()) + " triangles, smallest wall angle " +

@@ -17,8 +17,9 @@ struct VolumeResult {
   double expected_tets = 0;  ///< the estimate printed before TetGen ran
   double min_edge = 0, max_edge = 0;  ///< range of the target edge length (mm)
   double min_wall_angle_deg = 0;      ///< smallest wall triangle angle of `surface`
-  bool remesh_fell_back = false;    ///< the remeshed wall crossed itself; the given wall was meshed
-  int32_t remesh_kept_regions = 0;  ///< balls around crossings where the given wall was kept
+  bool remesh_fell_back = false;  ///< the remeshed wall crossed itself; the given wall was meshed
+  int remesh_kept_rounds = 0;     ///< remeshes with more of the given wall kept before the one used
+  int64_t remesh_kept_triangles = 0;  ///< given wall triangles kept around crossings
   int64_t slivers_before = 0,
           slivers_after = 0;  ///< tets below min_dihedral_deg around the sliver pass
   /// The retries for slivers with all corners on the surface (remove_boundary_slivers).

@@ -355,7 +355,8 @@ nlohmann::json run_volume(const VolumeConfig& cfg, StageHandoff* handoff) {
                    {"max_edge", vr.max_edge},
                    {"expected_tets", vr.expected_tets},
                    {"remeshed", cfg.params.remesh && !vr.remesh_fell_back},
-                   {"remesh_kept_regions", vr.remesh_kept_regions},
+                   {"remesh_kept_rounds", vr.remesh_kept_rounds},
+                   {"remesh_kept_triangles", vr.remesh_kept_triangles},
                    {"surface_triangles", vr.surface.num_triangles()},
                    {"min_wall_angle_deg", vr.min_wall_angle_deg}};
   // Slivers with all four corners on the surface, and the TetGen retries on the surface

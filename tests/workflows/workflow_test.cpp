@@ -272,13 +272,14 @@ TEST(Workflow, CoarseDecimatedTreeMeshesToSolverQuality) {
 // thin ridge nearly touch (6 pairs of triangles), so the volume stage meshed the whole
 // decimated wall as given: min dihedral 0.37 deg, 482 tets below 10 deg, 2,541 faces over
 // 70 deg, 287 s. Now the remesh is done again with the given wall kept around the crossing
-// (one region): measured 3 tets below 10 deg (all corners on the kept ridge), 23 faces over
-// 70 deg, skewness 2.6, 18 s.
+// (one round, 27 input triangles kept): measured 3 tets below 10 deg (all corners on the kept
+// ridge), 23 faces over 70 deg, skewness 2.6, 18 s.
 TEST(Workflow, RemeshThatCrossesKeepsTheGivenWallOnlyThere) {
   json rep, q;
   run_family_tree(PhantomFamily::coarse_extreme, 6, &rep, &q);
   EXPECT_TRUE(q["sizing"]["remeshed"].get<bool>());
-  EXPECT_GE(q["sizing"]["remesh_kept_regions"].get<int>(), 1);
+  EXPECT_GE(q["sizing"]["remesh_kept_rounds"].get<int>(), 1);
+  EXPECT_GT(q["sizing"]["remesh_kept_triangles"].get<long long>(), 0);
   EXPECT_LE(q["tets_below_10_deg"].get<long long>(), 20);
   EXPECT_LE(q["openfoam"]["severely_non_orthogonal_faces"].get<long long>(), 100);
   EXPECT_LT(q["openfoam"]["max_skewness"].get<double>(), 4.0);
