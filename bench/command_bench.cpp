@@ -126,8 +126,9 @@ struct Medians {
 
 // The report's timings_s of the outlet stage, keys as written (missing: NaN).
 void add_timings(Medians& m, const std::string& prefix, const nlohmann::json& t) {
-  for (const char* k : {"read", "prepare", "curvature", "seeds", "flat_ends", "growth",
-                        "truncation", "capping", "checks", "write", "total"})
+  for (const char* k :
+       {"read", "check_input", "refine", "find", "plan", "prepare", "curvature", "seeds",
+        "flat_ends", "growth", "truncation", "capping", "checks", "write", "total"})
     m.add(prefix + k, t.contains(k) ? t[k].get<double>() : NAN);
 }
 

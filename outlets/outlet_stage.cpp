@@ -64,6 +64,7 @@ TriMesh refine_without_crossings(const TriMesh& mesh, const Topology& topo, Refi
 OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
                                        const std::string& what) {
   OutletStageResult r;
+  Stopwatch clock;
   Topology topo = require_manifold(mesh, what);
   // An open surface (ends clipped in another tool): every hole is an outlet, closed by a
   // fan for the search and cut just inside it afterwards.
@@ -80,6 +81,8 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
   if (r.flipped_components > 0)
     r.warnings.push_back(what + ": " + std::to_string(r.flipped_components) +
                          " inward-oriented component(s) reversed to face outward");
+  r.seconds_check = clock.seconds();
+  clock.restart();
   // Thin tubes with few triangles around are refined first: the curvature fit needs more
   // than half a tube in its 2-ring. When nothing is then cut (a rerun on our own output),
   // the surface is handed on as it came.
@@ -104,12 +107,17 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
                std::to_string(r.refined.added_triangles) + " triangles added)");
     }
   }
+  r.seconds_refine = clock.seconds();
+  clock.restart();
   r.caps_of_input = static_cast<int32_t>(existing_cap_labels(mesh).size());
   OutletParams fp = p.find;
   fp.fail_without_tips = fp.fail_without_tips && r.open_ends.empty() && r.caps_of_input == 0;
   r.found = find_outlets(mesh, topo, fp);
+  r.seconds_find = clock.seconds();
+  clock.restart();
   for (const std::string& w : r.found.warnings) r.warnings.push_back(what + ": " + w);
   r.plan = plan_cuts(mesh, r.found.tips, r.open_ends);
+  r.seconds_plan = clock.seconds();
   if (r.plan.tips_at_caps > 0)
     log_info(what + ": " + std::to_string(r.plan.tips_at_caps) +
              " tips are caps of the input, kept as they are");

@@ -34,6 +34,10 @@ struct OutletStageResult {
   CappedSurface capped;            ///< the result (empty unless tips_only is false)
   int32_t caps_of_input = 0;       ///< outlets that were caps of the input (labels ≥ 2)
   std::vector<std::string> warnings;
+  double seconds_check = 0;   ///< manifold check, open ends closed, orientation
+  double seconds_refine = 0;  ///< refine_coarse_regions, its crossing test and topology
+  double seconds_find = 0;    ///< find_outlets as a whole (its own split in found.timings)
+  double seconds_plan = 0;    ///< plan_cuts
 };
 
 /// Runs the outlet step on `mesh` (`what` names it in messages and warnings):

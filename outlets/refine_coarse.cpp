@@ -16,134 +16,202 @@ constexpr double kSharpTurnCos = 0.5;
 // Replaces each triangle of m by its pieces where mid[h] >= 0 marks a split edge (the new
 // point's id in out.points): three split edges give four triangles, one gives two, two give
 // the corner between them and the quad left along its shorter diagonal. Labels carried.
+// Each triangle's pieces go to its own slot (offsets from the piece counts), in parallel.
 void emit_split(const TriMesh& m, const std::vector<int32_t>& mid, TriMesh& out) {
   const int32_t nt = m.num_triangles();
-  out.triangles.clear();
-  out.face_labels.clear();
-  auto emit = [&](int32_t t, int32_t x, int32_t y, int32_t z) {
-    out.triangles.push_back({x, y, z});
-    if (m.has_labels()) out.face_labels.push_back(m.face_labels[t]);
+  auto n_split = [&](int32_t t) {
+    return (mid[3 * t] >= 0) + (mid[3 * t + 1] >= 0) + (mid[3 * t + 2] >= 0);
   };
+  std::vector<int64_t> first(static_cast<size_t>(nt) + 1, 0);
+  for (int32_t t = 0; t < nt; ++t) first[t + 1] = first[t] + 1 + n_split(t);
+  out.triangles.resize(static_cast<size_t>(first[nt]));
+  out.face_labels.assign(m.has_labels() ? static_cast<size_t>(first[nt]) : 0, 0);
+#pragma omp parallel for schedule(static)
   for (int32_t t = 0; t < nt; ++t) {
+    int64_t slot = first[t];
+    auto emit = [&](int32_t x, int32_t y, int32_t z) {
+      out.triangles[slot] = {x, y, z};
+      if (m.has_labels()) out.face_labels[slot] = m.face_labels[t];
+      ++slot;
+    };
     const Tri& f = m.triangles[t];
     const int32_t e[3] = {mid[3 * t], mid[3 * t + 1], mid[3 * t + 2]};  // on edge f[i] → f[i+1]
-    const int n_split = (e[0] >= 0) + (e[1] >= 0) + (e[2] >= 0);
-    if (n_split == 0) {
-      emit(t, f[0], f[1], f[2]);
-    } else if (n_split == 3) {
-      emit(t, f[0], e[0], e[2]);
-      emit(t, e[0], f[1], e[1]);
-      emit(t, e[2], e[1], f[2]);
-      emit(t, e[0], e[1], e[2]);
-    } else if (n_split == 1) {
+    const int n = n_split(t);
+    if (n == 0) {
+      emit(f[0], f[1], f[2]);
+    } else if (n == 3) {
+      emit(f[0], e[0], e[2]);
+      emit(e[0], f[1], e[1]);
+      emit(e[2], e[1], f[2]);
+      emit(e[0], e[1], e[2]);
+    } else if (n == 1) {
       const int i = e[0] >= 0 ? 0 : (e[1] >= 0 ? 1 : 2);
       const int32_t a = f[i], b = f[(i + 1) % 3], c = f[(i + 2) % 3];
-      emit(t, a, e[i], c);
-      emit(t, e[i], b, c);
+      emit(a, e[i], c);
+      emit(e[i], b, c);
     } else {
       // Two split edges: the corner between them, then the quad left along its shorter
       // diagonal.
       const int i = e[0] < 0 ? 1 : (e[1] < 0 ? 2 : 0);  // edges i and i+1 are split
       const int32_t a = f[i], b = f[(i + 1) % 3], c = f[(i + 2) % 3];
       const int32_t mab = e[i], mbc = e[(i + 1) % 3];
-      emit(t, mab, b, mbc);
+      emit(mab, b, mbc);
       const double d1 = (out.points[a] - out.points[mbc]).squaredNorm();
       const double d2 = (out.points[mab] - out.points[c]).squaredNorm();
       if (d1 <= d2) {
-        emit(t, a, mab, mbc);
-        emit(t, a, mbc, c);
+        emit(a, mab, mbc);
+        emit(a, mbc, c);
       } else {
-        emit(t, a, mab, c);
-        emit(t, mab, mbc, c);
+        emit(a, mab, c);
+        emit(mab, mbc, c);
       }
     }
   }
 }
 
-// One round; returns the number of split edges (0: `out` untouched).
+// Numbers the marked edges (the half-edge h with h < opposite[h], in index order) as new
+// points from out.points.size() on, sets mid[] on both half-edges, and places the points
+// with `place(h)` in parallel. Returns how many.
+template <class Place>
+int32_t add_split_points(const Topology& topo, const std::vector<char>& marked,
+                         std::vector<int32_t>& mid, TriMesh& out, Place&& place) {
+  const int32_t nh = static_cast<int32_t>(marked.size());
+  std::vector<int32_t> edges;
+  for (int32_t h = 0; h < nh; ++h)
+    if (marked[h]) edges.push_back(h);
+  const size_t base = out.points.size();
+  out.points.resize(base + edges.size());
+  const int32_t ne = static_cast<int32_t>(edges.size());
+#pragma omp parallel for schedule(static)
+  for (int32_t i = 0; i < ne; ++i) {
+    const int32_t h = edges[i];
+    const int32_t id = static_cast<int32_t>(base) + i;
+    mid[h] = mid[topo.opposite[h]] = id;
+    out.points[id] = place(h);
+  }
+  return ne;
+}
+
+// One round; returns the number of split edges (0: `out` untouched). Every pass is a
+// per-element loop in parallel whose sums run in a fixed order (a vertex's triangles in
+// index order), so the result does not depend on the thread count.
 int32_t refine_once(const TriMesh& m, const Topology& topo, const RefineCoarseParams& p,
                     TriMesh& out) {
   const int32_t nv = m.num_vertices(), nt = m.num_triangles();
   auto wall = [&](int32_t t) { return !m.has_labels() || m.face_labels[t] == 1; };
   const double cos_turn = std::cos(p.max_normal_turn_deg * M_PI / 180.0);
   const double cos_crease = std::cos(p.crease_deg * M_PI / 180.0);
-  // Vertex normals from the wall alone (caps and the fans of open ends are not wall).
-  std::vector<Vec3> fn(nt), vn(nv, Vec3::Zero());
-  for (int32_t t = 0; t < nt; ++t) {
-    fn[t] = triangle_normal2(m, t);
-    if (wall(t))
-      for (int32_t v : m.triangles[t]) vn[v] += fn[t];
+  // Vertex normals from the wall alone (caps and the fans of open ends are not wall): the
+  // area-weighted sum over the vertex's triangles in index order.
+  std::vector<Vec3> fn(nt), vn(nv);
+#pragma omp parallel for schedule(static)
+  for (int32_t t = 0; t < nt; ++t) fn[t] = triangle_normal2(m, t);
+#pragma omp parallel for schedule(static)
+  for (int32_t v = 0; v < nv; ++v) {
+    int32_t fan[64];
+    int n = 0;
+    bool spill = false;
+    for_each_outgoing(m, topo, v, [&](int32_t h) {
+      if (n < 64)
+        fan[n++] = he_face(h);
+      else
+        spill = true;
+    });
+    Vec3 s = Vec3::Zero();
+    if (!spill) {
+      std::sort(fan, fan + n);
+      for (int i = 0; i < n; ++i)
+        if (wall(fan[i])) s += fn[fan[i]];
+    } else {
+      std::vector<int32_t> big;
+      for_each_outgoing(m, topo, v, [&](int32_t h) { big.push_back(he_face(h)); });
+      std::sort(big.begin(), big.end());
+      for (int32_t t : big)
+        if (wall(t)) s += fn[t];
+    }
+    vn[v] = s.norm() > 0 ? Vec3(s.normalized()) : Vec3::Zero();
   }
-  for (Vec3& n : vn) n = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::Zero();
-  for (Vec3& n : fn) n = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::Zero();
+#pragma omp parallel for schedule(static)
+  for (int32_t t = 0; t < nt; ++t) {
+    Vec3& n = fn[t];
+    n = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::Zero();
+  }
   // A crease where most edges around turn sharply is the facet edge of a tube of 4–5
   // vertices around (every edge of such a tube turns 70–120°), not a feature. sharp(v): the
   // share of v's edges whose end normals differ by more than 60°; ring_sharp(v): its mean
-  // over v and its 1-ring. Evaluated only at the ends of creases (few on a fine surface).
-  std::vector<float> sharp_memo(nv, -1.0f);
-  auto sharp = [&](int32_t v) {
-    float& s = sharp_memo[v];
-    if (s < 0) {
+  // over v and its 1-ring.
+  std::vector<float> sharp(nv, 0.0f);
+  if (p.coarse_crease_share < 1) {
+#pragma omp parallel for schedule(static)
+    for (int32_t v = 0; v < nv; ++v) {
       int degree = 0, turning = 0;
       for_each_outgoing(m, topo, v, [&](int32_t h) {
         ++degree;
         turning += vn[v].dot(vn[he_target(m, h)]) < kSharpTurnCos;
       });
-      s = degree > 0 ? static_cast<float>(turning) / degree : 0.0f;
+      sharp[v] = degree > 0 ? static_cast<float>(turning) / degree : 0.0f;
     }
-    return static_cast<double>(s);
-  };
+  }
   auto ring_sharp = [&](int32_t v) {
-    double sum = sharp(v);
+    double sum = sharp[v];
     int n = 1;
-    for_each_outgoing(m, topo, v, [&](int32_t h) { sum += sharp(he_target(m, h)), ++n; });
+    for_each_outgoing(m, topo, v, [&](int32_t h) { sum += sharp[he_target(m, h)], ++n; });
     return static_cast<double>(static_cast<float>(sum / n));  // in float, as the rule was measured
   };
   // Vertices on a crease or next to a triangle that is not wall: their normals mix two
-  // faces of a feature, so nothing next to them is split.
+  // faces of a feature, so nothing next to them is split. The test is symmetric in the
+  // edge's two half-edges, so a vertex looks at its outgoing ones (closed: all its edges).
   std::vector<char> feature(nv, 0);
-  for (int32_t h = 0; h < 3 * nt; ++h) {
-    const int32_t o = topo.opposite[h];
-    const int32_t ta = he_face(h), tb = he_face(o);
-    const int32_t a = he_origin(m, h), b = he_target(m, h);
-    const bool crease = fn[ta].dot(fn[tb]) < cos_crease &&
-                        !(p.coarse_crease_share < 1 &&
-                          0.5 * (ring_sharp(a) + ring_sharp(b)) >= p.coarse_crease_share);
-    if (!wall(ta) || !wall(tb) || crease) feature[a] = feature[b] = 1;
+#pragma omp parallel for schedule(static)
+  for (int32_t v = 0; v < nv; ++v) {
+    bool f = false;
+    for_each_outgoing(m, topo, v, [&](int32_t h) {
+      if (f) return;
+      const int32_t o = topo.opposite[h];
+      const int32_t ta = he_face(h), tb = he_face(o);
+      const int32_t a = he_origin(m, h), b = he_target(m, h);
+      const bool crease = fn[ta].dot(fn[tb]) < cos_crease &&
+                          !(p.coarse_crease_share < 1 &&
+                            0.5 * (ring_sharp(a) + ring_sharp(b)) >= p.coarse_crease_share);
+      f = !wall(ta) || !wall(tb) || crease;
+    });
+    feature[v] = f;
   }
   // Normals averaged over each 1-ring: a staircase's corners average out, a coarse tube's
   // facets do not.
-  std::vector<Vec3> sn(nv, Vec3::Zero());
+  std::vector<Vec3> sn(nv);
+#pragma omp parallel for schedule(static)
   for (int32_t v = 0; v < nv; ++v) {
     Vec3 s = vn[v];
     for_each_outgoing(m, topo, v, [&](int32_t h) { s += vn[he_target(m, h)]; });
     sn[v] = s.norm() > 0 ? Vec3(s.normalized()) : vn[v];
   }
-  std::vector<int32_t> mid(3 * static_cast<size_t>(nt), -1);
-  out.points = m.points;
   auto straight_here = [&](const Vec3& x) {
     for (const auto& [c, r] : p.straight_near)
       if ((x - c).squaredNorm() <= r * r) return true;
     return false;
   };
-  auto new_point = [&](int32_t a, int32_t b) {
+  auto new_point = [&](int32_t h) {
+    const int32_t a = he_origin(m, h), b = he_target(m, h);
     const Vec3 &pa = m.points[a], &pb = m.points[b];
     const Vec3 e = pb - pa;
     Vec3 x = 0.5 * (pa + pb);
     if (p.curved && !straight_here(x)) x -= (e.dot(vn[a]) * vn[a] - e.dot(vn[b]) * vn[b]) / 8.0;
-    out.points.push_back(x);
-    return static_cast<int32_t>(out.points.size()) - 1;
+    return x;
   };
-  int32_t split = 0;
-  for (int32_t h = 0; h < 3 * nt; ++h) {
+  const int32_t nh = 3 * nt;
+  std::vector<char> marked(nh, 0);
+#pragma omp parallel for schedule(static)
+  for (int32_t h = 0; h < nh; ++h) {
     const int32_t o = topo.opposite[h];
     if (o < h) continue;  // each edge once (closed: o >= 0)
     const int32_t a = he_origin(m, h), b = he_target(m, h);
-    if (feature[a] || feature[b]) continue;
-    if (sn[a].dot(sn[b]) >= cos_turn) continue;
-    mid[h] = mid[o] = new_point(a, b);
-    ++split;
+    marked[h] = !feature[a] && !feature[b] && sn[a].dot(sn[b]) < cos_turn;
   }
+  std::vector<int32_t> mid(nh, -1);
+  out.points.reserve(m.points.size() + m.points.size() / 8);
+  out.points = m.points;
+  int32_t split = add_split_points(topo, marked, mid, out, new_point);
   if (split == 0) return 0;
   // A decimated tube keeps long straight edges along the vessel, which never turn: next to
   // an edge split because its end normals are more than 60° apart (a tube of 3–5 vertices
@@ -151,23 +219,27 @@ int32_t refine_once(const TriMesh& m, const Topology& topo, const RefineCoarsePa
   // refined tube's triangles are about as long as wide and a vertex's 2-ring stays near it.
   if (p.long_edge_ratio > 0) {
     std::vector<double> coarse_len(nv, 0.0);  // longest very coarse split edge at a vertex
-    for (int32_t h = 0; h < 3 * nt; ++h) {
-      const int32_t a = he_origin(m, h), b = he_target(m, h);
-      if (mid[h] < 0 || !(vn[a].dot(vn[b]) < kSharpTurnCos)) continue;
-      const double l = (m.points[b] - m.points[a]).norm();
-      coarse_len[a] = std::max(coarse_len[a], l);
-      coarse_len[b] = std::max(coarse_len[b], l);
+#pragma omp parallel for schedule(static)
+    for (int32_t v = 0; v < nv; ++v) {
+      double l = 0;
+      for_each_outgoing(m, topo, v, [&](int32_t h) {
+        const int32_t b = he_target(m, h);
+        if (mid[h] >= 0 && vn[v].dot(vn[b]) < kSharpTurnCos)
+          l = std::max(l, (m.points[b] - m.points[v]).norm());
+      });
+      coarse_len[v] = l;
     }
-    for (int32_t h = 0; h < 3 * nt; ++h) {
+#pragma omp parallel for schedule(static)
+    for (int32_t h = 0; h < nh; ++h) {
+      marked[h] = 0;
       const int32_t o = topo.opposite[h];
       if (o < h || mid[h] >= 0) continue;
       const int32_t a = he_origin(m, h), b = he_target(m, h);
       const double ref = std::max(coarse_len[a], coarse_len[b]);
       if (!(ref > 0) || feature[a] || feature[b]) continue;
-      if (!((m.points[b] - m.points[a]).norm() > p.long_edge_ratio * ref)) continue;
-      mid[h] = mid[o] = new_point(a, b);
-      ++split;
+      marked[h] = (m.points[b] - m.points[a]).norm() > p.long_edge_ratio * ref;
     }
+    split += add_split_points(topo, marked, mid, out, new_point);
   }
   emit_split(m, mid, out);
   return split;
@@ -181,29 +253,32 @@ int32_t split_needles_once(const TriMesh& m, const Topology& topo, const RefineC
   const int32_t nt = m.num_triangles();
   auto wall = [&](int32_t t) { return !m.has_labels() || m.face_labels[t] == 1; };
   // The needles' long sides first: on a smooth surface there is none, and nothing is copied.
-  std::vector<int32_t> needles;
-  for (int32_t h = 0; h < 3 * nt; ++h) {
+  const int32_t nh = 3 * nt;
+  const double min_len2 = p.needle_length * ref * p.needle_length * ref;
+  std::vector<char> marked(nh, 0);
+  int32_t found = 0;
+#pragma omp parallel for schedule(static) reduction(+ : found)
+  for (int32_t h = 0; h < nh; ++h) {
     const int32_t o = topo.opposite[h];
     if (o < h) continue;  // each edge once (closed: o >= 0)
     const Vec3 &pa = m.points[he_origin(m, h)], &pb = m.points[he_target(m, h)];
     const double l2 = (pb - pa).squaredNorm();
-    if (!(l2 > p.needle_length * ref * p.needle_length * ref)) continue;
+    if (!(l2 > min_len2)) continue;
     const int32_t ta = he_face(h), tb = he_face(o);
     if (!wall(ta) || !wall(tb)) continue;
     // Height over the edge = 2 area / l; the edge is a needle's long side when l exceeds
     // needle_aspect times it, i.e. 2 area < l² / needle_aspect.
     const double area2 = std::min(triangle_normal2(m, ta).norm(), triangle_normal2(m, tb).norm());
-    if (area2 * p.needle_aspect < l2) needles.push_back(h);
+    if (area2 * p.needle_aspect < l2) marked[h] = 1, ++found;
   }
-  if (needles.empty()) return 0;
-  std::vector<int32_t> mid(3 * static_cast<size_t>(nt), -1);
+  if (found == 0) return 0;
+  std::vector<int32_t> mid(nh, -1);
   out.points = m.points;
-  for (int32_t h : needles) {
-    out.points.push_back(0.5 * (m.points[he_origin(m, h)] + m.points[he_target(m, h)]));
-    mid[h] = mid[topo.opposite[h]] = static_cast<int32_t>(out.points.size()) - 1;
-  }
+  const int32_t split = add_split_points(topo, marked, mid, out, [&](int32_t h) -> Vec3 {
+    return 0.5 * (m.points[he_origin(m, h)] + m.points[he_target(m, h)]);
+  });
   emit_split(m, mid, out);
-  return static_cast<int32_t>(needles.size());
+  return split;
 }
 
 // The median length of the edges of a closed mesh (each edge once).
