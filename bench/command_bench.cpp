@@ -147,15 +147,15 @@ nlohmann::json bench_outlets(const Options& o, const std::string& work) {
       "the same "
       "file (in process); read_s = arbormesh read_surface (in process); tips/outl = the commands' "
       "wall "
-      "time; other = timings_s.total minus the listed parts (manifold check, orientation, coarse "
-      "refinement, planning, report)\n",
+      "time; chk = manifold check and orientation, refn = coarse-tube refinement with its crossing "
+      "test and topology; other = timings_s.total minus the listed parts (planning, report)\n",
       o.runs, o.threads);
   std::printf(
-      "%-8s %9s %6s %6s %6s | %6s %6s %6s %6s %6s | %6s %6s %6s %6s %6s %6s %6s %6s %6s %6s %6s | "
-      "%7s %6s %7s\n",
+      "%-8s %9s %6s %6s %6s | %6s %6s %6s %6s %6s | %6s %6s %6s %6s %6s %6s %6s %6s %6s %6s %6s "
+      "%6s %6s | %7s %6s %7s\n",
       "size", "tris", "MiB", "vtk_s", "read_s", "tips", "t.tot", "t.read", "t/vtk", "t.B/tri",
-      "outl", "read", "prep", "curv", "grow", "trunc", "cap", "check", "write", "other", "total",
-      "o/vtk", "peakMiB", "B/tri");
+      "outl", "read", "chk", "refn", "prep", "curv", "grow", "trunc", "cap", "check", "write",
+      "other", "total", "o/vtk", "peakMiB", "B/tri");
   nlohmann::json rows = nlohmann::json::array();
   std::vector<std::pair<std::string, std::string>> inputs;  // name, path
   if (!o.input.empty())
@@ -195,19 +195,21 @@ nlohmann::json bench_outlets(const Options& o, const std::string& work) {
       add_timings(m, "o.", read_json(rep_o)["timings_s"]);
     }
     double listed = 0;
-    for (const char* k : {"o.read", "o.prepare", "o.curvature", "o.seeds", "o.flat_ends",
-                          "o.growth", "o.truncation", "o.capping", "o.checks", "o.write"})
+    for (const char* k :
+         {"o.read", "o.check_input", "o.refine", "o.prepare", "o.curvature", "o.seeds",
+          "o.flat_ends", "o.growth", "o.truncation", "o.capping", "o.checks", "o.write"})
       if (!std::isnan(m(k))) listed += m(k);
     const double other = m("o.total") - listed;
     std::printf(
         "%-8s %9.0f %6.1f %6.3f %6.3f | %6.3f %6.3f %6.3f %6.1f %7.0f | %6.3f %6.3f %6.3f %6.3f "
-        "%6.3f %6.3f "
+        "%6.3f %6.3f %6.3f %6.3f "
         "%6.3f %6.3f %6.3f %6.3f %6.3f %6.1f | %7.1f %6.0f\n",
         name.c_str(), T, mib, m("vtk"), m("read"), m("tips_wall"), m("t.total"), m("t.read"),
         m("tips_wall") / m("vtk"), m("tips_peak") * 1048576.0 / T, m("outl_wall"), m("o.read"),
-        m("o.prepare"), m("o.curvature"), m("o.growth") + m("o.seeds") + m("o.flat_ends"),
-        m("o.truncation"), m("o.capping"), m("o.checks"), m("o.write"), other, m("o.total"),
-        m("outl_wall") / m("vtk"), m("outl_peak"), m("outl_peak") * 1048576.0 / T);
+        m("o.check_input"), m("o.refine"), m("o.prepare"), m("o.curvature"),
+        m("o.growth") + m("o.seeds") + m("o.flat_ends"), m("o.truncation"), m("o.capping"),
+        m("o.checks"), m("o.write"), other, m("o.total"), m("outl_wall") / m("vtk"), m("outl_peak"),
+        m("outl_peak") * 1048576.0 / T);
     std::fflush(stdout);
     nlohmann::json row = {{"size", name}, {"file", path}, {"triangles", T}, {"file_mib", mib}};
     for (const auto& [k, v] : m.v) row[k] = median(v);

@@ -27,6 +27,8 @@ enum : char {
   kOther = 'X'
 };
 
+constexpr size_t kHeader = 1 + sizeof(uint64_t);  // kind, then the body's length
+
 void write_all(int fd, const char* p, size_t n) {
   while (n > 0) {
     const ssize_t w = ::write(fd, p, n);
@@ -43,23 +45,31 @@ void write_all(int fd, const char* p, size_t n) {
     const int null = ::open("/dev/null", O_WRONLY);
     if (null >= 0) ::dup2(null, STDERR_FILENO);
   }
-  std::string out;
+  // The answer: its kind (one byte), its length (8 bytes), then the bytes themselves,
+  // written from where they are (no copy), so that the parent can size its buffer once.
+  char kind = kResult;
+  std::string body;
   try {
-    out = std::string(1, kResult) + work();
+    body = work();
   } catch (const TopologyError& e) {
-    out = std::string(1, kTopology) + e.what();
+    kind = kTopology, body = e.what();
   } catch (const IoError& e) {
-    out = std::string(1, kIo) + e.what();
+    kind = kIo, body = e.what();
   } catch (const InvalidInput& e) {
-    out = std::string(1, kInvalid) + e.what();
+    kind = kInvalid, body = e.what();
   } catch (const StageError& e) {
-    out = std::string(1, kStage) + e.what();
+    kind = kStage, body = e.what();
   } catch (const std::exception& e) {
-    out = std::string(1, kOther) + e.what();
+    kind = kOther, body = e.what();
   } catch (...) {
-    out = std::string(1, kOther) + "unknown exception";
+    kind = kOther, body = "unknown exception";
   }
-  write_all(fd, out.data(), out.size());
+  char header[kHeader];
+  header[0] = kind;
+  const uint64_t n = body.size();
+  std::memcpy(header + 1, &n, sizeof n);
+  write_all(fd, header, sizeof header);
+  write_all(fd, body.data(), body.size());
   ::close(fd);
   ::_exit(0);  // no destructors, no atexit handlers: the parent owns every resource
 }
@@ -90,11 +100,12 @@ bool deadlocked(pid_t pid) {
 
 // One run of `work` in a child. Returns false when the child deadlocked at its start
 // (it is then killed); otherwise fills `got` and `status`.
-bool run_child(const std::function<std::string()>& work, const std::string& what, std::string& got,
-               int& status) {
+bool run_child(const std::function<std::string()>& work, const std::string& what, char& kind,
+               std::string& got, bool& complete, int& status) {
   int fds[2];
   if (::pipe(fds) != 0)
     throw IoError(what + ": cannot create a pipe for the reader: " + std::strerror(errno));
+  ::fcntl(fds[1], F_SETPIPE_SZ, 1 << 20);  // fewer switches for a large surface (best effort)
   const pid_t pid = ::fork();
   if (pid < 0) {
     ::close(fds[0]);
@@ -107,15 +118,19 @@ bool run_child(const std::function<std::string()>& work, const std::string& what
   }
   ::close(fds[1]);
   got.clear();
-  char buf[1 << 16];
+  complete = false;
+  char header[kHeader];
+  size_t have = 0;  // bytes received: the header's, then the body's
+  bool sized = false;
   int stuck = 0;  // consecutive half-second checks that found the child deadlocked
   bool killed = false;
+  char extra = 0;
   for (;;) {
     pollfd pfd{fds[0], POLLIN, 0};
     const int ready = ::poll(&pfd, 1, 500);
     if (ready < 0 && errno == EINTR) continue;
     if (ready == 0) {
-      stuck = got.empty() && deadlocked(pid) ? stuck + 1 : 0;
+      stuck = !sized && have == 0 && deadlocked(pid) ? stuck + 1 : 0;
       if (stuck >= 4) {
         ::kill(pid, SIGKILL);
         killed = true;
@@ -123,11 +138,28 @@ bool run_child(const std::function<std::string()>& work, const std::string& what
       }
       continue;
     }
-    const ssize_t r = ::read(fds[0], buf, sizeof buf);
+    char* into = !sized ? header + have : (have < got.size() ? &got[have] : &extra);
+    const size_t room = !sized ? kHeader - have : (have < got.size() ? got.size() - have : 1);
+    const ssize_t r = ::read(fds[0], into, room);
     if (r < 0 && errno == EINTR) continue;
     if (r <= 0) break;
-    got.append(buf, static_cast<size_t>(r));
+    if (sized && into == &extra) {  // more than the header announced: not our answer
+      complete = false;
+      sized = false;
+      break;
+    }
+    have += static_cast<size_t>(r);
+    if (!sized && have == kHeader) {
+      uint64_t n = 0;
+      std::memcpy(&n, header + 1, sizeof n);
+      kind = header[0];
+      got.resize(static_cast<size_t>(n));
+      sized = true;
+      have = 0;
+    }
+    complete = sized && have == got.size();
   }
+  complete = complete && sized;
   ::close(fds[0]);
   status = 0;
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
@@ -139,25 +171,28 @@ bool run_child(const std::function<std::string()>& work, const std::string& what
 
 std::string run_isolated(const std::function<std::string()>& work, const std::string& what) {
   std::string got;
+  char kind = 0;
+  bool complete = false;
   int status = 0;
   // A child that deadlocked at its start is started again (the lock it waited for was
   // only held at that moment); three tries.
   bool ran = false;
-  for (int attempt = 0; attempt < 3 && !ran; ++attempt) ran = run_child(work, what, got, status);
+  for (int attempt = 0; attempt < 3 && !ran; ++attempt)
+    ran = run_child(work, what, kind, got, complete, status);
   if (!ran)
     throw IoError(what +
                   ": cannot read the file: the reader process hung three times at its start");
   const bool clean = WIFEXITED(status) && WEXITSTATUS(status) == 0;
   // How the child ended (a signal here, an exit status under a sanitizer) is left out of
   // the message, which must not depend on the build.
-  if (!clean || got.empty())
+  if (!clean || !complete)
     throw IoError(
         what +
         ": cannot read the file: the reader crashed on it (a corrupt file, or not of its format)");
-  const std::string body = got.substr(1);
-  switch (got[0]) {
+  const std::string& body = got;
+  switch (kind) {
     case kResult:
-      return body;
+      return got;
     case kTopology:
       throw TopologyError(body);
     case kIo:

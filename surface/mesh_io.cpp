@@ -31,6 +31,7 @@
 #include <fstream>
 #include <limits>
 #include <numeric>
+#include <type_traits>
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
@@ -214,83 +215,122 @@ vtkSmartPointer<vtkPolyData> read_with_vtk(const std::string& path, const std::s
 
 // What a VTK reader produced, as flat arrays that cross the pipe from the reader process:
 // points, the polygon and strip cell arrays (offsets + connectivity), the numbers of
-// vertex and line cells (cell data counts them first) and CellEntityIds, if any.
-void put_bytes(std::string& out, const void* p, size_t n) {
-  if (n > 0) out.append(static_cast<const char*>(p), n);
-}
-template <class T>
-void put_vector(std::string& out, const std::vector<T>& v) {
-  const uint64_t n = v.size();
-  put_bytes(out, &n, sizeof n);
-  put_bytes(out, v.data(), n * sizeof(T));
-}
-template <class T>
-std::vector<T> get_vector(const std::string& in, size_t& at) {
-  uint64_t n = 0;
-  std::memcpy(&n, in.data() + at, sizeof n);
-  at += sizeof n;
-  std::vector<T> v(n);
-  if (n > 0) std::memcpy(v.data(), in.data() + at, n * sizeof(T));
-  at += n * sizeof(T);
-  return v;
-}
+// vertex and line cells (cell data counts them first) and CellEntityIds, if any. Each array
+// is its length, the width of its values in bytes, then the values as they lie in VTK's
+// memory (ids of 4 or 8 bytes: vtkCellArray stores either), so that nothing is converted
+// on the way and the parent reads them where they arrived.
+constexpr size_t kArrayHeader = 2 * sizeof(uint64_t);
 
-std::vector<int64_t> id_values(vtkDataArray* a) {
-  std::vector<int64_t> v(a ? a->GetNumberOfTuples() : 0);
-  if (v.empty()) return v;
-  // The storage of vtkCellArray (Int64 or Int32): copied at memory speed.
+// A run of values inside the received bytes (unaligned: read by memcpy).
+template <class T>
+struct View {
+  const char* p = nullptr;
+  size_t n = 0;
+  size_t width = sizeof(T);  // integer ids: 4 or 8
+  size_t size() const { return n; }
+  T operator[](size_t i) const {
+    if constexpr (std::is_integral_v<T>) {
+      if (width == 4) {
+        int32_t v;
+        std::memcpy(&v, p + 4 * i, 4);
+        return static_cast<T>(v);
+      }
+    }
+    T v;
+    std::memcpy(&v, p + sizeof(T) * i, sizeof(T));
+    return v;
+  }
+};
+
+// Where serialize() writes, in a buffer sized beforehand.
+struct Writer {
+  std::string& out;
+  size_t at = 0;
+  char* begin(uint64_t n, uint64_t width) {
+    std::memcpy(&out[at], &n, sizeof n);
+    std::memcpy(&out[at + sizeof n], &width, sizeof width);
+    char* data = &out[at + kArrayHeader];
+    at += kArrayHeader + n * width;
+    return data;
+  }
+};
+
+// The storage of a vtkCellArray's offsets or connectivity: Int64 or Int32 as they are,
+// anything else as Int64.
+uint64_t id_width(vtkDataArray* a) {
+  if (auto* a32 = vtkTypeInt32Array::FastDownCast(a); a32 && a32->GetNumberOfComponents() == 1)
+    return 4;
+  return 8;
+}
+void put_ids(Writer& w, vtkDataArray* a) {
+  const uint64_t n = a ? static_cast<uint64_t>(a->GetNumberOfTuples()) : 0;
+  const uint64_t width = a ? id_width(a) : 8;
+  char* d = w.begin(n, width);
+  if (n == 0) return;
   if (auto* a64 = vtkTypeInt64Array::FastDownCast(a); a64 && a64->GetNumberOfComponents() == 1) {
-    std::memcpy(v.data(), a64->GetPointer(0), v.size() * sizeof(int64_t));
-    return v;
+    std::memcpy(d, a64->GetPointer(0), n * 8);
+  } else if (width == 4) {
+    std::memcpy(d, vtkTypeInt32Array::FastDownCast(a)->GetPointer(0), n * 4);
+  } else {
+    for (uint64_t i = 0; i < n; ++i) {
+      const int64_t v = static_cast<int64_t>(a->GetTuple1(static_cast<vtkIdType>(i)));
+      std::memcpy(d + 8 * i, &v, 8);
+    }
   }
-  if (auto* a32 = vtkTypeInt32Array::FastDownCast(a); a32 && a32->GetNumberOfComponents() == 1) {
-    const int32_t* p = a32->GetPointer(0);
-    for (size_t i = 0; i < v.size(); ++i) v[i] = p[i];
-    return v;
-  }
-  for (size_t i = 0; i < v.size(); ++i)
-    v[i] = static_cast<int64_t>(a->GetTuple1(static_cast<vtkIdType>(i)));
-  return v;
 }
 
 std::string serialize(vtkPolyData* poly) {
-  std::string out;
-  std::vector<double> xyz(3 * static_cast<size_t>(poly->GetNumberOfPoints()));
   vtkDataArray* coords = poly->GetPoints() ? poly->GetPoints()->GetData() : nullptr;
-  if (auto* d = vtkDoubleArray::FastDownCast(coords);
-      d && d->GetNumberOfComponents() == 3 && !xyz.empty()) {
-    std::memcpy(xyz.data(), d->GetPointer(0), xyz.size() * sizeof(double));
-  } else if (auto* f = vtkFloatArray::FastDownCast(coords);
-             f && f->GetNumberOfComponents() == 3 && !xyz.empty()) {
-    const float* q = f->GetPointer(0);
-    for (size_t i = 0; i < xyz.size(); ++i) xyz[i] = q[i];
-  } else {
-    for (vtkIdType i = 0; i < poly->GetNumberOfPoints(); ++i)
-      poly->GetPoint(i, &xyz[3 * static_cast<size_t>(i)]);
-  }
-  put_vector(out, xyz);
-  for (vtkCellArray* cells : {poly->GetPolys(), poly->GetStrips()}) {
-    put_vector(out, id_values(cells ? cells->GetOffsetsArray() : nullptr));
-    put_vector(out, id_values(cells ? cells->GetConnectivityArray() : nullptr));
-  }
-  const std::vector<int64_t> counts = {poly->GetNumberOfVerts(), poly->GetNumberOfLines()};
-  put_vector(out, counts);
+  const uint64_t np = static_cast<uint64_t>(poly->GetNumberOfPoints());
   vtkDataArray* ids = poly->GetCellData()->GetArray("CellEntityIds");
-  const std::vector<int64_t> shape = {ids ? 1 : 0, ids ? ids->GetNumberOfComponents() : 0};
-  put_vector(out, shape);
-  std::vector<double> labels;
-  if (ids) {
-    labels.resize(static_cast<size_t>(ids->GetNumberOfTuples() * ids->GetNumberOfComponents()));
-    for (vtkIdType t = 0; t < ids->GetNumberOfTuples(); ++t)
-      for (int c = 0; c < ids->GetNumberOfComponents(); ++c)
-        labels[static_cast<size_t>(t * ids->GetNumberOfComponents() + c)] = ids->GetComponent(t, c);
+  const uint64_t n_labels =
+      ids ? static_cast<uint64_t>(ids->GetNumberOfTuples() * ids->GetNumberOfComponents()) : 0;
+  std::vector<vtkDataArray*> cell_arrays;
+  for (vtkCellArray* cells : {poly->GetPolys(), poly->GetStrips()}) {
+    cell_arrays.push_back(cells ? cells->GetOffsetsArray() : nullptr);
+    cell_arrays.push_back(cells ? cells->GetConnectivityArray() : nullptr);
   }
-  put_vector(out, labels);
+  size_t total = 5 * kArrayHeader + 3 * np * 8 + 2 * 8 + 2 * 8 + n_labels * 8;
+  for (vtkDataArray* a : cell_arrays)
+    total += kArrayHeader + (a ? static_cast<size_t>(a->GetNumberOfTuples()) * id_width(a) : 0);
+  std::string out(total, '\0');
+  Writer w{out};
+  char* xyz = w.begin(3 * np, 8);
+  if (auto* d = vtkDoubleArray::FastDownCast(coords);
+      d && d->GetNumberOfComponents() == 3 && np > 0) {
+    std::memcpy(xyz, d->GetPointer(0), 3 * np * 8);
+  } else if (auto* f = vtkFloatArray::FastDownCast(coords);
+             f && f->GetNumberOfComponents() == 3 && np > 0) {
+    const float* q = f->GetPointer(0);
+    for (uint64_t i = 0; i < 3 * np; ++i) {
+      const double v = q[i];
+      std::memcpy(xyz + 8 * i, &v, 8);
+    }
+  } else {
+    for (uint64_t i = 0; i < np; ++i) {
+      double x[3];
+      poly->GetPoint(static_cast<vtkIdType>(i), x);
+      std::memcpy(xyz + 24 * i, x, 24);
+    }
+  }
+  for (vtkDataArray* a : cell_arrays) put_ids(w, a);
+  const int64_t counts[2] = {poly->GetNumberOfVerts(), poly->GetNumberOfLines()};
+  std::memcpy(w.begin(2, 8), counts, sizeof counts);
+  const int64_t shape[2] = {ids ? 1 : 0, ids ? ids->GetNumberOfComponents() : 0};
+  std::memcpy(w.begin(2, 8), shape, sizeof shape);
+  char* labels = w.begin(n_labels, 8);
+  if (ids) {
+    const int nc = ids->GetNumberOfComponents();
+    for (vtkIdType t = 0; t < ids->GetNumberOfTuples(); ++t)
+      for (int c = 0; c < nc; ++c) {
+        const double v = ids->GetComponent(t, c);
+        std::memcpy(labels + 8 * static_cast<size_t>(t * nc + c), &v, 8);
+      }
+  }
   return out;
 }
 
-vtkSmartPointer<vtkCellArray> cell_array(const std::vector<int64_t>& offsets,
-                                         const std::vector<int64_t>& conn) {
+vtkSmartPointer<vtkCellArray> cell_array(const View<int64_t>& offsets, const View<int64_t>& conn) {
   auto o = vtkSmartPointer<vtkIdTypeArray>::New();
   auto c = vtkSmartPointer<vtkIdTypeArray>::New();
   o->SetNumberOfValues(static_cast<vtkIdType>(offsets.size()));
@@ -298,40 +338,57 @@ vtkSmartPointer<vtkCellArray> cell_array(const std::vector<int64_t>& offsets,
   for (size_t i = 0; i < offsets.size(); ++i) o->SetValue(static_cast<vtkIdType>(i), offsets[i]);
   for (size_t i = 0; i < conn.size(); ++i) c->SetValue(static_cast<vtkIdType>(i), conn[i]);
   auto cells = vtkSmartPointer<vtkCellArray>::New();
-  if (!offsets.empty()) cells->SetData(o, c);
+  if (offsets.size() > 0) cells->SetData(o, c);
   return cells;
 }
 
-// The flat arrays of serialize(), back in the parent process.
+// The flat arrays of serialize(), back in the parent process: views into `bytes`.
 struct FlatSurface {
-  std::vector<double> xyz;
-  std::vector<int64_t> poly_offsets, poly_conn, strip_offsets, strip_conn;
-  std::vector<int64_t> counts;  // vertex cells, line cells
-  std::vector<int64_t> shape;   // {has CellEntityIds, its components}
-  std::vector<double> labels;
+  FlatSurface() = default;
+  FlatSurface(const FlatSurface&) = delete;
+  FlatSurface& operator=(const FlatSurface&) = delete;
+  std::string bytes;
+  View<double> xyz;
+  View<int64_t> poly_offsets, poly_conn, strip_offsets, strip_conn;
+  View<int64_t> counts;  // vertex cells, line cells
+  View<int64_t> shape;   // {has CellEntityIds, its components}
+  View<double> labels;
 };
 
-FlatSurface parse(const std::string& in) {
+// Fills `f` in place (its views point into its own bytes, which must not move after).
+void parse(std::string in, FlatSurface& f) {
+  f.bytes = std::move(in);
   size_t at = 0;
-  FlatSurface f;
-  f.xyz = get_vector<double>(in, at);
-  f.poly_offsets = get_vector<int64_t>(in, at);
-  f.poly_conn = get_vector<int64_t>(in, at);
-  f.strip_offsets = get_vector<int64_t>(in, at);
-  f.strip_conn = get_vector<int64_t>(in, at);
-  f.counts = get_vector<int64_t>(in, at);
-  f.shape = get_vector<int64_t>(in, at);
-  f.labels = get_vector<double>(in, at);
-  return f;
+  auto next = [&](auto& view) {
+    uint64_t n = 0, width = 0;
+    if (at + kArrayHeader > f.bytes.size()) throw StageError("surface reader: truncated answer");
+    std::memcpy(&n, f.bytes.data() + at, sizeof n);
+    std::memcpy(&width, f.bytes.data() + at + sizeof n, sizeof width);
+    at += kArrayHeader;
+    if ((width != 4 && width != 8) || n > (f.bytes.size() - at) / width)
+      throw StageError("surface reader: malformed answer");
+    view.p = f.bytes.data() + at;
+    view.n = static_cast<size_t>(n);
+    view.width = static_cast<size_t>(width);
+    at += n * width;
+  };
+  next(f.xyz);
+  next(f.poly_offsets);
+  next(f.poly_conn);
+  next(f.strip_offsets);
+  next(f.strip_conn);
+  next(f.counts);
+  next(f.shape);
+  next(f.labels);
 }
 
 vtkSmartPointer<vtkPolyData> to_polydata(const FlatSurface& f) {
-  const std::vector<double>& xyz = f.xyz;
+  const View<double>& xyz = f.xyz;
   auto points = vtkSmartPointer<vtkPoints>::New();
   points->SetDataTypeToDouble();
   points->SetNumberOfPoints(static_cast<vtkIdType>(xyz.size() / 3));
   for (size_t i = 0; i < xyz.size() / 3; ++i)
-    points->SetPoint(static_cast<vtkIdType>(i), &xyz[3 * i]);
+    points->SetPoint(static_cast<vtkIdType>(i), xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
   auto poly = vtkSmartPointer<vtkPolyData>::New();
   poly->SetPoints(points);
   poly->SetPolys(cell_array(f.poly_offsets, f.poly_conn));
@@ -365,7 +422,7 @@ vtkSmartPointer<vtkPolyData> to_polydata(const FlatSurface& f) {
 // as from_vtk(to_polydata(f)) without building a vtkPolyData again. False (nothing done)
 // for any other file, which then takes that way.
 bool direct_triangles(const FlatSurface& f, const std::string& what, TriMesh& mesh) {
-  const std::vector<int64_t>& off = f.poly_offsets;
+  const View<int64_t>& off = f.poly_offsets;
   const size_t nc = off.size() < 2 ? 0 : off.size() - 1;
   if (nc == 0 || f.strip_offsets.size() > 1 || f.poly_conn.size() != 3 * nc)
     return false;  // no strip cells
@@ -421,8 +478,8 @@ bool direct_triangles(const FlatSurface& f, const std::string& what, TriMesh& me
 TriMesh read_any(const std::string& path, const std::string& ext) {
   if (ext == ".ply") return read_ply(path);
   if (ext == ".stl") check_binary_stl_size(path);
-  const FlatSurface flat =
-      parse(run_isolated([&] { return serialize(read_with_vtk(path, ext)); }, path));
+  FlatSurface flat;
+  parse(run_isolated([&] { return serialize(read_with_vtk(path, ext)); }, path), flat);
   TriMesh mesh;
   if (direct_triangles(flat, path, mesh)) return mesh;
   return from_vtk(to_polydata(flat), path);
