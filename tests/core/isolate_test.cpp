@@ -34,6 +34,17 @@ TEST(Isolate, ResultAndErrorsComeBackWithTheirType) {
   }
 }
 
+// Answers of any length come back whole: empty, and 48 MiB (a 1M-triangle surface's size)
+// with every byte value.
+TEST(Isolate, LongAndEmptyAnswersComeBackWhole) {
+  EXPECT_EQ(run_isolated([] { return std::string(); }, "f.vtp"), "");
+  std::string big(48u << 20, '\0');
+  for (size_t i = 0; i < big.size(); ++i) big[i] = static_cast<char>((i * 2654435761u) >> 13);
+  const std::string got = run_isolated([&] { return big; }, "f.vtp");
+  EXPECT_EQ(got.size(), big.size());
+  EXPECT_TRUE(got == big);
+}
+
 // A mutex another thread holds while the process forks stays locked in the child for
 // ever. Held through all three tries: one error naming the file; released: it reads.
 TEST(Isolate, ChildHungOnALockHeldAtTheForkIsRetriedThenReported) {
