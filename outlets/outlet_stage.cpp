@@ -127,6 +127,7 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
       topo = std::move(unrefined_topo);
     }
     r.capped = truncate_and_cap(mesh, topo, r.plan.cuts, p.inlet, p.capping);
+    for (const std::string& h : r.capped.held_to_input) r.warnings.push_back(what + ": " + h);
     // An open end that cannot be made a planar rim would leave the surface open.
     std::string unmade;
     for (const RejectedCut& c : r.capped.rejected) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <future>
+#include <map>
 #include <sstream>
 
 #include "checks/self_intersection.h"
@@ -39,12 +40,15 @@ bool point_in_message(const std::string& msg, Vec3* where) {
   return true;
 }
 
-// The planes tried for one cut: the cut as given, then each shift, then without the band.
+// The planes tried for one cut: the cut as given, then each shift, then without the band,
+// then (wall_angle_as_input) the cut as given once more, its rim held to the input's wall.
 struct Variants {
   const CappingParams& p;
   int count() const {
-    return 1 + static_cast<int>(p.retry_shifts.size()) + (p.retry_without_band ? 1 : 0);
+    return 1 + static_cast<int>(p.retry_shifts.size()) + (p.retry_without_band ? 1 : 0) +
+           (p.wall_angle_as_input ? 1 : 0);
   }
+  bool held_to_input(int v) const { return p.wall_angle_as_input && v == count() - 1; }
   CutPlane plane(const CutPlane& c, int v, double* shift) const {
     CutPlane out = c;
     out.normal.normalize();
@@ -53,7 +57,7 @@ struct Variants {
       const double k = c.may_move_out ? p.retry_shifts[v - 1] : -std::abs(p.retry_shifts[v - 1]);
       *shift = k * c.radius;
       out.point += *shift * out.normal;
-    } else if (v > static_cast<int>(p.retry_shifts.size())) {
+    } else if (v > static_cast<int>(p.retry_shifts.size()) && !held_to_input(v)) {
       out.improve_band = false;
     }
     return out;
@@ -66,6 +70,7 @@ struct Pass {
   TriMesh mesh;                               // cut.mesh with the caps that could be made
   std::vector<int32_t> cap_first;             // per rim: its first cap triangle (-1: no cap)
   std::vector<double> cap_angle, wall_angle;  // per rim
+  std::map<int32_t, double> held_to_input;    // rim -> the input's angle it was held to
   std::vector<std::string> failure;           // per active cut: "" = fine
   Topology topo;                              // of `mesh`, when it could be built
 };
@@ -192,15 +197,53 @@ CappedSurface truncate_and_cap(const TriMesh& closed, const Topology& topo,
       focus[t] = 1;
       pass.wall_angle[a] = std::min(pass.wall_angle[a], min_triangle_angle_deg(mesh, t));
     }
+    // The input as it is next to each rim: the unchanged wall triangles at the corners of
+    // the rim's remeshed band (just beyond what the cut changed). On a cut's last try, where
+    // they are already worse than min_wall_angle_deg (a decimated trunk of needles), the
+    // rim is held to them.
+    std::vector<double> input_angle(nr, 180.0);
+    bool any_held = false;
+    for (int32_t a = 0; a < nr; ++a)
+      any_held = any_held || variants.held_to_input(tries[index[cut.accepted[a]]]);
+    if (any_held) {
+      // The rim's vertices, then those of the changed triangles reached from them (the
+      // remeshed band), then the unchanged triangles at their corners.
+      std::vector<int32_t> near_rim(rim_of.begin(), rim_of.end());
+      near_rim.resize(mesh.points.size(), -1);
+      std::vector<int32_t> changed_wall;
+      for (int32_t t = 0; t < n_wall; ++t)
+        if (cut.changed[t]) changed_wall.push_back(t);
+      for (int sweep = 0; sweep < 8; ++sweep) {
+        bool grew = false;
+        for (int32_t t : changed_wall) {
+          const Tri& f = mesh.triangles[t];
+          const int32_t a = std::max({near_rim[f[0]], near_rim[f[1]], near_rim[f[2]]});
+          if (a < 0) continue;
+          for (int32_t v : f)
+            if (near_rim[v] < 0) near_rim[v] = a, grew = true;
+        }
+        if (!grew) break;
+      }
+      for (int32_t t = 0; t < n_wall; ++t) {
+        if (cut.changed[t]) continue;
+        const Tri& f = mesh.triangles[t];
+        const int32_t a = std::max({near_rim[f[0]], near_rim[f[1]], near_rim[f[2]]});
+        if (a >= 0) input_angle[a] = std::min(input_angle[a], min_triangle_angle_deg(mesh, t));
+      }
+    }
     for (int32_t a = 0; a < nr; ++a) {
       if (pass.cap_first[a] < 0) continue;
       const int32_t j = cut.accepted[a];
       if (pass.cap_angle[a] < p.min_cap_angle_deg)
         fail(j, "a cap triangle has an angle of " + fmt_deg(pass.cap_angle[a]) + " deg (< " +
                     fmt_deg(p.min_cap_angle_deg) + ")");
-      if (pass.wall_angle[a] < p.min_wall_angle_deg)
+      const bool held = variants.held_to_input(tries[index[j]]);
+      if (pass.wall_angle[a] < p.min_wall_angle_deg &&
+          !(held && pass.wall_angle[a] >= input_angle[a]))
         fail(j, "a wall triangle at the rim has an angle of " + fmt_deg(pass.wall_angle[a]) +
                     " deg (< " + fmt_deg(p.min_wall_angle_deg) + ")");
+      else if (pass.wall_angle[a] < p.min_wall_angle_deg)
+        pass.held_to_input[a] = input_angle[a];
     }
     // The rim (hence cut) a triangle belongs to: its cap, or a rim vertex it touches; -1
     // for neither.
@@ -319,6 +362,14 @@ CappedSurface truncate_and_cap(const TriMesh& closed, const Topology& topo,
   std::vector<int32_t> index;
   for (int32_t k = 0; k < nc; ++k)
     if (active[k]) index.push_back(k);
+  for (const auto& [a, input] : pass.held_to_input) {
+    const int32_t k = index[pass.cut.accepted[a]];
+    res.held_to_input.push_back(
+        "cut " + std::to_string(k) + " at " + format_point(cuts[k].point) +
+        " made although a wall triangle at its rim has an angle of " + fmt_deg(pass.wall_angle[a]) +
+        " deg (< " + fmt_deg(p.min_wall_angle_deg) + "): the input's own wall next to it has " +
+        fmt_deg(input) + " deg");
+  }
   for (int32_t a = 0; a < nr; ++a) {
     const int32_t id = mesh.face_labels[pass.cap_first[a]];
     const int32_t k = index[pass.cut.accepted[a]];

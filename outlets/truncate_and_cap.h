@@ -24,6 +24,11 @@ struct CappingParams {
   /// A cut with a wall triangle touching its rim smaller than this (degrees) is retried,
   /// then left out.
   double min_wall_angle_deg = 10.0;
+  /// When every try has failed, the cut as given is tried once more with its rim's wall held
+  /// to the input's own wall just beyond the rim's band where that is already worse than
+  /// min_wall_angle_deg (a decimated trunk of needles, whose inlet was left uncut; false:
+  /// min_wall_angle_deg always).
+  bool wall_angle_as_input = true;
   /// Plane moves tried in turn for a failed cut, in radii along its normal (> 0 towards
   /// the tip end, < 0 deeper into the vessel; only deeper for a cut that may not move
   /// out, CutPlane::may_move_out); each with the band improvement.
@@ -52,8 +57,11 @@ struct CappedSurface {
   std::vector<double>
       outlet_shift;  ///< per outlet: how far its plane was moved (mesh units, > 0 towards the tip)
   std::vector<RejectedCut> rejected;  ///< cuts left uncut, in cut order
-  int32_t retried = 0;                ///< cuts made on a later try
-  int32_t passes = 0;                 ///< truncate → cap → check passes run
+  /// Per cut made with its rim held to the input's wall (CappingParams::wall_angle_as_input):
+  /// "cut k at (x, y, z) made although ...", in rim order.
+  std::vector<std::string> held_to_input;
+  int32_t retried = 0;             ///< cuts made on a later try
+  int32_t passes = 0;              ///< truncate → cap → check passes run
   double min_rim_angle_deg = 0.0;  ///< smallest angle of the new cap triangles (0 without new caps)
   double min_triangle_angle_near_rims_deg =
       0.0;  ///< smallest angle of wall triangles touching a new rim

@@ -32,6 +32,7 @@ set_tests_properties(
   outlets_capping_tests.AnatomyFamilies.FlatFlaredAndBulbousEnds
   outlets_capping_tests.AnatomyFamilies.ThinRidgedVesselsFromNoisyLabels
   outlets_capping_tests.AnatomyFamilies.CoarseDecimatedTubes
+  outlets_capping_tests.AnatomyFamilies.DecimatedTrunksKeepTheirInlet
   outlets_capping_tests.AnatomyFamilies.ExtremelyCoarseDecimatedTubes
   outlets_capping_tests.AnatomyFamilies.OpenEndsAreCutAndCapped
   outlets_capping_tests.AnatomyFamilies.UnitsDoNotMatter

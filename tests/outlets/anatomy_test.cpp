@@ -6,6 +6,7 @@
 // sensitivity and precision of at least 0.98 each.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -94,7 +95,12 @@ void expect_capped_well(const FamilyRun& run) {
   EXPECT_TRUE(is_outward(m, t));
   EXPECT_FALSE(find_self_intersection(m).found);
   EXPECT_GE(run.result.capped.min_rim_angle_deg, 20.0);
-  EXPECT_GE(run.result.capped.min_triangle_angle_near_rims_deg, 10.0);
+  // A rim on a decimated wall of needles is held to the input's wall next to it
+  // (CappingParams::wall_angle_as_input), and says so.
+  if (run.result.capped.held_to_input.empty())
+    EXPECT_GE(run.result.capped.min_triangle_angle_near_rims_deg, 10.0);
+  else
+    EXPECT_GE(run.result.capped.min_triangle_angle_near_rims_deg, 1.0);
 }
 
 TEST(AnatomyFamilies, ShortStubs) { expect_family(PhantomFamily::stubs, 0.98); }
@@ -141,6 +147,28 @@ TEST(AnatomyFamilies, ExtremelyCoarseTubesAreCutAndCapped) {
   EXPECT_GE(run.score.sensitivity(), 0.75);
   EXPECT_GE(run.score.precision(), 0.95);
   expect_capped_well(run);
+}
+
+// The trunk of a decimated tree (radius 2, 14 needles around, each split four times) is its
+// inlet. Its cut left wall triangles of 4-8 deg at the rim on every try and was left out on
+// 20 of the 30 coarse and coarse_extreme trees of seeds 1-15 (coarse seeds 1 and 3 among
+// them): the tree had no inlet, and a thin outlet was called one. The decimated wall next
+// to that rim is itself as thin (1.3 deg on seed 1), so the cut is now made on its last try,
+// held to the input's wall, and said.
+TEST(AnatomyFamilies, DecimatedTrunksKeepTheirInlet) {
+  for (const uint32_t seed : {1u, 3u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const FamilyRun run = run_family(PhantomFamily::coarse, seed, true);
+    const CappedSurface& c = run.result.capped;
+    EXPECT_TRUE(c.rejected.empty());
+    const auto inlet = std::find_if(c.outlets.begin(), c.outlets.end(),
+                                    [](const OutletInfo& o) { return o.role == "inlet"; });
+    ASSERT_NE(inlet, c.outlets.end());
+    EXPECT_GT(inlet->radius, 1.5);  // the trunk (radius 2), not a leaf (under 1)
+    ASSERT_FALSE(c.held_to_input.empty());
+    EXPECT_NE(c.held_to_input[0].find("made although"), std::string::npos);
+    expect_capped_well(run);
+  }
 }
 
 // Seeds 5 and 7 cut and capped: a band remeshed next to a rim reached through a nearby wall

@@ -134,7 +134,54 @@ TEST(TruncateAndCap, RejectedCutIsReported) {
   EXPECT_EQ(s.rejected[0].center, Vec3(40, 0, 0));
   EXPECT_NE(s.rejected[0].reason.find("does not meet the surface"), std::string::npos)
       << s.rejected[0].reason;
-  EXPECT_EQ(s.rejected[0].tries, 6);  // as given, 4 shifts, without the band
+  EXPECT_EQ(s.rejected[0].tries, 7);  // as given, 4 shifts, without the band, held to the input
+}
+
+// A decimated trunk: a tube of long needles (240 around, rings at z = 0, 3, 6, 10 only, so
+// its triangles are 0.4-0.5 deg thin), closed by fans (1.5 deg at their centres). A cut at
+// z = 8 leaves needles at its rim below min_wall_angle_deg (10 deg) on every try, but no
+// thinner than the input's own wall next to them: on its last try the cut is made (and
+// said), where it used to be left out, which left decimated trees without their inlet.
+TEST(TruncateAndCap, RimOnANeedleWallIsHeldToTheInput) {
+  const int n = 240;
+  const double rings[] = {0.0, 3.0, 6.0, 10.0};
+  TriMesh m;
+  for (double z : rings)
+    for (int i = 0; i < n; ++i)
+      m.points.emplace_back(std::cos(2 * M_PI * i / n), std::sin(2 * M_PI * i / n), z);
+  const int32_t bottom = static_cast<int32_t>(m.points.size()), top = bottom + 1;
+  m.points.emplace_back(0, 0, 0);
+  m.points.emplace_back(0, 0, 10);
+  for (int r = 0; r < 3; ++r)
+    for (int i = 0; i < n; ++i) {
+      const int32_t a = r * n + i, b = r * n + (i + 1) % n, c = b + n, d = a + n;
+      m.triangles.push_back({a, b, c});
+      m.triangles.push_back({a, c, d});
+    }
+  for (int i = 0; i < n; ++i) {
+    m.triangles.push_back({bottom, (i + 1) % n, i});
+    m.triangles.push_back({top, 3 * n + i, 3 * n + (i + 1) % n});
+  }
+  const Topology topo = build_topology(m);
+  ASSERT_TRUE(is_closed(topo));
+  const std::vector<CutPlane> cuts = {CutPlane{Vec3(0, 0, 8), Vec3(0, 0, 1), 1.0}};
+  const CappedSurface held = truncate_and_cap(m, topo, cuts);
+  ASSERT_EQ(held.outlets.size(), 1u);
+  EXPECT_TRUE(held.rejected.empty());
+  ASSERT_EQ(held.held_to_input.size(), 1u);
+  EXPECT_NE(held.held_to_input[0].find("cut 0 at (0, 0, 8) made although"), std::string::npos)
+      << held.held_to_input[0];
+  EXPECT_LT(held.min_triangle_angle_near_rims_deg, 10.0);
+  EXPECT_GT(held.min_triangle_angle_near_rims_deg, 0.3);
+  std::printf("[needle wall] %s\n", held.held_to_input[0].c_str());
+  EXPECT_TRUE(is_closed(build_topology(held.mesh)));
+  CappingParams strict;
+  strict.wall_angle_as_input = false;
+  const CappedSurface left = truncate_and_cap(m, topo, cuts, std::nullopt, strict);
+  EXPECT_TRUE(left.outlets.empty());
+  ASSERT_EQ(left.rejected.size(), 1u);
+  EXPECT_NE(left.rejected[0].reason.find("a wall triangle at the rim"), std::string::npos)
+      << left.rejected[0].reason;
 }
 
 TEST(CapRims, BadInput) {
@@ -455,7 +502,7 @@ TEST(TruncateAndCap, CutThatFailsEveryTryIsLeftOutAndTheRestKept) {
   EXPECT_EQ(s.rejected[0].cut, 1);
   EXPECT_EQ(s.rejected[0].center, Vec3(0, 0, 8));
   EXPECT_EQ(s.rejected[0].radius, kR);
-  EXPECT_EQ(s.rejected[0].tries, 6);
+  EXPECT_EQ(s.rejected[0].tries, 7);
   EXPECT_NE(s.rejected[0].reason.find("crosses the surface near ("), std::string::npos)
       << s.rejected[0].reason;
   ASSERT_EQ(s.outlets.size(), 1u);
