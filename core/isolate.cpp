@@ -118,13 +118,11 @@ bool run_child(const std::function<std::string()>& work, const std::string& what
   }
   ::close(fds[1]);
   got.clear();
-  complete = false;
   char header[kHeader];
   size_t have = 0;  // bytes received: the header's, then the body's
-  bool sized = false;
+  bool sized = false, overflow = false;
   int stuck = 0;  // consecutive half-second checks that found the child deadlocked
   bool killed = false;
-  char extra = 0;
   for (;;) {
     pollfd pfd{fds[0], POLLIN, 0};
     const int ready = ::poll(&pfd, 1, 500);
@@ -138,14 +136,16 @@ bool run_child(const std::function<std::string()>& work, const std::string& what
       }
       continue;
     }
+    // The header, then the body into its sized buffer; one byte past it means the answer
+    // is not what the header announced.
+    char extra = 0;
     char* into = !sized ? header + have : (have < got.size() ? &got[have] : &extra);
     const size_t room = !sized ? kHeader - have : (have < got.size() ? got.size() - have : 1);
     const ssize_t r = ::read(fds[0], into, room);
     if (r < 0 && errno == EINTR) continue;
     if (r <= 0) break;
-    if (sized && into == &extra) {  // more than the header announced: not our answer
-      complete = false;
-      sized = false;
+    if (into == &extra) {
+      overflow = true;
       break;
     }
     have += static_cast<size_t>(r);
@@ -157,9 +157,8 @@ bool run_child(const std::function<std::string()>& work, const std::string& what
       sized = true;
       have = 0;
     }
-    complete = sized && have == got.size();
   }
-  complete = complete && sized;
+  complete = sized && !overflow && have == got.size();
   ::close(fds[0]);
   status = 0;
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
@@ -192,7 +191,7 @@ std::string run_isolated(const std::function<std::string()>& work, const std::st
   const std::string& body = got;
   switch (kind) {
     case kResult:
-      return got;
+      return body;
     case kTopology:
       throw TopologyError(body);
     case kIo:

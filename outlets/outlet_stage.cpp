@@ -113,7 +113,6 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
   OutletParams fp = p.find;
   fp.fail_without_tips = fp.fail_without_tips && r.open_ends.empty() && r.caps_of_input == 0;
   r.found = find_outlets(mesh, topo, fp);
-  r.seconds_find = clock.seconds();
   clock.restart();
   for (const std::string& w : r.found.warnings) r.warnings.push_back(what + ": " + w);
   r.plan = plan_cuts(mesh, r.found.tips, r.open_ends);

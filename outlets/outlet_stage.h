@@ -36,7 +36,6 @@ struct OutletStageResult {
   std::vector<std::string> warnings;
   double seconds_check = 0;   ///< manifold check, open ends closed, orientation
   double seconds_refine = 0;  ///< refine_coarse_regions, its crossing test and topology
-  double seconds_find = 0;    ///< find_outlets as a whole (its own split in found.timings)
   double seconds_plan = 0;    ///< plan_cuts
 };
 

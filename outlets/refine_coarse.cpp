@@ -106,30 +106,19 @@ int32_t refine_once(const TriMesh& m, const Topology& topo, const RefineCoarsePa
   std::vector<Vec3> fn(nt), vn(nv);
 #pragma omp parallel for schedule(static)
   for (int32_t t = 0; t < nt; ++t) fn[t] = triangle_normal2(m, t);
-#pragma omp parallel for schedule(static)
-  for (int32_t v = 0; v < nv; ++v) {
-    int32_t fan[64];
-    int n = 0;
-    bool spill = false;
-    for_each_outgoing(m, topo, v, [&](int32_t h) {
-      if (n < 64)
-        fan[n++] = he_face(h);
-      else
-        spill = true;
-    });
-    Vec3 s = Vec3::Zero();
-    if (!spill) {
-      std::sort(fan, fan + n);
-      for (int i = 0; i < n; ++i)
-        if (wall(fan[i])) s += fn[fan[i]];
-    } else {
-      std::vector<int32_t> big;
-      for_each_outgoing(m, topo, v, [&](int32_t h) { big.push_back(he_face(h)); });
-      std::sort(big.begin(), big.end());
-      for (int32_t t : big)
+#pragma omp parallel
+  {
+    std::vector<int32_t> fan;  // v's triangles, in index order
+#pragma omp for schedule(static)
+    for (int32_t v = 0; v < nv; ++v) {
+      fan.clear();
+      for_each_outgoing(m, topo, v, [&](int32_t h) { fan.push_back(he_face(h)); });
+      std::sort(fan.begin(), fan.end());
+      Vec3 s = Vec3::Zero();
+      for (int32_t t : fan)
         if (wall(t)) s += fn[t];
+      vn[v] = s.norm() > 0 ? Vec3(s.normalized()) : Vec3::Zero();
     }
-    vn[v] = s.norm() > 0 ? Vec3(s.normalized()) : Vec3::Zero();
   }
 #pragma omp parallel for schedule(static)
   for (int32_t t = 0; t < nt; ++t) {

@@ -290,7 +290,8 @@ std::string serialize(vtkPolyData* poly) {
     cell_arrays.push_back(cells ? cells->GetOffsetsArray() : nullptr);
     cell_arrays.push_back(cells ? cells->GetConnectivityArray() : nullptr);
   }
-  size_t total = 5 * kArrayHeader + 3 * np * 8 + 2 * 8 + 2 * 8 + n_labels * 8;
+  // Points, counts, shape and labels, then the four cell arrays.
+  size_t total = 4 * kArrayHeader + 3 * np * 8 + 2 * 8 + 2 * 8 + n_labels * 8;
   for (vtkDataArray* a : cell_arrays)
     total += kArrayHeader + (a ? static_cast<size_t>(a->GetNumberOfTuples()) * id_width(a) : 0);
   std::string out(total, '\0');
@@ -327,6 +328,7 @@ std::string serialize(vtkPolyData* poly) {
         std::memcpy(labels + 8 * static_cast<size_t>(t * nc + c), &v, 8);
       }
   }
+  if (w.at != out.size()) throw StageError("surface reader: the answer was sized wrongly");
   return out;
 }
 
@@ -355,18 +357,20 @@ struct FlatSurface {
   View<double> labels;
 };
 
-// Fills `f` in place (its views point into its own bytes, which must not move after).
-void parse(std::string in, FlatSurface& f) {
+// Fills `f` in place (its views point into its own bytes, which must not move after);
+// `what` names the file in the error for an answer that is not serialize()'s.
+void parse(std::string in, FlatSurface& f, const std::string& what) {
   f.bytes = std::move(in);
   size_t at = 0;
   auto next = [&](auto& view) {
     uint64_t n = 0, width = 0;
-    if (at + kArrayHeader > f.bytes.size()) throw StageError("surface reader: truncated answer");
+    if (at + kArrayHeader > f.bytes.size())
+      throw StageError(what + ": the reader's answer is truncated");
     std::memcpy(&n, f.bytes.data() + at, sizeof n);
     std::memcpy(&width, f.bytes.data() + at + sizeof n, sizeof width);
     at += kArrayHeader;
     if ((width != 4 && width != 8) || n > (f.bytes.size() - at) / width)
-      throw StageError("surface reader: malformed answer");
+      throw StageError(what + ": the reader's answer is malformed");
     view.p = f.bytes.data() + at;
     view.n = static_cast<size_t>(n);
     view.width = static_cast<size_t>(width);
@@ -380,6 +384,7 @@ void parse(std::string in, FlatSurface& f) {
   next(f.counts);
   next(f.shape);
   next(f.labels);
+  if (at != f.bytes.size()) throw StageError(what + ": the reader's answer is malformed");
 }
 
 vtkSmartPointer<vtkPolyData> to_polydata(const FlatSurface& f) {
@@ -479,7 +484,7 @@ TriMesh read_any(const std::string& path, const std::string& ext) {
   if (ext == ".ply") return read_ply(path);
   if (ext == ".stl") check_binary_stl_size(path);
   FlatSurface flat;
-  parse(run_isolated([&] { return serialize(read_with_vtk(path, ext)); }, path), flat);
+  parse(run_isolated([&] { return serialize(read_with_vtk(path, ext)); }, path), flat, path);
   TriMesh mesh;
   if (direct_triangles(flat, path, mesh)) return mesh;
   return from_vtk(to_polydata(flat), path);

@@ -218,7 +218,7 @@ nlohmann::json run_outlets(const OutletsConfig& cfg, StageHandoff* handoff) {
       {"seeds", found.timings.seeds},     {"flat_ends", found.timings.flat_ends},
       {"growth", found.timings.growth},   {"read", t_read},
       {"check_input", res.seconds_check}, {"refine", res.seconds_refine},
-      {"find", res.seconds_find},         {"plan", res.seconds_plan}};
+      {"find", found.timings.total},      {"plan", res.seconds_plan}};
   double min_plane_angle = 90.0;
   for (const Tip& t : found.tips) min_plane_angle = std::min(min_plane_angle, t.min_angle_deg);
   nlohmann::json outlets = nlohmann::json::array();
