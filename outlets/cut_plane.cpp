@@ -86,22 +86,32 @@ bool accept_cut(const TipContext& ctx, const PlaneCut& cut, const Vec3& n, doubl
 
 }  // namespace
 
-bool tube_axis_below(const TipContext& ctx, Workspace& ws, int32_t seed, const CutPlaneResult& c,
-                     const Vec3& limit_center, double limit_radius, double depth_radii,
-                     Vec3* axis) {
+bool tube_axis_at_cut(const TipContext& ctx, Workspace& ws, int32_t seed, const CutPlaneResult& c,
+                      const Vec3& limit_center, double limit_radius, const AxisSections& sections,
+                      Vec3* axis) {
   const double r = c.cut.radius;
-  if (!(r > 0) || !(depth_radii > 0)) return false;
+  if (!(r > 0) || !(sections.depth_radii > 0)) return false;
   const double step = 0.5 * r;  // sections every half radius
-  const int sections = std::max(1, static_cast<int>(std::floor(2.0 * depth_radii + 1e-9)));
+  auto count = [](double radii) { return static_cast<int>(std::floor(2.0 * radii + 1e-9)); };
+  const int below_n = std::max(1, count(sections.depth_radii));
+  const int above_n = std::max(0, count(sections.above_radii));
   std::vector<Vec3> centre{c.cut.rim.centroid};
-  PlaneCut below;
-  for (int k = 1; k <= sections; ++k) {
+  PlaneCut section;
+  // Depth k·step below the cut (k < 0: above it), while each section is clean and of about
+  // the cut's radius (a junction below, the rounded end above stop it).
+  auto add = [&](int k) {
     const double depth = k * step;
     const Vec3 x = c.cut.rim.centroid - depth * c.normal;
-    if (!cut_with_plane(ctx, ws, seed, x, c.normal, limit_center, limit_radius + depth, below) ||
-        !below.clean || std::abs(below.radius - r) > 0.3 * r)
-      break;
-    centre.push_back(below.rim.centroid);
+    if (!cut_with_plane(ctx, ws, seed, x, c.normal, limit_center,
+                        limit_radius + std::max(0.0, depth), section) ||
+        !section.clean || std::abs(section.radius - r) > sections.tolerance * r)
+      return false;
+    centre.push_back(section.rim.centroid);
+    return true;
+  };
+  for (int k = 1; k <= below_n && add(k); ++k) {
+  }
+  for (int k = 1; k <= above_n && add(-k); ++k) {
   }
   if (centre.size() < 3) return false;
   Vec3 mean = Vec3::Zero();
@@ -180,13 +190,14 @@ CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t se
     r.point = a, r.normal = n2, r.rho = rho2, r.min_angle_deg = angle;
     std::swap(r.cut, trial2);
   }
-  // The axis of the tube below the cut: where the rim's normals lean (voxel ridges on a
-  // thin vessel, a bulb swelling above its stem), the centroids of parallel sections
-  // further in still lie on the axis.
+  // The axis of the tube at the cut: where the rim's normals lean (voxel ridges on a thin
+  // vessel, a bulb swelling above its stem), the centroids of parallel sections below and
+  // above it still lie on the axis.
   if (params.axis_depth_radii > 0) {
     Vec3 axis;
-    const bool got =
-        tube_axis_below(ctx, ws, seed, r, limit_c, limit_r, params.axis_depth_radii, &axis);
+    const AxisSections sections{params.axis_depth_radii, params.axis_above_radii,
+                                params.axis_section_tolerance};
+    const bool got = tube_axis_at_cut(ctx, ws, seed, r, limit_c, limit_r, sections, &axis);
     if (got && std::acos(std::clamp(axis.dot(r.normal), -1.0, 1.0)) * 180.0 / M_PI >
                    params.axis_tilt_deg) {
       const Vec3 p0 = r.cut.rim.centroid;

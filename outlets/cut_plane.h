@@ -51,12 +51,22 @@ struct CutPlaneResult {
 CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t seed,
                                 const GrowResult& grown, const OutletParams& params);
 
-/// The axis of the tube below a cut: the principal direction of the centroids of the cut
-/// curve and of sections parallel to it at depths of half a radius, down to depth_radii
-/// radii, while each is clean and of about the cut's radius (within 30 %); oriented along
-/// c.normal. False when fewer than two sections below are clean. O(Σ section regions).
-bool tube_axis_below(const TipContext& ctx, Workspace& ws, int32_t seed, const CutPlaneResult& c,
-                     const Vec3& limit_center, double limit_radius, double depth_radii, Vec3* axis);
+/// Where tube_axis_at_cut takes its sections (OutletParams::axis_depth_radii,
+/// axis_above_radii, axis_section_tolerance).
+struct AxisSections {
+  double depth_radii = 3.0;  ///< down to this many radii below the cut
+  double above_radii = 1.0;  ///< up to this many radii above it
+  double tolerance = 0.4;    ///< a section's radius within this share of the cut's
+};
+
+/// The axis of the tube at a cut: the principal direction of the centroids of the cut curve
+/// and of sections parallel to it every half radius, down to depth_radii below it and up
+/// to above_radii above it, each side while its sections are clean and of about the cut's
+/// radius; oriented along c.normal. False when fewer than two sections are clean.
+/// O(Σ section regions).
+bool tube_axis_at_cut(const TipContext& ctx, Workspace& ws, int32_t seed, const CutPlaneResult& c,
+                      const Vec3& limit_center, double limit_radius, const AxisSections& sections,
+                      Vec3* axis);
 
 /// Refinement loop shared with flat ends: starting from a clean `cut` of plane
 /// (point, normal), re-orients by the cut's normal covariance while it improves.

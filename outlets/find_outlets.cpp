@@ -185,12 +185,19 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in,
       params.refinements < 0 || params.threads < 0 ||
       !(params.seed_curvature_ratio >= 0 && params.seed_curvature_ratio <= 1) ||
       !(params.steady_orthogonality_deg >= 0 && params.steady_orthogonality_deg < 90) ||
-      !(params.axis_depth_radii >= 0) || !(params.axis_tilt_deg >= 0 && params.axis_tilt_deg <= 90))
+      !(params.axis_depth_radii >= 0) || !(params.axis_above_radii >= 0) ||
+      !(params.axis_section_tolerance > 0) ||
+      !(params.band_skip_share >= 0 && params.band_skip_share <= 1) ||
+      !(params.band_skip_share_umbilic >= 0 && params.band_skip_share_umbilic <= 1) ||
+      !(params.band_umbilic_ratio >= 0 && params.band_umbilic_ratio <= 1) ||
+      !(params.axis_tilt_deg >= 0 && params.axis_tilt_deg <= 90))
     throw InvalidInput(
         "find_outlets: invalid parameters (growth_factor must exceed 1, "
         "rho_max > 0, max_iterations >= 1, refinements >= 0, threads >= 0, "
         "seed_curvature_ratio in [0, 1], steady_orthogonality_deg in [0, 90), "
-        "axis_depth_radii >= 0, axis_tilt_deg in [0, 90])");
+        "axis_depth_radii >= 0, axis_above_radii >= 0, axis_section_tolerance > 0, "
+        "band_skip_share, band_skip_share_umbilic and band_umbilic_ratio in [0, 1], "
+        "axis_tilt_deg in [0, 90])");
 
   OutletResult result;
   std::vector<int32_t> vmap, tmap;
@@ -349,15 +356,22 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in,
       set_tried(seed);
       for_each_outgoing(m, topo, seed, [&](int32_t h) { set_tried(he_target(m, h)); });
       if (g.chi <= 0) {
-        // The central half of a band (closer to its centre than the mean of the nearest
-        // patch distance and the sphere radius) is far from any tip end: its seeds would
-        // grow the same band. Vertices near the band's rims may still reach a tip end.
+        // The core of a band (closer to its centre than its nearest vertex plus
+        // band_skip_share of the way out to the sphere radius) is far from any tip end: its
+        // seeds would grow the same band. Vertices further out may still reach a tip end, and
+        // so may round ones further in (a band that stopped just short of an end).
         double dmin2 = 1e300;
         for (int32_t v : g.patch.vertices)
           dmin2 = std::min(dmin2, (m.points[v] - g.center).squaredNorm());
-        const double lim = 0.5 * (std::sqrt(dmin2) + g.radius), lim2 = lim * lim;
-        for (int32_t v : g.patch.vertices)
-          if ((m.points[v] - g.center).squaredNorm() <= lim2) set_tried(v);
+        const double dmin = std::sqrt(dmin2);
+        const double lim = dmin + params.band_skip_share * (g.radius - dmin), lim2 = lim * lim;
+        const double lim_u = dmin + params.band_skip_share_umbilic * (g.radius - dmin);
+        const double lim_u2 = lim_u * lim_u;
+        for (int32_t v : g.patch.vertices) {
+          const bool round =
+              ctx.curv.k1[v] < 0 && ctx.curv.k2[v] <= params.band_umbilic_ratio * ctx.curv.k1[v];
+          if ((m.points[v] - g.center).squaredNorm() <= (round ? lim_u2 : lim2)) set_tried(v);
+        }
       }
       return;
     }

@@ -44,7 +44,7 @@ struct OutletResult {
 /// torus). Rounded tips (minimum containing sphere) and flat ends (a planar cap with a
 /// sharp rim, e.g. a vessel cut by the image border; plane just inside the flat face)
 /// are both found. Seeds inside a grown tip are skipped, and so are the 1-ring of a
-/// rejected seed and the central half of a rejected tube band or junction patch (their
+/// rejected seed and the core of a rejected tube band or junction patch (band_skip_share; their
 /// seeds would grow the same patch). Tip.triangles is the disc beyond the final plane
 /// reached from the seed (it lies within twice the final sphere radius, or the cut is
 /// rejected). Overlapping tips are merged (the first found, i.e. the smallest

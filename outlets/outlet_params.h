@@ -49,6 +49,16 @@ struct OutletParams {
   /// end whose AICC moves out with the patch), the next sphere is at least growth_factor
   /// times the last one, so the growth moves on down the vessel instead of stalling.
   bool grow_when_stalled = true;
+  /// The seeds of a rejected tube band or junction patch that are skipped: those closer to
+  /// its sphere's centre than its nearest vertex plus this share of the way out to the sphere
+  /// radius (0 = none skipped, 1 = the whole band; its outer part may still reach an end).
+  double band_skip_share = 0.5;
+  /// band_skip_share for a band vertex as round as an end's cap (κ2 ≥ band_umbilic_ratio·κ1):
+  /// the band may stop just short of an end, whose seeds are then not skipped.
+  double band_skip_share_umbilic = 0.1;
+  /// Smallest κ2/κ1 of a band vertex that counts as round (band_skip_share_umbilic); a
+  /// voxel ridge along the wall is less (1 = none counts).
+  double band_umbilic_ratio = 0.4;
   /// Maximum number of sphere-growth iterations per seed.
   int max_iterations = 40;
   /// Relative change of the sphere radius below which it counts as steady.
@@ -70,6 +80,11 @@ struct OutletParams {
   /// centroids' line): where the plane from the rim's normals leans on the axis by more than
   /// axis_tilt_deg (voxel ridges, a bulb above a stem), it takes that axis (0 = never).
   double axis_depth_radii = 3.0;
+  /// Radii of vessel above the cut (towards the end) whose cross-sections join those below
+  /// for that axis, so that it is the tube's direction at the cut, not below it (0 = below only).
+  double axis_above_radii = 1.0;
+  /// A cross-section counts for that axis while its radius is within this share of the cut's.
+  double axis_section_tolerance = 0.4;
   /// Lean in degrees between the plane's normal and the tube axis below it above which
   /// the plane is re-oriented along the axis (axis_depth_radii).
   double axis_tilt_deg = 3.0;

@@ -41,11 +41,17 @@ bool point_in_message(const std::string& msg, Vec3* where) {
 }
 
 // The planes tried for one cut: the cut as given, then each shift, then without the band,
-// then (wall_angle_as_input) the cut as given once more, its rim held to the input's wall.
+// then moved retry_far_shift radii, then (wall_angle_as_input) the cut as given once more,
+// its rim held to the input's wall.
 struct Variants {
   const CappingParams& p;
+  int shifts() const { return static_cast<int>(p.retry_shifts.size()); }
+  int without_band() const { return p.retry_without_band ? shifts() + 1 : -1; }
+  int far() const {
+    return p.retry_far_shift != 0 ? shifts() + (p.retry_without_band ? 1 : 0) + 1 : -1;
+  }
   int count() const {
-    return 1 + static_cast<int>(p.retry_shifts.size()) + (p.retry_without_band ? 1 : 0) +
+    return 1 + shifts() + (p.retry_without_band ? 1 : 0) + (p.retry_far_shift != 0 ? 1 : 0) +
            (p.wall_angle_as_input ? 1 : 0);
   }
   bool held_to_input(int v) const { return p.wall_angle_as_input && v == count() - 1; }
@@ -53,11 +59,12 @@ struct Variants {
     CutPlane out = c;
     out.normal.normalize();
     *shift = 0.0;
-    if (v >= 1 && v <= static_cast<int>(p.retry_shifts.size())) {
-      const double k = c.may_move_out ? p.retry_shifts[v - 1] : -std::abs(p.retry_shifts[v - 1]);
-      *shift = k * c.radius;
+    const bool moved = (v >= 1 && v <= shifts()) || v == far();
+    if (moved) {
+      const double s = v == far() ? p.retry_far_shift : p.retry_shifts[v - 1];
+      *shift = (c.may_move_out ? s : -std::abs(s)) * c.radius;
       out.point += *shift * out.normal;
-    } else if (v > static_cast<int>(p.retry_shifts.size()) && !held_to_input(v)) {
+    } else if (v == without_band()) {
       out.improve_band = false;
     }
     return out;
@@ -81,7 +88,9 @@ void check_parameters(const CappingParams& p) {
     throw InvalidInput(
         "truncate_and_cap: min_cap_angle_deg and min_wall_angle_deg must be in [0, 60), got " +
         std::to_string(p.min_cap_angle_deg) + " and " + std::to_string(p.min_wall_angle_deg));
-  for (double s : p.retry_shifts)
+  std::vector<double> shifts = p.retry_shifts;
+  shifts.push_back(p.retry_far_shift);
+  for (double s : shifts)
     if (!std::isfinite(s) || std::abs(s) > 10.0)
       throw InvalidInput(
           "truncate_and_cap: a retry shift must be finite and within 10 radii, got " +

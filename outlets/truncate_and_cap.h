@@ -35,6 +35,9 @@ struct CappingParams {
   std::vector<double> retry_shifts = {0.25, -0.25, 0.5, -0.5};
   /// After the shifts, the original plane once more without the band improvement.
   bool retry_without_band = true;
+  /// Then one move this many radii along the normal (as retry_shifts; 0 = none): two
+  /// siblings' loops that share triangles next to their junction on a coarse tree part.
+  double retry_far_shift = 1.0;
 };
 
 /// A cut that was not made, after every try.
@@ -80,7 +83,8 @@ std::vector<int32_t> existing_cap_labels(const TriMesh& mesh);
 /// nor a wall triangle touching its rim crosses another triangle (exact predicates; only
 /// the region that changed, the caps and the triangles touching a rim against everything
 /// near them, is tested). A cut that fails is tried again with its plane moved by
-/// retry_shifts × radius, then without the band improvement; all cuts are re-made in each
+/// retry_shifts × radius, then without the band improvement, then by retry_far_shift × radius
+/// (then held to the input's wall, wall_angle_as_input); all cuts are re-made in each
 /// pass, so the result does not depend on which pass a cut succeeded in. A cut that
 /// fails every try is left uncut and listed in `rejected` (with the reason of its first
 /// try); the others are kept. The whole result is closed, manifold and outward.
@@ -89,8 +93,8 @@ std::vector<int32_t> existing_cap_labels(const TriMesh& mesh);
 /// range), StageError only when the capped surface is not outward or a failure cannot be
 /// placed at any outlet (neither happens for valid input). Deterministic, for any number
 /// of threads. Complexity: per pass O(V + T) plus the per-cut costs of truncate_surface
-/// and the caps; passes ≤ 2 + retry_shifts.size(), and a second pass happens only when
-/// some cut failed.
+/// and the caps; passes ≤ the tries of a cut (8 with the defaults), and a second pass happens only
+/// when some cut failed.
 CappedSurface truncate_and_cap(const TriMesh& closed, const Topology& topo,
                                const std::vector<CutPlane>& cuts,
                                std::optional<Vec3> inlet = std::nullopt,

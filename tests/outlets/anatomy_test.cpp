@@ -106,8 +106,9 @@ void expect_capped_well(const FamilyRun& run) {
 TEST(AnatomyFamilies, ShortStubs) { expect_family(PhantomFamily::stubs, 0.98); }
 
 // Measured 0.969 / 0.969 on seed 1 without axis_depth_radii and grow_when_stalled (two
-// bulbous ends), 0.985 / 0.985 with them (the defaults).
-TEST(AnatomyFamilies, FlatFlaredAndBulbousEnds) { expect_family(PhantomFamily::flared, 0.95); }
+// bulbous ends), 0.985 / 0.985 with them, 1.000 / 1.000 with the axis taken through the cut
+// (OutletParams::axis_above_radii, axis_section_tolerance; the defaults).
+TEST(AnatomyFamilies, FlatFlaredAndBulbousEnds) { expect_family(PhantomFamily::flared, 0.98); }
 
 // Not yet at 0.98: every end of this family is one voxel in radius (0.47–0.61 mm on
 // 0.47 × 0.47 × 0.7 mm voxels); the misses are planes at the right place turned 30–50° from
@@ -128,12 +129,14 @@ TEST(AnatomyFamilies, CoarseDecimatedTubes) { expect_family(PhantomFamily::coars
 // the first junction) was cut at the junction on 8 of seeds 1–15 until the needles were
 // split (RefineCoarseParams::needle_length): the seed's 2-ring spanned the tube. Then
 // 54 / 64 ends; 56 since a growth may fall back on its first sphere's disc
-// (OutletParams::accept_first_disc): a thin end's 2-ring already spans it.
+// (OutletParams::accept_first_disc): a thin end's 2-ring already spans it; 58 since the
+// round vertices of a rejected band are skipped only in its core
+// (OutletParams::band_skip_share_umbilic): the band may stop just short of an end.
 TEST(AnatomyFamilies, ExtremelyCoarseDecimatedTubes) {
   const FamilyRun run = run_family(PhantomFamily::coarse_extreme, 1, false);
   EXPECT_GE(run.score.truth, 50);
   EXPECT_GE(run.score.found_of_truth[0], 0) << "the root";
-  EXPECT_GE(run.score.sensitivity(), 0.86);
+  EXPECT_GE(run.score.sensitivity(), 0.89);
   EXPECT_GE(run.score.precision(), 0.95);
 }
 
@@ -154,7 +157,8 @@ TEST(AnatomyFamilies, ExtremelyCoarseTubesAreCutAndCapped) {
 // 20 of the 30 coarse and coarse_extreme trees of seeds 1-15 (coarse seeds 1 and 3 among
 // them): the tree had no inlet, and a thin outlet was called one. The decimated wall next
 // to that rim is itself as thin (1.3 deg on seed 1), so the cut is now made on its last try,
-// held to the input's wall, and said.
+// held to the input's wall, and said. (Seed 3's trunk is now made one try earlier, its plane
+// a radius out: CappingParams::retry_far_shift.)
 TEST(AnatomyFamilies, DecimatedTrunksKeepTheirInlet) {
   for (const uint32_t seed : {1u, 3u}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
@@ -165,8 +169,10 @@ TEST(AnatomyFamilies, DecimatedTrunksKeepTheirInlet) {
                                     [](const OutletInfo& o) { return o.role == "inlet"; });
     ASSERT_NE(inlet, c.outlets.end());
     EXPECT_GT(inlet->radius, 1.5);  // the trunk (radius 2), not a leaf (under 1)
-    ASSERT_FALSE(c.held_to_input.empty());
-    EXPECT_NE(c.held_to_input[0].find("made although"), std::string::npos);
+    if (seed == 1u) {
+      ASSERT_FALSE(c.held_to_input.empty());
+      EXPECT_NE(c.held_to_input[0].find("made although"), std::string::npos);
+    }
     expect_capped_well(run);
   }
 }
@@ -175,12 +181,14 @@ TEST(AnatomyFamilies, DecimatedTrunksKeepTheirInlet) {
 // (3 and 4 crossing pairs in the written surface, which the volume stage then refused) while
 // the crossing test looked only at the caps and the triangles touching a rim. Now every
 // triangle the truncation made or moved is tested, and such a cut is tried again or left
-// out.
+// out. Seed 5 left 6 cuts out, 5 of them a sibling's whose loop shared triangles with the
+// other's next to their junction, until a retry moved such a plane a radius out
+// (CappingParams::retry_shifts): now 2, and 0 on seed 7.
 TEST(AnatomyFamilies, ExtremelyCoarseBandsCrossNoNearbyWall) {
   for (const uint32_t seed : {5u, 7u}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     const FamilyRun run = run_family(PhantomFamily::coarse_extreme, seed, true);
-    EXPECT_LE(run.result.capped.rejected.size(), 5u);
+    EXPECT_LE(run.result.capped.rejected.size(), 3u);
     expect_capped_well(run);
   }
 }

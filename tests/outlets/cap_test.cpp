@@ -134,7 +134,7 @@ TEST(TruncateAndCap, RejectedCutIsReported) {
   EXPECT_EQ(s.rejected[0].center, Vec3(40, 0, 0));
   EXPECT_NE(s.rejected[0].reason.find("does not meet the surface"), std::string::npos)
       << s.rejected[0].reason;
-  EXPECT_EQ(s.rejected[0].tries, 7);  // as given, 4 shifts, without the band, held to the input
+  EXPECT_EQ(s.rejected[0].tries, 8);  // as given, 5 shifts, without the band, held to the input
 }
 
 // A decimated trunk: a tube of long needles (240 around, rings at z = 0, 3, 6, 10 only, so
@@ -502,7 +502,7 @@ TEST(TruncateAndCap, CutThatFailsEveryTryIsLeftOutAndTheRestKept) {
   EXPECT_EQ(s.rejected[0].cut, 1);
   EXPECT_EQ(s.rejected[0].center, Vec3(0, 0, 8));
   EXPECT_EQ(s.rejected[0].radius, kR);
-  EXPECT_EQ(s.rejected[0].tries, 7);
+  EXPECT_EQ(s.rejected[0].tries, 8);
   EXPECT_NE(s.rejected[0].reason.find("crosses the surface near ("), std::string::npos)
       << s.rejected[0].reason;
   ASSERT_EQ(s.outlets.size(), 1u);

@@ -94,10 +94,49 @@ TEST_F(CapsuleFixture, TubeAxisBelowALeaningCutIsTheAxis) {
   ASSERT_TRUE(cut_with_plane(ctx, ws, pole, c.point, c.normal, Vec3(0, 0, L), 4 * r, c.cut));
   ASSERT_TRUE(c.cut.clean);
   Vec3 axis;
-  ASSERT_TRUE(tube_axis_below(ctx, ws, pole, c, Vec3(0, 0, L), 4 * r, 3.0, &axis));
+  ASSERT_TRUE(tube_axis_at_cut(ctx, ws, pole, c, Vec3(0, 0, L), 4 * r, {3.0, 0.0, 0.3}, &axis));
+  EXPECT_LT(angle_deg(axis, Vec3::UnitZ()), 0.5);
+  // Sections above the cut too: still the axis.
+  ASSERT_TRUE(tube_axis_at_cut(ctx, ws, pole, c, Vec3(0, 0, L), 4 * r, {3.0, 1.0, 0.4}, &axis));
   EXPECT_LT(angle_deg(axis, Vec3::UnitZ()), 0.5);
   // One section below is not enough for an axis.
-  EXPECT_FALSE(tube_axis_below(ctx, ws, pole, c, Vec3(0, 0, L), 4 * r, 0.6, &axis));
+  EXPECT_FALSE(tube_axis_at_cut(ctx, ws, pole, c, Vec3(0, 0, L), 4 * r, {0.6, 0.0, 0.3}, &axis));
+}
+
+// The capsule bent along an arc of radius R = 5 r in the xz-plane (its axis point at arc
+// length s: (R − R cos(s/R), 0, R sin(s/R)), tangent (sin(s/R), 0, cos(s/R))), like a
+// tortuous thin vessel turning about 10° per half radius. The principal direction of
+// centroids spread evenly along an arc is the tangent at the middle of their span. A
+// section at depth d along the cut's normal meets the axis R·asin(d/R) of arc further on:
+// from 3 r below a cut to the cut the span's middle is 1.61 r below it, a lean of
+// 1.61 r / R = 18.4° on the tangent at the cut; from 3 r below to 1 r above it is 1.11 r
+// below, 12.7°. (The sections are oblique to the bent axis: about 1° more, measured.)
+TEST(TubeAxis, SectionsAboveTheCutFollowABentVessel) {
+  const double r = 1.0, L = 8.0, R = 5.0 * r;
+  TriMesh m = make_capsule(r, L, 64);
+  auto axis_point = [&](double s) { return Vec3(R - R * std::cos(s / R), 0, R * std::sin(s / R)); };
+  auto tangent = [&](double s) { return Vec3(std::sin(s / R), 0, std::cos(s / R)); };
+  for (Vec3& p : m.points) {
+    const Vec3 out(std::cos(p.z() / R), 0, -std::sin(p.z() / R));  // in-plane normal
+    p = axis_point(p.z()) + p.x() * out + Vec3(0, p.y(), 0);
+  }
+  const Topology topo = build_topology(m);
+  const TipContext ctx = make_tip_context(m, topo, 0);
+  Workspace ws{m};
+  const double s_cut = L - 1.5 * r;  // the sections above stay on the tube
+  const Vec3 end = axis_point(L) + r * tangent(L);
+  const int32_t pole = nearest_vertex(m, end);
+  CutPlaneResult c;
+  c.point = axis_point(s_cut);
+  c.normal = tangent(s_cut);
+  ASSERT_TRUE(cut_with_plane(ctx, ws, pole, c.point, c.normal, axis_point(L), 4 * r, c.cut));
+  ASSERT_TRUE(c.cut.clean);
+  Vec3 below, at_cut;
+  ASSERT_TRUE(tube_axis_at_cut(ctx, ws, pole, c, axis_point(L), 4 * r, {3.0, 0.0, 0.4}, &below));
+  ASSERT_TRUE(tube_axis_at_cut(ctx, ws, pole, c, axis_point(L), 4 * r, {3.0, 1.0, 0.4}, &at_cut));
+  EXPECT_NEAR(angle_deg(below, c.normal), 18.4, 1.5);
+  EXPECT_NEAR(angle_deg(at_cut, c.normal), 12.7, 1.5);
+  EXPECT_LT(angle_deg(at_cut, c.normal), angle_deg(below, c.normal) - 5.0);
 }
 
 }  // namespace
