@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 namespace arbor {
 
@@ -145,6 +146,46 @@ void refine_cut_plane(const TipContext& ctx, Workspace& ws, int32_t seed, const 
   }
 }
 
+int ends_beyond_cut(const TipContext& ctx, Workspace& ws, const PlaneCut& cut, const Vec3& normal,
+                    double prominence) {
+  const TriMesh& m = *ctx.mesh;
+  const std::vector<int32_t>& vs = cut.beyond_vertices;
+  const uint32_t s = ws.next();
+  for (size_t i = 0; i < vs.size(); ++i)
+    ws.vmark2[vs[i]] = s, ws.vcount[vs[i]] = static_cast<int32_t>(i);
+  std::vector<double> h(vs.size());
+  for (size_t i = 0; i < vs.size(); ++i) h[i] = (m.points[vs[i]] - cut.rim.centroid).dot(normal);
+  std::vector<int32_t> order(vs.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(),
+            [&](int32_t a, int32_t b) { return h[a] != h[b] ? h[a] > h[b] : vs[a] < vs[b]; });
+  // Vertices join from the highest down; where two components meet, the one with the lower
+  // peak ends there, and counts when its peak stands `prominence` above that height.
+  std::vector<int32_t> parent(vs.size(), -1);
+  std::vector<double> peak(vs.size(), 0);
+  auto root = [&](int32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  int ends = 0;
+  for (const int32_t i : order) {
+    parent[i] = i;
+    peak[i] = h[i];
+    for_each_outgoing(m, *ctx.topo, vs[i], [&](int32_t he) {
+      const int32_t v = he_target(m, he);
+      if (ws.vmark2[v] != s || parent[ws.vcount[v]] < 0) return;
+      int32_t a = root(i), b = root(ws.vcount[v]);
+      if (a == b) return;
+      if (peak[a] < peak[b]) std::swap(a, b);
+      if (peak[b] - h[i] >= prominence) ++ends;
+      parent[b] = a;
+    });
+  }
+  for (size_t i = 0; i < vs.size(); ++i)
+    if (parent[i] == static_cast<int32_t>(i)) ++ends;
+  return ends;
+}
+
 CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t seed,
                                 const GrowResult& grown, const OutletParams& params) {
   const TriMesh& m = *ctx.mesh;
@@ -235,6 +276,13 @@ CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t se
   }
   if (r.min_angle_deg < params.orthogonality_deg) {
     r.reason = "plane not orthogonal to the surface (" + std::to_string(r.min_angle_deg) + " deg)";
+    return r;
+  }
+  // A disc beyond the cut may still hold two branches past a junction (a Y cut below it):
+  // not one tip, and it would mark both branches' seeds as grown.
+  if (params.end_prominence_radii > 0 &&
+      ends_beyond_cut(ctx, ws, r.cut, r.normal, params.end_prominence_radii * r.cut.radius) > 1) {
+    r.reason = "two ends beyond the cut (a junction)";
     return r;
   }
   // The plane point is the centre of the final cut curve (on the tube axis).

@@ -186,7 +186,7 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in,
       !(params.seed_curvature_ratio >= 0 && params.seed_curvature_ratio <= 1) ||
       !(params.steady_orthogonality_deg >= 0 && params.steady_orthogonality_deg < 90) ||
       !(params.axis_depth_radii >= 0) || !(params.axis_above_radii >= 0) ||
-      !(params.axis_section_tolerance > 0) ||
+      !(params.axis_section_tolerance > 0) || !(params.end_prominence_radii >= 0) ||
       !(params.band_skip_share >= 0 && params.band_skip_share <= 1) ||
       !(params.band_skip_share_umbilic >= 0 && params.band_skip_share_umbilic <= 1) ||
       !(params.band_umbilic_ratio >= 0 && params.band_umbilic_ratio <= 1) ||
@@ -196,6 +196,7 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in,
         "rho_max > 0, max_iterations >= 1, refinements >= 0, threads >= 0, "
         "seed_curvature_ratio in [0, 1], steady_orthogonality_deg in [0, 90), "
         "axis_depth_radii >= 0, axis_above_radii >= 0, axis_section_tolerance > 0, "
+        "end_prominence_radii >= 0, "
         "band_skip_share, band_skip_share_umbilic and band_umbilic_ratio in [0, 1], "
         "axis_tilt_deg in [0, 90])");
 

@@ -88,6 +88,10 @@ struct OutletParams {
   /// Lean in degrees between the plane's normal and the tube axis below it above which
   /// the plane is re-oriented along the axis (axis_depth_radii).
   double axis_tilt_deg = 3.0;
+  /// A tip whose region beyond its cut holds a second peak of height standing this many
+  /// radii above where it joins the first (two branches past a junction, cut below it) is
+  /// refused (0 = never).
+  double end_prominence_radii = 0.75;
   /// Number of cut-plane refinements (step 6).
   int refinements = 4;
   /// Number of fine-tuning moves of the plane through the AICC beyond it (step 7).

@@ -353,6 +353,8 @@ std::vector<Param> make_registry() {
              "a section counts for the axis while its radius is within this share of the cut's"),
       outlet("axis_tilt_deg", &OutletParams::axis_tilt_deg, closed(0, 90), "deg",
              "lean of a cut plane on that axis above which the plane takes the axis"),
+      outlet("end_prominence_radii", &OutletParams::end_prominence_radii, closed(0, 100), "",
+             "a tip with a second peak this many radii high beyond its cut is refused (0: never)"),
       outlet("refinements", &OutletParams::refinements, closed(0, 100), "",
              "cut-plane refinements"),
       outlet("fine_tune_steps", &OutletParams::fine_tune_steps, closed(0, 100), "",

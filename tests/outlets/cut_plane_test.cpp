@@ -141,3 +141,49 @@ TEST(TubeAxis, SectionsAboveTheCutFollowABentVessel) {
 
 }  // namespace
 }  // namespace arbor
+
+namespace arbor {
+namespace {
+
+// A unit sphere with radial bumps of height 2 (Gaussian, 12° wide) at ±40° from the pole in
+// the xz-plane, cut by z = 0.3: the region beyond holds both bumps, whose peaks stand 2.0
+// above the plane and about 1.3 above the saddle between them at the pole (0.7); the cut's
+// radius is about 0.95.
+TriMesh bumped_sphere(int bumps) {
+  TriMesh m = make_icosphere(1.0, 5);
+  const double w = 12.0 * M_PI / 180.0;
+  for (Vec3& p : m.points) {
+    const Vec3 u = p.normalized();
+    double r = 1.0;
+    for (int k = 0; k < bumps; ++k) {
+      const double a = (k == 0 ? 40.0 : -40.0) * M_PI / 180.0;
+      const double t = std::acos(std::clamp(u.dot(Vec3(std::sin(a), 0, std::cos(a))), -1.0, 1.0));
+      r += 2.0 * std::exp(-0.5 * (t / w) * (t / w));
+    }
+    p = r * u;
+  }
+  return m;
+}
+
+TEST(EndsBeyondCut, TwoBranchesPastAJunctionAreTwoEnds) {
+  for (const int bumps : {0, 1, 2}) {
+    SCOPED_TRACE(bumps);
+    const TriMesh m = bumped_sphere(bumps);
+    const Topology topo = build_topology(m);
+    const TipContext ctx = make_tip_context(m, topo, 0);
+    Workspace ws{m};
+    const double a = 40.0 * M_PI / 180.0;
+    const int32_t seed = nearest_vertex(m, 3.0 * Vec3(std::sin(a), 0, std::cos(a)));
+    PlaneCut cut;
+    ASSERT_TRUE(
+        cut_with_plane(ctx, ws, seed, Vec3(0, 0, 0.3), Vec3::UnitZ(), Vec3::Zero(), 10.0, cut));
+    ASSERT_TRUE(cut.clean);
+    EXPECT_NEAR(cut.radius, 0.95, 0.02);
+    EXPECT_EQ(ends_beyond_cut(ctx, ws, cut, Vec3::UnitZ(), 0.75 * cut.radius), bumps == 2 ? 2 : 1);
+    // A second peak of 1.3 above its saddle does not count at 1.5.
+    EXPECT_EQ(ends_beyond_cut(ctx, ws, cut, Vec3::UnitZ(), 1.5), 1);
+  }
+}
+
+}  // namespace
+}  // namespace arbor

@@ -9,9 +9,12 @@
 
 #include "core/errors.h"
 #include "core/mesh_check.h"
+#include "outlets/outlet_stage.h"
 #include "phantoms/phantom.h"
 #include "segmentation/image_io.h"
 #include "surface/mesh_io.h"
+#include "volume/mesh_volume.h"
+#include "volume/quality.h"
 #include "workflows/config.h"
 #include "workflows/phantom_families.h"
 #include "workflows/runner.h"
@@ -273,16 +276,24 @@ TEST(Workflow, CoarseDecimatedTreeMeshesToSolverQuality) {
 // decimated wall as given: min dihedral 0.37 deg, 482 tets below 10 deg, 2,541 faces over
 // 70 deg, 287 s. Now the remesh is done again with the given wall kept around the crossing
 // (one round, 27 input triangles kept): measured 3 tets below 10 deg (all corners on the kept
-// ridge), 23 faces over 70 deg, skewness 2.6, 18 s.
+// ridge), 23 faces over 70 deg, skewness 2.6, 18 s. Since a failed cut is also tried a radius
+// out (CappingParams::retry_far_shift) the capped surface of this tree no longer crosses
+// when remeshed, nor does any of coarse_extreme seeds 1-14 (seed 15 does, 5 pairs); the
+// surface is capped here without that try, as before, so that the crossing stays covered.
 TEST(Workflow, RemeshThatCrossesKeepsTheGivenWallOnlyThere) {
-  json rep, q;
-  run_family_tree(PhantomFamily::coarse_extreme, 6, &rep, &q);
-  EXPECT_TRUE(q["sizing"]["remeshed"].get<bool>());
-  EXPECT_GE(q["sizing"]["remesh_kept_rounds"].get<int>(), 1);
-  EXPECT_GT(q["sizing"]["remesh_kept_triangles"].get<long long>(), 0);
-  EXPECT_LE(q["tets_below_10_deg"].get<long long>(), 20);
-  EXPECT_LE(q["openfoam"]["severely_non_orthogonal_faces"].get<long long>(), 100);
-  EXPECT_LT(q["openfoam"]["max_skewness"].get<double>(), 4.0);
+  const PhantomParams pp = family_params(PhantomFamily::coarse_extreme, 6);
+  const TriMesh tree = family_surface(PhantomFamily::coarse_extreme, make_phantom_tree(pp), pp);
+  OutletStageParams op;
+  op.capping.retry_far_shift = 0;
+  const OutletStageResult capped = find_and_cap_outlets(tree, op, "coarse_extreme6");
+  const VolumeResult v = mesh_volume(capped.capped.mesh);
+  EXPECT_FALSE(v.remesh_fell_back);
+  EXPECT_GE(v.remesh_kept_rounds, 1);
+  EXPECT_GT(v.remesh_kept_triangles, 0);
+  const MeshQuality q = mesh_quality(v.mesh, v.surface, &v.face_neighbours);
+  EXPECT_LE(q.tets_below_10_deg, 20);
+  EXPECT_LE(q.faces_non_orthogonal_over_70, 100);
+  EXPECT_LT(q.max_skewness, 4.0);
 }
 
 TEST(Workflow, DicomSeriesFolderToLabelledVolumeMesh) {
