@@ -181,8 +181,16 @@ int ends_beyond_cut(const TipContext& ctx, Workspace& ws, const PlaneCut& cut, c
       parent[b] = a;
     });
   }
+  // Pieces not joined through the region's vertices meet at the plane (height 0): the
+  // highest counts, the others when they stand `prominence` above it.
+  double top = -1e300;
+  int high = 0;
   for (size_t i = 0; i < vs.size(); ++i)
-    if (parent[i] == static_cast<int32_t>(i)) ++ends;
+    if (parent[i] == static_cast<int32_t>(i)) {
+      top = std::max(top, peak[i]);
+      high += peak[i] >= prominence;
+    }
+  if (!vs.empty()) ends += top >= prominence ? high : 1;
   return ends;
 }
 

@@ -69,9 +69,10 @@ bool tube_axis_at_cut(const TipContext& ctx, Workspace& ws, int32_t seed, const 
                       Vec3* axis);
 
 /// The ends beyond a cut: peaks of the height above the plane (point: the rim's centroid)
-/// over cut.beyond_vertices that stand at least `prominence` above the lowest height at
-/// which they join a higher peak through those vertices, the highest peak counted too
-/// (1 for a tip end, 2 for two branches past a junction). O(n log n) in the region.
+/// over cut.beyond_vertices that stand at least `prominence` above the height at which
+/// they join a higher peak through those vertices (pieces not joined that way meet at the
+/// plane), the highest peak counted too (1 for a tip end, 2 for two branches past a
+/// junction). O(n log n) in the region.
 int ends_beyond_cut(const TipContext& ctx, Workspace& ws, const PlaneCut& cut, const Vec3& normal,
                     double prominence);
 

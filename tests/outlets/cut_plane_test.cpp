@@ -182,6 +182,10 @@ TEST(EndsBeyondCut, TwoBranchesPastAJunctionAreTwoEnds) {
     EXPECT_EQ(ends_beyond_cut(ctx, ws, cut, Vec3::UnitZ(), 0.75 * cut.radius), bumps == 2 ? 2 : 1);
     // A second peak of 1.3 above its saddle does not count at 1.5.
     EXPECT_EQ(ends_beyond_cut(ctx, ws, cut, Vec3::UnitZ(), 1.5), 1);
+    // A piece not joined to the rest through the region's vertices (here the south pole)
+    // meets it at the plane, and is no end below the prominence.
+    cut.beyond_vertices.push_back(nearest_vertex(m, Vec3(0, 0, -1)));
+    EXPECT_EQ(ends_beyond_cut(ctx, ws, cut, Vec3::UnitZ(), 0.75 * cut.radius), bumps == 2 ? 2 : 1);
   }
 }
 
