@@ -45,16 +45,15 @@ bool point_in_message(const std::string& msg, Vec3* where) {
 // its rim held to the input's wall.
 struct Variants {
   const CappingParams& p;
+  // Each try's index, -1 when it is not made; each follows the last one made before it.
   int shifts() const { return static_cast<int>(p.retry_shifts.size()); }
   int without_band() const { return p.retry_without_band ? shifts() + 1 : -1; }
-  int far() const {
-    return p.retry_far_shift != 0 ? shifts() + (p.retry_without_band ? 1 : 0) + 1 : -1;
+  int far() const { return p.retry_far_shift != 0 ? std::max(shifts(), without_band()) + 1 : -1; }
+  int held() const {
+    return p.wall_angle_as_input ? std::max({shifts(), without_band(), far()}) + 1 : -1;
   }
-  int count() const {
-    return 1 + shifts() + (p.retry_without_band ? 1 : 0) + (p.retry_far_shift != 0 ? 1 : 0) +
-           (p.wall_angle_as_input ? 1 : 0);
-  }
-  bool held_to_input(int v) const { return p.wall_angle_as_input && v == count() - 1; }
+  int count() const { return std::max({shifts(), without_band(), far(), held()}) + 1; }
+  bool held_to_input(int v) const { return v == held(); }
   CutPlane plane(const CutPlane& c, int v, double* shift) const {
     CutPlane out = c;
     out.normal.normalize();
