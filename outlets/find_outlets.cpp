@@ -184,9 +184,11 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in,
   if (params.growth_factor <= 1.0 || params.rho_max <= 0 || params.max_iterations < 1 ||
       params.refinements < 0 || params.threads < 0 ||
       !(params.seed_curvature_ratio >= 0 && params.seed_curvature_ratio <= 1) ||
+      !(params.seed_deficit_deg >= 0 && params.seed_deficit_deg <= 360) ||
       !(params.steady_orthogonality_deg >= 0 && params.steady_orthogonality_deg < 90) ||
       !(params.axis_depth_radii >= 0) || !(params.axis_above_radii >= 0) ||
       !(params.axis_section_tolerance > 0) || !(params.end_prominence_radii >= 0) ||
+      !(params.coarse_start_edges >= 0) || !(params.coarse_start_irc > 0) ||
       !(params.band_skip_share >= 0 && params.band_skip_share <= 1) ||
       !(params.band_skip_share_umbilic >= 0 && params.band_skip_share_umbilic <= 1) ||
       !(params.band_umbilic_ratio >= 0 && params.band_umbilic_ratio <= 1) ||
@@ -194,9 +196,10 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in,
     throw InvalidInput(
         "find_outlets: invalid parameters (growth_factor must exceed 1, "
         "rho_max > 0, max_iterations >= 1, refinements >= 0, threads >= 0, "
-        "seed_curvature_ratio in [0, 1], steady_orthogonality_deg in [0, 90), "
+        "seed_curvature_ratio in [0, 1], seed_deficit_deg in [0, 360], "
+        "steady_orthogonality_deg in [0, 90), "
         "axis_depth_radii >= 0, axis_above_radii >= 0, axis_section_tolerance > 0, "
-        "end_prominence_radii >= 0, "
+        "end_prominence_radii >= 0, coarse_start_edges >= 0, coarse_start_irc > 0, "
         "band_skip_share, band_skip_share_umbilic and band_umbilic_ratio in [0, 1], "
         "axis_tilt_deg in [0, 90])");
 
@@ -234,7 +237,8 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in,
   const TipContext ctx = make_tip_context(m, topo, comp, params.threads, params.smooth_cut_normals);
   result.timings.curvature = clock.seconds();
   clock.restart();
-  const std::vector<int32_t> seeds = select_seeds(ctx, params.seed_curvature_ratio);
+  const std::vector<int32_t> seeds =
+      select_seeds(ctx, params.seed_curvature_ratio, params.seed_deficit_deg);
   result.timings.seeds = clock.seconds();
 
   Workspace ws(m);
@@ -331,6 +335,13 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in,
       try {
         at.grow = grow_tip(ctx, w, at.seed, params);
         if (at.grow.accepted) at.plane = orient_cut_plane(ctx, w, at.seed, at.grow, params);
+        if (at.grow.accepted && !at.plane.ok) {  // maybe a decimated end's junction
+          GrowResult g = grow_tip_from_coarse_start(ctx, w, at.seed, params);
+          if (g.accepted) {
+            CutPlaneResult c = orient_cut_plane(ctx, w, at.seed, g, params);
+            if (c.ok) at.grow = std::move(g), at.plane = std::move(c);
+          }
+        }
         at.computed = true;
       } catch (...) {
         at.error = std::current_exception();

@@ -29,18 +29,38 @@ bool append_rim_segment(const TriMesh& m, int32_t t, const double d[3], bool zer
   return true;
 }
 
-std::vector<int32_t> select_seeds(const TipContext& ctx, double min_curvature_ratio) {
+double angle_deficit(const TriMesh& m, const Topology& topo, int32_t v) {
+  double sum = 0;
+  const Vec3& p = m.points[v];
+  for_each_outgoing(m, topo, v, [&](int32_t h) {
+    const Vec3 a = m.points[he_target(m, h)] - p, b = m.points[he_origin(m, he_prev(h))] - p;
+    sum += std::atan2(a.cross(b).norm(), a.dot(b));
+  });
+  return 2.0 * M_PI - sum;
+}
+
+std::vector<int32_t> select_seeds(const TipContext& ctx, double min_curvature_ratio,
+                                  double min_deficit_deg) {
   const TriMesh& m = *ctx.mesh;
-  std::vector<std::pair<int64_t, int32_t>> keyed;
-  for (int32_t v = 0; v < m.num_vertices(); ++v) {
+  const int32_t nv = m.num_vertices();
+  const double min_deficit = min_deficit_deg * M_PI / 180.0;
+  std::vector<char> seed(nv, 0);
+#pragma omp parallel for schedule(static, 4096)
+  for (int32_t v = 0; v < nv; ++v) {
     const int32_t c = ctx.vertex_component[v];
     if (c < 0) continue;
     if (!(ctx.curv.k1[v] < 0 && ctx.curv.k2[v] < 0)) continue;
-    if (ctx.curv.k2[v] > min_curvature_ratio * ctx.curv.k1[v]) continue;  // tube-like
-    const double irc = ctx.icc.irc[v];
-    if (!(irc <= 0.5 * ctx.component_min_side[c])) continue;
-    const double q = 1e-9 * std::max(ctx.component_diagonal[c], 1e-300);
-    keyed.push_back({static_cast<int64_t>(std::llround(irc / q)), v});
+    if (!(ctx.icc.irc[v] <= 0.5 * ctx.component_min_side[c])) continue;
+    // Tube-like unless round enough, or unless the surface turns at the vertex by as much
+    // as a decimated end's few vertices share (the paper's round cap folded into a chisel).
+    seed[v] = ctx.curv.k2[v] <= min_curvature_ratio * ctx.curv.k1[v] ||
+              (min_deficit > 0 && angle_deficit(m, *ctx.topo, v) >= min_deficit);
+  }
+  std::vector<std::pair<int64_t, int32_t>> keyed;
+  for (int32_t v = 0; v < nv; ++v) {
+    if (!seed[v]) continue;
+    const double q = 1e-9 * std::max(ctx.component_diagonal[ctx.vertex_component[v]], 1e-300);
+    keyed.push_back({static_cast<int64_t>(std::llround(ctx.icc.irc[v] / q)), v});
   }
   std::sort(keyed.begin(), keyed.end());
   std::vector<int32_t> seeds(keyed.size());
@@ -209,29 +229,15 @@ double min_plane_surface_angle_deg(const TipContext& ctx, const Rim& rim, const 
   return std::acos(std::min(1.0, cmax)) * 180.0 / M_PI;
 }
 
-GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed,
-                    const OutletParams& params) {
+namespace {
+
+// The growth of one seed from the vertices `verts` of its first patch.
+GrowResult grow_from(const TipContext& ctx, Workspace& ws, int32_t seed, const OutletParams& params,
+                     std::vector<int32_t> verts) {
   const TriMesh& m = *ctx.mesh;
-  const Topology& topo = *ctx.topo;
   GrowResult res;
   const int32_t comp = ctx.vertex_component[seed];
   const double max_radius = comp >= 0 ? ctx.component_diagonal[comp] : 0.0;
-  // Start: the seed's 2-ring.
-  std::vector<int32_t> verts;
-  {
-    const uint32_t s = ws.next();
-    verts.push_back(seed);
-    ws.vmark[seed] = s;
-    for (size_t ring = 0, from = 0; ring < 2; ++ring) {
-      const size_t end = verts.size();
-      for (size_t i = from; i < end; ++i)
-        for_each_outgoing(m, topo, verts[i], [&](int32_t h) {
-          const int32_t w = he_target(m, h);
-          if (ws.vmark[w] != s) ws.vmark[w] = s, verts.push_back(w);
-        });
-      from = end;
-    }
-  }
   // The sphere of each step contains the previous patch (R = growth_factor × its farthest
   // vertex from the new centre), so the patch is grown on from the previous frontier.
   PatchGrowth growth;
@@ -303,6 +309,78 @@ GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed,
     verts = res.patch.vertices;
   }
   return fallback("no steady state");
+}
+
+}  // namespace
+
+namespace {
+
+// The seed's 2-ring, the seed first and then its 1-ring (`ring1` vertices in all).
+std::vector<int32_t> two_ring(const TipContext& ctx, Workspace& ws, int32_t seed, size_t* ring1) {
+  const TriMesh& m = *ctx.mesh;
+  std::vector<int32_t> verts;
+  const uint32_t s = ws.next();
+  verts.push_back(seed);
+  ws.vmark[seed] = s;
+  for (size_t ring = 0, from = 0; ring < 2; ++ring) {
+    const size_t end = verts.size();
+    for (size_t i = from; i < end; ++i)
+      for_each_outgoing(m, *ctx.topo, verts[i], [&](int32_t h) {
+        const int32_t w = he_target(m, h);
+        if (ws.vmark[w] != s) ws.vmark[w] = s, verts.push_back(w);
+      });
+    from = end;
+    if (ring == 0) *ring1 = verts.size();
+  }
+  return verts;
+}
+
+// A decimated end: triangles that run from the cap down its tube put the 2-ring a vessel's
+// length away, and the first sphere already holds the junction. The smaller start is the
+// 1-ring and the part of the 2-ring within coarse_start_irc interior radii of curvature;
+// empty when the 2-ring stays within coarse_start_edges median edges (or nothing is left out).
+std::vector<int32_t> coarse_start(const TipContext& ctx, int32_t seed, const OutletParams& params,
+                                  const std::vector<int32_t>& verts, size_t ring1) {
+  if (!(params.coarse_start_edges > 0)) return {};
+  const TriMesh& m = *ctx.mesh;
+  const Vec3& p = m.points[seed];
+  double far2 = 0;
+  for (int32_t v : verts) far2 = std::max(far2, (m.points[v] - p).squaredNorm());
+  const double reach = params.coarse_start_edges * ctx.edge;
+  if (!(far2 > reach * reach)) return {};
+  const double lim = params.coarse_start_irc * ctx.icc.irc[seed], lim2 = lim * lim;
+  std::vector<int32_t> near(verts.begin(), verts.begin() + ring1);
+  for (size_t i = ring1; i < verts.size(); ++i)
+    if ((m.points[verts[i]] - p).squaredNorm() <= lim2) near.push_back(verts[i]);
+  if (near.size() == verts.size()) return {};
+  return near;
+}
+
+}  // namespace
+
+GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed,
+                    const OutletParams& params) {
+  size_t ring1 = 0;
+  std::vector<int32_t> verts = two_ring(ctx, ws, seed, &ring1);
+  GrowResult first = grow_from(ctx, ws, seed, params, verts);
+  if (first.accepted) return first;
+  std::vector<int32_t> near = coarse_start(ctx, seed, params, verts, ring1);
+  if (near.empty()) return first;
+  GrowResult second = grow_from(ctx, ws, seed, params, std::move(near));
+  return second.accepted ? second : first;
+}
+
+GrowResult grow_tip_from_coarse_start(const TipContext& ctx, Workspace& ws, int32_t seed,
+                                      const OutletParams& params) {
+  size_t ring1 = 0;
+  const std::vector<int32_t> verts = two_ring(ctx, ws, seed, &ring1);
+  std::vector<int32_t> near = coarse_start(ctx, seed, params, verts, ring1);
+  if (near.empty()) {
+    GrowResult none;
+    none.reason = "no smaller start";
+    return none;
+  }
+  return grow_from(ctx, ws, seed, params, std::move(near));
 }
 
 }  // namespace arbor

@@ -9,12 +9,19 @@
 
 namespace arbor {
 
+/// The angle deficit of a closed surface at vertex v: 2π minus the angles of its triangles
+/// there (its discrete Gaussian curvature; a whole closed end holds 2π). O(valence).
+double angle_deficit(const TriMesh& m, const Topology& topo, int32_t v);
+
 /// Seed vertices: both principal curvatures negative with κ2 ≤ min_curvature_ratio·κ1
-/// (κ1 ≤ κ2 < 0; 0 keeps every doubly convex vertex, as DESIGN.md §3 step 4 has it), and
-/// IRC at most half the smallest bounding-box side of the vertex's component; sorted by
-/// ascending IRC (IRC compared after rounding to 1e-9 of the component diagonal, so that
-/// round-off cannot reorder near-ties), ties by vertex index. O(V log V).
-std::vector<int32_t> select_seeds(const TipContext& ctx, double min_curvature_ratio = 0.0);
+/// (κ1 ≤ κ2 < 0; 0 keeps every doubly convex vertex, as DESIGN.md §3 step 4 has it) or,
+/// when min_deficit_deg > 0, an angle deficit of at least that many degrees (a decimated
+/// end whose few vertices are too flat one way for the ratio), and IRC at most half the
+/// smallest bounding-box side of the vertex's component; sorted by ascending IRC (IRC
+/// compared after rounding to 1e-9 of the component diagonal, so that round-off cannot
+/// reorder near-ties), ties by vertex index. O(V log V).
+std::vector<int32_t> select_seeds(const TipContext& ctx, double min_curvature_ratio = 0.0,
+                                  double min_deficit_deg = 0.0);
 
 /// The crossing of a sphere (or plane) with the surface: one segment per cut triangle.
 struct Rim {
@@ -85,8 +92,17 @@ struct GrowResult {
 /// max_iterations, unless (with params.accept_unsteady_before_junction) an earlier disc
 /// was planar and orthogonal (≥ orthogonality_deg) but not steady: the last such disc is
 /// then accepted (a short stub, a tapered end; the first sphere's disc too with
-/// params.accept_first_disc). O(Σ patch sizes).
+/// params.accept_first_disc). A rejected growth whose 2-ring reaches farther than
+/// params.coarse_start_edges median edges is grown once more from a smaller start (its
+/// 1-ring and the 2-ring within coarse_start_irc interior radii of curvature); that growth is
+/// the result when it is accepted. O(Σ patch sizes).
 GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed, const OutletParams& params);
+
+/// The growth from that smaller start alone (not accepted, reason "no smaller start", when
+/// the seed's 2-ring stays within coarse_start_edges median edges): for a seed whose growth
+/// was accepted but whose cut plane failed (a decimated end's sphere reached its junction).
+GrowResult grow_tip_from_coarse_start(const TipContext& ctx, Workspace& ws, int32_t seed,
+                                      const OutletParams& params);
 
 /// Plane fitted to the rim points: normal = smallest-eigenvalue eigenvector of the
 /// length-weighted point covariance; `planarity` = λ3/λ2. False for an empty rim.

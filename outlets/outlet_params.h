@@ -31,6 +31,10 @@ struct OutletParams {
   /// to be rejected. 0 accepts every doubly convex vertex (DESIGN.md §3 step 4); why 0.15:
   /// docs/measurements.md.
   double seed_curvature_ratio = 0.15;
+  /// A doubly convex vertex is a seed also when its angle deficit (2π minus its triangles'
+  /// angles there, in degrees) is at least this: the few vertices of a decimated end share
+  /// its 2π, each too flat one way for the ratio (0 = the ratio alone).
+  double seed_deficit_deg = 60.0;
   /// Before the search, split edges where the surface turns more than this between
   /// neighbouring vertices (degrees; thin tubes of 6–10 triangles around; 0 = never):
   /// refine_coarse_regions, applied by find_and_cap_outlets.
@@ -59,6 +63,13 @@ struct OutletParams {
   /// Smallest κ2/κ1 of a band vertex that counts as round (band_skip_share_umbilic); a
   /// voxel ridge along the wall is less (1 = none counts).
   double band_umbilic_ratio = 0.4;
+  /// A seed whose growth or cut plane fails and whose 2-ring reaches farther than this many
+  /// median edges (a decimated end whose triangles run down its tube: the first sphere holds
+  /// the junction) is grown again from its 1-ring and the 2-ring vertices within
+  /// coarse_start_irc (0 = never).
+  double coarse_start_edges = 2.5;
+  /// That smaller start's reach, in the seed's interior radii of curvature (1/|κ1|).
+  double coarse_start_irc = 1.0;
   /// Maximum number of sphere-growth iterations per seed.
   int max_iterations = 40;
   /// Relative change of the sphere radius below which it counts as steady.

@@ -343,6 +343,11 @@ std::vector<Param> make_registry() {
              "that share for a band vertex as round as an end's cap"),
       outlet("band_umbilic_ratio", &OutletParams::band_umbilic_ratio, closed(0, 1), "",
              "smallest kappa2/kappa1 of a band vertex that counts as round"),
+      outlet("coarse_start_edges", &OutletParams::coarse_start_edges, closed(0, 100), "",
+             "a failed seed whose 2-ring reaches this many median edges is grown again from a "
+             "smaller start (decimated ends; 0: never)"),
+      outlet("coarse_start_irc", &OutletParams::coarse_start_irc, open_closed(0, 100), "",
+             "that start's reach in the seed's interior radii of curvature"),
       outlet("junction_clearance", &OutletParams::junction_clearance, closed(0, 100), "",
              "radii of vessel a cut leaves below it (0: planes are never moved out)"),
       outlet("axis_depth_radii", &OutletParams::axis_depth_radii, closed(0, 10), "",
@@ -361,6 +366,9 @@ std::vector<Param> make_registry() {
              "moves of the plane through the AICC beyond it"),
       outlet("seed_curvature_ratio", &OutletParams::seed_curvature_ratio, closed(0, 1), "",
              "a seed needs kappa2 <= ratio * kappa1 (0: every doubly convex vertex)"),
+      outlet("seed_deficit_deg", &OutletParams::seed_deficit_deg, closed(0, 360), "deg",
+             "a doubly convex vertex with this angle deficit is a seed too (decimated ends; 0: "
+             "never)"),
       outlet("refine_coarse_deg", &OutletParams::refine_coarse_deg, closed(0, 180), "deg",
              "split edges where the surface turns more than this between neighbours (0: never)"),
       outlet("refine_coarse_crease_share", &OutletParams::refine_coarse_crease_share,

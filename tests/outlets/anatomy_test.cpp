@@ -131,13 +131,26 @@ TEST(AnatomyFamilies, CoarseDecimatedTubes) { expect_family(PhantomFamily::coars
 // 54 / 64 ends; 56 since a growth may fall back on its first sphere's disc
 // (OutletParams::accept_first_disc): a thin end's 2-ring already spans it; 58 since the
 // round vertices of a rejected band are skipped only in its core
-// (OutletParams::band_skip_share_umbilic): the band may stop just short of an end.
+// (OutletParams::band_skip_share_umbilic): the band may stop just short of an end; 59
+// since a failed growth whose 2-ring ran down the tube is grown again from a smaller start
+// (OutletParams::coarse_start_edges); 62 since a vertex holding 60° of angle deficit is a
+// seed however flat it is one way (OutletParams::seed_deficit_deg: chisel ends).
 TEST(AnatomyFamilies, ExtremelyCoarseDecimatedTubes) {
   const FamilyRun run = run_family(PhantomFamily::coarse_extreme, 1, false);
   EXPECT_GE(run.score.truth, 50);
   EXPECT_GE(run.score.found_of_truth[0], 0) << "the root";
-  EXPECT_GE(run.score.sensitivity(), 0.89);
+  EXPECT_GE(run.score.sensitivity(), 0.96);
   EXPECT_GE(run.score.precision(), 0.95);
+}
+
+// Decimated ends whose growth was accepted, but whose sphere (about 3 radii) had reached the
+// junction: the cut plane failed (it did not separate the tip, or two branches lay beyond
+// it). Such a seed is grown again from the smaller start (grow_tip_from_coarse_start): on
+// seed 2, 63 of its 65 ends are found, 61 without.
+TEST(AnatomyFamilies, ExtremelyCoarseEndsWhoseSphereReachedTheJunction) {
+  const FamilyRun run = run_family(PhantomFamily::coarse_extreme, 2, false);
+  EXPECT_GE(run.score.sensitivity(), 0.96);
+  EXPECT_GE(run.score.precision(), 0.98);
 }
 
 // The same tubes cut and capped: on a tube of 6–12 vertices around a cut leaves wall

@@ -276,16 +276,17 @@ TEST(Workflow, CoarseDecimatedTreeMeshesToSolverQuality) {
 // decimated wall as given: min dihedral 0.37 deg, 482 tets below 10 deg, 2,541 faces over
 // 70 deg, 287 s. Now the remesh is done again with the given wall kept around the crossing
 // (one round, 27 input triangles kept): measured 3 tets below 10 deg (all corners on the kept
-// ridge), 23 faces over 70 deg, skewness 2.6, 18 s. Since a failed cut is also tried a radius
-// out (CappingParams::retry_far_shift) the capped surface of this tree no longer crosses
-// when remeshed, nor does any of coarse_extreme seeds 1-14 (seed 15 does, 5 pairs); the
-// surface is capped here without that try, as before, so that the crossing stays covered.
+// ridge), 23 faces over 70 deg, skewness 2.6, 18 s. Which trees cross when remeshed changes
+// with the outlets found and cut. With the retry a radius out (CappingParams::retry_far_shift)
+// none of seeds 1-14 crossed, and this test capped without it; with the seeds and smaller
+// starts of decimated ends (OutletParams::seed_deficit_deg, coarse_start_edges) this tree
+// crosses again with the defaults (6 pairs near (18.2, -12.5, -35.1), 23 triangles kept,
+// 5 tets below 10 deg through the CLI) and no longer without that retry.
 TEST(Workflow, RemeshThatCrossesKeepsTheGivenWallOnlyThere) {
   const PhantomParams pp = family_params(PhantomFamily::coarse_extreme, 6);
   const TriMesh tree = family_surface(PhantomFamily::coarse_extreme, make_phantom_tree(pp), pp);
-  OutletStageParams op;
-  op.capping.retry_far_shift = 0;
-  const OutletStageResult capped = find_and_cap_outlets(tree, op, "coarse_extreme6");
+  const OutletStageResult capped =
+      find_and_cap_outlets(tree, OutletStageParams{}, "coarse_extreme6");
   const VolumeResult v = mesh_volume(capped.capped.mesh);
   EXPECT_FALSE(v.remesh_fell_back);
   EXPECT_GE(v.remesh_kept_rounds, 1);
