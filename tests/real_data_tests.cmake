@@ -8,6 +8,7 @@ set_tests_properties(
   segmentation_tests.Segment.RealAortaLevelSet
   outlets_tests.AortaOutlets.ThreeTipsAtTheOpenings
   outlets_capping_tests.OpenEnds.SharedOpenEndedAortaGivesItsThreeOutlets
+  outlets_capping_tests.RealCoarse.DecimatedAortaKeepsItsThreeOutlets
   workflow_tests.Workflow.RealAortaLevelSetGivesInletAndTwoOutlets
   workflow_tests.Workflow.RealAortaCtWholeArterialTreeMeshes
   workflow_tests.Workflow.RealAortaCtWithDefaultsSizesTheAortaByItsRadius

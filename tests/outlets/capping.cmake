@@ -14,4 +14,5 @@ arbor_add_test_runner(outlets_capping_tests
 # (workflows/phantom_families.h) in anatomy_test.
 target_link_libraries(outlets_capping_tests PRIVATE arbor::phantoms arbor::surface arbor::outlets arbor::workflows)
 target_compile_definitions(outlets_capping_tests PRIVATE ARBOR_CAPPING_PHANTOM_TESTS=1)
-target_sources(outlets_capping_tests PRIVATE ${CMAKE_CURRENT_LIST_DIR}/anatomy_test.cpp)
+target_sources(outlets_capping_tests PRIVATE ${CMAKE_CURRENT_LIST_DIR}/anatomy_test.cpp
+                                             ${CMAKE_CURRENT_LIST_DIR}/real_coarse_test.cpp)
