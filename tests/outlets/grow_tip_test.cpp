@@ -202,6 +202,10 @@ TEST(GrowTip, CapsulePoleGrowsIntoATip) {
   EXPECT_LT(g.radius, 1.6 * r);
   EXPECT_EQ(g.patch.euler, 1);
   EXPECT_GE(g.iterations, 2);
+  // Its 2-ring stays within a few edges: no smaller start (OutletParams::coarse_start_edges).
+  const GrowResult none = grow_tip_from_coarse_start(ctx, ws, pole, OutletParams{});
+  EXPECT_FALSE(none.accepted);
+  EXPECT_EQ(none.reason, "no smaller start");
 }
 
 TEST(GrowTip, TubeAndTorusSeedsAreRejected) {
@@ -268,21 +272,11 @@ TEST(GrowTip, DecimatedEndGrowsAgainFromACurvatureRadius) {
   EXPECT_LT(g.center.z(), L + 0.8 * r);
   EXPECT_GT(g.radius, r);
   EXPECT_LT(g.radius, 1.5 * r);
-  // The smaller start alone gives the same tip; a finely meshed end has none.
+  // The smaller start alone gives the same tip (a finely meshed end has none:
+  // GrowTip.CapsulePoleGrowsIntoATip).
   const GrowResult small = grow_tip_from_coarse_start(ctx, ws, top, OutletParams{});
   ASSERT_TRUE(small.accepted) << small.reason;
   EXPECT_NEAR(small.radius, g.radius, 1e-12);
-  {
-    const TriMesh fine = make_capsule(r, L, 48);
-    const Topology ft = build_topology(fine);
-    const TipContext fc = make_tip_context(fine, ft, 0);
-    Workspace fw(fine);
-    const int32_t pole = nearest_vertex(fine, Vec3(0, 0, L + r));
-    const GrowResult none = grow_tip_from_coarse_start(fc, fw, pole, OutletParams{});
-    EXPECT_FALSE(none.accepted);
-    EXPECT_EQ(none.reason, "no smaller start");
-    EXPECT_TRUE(grow_tip(fc, fw, pole, OutletParams{}).accepted);
-  }
   // The other end alike (its ring turned by half a step).
   const GrowResult gb = grow_tip(ctx, ws, bottom, OutletParams{});
   ASSERT_TRUE(gb.accepted) << gb.reason;
