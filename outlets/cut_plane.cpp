@@ -146,6 +146,30 @@ void refine_cut_plane(const TipContext& ctx, Workspace& ws, int32_t seed, const 
   }
 }
 
+bool wall_axis_near_cut(const TipContext& ctx, Workspace& ws, const PlaneCut& cut,
+                        const Vec3& towards, double radius, Vec3* axis) {
+  const TriMesh& m = *ctx.mesh;
+  const Vec3 c = cut.rim.centroid;
+  const double r2 = radius * radius;
+  const uint32_t s = ws.next();
+  std::vector<int32_t> reached;
+  auto reach = [&](int32_t v) {
+    if (ws.vmark[v] != s && (m.points[v] - c).squaredNorm() <= r2)
+      ws.vmark[v] = s, reached.push_back(v);
+  };
+  for (int32_t t : cut.rim.triangles)
+    for (int32_t v : m.triangles[t]) reach(v);
+  for (size_t i = 0; i < reached.size(); ++i)
+    for_each_outgoing(m, *ctx.topo, reached[i], [&](int32_t h) { reach(he_target(m, h)); });
+  if (reached.size() < 6) return false;
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (int32_t v : reached) C += ctx.curv.normals[v] * ctx.curv.normals[v].transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+  const Vec3 a = es.eigenvectors().col(0);
+  *axis = a.dot(towards) < 0 ? Vec3(-a) : a;
+  return true;
+}
+
 int ends_beyond_cut(const TipContext& ctx, Workspace& ws, const PlaneCut& cut, const Vec3& normal,
                     double prominence) {
   const TriMesh& m = *ctx.mesh;
@@ -254,6 +278,23 @@ CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t se
         const double angle = min_plane_surface_angle_deg(ctx, trial.rim, axis);
         if (angle >= params.orthogonality_deg) {
           r.point = p0, r.normal = axis, r.min_angle_deg = angle;
+          std::swap(r.cut, trial);
+        }
+      }
+    }
+  }
+  // A second estimate of the axis, from the wall's normals around the cut: where voxel
+  // ridges make the rim's normals and the sections' centroids lean, the two lean apart, and
+  // the plane takes their mean.
+  if (params.axis_ball_radii > 0) {
+    Vec3 a;
+    if (wall_axis_near_cut(ctx, ws, r.cut, r.normal, params.axis_ball_radii * r.cut.radius, &a)) {
+      const Vec3 mean = (a + r.normal).normalized();
+      const Vec3 p0 = r.cut.rim.centroid;
+      if (cut_with_plane(ctx, ws, seed, p0, mean, limit_c, limit_r, trial) && trial.clean) {
+        const double angle = min_plane_surface_angle_deg(ctx, trial.rim, mean);
+        if (angle >= params.orthogonality_deg) {
+          r.point = p0, r.normal = mean, r.min_angle_deg = angle;
           std::swap(r.cut, trial);
         }
       }

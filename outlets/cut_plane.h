@@ -68,6 +68,13 @@ bool tube_axis_at_cut(const TipContext& ctx, Workspace& ws, int32_t seed, const 
                       const Vec3& limit_center, double limit_radius, const AxisSections& sections,
                       Vec3* axis);
 
+/// The axis of the wall around a cut: the direction most orthogonal to the fitted vertex
+/// normals (the smallest eigenvector of Σ n nᵀ) over the vertices within `radius` of the cut
+/// curve's centroid, reached from the cut triangles; oriented along `towards`. False when
+/// fewer than 6 vertices are reached. O(vertices reached).
+bool wall_axis_near_cut(const TipContext& ctx, Workspace& ws, const PlaneCut& cut,
+                        const Vec3& towards, double radius, Vec3* axis);
+
 /// The ends beyond a cut: peaks of the height above the plane (point: the rim's centroid)
 /// over cut.beyond_vertices that stand at least `prominence` above the height at which
 /// they join a higher peak through those vertices (pieces not joined that way meet at the

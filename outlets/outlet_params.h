@@ -96,6 +96,10 @@ struct OutletParams {
   double axis_above_radii = 1.0;
   /// A cross-section counts for that axis while its radius is within this share of the cut's.
   double axis_section_tolerance = 0.4;
+  /// Radii around the cut within which the wall's normals give a second estimate of the tube
+  /// axis (the direction most orthogonal to them); the plane then takes the mean of the two
+  /// directions (voxel ridges tilt each its own way; 0 = never).
+  double axis_ball_radii = 3.0;
   /// Lean in degrees between the plane's normal and the tube axis below it above which
   /// the plane is re-oriented along the axis (axis_depth_radii).
   double axis_tilt_deg = 3.0;

@@ -356,6 +356,9 @@ std::vector<Param> make_registry() {
              "radii of vessel above a cut whose sections join those below for the axis"),
       outlet("axis_section_tolerance", &OutletParams::axis_section_tolerance, open_closed(0, 1), "",
              "a section counts for the axis while its radius is within this share of the cut's"),
+      outlet("axis_ball_radii", &OutletParams::axis_ball_radii, closed(0, 10), "",
+             "radii around a cut whose wall normals give a second axis; the plane takes the "
+             "mean (0: never)"),
       outlet("axis_tilt_deg", &OutletParams::axis_tilt_deg, closed(0, 90), "deg",
              "lean of a cut plane on that axis above which the plane takes the axis"),
       outlet("end_prominence_radii", &OutletParams::end_prominence_radii, closed(0, 100), "",

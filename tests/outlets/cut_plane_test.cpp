@@ -103,6 +103,24 @@ TEST_F(CapsuleFixture, TubeAxisBelowALeaningCutIsTheAxis) {
   EXPECT_FALSE(tube_axis_at_cut(ctx, ws, pole, c, Vec3(0, 0, L), 4 * r, {0.6, 0.0, 0.3}, &axis));
 }
 
+// The wall's own axis around a cut leaning 35°: the fitted normals of the tube within 3
+// radii are orthogonal to z whatever the cut's lean (the cap at z > 8 lies beyond the ball);
+// within 1.5 radii too; the axis is turned to the side it is asked for.
+TEST_F(CapsuleFixture, WallAxisAroundALeaningCutIsTheAxis) {
+  const double a = 35.0 * M_PI / 180.0;
+  PlaneCut cut;
+  const Vec3 n(std::sin(a), 0, std::cos(a));
+  ASSERT_TRUE(cut_with_plane(ctx, ws, pole, Vec3(0, 0, 4.5), n, Vec3(0, 0, L), 6 * r, cut));
+  ASSERT_TRUE(cut.clean);
+  Vec3 axis;
+  ASSERT_TRUE(wall_axis_near_cut(ctx, ws, cut, n, 3.0 * r, &axis));
+  EXPECT_LT(angle_deg(axis, Vec3::UnitZ()), 0.5);
+  ASSERT_TRUE(wall_axis_near_cut(ctx, ws, cut, -n, 1.5 * r, &axis));
+  EXPECT_LT(angle_deg(axis, -Vec3::UnitZ()), 0.5);
+  // A ball smaller than the cut's own vertices reach holds none of them.
+  EXPECT_FALSE(wall_axis_near_cut(ctx, ws, cut, n, 0.1 * r, &axis));
+}
+
 // The capsule bent along an arc of radius R = 5 r in the xz-plane (its axis point at arc
 // length s: (R − R cos(s/R), 0, R sin(s/R)), tangent (sin(s/R), 0, cos(s/R))), like a
 // tortuous thin vessel turning about 10° per half radius. The principal direction of
