@@ -311,10 +311,6 @@ GrowResult grow_from(const TipContext& ctx, Workspace& ws, int32_t seed, const O
   return fallback("no steady state");
 }
 
-}  // namespace
-
-namespace {
-
 // The seed's 2-ring, the seed first and then its 1-ring (`ring1` vertices in all).
 std::vector<int32_t> two_ring(const TipContext& ctx, Workspace& ws, int32_t seed, size_t* ring1) {
   const TriMesh& m = *ctx.mesh;
