@@ -277,16 +277,18 @@ TEST(Workflow, CoarseDecimatedTreeMeshesToSolverQuality) {
 // 70 deg, 287 s. Now the remesh is done again with the given wall kept around the crossing
 // (one round, 27 input triangles kept): measured 3 tets below 10 deg (all corners on the kept
 // ridge), 23 faces over 70 deg, skewness 2.6, 18 s. Which trees cross when remeshed changes
-// with the outlets found and cut. With the retry a radius out (CappingParams::retry_far_shift)
-// none of seeds 1-14 crossed, and this test capped without it; with the seeds and smaller
-// starts of decimated ends (OutletParams::seed_deficit_deg, coarse_start_edges) this tree
-// crosses again with the defaults (6 pairs near (18.2, -12.5, -35.1), 23 triangles kept,
-// 5 tets below 10 deg through the CLI) and no longer without that retry.
+// with every change to the outlets found and cut: with the retry a radius out
+// (CappingParams::retry_far_shift) none of seeds 1-14 crossed, and the test capped seed 6
+// without it; with the decimated ends' rules seed 6 crossed with the defaults; since the
+// mean axis (OutletParams::axis_ball_radii) it crosses neither way. Seed 15 crosses with the
+// defaults: 9 pairs near (9.1, -22.5, -34.0), 27 triangles kept, then 3 tets below 10 deg, 17
+// faces over 70 deg, skewness 1.9 (through the CLI). A synthetic pair of nearly touching
+// walls would not depend on the finder; not yet written.
 TEST(Workflow, RemeshThatCrossesKeepsTheGivenWallOnlyThere) {
-  const PhantomParams pp = family_params(PhantomFamily::coarse_extreme, 6);
+  const PhantomParams pp = family_params(PhantomFamily::coarse_extreme, 15);
   const TriMesh tree = family_surface(PhantomFamily::coarse_extreme, make_phantom_tree(pp), pp);
   const OutletStageResult capped =
-      find_and_cap_outlets(tree, OutletStageParams{}, "coarse_extreme6");
+      find_and_cap_outlets(tree, OutletStageParams{}, "coarse_extreme15");
   const VolumeResult v = mesh_volume(capped.capped.mesh);
   EXPECT_FALSE(v.remesh_fell_back);
   EXPECT_GE(v.remesh_kept_rounds, 1);
