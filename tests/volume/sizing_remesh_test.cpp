@@ -359,6 +359,24 @@ TEST(MeshVolume, WarnsWhenMoreTetsThanMaxTets) {
     EXPECT_NE(err.find(phase), std::string::npos) << phase << "\n" << err;
 }
 
+// Two boxes 1e-9 apart over a corner of 0.2 × 0.2 only: the remeshed walls cross there, and
+// the remesh is done again with the given wall kept around the crossing, not everywhere
+// (the finder-independent case of Workflow.RemeshThatCrossesKeepsTheGivenWallOnlyThere).
+TEST(MeshVolume, RemeshThatCrossesNearACornerKeepsTheGivenWallThere) {
+  TriMesh s = test::merge(test::make_labelled_box(1, 1, 1, 5, 5, 5),
+                          test::make_labelled_box(1, 1, 1, 5, 5, 5, Vec3(1 + 1e-9, 0.8, 0.8)));
+  s.face_labels.assign(s.triangles.size(), 1);  // all wall: every face is remeshed
+  VolumeParams p;
+  p.min_dihedral_deg = 0;
+  const VolumeResult v = mesh_volume(s, p);
+  EXPECT_FALSE(v.remesh_fell_back);
+  EXPECT_EQ(v.remesh_kept_rounds, 1);  // measured: 98 of the 600 given triangles kept
+  EXPECT_GT(v.remesh_kept_triangles, 0);
+  EXPECT_LT(v.remesh_kept_triangles, s.num_triangles() / 4);
+  EXPECT_GT(v.surface.num_triangles(), s.num_triangles());  // remeshed elsewhere
+  EXPECT_GT(v.mesh.num_tets(), 0);
+}
+
 TEST(MeshVolume, RemeshThatMakesTheWallCrossFallsBackToTheGivenWall) {
   // Two boxes 1e-9 apart: the given walls do not cross (exactly), the remeshed ones do.
   TriMesh s = test::merge(test::make_labelled_box(1, 1, 1, 2, 2, 2),

@@ -282,8 +282,8 @@ TEST(Workflow, CoarseDecimatedTreeMeshesToSolverQuality) {
 // without it; with the decimated ends' rules seed 6 crossed with the defaults; since the
 // mean axis (OutletParams::axis_ball_radii) it crosses neither way. Seed 15 crosses with the
 // defaults: 9 pairs near (9.1, -22.5, -34.0), 27 triangles kept, then 3 tets below 10 deg, 17
-// faces over 70 deg, skewness 1.9 (through the CLI). A synthetic pair of nearly touching
-// walls would not depend on the finder; not yet written.
+// faces over 70 deg, skewness 1.9 (through the CLI). The finder-independent case is
+// MeshVolume.RemeshThatCrossesNearACornerKeepsTheGivenWallThere (two boxes nearly touching).
 TEST(Workflow, RemeshThatCrossesKeepsTheGivenWallOnlyThere) {
   const PhantomParams pp = family_params(PhantomFamily::coarse_extreme, 15);
   const TriMesh tree = family_surface(PhantomFamily::coarse_extreme, make_phantom_tree(pp), pp);
