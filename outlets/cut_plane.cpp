@@ -263,6 +263,16 @@ CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t se
     r.point = a, r.normal = n2, r.rho = rho2, r.min_angle_deg = angle;
     std::swap(r.cut, trial2);
   }
+  // The plane through the cut curve's centroid along direction d, when that cut is clean
+  // and orthogonal.
+  auto take_direction = [&](const Vec3& d) {
+    const Vec3 p0 = r.cut.rim.centroid;
+    if (!cut_with_plane(ctx, ws, seed, p0, d, limit_c, limit_r, trial) || !trial.clean) return;
+    const double angle = min_plane_surface_angle_deg(ctx, trial.rim, d);
+    if (angle < params.orthogonality_deg) return;
+    r.point = p0, r.normal = d, r.min_angle_deg = angle;
+    std::swap(r.cut, trial);
+  };
   // The axis of the tube at the cut: where the rim's normals lean (voxel ridges on a thin
   // vessel, a bulb swelling above its stem), the centroids of parallel sections below and
   // above it still lie on the axis.
@@ -273,14 +283,7 @@ CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t se
     const bool got = tube_axis_at_cut(ctx, ws, seed, r, limit_c, limit_r, sections, &axis);
     if (got && std::acos(std::clamp(axis.dot(r.normal), -1.0, 1.0)) * 180.0 / M_PI >
                    params.axis_tilt_deg) {
-      const Vec3 p0 = r.cut.rim.centroid;
-      if (cut_with_plane(ctx, ws, seed, p0, axis, limit_c, limit_r, trial) && trial.clean) {
-        const double angle = min_plane_surface_angle_deg(ctx, trial.rim, axis);
-        if (angle >= params.orthogonality_deg) {
-          r.point = p0, r.normal = axis, r.min_angle_deg = angle;
-          std::swap(r.cut, trial);
-        }
-      }
+      take_direction(axis);
     }
   }
   // A second estimate of the axis, from the wall's normals around the cut: where voxel
@@ -289,15 +292,7 @@ CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t se
   if (params.axis_ball_radii > 0) {
     Vec3 a;
     if (wall_axis_near_cut(ctx, ws, r.cut, r.normal, params.axis_ball_radii * r.cut.radius, &a)) {
-      const Vec3 mean = (a + r.normal).normalized();
-      const Vec3 p0 = r.cut.rim.centroid;
-      if (cut_with_plane(ctx, ws, seed, p0, mean, limit_c, limit_r, trial) && trial.clean) {
-        const double angle = min_plane_surface_angle_deg(ctx, trial.rim, mean);
-        if (angle >= params.orthogonality_deg) {
-          r.point = p0, r.normal = mean, r.min_angle_deg = angle;
-          std::swap(r.cut, trial);
-        }
-      }
+      take_direction((a + r.normal).normalized());
     }
   }
   // The vessel must go on below the cut for junction_clearance radii (a parallel cut there
