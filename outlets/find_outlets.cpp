@@ -337,7 +337,9 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in,
       try {
         at.grow = grow_tip(ctx, w, at.seed, params);
         if (at.grow.accepted) at.plane = orient_cut_plane(ctx, w, at.seed, at.grow, params);
-        if (at.grow.accepted && !at.plane.ok) {  // maybe a decimated end's junction
+        // Maybe a decimated end's junction: its plane again from the smaller start, unless
+        // the growth already came from it (it would be grown and fail the same way).
+        if (at.grow.accepted && !at.plane.ok && !at.grow.coarse_start) {
           GrowResult g = grow_tip_from_coarse_start(ctx, w, at.seed, params);
           if (g.accepted) {
             CutPlaneResult c = orient_cut_plane(ctx, w, at.seed, g, params);

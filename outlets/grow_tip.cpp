@@ -363,6 +363,7 @@ GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed,
   std::vector<int32_t> near = coarse_start(ctx, seed, params, verts, ring1);
   if (near.empty()) return first;
   GrowResult second = grow_from(ctx, ws, seed, params, std::move(near));
+  second.coarse_start = true;
   return second.accepted ? second : first;
 }
 
@@ -376,7 +377,9 @@ GrowResult grow_tip_from_coarse_start(const TipContext& ctx, Workspace& ws, int3
     none.reason = "no smaller start";
     return none;
   }
-  return grow_from(ctx, ws, seed, params, std::move(near));
+  GrowResult g = grow_from(ctx, ws, seed, params, std::move(near));
+  g.coarse_start = true;
+  return g;
 }
 
 }  // namespace arbor

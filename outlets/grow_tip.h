@@ -77,9 +77,10 @@ struct GrowResult {
   Vec3 center = Vec3::Zero();  ///< last sphere centre (an AICC), also when rejected
   double radius = 0;           ///< last sphere radius, also when rejected
   int iterations = 0;
-  int64_t chi = 1;        ///< χ of the last patch after filling noise holes
-  bool unsteady = false;  ///< accepted before the radius settled (a short stub)
-  SpherePatch patch;      ///< final patch (a disc, χ = 1)
+  int64_t chi = 1;            ///< χ of the last patch after filling noise holes
+  bool unsteady = false;      ///< accepted before the radius settled (a short stub)
+  bool coarse_start = false;  ///< grown from the smaller start (OutletParams::coarse_start_edges)
+  SpherePatch patch;          ///< final patch (a disc, χ = 1)
 };
 
 /// Grows the minimum containing sphere from the seed's 2-ring: AICC of the patch (with

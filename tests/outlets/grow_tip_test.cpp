@@ -277,6 +277,10 @@ TEST(GrowTip, DecimatedEndGrowsAgainFromACurvatureRadius) {
   const GrowResult small = grow_tip_from_coarse_start(ctx, ws, top, OutletParams{});
   ASSERT_TRUE(small.accepted) << small.reason;
   EXPECT_NEAR(small.radius, g.radius, 1e-12);
+  // Both say so (find_outlets then does not grow it a third time when its plane fails).
+  EXPECT_TRUE(g.coarse_start);
+  EXPECT_TRUE(small.coarse_start);
+  EXPECT_FALSE(from_2ring.coarse_start);
   // The other end alike (its ring turned by half a step).
   const GrowResult gb = grow_tip(ctx, ws, bottom, OutletParams{});
   ASSERT_TRUE(gb.accepted) << gb.reason;
