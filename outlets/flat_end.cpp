@@ -10,14 +10,189 @@
 
 namespace arbor {
 
+namespace {
+
+// What a face must be to count as a flat end: the large faces of a finely meshed cut end, or
+// the small ones of a decimated vessel (a few triangles, under 3 median edges in radius).
+struct FaceRules {
+  bool small = false;
+  double cos_face = 1;  ///< neighbouring normals inside the face (and to its mean normal)
+  double cos_rim = 0;   ///< the wall next to the rim turns at least this much from the face
+};
+
+// The flat end grown from triangle t0, when there is one (see find_flat_ends). Marks the
+// triangles it examined in `used`.
+bool examine_face(const TipContext& ctx, Workspace& ws, const OutletParams& params,
+                  const FaceRules& rules, const std::vector<char>& flat_tri, int32_t t0,
+                  std::vector<char>& used, std::vector<int32_t>& core, std::vector<int32_t>& face,
+                  FlatEnd& fe) {
+  const TriMesh& m = *ctx.mesh;
+  const Topology& topo = *ctx.topo;
+  const double h = ctx.edge;
+  auto why = [&](const char* what, const Vec3& at) {
+    if (verbosity() < Verbosity::verbose) return;
+    std::ostringstream os;
+    os << "  " << (rules.small ? "small " : "") << "flat face near (" << at.x() << ", " << at.y()
+       << ", " << at.z() << ") rejected: " << what;
+    log_detail(os.str());
+  };
+  // Core: flat triangles joined through smooth edges; a small face's core stops (and is no
+  // small face) once it outgrows 3 edges in radius.
+  const double small_area = M_PI * 9 * h * h;
+  double core_area = 0;
+  core.assign(1, t0);
+  used[t0] = 1;
+  for (size_t q = 0; q < core.size(); ++q) {
+    const int32_t t = core[q];
+    core_area += triangle_area(m, t);
+    if (rules.small && core_area > small_area) return false;
+    for (int k = 0; k < 3; ++k) {
+      const int32_t n = he_face(topo.opposite[3 * t + k]);
+      if (used[n] || !flat_tri[n]) continue;
+      if (facet_normal(ctx, t).dot(facet_normal(ctx, n)) < rules.cos_face) continue;
+      used[n] = 1;
+      core.push_back(n);
+    }
+  }
+  Vec3 N = Vec3::Zero(), centroid = Vec3::Zero();
+  for (int32_t t : core) {
+    const double a = triangle_area(m, t);
+    N += a * facet_normal(ctx, t);
+    const Tri& f = m.triangles[t];
+    centroid += a * (m.points[f[0]] + m.points[f[1]] + m.points[f[2]]) / 3.0;
+  }
+  if (!(rules.small || core_area >= M_PI * 4 * h * h) || N.norm() < 0.9 * core_area)
+    return false;  // small or curved: silent
+  N.normalize();
+  centroid /= core_area;
+  // The whole face: coplanar triangles reached from the core.
+  const uint32_t s = ws.next();
+  face.clear();
+  for (int32_t t : core) ws.tmark[t] = s, face.push_back(t);
+  auto coplanar = [&](int32_t t) {
+    if (facet_normal(ctx, t).dot(N) < rules.cos_face) return false;
+    for (int32_t v : m.triangles[t])
+      if (std::abs((m.points[v] - centroid).dot(N)) > 0.5 * h) return false;
+    return true;
+  };
+  for (size_t q = 0; q < face.size(); ++q) {
+    const int32_t t = face[q];
+    for (int k = 0; k < 3; ++k) {
+      const int32_t n = he_face(topo.opposite[3 * t + k]);
+      if (ws.tmark[n] == s || !coplanar(n)) continue;
+      ws.tmark[n] = s;
+      face.push_back(n);
+    }
+  }
+  for (int32_t t : face) used[t] = 1;
+  // Rim: sharp and convex along (nearly) all its length.
+  double rim_len = 0, sharp_len = 0, area = 0;
+  for (int32_t t : face) {
+    area += triangle_area(m, t);
+    for (int k = 0; k < 3; ++k) {
+      const int32_t o = topo.opposite[3 * t + k];
+      const int32_t n = he_face(o);
+      if (ws.tmark[n] == s) continue;
+      const Tri& f = m.triangles[t];
+      const double l = (m.points[f[k]] - m.points[f[(k + 1) % 3]]).norm();
+      rim_len += l;
+      const int32_t far = m.triangles[n][(o % 3 + 2) % 3];
+      const bool convex = (m.points[far] - centroid).dot(N) < 0;
+      if (convex && std::abs(facet_normal(ctx, n).dot(N)) <= rules.cos_rim) sharp_len += l;
+    }
+  }
+  const double r_eq = std::sqrt(area / M_PI);
+  if (rules.small && r_eq >= 3 * h) return false;  // a large face: the first pass's
+  if (!(rim_len > 0) || sharp_len < 0.9 * rim_len) {
+    why("rim not sharp", centroid);
+    return false;
+  }
+  if (patch_euler(m, topo, ws, face) != 1) {
+    why("not a disc", centroid);
+    return false;
+  }
+  if (!rules.small && r_eq < 3 * h) {
+    why("too small", centroid);
+    return false;
+  }
+  // In-plane shape and the centre of the face (area-weighted over its triangles).
+  Vec3 fc = Vec3::Zero();
+  for (int32_t t : face) {
+    const Tri& f = m.triangles[t];
+    fc += triangle_area(m, t) * (m.points[f[0]] + m.points[f[1]] + m.points[f[2]]) / 3.0;
+  }
+  fc /= area;
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  int32_t seed = -1;
+  double best = 1e300;
+  for (int32_t t : face)
+    for (int32_t v : m.triangles[t]) {
+      const Vec3 d = m.points[v] - fc;
+      C += d * d.transpose();
+      if (d.squaredNorm() < best || (d.squaredNorm() == best && v < seed))
+        best = d.squaredNorm(), seed = v;
+    }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+  if (!(es.eigenvalues()(1) >= es.eigenvalues()(2) / 9.0)) {
+    why("elongated", fc);
+    return false;
+  }
+  // The wall behind the rim must be a tube: a clean, tube-like, orthogonal cut deeper in.
+  // A small face's depth and margin are in its own radii (its edges are as long as it).
+  const double d_chk = rules.small ? 0.5 * r_eq : std::max(3 * h, 0.5 * r_eq);
+  const Vec3 limit_c = fc;
+  const double limit_r = 2 * r_eq + 2 * d_chk;
+  PlaneCut check;
+  if (!cut_with_plane(ctx, ws, seed, fc - d_chk * N, N, limit_c, limit_r, check) || !check.clean) {
+    why("no clean tube behind", fc);
+    return false;
+  }
+  double rho = 1;
+  const Vec3 axis = cut_normal(ctx, check.rim, N, &rho);
+  if (!(rho <= params.rho_max) || axis.dot(N) < std::cos(M_PI / 6)) {
+    why("wall behind not tube-like", fc);
+    return false;
+  }
+  if (min_plane_surface_angle_deg(ctx, check.rim, N) < params.orthogonality_deg) {
+    why("wall behind not orthogonal", fc);
+    return false;
+  }
+  if (check.radius < 0.5 * r_eq || check.radius > 2 * r_eq) {
+    why("radius behind differs", fc);
+    return false;
+  }
+  // The plane: orthogonal to the tube axis, just below the lowest face vertex.
+  double min_sd = 1e300;
+  for (int32_t t : face)
+    for (int32_t v : m.triangles[t]) min_sd = std::min(min_sd, (m.points[v] - fc).dot(axis));
+  const double margin = rules.small ? 0.1 * r_eq : std::max(1.5 * h, 0.1 * r_eq);
+  const Vec3 x = fc + (min_sd - margin) * axis;
+  fe = FlatEnd();
+  fe.seed = seed;
+  if (!cut_with_plane(ctx, ws, seed, x, axis, limit_c, limit_r, fe.plane.cut) ||
+      !fe.plane.cut.clean)
+    return false;
+  fe.plane.normal = axis;
+  fe.plane.point = fe.plane.cut.rim.centroid;
+  fe.plane.radius = fe.plane.cut.radius;
+  fe.plane.rho = rho;
+  fe.plane.min_angle_deg = min_plane_surface_angle_deg(ctx, fe.plane.cut.rim, axis);
+  if (fe.plane.min_angle_deg < params.orthogonality_deg) return false;
+  fe.plane.ok = true;
+  for (int32_t t : check.region)
+    for (int32_t v : m.triangles[t]) fe.covered_vertices.push_back(v);
+  return true;
+}
+
+}  // namespace
+
 std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws,
                                     const OutletParams& params) {
   const TriMesh& m = *ctx.mesh;
   const Topology& topo = *ctx.topo;
   const int32_t nt = m.num_triangles();
   const double h = ctx.edge;
-  const double cos_face = std::cos(params.flat_face_angle_deg * M_PI / 180.0);
-  const double cos_rim = std::cos(params.flat_rim_angle_deg * M_PI / 180.0);
+  auto cos_deg = [](double deg) { return std::cos(deg * M_PI / 180.0); };
   std::vector<FlatEnd> out;
   auto flat_vertex = [&](int32_t v) {
     return std::max(std::abs(ctx.curv.k1[v]), std::abs(ctx.curv.k2[v])) * h <= 0.01;
@@ -28,156 +203,34 @@ std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws,
     flat_tri[t] = flat_vertex(f[0]) && flat_vertex(f[1]) && flat_vertex(f[2]);
   }
   std::vector<int32_t> core, face;
-  auto why = [&](const char* what, const Vec3& at) {
-    if (verbosity() < Verbosity::verbose) return;
-    std::ostringstream os;
-    os << "  flat face near (" << at.x() << ", " << at.y() << ", " << at.z()
-       << ") rejected: " << what;
-    log_detail(os.str());
-  };
+  FlatEnd fe;
+  const FaceRules large{false, cos_deg(params.flat_face_angle_deg),
+                        cos_deg(params.flat_rim_angle_deg)};
   for (int32_t t0 = 0; t0 < nt; ++t0) {
     if (!flat_tri[t0] || used[t0]) continue;
-    // Core: flat triangles joined through smooth edges.
-    core.assign(1, t0);
-    used[t0] = 1;
-    for (size_t q = 0; q < core.size(); ++q) {
-      const int32_t t = core[q];
-      for (int k = 0; k < 3; ++k) {
-        const int32_t n = he_face(topo.opposite[3 * t + k]);
-        if (used[n] || !flat_tri[n]) continue;
-        if (facet_normal(ctx, t).dot(facet_normal(ctx, n)) < cos_face) continue;
-        used[n] = 1;
-        core.push_back(n);
-      }
-    }
-    double core_area = 0;
-    Vec3 N = Vec3::Zero(), centroid = Vec3::Zero();
-    for (int32_t t : core) {
-      const double a = triangle_area(m, t);
-      core_area += a;
-      N += a * facet_normal(ctx, t);
-      const Tri& f = m.triangles[t];
-      centroid += a * (m.points[f[0]] + m.points[f[1]] + m.points[f[2]]) / 3.0;
-    }
-    if (!(core_area >= M_PI * 4 * h * h) || N.norm() < 0.9 * core_area) continue;  // small: silent
-    N.normalize();
-    centroid /= core_area;
-    // The whole face: coplanar triangles reached from the core.
-    const uint32_t s = ws.next();
-    face.clear();
-    for (int32_t t : core) ws.tmark[t] = s, face.push_back(t);
-    auto coplanar = [&](int32_t t) {
-      if (facet_normal(ctx, t).dot(N) < cos_face) return false;
-      for (int32_t v : m.triangles[t])
-        if (std::abs((m.points[v] - centroid).dot(N)) > 0.5 * h) return false;
-      return true;
-    };
-    for (size_t q = 0; q < face.size(); ++q) {
-      const int32_t t = face[q];
-      for (int k = 0; k < 3; ++k) {
-        const int32_t n = he_face(topo.opposite[3 * t + k]);
-        if (ws.tmark[n] == s || !coplanar(n)) continue;
-        ws.tmark[n] = s;
-        face.push_back(n);
-      }
-    }
-    for (int32_t t : face) used[t] = 1;
-    // Rim: sharp and convex along (nearly) all its length.
-    double rim_len = 0, sharp_len = 0, area = 0;
-    for (int32_t t : face) {
-      area += triangle_area(m, t);
-      for (int k = 0; k < 3; ++k) {
-        const int32_t o = topo.opposite[3 * t + k];
-        const int32_t n = he_face(o);
-        if (ws.tmark[n] == s) continue;
-        const Tri& f = m.triangles[t];
-        const double l = (m.points[f[k]] - m.points[f[(k + 1) % 3]]).norm();
-        rim_len += l;
-        const int32_t far = m.triangles[n][(o % 3 + 2) % 3];
-        const bool convex = (m.points[far] - centroid).dot(N) < 0;
-        if (convex && std::abs(facet_normal(ctx, n).dot(N)) <= cos_rim) sharp_len += l;
-      }
-    }
-    if (!(rim_len > 0) || sharp_len < 0.9 * rim_len) {
-      why("rim not sharp", centroid);
-      continue;
-    }
-    if (patch_euler(m, topo, ws, face) != 1) {
-      why("not a disc", centroid);
-      continue;
-    }
-    const double r_eq = std::sqrt(area / M_PI);
-    if (r_eq < 3 * h) {
-      why("too small", centroid);
-      continue;
-    }
-    // In-plane shape and the centre of the face (area-weighted over its triangles).
-    Vec3 fc = Vec3::Zero();
-    for (int32_t t : face) {
-      const Tri& f = m.triangles[t];
-      fc += triangle_area(m, t) * (m.points[f[0]] + m.points[f[1]] + m.points[f[2]]) / 3.0;
-    }
-    fc /= area;
-    Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-    int32_t seed = -1;
-    double best = 1e300;
-    for (int32_t t : face)
-      for (int32_t v : m.triangles[t]) {
-        const Vec3 d = m.points[v] - fc;
-        C += d * d.transpose();
-        if (d.squaredNorm() < best || (d.squaredNorm() == best && v < seed))
-          best = d.squaredNorm(), seed = v;
-      }
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
-    if (!(es.eigenvalues()(1) >= es.eigenvalues()(2) / 9.0)) {
-      why("elongated", fc);
-      continue;
-    }
-    // The wall behind the rim must be a tube: a clean, tube-like, orthogonal cut deeper in.
-    const double d_chk = std::max(3 * h, 0.5 * r_eq);
-    const Vec3 limit_c = fc;
-    const double limit_r = 2 * r_eq + 2 * d_chk;
-    PlaneCut check;
-    if (!cut_with_plane(ctx, ws, seed, fc - d_chk * N, N, limit_c, limit_r, check) ||
-        !check.clean) {
-      why("no clean tube behind", fc);
-      continue;
-    }
-    double rho = 1;
-    const Vec3 axis = cut_normal(ctx, check.rim, N, &rho);
-    if (!(rho <= params.rho_max) || axis.dot(N) < std::cos(M_PI / 6)) {
-      why("wall behind not tube-like", fc);
-      continue;
-    }
-    if (min_plane_surface_angle_deg(ctx, check.rim, N) < params.orthogonality_deg) {
-      why("wall behind not orthogonal", fc);
-      continue;
-    }
-    if (check.radius < 0.5 * r_eq || check.radius > 2 * r_eq) {
-      why("radius behind differs", fc);
-      continue;
-    }
-    // The plane: orthogonal to the tube axis, just below the lowest face vertex.
-    double min_sd = 1e300;
-    for (int32_t t : face)
-      for (int32_t v : m.triangles[t]) min_sd = std::min(min_sd, (m.points[v] - fc).dot(axis));
-    const double margin = std::max(1.5 * h, 0.1 * r_eq);
-    const Vec3 x = fc + (min_sd - margin) * axis;
-    FlatEnd fe;
-    fe.seed = seed;
-    if (!cut_with_plane(ctx, ws, seed, x, axis, limit_c, limit_r, fe.plane.cut) ||
-        !fe.plane.cut.clean)
-      continue;
-    fe.plane.normal = axis;
-    fe.plane.point = fe.plane.cut.rim.centroid;
-    fe.plane.radius = fe.plane.cut.radius;
-    fe.plane.rho = rho;
-    fe.plane.min_angle_deg = min_plane_surface_angle_deg(ctx, fe.plane.cut.rim, axis);
-    if (fe.plane.min_angle_deg < params.orthogonality_deg) continue;
-    fe.plane.ok = true;
-    for (int32_t t : check.region)
-      for (int32_t v : m.triangles[t]) fe.covered_vertices.push_back(v);
-    out.push_back(std::move(fe));
+    if (examine_face(ctx, ws, params, large, flat_tri, t0, used, core, face, fe))
+      out.push_back(std::move(fe));
+  }
+  if (!(params.small_flat_rim_deg > 0)) return out;
+  // Small faces (a decimated vessel's end: a few triangles whose corners are far too
+  // curved for the flat-vertex test), from triangles next to a sharp edge only.
+  const FaceRules small{true, cos_deg(params.small_flat_face_deg),
+                        cos_deg(params.small_flat_rim_deg)};
+  std::vector<Vec3> normal(nt);
+#pragma omp parallel for schedule(static, 4096)
+  for (int32_t t = 0; t < nt; ++t) normal[t] = facet_normal(ctx, t);
+  std::vector<char> sharp(nt, 0);
+#pragma omp parallel for schedule(static, 4096)
+  for (int32_t t = 0; t < nt; ++t)
+    for (int k = 0; k < 3; ++k)
+      if (normal[t].dot(normal[he_face(topo.opposite[3 * t + k])]) <= small.cos_rim) sharp[t] = 1;
+  // Afresh: the first pass passed over small faces silently (and a large face is not small).
+  std::fill(flat_tri.begin(), flat_tri.end(), 1);
+  std::fill(used.begin(), used.end(), 0);
+  for (int32_t t0 = 0; t0 < nt; ++t0) {
+    if (used[t0] || !sharp[t0]) continue;
+    if (examine_face(ctx, ws, params, small, flat_tri, t0, used, core, face, fe))
+      out.push_back(std::move(fe));
   }
   return out;
 }

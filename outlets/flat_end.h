@@ -23,7 +23,11 @@ struct FlatEnd {
 /// which the wall is a tube (a cut at depth max(3 edges, r/2) is clean, tube-like
 /// (ρ ≤ rho_max), orthogonal (≥ orthogonality_deg) and of comparable radius). The plane
 /// is orthogonal to that tube axis, max(1.5 edges, r/10) below the lowest face vertex.
-/// Candidates are examined in triangle order. O(T + Σ local regions).
+/// Candidates are examined in triangle order. Then, unless small_flat_rim_deg is 0, small
+/// faces (a decimated vessel's end: a few triangles, under 3 edges in radius) from the
+/// triangles next to an edge sharper than small_flat_rim_deg: any triangles, neighbouring
+/// normals within small_flat_face_deg, the rim sharper than small_flat_rim_deg, the tube
+/// checked at r/2 and the plane r/10 below the face. O(T + Σ local regions).
 std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws,
                                     const OutletParams& params);
 

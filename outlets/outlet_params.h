@@ -120,6 +120,11 @@ struct OutletParams {
   double flat_face_angle_deg = 8.0;
   /// Minimum angle in degrees between a flat end face and the wall next to its rim.
   double flat_rim_angle_deg = 60.0;
+  /// The same for a small flat end (under 3 median edges in radius: a decimated vessel's end
+  /// of a few triangles whose corners defeat the flat-vertex test); 0 = no small flat ends.
+  double small_flat_rim_deg = 45.0;
+  /// Largest angle in degrees between neighbouring normals inside a small flat end face.
+  double small_flat_face_deg = 25.0;
   /// Reorder vertices/triangles along a Morton curve before the hot loops (memory
   /// locality; also makes the result bit-identical for any input order).
   bool canonical_order = true;

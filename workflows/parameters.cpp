@@ -370,7 +370,8 @@ std::vector<Param> make_registry() {
       outlet("seed_curvature_ratio", &OutletParams::seed_curvature_ratio, closed(0, 1), "",
              "a seed needs kappa2 <= ratio * kappa1 (0: every doubly convex vertex)"),
       outlet("seed_deficit_deg", &OutletParams::seed_deficit_deg, closed(0, 360), "deg",
-             "a doubly convex vertex with this angle deficit is a seed too (decimated ends; 0: "
+             "a vertex convex one way (k1 < 0) with this angle deficit is a seed too (decimated "
+             "ends; 0: "
              "never)"),
       outlet("refine_coarse_deg", &OutletParams::refine_coarse_deg, closed(0, 180), "deg",
              "split edges where the surface turns more than this between neighbours (0: never)"),
@@ -394,6 +395,10 @@ std::vector<Param> make_registry() {
              "largest angle between neighbouring normals inside a flat end face"),
       outlet("flat_rim_angle_deg", &OutletParams::flat_rim_angle_deg, closed(0, 180), "deg",
              "minimum angle between a flat end face and the wall next to its rim"),
+      outlet("small_flat_rim_deg", &OutletParams::small_flat_rim_deg, closed(0, 180), "deg",
+             "the same for a flat end under 3 median edges in radius (0: no small flat ends)"),
+      outlet("small_flat_face_deg", &OutletParams::small_flat_face_deg, closed(0, 90), "deg",
+             "largest angle between neighbouring normals inside a small flat end face"),
       bind<OutletsConfig>("threads", closed(0, 1024), "",
                           "threads for the parallel stages (0: all cores)", {},
                           &OutletsConfig::params, &OutletParams::threads),

@@ -161,6 +161,16 @@ TEST(AnatomyFamilies, ExtremelyCoarseEndsWhoseSphereReachedTheJunction) {
   EXPECT_GE(run.score.precision(), 0.98);
 }
 
+// Decimated ends that are a flat face of a few triangles, its rim sharper than 45° and its
+// corners too curved for the flat-vertex test (OutletParams::small_flat_rim_deg): their
+// seeds grew into tube bands past the junction. On seed 15, 65 of its 65 ends are found,
+// 63 without.
+TEST(AnatomyFamilies, ExtremelyCoarseFlatEndsOfAFewTriangles) {
+  const FamilyRun run = run_family(PhantomFamily::coarse_extreme, 15, false);
+  EXPECT_GE(run.score.sensitivity(), 0.98);
+  EXPECT_GE(run.score.precision(), 0.98);
+}
+
 // The same tubes cut and capped: on a tube of 6–12 vertices around a cut leaves wall
 // slivers at its rim that the band remesh could not flip while it kept flips within 15°
 // (BandRemeshParams::rim_turn_factor). Measured on seed 1: 15 of the 55 cuts left uncut
