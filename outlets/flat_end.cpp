@@ -85,8 +85,10 @@ bool examine_face(const TipContext& ctx, Workspace& ws, const OutletParams& para
     }
   }
   for (int32_t t : face) used[t] = 1;
-  // Rim: sharp and convex along (nearly) all its length.
+  // Rim: sharp and convex along (nearly) all its length. W: the normal covariance of the
+  // wall across it (weighted by the rim's length).
   double rim_len = 0, sharp_len = 0, area = 0;
+  Eigen::Matrix3d W = Eigen::Matrix3d::Zero();
   for (int32_t t : face) {
     area += triangle_area(m, t);
     for (int k = 0; k < 3; ++k) {
@@ -96,6 +98,8 @@ bool examine_face(const TipContext& ctx, Workspace& ws, const OutletParams& para
       const Tri& f = m.triangles[t];
       const double l = (m.points[f[k]] - m.points[f[(k + 1) % 3]]).norm();
       rim_len += l;
+      const Vec3 wn = facet_normal(ctx, n);
+      W += l * (wn * wn.transpose());
       const int32_t far = m.triangles[n][(o % 3 + 2) % 3];
       const bool convex = (m.points[far] - centroid).dot(N) < 0;
       if (convex && std::abs(facet_normal(ctx, n).dot(N)) <= rules.cos_rim) sharp_len += l;
@@ -138,22 +142,38 @@ bool examine_face(const TipContext& ctx, Workspace& ws, const OutletParams& para
     return false;
   }
   // The wall behind the rim must be a tube: a clean, tube-like, orthogonal cut deeper in.
-  // A small face's depth and margin are in its own radii (its edges are as long as it).
+  // A small face's depth and margin are in its own radii (its edges are as long as it), and
+  // its cut is orthogonal to the wall across its rim (the direction most orthogonal to that
+  // wall's normals), below its lowest vertex: a decimated end may be cut aslant.
+  Vec3 dir = N;
+  double below = 0;  // of the face's lowest vertex along dir, under fc
+  if (rules.small) {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> ew(W);
+    dir = ew.eigenvectors().col(0);
+    if (dir.dot(N) < 0) dir = -dir;
+    if (dir.dot(N) < 0.5) {
+      why("wall across the rim not along the face's normal", fc);
+      return false;
+    }
+    for (int32_t t : face)
+      for (int32_t v : m.triangles[t]) below = std::max(below, (fc - m.points[v]).dot(dir));
+  }
   const double d_chk = rules.small ? 0.5 * r_eq : std::max(3 * h, 0.5 * r_eq);
   const Vec3 limit_c = fc;
-  const double limit_r = 2 * r_eq + 2 * d_chk;
+  const double limit_r = 2 * r_eq + 2 * (d_chk + below);
   PlaneCut check;
-  if (!cut_with_plane(ctx, ws, seed, fc - d_chk * N, N, limit_c, limit_r, check) || !check.clean) {
+  if (!cut_with_plane(ctx, ws, seed, fc - (below + d_chk) * dir, dir, limit_c, limit_r, check) ||
+      !check.clean) {
     why("no clean tube behind", fc);
     return false;
   }
   double rho = 1;
-  const Vec3 axis = cut_normal(ctx, check.rim, N, &rho);
-  if (!(rho <= params.rho_max) || axis.dot(N) < std::cos(M_PI / 6)) {
+  const Vec3 axis = cut_normal(ctx, check.rim, dir, &rho);
+  if (!(rho <= params.rho_max) || axis.dot(dir) < std::cos(M_PI / 6)) {
     why("wall behind not tube-like", fc);
     return false;
   }
-  if (min_plane_surface_angle_deg(ctx, check.rim, N) < params.orthogonality_deg) {
+  if (min_plane_surface_angle_deg(ctx, check.rim, dir) < params.orthogonality_deg) {
     why("wall behind not orthogonal", fc);
     return false;
   }

@@ -27,7 +27,9 @@ struct FlatEnd {
 /// faces (a decimated vessel's end: a few triangles, under 3 edges in radius) from the
 /// triangles next to an edge sharper than small_flat_rim_deg: any triangles, neighbouring
 /// normals within small_flat_face_deg, the rim sharper than small_flat_rim_deg, the tube
-/// checked at r/2 and the plane r/10 below the face. O(T + Σ local regions).
+/// checked orthogonal to the wall across the rim (within 60° of the face's normal: a
+/// decimated end cut aslant) r/2 below the face's lowest vertex, and the plane r/10 below
+/// it. O(T + Σ local regions).
 std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws,
                                     const OutletParams& params);
 

@@ -16,14 +16,16 @@
 namespace arbor {
 namespace {
 
-// Radius r (to the corners), from z = 0 to z = L, with one ring of vertices halfway.
-TriMesh make_hexagonal_prism(double r, double L) {
+// Radius r (to the corners), from z = 0 to z = L, with one ring of vertices halfway; the
+// top face cut aslant, turned `slant_deg` about the y axis.
+TriMesh make_hexagonal_prism(double r, double L, double slant_deg = 0) {
   const int n = 6;
   TriMesh m;
   for (int k = 0; k < 3; ++k)
     for (int i = 0; i < n; ++i) {
       const double a = 2.0 * M_PI * i / n;
-      m.points.emplace_back(r * std::cos(a), r * std::sin(a), 0.5 * L * k);
+      const double x = r * std::cos(a), tilt = k == 2 ? std::tan(slant_deg * M_PI / 180) : 0;
+      m.points.emplace_back(x, r * std::sin(a), 0.5 * L * k + tilt * x);
     }
   for (int k = 0; k < 2; ++k)
     for (int i = 0; i < n; ++i) {
@@ -83,6 +85,26 @@ TEST(FlatEnds, DecimatedPrismEndsAreSmallFlatEnds) {
   ASSERT_EQ(res.tips.size(), 2u);
   for (const Tip& t : res.tips)
     EXPECT_LT(angle_deg(t.normal, Vec3(0, 0, t.center.z() > 0.5 * L ? 1 : -1)), 1.0);
+}
+
+// A decimated end cut aslant: the face turns 35° from the tube's axis, and the wall across
+// its rim gives the axis (a cut parallel to the face would lean 35° on the tube).
+TEST(FlatEnds, SlantedEndIsCutAlongTheTube) {
+  const double r = 1.0, L = 6.0, slant = 35.0;
+  const TriMesh m = make_hexagonal_prism(r, L, slant);
+  const Topology topo = build_topology(m);
+  ASSERT_TRUE(is_closed(topo));
+  const TipContext ctx = make_tip_context(m, topo, 0);
+  Workspace ws(m);
+  const std::vector<FlatEnd> ends = find_flat_ends(ctx, ws, OutletParams{});
+  ASSERT_EQ(ends.size(), 2u);
+  const FlatEnd& top = ends[0].plane.point.z() > 0.5 * L ? ends[0] : ends[1];
+  EXPECT_LT(angle_deg(top.plane.normal, Vec3(0, 0, 1)), 1.0);
+  EXPECT_LT(std::hypot(top.plane.point.x(), top.plane.point.y()), 1e-6);
+  // Below the face's lowest corner (x = −r), within a radius of it.
+  const double lowest = L - std::tan(slant * M_PI / 180) * r;
+  EXPECT_LT(top.plane.point.z(), lowest);
+  EXPECT_GT(top.plane.point.z(), lowest - r);
 }
 
 }  // namespace
