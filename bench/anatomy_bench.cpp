@@ -101,7 +101,7 @@ int main(int argc, char** argv) {
         for (Vec3& x : m.points) x *= scale;
         write_surface(m, surf.string());
         nlohmann::json tj = nlohmann::json::array();
-        for (const PhantomTip& t : f == PhantomFamily::flared_open ? openings : tree.tips) {
+        for (const PhantomTip& t : family_truth(f, tree, openings)) {
           nlohmann::json path = nlohmann::json::array();
           for (const Vec3& q : t.path) path.push_back({q.x(), q.y(), q.z()});
           tj.push_back({{"end", {t.end.x(), t.end.y(), t.end.z()}},

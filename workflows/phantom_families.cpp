@@ -93,4 +93,13 @@ TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomPa
   return s;
 }
 
+std::vector<PhantomTip> family_truth(PhantomFamily f, const PhantomTree& tree,
+                                     const std::vector<PhantomTip>& openings) {
+  if (f != PhantomFamily::flared_open) return tree.tips;
+  std::vector<PhantomTip> truth = openings;
+  for (const PhantomTip& t : tree.tips)
+    if (!t.flat) truth.push_back(t);
+  return truth;
+}
+
 }  // namespace arbor

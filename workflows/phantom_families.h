@@ -120,4 +120,10 @@ PhantomParams family_params(PhantomFamily f, uint32_t seed);
 TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomParams& p,
                        std::vector<PhantomTip>* openings = nullptr);
 
+/// The ends a finder should find on family_surface: the tree's tips, or for flared_open the
+/// holes (`openings`, as family_surface gave them) followed by the tips left closed (those
+/// that are not flat: open_flat_ends opens flat ends only).
+std::vector<PhantomTip> family_truth(PhantomFamily f, const PhantomTree& tree,
+                                     const std::vector<PhantomTip>& openings);
+
 }  // namespace arbor

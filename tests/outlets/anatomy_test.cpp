@@ -23,10 +23,12 @@ namespace {
 struct FamilyRun {
   PhantomScore score;
   OutletStageResult result;
+  int holes = 0;  ///< the open family's holes (the other families: 0)
 };
 
 // The family's surface for `seed`, its outlets as the CLI finds them (tips only, or cut
-// and capped), scored against the truth (the holes' truth for the open family).
+// and capped), scored against family_truth (for the open family its holes and the ends left
+// closed).
 FamilyRun run_family(PhantomFamily f, uint32_t seed, bool cap) {
   const PhantomParams p = family_params(f, seed);
   const PhantomTree tree = make_phantom_tree(p);
@@ -42,7 +44,9 @@ FamilyRun run_family(PhantomFamily f, uint32_t seed, bool cap) {
   } else {
     for (const CutPlane& c : run.result.plan.cuts) found.push_back({c.point, c.normal});
   }
-  run.score = score_against_truth(f == PhantomFamily::flared_open ? openings : tree.tips, found);
+  run.holes = static_cast<int>(openings.size());
+  const std::vector<PhantomTip> truth = family_truth(f, tree, openings);
+  run.score = score_against_truth(truth, found);
   std::printf(
       "[anatomy] %-12s seed %u: %d triangles, %d ends, %d outlets found, %d matched: "
       "sensitivity %.3f, precision %.3f\n",
@@ -50,7 +54,7 @@ FamilyRun run_family(PhantomFamily f, uint32_t seed, bool cap) {
       run.score.matched, run.score.sensitivity(), run.score.precision());
   for (size_t t = 0; t < run.score.found_of_truth.size(); ++t)
     if (run.score.found_of_truth[t] < 0) {
-      const PhantomTip& tip = (f == PhantomFamily::flared_open ? openings : tree.tips)[t];
+      const PhantomTip& tip = truth[t];
       // The nearest plane found: where it lies along base → end, off the axis, and turned.
       int best = -1;
       for (size_t k = 0; k < found.size(); ++k)
@@ -229,7 +233,7 @@ TEST(AnatomyFamilies, ExtremelyCoarseBandsCrossNoNearbyWall) {
 TEST(AnatomyFamilies, OpenEndsAreCutAndCapped) {
   const FamilyRun run = run_family(PhantomFamily::flared_open, 1, true);
   EXPECT_GE(run.score.truth, 50);
-  EXPECT_EQ(static_cast<int>(run.result.open_ends.size()), run.score.truth);
+  EXPECT_EQ(static_cast<int>(run.result.open_ends.size()), run.holes);
   EXPECT_GE(run.score.sensitivity(), 0.98);
   EXPECT_GE(run.score.precision(), 0.98);
   expect_capped_well(run);

@@ -102,6 +102,25 @@ TEST(PhantomFamilies, OpenEndsOfSeedFiveAreOneLoopEach) {
   }
 }
 
+// The open family's truth is its holes and the ends left closed: seed 4's flared tree has two
+// round ends among its 65, which open_flat_ends leaves as they are (and the finder finds).
+TEST(PhantomFamilies, OpenFamilyTruthKeepsTheEndsLeftClosed) {
+  const PhantomParams p = family_params(PhantomFamily::flared_open, 4);
+  const PhantomTree t = make_phantom_tree(p);
+  std::vector<PhantomTip> openings;
+  family_surface(PhantomFamily::flared_open, t, p, &openings);
+  const std::vector<PhantomTip> truth = family_truth(PhantomFamily::flared_open, t, openings);
+  int round = 0;
+  for (const PhantomTip& tip : t.tips) round += !tip.flat;
+  EXPECT_EQ(round, 2);
+  ASSERT_EQ(truth.size(), openings.size() + 2);
+  EXPECT_EQ(truth.size(), t.tips.size());
+  for (size_t i = 0; i < openings.size(); ++i) EXPECT_EQ(truth[i].end, openings[i].end);
+  for (size_t i = openings.size(); i < truth.size(); ++i) EXPECT_FALSE(truth[i].flat);
+  // The other families: the tree's tips.
+  EXPECT_EQ(family_truth(PhantomFamily::flared, t, {}).size(), t.tips.size());
+}
+
 // Builds every family's surface for seed 1 and prints the figures of the header's table
 // (about a minute; run by hand: phantom_tests --gtest_also_run_disabled_tests
 // --gtest_filter=*PrintFamilyFigures).
