@@ -20,10 +20,10 @@ struct FaceRules {
   double cos_rim = 0;   ///< the wall next to the rim turns at least this much from the face
 };
 
-// The flat end grown from triangle t0, when there is one (see find_flat_ends). Marks the
-// triangles it examined in `used`.
+// The flat end grown from triangle t0, when there is one (see find_flat_ends); its core
+// joins only `flat_tri` triangles (any when null). Marks the triangles it examined in `used`.
 bool examine_face(const TipContext& ctx, Workspace& ws, const OutletParams& params,
-                  const FaceRules& rules, const std::vector<char>& flat_tri, int32_t t0,
+                  const FaceRules& rules, const std::vector<char>* flat_tri, int32_t t0,
                   std::vector<char>& used, std::vector<int32_t>& core, std::vector<int32_t>& face,
                   FlatEnd& fe) {
   const TriMesh& m = *ctx.mesh;
@@ -48,7 +48,7 @@ bool examine_face(const TipContext& ctx, Workspace& ws, const OutletParams& para
     if (rules.small && core_area > small_area) return false;
     for (int k = 0; k < 3; ++k) {
       const int32_t n = he_face(topo.opposite[3 * t + k]);
-      if (used[n] || !flat_tri[n]) continue;
+      if (used[n] || (flat_tri && !(*flat_tri)[n])) continue;
       if (facet_normal(ctx, t).dot(facet_normal(ctx, n)) < rules.cos_face) continue;
       used[n] = 1;
       core.push_back(n);
@@ -102,7 +102,7 @@ bool examine_face(const TipContext& ctx, Workspace& ws, const OutletParams& para
       W += l * (wn * wn.transpose());
       const int32_t far = m.triangles[n][(o % 3 + 2) % 3];
       const bool convex = (m.points[far] - centroid).dot(N) < 0;
-      if (convex && std::abs(facet_normal(ctx, n).dot(N)) <= rules.cos_rim) sharp_len += l;
+      if (convex && std::abs(wn.dot(N)) <= rules.cos_rim) sharp_len += l;
     }
   }
   const double r_eq = std::sqrt(area / M_PI);
@@ -228,7 +228,7 @@ std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws,
                         cos_deg(params.flat_rim_angle_deg)};
   for (int32_t t0 = 0; t0 < nt; ++t0) {
     if (!flat_tri[t0] || used[t0]) continue;
-    if (examine_face(ctx, ws, params, large, flat_tri, t0, used, core, face, fe))
+    if (examine_face(ctx, ws, params, large, &flat_tri, t0, used, core, face, fe))
       out.push_back(std::move(fe));
   }
   if (!(params.small_flat_rim_deg > 0)) return out;
@@ -236,20 +236,19 @@ std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws,
   // curved for the flat-vertex test), from triangles next to a sharp edge only.
   const FaceRules small{true, cos_deg(params.small_flat_face_deg),
                         cos_deg(params.small_flat_rim_deg)};
-  std::vector<Vec3> normal(nt);
-#pragma omp parallel for schedule(static, 4096)
-  for (int32_t t = 0; t < nt; ++t) normal[t] = facet_normal(ctx, t);
+  // (Normals recomputed per edge rather than stored: no array of T normals on a large tree.)
   std::vector<char> sharp(nt, 0);
 #pragma omp parallel for schedule(static, 4096)
-  for (int32_t t = 0; t < nt; ++t)
-    for (int k = 0; k < 3; ++k)
-      if (normal[t].dot(normal[he_face(topo.opposite[3 * t + k])]) <= small.cos_rim) sharp[t] = 1;
+  for (int32_t t = 0; t < nt; ++t) {
+    const Vec3 n = facet_normal(ctx, t);
+    for (int k = 0; k < 3 && !sharp[t]; ++k)
+      sharp[t] = n.dot(facet_normal(ctx, he_face(topo.opposite[3 * t + k]))) <= small.cos_rim;
+  }
   // Afresh: the first pass passed over small faces silently (and a large face is not small).
-  std::fill(flat_tri.begin(), flat_tri.end(), 1);
   std::fill(used.begin(), used.end(), 0);
   for (int32_t t0 = 0; t0 < nt; ++t0) {
     if (used[t0] || !sharp[t0]) continue;
-    if (examine_face(ctx, ws, params, small, flat_tri, t0, used, core, face, fe))
+    if (examine_face(ctx, ws, params, small, nullptr, t0, used, core, face, fe))
       out.push_back(std::move(fe));
   }
   return out;

@@ -370,8 +370,7 @@ std::vector<Param> make_registry() {
       outlet("seed_curvature_ratio", &OutletParams::seed_curvature_ratio, closed(0, 1), "",
              "a seed needs kappa2 <= ratio * kappa1 (0: every doubly convex vertex)"),
       outlet("seed_deficit_deg", &OutletParams::seed_deficit_deg, closed(0, 360), "deg",
-             "a vertex convex one way (k1 < 0) with this angle deficit is a seed too (decimated "
-             "ends; 0: "
+             "a doubly convex vertex with this angle deficit is a seed too (decimated ends; 0: "
              "never)"),
       outlet("refine_coarse_deg", &OutletParams::refine_coarse_deg, closed(0, 180), "deg",
              "split edges where the surface turns more than this between neighbours (0: never)"),
