@@ -235,7 +235,7 @@ CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t se
     return r;
   }
   const Vec3 limit_c = grown.center;
-  const double limit_r = 2.0 * grown.radius;
+  double limit_r = 2.0 * grown.radius;
   Vec3 p = rim.centroid;
   if (!cut_with_plane(ctx, ws, seed, p, n, limit_c, limit_r, r.cut) || !r.cut.clean) {
     r.reason = "initial plane does not separate the tip";
@@ -275,24 +275,76 @@ CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t se
   };
   // The axis of the tube at the cut: where the rim's normals lean (voxel ridges on a thin
   // vessel, a bulb swelling above its stem), the centroids of parallel sections below and
-  // above it still lie on the axis.
-  if (params.axis_depth_radii > 0) {
+  // above it still lie on the axis. A second estimate comes from the wall's normals around
+  // the cut: where voxel ridges make the rim's normals and the sections' centroids lean,
+  // the two lean apart, and the plane takes their mean.
+  const AxisSections sections{params.axis_depth_radii, params.axis_above_radii,
+                              params.axis_section_tolerance};
+  auto align_with_axis = [&]() {
     Vec3 axis;
-    const AxisSections sections{params.axis_depth_radii, params.axis_above_radii,
-                                params.axis_section_tolerance};
-    const bool got = tube_axis_at_cut(ctx, ws, seed, r, limit_c, limit_r, sections, &axis);
-    if (got && std::acos(std::clamp(axis.dot(r.normal), -1.0, 1.0)) * 180.0 / M_PI >
-                   params.axis_tilt_deg) {
+    if (params.axis_depth_radii > 0 &&
+        tube_axis_at_cut(ctx, ws, seed, r, limit_c, limit_r, sections, &axis) &&
+        std::acos(std::clamp(axis.dot(r.normal), -1.0, 1.0)) * 180.0 / M_PI > params.axis_tilt_deg)
       take_direction(axis);
+    if (params.axis_ball_radii > 0 &&
+        wall_axis_near_cut(ctx, ws, r.cut, r.normal, params.axis_ball_radii * r.cut.radius, &axis))
+      take_direction((axis + r.normal).normalized());
+  };
+  const Vec3 rim_normal = r.normal;
+  align_with_axis();
+  // Next to a rounded end the axis is least clear (the wall turns into the end). Where the
+  // rim's normal, the sections' axis and the wall's axis spread apart by
+  // apex_clearance_spread_deg (voxel ridges; on a thin ridged vessel the plane then leans
+  // 17 degrees in the median next to the end, 10 at 2.5 radii down), a plane less than
+  // apex_clearance_radii below the apex moves down the tube to that depth, along its normal
+  // or else along one of the axes, and is aligned again there. It stays where it was unless
+  // the deeper cut is clean, of about its radius, orthogonal, and has a tube below it
+  // (junction_clearance).
+  if (params.apex_clearance_radii > 0) {
+    std::vector<Vec3> dirs{r.normal};
+    Vec3 axis;
+    double spread = 0;
+    auto apart = [&](const Vec3& a, const Vec3& b) {
+      spread = std::max(spread, std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180.0 / M_PI);
+    };
+    if (params.axis_ball_radii > 0 &&
+        wall_axis_near_cut(ctx, ws, r.cut, r.normal, params.axis_ball_radii * r.cut.radius, &axis))
+      dirs.push_back(axis), apart(rim_normal, axis);
+    if (params.axis_depth_radii > 0 &&
+        tube_axis_at_cut(ctx, ws, seed, r, limit_c, limit_r, sections, &axis))
+      dirs.push_back(axis), apart(rim_normal, axis);
+    if (dirs.size() == 3) {
+      apart(dirs[1], dirs[2]);
+      dirs.push_back((dirs[1] + dirs[2]).normalized());
     }
-  }
-  // A second estimate of the axis, from the wall's normals around the cut: where voxel
-  // ridges make the rim's normals and the sections' centroids lean, the two lean apart, and
-  // the plane takes their mean.
-  if (params.axis_ball_radii > 0) {
-    Vec3 a;
-    if (wall_axis_near_cut(ctx, ws, r.cut, r.normal, params.axis_ball_radii * r.cut.radius, &a)) {
-      take_direction((a + r.normal).normalized());
+    if (spread < params.apex_clearance_spread_deg) dirs.clear();
+    const double r0 = r.cut.radius;
+    for (const Vec3& d : dirs) {
+      double apex = 0;
+      for (int32_t v : r.cut.beyond_vertices)
+        apex = std::max(apex, (m.points[v] - r.cut.rim.centroid).dot(d));
+      const double down = params.apex_clearance_radii * r0 - apex;
+      if (!(down > 0.05 * r0)) break;  // deep enough already
+      if (!cut_with_plane(ctx, ws, seed, r.cut.rim.centroid - down * d, d, limit_c, limit_r + down,
+                          trial) ||
+          !trial.clean || !(std::abs(trial.radius - r0) <= 0.25 * r0))
+        continue;
+      const CutPlaneResult kept = r;
+      const double kept_limit = limit_r;
+      limit_r += down;
+      r.point = trial.rim.centroid, r.normal = d;
+      r.min_angle_deg = min_plane_surface_angle_deg(ctx, trial.rim, d);
+      std::swap(r.cut, trial);
+      align_with_axis();
+      PlaneCut below;
+      const double clear = params.junction_clearance * r.cut.radius;
+      if (r.min_angle_deg >= params.orthogonality_deg &&
+          cut_with_plane(ctx, ws, seed, r.cut.rim.centroid - clear * r.normal, r.normal, limit_c,
+                         limit_r + clear, below) &&
+          below.clean && std::abs(below.radius - r.cut.radius) <= 0.25 * r.cut.radius)
+        break;
+      r = kept;
+      limit_r = kept_limit;
     }
   }
   // The vessel must go on below the cut for junction_clearance radii (a parallel cut there

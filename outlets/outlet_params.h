@@ -100,6 +100,14 @@ struct OutletParams {
   /// axis (the direction most orthogonal to them); the plane then takes the mean of the two
   /// directions (voxel ridges tilt each its own way; 0 = never).
   double axis_ball_radii = 3.0;
+  /// Radii a cut plane must lie below its tip's apex (the highest point beyond it) where its
+  /// axis is unclear (apex_clearance_spread_deg): a plane closer to the rounded end moves down
+  /// the tube to that depth and is aligned with the axis there, if that cut is clean and
+  /// orthogonal (0 = never).
+  double apex_clearance_radii = 2.5;
+  /// Spread in degrees between the rim's normal, the sections' axis and the wall's axis
+  /// (axis_depth_radii, axis_ball_radii) above which a cut's axis counts as unclear.
+  double apex_clearance_spread_deg = 5.0;
   /// Lean in degrees between the plane's normal and the tube axis below it above which
   /// the plane is re-oriented along the axis (axis_depth_radii).
   double axis_tilt_deg = 3.0;

@@ -359,6 +359,13 @@ std::vector<Param> make_registry() {
       outlet("axis_ball_radii", &OutletParams::axis_ball_radii, closed(0, 10), "",
              "radii around a cut whose wall normals give a second axis; the plane takes the "
              "mean (0: never)"),
+      outlet("apex_clearance_radii", &OutletParams::apex_clearance_radii, closed(0, 100), "",
+             "where its axis is unclear, a cut plane closer than this many radii to its tip's "
+             "apex moves down the tube to that depth (0: never)"),
+      outlet("apex_clearance_spread_deg", &OutletParams::apex_clearance_spread_deg, closed(0, 180),
+             "deg",
+             "spread of a cut's rim normal, sections' axis and wall's axis above which its "
+             "axis is unclear"),
       outlet("axis_tilt_deg", &OutletParams::axis_tilt_deg, closed(0, 90), "deg",
              "lean of a cut plane on that axis above which the plane takes the axis"),
       outlet("end_prominence_radii", &OutletParams::end_prominence_radii, closed(0, 100), "",

@@ -6,6 +6,7 @@
 
 #include "core/shapes.h"
 #include "core/topology.h"
+#include "outlets/grow_tip.h"
 
 namespace arbor {
 namespace {
@@ -155,6 +156,71 @@ TEST(TubeAxis, SectionsAboveTheCutFollowABentVessel) {
   EXPECT_NEAR(angle_deg(below, c.normal), 18.4, 1.5);
   EXPECT_NEAR(angle_deg(at_cut, c.normal), 12.7, 1.5);
   EXPECT_LT(angle_deg(at_cut, c.normal), angle_deg(below, c.normal) - 5.0);
+}
+
+// The same bent capsule grown from its pole: next to the rounded end the sections above the
+// cut lie in the end, so the axis comes from below only (18.4° on the tangent for sections
+// from 3 r below, as above), and the rim's normal, the sections' axis and the wall's axis
+// spread apart. The plane moves down to 2.5 radii below the apex
+// (OutletParams::apex_clearance_radii), where sections 1 r above it join those below.
+TEST(TubeAxis, PlaneOnABentVesselMovesDownFromItsEnd) {
+  const double r = 1.0, L = 8.0, R = 5.0 * r;
+  TriMesh m = make_capsule(r, L, 64);
+  auto axis_point = [&](double s) { return Vec3(R - R * std::cos(s / R), 0, R * std::sin(s / R)); };
+  auto tangent = [&](double s) { return Vec3(std::sin(s / R), 0, std::cos(s / R)); };
+  for (Vec3& p : m.points) {
+    const Vec3 out(std::cos(p.z() / R), 0, -std::sin(p.z() / R));
+    p = axis_point(p.z()) + p.x() * out + Vec3(0, p.y(), 0);
+  }
+  const Topology topo = build_topology(m);
+  const TipContext ctx = make_tip_context(m, topo, 0);
+  Workspace ws{m};
+  const int32_t pole = nearest_vertex(m, axis_point(L) + r * tangent(L));
+  auto arc_of = [&](const Vec3& x) { return R * std::atan2(x.z(), R - x.x()); };
+  OutletParams stay;
+  stay.apex_clearance_radii = 0;
+  double depth[2], lean[2];
+  for (int k = 0; k < 2; ++k) {
+    const OutletParams& p = k == 0 ? OutletParams{} : stay;
+    const GrowResult g = grow_tip(ctx, ws, pole, p);
+    ASSERT_TRUE(g.accepted) << g.reason;
+    const CutPlaneResult c = orient_cut_plane(ctx, ws, pole, g, p);
+    ASSERT_TRUE(c.ok) << c.reason;
+    const double s = arc_of(c.point);
+    depth[k] = (L + r - s) / r;  // below the apex, along the axis
+    lean[k] = angle_deg(c.normal, tangent(s));
+    EXPECT_LT((c.point - axis_point(s)).norm(), 0.02 * r) << k;  // on the axis
+    EXPECT_NEAR(c.radius, r, 0.03 * r) << k;
+    EXPECT_GE(c.min_angle_deg, 60.0) << k;
+  }
+  // Measured: 2.58 r below the apex leaning 12.8°, against 1.62 r and 16.9° unmoved.
+  EXPECT_NEAR(depth[0], 2.5, 0.15);
+  EXPECT_LT(depth[1], 2.0);
+  EXPECT_LT(lean[0], 14.0);
+  EXPECT_GT(lean[1], 15.0);
+}
+
+// The capsule is straight and smooth: its rim's normal and both axes agree (within
+// apex_clearance_spread_deg), and the plane stays where the growth put it.
+TEST_F(CapsuleFixture, PlaneWithAClearAxisStaysWhereItIs) {
+  OutletParams moved;
+  moved.apex_clearance_spread_deg = 0;  // every plane counts as unclear
+  OutletParams stay;
+  stay.apex_clearance_radii = 0;
+  double z[3];
+  int k = 0;
+  for (const OutletParams& p : {OutletParams{}, stay, moved}) {
+    const GrowResult g = grow_tip(ctx, ws, pole, p);
+    ASSERT_TRUE(g.accepted) << g.reason;
+    const CutPlaneResult c = orient_cut_plane(ctx, ws, pole, g, p);
+    ASSERT_TRUE(c.ok) << c.reason;
+    EXPECT_LT(angle_deg(c.normal, Vec3::UnitZ()), 1.0);
+    z[k++] = c.point.z();
+  }
+  EXPECT_EQ(z[0], z[1]);
+  EXPECT_GT(L + r - z[0], 0.5 * r);
+  EXPECT_LT(L + r - z[0], 2.0 * r);
+  EXPECT_NEAR(L + r - z[2], 2.5 * r, 0.05 * r);  // moved when the spread needed is 0
 }
 
 }  // namespace

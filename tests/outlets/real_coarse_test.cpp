@@ -26,8 +26,9 @@ using test::read_openings;
 
 // Decimated to 10 %, 2 % and 1 % of its 12,932 triangles (1,292, 258 and 128: the iliacs then
 // have 5–8 vertices around), the aorta is cut and capped at its three ends. Measured against
-// the openings of the clipped version: at 10 % as at full resolution, each outlet 0.7–1.3
-// radii inside its opening (the closed surface's rounded ends lie beyond the clip planes);
+// the openings of the clipped version: at 10 % each outlet 0.7–1.8 radii inside its opening
+// (the closed surface's rounded ends lie beyond the clip planes; 1.8 is a plane moved down
+// from its end where its axis was unclear, OutletParams::apex_clearance_radii);
 // coarser, the rounded ends' tubes are shorter and the cuts lie deeper, up to 2.6 radii at
 // 2 % and 3.8 at 1 %, within 1.3 radii of the opening's axis, normals 6–21° off it.
 TEST(RealCoarse, DecimatedAortaKeepsItsThreeOutlets) {
@@ -38,7 +39,7 @@ TEST(RealCoarse, DecimatedAortaKeepsItsThreeOutlets) {
   const TriMesh full = read_surface(dir + "/aorta-surface.vtp");
   const std::vector<Opening> open = read_openings(dir + "/groundtruth_openings_from_open-ends.csv");
   ASSERT_EQ(open.size(), 3u);
-  for (const auto& [reduction, deepest] : {std::pair{0.9, 1.5}, {0.98, 3.0}, {0.99, 4.5}}) {
+  for (const auto& [reduction, deepest] : {std::pair{0.9, 2.0}, {0.98, 3.0}, {0.99, 4.5}}) {
     const TriMesh coarse = decimate_surface(full, reduction);
     SCOPED_TRACE(std::to_string(coarse.num_triangles()) + " triangles");
     const OutletStageResult r = find_and_cap_outlets(coarse, {}, "decimated aorta");

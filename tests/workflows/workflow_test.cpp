@@ -282,13 +282,17 @@ TEST(Workflow, CoarseDecimatedTreeMeshesToSolverQuality) {
 // without it; with the decimated ends' rules seed 6 crossed with the defaults; since the
 // mean axis (OutletParams::axis_ball_radii) it crosses neither way. Seed 15 crosses with the
 // defaults: 9 pairs near (9.1, -22.5, -34.0), 27 triangles kept, then 3 tets below 10 deg, 17
-// faces over 70 deg, skewness 1.9 (through the CLI). The finder-independent case is
-// MeshVolume.RemeshThatCrossesNearACornerKeepsTheGivenWallThere (two boxes nearly touching).
+// faces over 70 deg, skewness 1.9 (through the CLI). With the planes moved down from the
+// ends where their axis is unclear (OutletParams::apex_clearance_radii) it no longer crosses,
+// so the test caps it without that, as the finder was when this case was measured. The
+// finder-independent case is MeshVolume.RemeshThatCrossesNearACornerKeepsTheGivenWallThere
+// (two boxes nearly touching).
 TEST(Workflow, RemeshThatCrossesKeepsTheGivenWallOnlyThere) {
   const PhantomParams pp = family_params(PhantomFamily::coarse_extreme, 15);
   const TriMesh tree = family_surface(PhantomFamily::coarse_extreme, make_phantom_tree(pp), pp);
-  const OutletStageResult capped =
-      find_and_cap_outlets(tree, OutletStageParams{}, "coarse_extreme15");
+  OutletStageParams sp;
+  sp.find.apex_clearance_radii = 0;
+  const OutletStageResult capped = find_and_cap_outlets(tree, sp, "coarse_extreme15");
   const VolumeResult v = mesh_volume(capped.capped.mesh);
   EXPECT_FALSE(v.remesh_fell_back);
   EXPECT_GE(v.remesh_kept_rounds, 1);
@@ -403,7 +407,7 @@ TEST(Workflow, RealAortaCtWholeArterialTreeMeshes) {
 
 // The same CT with the defaults: the mesh is sized from the local radius. The aorta's
 // own ends are not capped (it runs out of the segmented region), so its radius (about
-// 10 mm) must come from the rays across it, not from the largest cap (about 1.6 mm):
+// 10 mm) must come from the rays across it, not from the largest cap (about 2.1 mm):
 // sized by the caps, the mesh had 3.6 M tets; by the aorta, under a million.
 TEST(Workflow, RealAortaCtWithDefaultsSizesTheAortaByItsRadius) {
   if (!fs::exists(real_ct()))
@@ -425,7 +429,7 @@ TEST(Workflow, RealAortaCtWithDefaultsSizesTheAortaByItsRadius) {
   double largest_cap = 0;
   for (const auto& f : vol["surfaces"])
     if (f["id"].get<int>() >= 2) largest_cap = std::max(largest_cap, f["area"].get<double>());
-  EXPECT_LT(std::sqrt(largest_cap / M_PI), 2.0);
+  EXPECT_LT(std::sqrt(largest_cap / M_PI), 3.0);                // 2.1 mm since apex_clearance_radii
   EXPECT_GT(vol["sizing"]["max_edge"].get<double>(), 8.0 / 4);  // aorta r ≥ 8 mm, h = r / 4
   EXPECT_LT(vol["tets"].get<int64_t>(), 1000000);
   EXPECT_GT(vol["tets"].get<int64_t>(), 100000);
