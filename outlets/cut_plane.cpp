@@ -300,7 +300,14 @@ CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t se
   // or else along one of the axes, and is aligned again there. It stays where it was unless
   // the deeper cut is clean, of about its radius, orthogonal, and has a tube below it
   // (junction_clearance).
-  if (params.apex_clearance_radii > 0) {
+  auto apex_height = [&](const Vec3& d) {
+    double h = 0;
+    for (int32_t v : r.cut.beyond_vertices)
+      h = std::max(h, (m.points[v] - r.cut.rim.centroid).dot(d));
+    return h;
+  };
+  if (params.apex_clearance_radii > 0 &&
+      params.apex_clearance_radii * r.cut.radius - apex_height(r.normal) > 0.05 * r.cut.radius) {
     std::vector<Vec3> dirs{r.normal};
     Vec3 axis;
     double spread = 0;
@@ -320,10 +327,7 @@ CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t se
     if (spread < params.apex_clearance_spread_deg) dirs.clear();
     const double r0 = r.cut.radius;
     for (const Vec3& d : dirs) {
-      double apex = 0;
-      for (int32_t v : r.cut.beyond_vertices)
-        apex = std::max(apex, (m.points[v] - r.cut.rim.centroid).dot(d));
-      const double down = params.apex_clearance_radii * r0 - apex;
+      const double down = params.apex_clearance_radii * r0 - apex_height(d);
       if (!(down > 0.05 * r0)) break;  // deep enough already
       if (!cut_with_plane(ctx, ws, seed, r.cut.rim.centroid - down * d, d, limit_c, limit_r + down,
                           trial) ||
