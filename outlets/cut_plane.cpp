@@ -277,18 +277,23 @@ CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t se
   // vessel, a bulb swelling above its stem), the centroids of parallel sections below and
   // above it still lie on the axis. A second estimate comes from the wall's normals around
   // the cut: where voxel ridges make the rim's normals and the sections' centroids lean,
-  // the two lean apart, and the plane takes their mean.
+  // the two lean apart, and the plane takes their mean. Sections parallel to a leaning plane
+  // are oblique; the next pass takes them parallel to the plane the last one gave.
   const AxisSections sections{params.axis_depth_radii, params.axis_above_radii,
                               params.axis_section_tolerance};
   auto align_with_axis = [&]() {
-    Vec3 axis;
-    if (params.axis_depth_radii > 0 &&
-        tube_axis_at_cut(ctx, ws, seed, r, limit_c, limit_r, sections, &axis) &&
-        std::acos(std::clamp(axis.dot(r.normal), -1.0, 1.0)) * 180.0 / M_PI > params.axis_tilt_deg)
-      take_direction(axis);
-    if (params.axis_ball_radii > 0 &&
-        wall_axis_near_cut(ctx, ws, r.cut, r.normal, params.axis_ball_radii * r.cut.radius, &axis))
-      take_direction((axis + r.normal).normalized());
+    for (int pass = 0; pass < params.axis_passes; ++pass) {
+      Vec3 axis;
+      if (params.axis_depth_radii > 0 &&
+          tube_axis_at_cut(ctx, ws, seed, r, limit_c, limit_r, sections, &axis) &&
+          std::acos(std::clamp(axis.dot(r.normal), -1.0, 1.0)) * 180.0 / M_PI >
+              params.axis_tilt_deg)
+        take_direction(axis);
+      if (params.axis_ball_radii > 0 &&
+          wall_axis_near_cut(ctx, ws, r.cut, r.normal, params.axis_ball_radii * r.cut.radius,
+                             &axis))
+        take_direction((axis + r.normal).normalized());
+    }
   };
   const Vec3 rim_normal = r.normal;
   align_with_axis();

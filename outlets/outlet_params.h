@@ -108,6 +108,9 @@ struct OutletParams {
   /// Spread in degrees between the rim's normal, the sections' axis and the wall's axis
   /// (axis_depth_radii, axis_ball_radii) above which a cut's axis counts as unclear.
   double apex_clearance_spread_deg = 5.0;
+  /// Times the plane is aligned with those two axes (axis_depth_radii, axis_ball_radii), each
+  /// pass's sections parallel to the plane the last one gave (0 = never aligned).
+  int axis_passes = 2;
   /// Lean in degrees between the plane's normal and the tube axis below it above which
   /// the plane is re-oriented along the axis (axis_depth_radii).
   double axis_tilt_deg = 3.0;

@@ -359,6 +359,8 @@ std::vector<Param> make_registry() {
       outlet("axis_ball_radii", &OutletParams::axis_ball_radii, closed(0, 10), "",
              "radii around a cut whose wall normals give a second axis; the plane takes the "
              "mean (0: never)"),
+      outlet("axis_passes", &OutletParams::axis_passes, closed(0, 10), "",
+             "times a cut plane is aligned with the sections' and the wall's axes (0: never)"),
       outlet("apex_clearance_radii", &OutletParams::apex_clearance_radii, closed(0, 100), "",
              "where its axis is unclear, a cut plane closer than this many radii to its tip's "
              "apex moves down the tube to that depth (0: never)"),

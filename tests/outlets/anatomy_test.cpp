@@ -126,8 +126,8 @@ TEST(AnatomyFamilies, FlatFlaredAndBulbousEnds) { expect_family(PhantomFamily::f
 // 0.47 × 0.47 × 0.7 mm voxels); the misses are planes at the right place turned 30–50° from
 // the axis. Measured 0.836 / 0.836 on seed 1 without axis_depth_radii and
 // grow_when_stalled, 0.866 / 0.866 with them, 0.925 / 0.925 with the planes moved down
-// from the ends where their axis is unclear (OutletParams::apex_clearance_radii; the
-// defaults).
+// from the ends where their axis is unclear (OutletParams::apex_clearance_radii), 0.940 /
+// 0.940 aligned twice (OutletParams::axis_passes; the defaults).
 TEST(AnatomyFamilies, ThinRidgedVesselsFromNoisyLabels) {
   expect_family(PhantomFamily::thin_ridged, 0.90);
 }
