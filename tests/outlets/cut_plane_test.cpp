@@ -130,18 +130,32 @@ TEST_F(CapsuleFixture, WallAxisAroundALeaningCutIsTheAxis) {
 // from 3 r below a cut to the cut the span's middle is 1.61 r below it, a lean of
 // 1.61 r / R = 18.4° on the tangent at the cut; from 3 r below to 1 r above it is 1.11 r
 // below, 12.7°. (The sections are oblique to the bent axis: about 1° more, measured.)
-TEST(TubeAxis, SectionsAboveTheCutFollowABentVessel) {
-  const double r = 1.0, L = 8.0, R = 5.0 * r;
-  TriMesh m = make_capsule(r, L, 64);
-  auto axis_point = [&](double s) { return Vec3(R - R * std::cos(s / R), 0, R * std::sin(s / R)); };
-  auto tangent = [&](double s) { return Vec3(std::sin(s / R), 0, std::cos(s / R)); };
-  for (Vec3& p : m.points) {
-    const Vec3 out(std::cos(p.z() / R), 0, -std::sin(p.z() / R));  // in-plane normal
-    p = axis_point(p.z()) + p.x() * out + Vec3(0, p.y(), 0);
+struct BentCapsule {
+  double r = 1.0, L = 8.0, R = 5.0;
+  Vec3 axis_point(double s) const { return Vec3(R - R * std::cos(s / R), 0, R * std::sin(s / R)); }
+  Vec3 tangent(double s) const { return Vec3(std::sin(s / R), 0, std::cos(s / R)); }
+  double arc_of(const Vec3& x) const { return R * std::atan2(x.z(), R - x.x()); }
+  TriMesh bend(TriMesh c) const {
+    for (Vec3& p : c.points) {
+      const Vec3 out(std::cos(p.z() / R), 0, -std::sin(p.z() / R));  // in-plane normal
+      p = axis_point(p.z()) + p.x() * out + Vec3(0, p.y(), 0);
+    }
+    return c;
   }
-  const Topology topo = build_topology(m);
-  const TipContext ctx = make_tip_context(m, topo, 0);
+  TriMesh m = bend(make_capsule(r, L, 64));
+  Topology topo = build_topology(m);
+  TipContext ctx = make_tip_context(m, topo, 0);
   Workspace ws{m};
+};
+
+TEST(TubeAxis, SectionsAboveTheCutFollowABentVessel) {
+  BentCapsule b;
+  const double r = b.r, L = b.L;
+  const TriMesh& m = b.m;
+  const TipContext& ctx = b.ctx;
+  Workspace& ws = b.ws;
+  auto axis_point = [&](double s) { return b.axis_point(s); };
+  auto tangent = [&](double s) { return b.tangent(s); };
   const double s_cut = L - 1.5 * r;  // the sections above stay on the tube
   const Vec3 end = axis_point(L) + r * tangent(L);
   const int32_t pole = nearest_vertex(m, end);
@@ -164,36 +178,26 @@ TEST(TubeAxis, SectionsAboveTheCutFollowABentVessel) {
 // spread apart. The plane moves down to 2.5 radii below the apex
 // (OutletParams::apex_clearance_radii), where sections 1 r above it join those below.
 TEST(TubeAxis, PlaneOnABentVesselMovesDownFromItsEnd) {
-  const double r = 1.0, L = 8.0, R = 5.0 * r;
-  TriMesh m = make_capsule(r, L, 64);
-  auto axis_point = [&](double s) { return Vec3(R - R * std::cos(s / R), 0, R * std::sin(s / R)); };
-  auto tangent = [&](double s) { return Vec3(std::sin(s / R), 0, std::cos(s / R)); };
-  for (Vec3& p : m.points) {
-    const Vec3 out(std::cos(p.z() / R), 0, -std::sin(p.z() / R));
-    p = axis_point(p.z()) + p.x() * out + Vec3(0, p.y(), 0);
-  }
-  const Topology topo = build_topology(m);
-  const TipContext ctx = make_tip_context(m, topo, 0);
-  Workspace ws{m};
-  const int32_t pole = nearest_vertex(m, axis_point(L) + r * tangent(L));
-  auto arc_of = [&](const Vec3& x) { return R * std::atan2(x.z(), R - x.x()); };
+  BentCapsule b;
+  const double r = b.r, L = b.L;
+  const int32_t pole = nearest_vertex(b.m, b.axis_point(L) + r * b.tangent(L));
   OutletParams stay;
   stay.apex_clearance_radii = 0;
   double depth[2], lean[2];
   for (int k = 0; k < 2; ++k) {
     const OutletParams& p = k == 0 ? OutletParams{} : stay;
-    const GrowResult g = grow_tip(ctx, ws, pole, p);
+    const GrowResult g = grow_tip(b.ctx, b.ws, pole, p);
     ASSERT_TRUE(g.accepted) << g.reason;
-    const CutPlaneResult c = orient_cut_plane(ctx, ws, pole, g, p);
+    const CutPlaneResult c = orient_cut_plane(b.ctx, b.ws, pole, g, p);
     ASSERT_TRUE(c.ok) << c.reason;
-    const double s = arc_of(c.point);
+    const double s = b.arc_of(c.point);
     depth[k] = (L + r - s) / r;  // below the apex, along the axis
-    lean[k] = angle_deg(c.normal, tangent(s));
-    EXPECT_LT((c.point - axis_point(s)).norm(), 0.02 * r) << k;  // on the axis
+    lean[k] = angle_deg(c.normal, b.tangent(s));
+    EXPECT_LT((c.point - b.axis_point(s)).norm(), 0.02 * r) << k;  // on the axis
     EXPECT_NEAR(c.radius, r, 0.03 * r) << k;
     EXPECT_GE(c.min_angle_deg, 60.0) << k;
   }
-  // Measured: 2.58 r below the apex leaning 12.8°, against 1.62 r and 16.9° unmoved.
+  // Measured: 2.58 r below the apex leaning 13.0°, against 1.62 r and 16.8° unmoved.
   EXPECT_NEAR(depth[0], 2.5, 0.15);
   EXPECT_LT(depth[1], 2.0);
   EXPECT_LT(lean[0], 14.0);
