@@ -295,6 +295,16 @@ CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t se
         take_direction((axis + r.normal).normalized());
     }
   };
+  // The vessel must go on below the cut for junction_clearance radii: a parallel cut there,
+  // below `at` (the plane's point or its cut's centroid), is clean and of about the same
+  // radius; `reach` widens the limit ball.
+  auto tube_below_from = [&](const CutPlaneResult& c, const Vec3& at, double reach) {
+    const Vec3 x = at - params.junction_clearance * c.cut.radius * c.normal;
+    PlaneCut below;
+    return cut_with_plane(ctx, ws, seed, x, c.normal, limit_c, limit_r + reach, below) &&
+           below.clean && std::abs(below.radius - c.cut.radius) <= 0.25 * c.cut.radius;
+  };
+  auto tube_below = [&](const CutPlaneResult& c) { return tube_below_from(c, c.point, 0.0); };
   const Vec3 rim_normal = r.normal;
   align_with_axis();
   // Next to a rounded end the axis is least clear (the wall turns into the end). Where the
@@ -320,11 +330,16 @@ CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t se
       spread = std::max(spread, std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180.0 / M_PI);
     };
     if (params.axis_ball_radii > 0 &&
-        wall_axis_near_cut(ctx, ws, r.cut, r.normal, params.axis_ball_radii * r.cut.radius, &axis))
-      dirs.push_back(axis), apart(rim_normal, axis);
+        wall_axis_near_cut(ctx, ws, r.cut, r.normal, params.axis_ball_radii * r.cut.radius,
+                           &axis)) {
+      dirs.push_back(axis);
+      apart(rim_normal, axis);
+    }
     if (params.axis_depth_radii > 0 &&
-        tube_axis_at_cut(ctx, ws, seed, r, limit_c, limit_r, sections, &axis))
-      dirs.push_back(axis), apart(rim_normal, axis);
+        tube_axis_at_cut(ctx, ws, seed, r, limit_c, limit_r, sections, &axis)) {
+      dirs.push_back(axis);
+      apart(rim_normal, axis);
+    }
     if (dirs.size() == 3) {
       apart(dirs[1], dirs[2]);
       dirs.push_back((dirs[1] + dirs[2]).normalized());
@@ -345,27 +360,16 @@ CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t se
       r.min_angle_deg = min_plane_surface_angle_deg(ctx, trial.rim, d);
       std::swap(r.cut, trial);
       align_with_axis();
-      PlaneCut below;
-      const double clear = params.junction_clearance * r.cut.radius;
       if (r.min_angle_deg >= params.orthogonality_deg &&
-          cut_with_plane(ctx, ws, seed, r.cut.rim.centroid - clear * r.normal, r.normal, limit_c,
-                         limit_r + clear, below) &&
-          below.clean && std::abs(below.radius - r.cut.radius) <= 0.25 * r.cut.radius)
+          tube_below_from(r, r.cut.rim.centroid, params.junction_clearance * r.cut.radius))
         break;
       r = kept;
       limit_r = kept_limit;
     }
   }
-  // The vessel must go on below the cut for junction_clearance radii (a parallel cut there
-  // is clean, of about the same radius): a plane that reached into a junction (a short
-  // stub, whose sphere met its junction) moves out towards the tip, through the AICC of
-  // the part beyond it, while the cut stays clean and orthogonal.
-  auto tube_below = [&](const CutPlaneResult& c) {
-    const Vec3 x = c.point - params.junction_clearance * c.cut.radius * c.normal;
-    PlaneCut below;
-    return cut_with_plane(ctx, ws, seed, x, c.normal, limit_c, limit_r, below) && below.clean &&
-           std::abs(below.radius - c.cut.radius) <= 0.25 * c.cut.radius;
-  };
+  // A plane that reached into a junction (a short stub, whose sphere met its junction) moves
+  // out towards the tip, through the AICC of the part beyond it, while the cut stays clean
+  // and orthogonal, until the tube goes on below it.
   for (int k = 0; k < params.fine_tune_steps && params.junction_clearance > 0 && !tube_below(r);
        ++k) {
     Vec3 a;

@@ -85,8 +85,8 @@ bool examine_face(const TipContext& ctx, Workspace& ws, const OutletParams& para
     }
   }
   for (int32_t t : face) used[t] = 1;
-  // Rim: sharp and convex along (nearly) all its length. W: the normal covariance of the
-  // wall across it (weighted by the rim's length).
+  // Rim: sharp and convex along (nearly) all its length. W (small faces): the normal
+  // covariance of the wall across it (weighted by the rim's length).
   double rim_len = 0, sharp_len = 0, area = 0;
   Eigen::Matrix3d W = Eigen::Matrix3d::Zero();
   for (int32_t t : face) {
@@ -99,7 +99,7 @@ bool examine_face(const TipContext& ctx, Workspace& ws, const OutletParams& para
       const double l = (m.points[f[k]] - m.points[f[(k + 1) % 3]]).norm();
       rim_len += l;
       const Vec3 wn = facet_normal(ctx, n);
-      W += l * (wn * wn.transpose());
+      if (rules.small) W += l * (wn * wn.transpose());
       const int32_t far = m.triangles[n][(o % 3 + 2) % 3];
       const bool convex = (m.points[far] - centroid).dot(N) < 0;
       if (convex && std::abs(wn.dot(N)) <= rules.cos_rim) sharp_len += l;
