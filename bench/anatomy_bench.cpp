@@ -3,13 +3,18 @@
 // same left open, thin ridged vessels from noisy labels, coarse decimated tubes), per
 // family and pooled, as `arbormesh outlets SURFACE --tips-only` sees them.
 //   anatomy_bench [--exe ARBORMESH] [--families stubs,flared,...,coarse_extreme] [--seeds 1,2,3]
-//                 [--scale S] [--min-radius R] [--cache DIR]
+//                 [--scale S] [--min-radius R] [--smooth METHOD:N] [--label-noise P]
+//                 [--cache DIR]
 // The surfaces are written once to DIR (default /tmp/arbormesh-anatomy) and each is run
 // through the executable (default: the one built beside this program), so an older build
 // can be measured on the same files (--exe). A run that fails finds nothing (its error is
 // printed). --scale multiplies every coordinate (models in metres: 0.001, in cm: 0.1).
 // --min-radius replaces the family's smallest branch radius (mm; e.g. thin_ridged at 1, 1.5
 // or 2 voxels of 0.47 mm), to see how the figures depend on the thinnest vessels.
+// --smooth replaces the smoothing of the mask families' surfaces (stubs, thin_ridged, coarse,
+// coarse_extreme; e.g. none:0, volume_conserving:20, windowed_sinc:20) and --label-noise
+// the share of boundary voxels flipped (thin_ridged's 0.15), to see how the figures depend
+// on what a user did with the label.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -24,6 +29,7 @@
 #include <vector>
 
 #include "bench/bench_options.h"
+#include "core/errors.h"
 #include "core/log.h"
 #include "phantoms/phantom_score.h"
 #include "surface/mesh_io.h"
@@ -49,11 +55,13 @@ int main(int argc, char** argv) {
   std::vector<std::string> families = {"stubs",       "flared", "flared_open",
                                        "thin_ridged", "coarse", "coarse_extreme"};
   std::vector<std::string> seeds = {"1", "2", "3"};
-  double scale = 1.0, min_radius = 0;
+  double scale = 1.0, min_radius = 0, label_noise = -1;
+  FamilySmoothing smoothing;
+  std::string smooth_name;
   parse_bench_options(argc, argv, "anatomy_bench",
                       "anatomy_bench [--exe ARBORMESH] [--families stubs,flared,flared_open,"
                       "thin_ridged,coarse,coarse_extreme] [--seeds 1,2,3] [--scale S] "
-                      "[--min-radius R] [--cache DIR]",
+                      "[--min-radius R] [--smooth METHOD:N] [--label-noise P] [--cache DIR]",
                       [&](const std::string& a, const std::string& v) {
                         if (a == "--exe")
                           exe = v;
@@ -67,7 +75,21 @@ int main(int argc, char** argv) {
                           scale = std::stod(v);
                         else if (a == "--min-radius")
                           min_radius = std::stod(v);
-                        else
+                        else if (a == "--label-noise")
+                          label_noise = std::stod(v);
+                        else if (a == "--smooth") {
+                          const size_t colon = v.find(':');
+                          try {
+                            if (colon == std::string::npos) throw InvalidInput("not METHOD:N");
+                            smoothing.method = parse_smoothing_method(v.substr(0, colon));
+                            smoothing.iterations = std::stoi(v.substr(colon + 1));
+                          } catch (const std::exception& e) {
+                            std::fprintf(stderr, "anatomy_bench: --smooth %s: %s\n", v.c_str(),
+                                         e.what());
+                            return false;
+                          }
+                          smooth_name = "_" + v.substr(0, 2) + v.substr(colon + 1);
+                        } else
                           return false;
                         return true;
                       });
@@ -81,19 +103,22 @@ int main(int argc, char** argv) {
       const uint32_t seed = static_cast<uint32_t>(std::stoul(sd));
       PhantomParams p = family_params(f, seed);
       if (min_radius > 0) p.min_radius = min_radius;
+      if (label_noise >= 0) p.label_noise = label_noise;
       const PhantomTree tree = make_phantom_tree(p);
       std::vector<PhantomTip> openings;
       std::vector<PhantomTip> truth = tree.tips;
       std::ostringstream name;
       name << fam << "_s" << seed << "_x" << scale;
       if (min_radius > 0) name << "_r" << min_radius;
+      if (label_noise >= 0) name << "_n" << label_noise;
+      name << smooth_name;
       const fs::path surf =
           fs::path(cache) / (name.str() + (f == PhantomFamily::flared_open ? ".stl" : ".vtp"));
       const fs::path truth_file = fs::path(cache) / (name.str() + ".truth.json");
       if (!fs::exists(surf) || !fs::exists(truth_file)) {
         TriMesh m;
         try {
-          m = family_surface(f, tree, p, &openings);
+          m = family_surface(f, tree, p, &openings, smoothing);
         } catch (const std::exception& e) {
           std::printf("  %-24s not generated (left out): %s\n", name.str().c_str(), e.what());
           continue;

@@ -60,7 +60,7 @@ PhantomParams family_params(PhantomFamily f, uint32_t seed) {
 }
 
 TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomParams& p,
-                       std::vector<PhantomTip>* openings) {
+                       std::vector<PhantomTip>* openings, const FamilySmoothing& smoothing) {
   if (openings) openings->clear();
   const ImageGeometry g = phantom_geometry(tree, phantom_spacing(p));
   if (f == PhantomFamily::flared || f == PhantomFamily::flared_open) {
@@ -86,6 +86,7 @@ TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomPa
     add_label_noise(mask, p.label_noise, p.seed);
     sp.iterations = 5;
   }
+  if (smoothing.iterations >= 0) sp.iterations = smoothing.iterations, sp.method = smoothing.method;
   TriMesh s = extract_surface(mask);
   smooth_surface(s, sp);
   if (f == PhantomFamily::coarse) s = decimate_surface(s, kCoarseFamilyReduction);

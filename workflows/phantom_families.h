@@ -14,6 +14,7 @@
 
 #include "core/tri_mesh.h"
 #include "phantoms/phantom.h"
+#include "surface/smooth.h"
 
 namespace arbor {
 
@@ -103,6 +104,14 @@ constexpr double kCoarseExtremeSpacing = 0.2, kCoarseExtremeReduction = 0.985;
 /// The preset of a family (flared_open: flared_family).
 PhantomParams family_params(PhantomFamily f, uint32_t seed);
 
+/// How family_surface smooths a mask's surface, to see how the finder depends on what a user
+/// did (anatomy_bench --smooth): the family's own smoothing unless `iterations` ≥ 0.
+struct FamilySmoothing {
+  int iterations =
+      -1;  ///< sweeps or filter iterations; -1: the family's own (thin_ridged 5, else 20)
+  SmoothingMethod method = SmoothingMethod::volume_conserving;  ///< used when iterations ≥ 0
+};
+
 /// The surface of a family's tree as a user would hold it:
 /// - stubs: mask (rasterize_mask on phantom_geometry(tree, phantom_spacing(p))), marching
 ///   cubes, default smoothing (volume conserving, 20 sweeps).
@@ -115,10 +124,12 @@ PhantomParams family_params(PhantomFamily f, uint32_t seed);
 ///   smoothing (volume conserving, 5 sweeps).
 /// - coarse: as stubs, then decimate_surface(kCoarseFamilyReduction); coarse_extreme: on
 ///   kCoarseExtremeSpacing voxels, decimated by kCoarseExtremeReduction.
+/// `smoothing` replaces the mask families' smoothing (not flared, flared_open).
 /// Closed, manifold, one component (flared_open: one border loop per flat end).
 /// Deterministic. Throws what the steps throw.
 TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomParams& p,
-                       std::vector<PhantomTip>* openings = nullptr);
+                       std::vector<PhantomTip>* openings = nullptr,
+                       const FamilySmoothing& smoothing = {});
 
 /// The ends a finder should find on family_surface: the tree's tips, or for flared_open the
 /// holes (`openings`, as family_surface gave them) followed by the tips left closed (those
