@@ -3,7 +3,7 @@
 // same left open, thin ridged vessels from noisy labels, coarse decimated tubes), per
 // family and pooled, as `arbormesh outlets SURFACE --tips-only` sees them.
 //   anatomy_bench [--exe ARBORMESH] [--families stubs,flared,...,coarse_extreme] [--seeds 1,2,3]
-//                 [--scale S] [--min-radius R] [--smooth METHOD:N] [--label-noise P]
+//                 [--scale S] [--min-radius R] [--smooth METHOD:N[:PASSBAND]] [--label-noise P]
 //                 [--cache DIR]
 // The surfaces are written once to DIR (default /tmp/arbormesh-anatomy) and each is run
 // through the executable (default: the one built beside this program), so an older build
@@ -12,12 +12,14 @@
 // --min-radius replaces the family's smallest branch radius (mm; e.g. thin_ridged at 1, 1.5
 // or 2 voxels of 0.47 mm), to see how the figures depend on the thinnest vessels.
 // --smooth replaces the smoothing of the mask families' surfaces (stubs, thin_ridged, coarse,
-// coarse_extreme; e.g. none:0, volume_conserving:20, windowed_sinc:20) and --label-noise
+// coarse_extreme; METHOD:N[:PASSBAND], e.g. none:0, volume_conserving:20, windowed_sinc:20:0.01
+// as 3D Slicer smooths, laplacian:20 for VTK's shrinking Laplacian) and --label-noise
 // the share of boundary voxels flipped (thin_ridged's 0.15), to see how the figures depend
 // on what a user did with the label.
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -58,41 +60,47 @@ int main(int argc, char** argv) {
   double scale = 1.0, min_radius = 0, label_noise = -1;
   FamilySmoothing smoothing;
   std::string smooth_name;
-  parse_bench_options(argc, argv, "anatomy_bench",
-                      "anatomy_bench [--exe ARBORMESH] [--families stubs,flared,flared_open,"
-                      "thin_ridged,coarse,coarse_extreme] [--seeds 1,2,3] [--scale S] "
-                      "[--min-radius R] [--smooth METHOD:N] [--label-noise P] [--cache DIR]",
-                      [&](const std::string& a, const std::string& v) {
-                        if (a == "--exe")
-                          exe = v;
-                        else if (a == "--cache")
-                          cache = v;
-                        else if (a == "--families")
-                          families = split_list(v);
-                        else if (a == "--seeds")
-                          seeds = split_list(v);
-                        else if (a == "--scale")
-                          scale = std::stod(v);
-                        else if (a == "--min-radius")
-                          min_radius = std::stod(v);
-                        else if (a == "--label-noise")
-                          label_noise = std::stod(v);
-                        else if (a == "--smooth") {
-                          const size_t colon = v.find(':');
-                          try {
-                            if (colon == std::string::npos) throw InvalidInput("not METHOD:N");
-                            smoothing.method = parse_smoothing_method(v.substr(0, colon));
-                            smoothing.iterations = std::stoi(v.substr(colon + 1));
-                          } catch (const std::exception& e) {
-                            std::fprintf(stderr, "anatomy_bench: --smooth %s: %s\n", v.c_str(),
-                                         e.what());
-                            return false;
-                          }
-                          smooth_name = "_" + v.substr(0, 2) + v.substr(colon + 1);
-                        } else
-                          return false;
-                        return true;
-                      });
+  parse_bench_options(
+      argc, argv, "anatomy_bench",
+      "anatomy_bench [--exe ARBORMESH] [--families stubs,flared,flared_open,"
+      "thin_ridged,coarse,coarse_extreme] [--seeds 1,2,3] [--scale S] "
+      "[--min-radius R] [--smooth METHOD:N[:PASSBAND]] [--label-noise P] [--cache DIR]",
+      [&](const std::string& a, const std::string& v) {
+        if (a == "--exe")
+          exe = v;
+        else if (a == "--cache")
+          cache = v;
+        else if (a == "--families")
+          families = split_list(v);
+        else if (a == "--seeds")
+          seeds = split_list(v);
+        else if (a == "--scale")
+          scale = std::stod(v);
+        else if (a == "--min-radius")
+          min_radius = std::stod(v);
+        else if (a == "--label-noise")
+          label_noise = std::stod(v);
+        else if (a == "--smooth") {
+          const size_t colon = v.find(':');
+          try {
+            if (colon == std::string::npos) throw InvalidInput("not METHOD:N");
+            const std::string method = v.substr(0, colon);
+            smoothing.vtk_laplacian = method == "laplacian";
+            if (!smoothing.vtk_laplacian) smoothing.method = parse_smoothing_method(method);
+            const std::vector<std::string> num = split_list(v.substr(colon + 1), ':');
+            if (num.empty() || num.size() > 2) throw InvalidInput("not METHOD:N[:PASSBAND]");
+            smoothing.iterations = std::stoi(num[0]);
+            if (num.size() == 2) smoothing.passband = std::stod(num[1]);
+          } catch (const std::exception& e) {
+            std::fprintf(stderr, "anatomy_bench: --smooth %s: %s\n", v.c_str(), e.what());
+            return false;
+          }
+          smooth_name = "_" + v.substr(0, 2) + v.substr(colon + 1);
+          std::replace(smooth_name.begin(), smooth_name.end(), ':', 'p');
+        } else
+          return false;
+        return true;
+      });
   set_verbosity(Verbosity::quiet);
   fs::create_directories(cache);
   std::map<std::string, Row> rows;

@@ -1,5 +1,8 @@
 #include "workflows/phantom_families.h"
 
+#include <vtkSmartPointer.h>
+#include <vtkSmoothPolyDataFilter.h>
+
 #include <iterator>
 
 #include "core/errors.h"
@@ -8,6 +11,7 @@
 #include "surface/decimate.h"
 #include "surface/extract.h"
 #include "surface/smooth.h"
+#include "surface/vtk_convert.h"
 
 namespace arbor {
 
@@ -86,9 +90,23 @@ TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomPa
     add_label_noise(mask, p.label_noise, p.seed);
     sp.iterations = 5;
   }
-  if (smoothing.iterations >= 0) sp.iterations = smoothing.iterations, sp.method = smoothing.method;
+  if (smoothing.iterations >= 0) {
+    sp.iterations = smoothing.iterations, sp.method = smoothing.method;
+    sp.passband = smoothing.passband;
+    if (smoothing.vtk_laplacian) sp.method = SmoothingMethod::none;
+  }
   TriMesh s = extract_surface(mask);
   smooth_surface(s, sp);
+  if (smoothing.iterations > 0 && smoothing.vtk_laplacian) {
+    auto lap = vtkSmartPointer<vtkSmoothPolyDataFilter>::New();
+    lap->SetInputData(to_vtk(s));
+    lap->SetNumberOfIterations(smoothing.iterations);
+    lap->SetRelaxationFactor(0.1);
+    lap->FeatureEdgeSmoothingOff();
+    lap->BoundarySmoothingOff();
+    lap->Update();
+    s = from_vtk(lap->GetOutput(), "laplacian-smoothed phantom");
+  }
   if (f == PhantomFamily::coarse) s = decimate_surface(s, kCoarseFamilyReduction);
   if (f == PhantomFamily::coarse_extreme) s = decimate_surface(s, kCoarseExtremeReduction);
   return s;

@@ -107,9 +107,13 @@ PhantomParams family_params(PhantomFamily f, uint32_t seed);
 /// How family_surface smooths a mask's surface, to see how the finder depends on what a user
 /// did (anatomy_bench --smooth): the family's own smoothing unless `iterations` ≥ 0.
 struct FamilySmoothing {
-  int iterations =
-      -1;  ///< sweeps or filter iterations; -1: the family's own (thin_ridged 5, else 20)
+  /// Sweeps or filter iterations; -1: the family's own (thin_ridged 5, else 20).
+  int iterations = -1;
   SmoothingMethod method = SmoothingMethod::volume_conserving;  ///< used when iterations ≥ 0
+  double passband = 0.1;  ///< windowed_sinc's pass band (3D Slicer's smoothing 0.5 is 0.01)
+  /// Instead of `method`: VTK's plain Laplacian (vtkSmoothPolyDataFilter, relaxation 0.1),
+  /// which shrinks thin vessels and folds their triangles.
+  bool vtk_laplacian = false;
 };
 
 /// The surface of a family's tree as a user would hold it:
