@@ -13,7 +13,8 @@ add_library(arbor_core
   shapes.cpp
   topology.cpp
   tri_mesh.cpp
-  vertex_grid.cpp)
+  vertex_grid.cpp
+  volume_smooth.cpp)
 add_library(arbor::core ALIAS arbor_core)
 target_include_directories(arbor_core PUBLIC ${ARBOR_SOURCE_ROOT})
 target_link_libraries(arbor_core PUBLIC Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX)
