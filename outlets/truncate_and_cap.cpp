@@ -299,7 +299,15 @@ CappedSurface truncate_and_cap(const TriMesh& closed, const Topology& topo,
         fail(cut.accepted[b], "the capped surface is open at " + format_point(mesh.points[v]));
       }
     }
-    for (const TrianglePair& pr : crossings.get()) {
+    // A surface that is not manifold has no crossing test (it throws): its cut has failed
+    // above and is tried again.
+    std::vector<TrianglePair> crossing_pairs;
+    try {
+      crossing_pairs = crossings.get();
+    } catch (const InvalidInput&) {
+      if (topology_ok) throw;
+    }
+    for (const TrianglePair& pr : crossing_pairs) {
       int32_t a = owner(pr.first);
       if (a < 0) a = owner(pr.second);
       SelfIntersection si;
