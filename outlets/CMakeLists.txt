@@ -8,6 +8,7 @@ add_library(arbor_outlets
   grow_tip.cpp
   open_ends.cpp
   refine_coarse.cpp
+  search_smoothing.cpp
   tip_context.cpp)
 add_library(arbor::outlets ALIAS arbor_outlets)
 target_include_directories(arbor_outlets PUBLIC ${ARBOR_SOURCE_ROOT})

@@ -49,6 +49,17 @@ struct OutletParams {
   double refine_needle_length = 2.5;
   /// RefineCoarseParams::needle_aspect: a needle's long side exceeds this many heights.
   double refine_needle_aspect = 6.0;
+  /// Volume-conserving sweeps of a copy of a rough surface on which the search is run again
+  /// (raw or VTK-smoothed marching cubes of thin vessels: voxel steps and folded triangles);
+  /// the cuts are still made on the surface as given (0 = never; outlets/search_smoothing.h).
+  int search_smoothing_sweeps = 5;
+  /// A surface is rough when more than this share of its edges join triangles facing more
+  /// than 90° apart (a lightly smoothed thin_ridged surface: 0.12–0.18 %, raw 2.9 %).
+  double search_smoothing_fold_share = 0.005;
+  /// ... and uniformly sampled: at most this share of its edges longer than 3 median edges
+  /// (marching cubes: 0; a decimated surface, whose vessels may be thinner than its
+  /// triangles and are lost to smoothing: coarse_extreme 1.2–1.6 %).
+  double search_smoothing_long_edge_share = 0.001;
   /// When a growth's radius is steady but the disc is not accepted (its rim leans: a lumpy
   /// end whose AICC moves out with the patch), the next sphere is at least growth_factor
   /// times the last one, so the growth moves on down the vessel instead of stalling.

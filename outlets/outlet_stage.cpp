@@ -9,6 +9,7 @@
 #include "core/mesh_check.h"
 #include "core/orientation.h"
 #include "outlets/refine_coarse.h"
+#include "outlets/search_smoothing.h"
 
 namespace arbor {
 namespace {
@@ -83,18 +84,38 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
                          " inward-oriented component(s) reversed to face outward");
   r.seconds_check = clock.seconds();
   clock.restart();
+  // A rough, uniformly sampled surface (voxel steps, folded triangles) is searched on a
+  // smoothed copy (outlets/search_smoothing.h), refined like the surface itself; its tips
+  // are cut on the surface as given.
+  const OutletParams& fpar = p.find;
+  r.roughness = measure_roughness(mesh, topo, !r.open_ends.empty());
+  const bool smooth_search = search_needs_smoothing(r.roughness, fpar);
+  RefineCoarseParams rp;
+  rp.max_normal_turn_deg = fpar.refine_coarse_deg;
+  rp.coarse_crease_share = fpar.refine_coarse_crease_share;
+  rp.long_edge_ratio = fpar.refine_coarse_long_edge_ratio;
+  rp.needle_length = fpar.refine_needle_length;
+  rp.needle_aspect = fpar.refine_needle_aspect;
+  TriMesh smoothed;
+  Topology smoothed_topo;
+  if (smooth_search) {
+    smoothed = smoothed_for_search(mesh, topo, fpar.search_smoothing_sweeps, !r.open_ends.empty());
+    smoothed_topo = topo;
+    if (fpar.refine_coarse_deg > 0) {
+      OutletStageResult scratch;
+      TriMesh refined = refine_without_crossings(smoothed, topo, rp, what, scratch);
+      if (scratch.refined.levels > 0) {
+        smoothed = std::move(refined);
+        smoothed_topo = build_topology(smoothed);
+      }
+    }
+  }
   // Thin tubes with few triangles around are refined first: the curvature fit needs more
   // than half a tube in its 2-ring. When nothing is then cut (a rerun on our own output),
   // the surface is handed on as it came.
   TriMesh unrefined;
   Topology unrefined_topo;
-  if (p.find.refine_coarse_deg > 0) {
-    RefineCoarseParams rp;
-    rp.max_normal_turn_deg = p.find.refine_coarse_deg;
-    rp.coarse_crease_share = p.find.refine_coarse_crease_share;
-    rp.long_edge_ratio = p.find.refine_coarse_long_edge_ratio;
-    rp.needle_length = p.find.refine_needle_length;
-    rp.needle_aspect = p.find.refine_needle_aspect;
+  if (fpar.refine_coarse_deg > 0) {
     TriMesh refined = refine_without_crossings(mesh, topo, rp, what, r);
     if (r.refined.levels > 0) {
       unrefined = std::move(mesh);
@@ -112,10 +133,25 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
   r.caps_of_input = static_cast<int32_t>(existing_cap_labels(mesh).size());
   OutletParams fp = p.find;
   fp.fail_without_tips = fp.fail_without_tips && r.open_ends.empty() && r.caps_of_input == 0;
-  r.found = find_outlets(mesh, topo, fp);
+  if (smooth_search) {
+    OutletParams fs = fp;
+    fs.fail_without_tips = false;  // then the surface as given is searched
+    r.found = find_outlets(smoothed, smoothed_topo, fs);
+    if (!r.found.tips.empty()) {
+      r.search_smoothed_sweeps = fpar.search_smoothing_sweeps;
+      std::ostringstream os;
+      os.precision(2);
+      os << what << ": rough surface (" << 100.0 * r.roughness.fold_share
+         << " % of its edges folded): searched on a copy smoothed by "
+         << fpar.search_smoothing_sweeps << " sweeps, cut as given";
+      log_info(os.str());
+    }
+  }
+  if (r.search_smoothed_sweeps == 0) r.found = find_outlets(mesh, topo, fp);
   clock.restart();
   for (const std::string& w : r.found.warnings) r.warnings.push_back(what + ": " + w);
-  r.plan = plan_cuts(mesh, r.found.tips, r.open_ends);
+  r.plan = plan_cuts(r.search_smoothed_sweeps > 0 ? smoothed : mesh, r.found.tips, r.open_ends);
+  smoothed = TriMesh();
   r.seconds_plan = clock.seconds();
   if (r.plan.tips_at_caps > 0)
     log_info(what + ": " + std::to_string(r.plan.tips_at_caps) +

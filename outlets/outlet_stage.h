@@ -12,6 +12,7 @@
 #include "outlets/open_ends.h"
 #include "outlets/plan_cuts.h"
 #include "outlets/refine_coarse.h"
+#include "outlets/search_smoothing.h"
 #include "outlets/truncate_and_cap.h"
 
 namespace arbor {
@@ -34,9 +35,11 @@ struct OutletStageResult {
   CappedSurface capped;            ///< the result (empty unless tips_only is false)
   int32_t caps_of_input = 0;       ///< outlets that were caps of the input (labels ≥ 2)
   std::vector<std::string> warnings;
-  double seconds_check = 0;   ///< manifold check, open ends closed, orientation
-  double seconds_refine = 0;  ///< refine_coarse_regions, its crossing test and topology
-  double seconds_plan = 0;    ///< plan_cuts
+  double seconds_check = 0;            ///< manifold check, open ends closed, orientation
+  double seconds_refine = 0;           ///< refine_coarse_regions, its crossing test and topology
+  double seconds_plan = 0;             ///< plan_cuts
+  SurfaceRoughness roughness;          ///< of the input (holes closed), before refinement
+  int32_t search_smoothed_sweeps = 0;  ///< > 0 when `found` comes from a smoothed copy
 };
 
 /// Runs the outlet step on `mesh` (`what` names it in messages and warnings):
@@ -45,7 +48,9 @@ struct OutletStageResult {
 /// 2. inward-oriented components are reversed (a warning says how many), and the surface
 ///    is refined where it is too coarse (OutletParams::refine_coarse_deg);
 /// 3. find_outlets (no tips is an error only when the input has neither open ends nor
-///    caps), plan_cuts, and unless tips_only, truncate_and_cap.
+///    caps), on a copy smoothed and refined like the surface when search_needs_smoothing
+///    (and the copy has tips; else on the surface); plan_cuts, and unless tips_only,
+///    truncate_and_cap on the surface.
 /// An open end whose cut fails every try leaves the surface open: InvalidInput naming its
 /// position. Cuts of tips that fail are left out (CappedSurface::rejected) with a warning.
 OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,

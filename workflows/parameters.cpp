@@ -395,6 +395,17 @@ std::vector<Param> make_registry() {
              "first split needles whose long side exceeds this many median edges (0: never)"),
       outlet("refine_needle_aspect", &OutletParams::refine_needle_aspect, closed(1, 1000), "",
              "a needle's long side is longer than this many of its heights"),
+      outlet("search_smoothing_sweeps", &OutletParams::search_smoothing_sweeps, closed(0, 100), "",
+             "volume-conserving sweeps of a copy of a rough surface that is searched again "
+             "(the cuts are made on the surface as given; 0: never)"),
+      outlet("search_smoothing_fold_share", &OutletParams::search_smoothing_fold_share,
+             closed(0, 1), "",
+             "share of edges joining triangles that face more than 90 deg apart above which "
+             "a surface is rough"),
+      outlet("search_smoothing_long_edge_share", &OutletParams::search_smoothing_long_edge_share,
+             closed(0, 1), "",
+             "share of edges longer than 3 median edges up to which a rough surface counts as "
+             "uniformly sampled (and is smoothed for the search)"),
       outlet("smooth_cut_normals", &OutletParams::smooth_cut_normals, all, "",
              "along cuts and rims use fitted vertex normals, not facet normals"),
       outlet("detect_flat_ends", &OutletParams::detect_flat_ends, all, "",

@@ -29,12 +29,15 @@ struct FamilyRun {
 // The family's surface for `seed`, its outlets as the CLI finds them (tips only, or cut
 // and capped), scored against family_truth (for the open family its holes and the ends left
 // closed).
-FamilyRun run_family(PhantomFamily f, uint32_t seed, bool cap) {
+// `smoothing` replaces the family's own smoothing of its surface, `find` the finder's defaults.
+FamilyRun run_family(PhantomFamily f, uint32_t seed, bool cap,
+                     const FamilySmoothing& smoothing = {}, const OutletParams& find = {}) {
   const PhantomParams p = family_params(f, seed);
   const PhantomTree tree = make_phantom_tree(p);
   std::vector<PhantomTip> openings;
-  const TriMesh surf = family_surface(f, tree, p, &openings);
+  const TriMesh surf = family_surface(f, tree, p, &openings, smoothing);
   OutletStageParams sp;
+  sp.find = find;
   sp.tips_only = !cap;
   FamilyRun run;
   run.result = find_and_cap_outlets(surf, sp, phantom_family_name(f));
@@ -130,6 +133,56 @@ TEST(AnatomyFamilies, FlatFlaredAndBulbousEnds) { expect_family(PhantomFamily::f
 // 0.940 aligned twice (OutletParams::axis_passes; the defaults).
 TEST(AnatomyFamilies, ThinRidgedVesselsFromNoisyLabels) {
   expect_family(PhantomFamily::thin_ridged, 0.90);
+}
+
+// The same label as a user may hold it from other tools: marching cubes left raw, or
+// smoothed by VTK's Laplacian (which shrinks thin vessels and folds their triangles). Voxel
+// steps and folds read as tips and leaning rims; such a rough, uniformly sampled surface
+// is searched on a copy smoothed by 5 volume-conserving sweeps and cut as given
+// (OutletParams::search_smoothing_*). Measured on seed 1: raw 0.582 / 0.459 searched as
+// given, 0.940 / 0.955 on the smoothed copy; Laplacian 20 iterations 0.836 / 0.691, then
+// 0.940 / 0.940.
+TEST(AnatomyFamilies, ThinRidgedRawOrLaplacianSmoothedAreSearchedOnASmoothedCopy) {
+  FamilySmoothing raw;
+  raw.iterations = 0;
+  raw.method = SmoothingMethod::none;
+  FamilySmoothing laplacian;
+  laplacian.iterations = 20;
+  laplacian.vtk_laplacian = true;
+  OutletParams as_given;
+  as_given.search_smoothing_sweeps = 0;
+  for (const FamilySmoothing& s : {raw, laplacian}) {
+    const FamilyRun run = run_family(PhantomFamily::thin_ridged, 1, false, s);
+    EXPECT_GT(run.result.roughness.fold_share, 0.005);
+    EXPECT_EQ(run.result.roughness.long_edge_share, 0.0);
+    EXPECT_EQ(run.result.search_smoothed_sweeps, 5);
+    EXPECT_GE(run.score.sensitivity(), 0.92);
+    EXPECT_GE(run.score.precision(), 0.92);
+    const FamilyRun before = run_family(PhantomFamily::thin_ridged, 1, false, s, as_given);
+    EXPECT_EQ(before.result.search_smoothed_sweeps, 0);
+    EXPECT_LE(before.score.sensitivity(), 0.85);
+    EXPECT_LE(before.score.precision(), 0.70);
+  }
+}
+
+// Smoothed as 3D Slicer smooths (windowed sinc, pass band 0.01) the one-voxel vessels
+// shrink to a third of an edge and fold; the input crosses itself. A cut there once made
+// the capped surface non-manifold, and the crossing test's error then ended the whole run;
+// now that cut is tried again and, failing, left out like any other. Seed 1: the search
+// finds 60 of its 67 ends (0.896 / 0.882); cut and capped, 56 outlets match 50 (0.746 /
+// 0.893; the input's folds leave the others uncut).
+TEST(AnatomyFamilies, ThinRidgedSmoothedAsSlicerDoesIsCutWithoutAborting) {
+  FamilySmoothing slicer;
+  slicer.iterations = 20;
+  slicer.method = SmoothingMethod::windowed_sinc;
+  slicer.passband = 0.01;
+  const FamilyRun run = run_family(PhantomFamily::thin_ridged, 1, true, slicer);
+  EXPECT_EQ(run.result.search_smoothed_sweeps, 5);
+  const Topology t = build_topology(run.result.capped.mesh);
+  EXPECT_TRUE(is_closed(t));
+  EXPECT_TRUE(is_outward(run.result.capped.mesh, t));
+  EXPECT_GE(run.score.sensitivity(), 0.70);
+  EXPECT_GE(run.score.precision(), 0.85);
 }
 
 TEST(AnatomyFamilies, CoarseDecimatedTubes) { expect_family(PhantomFamily::coarse, 0.98); }

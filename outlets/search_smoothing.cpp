@@ -1,0 +1,66 @@
+#include "outlets/search_smoothing.h"
+
+#include <algorithm>
+
+#include "core/volume_smooth.h"
+#include "outlets/open_ends.h"
+
+namespace arbor {
+
+SurfaceRoughness measure_roughness(const TriMesh& mesh, const Topology& topo, bool has_hole_fans) {
+  const int32_t nt = mesh.num_triangles();
+  auto counted = [&](int32_t t) {
+    return !(has_hole_fans && mesh.has_labels() && mesh.face_labels[t] == kHoleFanLabel);
+  };
+  std::vector<Vec3> n(nt);
+  std::vector<double> length;
+  length.reserve(3 * static_cast<size_t>(nt));
+  for (int32_t t = 0; t < nt; ++t) {
+    const Tri& f = mesh.triangles[t];
+    n[t] = (mesh.points[f[1]] - mesh.points[f[0]]).cross(mesh.points[f[2]] - mesh.points[f[0]]);
+    if (counted(t))
+      for (int k = 0; k < 3; ++k)
+        length.push_back((mesh.points[f[(k + 1) % 3]] - mesh.points[f[k]]).norm());
+  }
+  SurfaceRoughness s;
+  int64_t edges = 0, folded = 0;
+  for (int32_t t = 0; t < nt; ++t) {
+    if (!counted(t)) continue;
+    for (int k = 0; k < 3; ++k) {
+      const int32_t o = topo.opposite[3 * t + k];
+      if (o < 0) continue;
+      const int32_t u = he_face(o);
+      if (u < t || !counted(u)) continue;  // each interior edge once
+      ++edges;
+      folded += n[t].dot(n[u]) < 0;
+    }
+  }
+  if (edges > 0) s.fold_share = static_cast<double>(folded) / static_cast<double>(edges);
+  if (!length.empty()) {
+    std::vector<double> sorted = length;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    const double median = sorted[sorted.size() / 2];
+    const auto long_edges =
+        std::count_if(length.begin(), length.end(), [&](double l) { return l > 3.0 * median; });
+    s.long_edge_share = static_cast<double>(long_edges) / static_cast<double>(length.size());
+  }
+  return s;
+}
+
+bool search_needs_smoothing(const SurfaceRoughness& s, const OutletParams& p) {
+  return p.search_smoothing_sweeps > 0 && s.fold_share > p.search_smoothing_fold_share &&
+         s.long_edge_share <= p.search_smoothing_long_edge_share;
+}
+
+TriMesh smoothed_for_search(const TriMesh& mesh, const Topology& topo, int sweeps,
+                            bool has_hole_fans) {
+  TriMesh copy = mesh;
+  volume_conserving_smooth(copy, topo, sweeps, 0.5);
+  if (has_hole_fans && mesh.has_labels())
+    for (int32_t t = 0; t < mesh.num_triangles(); ++t)
+      if (mesh.face_labels[t] == kHoleFanLabel)
+        for (int32_t v : mesh.triangles[t]) copy.points[v] = mesh.points[v];
+  return copy;
+}
+
+}  // namespace arbor
