@@ -84,24 +84,25 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
                          " inward-oriented component(s) reversed to face outward");
   r.seconds_check = clock.seconds();
   clock.restart();
-  // A rough, uniformly sampled surface (voxel steps, folded triangles) is searched on a
-  // smoothed copy (outlets/search_smoothing.h), refined like the surface itself; its tips
-  // are cut on the surface as given.
-  const OutletParams& fpar = p.find;
-  r.roughness = measure_roughness(mesh, topo, !r.open_ends.empty());
-  const bool smooth_search = search_needs_smoothing(r.roughness, fpar);
+  r.caps_of_input = static_cast<int32_t>(existing_cap_labels(mesh).size());
+  OutletParams fp = p.find;
+  fp.fail_without_tips = fp.fail_without_tips && r.open_ends.empty() && r.caps_of_input == 0;
   RefineCoarseParams rp;
-  rp.max_normal_turn_deg = fpar.refine_coarse_deg;
-  rp.coarse_crease_share = fpar.refine_coarse_crease_share;
-  rp.long_edge_ratio = fpar.refine_coarse_long_edge_ratio;
-  rp.needle_length = fpar.refine_needle_length;
-  rp.needle_aspect = fpar.refine_needle_aspect;
+  rp.max_normal_turn_deg = fp.refine_coarse_deg;
+  rp.coarse_crease_share = fp.refine_coarse_crease_share;
+  rp.long_edge_ratio = fp.refine_coarse_long_edge_ratio;
+  rp.needle_length = fp.refine_needle_length;
+  rp.needle_aspect = fp.refine_needle_aspect;
+  // A rough, uniformly sampled surface (voxel steps, folded triangles) is searched on a
+  // smoothed copy (outlets/search_smoothing.h), refined as the surface would be, and its
+  // tips are cut on the surface as given (not refined); when the copy has no tips, the
+  // surface itself is searched.
+  r.roughness = measure_roughness(mesh, topo, !r.open_ends.empty());
   TriMesh smoothed;
-  Topology smoothed_topo;
-  if (smooth_search) {
-    smoothed = smoothed_for_search(mesh, topo, fpar.search_smoothing_sweeps, !r.open_ends.empty());
-    smoothed_topo = topo;
-    if (fpar.refine_coarse_deg > 0) {
+  if (search_needs_smoothing(r.roughness, fp)) {
+    smoothed = smoothed_for_search(mesh, topo, fp.search_smoothing_sweeps, !r.open_ends.empty());
+    Topology smoothed_topo = topo;
+    if (fp.refine_coarse_deg > 0) {
       OutletStageResult scratch;
       TriMesh refined = refine_without_crossings(smoothed, topo, rp, what, scratch);
       if (scratch.refined.levels > 0) {
@@ -109,45 +110,46 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
         smoothed_topo = build_topology(smoothed);
       }
     }
+    r.seconds_refine = clock.seconds();
+    OutletParams fs = fp;
+    fs.fail_without_tips = false;
+    r.found = find_outlets(smoothed, smoothed_topo, fs);
+    if (!r.found.tips.empty()) {
+      r.search_smoothed_sweeps = fp.search_smoothing_sweeps;
+      std::ostringstream os;
+      os.precision(2);
+      os << what << ": rough surface (" << 100.0 * r.roughness.fold_share
+         << " % of its edges folded): searched on a copy smoothed by " << fp.search_smoothing_sweeps
+         << " sweeps, cut as given";
+      log_info(os.str());
+    } else {
+      smoothed = TriMesh();
+    }
+    clock.restart();
   }
   // Thin tubes with few triangles around are refined first: the curvature fit needs more
   // than half a tube in its 2-ring. When nothing is then cut (a rerun on our own output),
   // the surface is handed on as it came.
   TriMesh unrefined;
   Topology unrefined_topo;
-  if (fpar.refine_coarse_deg > 0) {
-    TriMesh refined = refine_without_crossings(mesh, topo, rp, what, r);
-    if (r.refined.levels > 0) {
-      unrefined = std::move(mesh);
-      unrefined_topo = std::move(topo);
-      mesh = std::move(refined);
-      topo = build_topology(mesh);
-      log_info(what + ": refined where too coarse for the curvature fit (" +
-               std::to_string(r.refined.split_edges) + " edges split (" +
-               std::to_string(r.refined.needle_splits) + " of them needles), " +
-               std::to_string(r.refined.added_triangles) + " triangles added)");
+  if (r.search_smoothed_sweeps == 0) {
+    if (fp.refine_coarse_deg > 0) {
+      TriMesh refined = refine_without_crossings(mesh, topo, rp, what, r);
+      if (r.refined.levels > 0) {
+        unrefined = std::move(mesh);
+        unrefined_topo = std::move(topo);
+        mesh = std::move(refined);
+        topo = build_topology(mesh);
+        log_info(what + ": refined where too coarse for the curvature fit (" +
+                 std::to_string(r.refined.split_edges) + " edges split (" +
+                 std::to_string(r.refined.needle_splits) + " of them needles), " +
+                 std::to_string(r.refined.added_triangles) + " triangles added)");
+      }
     }
+    r.seconds_refine += clock.seconds();
+    clock.restart();
+    r.found = find_outlets(mesh, topo, fp);
   }
-  r.seconds_refine = clock.seconds();
-  clock.restart();
-  r.caps_of_input = static_cast<int32_t>(existing_cap_labels(mesh).size());
-  OutletParams fp = p.find;
-  fp.fail_without_tips = fp.fail_without_tips && r.open_ends.empty() && r.caps_of_input == 0;
-  if (smooth_search) {
-    OutletParams fs = fp;
-    fs.fail_without_tips = false;  // then the surface as given is searched
-    r.found = find_outlets(smoothed, smoothed_topo, fs);
-    if (!r.found.tips.empty()) {
-      r.search_smoothed_sweeps = fpar.search_smoothing_sweeps;
-      std::ostringstream os;
-      os.precision(2);
-      os << what << ": rough surface (" << 100.0 * r.roughness.fold_share
-         << " % of its edges folded): searched on a copy smoothed by "
-         << fpar.search_smoothing_sweeps << " sweeps, cut as given";
-      log_info(os.str());
-    }
-  }
-  if (r.search_smoothed_sweeps == 0) r.found = find_outlets(mesh, topo, fp);
   clock.restart();
   for (const std::string& w : r.found.warnings) r.warnings.push_back(what + ": " + w);
   r.plan = plan_cuts(r.search_smoothed_sweeps > 0 ? smoothed : mesh, r.found.tips, r.open_ends);

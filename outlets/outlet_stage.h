@@ -48,8 +48,9 @@ struct OutletStageResult {
 /// 2. inward-oriented components are reversed (a warning says how many), and the surface
 ///    is refined where it is too coarse (OutletParams::refine_coarse_deg);
 /// 3. find_outlets (no tips is an error only when the input has neither open ends nor
-///    caps), on a copy smoothed and refined like the surface when search_needs_smoothing
-///    (and the copy has tips; else on the surface); plan_cuts, and unless tips_only,
+///    caps), on a copy smoothed and refined as the surface would be when
+///    search_needs_smoothing (the surface is then cut as given, not refined; when the copy
+///    has no tips, the surface is refined and searched); plan_cuts, and unless tips_only,
 ///    truncate_and_cap on the surface.
 /// An open end whose cut fails every try leaves the surface open: InvalidInput naming its
 /// position. Cuts of tips that fail are left out (CappedSurface::rejected) with a warning.
