@@ -24,11 +24,15 @@ bool has_warning(const OutletStageResult& r, const std::string& text) {
   return false;
 }
 
-// The outlet stage with tips only, no error without tips.
-OutletStageResult tips_only(const TriMesh& m, const std::string& what) {
+// The outlet stage with tips only, no error without tips; `as_given`: never on a smoothed
+// copy (the capsules of 4 vertices around below have 7.6 % of their edges folded at their
+// ends: searched on a smoothed copy, they give the same 6 tips, but the surface itself is
+// then not refined, which is what those tests look at).
+OutletStageResult tips_only(const TriMesh& m, const std::string& what, bool as_given = false) {
   OutletStageParams p;
   p.tips_only = true;
   p.find.fail_without_tips = false;
+  if (as_given) p.find.search_smoothing_sweeps = 0;
   return find_and_cap_outlets(m, p, what);
 }
 
@@ -47,7 +51,7 @@ TEST(OutletStage, RoundingIsDroppedOnlyWhereItWouldCross) {
   append_moved(m, capsule, beside);
   append_moved(m, capsule, far);
   ASSERT_FALSE(find_self_intersection(m).found);
-  const OutletStageResult r = tips_only(m, "three capsules");
+  const OutletStageResult r = tips_only(m, "three capsules", true);
   EXPECT_GT(r.refined.split_edges, 0);
   EXPECT_FALSE(has_warning(r, "without rounding"));
   EXPECT_FALSE(find_self_intersection(r.searched).found);
@@ -86,7 +90,7 @@ TEST(OutletStage, CrossingsOfTheInputDoNotDropTheRounding) {
   TriMesh m = capsule;
   append_moved(m, capsule, Vec3(1.0, 0.0, 0.0));
   ASSERT_TRUE(find_self_intersection(m).found);
-  const OutletStageResult r = tips_only(m, "overlapping capsules");
+  const OutletStageResult r = tips_only(m, "overlapping capsules", true);
   EXPECT_GT(r.refined.split_edges, 0);
   EXPECT_FALSE(has_warning(r, "without rounding"));
 }
