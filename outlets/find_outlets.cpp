@@ -194,6 +194,7 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in,
       !(params.search_smoothing_fold_share >= 0 && params.search_smoothing_fold_share <= 1) ||
       !(params.search_smoothing_long_edge_share >= 0 &&
         params.search_smoothing_long_edge_share <= 1) ||
+      !(params.search_smoothing_rewall_radii >= 0) || !(params.search_smoothing_max_splits >= 0) ||
       !(params.apex_clearance_spread_deg >= 0 && params.apex_clearance_spread_deg <= 180) ||
       !(params.small_flat_rim_deg >= 0 && params.small_flat_rim_deg <= 180) ||
       !(params.small_flat_face_deg >= 0 && params.small_flat_face_deg <= 90) ||
@@ -211,6 +212,7 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in,
         "axis_ball_radii >= 0, apex_clearance_radii >= 0, axis_passes >= 0, "
         "apex_clearance_spread_deg in [0, 180], search_smoothing_sweeps >= 0, "
         "search_smoothing_fold_share and search_smoothing_long_edge_share in [0, 1], "
+        "search_smoothing_rewall_radii >= 0, search_smoothing_max_splits >= 0, "
         "small_flat_rim_deg in [0, 180], small_flat_face_deg in [0, 90], "
         "band_skip_share, band_skip_share_umbilic and band_umbilic_ratio in [0, 1], "
         "axis_tilt_deg in [0, 90])");

@@ -60,6 +60,13 @@ struct OutletParams {
   /// (marching cubes: 0; a decimated surface, whose vessels may be thinner than its
   /// triangles and are lost to smoothing: coarse_extreme 1.2–1.6 %).
   double search_smoothing_long_edge_share = 0.001;
+  /// ... and the smoothed copy is searched only when its refinement (refine_coarse_deg)
+  /// splits at most this many edges per triangle: a surface coarser than that loses its
+  /// vessels to smoothing (the aorta decimated to 128 triangles: 1.9; thin_ridged raw 0.55).
+  double search_smoothing_max_splits = 1.0;
+  /// A cut of such a search that fails on the surface as given is tried once more with the
+  /// wall within this many of its radii taken from the smoothed copy (0 = never).
+  double search_smoothing_rewall_radii = 5.0;
   /// When a growth's radius is steady but the disc is not accepted (its rim leans: a lumpy
   /// end whose AICC moves out with the patch), the next sphere is at least growth_factor
   /// times the last one, so the growth moves on down the vessel instead of stalling.

@@ -95,25 +95,30 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
   rp.needle_aspect = fp.refine_needle_aspect;
   // A rough, uniformly sampled surface (voxel steps, folded triangles) is searched on a
   // smoothed copy (outlets/search_smoothing.h), refined as the surface would be, and its
-  // tips are cut on the surface as given (not refined); when the copy has no tips, the
-  // surface itself is searched.
+  // tips are cut on the surface as given (not refined); when the copy is too coarse
+  // (search_smoothing_max_splits) or has no tips, the surface itself is searched.
   r.roughness = measure_roughness(mesh, topo, !r.open_ends.empty());
-  TriMesh smoothed;
+  TriMesh smoothed, smoothed_unrefined;
   if (search_needs_smoothing(r.roughness, fp)) {
     smoothed = smoothed_for_search(mesh, topo, fp.search_smoothing_sweeps, !r.open_ends.empty());
+    smoothed_unrefined = smoothed;
     Topology smoothed_topo = topo;
+    int64_t copy_splits = 0;
     if (fp.refine_coarse_deg > 0) {
       OutletStageResult scratch;
       TriMesh refined = refine_without_crossings(smoothed, topo, rp, what, scratch);
+      copy_splits = scratch.refined.split_edges;
       if (scratch.refined.levels > 0) {
         smoothed = std::move(refined);
         smoothed_topo = build_topology(smoothed);
       }
     }
     r.seconds_refine = clock.seconds();
+    r.copy_splits_per_triangle = static_cast<double>(copy_splits) / mesh.num_triangles();
     OutletParams fs = fp;
     fs.fail_without_tips = false;
-    r.found = find_outlets(smoothed, smoothed_topo, fs);
+    if (r.copy_splits_per_triangle <= fp.search_smoothing_max_splits)
+      r.found = find_outlets(smoothed, smoothed_topo, fs);
     if (!r.found.tips.empty()) {
       r.search_smoothed_sweeps = fp.search_smoothing_sweeps;
       std::ostringstream os;
@@ -124,6 +129,7 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
       log_info(os.str());
     } else {
       smoothed = TriMesh();
+      smoothed_unrefined = TriMesh();
     }
     clock.restart();
   }
@@ -153,7 +159,7 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
   clock.restart();
   for (const std::string& w : r.found.warnings) r.warnings.push_back(what + ": " + w);
   r.plan = plan_cuts(r.search_smoothed_sweeps > 0 ? smoothed : mesh, r.found.tips, r.open_ends);
-  smoothed = TriMesh();
+  smoothed = TriMesh();  // smoothed_unrefined stays for the cuts that fail
   r.seconds_plan = clock.seconds();
   if (r.plan.tips_at_caps > 0)
     log_info(what + ": " + std::to_string(r.plan.tips_at_caps) +
@@ -164,6 +170,33 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
       topo = std::move(unrefined_topo);
     }
     r.capped = truncate_and_cap(mesh, topo, r.plan.cuts, p.inlet, p.capping);
+    // Cuts of a smoothed search that fail on the surface as given (where its own triangles
+    // fold) are tried once more with the wall within search_smoothing_rewall_radii of them
+    // taken from the smoothed copy; kept when fewer cuts fail.
+    if (r.search_smoothed_sweeps > 0 && fp.search_smoothing_rewall_radii > 0) {
+      TriMesh local = mesh;
+      int32_t moved_cuts = 0;
+      for (const RejectedCut& c : r.capped.rejected) {
+        if (r.plan.tip_of_cut[c.cut] < 0) continue;  // an open end's cut
+        const double reach = fp.search_smoothing_rewall_radii * c.radius;
+        for (int32_t v = 0; v < local.num_vertices(); ++v)
+          if ((mesh.points[v] - c.center).squaredNorm() <= reach * reach)
+            local.points[v] = smoothed_unrefined.points[v];
+        ++moved_cuts;
+      }
+      if (moved_cuts > 0) {
+        CappedSurface again = truncate_and_cap(local, topo, r.plan.cuts, p.inlet, p.capping);
+        if (again.rejected.size() < r.capped.rejected.size()) {
+          r.warnings.push_back(
+              what + ": the wall around " + std::to_string(moved_cuts) +
+              " cut(s) that failed on the surface as given (its triangles fold there) is "
+              "taken from the smoothed copy; " +
+              std::to_string(r.capped.rejected.size() - again.rejected.size()) + " of them made");
+          r.rewalled_cuts = moved_cuts;
+          r.capped = std::move(again);
+        }
+      }
+    }
     for (const std::string& h : r.capped.held_to_input) r.warnings.push_back(what + ": " + h);
     // An open end that cannot be made a planar rim would leave the surface open.
     std::string unmade;

@@ -40,6 +40,11 @@ struct OutletStageResult {
   double seconds_plan = 0;             ///< plan_cuts
   SurfaceRoughness roughness;          ///< of the input (holes closed), before refinement
   int32_t search_smoothed_sweeps = 0;  ///< > 0 when `found` comes from a smoothed copy
+  double copy_splits_per_triangle =
+      0;  ///< edges the smoothed copy's refinement split, per triangle
+  /// Cuts that failed on the surface as given and were tried again with the wall around
+  /// them from the smoothed copy (OutletParams::search_smoothing_rewall_radii); 0 if not.
+  int32_t rewalled_cuts = 0;
 };
 
 /// Runs the outlet step on `mesh` (`what` names it in messages and warnings):
@@ -50,8 +55,8 @@ struct OutletStageResult {
 /// 3. find_outlets (no tips is an error only when the input has neither open ends nor
 ///    caps), on a copy smoothed and refined as the surface would be when
 ///    search_needs_smoothing (the surface is then cut as given, not refined; when the copy
-///    has no tips, the surface is refined and searched); plan_cuts, and unless tips_only,
-///    truncate_and_cap on the surface.
+///    is too coarse or has no tips, the surface is refined and searched); plan_cuts, and unless
+///    tips_only, truncate_and_cap on the surface.
 /// An open end whose cut fails every try leaves the surface open: InvalidInput naming its
 /// position. Cuts of tips that fail are left out (CappedSurface::rejected) with a warning.
 OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,

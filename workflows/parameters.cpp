@@ -406,6 +406,14 @@ std::vector<Param> make_registry() {
              closed(0, 1), "",
              "share of edges longer than 3 median edges up to which a rough surface counts as "
              "uniformly sampled (and is smoothed for the search)"),
+      outlet("search_smoothing_max_splits", &OutletParams::search_smoothing_max_splits,
+             closed(0, 100), "",
+             "edges split per triangle by the smoothed copy's refinement above which the copy is "
+             "too coarse to search (the surface is searched as given)"),
+      outlet("search_smoothing_rewall_radii", &OutletParams::search_smoothing_rewall_radii,
+             closed(0, 100), "",
+             "radii around a cut of that search that fails on the surface as given within which "
+             "the wall is taken from the smoothed copy for one more try (0: never)"),
       outlet("smooth_cut_normals", &OutletParams::smooth_cut_normals, all, "",
              "along cuts and rims use fitted vertex normals, not facet normals"),
       outlet("detect_flat_ends", &OutletParams::detect_flat_ends, all, "",

@@ -169,19 +169,29 @@ TEST(AnatomyFamilies, ThinRidgedRawOrLaplacianSmoothedAreSearchedOnASmoothedCopy
 // shrink to a third of an edge and fold; the input crosses itself. A cut there once made
 // the capped surface non-manifold, and the crossing test's error then ended the whole run;
 // now that cut is tried again and, failing, left out like any other. Seed 1: the search
-// finds 60 of its 67 ends (0.896 / 0.882); cut and capped, 56 outlets match 50 (0.746 /
-// 0.893; the input's folds leave the others uncut).
+// finds 60 of its 67 ends (0.896 / 0.882); cut and capped on the surface as given, 56
+// outlets match 50 (0.746 / 0.893), 13 cuts failing where the input's triangles fold; with
+// the wall within 5 radii of those taken from the smoothed copy
+// (OutletParams::search_smoothing_rewall_radii), 10 of them are made: 65 outlets match 57
+// (0.851 / 0.877).
 TEST(AnatomyFamilies, ThinRidgedSmoothedAsSlicerDoesIsCutWithoutAborting) {
   FamilySmoothing slicer;
   slicer.iterations = 20;
   slicer.method = SmoothingMethod::windowed_sinc;
   slicer.passband = 0.01;
+  OutletParams as_given;
+  as_given.search_smoothing_rewall_radii = 0;
+  const FamilyRun before = run_family(PhantomFamily::thin_ridged, 1, true, slicer, as_given);
+  EXPECT_EQ(before.result.rewalled_cuts, 0);
+  EXPECT_GE(before.result.capped.rejected.size(), 10u);
   const FamilyRun run = run_family(PhantomFamily::thin_ridged, 1, true, slicer);
   EXPECT_EQ(run.result.search_smoothed_sweeps, 5);
+  EXPECT_GE(run.result.rewalled_cuts, 10);
+  EXPECT_LE(run.result.capped.rejected.size(), 5u);
   const Topology t = build_topology(run.result.capped.mesh);
   EXPECT_TRUE(is_closed(t));
   EXPECT_TRUE(is_outward(run.result.capped.mesh, t));
-  EXPECT_GE(run.score.sensitivity(), 0.70);
+  EXPECT_GE(run.score.sensitivity(), 0.82);
   EXPECT_GE(run.score.precision(), 0.85);
 }
 
