@@ -171,30 +171,49 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
     }
     r.capped = truncate_and_cap(mesh, topo, r.plan.cuts, p.inlet, p.capping);
     // Cuts of a smoothed search that fail on the surface as given (where its own triangles
-    // fold) are tried once more with the wall within search_smoothing_rewall_radii of them
-    // taken from the smoothed copy; kept when fewer cuts fail.
-    if (r.search_smoothed_sweeps > 0 && fp.search_smoothing_rewall_radii > 0) {
+    // fold) are tried once more, all cuts again, with the wall within
+    // search_smoothing_rewall_radii of the failed ones taken from the smoothed copy (same
+    // vertices); kept when fewer cuts fail.
+    if (r.search_smoothed_sweeps > 0 && fp.search_smoothing_rewall_radii > 0 &&
+        !r.capped.rejected.empty()) {
       TriMesh local = mesh;
       int32_t moved_cuts = 0;
-      for (const RejectedCut& c : r.capped.rejected) {
-        if (r.plan.tip_of_cut[c.cut] < 0) continue;  // an open end's cut
-        const double reach = fp.search_smoothing_rewall_radii * c.radius;
-        for (int32_t v = 0; v < local.num_vertices(); ++v)
-          if ((mesh.points[v] - c.center).squaredNorm() <= reach * reach)
-            local.points[v] = smoothed_unrefined.points[v];
-        ++moved_cuts;
-      }
-      if (moved_cuts > 0) {
-        CappedSurface again = truncate_and_cap(local, topo, r.plan.cuts, p.inlet, p.capping);
-        if (again.rejected.size() < r.capped.rejected.size()) {
-          r.warnings.push_back(
-              what + ": the wall around " + std::to_string(moved_cuts) +
-              " cut(s) that failed on the surface as given (its triangles fold there) is "
-              "taken from the smoothed copy; " +
-              std::to_string(r.capped.rejected.size() - again.rejected.size()) + " of them made");
-          r.rewalled_cuts = moved_cuts;
-          r.capped = std::move(again);
+      try {
+        for (const RejectedCut& c : r.capped.rejected) {
+          if (r.plan.tip_of_cut[c.cut] < 0) continue;  // an open end's cut
+          // The wall around this cut from the copy, unless it crosses more of the surface
+          // there than the wall as given.
+          const double reach = fp.search_smoothing_rewall_radii * c.radius;
+          TriMesh trial = local;
+          std::vector<char> moved(mesh.num_vertices(), 0);
+          for (int32_t v = 0; v < mesh.num_vertices(); ++v)
+            if ((mesh.points[v] - c.center).squaredNorm() <= reach * reach)
+              trial.points[v] = smoothed_unrefined.points[v], moved[v] = 1;
+          std::vector<char> focus(mesh.num_triangles(), 0);
+          for (int32_t t = 0; t < mesh.num_triangles(); ++t)
+            for (int32_t v : mesh.triangles[t]) focus[t] = focus[t] || moved[v];
+          if (find_self_intersections_near(trial, focus, what).size() >
+              find_self_intersections_near(local, focus, what).size())
+            continue;
+          local = std::move(trial);
+          ++moved_cuts;
         }
+        // The second try as a whole; when it fails, or fails more cuts, the first stands.
+        if (moved_cuts > 0) {
+          CappedSurface again = truncate_and_cap(local, topo, r.plan.cuts, p.inlet, p.capping);
+          if (again.rejected.size() < r.capped.rejected.size()) {
+            r.warnings.push_back(
+                what + ": the wall around " + std::to_string(moved_cuts) +
+                " cut(s) that failed on the surface as given (its triangles fold there) is "
+                "taken from the smoothed copy; " +
+                std::to_string(r.capped.rejected.size() - again.rejected.size()) +
+                " more cut(s) made");
+            r.rewalled_cuts = moved_cuts;
+            r.capped = std::move(again);
+          }
+        }
+      } catch (const std::exception& e) {
+        log_info(what + ": the wall from the smoothed copy was not used: " + e.what());
       }
     }
     for (const std::string& h : r.capped.held_to_input) r.warnings.push_back(what + ": " + h);

@@ -169,8 +169,8 @@ TEST(AnatomyFamilies, ThinRidgedRawOrLaplacianSmoothedAreSearchedOnASmoothedCopy
 // shrink to a third of an edge and fold; the input crosses itself. A cut there once made
 // the capped surface non-manifold, and the crossing test's error then ended the whole run;
 // now that cut is tried again and, failing, left out like any other. Seed 1: the search
-// finds 60 of its 67 ends (0.896 / 0.882); cut and capped on the surface as given, 56
-// outlets match 50 (0.746 / 0.893), 13 cuts failing where the input's triangles fold; with
+// finds 60 of its 67 ends (0.896 / 0.882); cut and capped on the surface as given, 55
+// outlets match 49 (0.731 / 0.891), 13 cuts failing where the input's triangles fold; with
 // the wall within 5 radii of those taken from the smoothed copy
 // (OutletParams::search_smoothing_rewall_radii), 10 of them are made: 65 outlets match 57
 // (0.851 / 0.877).
