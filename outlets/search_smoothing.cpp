@@ -37,9 +37,8 @@ SurfaceRoughness measure_roughness(const TriMesh& mesh, const Topology& topo, bo
   }
   if (edges > 0) s.fold_share = static_cast<double>(folded) / static_cast<double>(edges);
   if (!length.empty()) {
-    std::vector<double> sorted = length;
-    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-    const double median = sorted[sorted.size() / 2];
+    std::nth_element(length.begin(), length.begin() + length.size() / 2, length.end());
+    const double median = length[length.size() / 2];
     const auto long_edges =
         std::count_if(length.begin(), length.end(), [&](double l) { return l > 3.0 * median; });
     s.long_edge_share = static_cast<double>(long_edges) / static_cast<double>(length.size());
