@@ -14,6 +14,7 @@
 #include <utility>
 
 #include "core/errors.h"
+#include "core/format.h"
 #include "core/geometry.h"
 
 namespace arbor {
@@ -121,6 +122,14 @@ bool build_sm(const TriMesh& mesh, const std::vector<int32_t>& faces, SM& sm, in
   return true;
 }
 
+// "what: triangle t at (x, y, z) cannot be added to a manifold surface" (its centroid).
+std::string not_manifold_at(const TriMesh& mesh, int32_t t, const std::string& what) {
+  const Tri& f = mesh.triangles[t];
+  const Vec3 c = (mesh.points[f[0]] + mesh.points[f[1]] + mesh.points[f[2]]) / 3.0;
+  return what + ": triangle " + std::to_string(t) + " at " + format_point(c) +
+         " cannot be added to a manifold surface";
+}
+
 // Runs CGAL on the faces (all when empty): every intersecting pair in original indices,
 // each as (min, max), sorted and without repeats.
 std::vector<TrianglePair> collect_pairs(const TriMesh& mesh, const std::vector<int32_t>& faces,
@@ -133,14 +142,10 @@ std::vector<TrianglePair> collect_pairs(const TriMesh& mesh, const std::vector<i
     PMP::self_intersections(sm, std::back_inserter(pairs));
     index = faces;
   } else {
-    if (faces.empty())
-      throw InvalidInput(what + ": triangle " + std::to_string(bad) +
-                         " cannot be added to a manifold surface");
+    if (faces.empty()) throw InvalidInput(not_manifold_at(mesh, bad, what));
     // A non-manifold subset: check the selected faces inside the whole surface.
     SM whole;
-    if (!build_sm(mesh, {}, whole, &bad))
-      throw InvalidInput(what + ": triangle " + std::to_string(bad) +
-                         " cannot be added to a manifold surface");
+    if (!build_sm(mesh, {}, whole, &bad)) throw InvalidInput(not_manifold_at(mesh, bad, what));
     std::vector<SM::Face_index> range;
     for (int32_t t : faces) range.push_back(SM::Face_index(t));
     PMP::self_intersections(range, whole, std::back_inserter(pairs));

@@ -98,10 +98,10 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
   // tips are cut on the surface as given (not refined); when the copy is too coarse
   // (search_smoothing_max_splits) or has no tips, the surface itself is searched.
   r.roughness = measure_roughness(mesh, topo, !r.open_ends.empty());
-  TriMesh smoothed, smoothed_unrefined;
+  TriMesh smoothed, smoothed_unrefined;  // the latter for cuts that fail (not tips only)
   if (search_needs_smoothing(r.roughness, fp)) {
     smoothed = smoothed_for_search(mesh, topo, fp.search_smoothing_sweeps, !r.open_ends.empty());
-    smoothed_unrefined = smoothed;
+    if (!p.tips_only && fp.search_smoothing_rewall_radii > 0) smoothed_unrefined = smoothed;
     Topology smoothed_topo = topo;
     int64_t copy_splits = 0;
     if (fp.refine_coarse_deg > 0) {
@@ -178,24 +178,28 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
         !r.capped.rejected.empty()) {
       TriMesh local = mesh;
       int32_t moved_cuts = 0;
+      std::vector<int32_t> moved;
+      std::vector<Vec3> was;
+      std::vector<char> focus(mesh.num_triangles(), 0);
       try {
         for (const RejectedCut& c : r.capped.rejected) {
           if (r.plan.tip_of_cut[c.cut] < 0) continue;  // an open end's cut
           // The wall around this cut from the copy, unless it crosses more of the surface
-          // there than the wall as given.
+          // there than the wall as given (then put back).
           const double reach = fp.search_smoothing_rewall_radii * c.radius;
-          TriMesh trial = local;
-          std::vector<char> moved(mesh.num_vertices(), 0);
+          moved.clear(), was.clear();
           for (int32_t v = 0; v < mesh.num_vertices(); ++v)
             if ((mesh.points[v] - c.center).squaredNorm() <= reach * reach)
-              trial.points[v] = smoothed_unrefined.points[v], moved[v] = 1;
-          std::vector<char> focus(mesh.num_triangles(), 0);
-          for (int32_t t = 0; t < mesh.num_triangles(); ++t)
-            for (int32_t v : mesh.triangles[t]) focus[t] = focus[t] || moved[v];
-          if (find_self_intersections_near(trial, focus, what).size() >
-              find_self_intersections_near(local, focus, what).size())
+              moved.push_back(v), was.push_back(local.points[v]);
+          std::fill(focus.begin(), focus.end(), 0);
+          for (int32_t v : moved)
+            for_each_outgoing(mesh, topo, v, [&](int32_t h) { focus[he_face(h)] = 1; });
+          const size_t crossing_before = find_self_intersections_near(local, focus, what).size();
+          for (int32_t v : moved) local.points[v] = smoothed_unrefined.points[v];
+          if (find_self_intersections_near(local, focus, what).size() > crossing_before) {
+            for (size_t i = 0; i < moved.size(); ++i) local.points[moved[i]] = was[i];
             continue;
-          local = std::move(trial);
+          }
           ++moved_cuts;
         }
         // The second try as a whole; when it fails, or fails more cuts, the first stands.

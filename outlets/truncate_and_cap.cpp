@@ -300,12 +300,18 @@ CappedSurface truncate_and_cap(const TriMesh& closed, const Topology& topo,
       }
     }
     // A surface that is not manifold has no crossing test (it throws): its cut has failed
-    // above and is tried again.
+    // above, or (a vertex the topology check lets pass) fails now, at the triangle named,
+    // and is tried again.
     std::vector<TrianglePair> crossing_pairs;
     try {
       crossing_pairs = crossings.get();
-    } catch (const InvalidInput&) {
-      if (topology_ok) throw;
+    } catch (const InvalidInput& e) {
+      if (topology_ok) {
+        Vec3 where;
+        const int32_t a = point_in_message(e.what(), &where) ? nearest_rim(where) : -1;
+        if (a < 0) throw StageError(std::string("truncate_and_cap: ") + e.what());
+        fail(cut.accepted[a], std::string("the capped surface is not manifold there: ") + e.what());
+      }
     }
     for (const TrianglePair& pr : crossing_pairs) {
       int32_t a = owner(pr.first);

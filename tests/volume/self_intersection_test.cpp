@@ -33,6 +33,23 @@ TEST(SelfIntersection, PokedVertexIsFound) {
   EXPECT_LT(r.where.z(), -0.5);
 }
 
+// Three triangles on one edge are not a manifold surface: the crossing test refuses it,
+// naming the triangle it could not add and where it lies (the outlet step fails the cut
+// nearest that point instead of ending the run).
+TEST(SelfIntersection, NonManifoldEdgeNamesTheTriangleAndItsPosition) {
+  TriMesh m;
+  m.points = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, -1, 0), Vec3(0, 0, 3)};
+  m.triangles = {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}};
+  try {
+    find_self_intersections(m, "fan");
+    FAIL() << "no error";
+  } catch (const InvalidInput& e) {
+    EXPECT_STREQ(e.what(),
+                 "fan: triangle 2 at (0.333333, 0, 1) cannot be added to a "
+                 "manifold surface");
+  }
+}
+
 TEST(SelfIntersection, DegenerateTriangleIsReported) {
   TriMesh s = test::make_labelled_box(1, 1, 1, 2, 2, 2);
   // Collapse a vertex of one triangle onto the midpoint of its opposite edge's line:
