@@ -132,7 +132,12 @@ int main(int argc, char** argv) {
           continue;
         }
         for (Vec3& x : m.points) x *= scale;
-        write_surface(m, surf.string());
+        // Written under this process's own name and renamed into place, so that benches
+        // run side by side on one cache never read each other's half-written files.
+        const std::string own = "." + std::to_string(getpid());
+        const fs::path surf_tmp = surf.string() + own + surf.extension().string();
+        write_surface(m, surf_tmp.string());
+        fs::rename(surf_tmp, surf);
         nlohmann::json tj = nlohmann::json::array();
         for (const PhantomTip& t : family_truth(f, tree, openings)) {
           nlohmann::json path = nlohmann::json::array();
@@ -144,7 +149,9 @@ int main(int argc, char** argv) {
                         {"kind", t.kind},
                         {"path", path}});
         }
-        std::ofstream(truth_file) << tj.dump(1) << "\n";
+        const fs::path truth_tmp = truth_file.string() + own;
+        std::ofstream(truth_tmp) << tj.dump(1) << "\n";
+        fs::rename(truth_tmp, truth_file);
       }
       {
         std::ifstream in(truth_file);
@@ -162,9 +169,12 @@ int main(int argc, char** argv) {
           truth.push_back(tip);
         }
       }
-      const fs::path report = fs::path(cache) / (name.str() + ".tips.json");
+      // The report and the error file are this process's own (a second bench on the same
+      // cache, say of another build, would otherwise score this one's tips).
+      const std::string pid = std::to_string(getpid());
+      const fs::path report = fs::path(cache) / (name.str() + ".tips." + pid + ".json");
       fs::remove(report);
-      const fs::path err = fs::path(cache) / (name.str() + ".err");
+      const fs::path err = fs::path(cache) / (name.str() + ".err." + pid);
       const std::string cmd = shell_quote(exe) + " --quiet outlets " + shell_quote(surf.string()) +
                               " --tips-only --report " + shell_quote(report.string()) + " 2> " +
                               shell_quote(err.string());
@@ -187,6 +197,10 @@ int main(int argc, char** argv) {
                     last.c_str());
         ++row.failed;
       }
+      // Kept for inspection under the surface's name (the last bench to finish wins).
+      std::error_code ignored;
+      fs::rename(report, fs::path(cache) / (name.str() + ".tips.json"), ignored);
+      fs::rename(err, fs::path(cache) / (name.str() + ".err"), ignored);
       const PhantomScore s = score_against_truth(truth, found, scale);
       row.truth += s.truth, row.found += s.found, row.matched += s.matched, row.seconds += seconds;
       std::printf("  %-24s ends %3d  found %3d  matched %3d  (%.2f s)\n", name.str().c_str(),
