@@ -79,6 +79,18 @@ Vec3 cut_normal(const TipContext& ctx, const Rim& rim, const Vec3& reference, do
 
 namespace {
 
+// How round a cut curve is: the square root of the ratio of the two larger variances of
+// its points (length-weighted segment midpoints about its centroid); 1 for a circle.
+double rim_roundness(const Rim& rim) {
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (size_t i = 0; i < rim.a.size(); ++i) {
+    const Vec3 q = 0.5 * (rim.a[i] + rim.b[i]) - rim.centroid;
+    C += (rim.b[i] - rim.a[i]).norm() * (q * q.transpose());
+  }
+  const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(C).eigenvalues();
+  return ev(2) > 0 ? std::sqrt(std::max(0.0, ev(1)) / ev(2)) : 0.0;
+}
+
 bool accept_cut(const TipContext& ctx, const PlaneCut& cut, const Vec3& n, double* angle) {
   if (!cut.clean) return false;
   *angle = min_plane_surface_angle_deg(ctx, cut.rim, n);
@@ -382,6 +394,59 @@ CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t se
     if (angle < params.orthogonality_deg) break;
     r.point = x, r.min_angle_deg = angle;
     std::swap(r.cut, trial);
+  }
+  // A plane with no tube below it may cut a bump of the label on a vessel's end (boundary
+  // voxels flipped at the end of a one-voxel vessel): its parallel sections below widen to
+  // the end's own radius. Such a plane moves to the first section within 3 of its radii
+  // below (every 0.75 radius) that is wider_end_ratio times as wide, takes that section's
+  // normals' plane, refined and aligned with the axis there, if the cut is clean,
+  // orthogonal, still as wide, round (wider_end_roundness: a junction's section is not)
+  // and holds one end; up to 4 such moves, until the tube goes on below it. The end's plane
+  // must then turn from the first by wider_end_turn_deg: a bump leans on the end it stands
+  // on (16–40° on thin_ridged), the narrow end of a tapering vessel is in line with its wider
+  // part (3.5° on the CT's). Otherwise the plane stays where it was.
+  auto move_to_wider_end = [&]() {
+    const double r0 = r.cut.radius;
+    for (int k = 1; k <= 4; ++k) {
+      const double down = 0.75 * k * r0;
+      if (!cut_with_plane(ctx, ws, seed, r.cut.rim.centroid - down * r.normal, r.normal, limit_c,
+                          limit_r + down, trial) ||
+          !trial.clean)
+        return false;
+      if (trial.radius < params.wider_end_ratio * r0) continue;
+      double rho2 = 1;
+      const Vec3 n2 = cut_normal(ctx, trial.rim, r.normal, &rho2);
+      if (!(rho2 <= params.rho_max)) return false;
+      const double reach = limit_r + down + trial.radius;
+      PlaneCut wider;
+      if (!cut_with_plane(ctx, ws, seed, trial.rim.centroid, n2, limit_c, reach, wider) ||
+          !wider.clean)
+        return false;
+      limit_r = reach;
+      r.point = wider.rim.centroid, r.normal = n2, r.rho = rho2;
+      r.min_angle_deg = min_plane_surface_angle_deg(ctx, wider.rim, n2);
+      std::swap(r.cut, wider);
+      refine_cut_plane(ctx, ws, seed, limit_c, limit_r, params, r);
+      align_with_axis();
+      return r.min_angle_deg >= params.orthogonality_deg &&
+             r.cut.radius >= params.wider_end_ratio * r0 &&
+             rim_roundness(r.cut.rim) >= params.wider_end_roundness &&
+             !(params.end_prominence_radii > 0 &&
+               ends_beyond_cut(ctx, ws, r.cut, r.normal,
+                               params.end_prominence_radii * r.cut.radius) > 1);
+    }
+    return false;
+  };
+  if (params.wider_end_ratio > 0 && params.junction_clearance > 0 &&
+      r.min_angle_deg >= params.orthogonality_deg && !tube_below(r)) {
+    const CutPlaneResult before = r;
+    const double before_limit = limit_r;
+    bool settled = false;
+    for (int move = 0; move < 4 && !settled && move_to_wider_end(); ++move) settled = tube_below(r);
+    if (settled && std::acos(std::clamp(before.normal.dot(r.normal), -1.0, 1.0)) * 180.0 / M_PI <
+                       params.wider_end_turn_deg)
+      settled = false;  // in line with the end below: the narrow end of a taper, kept
+    if (!settled) r = before, limit_r = before_limit;
   }
   if (r.min_angle_deg < params.orthogonality_deg) {
     r.reason = "plane not orthogonal to the surface (" + std::to_string(r.min_angle_deg) + " deg)";

@@ -201,7 +201,10 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in,
       !(params.band_skip_share >= 0 && params.band_skip_share <= 1) ||
       !(params.band_skip_share_umbilic >= 0 && params.band_skip_share_umbilic <= 1) ||
       !(params.band_umbilic_ratio >= 0 && params.band_umbilic_ratio <= 1) ||
-      !(params.axis_tilt_deg >= 0 && params.axis_tilt_deg <= 90))
+      !(params.axis_tilt_deg >= 0 && params.axis_tilt_deg <= 90) ||
+      !(params.wider_end_ratio >= 0) ||
+      !(params.wider_end_roundness >= 0 && params.wider_end_roundness <= 1) ||
+      !(params.wider_end_turn_deg >= 0 && params.wider_end_turn_deg <= 180))
     throw InvalidInput(
         "find_outlets: invalid parameters (growth_factor must exceed 1, "
         "rho_max > 0, max_iterations >= 1, refinements >= 0, threads >= 0, "
@@ -215,7 +218,8 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in,
         "search_smoothing_rewall_radii >= 0, search_smoothing_max_splits >= 0, "
         "small_flat_rim_deg in [0, 180], small_flat_face_deg in [0, 90], "
         "band_skip_share, band_skip_share_umbilic and band_umbilic_ratio in [0, 1], "
-        "axis_tilt_deg in [0, 90])");
+        "axis_tilt_deg in [0, 90], wider_end_ratio >= 0, wider_end_roundness in [0, 1], "
+        "wider_end_turn_deg in [0, 180])");
 
   OutletResult result;
   std::vector<int32_t> vmap, tmap;

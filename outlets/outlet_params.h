@@ -132,6 +132,16 @@ struct OutletParams {
   /// Lean in degrees between the plane's normal and the tube axis below it above which
   /// the plane is re-oriented along the axis (axis_depth_radii).
   double axis_tilt_deg = 3.0;
+  /// A plane with no tube below it (junction_clearance) whose parallel sections within 3 of
+  /// its radii below widen to this many times its radius (a bump of label noise on a
+  /// vessel's end) moves to that wider end (cut_plane.cpp; 0 = never).
+  double wider_end_ratio = 1.3;
+  /// ... where that end's cut is at least this round (the square root of the ratio of its
+  /// curve's two in-plane variances; a junction's section measured 0.52, such ends 0.78–0.93).
+  double wider_end_roundness = 0.7;
+  /// ... and where that end's plane turns at least this many degrees from the plane's own
+  /// (a bump leans on the end; the narrow end of a taper is in line with its wider part).
+  double wider_end_turn_deg = 15.0;
   /// A tip whose region beyond its cut holds a second peak of height standing this many
   /// radii above where it joins the first (two branches past a junction, cut below it) is
   /// refused (0 = never).

@@ -370,6 +370,14 @@ std::vector<Param> make_registry() {
              "axis is unclear"),
       outlet("axis_tilt_deg", &OutletParams::axis_tilt_deg, closed(0, 90), "deg",
              "lean of a cut plane on that axis above which the plane takes the axis"),
+      outlet("wider_end_ratio", &OutletParams::wider_end_ratio, closed(0, 100), "",
+             "a plane with no tube below moves to a section below this many times as wide (a "
+             "bump on a vessel's end; 0: never)"),
+      outlet("wider_end_roundness", &OutletParams::wider_end_roundness, closed(0, 1), "",
+             "how round that wider end's cut must be"),
+      outlet("wider_end_turn_deg", &OutletParams::wider_end_turn_deg, closed(0, 180), "deg",
+             "how far that wider end's plane must turn from the plane's own (a taper's does "
+             "not)"),
       outlet("end_prominence_radii", &OutletParams::end_prominence_radii, closed(0, 100), "",
              "a tip with a second peak this many radii high beyond its cut is refused (0: never)"),
       outlet("refinements", &OutletParams::refinements, closed(0, 100), "",

@@ -195,6 +195,25 @@ TEST(AnatomyFamilies, ThinRidgedSmoothedAsSlicerDoesIsCutWithoutAborting) {
   EXPECT_GE(run.score.precision(), 0.85);
 }
 
+// Boundary voxels flipped at the end of a one-voxel vessel leave a bump there, which the
+// growth may stop on: its plane (0.3–0.7 of the vessel's radius, leaning 40–110°) has no
+// tube below it, and its sections below widen to the end's radius. Such a plane moves to
+// the end (OutletParams::wider_end_ratio). Seed 8: its ends 11 and 21 are found so, and
+// missed without the move (69 ends, 66 matched of 70 found; without it 64 of 70).
+TEST(AnatomyFamilies, ThinRidgedPlanesOnABumpMoveToTheEnd) {
+  OutletParams off;
+  off.wider_end_ratio = 0;
+  const FamilyRun without = run_family(PhantomFamily::thin_ridged, 8, false, {}, off);
+  const FamilyRun with = run_family(PhantomFamily::thin_ridged, 8, false);
+  ASSERT_GT(with.score.found_of_truth.size(), 21u);
+  EXPECT_LT(without.score.found_of_truth[11], 0);
+  EXPECT_LT(without.score.found_of_truth[21], 0);
+  EXPECT_GE(with.score.found_of_truth[11], 0);
+  EXPECT_GE(with.score.found_of_truth[21], 0);
+  EXPECT_GE(with.score.matched, without.score.matched + 2);
+  EXPECT_LE(with.score.found, without.score.found);
+}
+
 TEST(AnatomyFamilies, CoarseDecimatedTubes) { expect_family(PhantomFamily::coarse, 0.98); }
 
 // Not yet at 0.98: a cross-section of a thin vessel crosses 6–10 triangles (the real

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <random>
 
@@ -215,6 +216,59 @@ TEST(FindOutlets, WithoutCanonicalOrderStillTwoTips) {
   const OutletResult res = run(make_capsule(1.0, 8.0, 40), p);
   ASSERT_EQ(res.tips.size(), 2u);
   for (const Tip& t : res.tips) EXPECT_LT(std::abs(std::abs(t.normal.z()) - 1.0), 1e-3);
+}
+
+// A coarse capsule (r = 1, 0 ≤ z ≤ 10, 12 vertices around) whose top end carries a bump like
+// a voxel of label noise: the vertices within 30° of a direction 40° off its apex pushed out
+// by 0.4 (a step, as a flipped voxel makes one). The bump is not taken for the tip: the top
+// plane lies on the tube, orthogonal to it (measured z 9.61, radius 0.973, 3.6° off the
+// axis). thin_ridged's bumps that were (OutletParams::wider_end_ratio) stand on ends
+// narrower than their triangles and bent; AnatomyFamilies tests those.
+TEST(FindOutlets, BumpOnACoarseEndLeavesItsPlaneOnTheTube) {
+  TriMesh m = make_capsule(1.0, 10.0, 12);
+  const Vec3 c(0, 0, 10), bump(std::sin(40 * M_PI / 180), 0, std::cos(40 * M_PI / 180));
+  for (Vec3& p : m.points)
+    if (p.z() > 10.0 && angle_deg(p - c, bump) < 30.0) p += 0.4 * (p - c).normalized();
+  const OutletResult res = run(m);
+  ASSERT_EQ(res.tips.size(), 2u);
+  const Tip& top = res.tips[0].center.z() > res.tips[1].center.z() ? res.tips[0] : res.tips[1];
+  EXPECT_NEAR(top.radius, 1.0, 0.1);
+  EXPECT_LT(angle_deg(top.normal, Vec3::UnitZ()), 5.0);
+  EXPECT_LT(std::hypot(top.center.x(), top.center.y()), 0.2);
+  EXPECT_GT(top.center.z(), 5.0);
+  EXPECT_LE(top.center.z(), 10.0);
+}
+
+// A capsule (r = 1, 0 ≤ z ≤ 10, 48 around) tapering over its last 1.5 to 0.4 of its radius,
+// its end cap narrowed with it: a vessel narrowing to its end, as the CT's do. The narrow
+// end's plane has no tube below it (its radius grows by 40 % one radius down) and its
+// sections below widen, but they widen in line with it: the plane stays at the narrow end
+// (OutletParams::wider_end_turn_deg; measured z 9.99, radius 0.404); with any turn
+// accepted it moves down to the wide part (z 8.41, radius 0.998).
+TEST(FindOutlets, TaperingEndKeepsItsNarrowPlane) {
+  TriMesh m = make_capsule(1.0, 10.0, 48);
+  const double z0 = 8.5, narrow = 0.4;
+  for (Vec3& p : m.points) {
+    const double t = std::clamp((p.z() - z0) / 1.5, 0.0, 1.0);
+    const double f = 1.0 - (1.0 - narrow) * t;
+    p.x() *= f, p.y() *= f;
+    if (p.z() > 10.0) p.z() = 10.0 + narrow * (p.z() - 10.0);
+  }
+  auto top_radius = [](const OutletResult& res) {
+    double z = -1e300, r = 0;
+    for (const Tip& t : res.tips)
+      if (t.center.z() > z) z = t.center.z(), r = t.radius;
+    std::printf("[taper] top tip at z %.3f, radius %.3f\n", z, r);
+    return r;
+  };
+  const OutletResult res = run(m);
+  ASSERT_EQ(res.tips.size(), 2u);
+  EXPECT_LT(top_radius(res), 0.7);
+  OutletParams any_turn;
+  any_turn.wider_end_turn_deg = 0;
+  const OutletResult moved = run(m, any_turn);
+  ASSERT_EQ(moved.tips.size(), 2u);
+  EXPECT_GT(top_radius(moved), 0.8);
 }
 
 TEST(FindOutlets, ReorderCanonicalIsAPermutation) {
