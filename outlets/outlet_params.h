@@ -22,6 +22,11 @@ struct OutletParams {
   double planarity_max = 0.08;
   /// Smallest accepted tip radius in mesh units (0: only the edge-length bound applies).
   double min_tip_radius = 0.0;
+  /// On a uniformly sampled surface that is not rough (search_smoothing_long_edge_share,
+  /// search_smoothing_fold_share), the smallest accepted tip radius in its median edges: a
+  /// marching-cubes edge is about a voxel, and a tip of under a third of one is a bump of
+  /// label noise, however small its own triangles (find_and_cap_outlets; 0 = none).
+  double min_tip_radius_median_edges = 0.3;
   /// Smallest accepted tip radius in segments of its cut (the mean length of the pieces in
   /// which the cut plane crosses its triangles).
   double min_tip_radius_edges = 1.5;

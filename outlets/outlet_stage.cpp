@@ -98,6 +98,7 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
   // tips are cut on the surface as given (not refined); when the copy is too coarse
   // (search_smoothing_max_splits) or has no tips, the surface itself is searched.
   r.roughness = measure_roughness(mesh, topo, !r.open_ends.empty());
+  fp.min_tip_radius = tip_radius_bound(r.roughness, fp);
   TriMesh smoothed, smoothed_unrefined;  // the latter for cuts that fail (not tips only)
   if (search_needs_smoothing(r.roughness, fp)) {
     smoothed = smoothed_for_search(mesh, topo, fp.search_smoothing_sweeps, !r.open_ends.empty());

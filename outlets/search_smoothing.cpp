@@ -39,6 +39,7 @@ SurfaceRoughness measure_roughness(const TriMesh& mesh, const Topology& topo, bo
   if (!length.empty()) {
     std::nth_element(length.begin(), length.begin() + length.size() / 2, length.end());
     const double median = length[length.size() / 2];
+    s.median_edge = median;
     const auto long_edges =
         std::count_if(length.begin(), length.end(), [&](double l) { return l > 3.0 * median; });
     s.long_edge_share = static_cast<double>(long_edges) / static_cast<double>(length.size());
@@ -49,6 +50,13 @@ SurfaceRoughness measure_roughness(const TriMesh& mesh, const Topology& topo, bo
 bool search_needs_smoothing(const SurfaceRoughness& s, const OutletParams& p) {
   return p.search_smoothing_sweeps > 0 && s.fold_share > p.search_smoothing_fold_share &&
          s.long_edge_share <= p.search_smoothing_long_edge_share;
+}
+
+double tip_radius_bound(const SurfaceRoughness& s, const OutletParams& p) {
+  if (!(s.long_edge_share <= p.search_smoothing_long_edge_share) ||
+      !(s.fold_share <= p.search_smoothing_fold_share))
+    return p.min_tip_radius;
+  return std::max(p.min_tip_radius, p.min_tip_radius_median_edges * s.median_edge);
 }
 
 TriMesh smoothed_for_search(const TriMesh& mesh, const Topology& topo, int sweeps,

@@ -22,6 +22,8 @@ struct SurfaceRoughness {
   /// (its edges are bounded by the voxel's diagonal), smoothed or not; 1–2 % on a
   /// decimated one.
   double long_edge_share = 0;
+  /// The median edge length (mesh units; 0 for a mesh without counted triangles).
+  double median_edge = 0;
 };
 
 /// The roughness of `mesh`. O(T).
@@ -30,6 +32,12 @@ SurfaceRoughness measure_roughness(const TriMesh& mesh, const Topology& topo, bo
 /// p.search_smoothing_sweeps > 0, fold_share above p.search_smoothing_fold_share and
 /// long_edge_share at most p.search_smoothing_long_edge_share.
 bool search_needs_smoothing(const SurfaceRoughness& s, const OutletParams& p);
+
+/// The smallest tip radius the search accepts on `s`'s surface, in mesh units: the larger
+/// of p.min_tip_radius and, on a uniformly sampled surface that is not rough (long_edge_share
+/// at most p.search_smoothing_long_edge_share, fold_share at most
+/// p.search_smoothing_fold_share), p.min_tip_radius_median_edges median edges.
+double tip_radius_bound(const SurfaceRoughness& s, const OutletParams& p);
 
 /// A copy of `mesh` smoothed by `sweeps` volume-conserving sweeps (relaxation 0.5); with
 /// `has_hole_fans`, the vertices of the triangles labelled kHoleFanLabel (and so their

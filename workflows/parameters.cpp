@@ -313,6 +313,10 @@ std::vector<Param> make_registry() {
              "smallest tip radius (0: only the edge-length bound)"),
       outlet("min_radius_edges", &OutletParams::min_tip_radius_edges, closed(0, 100), "",
              "smallest tip radius in segments of its cut"),
+      outlet("min_radius_median_edges", &OutletParams::min_tip_radius_median_edges, closed(0, 100),
+             "",
+             "on a uniformly sampled surface that is not rough, smallest tip radius in its "
+             "median edges"),
       outlet("growth_factor", &OutletParams::growth_factor, open_closed(1.0, 2.0), "",
              "sphere enlargement per growth step"),
       outlet("orthogonality_deg", &OutletParams::orthogonality_deg, closed(0, 90), "deg",

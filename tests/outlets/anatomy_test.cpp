@@ -199,7 +199,7 @@ TEST(AnatomyFamilies, ThinRidgedSmoothedAsSlicerDoesIsCutWithoutAborting) {
 // growth may stop on: its plane (0.3–0.7 of the vessel's radius, leaning 40–110°) has no
 // tube below it, and its sections below widen to the end's radius. Such a plane moves to
 // the end (OutletParams::wider_end_ratio). Seed 8: its ends 11 and 21 are found so, and
-// missed without the move (69 ends, 66 matched of 70 found; without it 64 of 70).
+// missed without the move (69 ends, 66 matched of 69 found; without it 64 of 69).
 TEST(AnatomyFamilies, ThinRidgedPlanesOnABumpMoveToTheEnd) {
   OutletParams off;
   off.wider_end_ratio = 0;
@@ -212,6 +212,26 @@ TEST(AnatomyFamilies, ThinRidgedPlanesOnABumpMoveToTheEnd) {
   EXPECT_GE(with.score.found_of_truth[21], 0);
   EXPECT_GE(with.score.matched, without.score.matched + 2);
   EXPECT_LE(with.score.found, without.score.found);
+}
+
+// Bumps of label noise on a vessel's wall (0.05–0.3 mm on 0.47 mm voxels) are cut by tiny
+// triangles and pass the bound in segments of their own cut. On this uniformly sampled,
+// smooth surface a tip must be a third of its median edge across
+// (OutletParams::min_tip_radius_median_edges). Seed 7: 2 such bumps fewer, no end lost
+// (measured 73 found without the bound, 71 with it, 64 matched either way).
+TEST(AnatomyFamilies, ThinRidgedBumpsUnderAThirdOfAnEdgeAreNotTips) {
+  OutletParams off;
+  off.min_tip_radius_median_edges = 0;
+  const FamilyRun without = run_family(PhantomFamily::thin_ridged, 7, false, {}, off);
+  const FamilyRun with = run_family(PhantomFamily::thin_ridged, 7, false);
+  const double bound = 0.3 * with.result.roughness.median_edge;
+  EXPECT_GT(bound, 0.0);
+  int small = 0;
+  for (const Tip& t : without.result.found.tips) small += t.radius < bound;
+  EXPECT_GE(small, 2);
+  for (const Tip& t : with.result.found.tips) EXPECT_GE(t.radius, bound);
+  EXPECT_EQ(with.score.matched, without.score.matched);
+  EXPECT_LE(with.score.found, without.score.found - 2);
 }
 
 TEST(AnatomyFamilies, CoarseDecimatedTubes) { expect_family(PhantomFamily::coarse, 0.98); }

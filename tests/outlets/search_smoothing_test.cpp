@@ -111,5 +111,28 @@ TEST(SearchSmoothing, CopyKeepsTheHoleFans) {
   EXPECT_EQ(measure_roughness(spike, t, true).long_edge_share, 0.0);
 }
 
+// The tip radius bound of a surface: a third of its median edge where it is uniformly sampled
+// and smooth; where it has long edges (decimated) or is rough (searched on a smoothed copy,
+// or a VTK-smoothed surface whose thin vessels shrank), only min_tip_radius.
+TEST(SearchSmoothing, TipRadiusBoundOnlyOnUniformSmoothSurfaces) {
+  OutletParams p;
+  SurfaceRoughness s;
+  s.median_edge = 0.4;
+  s.fold_share = 0.001;
+  s.long_edge_share = 0.0;
+  EXPECT_DOUBLE_EQ(tip_radius_bound(s, p), 0.3 * 0.4);
+  p.min_tip_radius = 0.5;
+  EXPECT_DOUBLE_EQ(tip_radius_bound(s, p), 0.5);
+  p.min_tip_radius = 0;
+  s.long_edge_share = 0.01;
+  EXPECT_DOUBLE_EQ(tip_radius_bound(s, p), 0.0);
+  s.long_edge_share = 0.0;
+  s.fold_share = 0.01;
+  EXPECT_DOUBLE_EQ(tip_radius_bound(s, p), 0.0);
+  s.fold_share = 0.001;
+  p.min_tip_radius_median_edges = 0;
+  EXPECT_DOUBLE_EQ(tip_radius_bound(s, p), 0.0);
+}
+
 }  // namespace
 }  // namespace arbor
