@@ -79,16 +79,17 @@ Vec3 cut_normal(const TipContext& ctx, const Rim& rim, const Vec3& reference, do
 
 namespace {
 
-// How round a cut curve is: the square root of the ratio of the two larger variances of
-// its points (length-weighted segment midpoints about its centroid); 1 for a circle.
+// How round a cut curve is: the square root of the ratio of its two larger second moments
+// (rim_moments, λ2/λ1); 1 for a circle.
 double rim_roundness(const Rim& rim) {
-  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (size_t i = 0; i < rim.a.size(); ++i) {
-    const Vec3 q = 0.5 * (rim.a[i] + rim.b[i]) - rim.centroid;
-    C += (rim.b[i] - rim.a[i]).norm() * (q * q.transpose());
-  }
-  const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(C).eigenvalues();
+  Vec3 ev, n;
+  if (!rim_moments(rim, &ev, &n)) return 0.0;
   return ev(2) > 0 ? std::sqrt(std::max(0.0, ev(1)) / ev(2)) : 0.0;
+}
+
+// The angle in degrees between two unit vectors.
+double degrees_between(const Vec3& a, const Vec3& b) {
+  return std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180.0 / M_PI;
 }
 
 bool accept_cut(const TipContext& ctx, const PlaneCut& cut, const Vec3& n, double* angle) {
@@ -298,8 +299,7 @@ CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t se
       Vec3 axis;
       if (params.axis_depth_radii > 0 &&
           tube_axis_at_cut(ctx, ws, seed, r, limit_c, limit_r, sections, &axis) &&
-          std::acos(std::clamp(axis.dot(r.normal), -1.0, 1.0)) * 180.0 / M_PI >
-              params.axis_tilt_deg)
+          degrees_between(axis, r.normal) > params.axis_tilt_deg)
         take_direction(axis);
       if (params.axis_ball_radii > 0 &&
           wall_axis_near_cut(ctx, ws, r.cut, r.normal, params.axis_ball_radii * r.cut.radius,
@@ -339,7 +339,7 @@ CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t se
     Vec3 axis;
     double spread = 0;
     auto apart = [&](const Vec3& a, const Vec3& b) {
-      spread = std::max(spread, std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180.0 / M_PI);
+      spread = std::max(spread, degrees_between(a, b));
     };
     if (params.axis_ball_radii > 0 &&
         wall_axis_near_cut(ctx, ws, r.cut, r.normal, params.axis_ball_radii * r.cut.radius,
@@ -443,8 +443,7 @@ CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t se
     const double before_limit = limit_r;
     bool settled = false;
     for (int move = 0; move < 4 && !settled && move_to_wider_end(); ++move) settled = tube_below(r);
-    if (settled && std::acos(std::clamp(before.normal.dot(r.normal), -1.0, 1.0)) * 180.0 / M_PI <
-                       params.wider_end_turn_deg)
+    if (settled && degrees_between(before.normal, r.normal) < params.wider_end_turn_deg)
       settled = false;  // in line with the end below: the narrow end of a taper, kept
     if (!settled) r = before, limit_r = before_limit;
   }

@@ -207,7 +207,7 @@ void extract_sphere_patch(const TipContext& ctx, Workspace& ws, int32_t seed, co
   if (out.rim.length > 0) out.rim.centroid /= out.rim.length;
 }
 
-bool rim_plane(const Rim& rim, Vec3* normal, double* planarity) {
+bool rim_moments(const Rim& rim, Vec3* eigenvalues, Vec3* smallest) {
   if (!(rim.length > 0)) return false;
   Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
   for (size_t i = 0; i < rim.a.size(); ++i) {
@@ -217,8 +217,14 @@ bool rim_plane(const Rim& rim, Vec3* normal, double* planarity) {
     C += l * (mid * mid.transpose() + d * d.transpose() / 12.0);
   }
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
-  const Eigen::Vector3d ev = es.eigenvalues();  // ascending
-  *normal = es.eigenvectors().col(0);
+  *eigenvalues = es.eigenvalues();  // ascending
+  *smallest = es.eigenvectors().col(0);
+  return true;
+}
+
+bool rim_plane(const Rim& rim, Vec3* normal, double* planarity) {
+  Vec3 ev;
+  if (!rim_moments(rim, &ev, normal)) return false;
   *planarity = ev(1) > 0 ? std::max(0.0, ev(0)) / ev(1) : 1.0;
   return true;
 }

@@ -105,8 +105,12 @@ GrowResult grow_tip(const TipContext& ctx, Workspace& ws, int32_t seed, const Ou
 GrowResult grow_tip_from_coarse_start(const TipContext& ctx, Workspace& ws, int32_t seed,
                                       const OutletParams& params);
 
-/// Plane fitted to the rim points: normal = smallest-eigenvalue eigenvector of the
-/// length-weighted point covariance; `planarity` = λ3/λ2. False for an empty rim.
+/// The rim curve's second moment about its centroid (each segment's exact, summed):
+/// eigenvalues ascending (λ3 ≤ λ2 ≤ λ1) and the unit eigenvector of λ3. False for an empty rim.
+bool rim_moments(const Rim& rim, Vec3* eigenvalues, Vec3* smallest);
+
+/// Plane fitted to the rim points (rim_moments): normal = the eigenvector of λ3;
+/// `planarity` = λ3/λ2. False for an empty rim.
 bool rim_plane(const Rim& rim, Vec3* normal, double* planarity);
 
 /// Minimum angle in degrees between the plane with unit normal n and the cut triangles.

@@ -177,32 +177,11 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
     // vertices); kept when fewer cuts fail.
     if (r.search_smoothed_sweeps > 0 && fp.search_smoothing_rewall_radii > 0 &&
         !r.capped.rejected.empty()) {
-      TriMesh local = mesh;
-      int32_t moved_cuts = 0;
-      std::vector<int32_t> moved;
-      std::vector<Vec3> was;
-      std::vector<char> focus(mesh.num_triangles(), 0);
+      TriMesh local;
       try {
-        for (const RejectedCut& c : r.capped.rejected) {
-          if (r.plan.tip_of_cut[c.cut] < 0) continue;  // an open end's cut
-          // The wall around this cut from the copy, unless it crosses more of the surface
-          // there than the wall as given (then put back).
-          const double reach = fp.search_smoothing_rewall_radii * c.radius;
-          moved.clear(), was.clear();
-          for (int32_t v = 0; v < mesh.num_vertices(); ++v)
-            if ((mesh.points[v] - c.center).squaredNorm() <= reach * reach)
-              moved.push_back(v), was.push_back(local.points[v]);
-          std::fill(focus.begin(), focus.end(), 0);
-          for (int32_t v : moved)
-            for_each_outgoing(mesh, topo, v, [&](int32_t h) { focus[he_face(h)] = 1; });
-          const size_t crossing_before = find_self_intersections_near(local, focus, what).size();
-          for (int32_t v : moved) local.points[v] = smoothed_unrefined.points[v];
-          if (find_self_intersections_near(local, focus, what).size() > crossing_before) {
-            for (size_t i = 0; i < moved.size(); ++i) local.points[moved[i]] = was[i];
-            continue;
-          }
-          ++moved_cuts;
-        }
+        const int32_t moved_cuts =
+            take_wall_from_copy(mesh, topo, smoothed_unrefined, r.capped.rejected,
+                                r.plan.tip_of_cut, fp.search_smoothing_rewall_radii, what, &local);
         // The second try as a whole; when it fails, or fails more cuts, the first stands.
         if (moved_cuts > 0) {
           CappedSurface again = truncate_and_cap(local, topo, r.plan.cuts, p.inlet, p.capping);

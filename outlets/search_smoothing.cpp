@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "checks/self_intersection.h"
 #include "core/volume_smooth.h"
 #include "outlets/open_ends.h"
 
@@ -68,6 +69,40 @@ TriMesh smoothed_for_search(const TriMesh& mesh, const Topology& topo, int sweep
       if (mesh.face_labels[t] == kHoleFanLabel)
         for (int32_t v : mesh.triangles[t]) copy.points[v] = mesh.points[v];
   return copy;
+}
+
+int32_t take_wall_from_copy(const TriMesh& given, const Topology& topo, const TriMesh& copy,
+                            const std::vector<RejectedCut>& rejected,
+                            const std::vector<int32_t>& tip_of_cut, double radii,
+                            const std::string& what, TriMesh* walled) {
+  TriMesh& surface = *walled;
+  surface = given;
+  int32_t taken = 0;
+  std::vector<int32_t> moved, near;
+  std::vector<Vec3> was;
+  std::vector<char> focus(surface.num_triangles(), 0);
+  for (const RejectedCut& c : rejected) {
+    if (tip_of_cut[c.cut] < 0) continue;  // an open end's cut
+    const double reach2 = (radii * c.radius) * (radii * c.radius);
+    moved.clear(), was.clear();
+    for (int32_t v = 0; v < given.num_vertices(); ++v)
+      if ((given.points[v] - c.center).squaredNorm() <= reach2)
+        moved.push_back(v), was.push_back(surface.points[v]);
+    for (int32_t t : near) focus[t] = 0;
+    near.clear();
+    for (int32_t v : moved)
+      for_each_outgoing(surface, topo, v, [&](int32_t h) {
+        if (!focus[he_face(h)]) focus[he_face(h)] = 1, near.push_back(he_face(h));
+      });
+    const size_t crossing_before = find_self_intersections_near(surface, focus, what).size();
+    for (int32_t v : moved) surface.points[v] = copy.points[v];
+    if (find_self_intersections_near(surface, focus, what).size() > crossing_before) {
+      for (size_t i = 0; i < moved.size(); ++i) surface.points[moved[i]] = was[i];
+      continue;
+    }
+    ++taken;
+  }
+  return taken;
 }
 
 }  // namespace arbor

@@ -7,8 +7,12 @@
 // can be thinner than the triangles, and one sweep loses half of them.
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include "core/topology.h"
 #include "outlets/outlet_params.h"
+#include "outlets/truncate_and_cap.h"
 
 namespace arbor {
 
@@ -44,5 +48,16 @@ double tip_radius_bound(const SurfaceRoughness& s, const OutletParams& p);
 /// holes' rims) are kept where they are. O(sweeps · T).
 TriMesh smoothed_for_search(const TriMesh& mesh, const Topology& topo, int sweeps,
                             bool has_hole_fans);
+
+/// `*walled` = `given` with, for each cut in `rejected` that belongs to a tip
+/// (tip_of_cut[cut] ≥ 0), its vertices within radii × the cut's radius of the cut's centre
+/// set to their places in `copy` (the smoothed copy, same vertices), cut by cut, and put
+/// back where the surface then crosses itself there more than before (`what` names it in
+/// messages). Returns the number of cuts whose wall was taken.
+/// O(rejected · (V + the crossing tests near them)).
+int32_t take_wall_from_copy(const TriMesh& given, const Topology& topo, const TriMesh& copy,
+                            const std::vector<RejectedCut>& rejected,
+                            const std::vector<int32_t>& tip_of_cut, double radii,
+                            const std::string& what, TriMesh* walled);
 
 }  // namespace arbor
