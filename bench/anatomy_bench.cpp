@@ -4,7 +4,7 @@
 // family and pooled, as `arbormesh outlets SURFACE --tips-only` sees them.
 //   anatomy_bench [--exe ARBORMESH] [--families stubs,flared,...,coarse_extreme] [--seeds 1,2,3]
 //                 [--scale S] [--min-radius R] [--smooth METHOD:N[:PASSBAND]] [--label-noise P]
-//                 [--cache DIR]
+//                 [--islands N] [--cache DIR]
 // The surfaces are written once to DIR (default /tmp/arbormesh-anatomy) and each is run
 // through the executable (default: the one built beside this program), so an older build
 // can be measured on the same files (--exe). A run that fails finds nothing (its error is
@@ -15,7 +15,9 @@
 // coarse_extreme; METHOD:N[:PASSBAND], e.g. none:0, volume_conserving:20, windowed_sinc:20:0.01
 // as 3D Slicer smooths, laplacian:20 for VTK's shrinking Laplacian) and --label-noise
 // the share of boundary voxels flipped (thin_ridged's 0.15), to see how the figures depend
-// on what a user did with the label.
+// on what a user did with the label; --islands N sets N islands of 1–20 voxels apart from
+// the tree in the label of stubs and thin_ridged (a thresholded label's specks; they have
+// no ends, so every plane on them is a false one).
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -58,13 +60,15 @@ int main(int argc, char** argv) {
                                        "thin_ridged", "coarse", "coarse_extreme"};
   std::vector<std::string> seeds = {"1", "2", "3"};
   double scale = 1.0, min_radius = 0, label_noise = -1;
+  int islands = 0;
   FamilySmoothing smoothing;
   std::string smooth_name;
   parse_bench_options(
       argc, argv, "anatomy_bench",
       "anatomy_bench [--exe ARBORMESH] [--families stubs,flared,flared_open,"
       "thin_ridged,coarse,coarse_extreme] [--seeds 1,2,3] [--scale S] "
-      "[--min-radius R] [--smooth METHOD:N[:PASSBAND]] [--label-noise P] [--cache DIR]",
+      "[--min-radius R] [--smooth METHOD:N[:PASSBAND]] [--label-noise P] [--islands N] "
+      "[--cache DIR]",
       [&](const std::string& a, const std::string& v) {
         if (a == "--exe")
           exe = v;
@@ -80,6 +84,8 @@ int main(int argc, char** argv) {
           min_radius = std::stod(v);
         else if (a == "--label-noise")
           label_noise = std::stod(v);
+        else if (a == "--islands")
+          islands = std::stoi(v);
         else if (a == "--smooth") {
           const size_t colon = v.find(':');
           try {
@@ -112,6 +118,7 @@ int main(int argc, char** argv) {
       PhantomParams p = family_params(f, seed);
       if (min_radius > 0) p.min_radius = min_radius;
       if (label_noise >= 0) p.label_noise = label_noise;
+      p.label_islands = islands;
       const PhantomTree tree = make_phantom_tree(p);
       std::vector<PhantomTip> openings;
       std::vector<PhantomTip> truth = tree.tips;
@@ -119,6 +126,7 @@ int main(int argc, char** argv) {
       name << fam << "_s" << seed << "_x" << scale;
       if (min_radius > 0) name << "_r" << min_radius;
       if (label_noise >= 0) name << "_n" << label_noise;
+      if (islands > 0) name << "_i" << islands;
       name << smooth_name;
       const fs::path surf =
           fs::path(cache) / (name.str() + (f == PhantomFamily::flared_open ? ".stl" : ".vtp"));

@@ -32,6 +32,22 @@ Components connected_components(const TriMesh& mesh, const Topology& topo) {
   return c;
 }
 
+std::vector<ComponentSize> component_sizes(const TriMesh& mesh, const Components& c) {
+  std::vector<ComponentSize> out(c.count);
+  for (int32_t t = 0; t < mesh.num_triangles(); ++t) {
+    const Tri& f = mesh.triangles[t];
+    const Vec3 &a = mesh.points[f[0]], &b = mesh.points[f[1]], &d = mesh.points[f[2]];
+    const double area = 0.5 * (b - a).cross(d - a).norm();
+    ComponentSize& s = out[c.face_component[t]];
+    ++s.triangles;
+    s.area += area;
+    s.centroid += area * (a + b + d) / 3.0;
+  }
+  for (ComponentSize& s : out)
+    if (s.area > 0) s.centroid /= s.area;
+  return out;
+}
+
 TriMesh keep_largest_component(const TriMesh& mesh, const Topology& topo) {
   const Components c = connected_components(mesh, topo);
   if (c.count <= 1) return mesh;

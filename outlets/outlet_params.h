@@ -169,6 +169,10 @@ struct OutletParams {
   double small_flat_rim_deg = 45.0;
   /// Largest angle in degrees between neighbouring normals inside a small flat end face.
   double small_flat_face_deg = 25.0;
+  /// Components of the input whose area is under this share of the largest one's (islands
+  /// of label noise, cavities: no part of the vessel) are left out of the search and of the
+  /// output, each named in a warning (find_and_cap_outlets; 0 = every component kept).
+  double min_component_area_share = 0.01;
   /// Reorder vertices/triangles along a Morton curve before the hot loops (memory
   /// locality; also makes the result bit-identical for any input order).
   bool canonical_order = true;

@@ -1,5 +1,6 @@
 #include "outlets/outlet_stage.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -8,6 +9,7 @@
 #include "core/log.h"
 #include "core/mesh_check.h"
 #include "core/orientation.h"
+#include "core/select.h"
 #include "outlets/refine_coarse.h"
 #include "outlets/search_smoothing.h"
 
@@ -60,6 +62,44 @@ TriMesh refine_without_crossings(const TriMesh& mesh, const Topology& topo, Refi
   return unrounded;
 }
 
+// Leaves out the components under `share` of the largest one's area (islands of label noise
+// beside a tree, a cavity inside it), with a warning in `r` naming the largest five by
+// position; the largest component always stays.
+void leave_out_islands(TriMesh& mesh, Topology& topo, double share, const std::string& what,
+                       OutletStageResult& r) {
+  if (!(share > 0)) return;
+  const Components comp = connected_components(mesh, topo);
+  if (comp.count <= 1) return;
+  const std::vector<ComponentSize> sizes = component_sizes(mesh, comp);
+  double largest = 0;
+  for (const ComponentSize& s : sizes) largest = std::max(largest, s.area);
+  std::vector<char> keep(mesh.triangles.size());
+  for (size_t t = 0; t < keep.size(); ++t)
+    keep[t] = !(sizes[comp.face_component[t]].area < share * largest);
+  std::vector<int32_t> out;
+  for (int32_t i = 0; i < comp.count; ++i)
+    if (sizes[i].area < share * largest) out.push_back(i);
+  if (out.empty()) return;
+  std::stable_sort(out.begin(), out.end(),
+                   [&](int32_t a, int32_t b) { return sizes[a].area > sizes[b].area; });
+  for (int32_t i : out) r.islands.push_back(sizes[i]);
+  mesh = select_triangles(mesh, keep);
+  topo = build_topology(mesh);
+  std::ostringstream os;
+  os.precision(3);
+  os << what << ": " << out.size() << " of its " << comp.count
+     << " components left out, each under " << 100.0 * share
+     << " % of the largest one's area (islands; outlets.min_component_area_share): ";
+  const size_t named = std::min<size_t>(out.size(), 5);
+  for (size_t k = 0; k < named; ++k) {
+    const ComponentSize& s = r.islands[k];
+    os << (k ? "; " : "") << "at (" << s.centroid.x() << ", " << s.centroid.y() << ", "
+       << s.centroid.z() << ") of area " << s.area << " (" << s.triangles << " triangles)";
+  }
+  if (out.size() > named) os << "; and " << out.size() - named << " smaller";
+  r.warnings.push_back(os.str());
+}
+
 }  // namespace
 
 OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
@@ -67,6 +107,7 @@ OutletStageResult find_and_cap_outlets(TriMesh mesh, const OutletStageParams& p,
   OutletStageResult r;
   Stopwatch clock;
   Topology topo = require_manifold(mesh, what);
+  leave_out_islands(mesh, topo, p.find.min_component_area_share, what, r);
   // An open surface (ends clipped in another tool): every hole is an outlet, closed by a
   // fan for the search and cut just inside it afterwards.
   if (!is_closed(topo)) {

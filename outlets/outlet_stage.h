@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "core/components.h"
 #include "core/tri_mesh.h"
 #include "outlets/find_outlets.h"
 #include "outlets/open_ends.h"
@@ -29,11 +30,13 @@ struct OutletStageResult {
   TriMesh searched;                ///< the input oriented outward, its holes closed by fans
   std::vector<OpenEnd> open_ends;  ///< the holes of the input, each an outlet
   int32_t flipped_components = 0;  ///< inward-oriented components reversed
-  RefineCoarseReport refined;      ///< what refine_coarse_regions split
-  OutletResult found;              ///< the tips found on `searched`
-  CutPlan plan;                    ///< the cuts: open ends, then tips not at caps or open ends
-  CappedSurface capped;            ///< the result (empty unless tips_only is false)
-  int32_t caps_of_input = 0;       ///< outlets that were caps of the input (labels ≥ 2)
+  /// Components left out as islands (OutletParams::min_component_area_share), largest first.
+  std::vector<ComponentSize> islands;
+  RefineCoarseReport refined;  ///< what refine_coarse_regions split
+  OutletResult found;          ///< the tips found on `searched`
+  CutPlan plan;                ///< the cuts: open ends, then tips not at caps or open ends
+  CappedSurface capped;        ///< the result (empty unless tips_only is false)
+  int32_t caps_of_input = 0;   ///< outlets that were caps of the input (labels ≥ 2)
   std::vector<std::string> warnings;
   double seconds_check = 0;            ///< manifold check, open ends closed, orientation
   double seconds_refine = 0;           ///< refine_coarse_regions, its crossing test and topology
@@ -48,8 +51,10 @@ struct OutletStageResult {
 };
 
 /// Runs the outlet step on `mesh` (`what` names it in messages and warnings):
-/// 1. a manifold check (TopologyError naming a vertex otherwise); when the surface is
-///    open, close_open_ends (InvalidInput listing the holes that cannot be outlets);
+/// 1. a manifold check (TopologyError naming a vertex otherwise); components under
+///    min_component_area_share of the largest one's area are left out (a warning names
+///    them); when the surface is open, close_open_ends (InvalidInput listing the holes that cannot
+///    be outlets);
 /// 2. inward-oriented components are reversed (a warning says how many), and the surface
 ///    is refined where it is too coarse (OutletParams::refine_coarse_deg);
 /// 3. find_outlets (no tips is an error only when the input has neither open ends nor

@@ -332,6 +332,8 @@ void validate(const PhantomParams& p) {
               num(p.spacing_xyz[2]) + " must be positive on every axis (or all zero)");
   require(p.label_noise >= 0 && p.label_noise <= 0.5,
           "label_noise = " + num(p.label_noise) + " must be in [0, 0.5]");
+  require(p.label_islands >= 0,
+          "label_islands = " + std::to_string(p.label_islands) + " must be >= 0");
 }
 
 PhantomSegment straight(const Vec& a, const Vec& b, double r, int32_t parent, int32_t gen) {

@@ -72,6 +72,8 @@ struct PhantomParams {
       Eigen::Vector3d::Zero();  ///< per-axis voxel size (mm); all zero = `spacing` on every axis
   double label_noise =
       0.0;  ///< binary mask: probability that a boundary voxel flips (add_label_noise), [0, 0.5]
+  int32_t label_islands = 0;  ///< binary mask: islands of 1–20 voxels set apart from the tree
+                              ///< (add_label_islands), ≥ 0
 };
 
 /// One tube: a polyline axis with the radius varying linearly with arc length from

@@ -149,4 +149,51 @@ LabelNoiseSummary add_label_noise(MaskImage& mask, double probability, uint32_t 
   return out;
 }
 
+LabelIslandsSummary add_label_islands(MaskImage& mask, int32_t count, uint32_t seed) {
+  const ImageGeometry& g = mask.geometry;
+  if (count < 0) throw InvalidInput("add_label_islands: count " + std::to_string(count) + " < 0");
+  if (static_cast<int64_t>(mask.voxels.size()) != g.num_voxels())
+    throw InvalidInput("add_label_islands: the mask does not match its grid");
+  LabelIslandsSummary out;
+  const int64_t nx = g.size[0], ny = g.size[1], nz = g.size[2];
+  constexpr int64_t kGap = 3;  // voxels between an island and the object or the border
+  if (count == 0 || nx <= 2 * kGap || ny <= 2 * kGap || nz <= 2 * kGap) return out;
+  for (uint8_t& v : mask.voxels) v = v != 0;
+  const std::vector<uint8_t> object = mask.voxels;
+  // free[idx]: no voxel of the object within kGap in each axis (a separable max filter).
+  std::vector<uint8_t> near = object, tmp(object.size());
+  const int64_t stride[3] = {1, nx, nx * ny}, n[3] = {nx, ny, nz};
+  for (int a = 0; a < 3; ++a) {
+    for (int64_t idx = 0; idx < static_cast<int64_t>(near.size()); ++idx) {
+      const int64_t c = (idx / stride[a]) % n[a];
+      uint8_t m = 0;
+      for (int64_t d = -kGap; d <= kGap && !m; ++d)
+        if (c + d >= 0 && c + d < n[a]) m = near[idx + d * stride[a]];
+      tmp[idx] = m;
+    }
+    std::swap(near, tmp);
+  }
+  auto room = [&](int64_t i, int64_t j, int64_t k) {
+    return i >= kGap && j >= kGap && k >= kGap && i < nx - kGap && j < ny - kGap &&
+           k < nz - kGap && !near[i + nx * (j + ny * k)];
+  };
+  const int64_t steps[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  int64_t draw = 0;
+  auto u = [&]() { return phantom_detail::counter_uniform(seed, draw++, 11); };
+  for (int64_t tries = 0; out.placed < count && tries < 100 * int64_t{count}; ++tries) {
+    int64_t i = static_cast<int64_t>(u() * nx), j = static_cast<int64_t>(u() * ny),
+            k = static_cast<int64_t>(u() * nz);
+    if (!room(i, j, k)) continue;
+    const int size = 1 + static_cast<int>(u() * 20);
+    for (int v = 0; v < size; ++v) {
+      const int64_t idx = i + nx * (j + ny * k);
+      if (!mask.voxels[idx]) mask.voxels[idx] = 1, ++out.voxels;
+      const int64_t* s = steps[std::min(5, static_cast<int>(u() * 6))];
+      if (room(i + s[0], j + s[1], k + s[2])) i += s[0], j += s[1], k += s[2];
+    }
+    ++out.placed;
+  }
+  return out;
+}
+
 }  // namespace arbor

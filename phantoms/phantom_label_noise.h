@@ -1,5 +1,6 @@
 // Label noise for binary masks: missing and extra voxels at the boundary, as a hand- or
-// threshold-made label has them, without changing the topology of the object.
+// threshold-made label has them, without changing the topology of the object; and islands,
+// small clusters of voxels apart from it, as a thresholded label has them.
 #pragma once
 
 #include <cstdint>
@@ -30,5 +31,19 @@ struct LabelNoiseSummary {
 /// outside [0, 1] or a voxel array that does not match the geometry.
 /// O(voxels + drawn · 27²).
 LabelNoiseSummary add_label_noise(MaskImage& mask, double probability, uint32_t seed);
+
+struct LabelIslandsSummary {
+  int32_t placed = 0;  ///< islands set
+  int64_t voxels = 0;  ///< their voxels
+};
+
+/// Sets `count` islands in the background of `mask` (non-zero = foreground): each a cluster
+/// of 1–20 face-connected voxels grown from a random voxel by random face steps, every one
+/// of its voxels at least 3 voxels (in each axis) from the object as given and from the
+/// image border, so that none joins the object or another component of its surface through
+/// marching cubes. Islands may touch each other. Up to 100·count random places are tried;
+/// fewer islands are set where the background has no room. The draws depend only on
+/// (seed, island, step) (counter-based). Writes 0/1. O(voxels + count · 20 · 7³).
+LabelIslandsSummary add_label_islands(MaskImage& mask, int32_t count, uint32_t seed);
 
 }  // namespace arbor

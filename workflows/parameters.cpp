@@ -309,6 +309,9 @@ std::vector<Param> make_registry() {
       bind<OutletsConfig>("outlets.inlet", all, "mm",
                           "the outlet nearest this point is the inlet (default: the largest)", {},
                           &OutletsConfig::inlet),
+      outlet("min_component_area_share", &OutletParams::min_component_area_share, closed(0, 1), "",
+             "components under this share of the largest one's area are left out as islands "
+             "(0: keep every component)"),
       outlet("min_radius", &OutletParams::min_tip_radius, closed(0, 1e6), "mm",
              "smallest tip radius (0: only the edge-length bound)"),
       outlet("min_radius_edges", &OutletParams::min_tip_radius_edges, closed(0, 100), "",

@@ -90,12 +90,17 @@ TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomPa
     add_label_noise(mask, p.label_noise, p.seed);
     sp.iterations = 5;
   }
+  // Islands of the label (the decimated families need one component: decimate_surface).
+  if (p.label_islands > 0 && (f == PhantomFamily::stubs || f == PhantomFamily::thin_ridged))
+    add_label_islands(mask, p.label_islands, p.seed);
   if (smoothing.iterations >= 0) {
     sp.iterations = smoothing.iterations, sp.method = smoothing.method;
     sp.passband = smoothing.passband;
     if (smoothing.vtk_laplacian) sp.method = SmoothingMethod::none;
   }
-  TriMesh s = extract_surface(mask);
+  ExtractParams ep;
+  ep.largest_component = p.label_islands == 0;  // islands stay, as another tool keeps them
+  TriMesh s = extract_surface(mask, ep);
   smooth_surface(s, sp);
   if (smoothing.iterations > 0 && smoothing.vtk_laplacian) {
     auto lap = vtkSmartPointer<vtkSmoothPolyDataFilter>::New();

@@ -129,7 +129,9 @@ struct FamilySmoothing {
 /// - coarse: as stubs, then decimate_surface(kCoarseFamilyReduction); coarse_extreme: on
 ///   kCoarseExtremeSpacing voxels, decimated by kCoarseExtremeReduction.
 /// `smoothing` replaces the mask families' smoothing (not flared, flared_open).
-/// Closed, manifold, one component (flared_open: one border loop per flat end).
+/// stubs and thin_ridged then get p.label_islands islands in their mask (add_label_islands).
+/// Closed, manifold, one component besides those islands (flared_open: one border loop per
+/// flat end).
 /// Deterministic. Throws what the steps throw.
 TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomParams& p,
                        std::vector<PhantomTip>* openings = nullptr,

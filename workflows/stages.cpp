@@ -213,6 +213,12 @@ nlohmann::json run_outlets(const OutletsConfig& cfg, StageHandoff* handoff) {
                              {"vertices", mesh.num_vertices()},
                              {"triangles", mesh.num_triangles()}}},
                            {"wall_id", 1}};
+  // Components left out as islands (OutletParams::min_component_area_share), largest first.
+  nlohmann::json islands = nlohmann::json::array();
+  for (const ComponentSize& s : res.islands)
+    islands.push_back(
+        {{"center", vec_json(s.centroid)}, {"area", s.area}, {"triangles", s.triangles}});
+  report["input"]["components_left_out"] = islands;
   nlohmann::json timings = {
       {"prepare", found.timings.prepare}, {"curvature", found.timings.curvature},
       {"seeds", found.timings.seeds},     {"flat_ends", found.timings.flat_ends},

@@ -101,6 +101,26 @@ TEST(Components, CountsAndKeepsLargest) {
   EXPECT_EQ(big.num_vertices(), 162);
 }
 
+// Sizes per component: triangles, area near the sphere's 4 pi r^2 (an icosphere's flat
+// triangles lie inside it: level 2 is 1.9 % short, level 1 7.4 %), centroid at the centre.
+TEST(Components, SizesGiveTrianglesAreaAndCentroid) {
+  TriMesh a = make_icosphere(1.0, 2);
+  const TriMesh b = make_icosphere(0.5, 1, Vec3(5, 0, 0));
+  const int32_t off = a.num_vertices();
+  for (const Vec3& p : b.points) a.points.push_back(p);
+  for (const Tri& f : b.triangles) a.triangles.push_back({f[0] + off, f[1] + off, f[2] + off});
+  const Components c = connected_components(a, build_topology(a));
+  const std::vector<ComponentSize> s = component_sizes(a, c);
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_EQ(s[0].triangles, 320);
+  EXPECT_EQ(s[1].triangles, 80);
+  const double sphere = 4.0 * M_PI;
+  EXPECT_NEAR(s[0].area / sphere, 0.981, 0.005);
+  EXPECT_NEAR(s[1].area / (0.25 * sphere), 0.926, 0.005);
+  EXPECT_LT(s[0].centroid.norm(), 1e-12);
+  EXPECT_LT((s[1].centroid - Vec3(5, 0, 0)).norm(), 1e-12);
+}
+
 TEST(Orientation, DetectsAndFixesInwardSurface) {
   TriMesh m = make_icosphere(2.0, 2);
   Topology t = build_topology(m);

@@ -11,6 +11,7 @@
 #include <cstdio>
 
 #include "checks/self_intersection.h"
+#include "core/components.h"
 #include "core/log.h"
 #include "core/orientation.h"
 #include "outlets/outlet_stage.h"
@@ -232,6 +233,45 @@ TEST(AnatomyFamilies, ThinRidgedBumpsUnderAThirdOfAnEdgeAreNotTips) {
   for (const Tip& t : with.result.found.tips) EXPECT_GE(t.radius, bound);
   EXPECT_EQ(with.score.matched, without.score.matched);
   EXPECT_LE(with.score.found, without.score.found - 2);
+}
+
+// A thresholded label has specks apart from the tree, and a surface made from it by another
+// tool keeps them. thin_ridged seed 1 with 30 islands of 1–20 voxels in its label (a surface
+// of 31 components): the islands are left out, and the planes are exactly those of the
+// tree's surface alone (its largest component). Kept (min_component_area_share 0), they
+// give planes of their own, all false (seed 1: precision 0.526 kept, 0.896 left out; on 25
+// seeds 0.530 and 0.905).
+TEST(AnatomyFamilies, IslandsOfAThinLabelAreLeftOut) {
+  PhantomParams p = family_params(PhantomFamily::thin_ridged, 1);
+  p.label_islands = 30;
+  const PhantomTree tree = make_phantom_tree(p);
+  const TriMesh surf = family_surface(PhantomFamily::thin_ridged, tree, p);
+  const Topology topo = build_topology(surf);
+  ASSERT_EQ(connected_components(surf, topo).count, 31);
+  auto score = [&](const OutletStageResult& r) {
+    std::vector<FoundPlane> found;
+    for (const CutPlane& c : r.plan.cuts) found.push_back({c.point, c.normal});
+    return score_against_truth(family_truth(PhantomFamily::thin_ridged, tree, {}), found);
+  };
+  OutletStageParams sp;
+  sp.tips_only = true;
+  const OutletStageResult with = find_and_cap_outlets(surf, sp, "thin_ridged with islands");
+  EXPECT_EQ(with.islands.size(), 30u);
+  const OutletStageResult alone =
+      find_and_cap_outlets(keep_largest_component(surf, topo), sp, "its tree alone");
+  ASSERT_EQ(with.plan.cuts.size(), alone.plan.cuts.size());
+  for (size_t i = 0; i < alone.plan.cuts.size(); ++i)
+    EXPECT_LT((with.plan.cuts[i].point - alone.plan.cuts[i].point).norm(), 1e-12) << "cut " << i;
+  OutletStageParams keep = sp;
+  keep.find.min_component_area_share = 0;
+  const OutletStageResult all = find_and_cap_outlets(surf, keep, "thin_ridged, islands kept");
+  const PhantomScore s_with = score(with), s_all = score(all);
+  std::printf("[anatomy] thin_ridged seed 1 with 30 islands: precision %.3f left out, %.3f kept\n",
+              s_with.precision(), s_all.precision());
+  EXPECT_EQ(s_all.matched, s_with.matched);
+  EXPECT_GE(s_all.found, s_with.found + 20);
+  EXPECT_GE(s_with.precision(), 0.85);  // seed 1's tree alone: 60 of 67
+  EXPECT_LT(s_all.precision(), 0.6);
 }
 
 TEST(AnatomyFamilies, CoarseDecimatedTubes) { expect_family(PhantomFamily::coarse, 0.98); }

@@ -94,3 +94,40 @@ TEST(OutletStage, CrossingsOfTheInputDoNotDropTheRounding) {
   EXPECT_GT(r.refined.split_edges, 0);
   EXPECT_FALSE(has_warning(r, "without rounding"));
 }
+
+// A capsule (radius 1, 8 long: area 62.8) with two islands beside it, small capsules of
+// area 0.50 (0.8 % of it), and a cavity inside its tube, an inward-facing sphere of radius
+// 0.2 (area 0.50): all three are left out, named in one warning, and the capsule gives its
+// two tips as it does alone. Kept (share 0), the islands give tips of their own and the
+// cavity is reversed to face outward.
+TEST(OutletStage, IslandsAndCavitiesAreLeftOut) {
+  const TriMesh capsule = make_capsule(1.0, 8.0, 24);
+  const TriMesh island = make_capsule(0.1, 0.6, 24);
+  TriMesh cavity = make_icosphere(0.2, 2);
+  for (Tri& f : cavity.triangles) std::swap(f[1], f[2]);
+  TriMesh m = capsule;
+  append_moved(m, island, Vec3(5.0, 0.0, 4.0));
+  append_moved(m, island, Vec3(-5.0, 2.0, 1.0));
+  append_moved(m, cavity, Vec3(0.0, 0.0, 4.0));
+  const OutletStageResult alone = tips_only(capsule, "capsule");
+  ASSERT_EQ(alone.found.tips.size(), 2u);
+
+  const OutletStageResult r = tips_only(m, "capsule with islands");
+  ASSERT_EQ(r.islands.size(), 3u);
+  for (const ComponentSize& s : r.islands) EXPECT_LT(s.area, 0.01 * 62.8);
+  EXPECT_TRUE(has_warning(r, "3 of its 4 components left out"));
+  EXPECT_EQ(r.flipped_components, 0);
+  EXPECT_EQ(r.searched.num_triangles(), alone.searched.num_triangles());
+  ASSERT_EQ(r.found.tips.size(), 2u);
+  for (size_t i = 0; i < 2; ++i)
+    EXPECT_LT((r.found.tips[i].center - alone.found.tips[i].center).norm(), 1e-9);
+
+  OutletStageParams keep;
+  keep.tips_only = true;
+  keep.find.fail_without_tips = false;
+  keep.find.min_component_area_share = 0;
+  const OutletStageResult all = find_and_cap_outlets(m, keep, "all components");
+  EXPECT_TRUE(all.islands.empty());
+  EXPECT_EQ(all.flipped_components, 1);
+  EXPECT_GE(all.found.tips.size(), 4u);
+}

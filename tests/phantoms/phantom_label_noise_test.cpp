@@ -158,3 +158,45 @@ TEST(PhantomLabelNoise, NeverSplitsAThinTube) {
   EXPECT_EQ(components6(m, label), 1);
   EXPECT_EQ(check_mesh(extract_surface(m, ExtractParams{false}), "tube").euler, 2);
 }
+
+// Islands on thin_ridged seed 1's label: all 30 set, 1–20 voxels each, the tree's voxels
+// untouched, every island voxel at least 4 voxels (in each axis) from the tree, so every
+// island is a component of its own or shared with another island, never with the tree; the
+// same seed gives the same islands, another seed others.
+TEST(PhantomLabelNoise, IslandsStandApartFromTheTree) {
+  const PhantomParams p = thin_ridged_family(1);
+  const PhantomTree tree = make_phantom_tree(p);
+  const MaskImage clean = rasterize_mask(tree, phantom_geometry(tree, phantom_spacing(p)));
+  MaskImage m = clean;
+  const LabelIslandsSummary s = add_label_islands(m, 30, 7);
+  EXPECT_EQ(s.placed, 30);
+  EXPECT_GE(s.voxels, 30);
+  EXPECT_LE(s.voxels, 30 * 20);
+  const int64_t nx = m.geometry.size[0], ny = m.geometry.size[1], nz = m.geometry.size[2];
+  int64_t added = 0, near = 0;
+  for (int64_t v = 0; v < static_cast<int64_t>(m.voxels.size()); ++v) {
+    ASSERT_TRUE(!clean.voxels[v] || m.voxels[v]) << "a tree voxel cleared";
+    if (!m.voxels[v] || clean.voxels[v]) continue;
+    ++added;
+    const int64_t i = v % nx, j = (v / nx) % ny, k = v / (nx * ny);
+    for (int64_t dk = -3; dk <= 3; ++dk)
+      for (int64_t dj = -3; dj <= 3; ++dj)
+        for (int64_t di = -3; di <= 3; ++di) {
+          const int64_t a = i + di, b = j + dj, c = k + dk;
+          if (a >= 0 && b >= 0 && c >= 0 && a < nx && b < ny && c < nz)
+            near += clean.voxels[a + nx * (b + ny * c)] != 0;
+        }
+  }
+  EXPECT_EQ(added, s.voxels);
+  EXPECT_EQ(near, 0);
+  std::vector<int32_t> label;
+  const int n = components6(m, label);
+  EXPECT_GE(n, 2);
+  EXPECT_LE(n, 31);
+  MaskImage again = clean, other = clean;
+  add_label_islands(again, 30, 7);
+  add_label_islands(other, 30, 8);
+  EXPECT_EQ(again.voxels, m.voxels);
+  EXPECT_NE(other.voxels, m.voxels);
+  EXPECT_THROW(add_label_islands(again, -1, 7), InvalidInput);
+}

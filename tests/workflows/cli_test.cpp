@@ -264,6 +264,37 @@ TEST(Cli, HoleInTheSideOfAWallIsExit2NamingIt) {
   EXPECT_EQ(files_in(d), std::vector<std::string>{"holed.stl"});
 }
 
+// An STL with islands beside the vessel (a closed blob, and an open fragment whose holes
+// could not be outlets): both are left out, named in the report and in one warning line,
+// and the vessel is cut and capped as it is alone: one closed component, two outlets.
+TEST(Cli, IslandsBesideAVesselAreLeftOutAndNamed) {
+  const fs::path d = scratch("islands");
+  TriMesh m = make_capsule(1.0, 10.0, 32);
+  auto append_at = [&](const TriMesh& b, const Vec3& at) {
+    const int32_t base = m.num_vertices();
+    for (const Vec3& x : b.points) m.points.push_back(x + at);
+    for (const Tri& t : b.triangles) m.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  };
+  append_at(make_capsule(0.1, 0.8, 16), Vec3(4.0, 0.0, 5.0));             // area 0.63: 0.8 %
+  append_at(make_open_cylinder(0.15, 0.5, 12, 2), Vec3(-4.0, 1.0, 2.0));  // area 0.47
+  const std::string in = (d / "vessel.stl").string(), out = (d / "c.vtp").string();
+  write_surface(m, in);
+  const CliRun r = run("outlets " + in + " -o " + out + " --report " + (d / "o.json").string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("2 of its 3 components left out"), std::string::npos) << r.err;
+  std::ifstream is(d / "o.json");
+  const auto o = nlohmann::json::parse(is);
+  ASSERT_EQ(o["input"]["components_left_out"].size(), 2u);
+  const auto& first = o["input"]["components_left_out"][0];  // the larger: the blob
+  EXPECT_NEAR(first["center"][0].get<double>(), 4.0, 1e-6);
+  EXPECT_NEAR(first["center"][2].get<double>(), 5.4, 1e-6);
+  EXPECT_EQ(o["outlets"].size(), 2u);
+  EXPECT_EQ(o["summary"]["n_open_ends"], 0);
+  const MeshReport capped = check_mesh(read_surface(out), "capped");
+  EXPECT_TRUE(capped.closed);
+  EXPECT_EQ(capped.components, 1);
+}
+
 // --quiet and --verbose are taken after the command word too, as before it.
 TEST(Cli, VerbosityFlagsAfterTheCommandWord) {
   const fs::path d = scratch("verbosity");
