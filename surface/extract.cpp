@@ -46,7 +46,8 @@ void check_geometry(const ImageGeometry& g, size_t voxels, const std::string& wh
 // Flying edges at `value` on the padded image (index frame, origin −1, unit spacing),
 // then the physical frame and outward orientation.
 TriMesh contour_padded(vtkImageData* image, double value, const ImageGeometry& g,
-                       const ExtractParams& p, const std::string& what) {
+                       const ExtractParams& p, const std::string& what,
+                       std::vector<ComponentSize>* left_out = nullptr) {
   auto fe = vtkSmartPointer<vtkFlyingEdges3D>::New();
   auto obs = vtkSmartPointer<VtkErrorObserver>::New();
   obs->watch(fe);
@@ -94,8 +95,20 @@ TriMesh contour_padded(vtkImageData* image, double value, const ImageGeometry& g
   if (!is_closed(topo))
     throw StageError(what + ": marching cubes produced an open surface (" +
                      std::to_string(count_border_edges(topo)) + " border edges)");
-  if (p.largest_component) mesh = keep_largest_component(mesh, topo);
-  return mesh;
+  if (!p.largest_component) return mesh;
+  if (left_out) {
+    const Components c = connected_components(mesh, topo);
+    const std::vector<ComponentSize> sizes = component_sizes(mesh, c);
+    int32_t kept = 0;  // keep_largest_component's: most triangles, the lowest id on a tie
+    for (int32_t i = 1; i < c.count; ++i)
+      if (sizes[i].triangles > sizes[kept].triangles) kept = i;
+    for (int32_t i = 0; i < c.count; ++i)
+      if (i != kept) left_out->push_back(sizes[i]);
+    std::stable_sort(
+        left_out->begin(), left_out->end(),
+        [](const ComponentSize& a, const ComponentSize& b) { return a.area > b.area; });
+  }
+  return keep_largest_component(mesh, topo);
 }
 
 vtkSmartPointer<vtkImageData> padded_image(const ImageGeometry& g) {
@@ -109,7 +122,8 @@ vtkSmartPointer<vtkImageData> padded_image(const ImageGeometry& g) {
 
 }  // namespace
 
-TriMesh extract_surface(const MaskImage& mask, const ExtractParams& p) {
+TriMesh extract_surface(const MaskImage& mask, const ExtractParams& p,
+                        std::vector<ComponentSize>* left_out) {
   const std::string what = "surface extraction";
   const ImageGeometry& g = mask.geometry;
   check_geometry(g, mask.voxels.size(), what);
@@ -149,7 +163,7 @@ TriMesh extract_surface(const MaskImage& mask, const ExtractParams& p) {
   auto image = padded_image(g);
   scalars->SetName("mask");
   image->GetPointData()->SetScalars(scalars);
-  TriMesh mesh = contour_padded(image, 0.5, g, p, what);
+  TriMesh mesh = contour_padded(image, 0.5, g, p, what, left_out);
   std::ostringstream os;
   os << set << " voxels -> " << mesh.num_vertices() << " vertices, " << mesh.num_triangles()
      << " triangles";

@@ -1,6 +1,9 @@
 // Closed surfaces from images: marching cubes (VTK flying edges) in the physical frame.
 #pragma once
 
+#include <vector>
+
+#include "core/components.h"
 #include "core/image.h"
 #include "core/tri_mesh.h"
 
@@ -21,8 +24,11 @@ struct ExtractParams {
 /// Vertex order is the flying-edges order (spatially coherent). Deterministic.
 /// Throws InvalidInput for an inconsistent geometry (voxel count, spacing ≤ 0, singular
 /// direction), StageError "...: mask is empty (no voxel set)" for an all-zero mask.
+/// `left_out` (if given) receives the components not kept (largest_component), largest
+/// area first, in the physical frame.
 /// O(number of voxels + T).
-TriMesh extract_surface(const MaskImage& mask, const ExtractParams& p = {});
+TriMesh extract_surface(const MaskImage& mask, const ExtractParams& p = {},
+                        std::vector<ComponentSize>* left_out = nullptr);
 
 /// The same for a scalar field whose INSIDE is value < level (a signed distance field at
 /// level 0, a CT level set). Grid values within a thousandth of a typical crossing step

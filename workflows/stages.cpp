@@ -61,6 +61,8 @@ nlohmann::json run_segment(const SegmentConfig& cfg, StageHandoff* handoff) {
           {"seconds", seconds}};
 }
 
+static nlohmann::json vec_json(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
 // The handoff's field when it is set (moved out of it), else `read(path)`.
 template <class T, class Read>
 T take_or_read(std::optional<T>* held, const std::string& path, Read read) {
@@ -78,8 +80,31 @@ nlohmann::json run_surface(const SurfaceConfig& cfg, StageHandoff* handoff) {
   const MaskImage mask = take_or_read(handoff ? &handoff->mask : nullptr, cfg.input,
                                       [](const std::string& f) { return read_mask(f); });
   Stopwatch clock;
-  TriMesh mesh = extract_surface(mask, cfg.extract);
+  std::vector<ComponentSize> left_out;
+  TriMesh mesh = extract_surface(mask, cfg.extract, &left_out);
   const double t_extract = clock.seconds();
+  nlohmann::json left_json = nlohmann::json::array();
+  if (!left_out.empty()) {
+    // Said, not dropped in silence: a label may hold a second tree besides specks.
+    std::vector<Vec3> at;
+    for (const ComponentSize& c : left_out) at.push_back(c.centroid);
+    convert_frame(at, Frame::lps, cfg.frame);
+    const double kept = check_mesh(mesh, "largest component of " + cfg.input).area;
+    std::ostringstream os;
+    os.precision(3);
+    os << "surface " << cfg.input << ": the largest of its " << left_out.size() + 1
+       << " components kept (surface.largest_component), " << left_out.size() << " left out: ";
+    for (size_t k = 0; k < left_out.size(); ++k) {
+      const ComponentSize& c = left_out[k];
+      left_json.push_back(
+          {{"center", vec_json(at[k])}, {"area_mm2", c.area}, {"triangles", c.triangles}});
+      if (k < 5)
+        os << (k ? "; " : "") << "at (" << at[k].x() << ", " << at[k].y() << ", " << at[k].z()
+           << ") mm, " << 100.0 * c.area / kept << " % of its area";
+    }
+    if (left_out.size() > 5) os << "; and " << left_out.size() - 5 << " smaller";
+    log_warning(os.str());
+  }
   clock.restart();
   const MeshReport before = check_mesh(mesh, "marching cubes of " + cfg.input);
   const SmoothSummary smoothed = smooth_surface(mesh, cfg.smooth);
@@ -116,6 +141,7 @@ nlohmann::json run_surface(const SurfaceConfig& cfg, StageHandoff* handoff) {
           {"crossings_after_smoothing", smoothed.crossings.crossings},
           {"vertices_restored", smoothed.crossings.vertices_restored},
           {"crossing_free", crossing_free},
+          {"components_left_out", left_json},
           {"output", cfg.output},
           {"seconds", seconds}};
 }
@@ -165,12 +191,6 @@ nlohmann::json run_phantom(const PhantomConfig& cfg) {
                  std::to_string(geo.size[1]) + "x" + std::to_string(geo.size[2]) + " voxels");
   return out;
 }
-
-namespace {
-
-nlohmann::json vec_json(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
-
-}  // namespace
 
 namespace {
 // `threads` > 0 limits every parallel loop of the stage (also those in core/ and the

@@ -130,6 +130,39 @@ TEST(Cli, AllZeroMaskIsExit3AndLeavesNoOutput) {
   EXPECT_EQ(files_in(d), std::vector<std::string>{"zero.nii.gz"});
 }
 
+// A label of two separate objects and a speck: `surface` keeps the largest component, as
+// documented, and says what it left out (largest first, where, what share of the kept
+// one's area) instead of dropping a second tree in silence.
+TEST(Cli, SurfaceSaysWhichComponentsItLeftOut) {
+  const fs::path d = scratch("left-out");
+  MaskImage m;
+  m.geometry.size = {40, 20, 20};
+  m.voxels.assign(40 * 20 * 20, 0);
+  auto box = [&](int x0, int x1, int y0, int y1, int z0, int z1) {
+    for (int z = z0; z < z1; ++z)
+      for (int y = y0; y < y1; ++y)
+        for (int x = x0; x < x1; ++x) m.voxels[m.geometry.index(x, y, z)] = 1;
+  };
+  box(2, 18, 2, 18, 2, 18);     // the kept object: 16 voxels a side
+  box(24, 32, 6, 14, 6, 14);    // a second object: 8 a side, a quarter of its area
+  box(36, 37, 10, 11, 10, 11);  // a speck
+  write_mask(m, (d / "two.nii.gz").string());
+  const std::string out = (d / "s.vtp").string();
+  const CliRun r = run("surface " + (d / "two.nii.gz").string() + " -o " + out);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("the largest of its 3 components kept (surface.largest_component), 2 "
+                       "left out: at (27.5"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(check_mesh(read_surface(out), "kept").components, 1);
+  std::fill(m.voxels.begin(), m.voxels.end(), 0);
+  box(2, 18, 2, 18, 2, 18);
+  write_mask(m, (d / "one.nii.gz").string());
+  const CliRun one = run("surface " + (d / "one.nii.gz").string() + " -o " + out);
+  ASSERT_EQ(one.status, 0) << one.err;
+  EXPECT_EQ(one.err.find("left out"), std::string::npos) << one.err;
+}
+
 TEST(Cli, SeedOutsideImageIsExit2) {
   const fs::path d = scratch("seed");
   const std::string img = (d / "ph.nii.gz").string();
