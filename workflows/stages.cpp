@@ -118,9 +118,14 @@ nlohmann::json run_surface(const SurfaceConfig& cfg, StageHandoff* handoff) {
   if (!crossing_free)
     log_warning("surface " + cfg.input +
                 ": the surface crosses itself (the volume stage will refuse it)");
-  if (!after.closed || after.components != 1 || !after.outward)
+  // Without largest_component every component is kept (the outlet stage leaves out the
+  // islands among them); each must enclose its own volume: a cavity's surface faces in.
+  if (!after.closed || (cfg.extract.largest_component && after.components != 1))
     throw StageError("surface " + cfg.input +
                      ": extracted surface is not one closed outward component");
+  if (!after.outward)
+    throw StageError("surface " + cfg.input + ": a component of the extracted surface faces " +
+                     "inward (the surface of a cavity inside the mask: fill its holes)");
   convert_frame(mesh.points, Frame::lps, cfg.frame);  // the image gives LPS
   const ScopedOutputFrame frame(cfg.frame);
   write_surface(mesh, cfg.output);

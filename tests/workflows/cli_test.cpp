@@ -155,6 +155,22 @@ TEST(Cli, SurfaceSaysWhichComponentsItLeftOut) {
             std::string::npos)
       << r.err;
   EXPECT_EQ(check_mesh(read_surface(out), "kept").components, 1);
+  // Turned off, all three are kept (the outlet stage leaves out islands among them).
+  const CliRun all =
+      run("surface " + (d / "two.nii.gz").string() + " -o " + out + " --no-largest-component");
+  ASSERT_EQ(all.status, 0) << all.err;
+  EXPECT_EQ(all.err.find("left out"), std::string::npos) << all.err;
+  EXPECT_EQ(check_mesh(read_surface(out), "all").components, 3);
+  // A cavity inside an object, kept so, faces inward: refused, saying so.
+  box(6, 10, 6, 10, 6, 10);
+  for (int z = 7; z < 9; ++z)
+    for (int y = 7; y < 9; ++y)
+      for (int x = 7; x < 9; ++x) m.voxels[m.geometry.index(x, y, z)] = 0;
+  write_mask(m, (d / "cavity.nii.gz").string());
+  const CliRun cav =
+      run("surface " + (d / "cavity.nii.gz").string() + " -o " + out + " --no-largest-component");
+  EXPECT_EQ(cav.status, 3) << cav.err;
+  EXPECT_NE(cav.err.find("faces inward (the surface of a cavity"), std::string::npos) << cav.err;
   std::fill(m.voxels.begin(), m.voxels.end(), 0);
   box(2, 18, 2, 18, 2, 18);
   write_mask(m, (d / "one.nii.gz").string());
