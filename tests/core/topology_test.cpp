@@ -88,12 +88,21 @@ TEST(Topology, InconsistentOrientationIsAnError) {
   EXPECT_THROW(build_topology(m), TopologyError);
 }
 
-TEST(Components, CountsAndKeepsLargest) {
+// An icosphere of radius 1 (level 2: 320 triangles, 162 vertices) and one of radius 0.5
+// (level 1: 80 triangles) centred at (5, 0, 0), in one mesh.
+namespace {
+TriMesh two_spheres() {
   TriMesh a = make_icosphere(1.0, 2);
   const TriMesh b = make_icosphere(0.5, 1, Vec3(5, 0, 0));
   const int32_t off = a.num_vertices();
   for (const Vec3& p : b.points) a.points.push_back(p);
   for (const Tri& f : b.triangles) a.triangles.push_back({f[0] + off, f[1] + off, f[2] + off});
+  return a;
+}
+}  // namespace
+
+TEST(Components, CountsAndKeepsLargest) {
+  const TriMesh a = two_spheres();
   const Topology t = build_topology(a);
   EXPECT_EQ(connected_components(a, t).count, 2);
   const TriMesh big = keep_largest_component(a, t);
@@ -104,11 +113,7 @@ TEST(Components, CountsAndKeepsLargest) {
 // Sizes per component: triangles, area near the sphere's 4 pi r^2 (an icosphere's flat
 // triangles lie inside it: level 2 is 1.9 % short, level 1 7.4 %), centroid at the centre.
 TEST(Components, SizesGiveTrianglesAreaAndCentroid) {
-  TriMesh a = make_icosphere(1.0, 2);
-  const TriMesh b = make_icosphere(0.5, 1, Vec3(5, 0, 0));
-  const int32_t off = a.num_vertices();
-  for (const Vec3& p : b.points) a.points.push_back(p);
-  for (const Tri& f : b.triangles) a.triangles.push_back({f[0] + off, f[1] + off, f[2] + off});
+  const TriMesh a = two_spheres();
   const Components c = connected_components(a, build_topology(a));
   const std::vector<ComponentSize> s = component_sizes(a, c);
   ASSERT_EQ(s.size(), 2u);
