@@ -7,6 +7,7 @@
 
 #include "checks/self_intersection.h"
 #include "core/atomic_file.h"
+#include "core/components.h"
 #include "core/errors.h"
 #include "core/geometry.h"
 #include "core/log.h"
@@ -375,12 +376,20 @@ nlohmann::json run_volume(const VolumeConfig& cfg, StageHandoff* handoff) {
     if (m.rfind(generic, 0) == 0) throw InvalidInput(cfg.input + m.substr(generic.size()));
     throw;
   }
+  // Separate components mesh as separate fluid regions (two trees kept by
+  // --no-largest-component): meshed, and said, since a solver wants to know.
+  const int32_t regions = connected_components(surface, build_topology(surface)).count;
+  if (regions > 1)
+    log_warning("volume " + cfg.input + ": the surface has " + std::to_string(regions) +
+                " components: the mesh has " + std::to_string(regions) +
+                " fluid regions that share no face");
   ensure_directory(cfg.output_dir);   // only now: a refused input leaves no empty folder
   vr.mesh.frame = frame_name(frame);  // the input's frame carries over
   const TetMesh& tets = vr.mesh;
   const MeshQuality q = mesh_quality(tets, vr.surface, &vr.face_neighbours);
   nlohmann::json out = quality_json(q);
   out["input_surface_volume"] = signed_volume(surface);
+  out["fluid_regions"] = regions;
   out["frame"] = tets.frame;
   out["sizing"] = {{"uniform", cfg.params.edge_length > 0},
                    {"cells_per_radius", cfg.params.sizing.cells_per_radius},

@@ -344,6 +344,35 @@ TEST(Cli, IslandsBesideAVesselAreLeftOutAndNamed) {
   EXPECT_EQ(capped.components, 1);
 }
 
+// Two separate vessels, capped, mesh as two fluid regions: meshed, and said (a warning and
+// mesh-quality.json's fluid_regions), since they share no face.
+TEST(Cli, SeparateVesselsMeshAsSeparateRegionsAndSaySo) {
+  const fs::path d = scratch("two-regions");
+  TriMesh m = make_capsule(1.0, 6.0, 24);
+  const TriMesh second = make_capsule(1.0, 6.0, 24);
+  const int32_t base = m.num_vertices();
+  for (const Vec3& x : second.points) m.points.push_back(x + Vec3(4.0, 0.0, 0.0));
+  for (const Tri& t : second.triangles)
+    m.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  const std::string in = (d / "two.vtp").string(), out = (d / "c.vtp").string();
+  write_surface(m, in);
+  ASSERT_EQ(run("--quiet outlets " + in + " -o " + out).status, 0);
+  const CliRun r = run("volume " + out + " -o " + (d / "mesh").string() + " --edge-length 0.5");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("the surface has 2 components: the mesh has 2 fluid regions"),
+            std::string::npos)
+      << r.err;
+  std::ifstream q(d / "mesh" / "mesh-quality.json");
+  EXPECT_EQ(nlohmann::json::parse(q)["fluid_regions"], 2);
+  write_surface(second, in);  // one vessel: one region, no warning
+  ASSERT_EQ(run("--quiet outlets " + in + " -o " + out).status, 0);
+  const CliRun one = run("volume " + out + " -o " + (d / "one").string() + " --edge-length 0.5");
+  ASSERT_EQ(one.status, 0) << one.err;
+  EXPECT_EQ(one.err.find("fluid regions"), std::string::npos) << one.err;
+  std::ifstream q1(d / "one" / "mesh-quality.json");
+  EXPECT_EQ(nlohmann::json::parse(q1)["fluid_regions"], 1);
+}
+
 // --quiet and --verbose are taken after the command word too, as before it.
 TEST(Cli, VerbosityFlagsAfterTheCommandWord) {
   const fs::path d = scratch("verbosity");
