@@ -362,6 +362,22 @@ std::vector<BadInput> cases() {
                },
                "surface {d}/zero.nii.gz -o {d}/s.vtp",
                "surface extraction: mask is empty (no voxel set)", 3});
+  v.push_back({"MaskCavityKeptWithEveryComponent",
+               [](const fs::path& d) {
+                 MaskImage m;
+                 m.geometry.size = {12, 12, 12};
+                 m.voxels.assign(12 * 12 * 12, 0);
+                 for (int z = 2; z < 10; ++z)
+                   for (int y = 2; y < 10; ++y)
+                     for (int x = 2; x < 10; ++x)
+                       m.voxels[m.geometry.index(x, y, z)] =
+                           !(x >= 5 && x < 7 && y >= 5 && y < 7 && z >= 5 && z < 7);
+                 write_mask(m, (d / "cavity.nii.gz").string());
+               },
+               "surface {d}/cavity.nii.gz -o {d}/s.vtp --no-largest-component",
+               "surface {d}/cavity.nii.gz: a component of the extracted surface faces inward (the "
+               "surface of a cavity inside the mask: fill its holes)",
+               3});
   v.push_back(
       {"UnknownSmoothingMethod", [](const fs::path& d) { image_file(d / "img.nii.gz"); },
        "surface {d}/img.nii.gz -o {d}/s.vtp --smoothing gaussian",
