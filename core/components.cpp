@@ -1,5 +1,7 @@
 #include "core/components.h"
 
+#include <algorithm>
+
 #include "core/select.h"
 
 namespace arbor {
@@ -48,7 +50,8 @@ std::vector<ComponentSize> component_sizes(const TriMesh& mesh, const Components
   return out;
 }
 
-TriMesh keep_largest_component(const TriMesh& mesh, const Topology& topo) {
+TriMesh keep_largest_component(const TriMesh& mesh, const Topology& topo,
+                               std::vector<ComponentSize>* left_out) {
   const Components c = connected_components(mesh, topo);
   if (c.count <= 1) return mesh;
   std::vector<int64_t> size(c.count, 0);
@@ -56,6 +59,14 @@ TriMesh keep_largest_component(const TriMesh& mesh, const Topology& topo) {
   int32_t best = 0;
   for (int32_t i = 1; i < c.count; ++i)
     if (size[i] > size[best]) best = i;
+  if (left_out) {
+    const std::vector<ComponentSize> sizes = component_sizes(mesh, c);
+    for (int32_t i = 0; i < c.count; ++i)
+      if (i != best) left_out->push_back(sizes[i]);
+    std::stable_sort(
+        left_out->begin(), left_out->end(),
+        [](const ComponentSize& a, const ComponentSize& b) { return a.area > b.area; });
+  }
   std::vector<char> keep(mesh.triangles.size());
   for (size_t t = 0; t < keep.size(); ++t) keep[t] = c.face_component[t] == best;
   return select_triangles(mesh, keep);

@@ -26,7 +26,9 @@ struct ComponentSize {
 std::vector<ComponentSize> component_sizes(const TriMesh& mesh, const Components& c);
 
 /// Keeps only the component with most triangles (ties: lowest id), compacting vertices.
-/// Returns the mesh unchanged when it has one component. O(V + T).
-TriMesh keep_largest_component(const TriMesh& mesh, const Topology& topo);
+/// Returns the mesh unchanged when it has one component. `left_out` (if given) receives
+/// the other components' sizes, largest area first. O(V + T).
+TriMesh keep_largest_component(const TriMesh& mesh, const Topology& topo,
+                               std::vector<ComponentSize>* left_out = nullptr);
 
 }  // namespace arbor

@@ -73,13 +73,13 @@ void leave_out_islands(TriMesh& mesh, Topology& topo, double share, const std::s
   const std::vector<ComponentSize> sizes = component_sizes(mesh, comp);
   double largest = 0;
   for (const ComponentSize& s : sizes) largest = std::max(largest, s.area);
-  std::vector<char> keep(mesh.triangles.size());
-  for (size_t t = 0; t < keep.size(); ++t)
-    keep[t] = !(sizes[comp.face_component[t]].area < share * largest);
   std::vector<int32_t> out;
+  std::vector<char> small(comp.count, 0);
   for (int32_t i = 0; i < comp.count; ++i)
-    if (sizes[i].area < share * largest) out.push_back(i);
+    if (sizes[i].area < share * largest) small[i] = 1, out.push_back(i);
   if (out.empty()) return;
+  std::vector<char> keep(mesh.triangles.size());
+  for (size_t t = 0; t < keep.size(); ++t) keep[t] = !small[comp.face_component[t]];
   std::stable_sort(out.begin(), out.end(),
                    [&](int32_t a, int32_t b) { return sizes[a].area > sizes[b].area; });
   for (int32_t i : out) r.islands.push_back(sizes[i]);

@@ -95,20 +95,8 @@ TriMesh contour_padded(vtkImageData* image, double value, const ImageGeometry& g
   if (!is_closed(topo))
     throw StageError(what + ": marching cubes produced an open surface (" +
                      std::to_string(count_border_edges(topo)) + " border edges)");
-  if (!p.largest_component) return mesh;
-  if (left_out) {
-    const Components c = connected_components(mesh, topo);
-    const std::vector<ComponentSize> sizes = component_sizes(mesh, c);
-    int32_t kept = 0;  // keep_largest_component's: most triangles, the lowest id on a tie
-    for (int32_t i = 1; i < c.count; ++i)
-      if (sizes[i].triangles > sizes[kept].triangles) kept = i;
-    for (int32_t i = 0; i < c.count; ++i)
-      if (i != kept) left_out->push_back(sizes[i]);
-    std::stable_sort(
-        left_out->begin(), left_out->end(),
-        [](const ComponentSize& a, const ComponentSize& b) { return a.area > b.area; });
-  }
-  return keep_largest_component(mesh, topo);
+  if (p.largest_component) mesh = keep_largest_component(mesh, topo, left_out);
+  return mesh;
 }
 
 vtkSmartPointer<vtkImageData> padded_image(const ImageGeometry& g) {

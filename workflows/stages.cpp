@@ -84,13 +84,14 @@ nlohmann::json run_surface(const SurfaceConfig& cfg, StageHandoff* handoff) {
   std::vector<ComponentSize> left_out;
   TriMesh mesh = extract_surface(mask, cfg.extract, &left_out);
   const double t_extract = clock.seconds();
+  clock.restart();
+  const MeshReport before = check_mesh(mesh, "marching cubes of " + cfg.input);
   nlohmann::json left_json = nlohmann::json::array();
   if (!left_out.empty()) {
     // Said, not dropped in silence: a label may hold a second tree besides specks.
     std::vector<Vec3> at;
     for (const ComponentSize& c : left_out) at.push_back(c.centroid);
     convert_frame(at, Frame::lps, cfg.frame);
-    const double kept = check_mesh(mesh, "largest component of " + cfg.input).area;
     std::ostringstream os;
     os.precision(3);
     os << "surface " << cfg.input << ": the largest of its " << left_out.size() + 1
@@ -101,13 +102,11 @@ nlohmann::json run_surface(const SurfaceConfig& cfg, StageHandoff* handoff) {
           {{"center", vec_json(at[k])}, {"area_mm2", c.area}, {"triangles", c.triangles}});
       if (k < 5)
         os << (k ? "; " : "") << "at (" << at[k].x() << ", " << at[k].y() << ", " << at[k].z()
-           << ") mm, " << 100.0 * c.area / kept << " % of its area";
+           << ") mm, " << 100.0 * c.area / before.area << " % of its area";
     }
     if (left_out.size() > 5) os << "; and " << left_out.size() - 5 << " smaller";
     log_warning(os.str());
   }
-  clock.restart();
-  const MeshReport before = check_mesh(mesh, "marching cubes of " + cfg.input);
   const SmoothSummary smoothed = smooth_surface(mesh, cfg.smooth);
   const double t_smooth = clock.seconds();
   const MeshReport after = check_mesh(mesh, "smoothed surface of " + cfg.input);

@@ -105,9 +105,13 @@ TEST(Components, CountsAndKeepsLargest) {
   const TriMesh a = two_spheres();
   const Topology t = build_topology(a);
   EXPECT_EQ(connected_components(a, t).count, 2);
-  const TriMesh big = keep_largest_component(a, t);
+  std::vector<ComponentSize> left_out;
+  const TriMesh big = keep_largest_component(a, t, &left_out);
   EXPECT_EQ(big.num_triangles(), 320);
   EXPECT_EQ(big.num_vertices(), 162);
+  ASSERT_EQ(left_out.size(), 1u);  // the small sphere
+  EXPECT_EQ(left_out[0].triangles, 80);
+  EXPECT_LT((left_out[0].centroid - Vec3(5, 0, 0)).norm(), 1e-12);
 }
 
 // Sizes per component: triangles, area near the sphere's 4 pi r^2 (an icosphere's flat
