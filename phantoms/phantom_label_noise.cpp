@@ -159,9 +159,8 @@ LabelIslandsSummary add_label_islands(MaskImage& mask, int32_t count, uint32_t s
   constexpr int64_t kGap = 3;  // voxels between an island and the object or the border
   if (count == 0 || nx <= 2 * kGap || ny <= 2 * kGap || nz <= 2 * kGap) return out;
   for (uint8_t& v : mask.voxels) v = v != 0;
-  const std::vector<uint8_t> object = mask.voxels;
-  // free[idx]: no voxel of the object within kGap in each axis (a separable max filter).
-  std::vector<uint8_t> near = object, tmp(object.size());
+  // near[idx]: a voxel of the object within kGap in each axis (a separable max filter).
+  std::vector<uint8_t> near = mask.voxels, tmp(mask.voxels.size());
   const int64_t stride[3] = {1, nx, nx * ny}, n[3] = {nx, ny, nz};
   for (int a = 0; a < 3; ++a) {
     for (int64_t idx = 0; idx < static_cast<int64_t>(near.size()); ++idx) {

@@ -38,12 +38,12 @@ struct LabelIslandsSummary {
 };
 
 /// Sets `count` islands in the background of `mask` (non-zero = foreground): each a cluster
-/// of 1–20 face-connected voxels grown from a random voxel by random face steps, every one
-/// of its voxels at least 3 voxels (in each axis) from the object as given and from the
-/// image border, so that none joins the object or another component of its surface through
-/// marching cubes. Islands may touch each other. Up to 100·count random places are tried;
-/// fewer islands are set where the background has no room. The draws depend only on
-/// (seed, island, step) (counter-based). Writes 0/1. O(voxels + count · 20 · 7³).
+/// of 1–20 face-connected voxels grown from a random voxel by random face steps, none of
+/// its voxels within 3 voxels (in each axis) of the object as given or of the image border,
+/// so that none joins the object through marching cubes. Islands may touch each other. Up
+/// to 100·count random places are tried; fewer islands are set where the background has no
+/// room. The draws are one counter-based stream of `seed` (the same islands for any thread
+/// count). Writes 0/1. O(voxels + count · 20).
 LabelIslandsSummary add_label_islands(MaskImage& mask, int32_t count, uint32_t seed);
 
 }  // namespace arbor
