@@ -15,4 +15,5 @@ arbor_add_test_runner(outlets_capping_tests
 target_link_libraries(outlets_capping_tests PRIVATE arbor::phantoms arbor::surface arbor::outlets arbor::workflows)
 target_compile_definitions(outlets_capping_tests PRIVATE ARBOR_CAPPING_PHANTOM_TESTS=1)
 target_sources(outlets_capping_tests PRIVATE ${CMAKE_CURRENT_LIST_DIR}/anatomy_test.cpp
-                                             ${CMAKE_CURRENT_LIST_DIR}/real_coarse_test.cpp)
+                                             ${CMAKE_CURRENT_LIST_DIR}/real_coarse_test.cpp
+                                             ${CMAKE_CURRENT_LIST_DIR}/vessel_loops_test.cpp)
