@@ -16,4 +16,5 @@ target_link_libraries(outlets_capping_tests PRIVATE arbor::phantoms arbor::surfa
 target_compile_definitions(outlets_capping_tests PRIVATE ARBOR_CAPPING_PHANTOM_TESTS=1)
 target_sources(outlets_capping_tests PRIVATE ${CMAKE_CURRENT_LIST_DIR}/anatomy_test.cpp
                                              ${CMAKE_CURRENT_LIST_DIR}/real_coarse_test.cpp
-                                             ${CMAKE_CURRENT_LIST_DIR}/vessel_loops_test.cpp)
+                                             ${CMAKE_CURRENT_LIST_DIR}/vessel_loops_test.cpp
+                                             ${CMAKE_CURRENT_LIST_DIR}/aneurysm_test.cpp)

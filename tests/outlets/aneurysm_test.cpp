@@ -1,0 +1,90 @@
+// Aneurysms: a saccular bulge on a vessel's side or at a bifurcation's apex is wall, the
+// very thing a CFD study of a cerebral tree simulates, and never an outlet. What holds
+// today: domes at a bifurcation's apex, from the exact distance and from a label, and
+// domes on a vessel's side from the exact distance. Not yet: a dome on a vessel's side
+// from a label, whose cut lands on its equator (the note of issue 11).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+
+#include "outlets/outlet_stage.h"
+#include "phantoms/phantom.h"
+#include "phantoms/phantom_score.h"
+#include "surface/extract.h"
+#include "workflows/phantom_families.h"
+
+namespace arbor {
+namespace {
+
+// A saccular aneurysm on segment 0 of `tree`: a neck of radius `neck` from `base` (on the
+// parent's axis) out along `dir` to 0.3 beyond the parent's wall (`parent_radius`), widening
+// into a dome of radius `dome` whose centre lies 0.8 dome radii beyond the neck.
+void add_aneurysm(PhantomTree& tree, const Vec3& base, const Vec3& dir, double parent_radius,
+                  double neck, double dome) {
+  PhantomSegment s;
+  const Vec3 d = dir.normalized();
+  const Vec3 neck_end = base + (parent_radius + 0.3) * d;
+  s.axis = {base, neck_end, neck_end + 0.8 * dome * d};
+  s.radii = {neck, neck, dome};
+  s.radius_start = neck;
+  s.radius_end = dome;
+  s.parent = 0;
+  s.generation = 1;
+  tree.segments.push_back(s);
+}
+
+// The outlets found on the tree's surface (marching cubes of its distance, or of its label
+// smoothed as `run` smooths it), scored against the tree's own ends.
+PhantomScore outlets_on(const PhantomTree& tree, bool label, const std::string& name) {
+  const TriMesh surf =
+      label ? family_surface(PhantomFamily::stubs, tree, family_params(PhantomFamily::stubs, 1))
+            : extract_isosurface(signed_distance_field(tree, phantom_geometry(tree, 0.125)), 0.0);
+  OutletStageParams sp;
+  sp.tips_only = true;
+  const OutletStageResult r = find_and_cap_outlets(surf, sp, name);
+  std::vector<FoundPlane> found;
+  for (const CutPlane& c : r.plan.cuts) found.push_back({c.point, c.normal});
+  const PhantomScore s = score_against_truth(tree.tips, found);
+  std::printf("[aneurysm] %s: %d outlets, %d of %d ends matched\n", name.c_str(), s.found,
+              s.matched, s.truth);
+  return s;
+}
+
+// Domes 1.5–3 times the parent's radius on necks 0.5–1 of it (dome over neck 1.5–6) at a
+// Y's bifurcation, from the exact distance and from a label.
+TEST(Aneurysms, DomesAtABifurcationAreWall) {
+  struct Shape {
+    double dome, neck;
+  };
+  for (const Shape& a : {Shape{1.5, 0.5}, Shape{1.5, 1.0}, Shape{2.0, 0.8}, Shape{3.0, 0.8}})
+    for (bool label : {false, true}) {
+      PhantomTree tree = make_y_bifurcation(1.0, 35.0);
+      add_aneurysm(tree, Vec3(0, 0, -7), Vec3(0, 0, -1), 1.0, a.neck, a.dome);
+      char name[96];
+      std::snprintf(name, sizeof name, "terminal dome %.1f on neck %.1f, %s", a.dome, a.neck,
+                    label ? "label" : "distance");
+      const PhantomScore s = outlets_on(tree, label, name);
+      EXPECT_EQ(s.found, 3) << name;
+      EXPECT_EQ(s.matched, 3) << name;
+    }
+}
+
+// Domes on the trunk's side, leaning 17 degrees towards its end, from the exact distance.
+TEST(Aneurysms, DomesOnAVesselsSideFromTheDistanceAreWall) {
+  struct Shape {
+    double dome, neck;
+  };
+  for (const Shape& a : {Shape{1.5, 0.5}, Shape{2.0, 0.8}, Shape{3.0, 0.8}}) {
+    PhantomTree tree = make_y_bifurcation(1.0, 35.0);
+    add_aneurysm(tree, Vec3(0, 0, -3.5), Vec3(1, 0, 0.3), 1.0, a.neck, a.dome);
+    char name[96];
+    std::snprintf(name, sizeof name, "sidewall dome %.1f on neck %.1f, distance", a.dome, a.neck);
+    const PhantomScore s = outlets_on(tree, false, name);
+    EXPECT_EQ(s.found, 3) << name;
+    EXPECT_EQ(s.matched, 3) << name;
+  }
+}
+
+}  // namespace
+}  // namespace arbor
