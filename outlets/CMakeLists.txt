@@ -1,6 +1,7 @@
 # Automatic outlet identification (DESIGN.md §3 steps 1–7): core, Eigen and OpenMP only.
 add_library(arbor_outlets
   aicc.cpp
+  aneurysm_dome.cpp
   curvature.cpp
   cut_plane.cpp
   find_outlets.cpp

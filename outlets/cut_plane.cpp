@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "outlets/aneurysm_dome.h"
+
 namespace arbor {
 
 bool cut_with_plane(const TipContext& ctx, Workspace& ws, int32_t seed, const Vec3& point,
@@ -456,6 +458,13 @@ CutPlaneResult orient_cut_plane(const TipContext& ctx, Workspace& ws, int32_t se
   if (params.end_prominence_radii > 0 &&
       ends_beyond_cut(ctx, ws, r.cut, r.normal, params.end_prominence_radii * r.cut.radius) > 1) {
     r.reason = "two ends beyond the cut (a junction)";
+    return r;
+  }
+  // An aneurysm's dome is wall: the study simulates it.
+  if (params.dome_neck_ratio > 0 &&
+      on_aneurysm_dome(ctx, ws, r.cut, r.normal, params.dome_neck_ratio, params.dome_neck_length,
+                       &r.dome)) {
+    r.reason = "an aneurysm's dome (wider than its neck, on a vessel)";
     return r;
   }
   // The plane point is the centre of the final cut curve (on the tube axis).

@@ -39,7 +39,8 @@ struct CutPlaneResult {
   double radius = 0;           ///< tube radius at the cut
   double min_angle_deg = 0;    ///< minimum angle between plane and surface along the cut
   double rho = 1;
-  PlaneCut cut;  ///< the final cut (region = tip triangles)
+  PlaneCut cut;               ///< the final cut (region = tip triangles)
+  std::vector<int32_t> dome;  ///< refused on an aneurysm's dome: its vertices (no tip there)
 };
 
 /// Step 6–7 for a grown tip: initial plane from the normal covariance of the sphere's

@@ -412,6 +412,7 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in,
       ++reasons[at.plane.ok ? std::string("cut smaller than the tip bound")
                             : "cut plane: " + at.plane.reason];
       set_tried(seed);
+      for (int32_t v : at.plane.dome) set_tried(v);  // an aneurysm's dome holds no tip
       return;
     }
     if (!add_tip(std::move(at.plane), seed, g.patch.vertices)) {

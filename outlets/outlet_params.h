@@ -151,6 +151,12 @@ struct OutletParams {
   /// radii above where it joins the first (two branches past a junction, cut below it) is
   /// refused (0 = never).
   double end_prominence_radii = 0.75;
+  /// A tip whose cap is a sphere and whose sections below it close as that sphere does, to
+  /// 1 / this of its widest, before the vessel it stands on, is an aneurysm's dome: wall, not
+  /// an outlet (aneurysm_dome.h; 0 = never).
+  double dome_neck_ratio = 1.1;
+  /// ... when that vessel lies within this many of the dome's radii below its widest section.
+  double dome_neck_length = 1.5;
   /// Number of cut-plane refinements (step 6).
   int refinements = 4;
   /// Number of fine-tuning moves of the plane through the AICC beyond it (step 7).

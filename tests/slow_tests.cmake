@@ -40,6 +40,7 @@ set_tests_properties(
   outlets_capping_tests.AnatomyFamilies.UnitsDoNotMatter
   outlets_capping_tests.AnatomyFamilies.UnitsDoNotMatterOnADecimatedTree
   outlets_capping_tests.VesselLoops.BridgesBetweenBranchesAddNoOutletAndLoseNone
+  outlets_capping_tests.Aneurysms.DomesOnAVesselsSideAreWall
   workflow_tests.Workflow.RealAortaCtWholeArterialTreeMeshes
   workflow_tests.Workflow.RealAortaCtWithDefaultsSizesTheAortaByItsRadius
   cli_tests.Cli.OpenEndedSurfaceBecomesOutletsAndAMesh

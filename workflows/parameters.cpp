@@ -387,6 +387,11 @@ std::vector<Param> make_registry() {
              "not)"),
       outlet("end_prominence_radii", &OutletParams::end_prominence_radii, closed(0, 100), "",
              "a tip with a second peak this many radii high beyond its cut is refused (0: never)"),
+      outlet("dome_neck_ratio", &OutletParams::dome_neck_ratio, closed(0, 100), "",
+             "a tip on a dome this many times as wide as its neck is an aneurysm, wall (0: "
+             "never)"),
+      outlet("dome_neck_length", &OutletParams::dome_neck_length, closed(0, 100), "",
+             "... when the vessel it stands on lies within this many of its radii"),
       outlet("refinements", &OutletParams::refinements, closed(0, 100), "",
              "cut-plane refinements"),
       outlet("fine_tune_steps", &OutletParams::fine_tune_steps, closed(0, 100), "",

@@ -1,8 +1,7 @@
 // Aneurysms: a saccular bulge on a vessel's side or at a bifurcation's apex is wall, the
-// very thing a CFD study of a cerebral tree simulates, and never an outlet. What holds
-// today: domes at a bifurcation's apex, from the exact distance and from a label, and
-// domes on a vessel's side from the exact distance. Not yet: a dome on a vessel's side
-// from a label, whose cut lands on its equator (the note of issue 11).
+// very thing a CFD study of a cerebral tree simulates, and never an outlet
+// (outlets/aneurysm_dome.h). The growing sphere meets a dome in a circle as it meets a
+// tube: on the side of a vessel, from a label, a dome was cut at its equator.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -36,11 +35,13 @@ void add_aneurysm(PhantomTree& tree, const Vec3& base, const Vec3& dir, double p
 
 // The outlets found on the tree's surface (marching cubes of its distance, or of its label
 // smoothed as `run` smooths it), scored against the tree's own ends.
-PhantomScore outlets_on(const PhantomTree& tree, bool label, const std::string& name) {
+PhantomScore outlets_on(const PhantomTree& tree, bool label, const std::string& name,
+                        const OutletParams& find = {}) {
   const TriMesh surf =
       label ? family_surface(PhantomFamily::stubs, tree, family_params(PhantomFamily::stubs, 1))
             : extract_isosurface(signed_distance_field(tree, phantom_geometry(tree, 0.125)), 0.0);
   OutletStageParams sp;
+  sp.find = find;
   sp.tips_only = true;
   const OutletStageResult r = find_and_cap_outlets(surf, sp, name);
   std::vector<FoundPlane> found;
@@ -51,13 +52,15 @@ PhantomScore outlets_on(const PhantomTree& tree, bool label, const std::string& 
   return s;
 }
 
-// Domes 1.5–3 times the parent's radius on necks 0.5–1 of it (dome over neck 1.5–6) at a
+struct Shape {
+  double dome, neck;
+};
+
+// Domes 1–3 times the parent's radius on necks 0.5–1 of it (dome over neck 1.5–6) at a
 // Y's bifurcation, from the exact distance and from a label.
 TEST(Aneurysms, DomesAtABifurcationAreWall) {
-  struct Shape {
-    double dome, neck;
-  };
-  for (const Shape& a : {Shape{1.5, 0.5}, Shape{1.5, 1.0}, Shape{2.0, 0.8}, Shape{3.0, 0.8}})
+  for (const Shape& a :
+       {Shape{1.0, 0.5}, Shape{1.5, 0.5}, Shape{1.5, 1.0}, Shape{2.0, 0.8}, Shape{3.0, 0.8}})
     for (bool label : {false, true}) {
       PhantomTree tree = make_y_bifurcation(1.0, 35.0);
       add_aneurysm(tree, Vec3(0, 0, -7), Vec3(0, 0, -1), 1.0, a.neck, a.dome);
@@ -70,20 +73,29 @@ TEST(Aneurysms, DomesAtABifurcationAreWall) {
     }
 }
 
-// Domes on the trunk's side, leaning 17 degrees towards its end, from the exact distance.
-TEST(Aneurysms, DomesOnAVesselsSideFromTheDistanceAreWall) {
-  struct Shape {
-    double dome, neck;
-  };
-  for (const Shape& a : {Shape{1.5, 0.5}, Shape{2.0, 0.8}, Shape{3.0, 0.8}}) {
-    PhantomTree tree = make_y_bifurcation(1.0, 35.0);
-    add_aneurysm(tree, Vec3(0, 0, -3.5), Vec3(1, 0, 0.3), 1.0, a.neck, a.dome);
-    char name[96];
-    std::snprintf(name, sizeof name, "sidewall dome %.1f on neck %.1f, distance", a.dome, a.neck);
-    const PhantomScore s = outlets_on(tree, false, name);
-    EXPECT_EQ(s.found, 3) << name;
-    EXPECT_EQ(s.matched, 3) << name;
-  }
+// The same domes on the trunk's side, leaning 17 degrees towards its end. From a label all
+// of them were cut at their equator before the dome rule, and from the distance the dome
+// 1.5 on its neck 1.0; without the rule (dome_neck_ratio 0) they are again.
+TEST(Aneurysms, DomesOnAVesselsSideAreWall) {
+  OutletParams off;
+  off.dome_neck_ratio = 0;
+  int cut_without = 0;
+  for (const Shape& a :
+       {Shape{1.0, 0.5}, Shape{1.5, 0.5}, Shape{1.5, 1.0}, Shape{2.0, 0.8}, Shape{3.0, 0.8}})
+    for (bool label : {false, true}) {
+      PhantomTree tree = make_y_bifurcation(1.0, 35.0);
+      add_aneurysm(tree, Vec3(0, 0, -3.5), Vec3(1, 0, 0.3), 1.0, a.neck, a.dome);
+      char name[96];
+      std::snprintf(name, sizeof name, "sidewall dome %.1f on neck %.1f, %s", a.dome, a.neck,
+                    label ? "label" : "distance");
+      const PhantomScore s = outlets_on(tree, label, name);
+      EXPECT_EQ(s.found, 3) << name;
+      EXPECT_EQ(s.matched, 3) << name;
+      const PhantomScore w = outlets_on(tree, label, std::string(name) + ", no dome rule", off);
+      EXPECT_EQ(w.matched, 3) << name;
+      cut_without += w.found - 3;
+    }
+  EXPECT_GE(cut_without, 6);
 }
 
 }  // namespace
