@@ -52,46 +52,54 @@ PhantomScore outlets_on(const PhantomTree& tree, bool label, const std::string& 
   return s;
 }
 
+// Domes 1–3 times the parent's radius on necks 0.5–1 of it (dome over neck 1.5–6), each
+// from the exact distance and from a label.
 struct Shape {
   double dome, neck;
 };
+const Shape kShapes[] = {{1.0, 0.5}, {1.5, 0.5}, {1.5, 1.0}, {2.0, 0.8}, {3.0, 0.8}};
 
-// Domes 1–3 times the parent's radius on necks 0.5–1 of it (dome over neck 1.5–6) at a
-// Y's bifurcation, from the exact distance and from a label.
+// The Y with a dome at its bifurcation (terminal) or on its trunk's side, leaning 17
+// degrees towards the trunk's end; `name` receives the case's name.
+PhantomTree y_with_dome(bool terminal, const Shape& a, bool label, std::string* name) {
+  PhantomTree tree = make_y_bifurcation(1.0, 35.0);
+  if (terminal)
+    add_aneurysm(tree, Vec3(0, 0, -7), Vec3(0, 0, -1), 1.0, a.neck, a.dome);
+  else
+    add_aneurysm(tree, Vec3(0, 0, -3.5), Vec3(1, 0, 0.3), 1.0, a.neck, a.dome);
+  char text[96];
+  std::snprintf(text, sizeof text, "%s dome %.1f on neck %.1f, %s",
+                terminal ? "terminal" : "sidewall", a.dome, a.neck, label ? "label" : "distance");
+  *name = text;
+  return tree;
+}
+
 TEST(Aneurysms, DomesAtABifurcationAreWall) {
-  for (const Shape& a :
-       {Shape{1.0, 0.5}, Shape{1.5, 0.5}, Shape{1.5, 1.0}, Shape{2.0, 0.8}, Shape{3.0, 0.8}})
+  for (const Shape& a : kShapes)
     for (bool label : {false, true}) {
-      PhantomTree tree = make_y_bifurcation(1.0, 35.0);
-      add_aneurysm(tree, Vec3(0, 0, -7), Vec3(0, 0, -1), 1.0, a.neck, a.dome);
-      char name[96];
-      std::snprintf(name, sizeof name, "terminal dome %.1f on neck %.1f, %s", a.dome, a.neck,
-                    label ? "label" : "distance");
+      std::string name;
+      const PhantomTree tree = y_with_dome(true, a, label, &name);
       const PhantomScore s = outlets_on(tree, label, name);
       EXPECT_EQ(s.found, 3) << name;
       EXPECT_EQ(s.matched, 3) << name;
     }
 }
 
-// The same domes on the trunk's side, leaning 17 degrees towards its end. From a label all
-// of them were cut at their equator before the dome rule, and from the distance the dome
-// 1.5 on its neck 1.0; without the rule (dome_neck_ratio 0) they are again.
+// From a label, every dome on the trunk's side was cut at its equator before the dome rule,
+// and from the distance the dome 1.5 on its neck 1.0; without the rule (dome_neck_ratio 0)
+// they are again.
 TEST(Aneurysms, DomesOnAVesselsSideAreWall) {
   OutletParams off;
   off.dome_neck_ratio = 0;
   int cut_without = 0;
-  for (const Shape& a :
-       {Shape{1.0, 0.5}, Shape{1.5, 0.5}, Shape{1.5, 1.0}, Shape{2.0, 0.8}, Shape{3.0, 0.8}})
+  for (const Shape& a : kShapes)
     for (bool label : {false, true}) {
-      PhantomTree tree = make_y_bifurcation(1.0, 35.0);
-      add_aneurysm(tree, Vec3(0, 0, -3.5), Vec3(1, 0, 0.3), 1.0, a.neck, a.dome);
-      char name[96];
-      std::snprintf(name, sizeof name, "sidewall dome %.1f on neck %.1f, %s", a.dome, a.neck,
-                    label ? "label" : "distance");
+      std::string name;
+      const PhantomTree tree = y_with_dome(false, a, label, &name);
       const PhantomScore s = outlets_on(tree, label, name);
       EXPECT_EQ(s.found, 3) << name;
       EXPECT_EQ(s.matched, 3) << name;
-      const PhantomScore w = outlets_on(tree, label, std::string(name) + ", no dome rule", off);
+      const PhantomScore w = outlets_on(tree, label, name + ", no dome rule", off);
       EXPECT_EQ(w.matched, 3) << name;
       cut_without += w.found - 3;
     }
