@@ -89,26 +89,30 @@ bool on_aneurysm_dome(const TipContext& ctx, Workspace& ws, const PlaneCut& cut,
   if (!(mean.squaredNorm() > 0)) return false;
   const Vec3 up = mean.normalized();  // from the opening towards the apex
   const double step = 0.25 * R;
-  // The profile from C towards the opening, until the dome stands on its vessel.
+  // The profile from C towards the opening, until the dome stands on its vessel: the
+  // widest section (index w) and the narrowest after it.
   std::vector<double> radii;  // at depths 0, step, 2 step, ...
+  size_t w = 0;
   double narrowest = std::numeric_limits<double>::infinity();
   PlaneCut section;
-  bool on_vessel = false;
-  for (double depth = 0; depth <= 8 * R && !on_vessel; depth += step) {
+  for (double depth = 0;; depth += step) {
+    if (depth > 8 * R) return false;
     const bool clean =
         cut_with_plane(ctx, ws, apex, c - depth * up, up, c, 3 * R + depth, section) &&
         section.clean;
-    on_vessel = !clean ||
-                (!radii.empty() && section.radius > neck_ratio * std::min(narrowest, radii.back()));
-    if (on_vessel) break;
+    if (!clean ||
+        (!radii.empty() && section.radius > neck_ratio * std::min(narrowest, radii.back())))
+      break;  // the vessel it stands on
     radii.push_back(section.radius);
-    const size_t w = std::max_element(radii.begin(), radii.end()) - radii.begin();
-    narrowest = w + 1 < radii.size() ? *std::min_element(radii.begin() + w + 1, radii.end())
-                                     : std::numeric_limits<double>::infinity();
+    if (section.radius > radii[w]) {
+      w = radii.size() - 1;
+      narrowest = std::numeric_limits<double>::infinity();
+    } else if (radii.size() > 1) {
+      narrowest = std::min(narrowest, section.radius);
+    }
     if ((radii.size() - 1 - w) * step > neck_length * radii[w]) return false;  // a vessel
   }
-  if (!on_vessel || radii.empty()) return false;
-  const size_t w = std::max_element(radii.begin(), radii.end()) - radii.begin();
+  if (radii.empty()) return false;
   const double widest = radii[w];
   if (!(widest >= neck_ratio * narrowest) || radii.size() < w + 3) return false;
   // Below its widest section a dome closes as a sphere does (the first two sections within
