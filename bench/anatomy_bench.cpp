@@ -4,7 +4,7 @@
 // family and pooled, as `arbormesh outlets SURFACE --tips-only` sees them.
 //   anatomy_bench [--exe ARBORMESH] [--families stubs,flared,...,coarse_extreme] [--seeds 1,2,3]
 //                 [--scale S] [--min-radius R] [--smooth METHOD:N[:PASSBAND]] [--label-noise P]
-//                 [--islands N] [--cache DIR]
+//                 [--islands N] [--fov AXIS:KEEP] [--cache DIR]
 // The surfaces are written once to DIR (default /tmp/arbormesh-anatomy) and each is run
 // through the executable (default: the one built beside this program), so an older build
 // can be measured on the same files (--exe). A run that fails finds nothing (its error is
@@ -17,7 +17,9 @@
 // the share of boundary voxels flipped (thin_ridged's 0.15), to see how the figures depend
 // on what a user did with the label; --islands N sets N islands of 1–20 voxels apart from
 // the tree in the label of stubs and thin_ridged (a thresholded label's specks; they have
-// no ends, so every plane on them is a false one).
+// no ends, so every plane on them is a false one); --fov AXIS:KEEP crops the mask families'
+// image to the share KEEP of its grid along AXIS (0, 1, 2), as a scan's field of view ends
+// across the tree: the vessels leaving it end flat on the border (kind "border").
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -62,13 +64,14 @@ int main(int argc, char** argv) {
   double scale = 1.0, min_radius = 0, label_noise = -1;
   int islands = 0;
   FamilySmoothing smoothing;
+  FamilyView view;
   std::string smooth_name;
   parse_bench_options(
       argc, argv, "anatomy_bench",
       "anatomy_bench [--exe ARBORMESH] [--families stubs,flared,flared_open,"
       "thin_ridged,coarse,coarse_extreme] [--seeds 1,2,3] [--scale S] "
       "[--min-radius R] [--smooth METHOD:N[:PASSBAND]] [--label-noise P] [--islands N] "
-      "[--cache DIR]",
+      "[--fov AXIS:KEEP] [--cache DIR]",
       [&](const std::string& a, const std::string& v) {
         if (a == "--exe")
           exe = v;
@@ -86,7 +89,12 @@ int main(int argc, char** argv) {
           label_noise = std::stod(v);
         else if (a == "--islands")
           islands = std::stoi(v);
-        else if (a == "--smooth") {
+        else if (a == "--fov") {
+          const std::vector<std::string> part = split_list(v, ':');
+          if (part.size() != 2) return false;
+          view.axis = std::stoi(part[0]);
+          view.keep = std::stod(part[1]);
+        } else if (a == "--smooth") {
           const size_t colon = v.find(':');
           try {
             if (colon == std::string::npos) throw InvalidInput("not METHOD:N");
@@ -110,6 +118,7 @@ int main(int argc, char** argv) {
   set_verbosity(Verbosity::quiet);
   fs::create_directories(cache);
   std::map<std::string, Row> rows;
+  std::map<std::pair<std::string, std::string>, Row> kinds;  // (family, kind of end)
   Row pooled;
   for (const std::string& fam : families) {
     const PhantomFamily f = parse_phantom_family(fam);
@@ -127,6 +136,7 @@ int main(int argc, char** argv) {
       if (min_radius > 0) name << "_r" << min_radius;
       if (label_noise >= 0) name << "_n" << label_noise;
       if (islands > 0) name << "_i" << islands;
+      if (view.axis >= 0) name << "_f" << view.axis << "_" << view.keep;
       name << smooth_name;
       const fs::path surf =
           fs::path(cache) / (name.str() + (f == PhantomFamily::flared_open ? ".stl" : ".vtp"));
@@ -134,7 +144,7 @@ int main(int argc, char** argv) {
       if (!fs::exists(surf) || !fs::exists(truth_file)) {
         TriMesh m;
         try {
-          m = family_surface(f, tree, p, &openings, smoothing);
+          m = family_surface(f, tree, p, &openings, smoothing, view);
         } catch (const std::exception& e) {
           std::printf("  %-24s not generated (left out): %s\n", name.str().c_str(), e.what());
           continue;
@@ -211,6 +221,11 @@ int main(int argc, char** argv) {
       fs::rename(err, fs::path(cache) / (name.str() + ".err"), ignored);
       const PhantomScore s = score_against_truth(truth, found, scale);
       row.truth += s.truth, row.found += s.found, row.matched += s.matched, row.seconds += seconds;
+      for (size_t t = 0; t < truth.size(); ++t) {
+        Row& k = kinds[{fam, truth[t].kind}];
+        ++k.truth;
+        k.matched += s.found_of_truth[t] >= 0;
+      }
       std::printf("  %-24s ends %3d  found %3d  matched %3d  (%.2f s)\n", name.str().c_str(),
                   s.truth, s.found, s.matched, seconds);
     }
@@ -230,6 +245,10 @@ int main(int argc, char** argv) {
               pooled.matched, pooled.truth ? double(pooled.matched) / pooled.truth : 1.0,
               pooled.found ? double(pooled.matched) / pooled.found : 1.0, pooled.failed,
               pooled.seconds);
+  std::printf("\n| family | kind of end | ends | matched | sensitivity |\n|---|---|---|---|---|\n");
+  for (const auto& [key, r] : kinds)
+    std::printf("| %s | %s | %d | %d | %.3f |\n", key.first.c_str(), key.second.c_str(), r.truth,
+                r.matched, r.truth ? double(r.matched) / r.truth : 1.0);
   std::printf("(executable: %s; scale %g; seeds", exe.c_str(), scale);
   for (const auto& s : seeds) std::printf(" %s", s.c_str());
   std::printf(")\n");

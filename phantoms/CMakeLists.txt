@@ -5,6 +5,7 @@
 add_library(arbor_phantoms STATIC
   phantom.cpp
   phantom_ends.cpp
+  phantom_fov.cpp
   phantom_label_noise.cpp
   phantom_open_ends.cpp
   phantom_pieces.cpp

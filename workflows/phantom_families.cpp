@@ -6,6 +6,7 @@
 #include <iterator>
 
 #include "core/errors.h"
+#include "phantoms/phantom_fov.h"
 #include "phantoms/phantom_label_noise.h"
 #include "phantoms/phantom_open_ends.h"
 #include "surface/decimate.h"
@@ -64,10 +65,18 @@ PhantomParams family_params(PhantomFamily f, uint32_t seed) {
 }
 
 TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomParams& p,
-                       std::vector<PhantomTip>* openings, const FamilySmoothing& smoothing) {
+                       std::vector<PhantomTip>* openings, const FamilySmoothing& smoothing,
+                       const FamilyView& view) {
   if (openings) openings->clear();
-  const ImageGeometry g = phantom_geometry(tree, phantom_spacing(p));
-  if (f == PhantomFamily::flared || f == PhantomFamily::flared_open) {
+  ImageGeometry g = phantom_geometry(tree, phantom_spacing(p));
+  const bool flared = f == PhantomFamily::flared || f == PhantomFamily::flared_open;
+  if (view.axis >= 0) {
+    if (flared) throw InvalidInput("family_surface: a field of view is for the mask families");
+    FieldOfView fov = crop_field_of_view(tree, g, view.axis, view.keep);
+    g = fov.geometry;
+    if (openings) *openings = std::move(fov.tips);
+  }
+  if (flared) {
     const TriMesh s = extract_isosurface(signed_distance_field(tree, g), 0.0);
     if (f == PhantomFamily::flared) return s;
     // A vertex snapped onto a cut plane can leave a rim touching itself (a bow-tie; the
@@ -119,7 +128,7 @@ TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomPa
 
 std::vector<PhantomTip> family_truth(PhantomFamily f, const PhantomTree& tree,
                                      const std::vector<PhantomTip>& openings) {
-  if (f != PhantomFamily::flared_open) return tree.tips;
+  if (f != PhantomFamily::flared_open) return openings.empty() ? tree.tips : openings;
   std::vector<PhantomTip> truth = openings;
   for (const PhantomTip& t : tree.tips)
     if (!t.flat) truth.push_back(t);

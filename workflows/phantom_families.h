@@ -116,6 +116,13 @@ struct FamilySmoothing {
   bool vtk_laplacian = false;
 };
 
+/// A field of view that ends across the tree, as a TOF-MRA slab or a CT's last slice does
+/// (anatomy_bench --fov): the mask families' grid cropped by crop_field_of_view.
+struct FamilyView {
+  int axis = -1;      ///< the grid axis the border is orthogonal to; -1 = the whole tree
+  double keep = 1.0;  ///< share of the grid's voxels kept along it, from its low end
+};
+
 /// The surface of a family's tree as a user would hold it:
 /// - stubs: mask (rasterize_mask on phantom_geometry(tree, phantom_spacing(p))), marching
 ///   cubes, default smoothing (volume conserving, 20 sweeps).
@@ -128,18 +135,21 @@ struct FamilySmoothing {
 ///   smoothing (volume conserving, 5 sweeps).
 /// - coarse: as stubs, then decimate_surface(kCoarseFamilyReduction); coarse_extreme: on
 ///   kCoarseExtremeSpacing voxels, decimated by kCoarseExtremeReduction.
-/// `smoothing` replaces the mask families' smoothing (not flared, flared_open).
+/// `smoothing` replaces the mask families' smoothing (not flared, flared_open); `view`
+/// crops their grid (`openings` then receives the ends left: FieldOfView::tips; the
+/// flared families throw InvalidInput).
 /// stubs and thin_ridged then get p.label_islands islands in their mask (add_label_islands).
 /// Closed, manifold, one component besides those islands (flared_open: one border loop per
 /// flat end).
 /// Deterministic. Throws what the steps throw.
 TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomParams& p,
                        std::vector<PhantomTip>* openings = nullptr,
-                       const FamilySmoothing& smoothing = {});
+                       const FamilySmoothing& smoothing = {}, const FamilyView& view = {});
 
 /// The ends a finder should find on family_surface: the tree's tips, or for flared_open the
 /// holes (`openings`, as family_surface gave them) followed by the tips left closed (those
-/// that are not flat: open_flat_ends opens flat ends only).
+/// that are not flat: open_flat_ends opens flat ends only), or through a field of view
+/// the ends it leaves (`openings`: FieldOfView::tips).
 std::vector<PhantomTip> family_truth(PhantomFamily f, const PhantomTree& tree,
                                      const std::vector<PhantomTip>& openings);
 

@@ -1,0 +1,143 @@
+#include "phantoms/phantom_fov.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "core/errors.h"
+#include "phantoms/phantom_detail.h"
+
+namespace arbor {
+
+using phantom_detail::Vec;
+
+FieldOfView crop_field_of_view(const PhantomTree& tree, const ImageGeometry& g, int axis,
+                               double keep) {
+  auto require = [](bool ok, const std::string& msg) {
+    if (!ok) throw InvalidInput("phantom field of view: " + msg);
+  };
+  require(axis >= 0 && axis <= 2, "axis " + std::to_string(axis) + " is not 0, 1 or 2");
+  require(std::isfinite(keep) && keep > 0 && keep <= 1,
+          "the share kept (" + phantom_detail::num(keep) + ") must be in (0, 1]");
+  require(g.direction.isApprox(Eigen::Matrix3d::Identity(), 1e-12),
+          "the grid's direction must be the identity");
+  require(!tree.segments.empty(), "the tree has no segment");
+  FieldOfView fov;
+  fov.axis = axis;
+  fov.geometry = g;
+  const int64_t kept =
+      std::max<int64_t>(1, static_cast<int64_t>(std::floor(keep * g.size[axis] + 1e-9)));
+  // The side of the root's start: the low end of the grid when it lies in the share kept
+  // from there, else the high end.
+  const PhantomSegment& root = tree.segments[0];
+  const double at = (root.axis.front()[axis] - g.origin[axis]) / g.spacing[axis];
+  fov.keeps_low = at < static_cast<double>(kept) - 0.5;
+  fov.geometry.size[axis] = kept;
+  const int64_t first = fov.keeps_low ? 0 : g.size[axis] - kept;
+  fov.geometry.origin[axis] += g.spacing[axis] * static_cast<double>(first);
+  fov.border = fov.geometry.origin[axis] +
+               g.spacing[axis] * (fov.keeps_low ? static_cast<double>(kept) - 0.5 : -0.5);
+  auto inside = [&](const Vec& x) {
+    return fov.keeps_low ? x[axis] < fov.border : x[axis] > fov.border;
+  };
+  require(inside(root.axis.front()) && inside(tree.tips.front().end),
+          "the root's start lies beyond the border at " + phantom_detail::num(fov.border) +
+              " mm on axis " + std::to_string(axis) + " whichever end is kept");
+
+  const int32_t n = static_cast<int32_t>(tree.segments.size());
+  std::vector<int32_t> children(n, 0);
+  for (int32_t i = 1; i < n; ++i) {
+    const int32_t p = tree.segments[i].parent;
+    require(p >= 0 && p < i, "segment " + std::to_string(i) + " comes before its parent");
+    ++children[p];
+  }
+  // Where each segment's axis first leaves the image: between its points k and k + 1, at
+  // parameter t; k = -1 when it does not. `early`: before the base it would have as a leaf
+  // (the border passes through its junction).
+  struct Exit {
+    int64_t k = -1;
+    double t = 0;
+    bool early = false;
+  };
+  std::vector<Exit> exits(n);
+  for (int32_t i = 0; i < n; ++i) {
+    const PhantomSegment& s = tree.segments[i];
+    size_t k = 0;
+    while (k + 1 < s.axis.size() && inside(s.axis[k + 1])) ++k;
+    if (k + 1 == s.axis.size()) continue;
+    Exit& e = exits[i];
+    e.k = static_cast<int64_t>(k);
+    const Vec a = s.axis[k], b = s.axis[k + 1];
+    e.t = (fov.border - a[axis]) / (b[axis] - a[axis]);
+    if (i == 0) continue;
+    double base_arc = 0, cross_arc = e.t * (b - a).norm();
+    for (size_t j = 0; j < k; ++j) cross_arc += (s.axis[j + 1] - s.axis[j]).norm();
+    phantom_detail::clear_base(tree, i, phantom_detail::junction_others(tree, i),
+                               tree.blend_radius, &base_arc);
+    e.early = base_arc >= cross_arc;
+  }
+  auto leaf_base = [&](int32_t i) {
+    return i == 0 ? tree.segments[0].axis.front()
+                  : phantom_detail::clear_base(tree, i, phantom_detail::junction_others(tree, i),
+                                               tree.blend_radius);
+  };
+  auto border_end = [&](int32_t i, const Vec& end, const Vec& dir, double radius, size_t points) {
+    const PhantomSegment& s = tree.segments[i];
+    PhantomTip o;
+    o.end = end;
+    o.end[axis] = fov.border;
+    o.axis = dir;
+    o.radius = radius;
+    o.base = exits[i].early ? s.axis.front() : leaf_base(i);
+    o.kind = "border";
+    o.flat = true;
+    o.path.assign(s.axis.begin(), s.axis.begin() + static_cast<std::ptrdiff_t>(points));
+    o.path.push_back(o.end);
+    fov.tips.push_back(o);
+  };
+  // through[i]: the whole of segment i's axis lies in the image and is connected to the
+  // root through it, so its children are too.
+  std::vector<bool> through(n, false);
+  std::vector<std::vector<int32_t>> kids(n);
+  for (int32_t i = 1; i < n; ++i) kids[tree.segments[i].parent].push_back(i);
+  size_t next_tip = 1;  // tree.tips: the root end, then every leaf in segment order
+  fov.tips.push_back(tree.tips.front());
+  for (int32_t i = 0; i < n; ++i) {
+    const PhantomSegment& s = tree.segments[i];
+    const bool leaf = children[i] == 0;
+    const size_t tip = leaf ? next_tip++ : 0;  // a lone tube's far end is its second tip
+    if (!(i == 0 || through[s.parent])) {
+      if (leaf) ++fov.left_out_tips;
+      continue;
+    }
+    const Exit& e = exits[i];
+    if (e.k < 0) {
+      // A junction the border passes through, every child leaving the image there: one
+      // face, the end of this segment.
+      const bool all_early = !leaf && std::all_of(kids[i].begin(), kids[i].end(),
+                                                  [&](int32_t c) { return exits[c].early; });
+      if (all_early) {
+        const Vec q = s.axis.back(), d = phantom_detail::end_direction(s);
+        const double r_end = phantom_detail::point_radii(s).back();
+        // Along the end direction to the border, unless that runs far along it.
+        const double along = (fov.border - q[axis]) / d[axis];
+        const Vec end = std::abs(along) <= 2 * r_end ? Vec(q + along * d) : q;
+        Exit& own = exits[i];
+        own.early = false;
+        border_end(i, end, d, r_end, s.axis.size());
+        continue;
+      }
+      through[i] = true;
+      if (leaf) fov.tips.push_back(tree.tips[tip]);
+      continue;
+    }
+    const size_t k = static_cast<size_t>(e.k);
+    const Vec a = s.axis[k], b = s.axis[k + 1];
+    const std::vector<double> r = phantom_detail::point_radii(s);
+    border_end(i, a + e.t * (b - a), (b - a).normalized(), r[k] + e.t * (r[k + 1] - r[k]), k + 1);
+    if (leaf) ++fov.left_out_tips;
+  }
+  return fov;
+}
+
+}  // namespace arbor
