@@ -51,30 +51,45 @@ FieldOfView crop_field_of_view(const PhantomTree& tree, const ImageGeometry& g, 
     require(p >= 0 && p < i, "segment " + std::to_string(i) + " comes before its parent");
     ++children[p];
   }
-  // Where each segment's axis first leaves the image: between its points k and k + 1, at
-  // parameter t; k = -1 when it does not. `early`: before the base it would have as a leaf
-  // (the border passes through its junction).
+  // Where each segment leaves the image: where its axis last crosses the border (between
+  // its points k and k + 1, at parameter t) before the first axis point whose whole section
+  // lies beyond it (but for a sliver under a voxel); k = -1 when there is none (a vessel
+  // grazing the border, its axis out by less than the tube's extent across it, stays one
+  // piece). `early`: before
+  // the base it would have as a leaf
+  // (the border passes through its junction); `short_tube`: less than the tube's radius
+  // beyond that base, too short for an orthogonal cut between the base and a face aslant.
   struct Exit {
     int64_t k = -1;
     double t = 0;
-    bool early = false;
+    bool early = false, short_tube = false;
   };
   std::vector<Exit> exits(n);
   for (int32_t i = 0; i < n; ++i) {
     const PhantomSegment& s = tree.segments[i];
-    size_t k = 0;
-    while (k + 1 < s.axis.size() && inside(s.axis[k + 1])) ++k;
-    if (k + 1 == s.axis.size()) continue;
+    const std::vector<double> r = phantom_detail::point_radii(s);
+    const double out = fov.keeps_low ? 1.0 : -1.0;
+    size_t gone = 1;
+    for (; gone < s.axis.size(); ++gone) {
+      const Vec d = (s.axis[gone] - s.axis[gone - 1]).normalized();
+      const double extent = r[gone] * std::sqrt(std::max(0.0, 1.0 - d[axis] * d[axis]));
+      // A sliver thinner than a voxel does not hold the vessel together in a label.
+      if (out * (s.axis[gone][axis] - fov.border) >= extent - g.spacing[axis]) break;
+    }
+    if (gone == s.axis.size()) continue;
+    size_t k = gone - 1;
+    while (k > 0 && !inside(s.axis[k])) --k;
     Exit& e = exits[i];
     e.k = static_cast<int64_t>(k);
     const Vec a = s.axis[k], b = s.axis[k + 1];
-    e.t = (fov.border - a[axis]) / (b[axis] - a[axis]);
+    e.t = std::clamp((fov.border - a[axis]) / (b[axis] - a[axis]), 0.0, 1.0);
     if (i == 0) continue;
     double base_arc = 0, cross_arc = e.t * (b - a).norm();
     for (size_t j = 0; j < k; ++j) cross_arc += (s.axis[j + 1] - s.axis[j]).norm();
     phantom_detail::clear_base(tree, i, phantom_detail::junction_others(tree, i),
                                tree.blend_radius, &base_arc);
     e.early = base_arc >= cross_arc;
+    e.short_tube = base_arc + r[k] + e.t * (r[k + 1] - r[k]) >= cross_arc;
   }
   auto leaf_base = [&](int32_t i) {
     return i == 0 ? tree.segments[0].axis.front()
@@ -88,7 +103,7 @@ FieldOfView crop_field_of_view(const PhantomTree& tree, const ImageGeometry& g, 
     o.end[axis] = fov.border;
     o.axis = dir;
     o.radius = radius;
-    o.base = exits[i].early ? s.axis.front() : leaf_base(i);
+    o.base = exits[i].short_tube ? s.axis.front() : leaf_base(i);
     o.kind = "border";
     o.flat = true;
     o.path.assign(s.axis.begin(), s.axis.begin() + static_cast<std::ptrdiff_t>(points));
@@ -123,7 +138,7 @@ FieldOfView crop_field_of_view(const PhantomTree& tree, const ImageGeometry& g, 
         const double along = (fov.border - q[axis]) / d[axis];
         const Vec end = std::abs(along) <= 2 * r_end ? Vec(q + along * d) : q;
         Exit& own = exits[i];
-        own.early = false;
+        own.early = own.short_tube = false;
         border_end(i, end, d, r_end, s.axis.size());
         continue;
       }

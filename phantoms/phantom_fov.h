@@ -18,11 +18,15 @@ struct FieldOfView {
   bool keeps_low = true;   ///< the image is the low end of the grid on `axis` (else the high)
   /// The ends a segmentation of that image has, in tree order: every tip of the tree on the
   /// side of the root kept as it is, and per vessel leaving the field of view one "border"
-  /// end (flat) where its axis first crosses the border plane: end = that crossing, axis =
+  /// end (flat) where its axis last crosses the border plane before its whole section lies
+  /// beyond it (a vessel grazing the border stays one piece): end = that crossing, axis =
   /// the tube's outward direction there (not the border's normal: a vessel may leave
   /// obliquely), radius = the tube's there, base = the tip base its segment would have as a
-  /// leaf (the junction itself when the border comes first), path = its axis from the
-  /// junction to the crossing. Tips and vessels beyond a
+  /// leaf (the junction itself when the border comes less than the tube's radius past that
+  /// base: an orthogonal cut of a face aslant needs that much tube), path = its axis from
+  /// the junction to the crossing. Where the border passes through a junction before every
+  /// child's base, the image has one face there: the parent's end (its axis's end moved
+  /// along its direction onto the border). Tips and vessels beyond a
   /// crossing (re-entering the image, for a tortuous vessel) are not connected to the root
   /// through the image and are left out.
   std::vector<PhantomTip> tips;

@@ -5,7 +5,9 @@
 
 #include <iterator>
 
+#include "core/components.h"
 #include "core/errors.h"
+#include "core/select.h"
 #include "phantoms/phantom_fov.h"
 #include "phantoms/phantom_label_noise.h"
 #include "phantoms/phantom_open_ends.h"
@@ -64,6 +66,27 @@ PhantomParams family_params(PhantomFamily f, uint32_t seed) {
   }
 }
 
+namespace {
+
+// The component of `m` holding the vertex nearest `x`.
+TriMesh keep_component_at(const TriMesh& m, const Vec3& x) {
+  const Topology topo = build_topology(m);
+  const Components c = connected_components(m, topo);
+  if (c.count <= 1) return m;
+  int32_t nearest = 0;
+  for (int32_t v = 1; v < static_cast<int32_t>(m.points.size()); ++v)
+    if ((m.points[v] - x).squaredNorm() < (m.points[nearest] - x).squaredNorm()) nearest = v;
+  int32_t id = -1;
+  for (size_t t = 0; t < m.triangles.size() && id < 0; ++t)
+    for (int32_t v : m.triangles[t])
+      if (v == nearest) id = c.face_component[t];
+  std::vector<char> keep(m.triangles.size());
+  for (size_t t = 0; t < keep.size(); ++t) keep[t] = c.face_component[t] == id;
+  return select_triangles(m, keep);
+}
+
+}  // namespace
+
 TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomParams& p,
                        std::vector<PhantomTip>* openings, const FamilySmoothing& smoothing,
                        const FamilyView& view) {
@@ -109,7 +132,12 @@ TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomPa
   }
   ExtractParams ep;
   ep.largest_component = p.label_islands == 0;  // islands stay, as another tool keeps them
+  // Through a field of view the root's piece may not be the largest (what the border cuts
+  // off can come back into the image elsewhere): keep the piece the truth describes.
+  const bool root_piece = view.axis >= 0 && ep.largest_component;
+  if (root_piece) ep.largest_component = false;
   TriMesh s = extract_surface(mask, ep);
+  if (root_piece) s = keep_component_at(s, tree.segments[0].axis.front());
   smooth_surface(s, sp);
   if (smoothing.iterations > 0 && smoothing.vtk_laplacian) {
     auto lap = vtkSmartPointer<vtkSmoothPolyDataFilter>::New();

@@ -137,7 +137,7 @@ struct FamilyView {
 ///   kCoarseExtremeSpacing voxels, decimated by kCoarseExtremeReduction.
 /// `smoothing` replaces the mask families' smoothing (not flared, flared_open); `view`
 /// crops their grid (`openings` then receives the ends left: FieldOfView::tips; the
-/// flared families throw InvalidInput).
+/// surface is the root's piece, not the largest; the flared families throw InvalidInput).
 /// stubs and thin_ridged then get p.label_islands islands in their mask (add_label_islands).
 /// Closed, manifold, one component besides those islands (flared_open: one border loop per
 /// flat end).

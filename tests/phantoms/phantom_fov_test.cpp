@@ -54,18 +54,21 @@ void expect_border_between_layers(const FieldOfView& fov) {
 }  // namespace
 
 // A Y (radius 1, children ±30° off the root, which runs down −z from the origin to the
-// junction at z = −7): a border at about z = −10 crosses both children 3/cos 30° along
+// junction at z = −7): a border at about z = −11 crosses both children 4/cos 30° along
 // them, where they leave the image; the root's end stays.
 TEST(PhantomFieldOfView, ABorderAcrossBothBranchesOfAY) {
   const PhantomTree y = make_y_bifurcation(1.0, 30.0);
   const ImageGeometry g = phantom_geometry(y, 0.25);
-  // The grid runs from below the children's ends up to above the root's: keep down to z ≈ −10.
+  // The grid runs from below the children's ends up to above the root's: keep down to z ≈ −11.
   const double top = g.origin.z() + g.spacing.z() * static_cast<double>(g.size[2] - 1);
-  const double keep = (top + 10.0) / (g.spacing.z() * static_cast<double>(g.size[2]));
+  auto keep_to = [&](double z) {
+    return (top - z) / (g.spacing.z() * static_cast<double>(g.size[2]));
+  };
+  const double keep = keep_to(-11.0);
   const FieldOfView fov = crop_field_of_view(y, g, 2, keep);
   EXPECT_FALSE(fov.keeps_low);  // the root starts at the top
   expect_border_between_layers(fov);
-  EXPECT_NEAR(fov.border, -10.0, 0.4);  // within 1.5 layers
+  EXPECT_NEAR(fov.border, -11.0, 0.4);  // within 1.5 layers
   ASSERT_EQ(fov.tips.size(), 3u);
   EXPECT_EQ(fov.left_out_tips, 2);
   EXPECT_TRUE(fov.tips[0].is_root);
@@ -87,6 +90,17 @@ TEST(PhantomFieldOfView, ABorderAcrossBothBranchesOfAY) {
   // Rasterised on the cropped grid: one flat face per branch on the border.
   const MaskImage mask = rasterize_mask(y, fov.geometry);
   EXPECT_EQ(border_faces(extract_surface(mask), 2, fov.border), 2);
+  // At z ≈ −9.8 (3.2 along them) the children leave the image less than their radius past
+  // their bases (2.56 along them): too little tube for an orthogonal cut there, so their
+  // ends' bases are the junction.
+  const ImageGeometry fine = phantom_geometry(y, 0.05);
+  const double fine_top =
+      fine.origin.z() + fine.spacing.z() * static_cast<double>(fine.size[2] - 1);
+  const FieldOfView near = crop_field_of_view(
+      y, fine, 2, (fine_top + 9.8) / (fine.spacing.z() * static_cast<double>(fine.size[2])));
+  EXPECT_NEAR(near.border, -9.8, 0.08);
+  ASSERT_EQ(near.tips.size(), 3u);
+  for (int c = 1; c <= 2; ++c) EXPECT_EQ(near.tips[c].base, Vec(0, 0, -7));
 }
 
 // The border through the junction (z = −7.2, before either child's base): the image holds
@@ -127,6 +141,29 @@ TEST(PhantomFieldOfView, KeepsTheRootsSide) {
   ASSERT_EQ(all.tips.size(), y.tips.size());
   for (size_t i = 0; i < y.tips.size(); ++i) EXPECT_EQ(all.tips[i].end, y.tips[i].end);
   EXPECT_EQ(all.left_out_tips, 0);
+}
+
+// A border the +x branch's axis passes by less than its section's extent across it (its
+// end 0.3 mm beyond, the section 0.87 mm across the border): the image still holds that
+// vessel in one piece, a flat strip on its side, so its round end stays and there is no
+// border end.
+TEST(PhantomFieldOfView, AVesselGrazingTheBorderStaysWhole) {
+  const PhantomTree y = make_y_bifurcation(1.0, 30.0);  // the +x branch ends at x = 3.5
+  const ImageGeometry g = phantom_geometry(y, 0.05);
+  const double keep = (3.2 - g.origin.x()) / (g.spacing.x() * static_cast<double>(g.size[0]));
+  const FieldOfView fov = crop_field_of_view(y, g, 0, keep);
+  EXPECT_TRUE(fov.keeps_low);
+  EXPECT_NEAR(fov.border, 3.2, 0.08);
+  ASSERT_EQ(fov.tips.size(), 3u);
+  for (size_t i = 0; i < 3; ++i) EXPECT_EQ(fov.tips[i].end, y.tips[i].end);
+  EXPECT_EQ(fov.left_out_tips, 0);
+  // Past the section's extent (less a voxel), the branch leaves: at x = 2.4 its end is
+  // 1.1 mm beyond.
+  const FieldOfView past = crop_field_of_view(
+      y, g, 0, (2.4 - g.origin.x()) / (g.spacing.x() * static_cast<double>(g.size[0])));
+  ASSERT_EQ(past.tips.size(), 3u);
+  EXPECT_EQ(past.tips[1].kind, "border");
+  EXPECT_EQ(past.left_out_tips, 1);
 }
 
 TEST(PhantomFieldOfView, BadInput) {
