@@ -6,6 +6,7 @@ add_library(arbor_outlets
   cut_plane.cpp
   find_outlets.cpp
   flat_end.cpp
+  oblique_flat_end.cpp
   grow_tip.cpp
   open_ends.cpp
   refine_coarse.cpp

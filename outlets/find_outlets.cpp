@@ -198,6 +198,7 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in,
       !(params.apex_clearance_spread_deg >= 0 && params.apex_clearance_spread_deg <= 180) ||
       !(params.small_flat_rim_deg >= 0 && params.small_flat_rim_deg <= 180) ||
       !(params.small_flat_face_deg >= 0 && params.small_flat_face_deg <= 90) ||
+      !(params.oblique_flat_end_deg >= 0 && params.oblique_flat_end_deg < 90) ||
       !(params.band_skip_share >= 0 && params.band_skip_share <= 1) ||
       !(params.band_skip_share_umbilic >= 0 && params.band_skip_share_umbilic <= 1) ||
       !(params.band_umbilic_ratio >= 0 && params.band_umbilic_ratio <= 1) ||
@@ -217,6 +218,7 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in,
         "search_smoothing_fold_share and search_smoothing_long_edge_share in [0, 1], "
         "search_smoothing_rewall_radii >= 0, search_smoothing_max_splits >= 0, "
         "small_flat_rim_deg in [0, 180], small_flat_face_deg in [0, 90], "
+        "oblique_flat_end_deg in [0, 90), "
         "band_skip_share, band_skip_share_umbilic and band_umbilic_ratio in [0, 1], "
         "axis_tilt_deg in [0, 90], wider_end_ratio >= 0, wider_end_roundness in [0, 1], "
         "wider_end_turn_deg in [0, 180])");

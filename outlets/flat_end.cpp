@@ -7,6 +7,7 @@
 
 #include "core/geometry.h"
 #include "core/log.h"
+#include "outlets/oblique_flat_end.h"
 
 namespace arbor {
 
@@ -204,34 +205,15 @@ bool examine_face(const TipContext& ctx, Workspace& ws, const OutletParams& para
   return true;
 }
 
-}  // namespace
+double cos_deg(double deg) { return std::cos(deg * M_PI / 180.0); }
 
-std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws,
-                                    const OutletParams& params) {
+void small_flat_ends(const TipContext& ctx, Workspace& ws, const OutletParams& params,
+                     std::vector<char>& used, std::vector<int32_t>& core,
+                     std::vector<int32_t>& face, std::vector<FlatEnd>& out) {
   const TriMesh& m = *ctx.mesh;
   const Topology& topo = *ctx.topo;
   const int32_t nt = m.num_triangles();
-  const double h = ctx.edge;
-  auto cos_deg = [](double deg) { return std::cos(deg * M_PI / 180.0); };
-  std::vector<FlatEnd> out;
-  auto flat_vertex = [&](int32_t v) {
-    return std::max(std::abs(ctx.curv.k1[v]), std::abs(ctx.curv.k2[v])) * h <= 0.01;
-  };
-  std::vector<char> flat_tri(nt, 0), used(nt, 0);
-  for (int32_t t = 0; t < nt; ++t) {
-    const Tri& f = m.triangles[t];
-    flat_tri[t] = flat_vertex(f[0]) && flat_vertex(f[1]) && flat_vertex(f[2]);
-  }
-  std::vector<int32_t> core, face;
   FlatEnd fe;
-  const FaceRules large{false, cos_deg(params.flat_face_angle_deg),
-                        cos_deg(params.flat_rim_angle_deg)};
-  for (int32_t t0 = 0; t0 < nt; ++t0) {
-    if (!flat_tri[t0] || used[t0]) continue;
-    if (examine_face(ctx, ws, params, large, &flat_tri, t0, used, core, face, fe))
-      out.push_back(std::move(fe));
-  }
-  if (!(params.small_flat_rim_deg > 0)) return out;
   // Small faces (a decimated vessel's end: a few triangles whose corners are far too
   // curved for the flat-vertex test), from triangles next to a sharp edge only.
   const FaceRules small{true, cos_deg(params.small_flat_face_deg),
@@ -251,6 +233,35 @@ std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws,
     if (examine_face(ctx, ws, params, small, nullptr, t0, used, core, face, fe))
       out.push_back(std::move(fe));
   }
+}
+
+}  // namespace
+
+std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws,
+                                    const OutletParams& params) {
+  const TriMesh& m = *ctx.mesh;
+  const int32_t nt = m.num_triangles();
+  const double h = ctx.edge;
+  std::vector<FlatEnd> out;
+  auto flat_vertex = [&](int32_t v) {
+    return std::max(std::abs(ctx.curv.k1[v]), std::abs(ctx.curv.k2[v])) * h <= 0.01;
+  };
+  std::vector<char> flat_tri(nt, 0), used(nt, 0);
+  for (int32_t t = 0; t < nt; ++t) {
+    const Tri& f = m.triangles[t];
+    flat_tri[t] = flat_vertex(f[0]) && flat_vertex(f[1]) && flat_vertex(f[2]);
+  }
+  std::vector<int32_t> core, face;
+  FlatEnd fe;
+  const FaceRules large{false, cos_deg(params.flat_face_angle_deg),
+                        cos_deg(params.flat_rim_angle_deg)};
+  for (int32_t t0 = 0; t0 < nt; ++t0) {
+    if (!flat_tri[t0] || used[t0]) continue;
+    if (examine_face(ctx, ws, params, large, &flat_tri, t0, used, core, face, fe))
+      out.push_back(std::move(fe));
+  }
+  if (params.small_flat_rim_deg > 0) small_flat_ends(ctx, ws, params, used, core, face, out);
+  if (params.oblique_flat_end_deg > 0) find_oblique_flat_ends(ctx, ws, params, out);
   return out;
 }
 

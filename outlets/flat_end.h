@@ -29,7 +29,8 @@ struct FlatEnd {
 /// normals within small_flat_face_deg, the rim sharper than small_flat_rim_deg, the tube
 /// checked orthogonal to the wall across the rim (within 60° of the face's normal: a
 /// decimated end cut aslant) r/2 below the face's lowest vertex, and the plane r/10 below
-/// it. O(T + Σ local regions).
+/// it. Then, unless oblique_flat_end_deg is 0, the faces of tubes cut aslant that both
+/// passes leave (find_oblique_flat_ends, outlets/oblique_flat_end.h). O(T + Σ local regions).
 std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws,
                                     const OutletParams& params);
 

@@ -175,6 +175,10 @@ struct OutletParams {
   double small_flat_rim_deg = 45.0;
   /// Largest angle in degrees between neighbouring normals inside a small flat end face.
   double small_flat_face_deg = 25.0;
+  /// Largest lean in degrees of a flat end's face from the section orthogonal to its
+  /// vessel, for faces the passes above leave (a vessel leaving the image's field of view
+  /// aslant: a domed, round-rimmed ellipse after smoothing); 0 = no such faces.
+  double oblique_flat_end_deg = 65.0;
   /// Components of the input whose area is under this share of the largest one's (islands
   /// of label noise, cavities: no part of the vessel) are left out of the search and of the
   /// output, each named in a warning (find_and_cap_outlets; 0 = every component kept).

@@ -446,6 +446,9 @@ std::vector<Param> make_registry() {
              "the same for a flat end under 3 median edges in radius (0: no small flat ends)"),
       outlet("small_flat_face_deg", &OutletParams::small_flat_face_deg, closed(0, 90), "deg",
              "largest angle between neighbouring normals inside a small flat end face"),
+      outlet("oblique_flat_end_deg", &OutletParams::oblique_flat_end_deg, closed(0, 89), "deg",
+             "largest lean of a flat end's face from its vessel's section, for a vessel "
+             "leaving the image aslant (0: none)"),
       bind<OutletsConfig>("threads", closed(0, 1024), "",
                           "threads for the parallel stages (0: all cores)", {},
                           &OutletsConfig::params, &OutletParams::threads),

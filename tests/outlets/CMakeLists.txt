@@ -1,6 +1,6 @@
 set(outlets_test_sources
   curvature_test.cpp aicc_test.cpp grow_tip_test.cpp cut_plane_test.cpp find_outlets_test.cpp
-  refine_coarse_test.cpp flat_end_test.cpp search_smoothing_test.cpp)
+  refine_coarse_test.cpp flat_end_test.cpp oblique_flat_end_test.cpp search_smoothing_test.cpp)
 # Trees from the phantom generator (marching cubes of their distance: the surface module)
 # and real data read by the surface module.
 list(APPEND outlets_test_sources tree_test.cpp aorta_test.cpp)
