@@ -37,6 +37,7 @@ set_tests_properties(
   outlets_capping_tests.AnatomyFamilies.DecimatedTrunksKeepTheirInlet
   outlets_capping_tests.AnatomyFamilies.ExtremelyCoarseDecimatedTubes
   outlets_capping_tests.AnatomyFamilies.OpenEndsAreCutAndCapped
+  outlets_capping_tests.AnatomyFamilies.VesselsLeavingTheFieldOfView
   outlets_capping_tests.AnatomyFamilies.UnitsDoNotMatter
   outlets_capping_tests.AnatomyFamilies.UnitsDoNotMatterOnADecimatedTree
   outlets_capping_tests.VesselLoops.BridgesBetweenBranchesAddNoOutletAndLoseNone

@@ -24,19 +24,22 @@ namespace {
 struct FamilyRun {
   PhantomScore score;
   OutletStageResult result;
-  int holes = 0;  ///< the open family's holes (the other families: 0)
+  int holes = 0;                            ///< the open family's holes (the other families: 0)
+  int border_ends = 0, border_matched = 0;  ///< ends on a field of view's border
 };
 
 // The family's surface for `seed`, its outlets as the CLI finds them (tips only, or cut
 // and capped), scored against family_truth (for the open family its holes and the ends left
 // closed).
 // `smoothing` replaces the family's own smoothing of its surface, `find` the finder's defaults.
+// `view` crops the image to a field of view (FamilyView).
 FamilyRun run_family(PhantomFamily f, uint32_t seed, bool cap,
-                     const FamilySmoothing& smoothing = {}, const OutletParams& find = {}) {
+                     const FamilySmoothing& smoothing = {}, const OutletParams& find = {},
+                     const FamilyView& view = {}) {
   const PhantomParams p = family_params(f, seed);
   const PhantomTree tree = make_phantom_tree(p);
   std::vector<PhantomTip> openings;
-  const TriMesh surf = family_surface(f, tree, p, &openings, smoothing);
+  const TriMesh surf = family_surface(f, tree, p, &openings, smoothing, view);
   OutletStageParams sp;
   sp.find = find;
   sp.tips_only = !cap;
@@ -51,6 +54,11 @@ FamilyRun run_family(PhantomFamily f, uint32_t seed, bool cap,
   run.holes = static_cast<int>(openings.size());
   const std::vector<PhantomTip> truth = family_truth(f, tree, openings);
   run.score = score_against_truth(truth, found);
+  for (size_t t = 0; t < truth.size(); ++t)
+    if (truth[t].kind == "border") {
+      ++run.border_ends;
+      run.border_matched += run.score.found_of_truth[t] >= 0;
+    }
   std::printf(
       "[anatomy] %-12s seed %u: %d triangles, %d ends, %d outlets found, %d matched: "
       "sensitivity %.3f, precision %.3f\n",
@@ -420,6 +428,37 @@ TEST(AnatomyFamilies, UnitsDoNotMatter) { expect_units_do_not_matter(PhantomFami
 
 TEST(AnatomyFamilies, UnitsDoNotMatterOnADecimatedTree) {
   expect_units_do_not_matter(PhantomFamily::coarse_extreme, 1);
+}
+
+// Vessels leaving a scan's field of view (FamilyView: the image cut across the tree, 0.6 of
+// it kept along z): their ends are flat faces on the border, most of them aslant, domed
+// and round-rimmed by the smoothing (the stubs family's label, 20 sweeps). Not yet at 0.98:
+// the floor is the level measured now (docs/measurements.md, "Vessels leaving the field
+// of view"); the pass for faces cut aslant (OutletParams::oblique_flat_end_deg) must find
+// more of them than the finder without it, and the other ends must stay found.
+TEST(AnatomyFamilies, VesselsLeavingTheFieldOfView) {
+  FamilyView view;
+  view.axis = 2;
+  view.keep = 0.6;
+  OutletParams without;
+  without.oblique_flat_end_deg = 0;
+  int ends = 0, matched = 0, found = 0, border = 0, border_matched = 0, border_without = 0;
+  for (uint32_t seed : {1u, 2u, 3u, 4u, 5u}) {
+    const FamilyRun run = run_family(PhantomFamily::stubs, seed, false, {}, {}, view);
+    ends += run.score.truth, matched += run.score.matched, found += run.score.found;
+    border += run.border_ends, border_matched += run.border_matched;
+    border_without +=
+        run_family(PhantomFamily::stubs, seed, false, {}, without, view).border_matched;
+  }
+  std::printf(
+      "[anatomy] field of view: %d ends (%d on the border), %d found, %d matched; "
+      "border ends %d matched, %d without the pass for faces cut aslant\n",
+      ends, border, found, matched, border_matched, border_without);
+  EXPECT_GE(border, 20);
+  EXPECT_GT(border_matched, border_without);
+  EXPECT_GE(static_cast<double>(border_matched) / border, 0.6);
+  EXPECT_GE(static_cast<double>(matched - border_matched) / (ends - border), 0.95);
+  EXPECT_GE(static_cast<double>(matched) / found, 0.9);
 }
 
 }  // namespace
