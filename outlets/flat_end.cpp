@@ -90,22 +90,16 @@ bool examine_face(const TipContext& ctx, Workspace& ws, const OutletParams& para
   // covariance of the wall across it (weighted by the rim's length).
   double rim_len = 0, sharp_len = 0, area = 0;
   Eigen::Matrix3d W = Eigen::Matrix3d::Zero();
-  for (int32_t t : face) {
-    area += triangle_area(m, t);
-    for (int k = 0; k < 3; ++k) {
-      const int32_t o = topo.opposite[3 * t + k];
-      const int32_t n = he_face(o);
-      if (ws.tmark[n] == s) continue;
-      const Tri& f = m.triangles[t];
-      const double l = (m.points[f[k]] - m.points[f[(k + 1) % 3]]).norm();
-      rim_len += l;
-      const Vec3 wn = facet_normal(ctx, n);
-      if (rules.small) W += l * (wn * wn.transpose());
-      const int32_t far = m.triangles[n][(o % 3 + 2) % 3];
-      const bool convex = (m.points[far] - centroid).dot(N) < 0;
-      if (convex && std::abs(wn.dot(N)) <= rules.cos_rim) sharp_len += l;
-    }
-  }
+  for (int32_t t : face) area += triangle_area(m, t);
+  for_each_patch_border_edge(m, topo, ws, face, s, [&](int32_t, int, int32_t o, double l) {
+    const int32_t n = he_face(o);
+    rim_len += l;
+    const Vec3 wn = facet_normal(ctx, n);
+    if (rules.small) W += l * (wn * wn.transpose());
+    const int32_t far = m.triangles[n][(o % 3 + 2) % 3];
+    const bool convex = (m.points[far] - centroid).dot(N) < 0;
+    if (convex && std::abs(wn.dot(N)) <= rules.cos_rim) sharp_len += l;
+  });
   const double r_eq = std::sqrt(area / M_PI);
   if (rules.small && r_eq >= 3 * h) return false;  // a large face: the first pass's
   if (!(rim_len > 0) || sharp_len < 0.9 * rim_len) {

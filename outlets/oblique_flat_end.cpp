@@ -113,21 +113,15 @@ bool examine_oblique_face(const TipContext& ctx, Workspace& ws, const OutletPara
     for (int32_t v : m.triangles[t]) ws.vmark[v] = sv;
   double rim_len = 0, convex_len = 0;
   std::vector<double> turns;
-  for (int32_t t : face)
-    for (int k = 0; k < 3; ++k) {
-      const int32_t o = topo.opposite[3 * t + k];
-      const int32_t n = he_face(o);
-      if (ws.tmark[n] == s) continue;
-      const Tri& f = m.triangles[t];
-      const double l = (m.points[f[k]] - m.points[f[(k + 1) % 3]]).norm();
-      rim_len += l;
-      const int32_t far = m.triangles[n][(o % 3 + 2) % 3];
-      if ((m.points[far] - fc).dot(N) < 0) convex_len += l;
-      if (ws.vmark[far] != sv) {
-        ws.vmark[far] = sv;
-        turns.push_back(std::acos(std::clamp(ctx.curv.normals[far].dot(N), -1.0, 1.0)));
-      }
+  for_each_patch_border_edge(m, topo, ws, face, s, [&](int32_t, int, int32_t o, double l) {
+    rim_len += l;
+    const int32_t far = m.triangles[he_face(o)][(o % 3 + 2) % 3];
+    if ((m.points[far] - fc).dot(N) < 0) convex_len += l;
+    if (ws.vmark[far] != sv) {
+      ws.vmark[far] = sv;
+      turns.push_back(std::acos(std::clamp(ctx.curv.normals[far].dot(N), -1.0, 1.0)));
     }
+  });
   if (!(rim_len > 0) || convex_len < 0.75 * rim_len || turns.empty())
     return false;  // a patch of wall: silent
   std::nth_element(turns.begin(), turns.begin() + turns.size() / 2, turns.end());
@@ -141,14 +135,12 @@ bool examine_oblique_face(const TipContext& ctx, Workspace& ws, const OutletPara
     std::vector<std::pair<int32_t, int32_t>> edges;
     std::vector<double> lengths;
     std::vector<int32_t> ids;
-    for (int32_t t : face)
-      for (int k = 0; k < 3; ++k) {
-        if (ws.tmark[he_face(topo.opposite[3 * t + k])] == s) continue;
-        const Tri& f = m.triangles[t];
-        edges.emplace_back(f[k], f[(k + 1) % 3]);
-        lengths.push_back((m.points[f[k]] - m.points[f[(k + 1) % 3]]).norm());
-        ids.push_back(f[k]), ids.push_back(f[(k + 1) % 3]);
-      }
+    for_each_patch_border_edge(m, topo, ws, face, s, [&](int32_t t, int k, int32_t, double l) {
+      const Tri& f = m.triangles[t];
+      edges.emplace_back(f[k], f[(k + 1) % 3]);
+      lengths.push_back(l);
+      ids.push_back(f[k]), ids.push_back(f[(k + 1) % 3]);
+    });
     std::sort(ids.begin(), ids.end());
     ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
     std::vector<int32_t> parent(ids.size());

@@ -20,8 +20,8 @@ namespace arbor {
 /// the face's mean plane as it grows. A face is then taken when
 /// - it is at least 1.5 edges in equivalent radius, at most 6 times as long as wide, and a
 ///   disc (or one with holes, its outer rim at least 4/5 of its border's length);
-/// - its rim is convex along 3/4 of its length and the three rings of vertices outside it
-///   turn from its normal by 2.5 × flat_face_angle_deg in the median (not a patch of wall);
+/// - its rim is convex along 3/4 of its length and the vertices just outside it turn from
+///   its normal by 2.5 × flat_face_angle_deg in the median (not a patch of wall);
 /// - the tube behind it is found (sections just below the face, each orthogonal to the axis
 ///   the last one gave, from the axis of the wall round the face) clean, tube-like (ρ ≤
 ///   rho_max), orthogonal to its wall (orthogonality_deg) and leaning at most

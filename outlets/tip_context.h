@@ -76,6 +76,22 @@ struct Workspace {
   }
 };
 
+/// Calls f(t, k, o, length) for every edge k of a patch's triangle t (the triangles `tris`,
+/// marked `stamp` in ws.tmark) whose triangle across, he_face(o), is not in the patch: its
+/// border, half-edge 3t + k, o the opposite half-edge (whose triangle's third vertex is
+/// triangles[he_face(o)][(o % 3 + 2) % 3]). O(|tris|).
+template <class F>
+void for_each_patch_border_edge(const TriMesh& mesh, const Topology& topo, const Workspace& ws,
+                                const std::vector<int32_t>& tris, uint32_t stamp, F&& f) {
+  for (int32_t t : tris)
+    for (int k = 0; k < 3; ++k) {
+      const int32_t o = topo.opposite[3 * t + k];
+      if (ws.tmark[he_face(o)] == stamp) continue;
+      const Tri& tri = mesh.triangles[t];
+      f(t, k, o, (mesh.points[tri[k]] - mesh.points[tri[(k + 1) % 3]]).norm());
+    }
+}
+
 /// Euler characteristic V − E + F of a set of distinct triangles of a closed manifold.
 /// Uses ws.tmark2 / ws.vmark2 with a fresh stamp. O(count).
 int64_t patch_euler(const TriMesh& mesh, const Topology& topo, Workspace& ws,
