@@ -14,7 +14,7 @@ namespace {
 
 double cos_deg(double deg) { return std::cos(deg * M_PI / 180.0); }
 
-// An oblique plane through `point` with unit `normal`.
+// The plane through `point` with unit `normal`.
 struct Plane {
   Vec3 point, normal;
 };
@@ -24,9 +24,9 @@ struct Plane {
 // smoothing, so that neither the flat-vertex test nor a sharp rim finds it. Grown from t0
 // over the triangles whose vertices' fitted normals lie within the growth angle of the
 // face's normal and within half an edge of its plane: the plane `fixed` (a side of the
-// surface's bounding box) or else the face's mean plane as it grows; see find_flat_ends
-// for what it must then be. Vertices marked in `claimed` belong to ends already found.
-// Marks the triangles it grew over in `used`.
+// surface's bounding box; its offset follows the face's centroid) or else the face's mean
+// plane as it grows; see find_oblique_flat_ends for what it must then be. Vertices marked in
+// `claimed` belong to ends already found. Marks the triangles it grew over in `used`.
 bool examine_oblique_face(const TipContext& ctx, Workspace& ws, const OutletParams& params,
                           double cos_face, double cos_grow, int32_t t0, const Plane* fixed,
                           const std::vector<char>& claimed, std::vector<char>& used,
@@ -47,8 +47,8 @@ bool examine_oblique_face(const TipContext& ctx, Workspace& ws, const OutletPara
     return true;
   };
   // Grow over the face, keeping its area-weighted normal and centroid as it goes: the
-  // triangles whose vertices' fitted normals lie within the face angle of its normal (the
-  // facets of a smoothed label's face tilt by up to 20 degrees; the fits do not) and whose
+  // triangles whose vertices' fitted normals lie within the growth angle of its normal (the
+  // facets of a smoothed label's face tilt by up to 20 degrees; the fits by 5-15) and whose
   // vertices lie within half an edge of its plane.
   const uint32_t s = ws.next();
   face.assign(1, t0);
@@ -165,7 +165,6 @@ bool examine_oblique_face(const TipContext& ctx, Workspace& ws, const OutletPara
   // the fitted normals of the three rings of vertices outside it (else the face's normal).
   Vec3 axis = N;
   {
-    std::vector<int32_t> ring;
     const uint32_t sw = ws.next();
     for (int32_t t : face)
       for (int32_t v : m.triangles[t]) ws.vmark2[v] = sw;
