@@ -177,26 +177,9 @@ bool examine_face(const TipContext& ctx, Workspace& ws, const OutletParams& para
     return false;
   }
   // The plane: orthogonal to the tube axis, just below the lowest face vertex.
-  double min_sd = 1e300;
-  for (int32_t t : face)
-    for (int32_t v : m.triangles[t]) min_sd = std::min(min_sd, (m.points[v] - fc).dot(axis));
   const double margin = rules.small ? 0.1 * r_eq : std::max(1.5 * h, 0.1 * r_eq);
-  const Vec3 x = fc + (min_sd - margin) * axis;
-  fe = FlatEnd();
-  fe.seed = seed;
-  if (!cut_with_plane(ctx, ws, seed, x, axis, limit_c, limit_r, fe.plane.cut) ||
-      !fe.plane.cut.clean)
-    return false;
-  fe.plane.normal = axis;
-  fe.plane.point = fe.plane.cut.rim.centroid;
-  fe.plane.radius = fe.plane.cut.radius;
-  fe.plane.rho = rho;
-  fe.plane.min_angle_deg = min_plane_surface_angle_deg(ctx, fe.plane.cut.rim, axis);
-  if (fe.plane.min_angle_deg < params.orthogonality_deg) return false;
-  fe.plane.ok = true;
-  for (int32_t t : check.region)
-    for (int32_t v : m.triangles[t]) fe.covered_vertices.push_back(v);
-  return true;
+  return !cut_below_face(ctx, ws, params, face, fc, axis, margin, seed, limit_c, limit_r, rho,
+                         check.region, fe);
 }
 
 double cos_deg(double deg) { return std::cos(deg * M_PI / 180.0); }
@@ -230,6 +213,32 @@ void small_flat_ends(const TipContext& ctx, Workspace& ws, const OutletParams& p
 }
 
 }  // namespace
+
+const char* cut_below_face(const TipContext& ctx, Workspace& ws, const OutletParams& params,
+                           const std::vector<int32_t>& face, const Vec3& fc, const Vec3& axis,
+                           double margin, int32_t seed, const Vec3& limit_c, double limit_r,
+                           double rho, const std::vector<int32_t>& check_region, FlatEnd& fe) {
+  const TriMesh& m = *ctx.mesh;
+  double min_sd = 1e300;
+  for (int32_t t : face)
+    for (int32_t v : m.triangles[t]) min_sd = std::min(min_sd, (m.points[v] - fc).dot(axis));
+  fe = FlatEnd();
+  fe.seed = seed;
+  if (!cut_with_plane(ctx, ws, seed, fc + (min_sd - margin) * axis, axis, limit_c, limit_r,
+                      fe.plane.cut) ||
+      !fe.plane.cut.clean)
+    return "no clean cut below the face";
+  fe.plane.normal = axis;
+  fe.plane.point = fe.plane.cut.rim.centroid;
+  fe.plane.radius = fe.plane.cut.radius;
+  fe.plane.rho = rho;
+  fe.plane.min_angle_deg = min_plane_surface_angle_deg(ctx, fe.plane.cut.rim, axis);
+  if (fe.plane.min_angle_deg < params.orthogonality_deg) return "cut below the face not orthogonal";
+  fe.plane.ok = true;
+  for (int32_t t : check_region)
+    for (int32_t v : m.triangles[t]) fe.covered_vertices.push_back(v);
+  return nullptr;
+}
 
 std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws,
                                     const OutletParams& params) {

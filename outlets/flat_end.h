@@ -15,6 +15,16 @@ struct FlatEnd {
   std::vector<int32_t> covered_vertices;  ///< face, rim and the wall checked below it
 };
 
+/// The flat end of a face (its triangles `face`, centre `fc`), in `fe`: the plane
+/// orthogonal to the tube axis `axis`, `margin` below the face's lowest vertex along it, cut
+/// from `seed` within the ball (limit_c, limit_r); `rho` is the tube's, and the vertices of
+/// `check_region` (what lay beyond the tube test's section) are the ones it covers. Returns
+/// nullptr when the cut is clean and orthogonal (orthogonality_deg), else why not.
+const char* cut_below_face(const TipContext& ctx, Workspace& ws, const OutletParams& params,
+                           const std::vector<int32_t>& face, const Vec3& fc, const Vec3& axis,
+                           double margin, int32_t seed, const Vec3& limit_c, double limit_r,
+                           double rho, const std::vector<int32_t>& check_region, FlatEnd& fe);
+
 /// Finds flat ends: edge-connected sets of flat triangles (all vertices with
 /// max(|κ1|,|κ2|)·edge ≤ 0.01, neighbouring normals within flat_face_angle_deg), grown to
 /// the whole face (normals within flat_face_angle_deg of the face normal, vertices within

@@ -260,31 +260,11 @@ bool examine_oblique_face(const TipContext& ctx, Workspace& ws, const OutletPara
     return false;
   }
   // The plane: orthogonal to the tube axis, just below the face's lowest vertex.
-  double min_sd = 1e300;
-  for (int32_t t : face)
-    for (int32_t v : m.triangles[t]) min_sd = std::min(min_sd, (m.points[v] - fc).dot(axis));
-  const double margin = std::max(1.5 * h, 0.1 * check.radius);
-  fe = FlatEnd();
-  fe.seed = seed;
-  if (!cut_with_plane(ctx, ws, seed, fc + (min_sd - margin) * axis, axis, fc, limit_r,
-                      fe.plane.cut) ||
-      !fe.plane.cut.clean) {
-    why("no clean cut below the face", fc);
-    return false;
-  }
-  fe.plane.normal = axis;
-  fe.plane.point = fe.plane.cut.rim.centroid;
-  fe.plane.radius = fe.plane.cut.radius;
-  fe.plane.rho = rho;
-  fe.plane.min_angle_deg = min_plane_surface_angle_deg(ctx, fe.plane.cut.rim, axis);
-  if (fe.plane.min_angle_deg < params.orthogonality_deg) {
-    why("cut below the face not orthogonal", fc);
-    return false;
-  }
-  fe.plane.ok = true;
-  for (int32_t t : check.region)
-    for (int32_t v : m.triangles[t]) fe.covered_vertices.push_back(v);
-  return true;
+  const char* failed =
+      cut_below_face(ctx, ws, params, face, fc, axis, std::max(1.5 * h, 0.1 * check.radius), seed,
+                     fc, limit_r, rho, check.region, fe);
+  if (failed) why(failed, fc);
+  return !failed;
 }
 
 }  // namespace

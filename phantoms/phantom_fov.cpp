@@ -45,11 +45,11 @@ FieldOfView crop_field_of_view(const PhantomTree& tree, const ImageGeometry& g, 
               " mm on axis " + std::to_string(axis) + " whichever end is kept");
 
   const int32_t n = static_cast<int32_t>(tree.segments.size());
-  std::vector<int32_t> children(n, 0);
+  std::vector<std::vector<int32_t>> kids(n);
   for (int32_t i = 1; i < n; ++i) {
     const int32_t p = tree.segments[i].parent;
     require(p >= 0 && p < i, "segment " + std::to_string(i) + " comes before its parent");
-    ++children[p];
+    kids[p].push_back(i);
   }
   // Where each segment leaves the image: where its axis last crosses the border (between
   // its points k and k + 1, at parameter t) before the first axis point whose whole section
@@ -113,13 +113,11 @@ FieldOfView crop_field_of_view(const PhantomTree& tree, const ImageGeometry& g, 
   // through[i]: the whole of segment i's axis lies in the image and is connected to the
   // root through it, so its children are too.
   std::vector<bool> through(n, false);
-  std::vector<std::vector<int32_t>> kids(n);
-  for (int32_t i = 1; i < n; ++i) kids[tree.segments[i].parent].push_back(i);
   size_t next_tip = 1;  // tree.tips: the root end, then every leaf in segment order
   fov.tips.push_back(tree.tips.front());
   for (int32_t i = 0; i < n; ++i) {
     const PhantomSegment& s = tree.segments[i];
-    const bool leaf = children[i] == 0;
+    const bool leaf = kids[i].empty();
     const size_t tip = leaf ? next_tip++ : 0;  // a lone tube's far end is its second tip
     if (!(i == 0 || through[s.parent])) {
       if (leaf) ++fov.left_out_tips;
@@ -137,8 +135,6 @@ FieldOfView crop_field_of_view(const PhantomTree& tree, const ImageGeometry& g, 
         // Along the end direction to the border, unless that runs far along it.
         const double along = (fov.border - q[axis]) / d[axis];
         const Vec end = std::abs(along) <= 2 * r_end ? Vec(q + along * d) : q;
-        Exit& own = exits[i];
-        own.early = own.short_tube = false;
         border_end(i, end, d, r_end, s.axis.size());
         continue;
       }
