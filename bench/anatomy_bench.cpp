@@ -50,6 +50,7 @@ std::string shell_quote(const std::string& s) { return "'" + s + "'"; }
 
 struct Row {
   int truth = 0, found = 0, matched = 0, failed = 0;
+  int on_opening = 0;  // of matched: planes in a border end's face only
   double seconds = 0;
 };
 
@@ -166,6 +167,12 @@ int main(int argc, char** argv) {
                         {"radius", t.radius},
                         {"kind", t.kind},
                         {"path", path}});
+          if (t.opening_radius > 0) {
+            tj.back()["opening"] = {t.opening.x(), t.opening.y(), t.opening.z()};
+            tj.back()["opening_normal"] = {t.opening_normal.x(), t.opening_normal.y(),
+                                           t.opening_normal.z()};
+            tj.back()["opening_radius"] = t.opening_radius;
+          }
         }
         const fs::path truth_tmp = truth_file.string() + own;
         std::ofstream(truth_tmp) << tj.dump(1) << "\n";
@@ -184,6 +191,12 @@ int main(int argc, char** argv) {
           tip.kind = t.value("kind", "round");
           for (const auto& q : t.value("path", nlohmann::json::array()))
             tip.path.emplace_back(q[0], q[1], q[2]);
+          if (t.contains("opening")) {
+            tip.opening = Vec3(t["opening"][0], t["opening"][1], t["opening"][2]);
+            tip.opening_normal =
+                Vec3(t["opening_normal"][0], t["opening_normal"][1], t["opening_normal"][2]);
+            tip.opening_radius = t["opening_radius"];
+          }
           truth.push_back(tip);
         }
       }
@@ -225,6 +238,7 @@ int main(int argc, char** argv) {
         Row& k = kinds[{fam, truth[t].kind}];
         ++k.truth;
         k.matched += s.found_of_truth[t] >= 0;
+        k.on_opening += s.truth_on_opening[t];
       }
       std::printf("  %-24s ends %3d  found %3d  matched %3d  (%.2f s)\n", name.str().c_str(),
                   s.truth, s.found, s.matched, seconds);
@@ -245,10 +259,12 @@ int main(int argc, char** argv) {
               pooled.matched, pooled.truth ? double(pooled.matched) / pooled.truth : 1.0,
               pooled.found ? double(pooled.matched) / pooled.found : 1.0, pooled.failed,
               pooled.seconds);
-  std::printf("\n| family | kind of end | ends | matched | sensitivity |\n|---|---|---|---|---|\n");
+  std::printf(
+      "\n| family | kind of end | ends | matched | of them in the border's face only | "
+      "sensitivity |\n|---|---|---|---|---|---|\n");
   for (const auto& [key, r] : kinds)
-    std::printf("| %s | %s | %d | %d | %.3f |\n", key.first.c_str(), key.second.c_str(), r.truth,
-                r.matched, r.truth ? double(r.matched) / r.truth : 1.0);
+    std::printf("| %s | %s | %d | %d | %d | %.3f |\n", key.first.c_str(), key.second.c_str(),
+                r.truth, r.matched, r.on_opening, r.truth ? double(r.matched) / r.truth : 1.0);
   std::printf("(executable: %s; scale %g; seeds", exe.c_str(), scale);
   for (const auto& s : seeds) std::printf(" %s", s.c_str());
   std::printf(")\n");

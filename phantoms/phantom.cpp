@@ -526,6 +526,7 @@ PhantomTree scale_phantom_tree(const PhantomTree& tree, double factor) {
   }
   for (PhantomTip& tip : t.tips) {
     tip.end *= factor, tip.base *= factor, tip.radius *= factor;
+    tip.opening *= factor, tip.opening_radius *= factor;
     for (Vec& q : tip.path) q *= factor;
   }
   t.blend_radius *= factor;

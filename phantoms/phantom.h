@@ -112,6 +112,13 @@ struct PhantomTip {
   /// The terminal tube's axis from its junction out to `end` (a curved vessel's local
   /// direction, for scoring planes found on it).
   std::vector<Eigen::Vector3d> path;
+  /// An end on an image border (crop_field_of_view): the face the label has there, the
+  /// piece of the last layer's mask that holds the end (two vessels whose sections meet
+  /// there share it). Its centroid on the border plane, its equivalent radius
+  /// √(area / π) and the border's outward normal; opening_radius 0 for every other end.
+  Eigen::Vector3d opening = Eigen::Vector3d::Zero();
+  Eigen::Vector3d opening_normal = Eigen::Vector3d::UnitZ();
+  double opening_radius = 0;
 };
 
 struct PhantomTree {

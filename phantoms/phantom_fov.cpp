@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "core/errors.h"
 #include "phantoms/phantom_detail.h"
@@ -10,6 +11,78 @@
 namespace arbor {
 
 using phantom_detail::Vec;
+
+namespace {
+
+// The face each border end has in a label of the view: the 4-connected piece of the last
+// layer's voxels inside the tree (signed distance < 0, as rasterize_mask has them) that
+// holds the voxel nearest the end, or else the nearest inside voxel within the end's
+// radius. Sets the ends' opening, opening_radius and opening_normal. O(the faces' voxels
+// and the rings searched, each a signed distance).
+void find_openings(const PhantomTree& tree, FieldOfView& fov) {
+  const ImageGeometry& g = fov.geometry;
+  const int axis = fov.axis, ua = (axis + 1) % 3, va = (axis + 2) % 3;
+  const int64_t layer = fov.keeps_low ? g.size[axis] - 1 : 0, nu = g.size[ua], nv = g.size[va];
+  std::vector<int8_t> state(static_cast<size_t>(nu * nv), -1);  // -1 unknown, 0 out, 1 in
+  auto centre = [&](int64_t i, int64_t j) {
+    Vec x = g.origin;
+    x[axis] += g.spacing[axis] * static_cast<double>(layer);
+    x[ua] += g.spacing[ua] * static_cast<double>(i);
+    x[va] += g.spacing[va] * static_cast<double>(j);
+    return x;
+  };
+  auto inside = [&](int64_t i, int64_t j) {
+    int8_t& st = state[static_cast<size_t>(i * nv + j)];
+    if (st < 0) st = tree.signed_distance(centre(i, j)) < 0 ? 1 : 0;
+    return st == 1;
+  };
+  std::vector<int64_t> mark(state.size(), -1), queue;
+  for (size_t k = 0; k < fov.tips.size(); ++k) {
+    PhantomTip& tip = fov.tips[k];
+    if (tip.kind != "border") continue;
+    const double fi = (tip.end[ua] - g.origin[ua]) / g.spacing[ua];
+    const double fj = (tip.end[va] - g.origin[va]) / g.spacing[va];
+    const int64_t reach = static_cast<int64_t>(
+        std::ceil(tip.radius / std::min(g.spacing[ua], g.spacing[va])));
+    int64_t si = -1, sj = -1;
+    double best = 1e300;
+    for (int64_t i = static_cast<int64_t>(std::floor(fi)) - reach;
+         i <= static_cast<int64_t>(std::ceil(fi)) + reach; ++i)
+      for (int64_t j = static_cast<int64_t>(std::floor(fj)) - reach;
+           j <= static_cast<int64_t>(std::ceil(fj)) + reach; ++j) {
+        if (i < 0 || j < 0 || i >= nu || j >= nv) continue;
+        const double du = (static_cast<double>(i) - fi) * g.spacing[ua],
+                     dv = (static_cast<double>(j) - fj) * g.spacing[va];
+        const double d2 = du * du + dv * dv;
+        if (d2 <= tip.radius * tip.radius && d2 < best && inside(i, j)) best = d2, si = i, sj = j;
+      }
+    if (si < 0) continue;
+    queue.assign(1, si * nv + sj);
+    mark[static_cast<size_t>(queue[0])] = static_cast<int64_t>(k);
+    Vec sum = Vec::Zero();
+    for (size_t q = 0; q < queue.size(); ++q) {
+      const int64_t i = queue[q] / nv, j = queue[q] % nv;
+      sum += centre(i, j);
+      const int64_t ni[4] = {i - 1, i + 1, i, i}, nj[4] = {j, j, j - 1, j + 1};
+      for (int e = 0; e < 4; ++e) {
+        if (ni[e] < 0 || nj[e] < 0 || ni[e] >= nu || nj[e] >= nv) continue;
+        const int64_t id = ni[e] * nv + nj[e];
+        if (mark[static_cast<size_t>(id)] == static_cast<int64_t>(k) || !inside(ni[e], nj[e]))
+          continue;
+        mark[static_cast<size_t>(id)] = static_cast<int64_t>(k);
+        queue.push_back(id);
+      }
+    }
+    tip.opening = sum / static_cast<double>(queue.size());
+    tip.opening[axis] = fov.border;
+    tip.opening_radius =
+        std::sqrt(static_cast<double>(queue.size()) * g.spacing[ua] * g.spacing[va] / M_PI);
+    tip.opening_normal = Vec::Zero();
+    tip.opening_normal[axis] = fov.keeps_low ? 1.0 : -1.0;
+  }
+}
+
+}  // namespace
 
 FieldOfView crop_field_of_view(const PhantomTree& tree, const ImageGeometry& g, int axis,
                                double keep) {
@@ -148,6 +221,7 @@ FieldOfView crop_field_of_view(const PhantomTree& tree, const ImageGeometry& g, 
     border_end(i, a + e.t * (b - a), (b - a).normalized(), r[k] + e.t * (r[k + 1] - r[k]), k + 1);
     if (leaf) ++fov.left_out_tips;
   }
+  find_openings(tree, fov);
   return fov;
 }
 

@@ -28,7 +28,8 @@ struct FieldOfView {
   /// child's base, the image has one face there: the parent's end (its axis's end moved
   /// along its direction onto the border). Tips and vessels beyond a
   /// crossing (re-entering the image, for a tortuous vessel) are not connected to the root
-  /// through the image and are left out.
+  /// through the image and are left out. Each border end has its opening: the face of the
+  /// last layer's mask that holds it (PhantomTip::opening).
   std::vector<PhantomTip> tips;
   int32_t left_out_tips = 0;  ///< tips of the tree beyond the border or cut off by it
 };

@@ -46,34 +46,47 @@ AxisPlace place_on_tip(const PhantomTip& tip, const Vec3& x, double scale) {
 
 PhantomScore score_against_truth(const std::vector<PhantomTip>& truth,
                                  const std::vector<FoundPlane>& found, double scale,
-                                 double radius_factor, double max_angle_deg) {
+                                 double radius_factor, double max_angle_deg,
+                                 double opening_angle_deg) {
   PhantomScore s;
   s.truth = static_cast<int32_t>(truth.size());
   s.found = static_cast<int32_t>(found.size());
   s.truth_of_found.assign(found.size(), -1);
   s.found_of_truth.assign(truth.size(), -1);
+  s.truth_on_opening.assign(truth.size(), 0);
   const double cos_max = std::cos(max_angle_deg * M_PI / 180.0);
-  std::vector<std::tuple<double, int32_t, int32_t>> pairs;  // (distance from the end, found, truth)
+  const double cos_opening = std::cos(opening_angle_deg * M_PI / 180.0);
+  // (distance from the end, found, truth, on the opening only)
+  std::vector<std::tuple<double, int32_t, int32_t, bool>> pairs;
   for (size_t t = 0; t < truth.size(); ++t) {
     const PhantomTip& tip = truth[t];
     const Vec3 end = scale * tip.end;
     const double r = scale * tip.radius * radius_factor;
     for (size_t f = 0; f < found.size(); ++f) {
-      if ((found[f].point - end).norm() > (scale * (tip.end - tip.base)).norm() + 2 * r) continue;
-      const AxisPlace at = place_on_tip(tip, found[f].point, scale);
-      if (at.u < -0.1 || at.u > 1.05) continue;
-      if (at.off > r) continue;
-      if (found[f].normal.normalized().dot(at.dir) < cos_max) continue;
-      pairs.emplace_back((found[f].point - end).norm(), static_cast<int32_t>(f),
-                         static_cast<int32_t>(t));
+      const Vec3 n = found[f].normal.normalized();
+      // In the border's face: within the opening's radius (or the tube's, if larger) of its
+      // centroid, in its plane.
+      const bool on_opening =
+          tip.opening_radius > 0 && n.dot(tip.opening_normal) >= cos_opening &&
+          (found[f].point - scale * tip.opening).norm() <=
+              std::max(r, scale * tip.opening_radius * radius_factor);
+      bool on_tube = (found[f].point - end).norm() <= (scale * (tip.end - tip.base)).norm() + 2 * r;
+      if (on_tube) {
+        const AxisPlace at = place_on_tip(tip, found[f].point, scale);
+        on_tube = at.u >= -0.1 && at.u <= 1.05 && at.off <= r && n.dot(at.dir) >= cos_max;
+      }
+      if (on_tube || on_opening)
+        pairs.emplace_back((found[f].point - end).norm(), static_cast<int32_t>(f),
+                           static_cast<int32_t>(t), !on_tube);
     }
   }
   std::sort(pairs.begin(), pairs.end());
-  for (const auto& [dist, f, t] : pairs) {
+  for (const auto& [dist, f, t, opening_only] : pairs) {
     if (s.truth_of_found[f] >= 0 || s.found_of_truth[t] >= 0) continue;
     s.truth_of_found[f] = t;
     s.found_of_truth[t] = f;
     ++s.matched;
+    if (opening_only) ++s.matched_on_opening, s.truth_on_opening[t] = 1;
   }
   return s;
 }

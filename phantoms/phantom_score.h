@@ -18,8 +18,10 @@ struct FoundPlane {
 
 struct PhantomScore {
   int32_t truth = 0, found = 0, matched = 0;
+  int32_t matched_on_opening = 0;  ///< of `matched`, the planes in a border end's face only
   std::vector<int32_t> truth_of_found;  ///< per found plane: the truth tip it matched, or −1
   std::vector<int32_t> found_of_truth;  ///< per truth tip: the found plane that matched it, or −1
+  std::vector<char> truth_on_opening;   ///< per truth tip: 1 when matched in its face only
   double sensitivity() const { return truth > 0 ? static_cast<double>(matched) / truth : 1.0; }
   double precision() const { return found > 0 ? static_cast<double>(matched) / found : 1.0; }
 };
@@ -41,9 +43,14 @@ AxisPlace place_on_tip(const PhantomTip& tip, const Vec3& x, double scale = 1.0)
 /// for surfaces in other units), and its normal is within max_angle_deg of the axis
 /// direction there (a curved vessel turns between its cut and its end); a tip without a
 /// path uses the straight base → end and its end axis. Pairs are taken in order of increasing
-/// distance from the end, so each tip takes the nearest plane. O(found · truth).
+/// distance from the end, so each tip takes the nearest plane. An end on an image border
+/// (opening_radius > 0) also takes a plane in its face, the opening the vessel leaves the
+/// image through: within max(radius, opening_radius) × radius_factor of the opening's
+/// centroid, its normal within opening_angle_deg of the border's (as an open end's outlet is
+/// scored). O(found · truth).
 PhantomScore score_against_truth(const std::vector<PhantomTip>& truth,
                                  const std::vector<FoundPlane>& found, double scale = 1.0,
-                                 double radius_factor = 1.0, double max_angle_deg = 30.0);
+                                 double radius_factor = 1.0, double max_angle_deg = 30.0,
+                                 double opening_angle_deg = 10.0);
 
 }  // namespace arbor

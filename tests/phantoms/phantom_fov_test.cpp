@@ -44,6 +44,18 @@ int border_faces(const TriMesh& m, int axis, double border) {
   return count;
 }
 
+// The area of the surface's triangles in the border plane.
+double border_area(const TriMesh& m, int axis, double border) {
+  double a = 0;
+  for (const Tri& t : m.triangles) {
+    bool on = true;
+    for (int c = 0; c < 3; ++c) on = on && std::abs(m.points[t[c]][axis] - border) <= 1e-6;
+    if (on)
+      a += 0.5 * (m.points[t[1]] - m.points[t[0]]).cross(m.points[t[2]] - m.points[t[0]]).norm();
+  }
+  return a;
+}
+
 // The border halfway between two layers of voxel centres of the cropped grid, at its end.
 void expect_border_between_layers(const FieldOfView& fov) {
   const ImageGeometry& g = fov.geometry;
@@ -86,10 +98,26 @@ TEST(PhantomFieldOfView, ABorderAcrossBothBranchesOfAY) {
     EXPECT_NEAR(o.radius, 1.0, 1e-12);
     EXPECT_EQ(o.base, y.tips[c].base);  // the base it has as a leaf
     EXPECT_EQ(o.path.back(), o.end);
+    // Its opening: the branch's section by the border, an ellipse of semi-axes 1 and
+    // 1/cos 30° round the end (to within the voxels' steps), facing out of the image.
+    EXPECT_NEAR(o.opening_radius, 1.0 / std::sqrt(c30), 0.05);
+    EXPECT_NEAR((o.opening - o.end).norm(), 0.0, 0.1);
+    EXPECT_EQ(o.opening.z(), fov.border);
+    EXPECT_EQ(o.opening_normal, Vec(0, 0, -1));
   }
-  // Rasterised on the cropped grid: one flat face per branch on the border.
+  EXPECT_EQ(fov.tips[0].opening_radius, 0.0);  // a round end has none
+  // Rasterised on the cropped grid: one flat face per branch on the border, each the
+  // opening's voxels less the corners marching cubes cuts off their rim, about half a voxel
+  // all round (within 5 %).
   const MaskImage mask = rasterize_mask(y, fov.geometry);
-  EXPECT_EQ(border_faces(extract_surface(mask), 2, fov.border), 2);
+  const TriMesh surface = extract_surface(mask);
+  EXPECT_EQ(border_faces(surface, 2, fov.border), 2);
+  const double rim = 0.5 * fov.geometry.spacing.x();
+  const double faces = M_PI * (std::pow(fov.tips[1].opening_radius - rim, 2) +
+                               std::pow(fov.tips[2].opening_radius - rim, 2));
+  std::printf("  border faces %.3f mm², openings less half a voxel all round %.3f mm²\n",
+              border_area(surface, 2, fov.border), faces);
+  EXPECT_NEAR(border_area(surface, 2, fov.border), faces, 0.05 * faces);
   // At z ≈ −9.8 (3.2 along them) the children leave the image less than their radius past
   // their bases (2.56 along them): too little tube for an orthogonal cut there, so their
   // ends' bases are the junction.
@@ -120,7 +148,16 @@ TEST(PhantomFieldOfView, ABorderThroughAJunctionIsOneEnd) {
   EXPECT_NEAR(o.axis.z(), -1.0, 1e-12);
   EXPECT_EQ(o.base, Vec::Zero());  // the root's tube runs from its start
   const MaskImage mask = rasterize_mask(y, fov.geometry);
-  EXPECT_EQ(border_faces(extract_surface(mask), 2, fov.border), 1);
+  const TriMesh surface = extract_surface(mask);
+  EXPECT_EQ(border_faces(surface, 2, fov.border), 1);
+  // Its opening is the junction's whole section there, wider than the root's tube, and
+  // centred on it (the Y is symmetric).
+  EXPECT_GT(o.opening_radius, 1.05);
+  EXPECT_NEAR((o.opening - o.end).norm(), 0.0, 0.05);
+  const double face = M_PI * std::pow(o.opening_radius - 0.5 * fov.geometry.spacing.x(), 2);
+  std::printf("  border face %.3f mm², opening less half a voxel all round %.3f mm²\n",
+              border_area(surface, 2, fov.border), face);
+  EXPECT_NEAR(border_area(surface, 2, fov.border), face, 0.05 * face);
 }
 
 // A border across the root's own tube, along x: the root's start is on the side kept.
