@@ -199,6 +199,7 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in,
       !(params.small_flat_rim_deg >= 0 && params.small_flat_rim_deg <= 180) ||
       !(params.small_flat_face_deg >= 0 && params.small_flat_face_deg <= 90) ||
       !(params.oblique_flat_end_deg >= 0 && params.oblique_flat_end_deg < 90) ||
+      !(params.border_face_share >= 0 && params.border_face_share <= 1) ||
       !(params.band_skip_share >= 0 && params.band_skip_share <= 1) ||
       !(params.band_skip_share_umbilic >= 0 && params.band_skip_share_umbilic <= 1) ||
       !(params.band_umbilic_ratio >= 0 && params.band_umbilic_ratio <= 1) ||
@@ -218,7 +219,7 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in,
         "search_smoothing_fold_share and search_smoothing_long_edge_share in [0, 1], "
         "search_smoothing_rewall_radii >= 0, search_smoothing_max_splits >= 0, "
         "small_flat_rim_deg in [0, 180], small_flat_face_deg in [0, 90], "
-        "oblique_flat_end_deg in [0, 90), "
+        "oblique_flat_end_deg in [0, 90), border_face_share in [0, 1], "
         "band_skip_share, band_skip_share_umbilic and band_umbilic_ratio in [0, 1], "
         "axis_tilt_deg in [0, 90], wider_end_ratio >= 0, wider_end_roundness in [0, 1], "
         "wider_end_turn_deg in [0, 180])");
@@ -293,12 +294,16 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in,
     return true;
   };
 
+  std::vector<FlatEnd> border_faces;  // last resorts, added after the growth
   if (params.detect_flat_ends) {
     clock.restart();
     std::vector<FlatEnd> flats = find_flat_ends(ctx, ws, params);
     for (FlatEnd& f : flats) {
       if (too_small(f.plane)) continue;
-      add_tip(std::move(f.plane), f.seed, f.covered_vertices);
+      if (f.last_resort)
+        border_faces.push_back(std::move(f));
+      else
+        add_tip(std::move(f.plane), f.seed, f.covered_vertices);
     }
     result.timings.flat_ends = clock.seconds();
   }
@@ -452,6 +457,8 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in,
   }
   result.timings.growth = clock.seconds();
   if (failure) std::rethrow_exception(failure);
+  // The image border's faces that no tip reaches: the vessel's end in the border's plane.
+  for (FlatEnd& f : border_faces) add_tip(std::move(f.plane), f.seed, f.covered_vertices);
 
   // Results in input numbering, in a deterministic order.
   const double diag = bounding_box(m).diagonal();

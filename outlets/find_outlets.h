@@ -43,7 +43,9 @@ struct OutletResult {
 /// Throws StageError "find_outlets: no tips found" for a surface without tips (sphere,
 /// torus). Rounded tips (minimum containing sphere) and flat ends (a planar cap with a
 /// sharp rim, e.g. a vessel cut by the image border; plane just inside the flat face)
-/// are both found. Seeds inside a grown tip are skipped, and so are the 1-ring of a
+/// are both found; a face on the image border behind which no orthogonal cut fits is an
+/// end in its own plane where no grown tip reaches it (added last). Seeds inside a grown
+/// tip are skipped, and so are the 1-ring of a
 /// rejected seed and the core of a rejected tube band or junction patch (band_skip_share; their
 /// seeds would grow the same patch). Tip.triangles is the disc beyond the final plane
 /// reached from the seed (it lies within twice the final sphere radius, or the cut is

@@ -13,6 +13,9 @@ struct FlatEnd {
   CutPlaneResult plane;                   ///< cut plane just inside the flat face
   int32_t seed = -1;                      ///< face vertex nearest the face centroid
   std::vector<int32_t> covered_vertices;  ///< face, rim and the wall checked below it
+  /// The image border's face itself, no orthogonal cut fitting behind it: kept only where no
+  /// tip found by growth reaches it (find_outlets adds it last).
+  bool last_resort = false;
 };
 
 /// The flat end of a face (its triangles `face`, centre `fc`), in `fe`: the plane
@@ -40,7 +43,8 @@ const char* cut_below_face(const TipContext& ctx, Workspace& ws, const OutletPar
 /// checked orthogonal to the wall across the rim (within 60° of the face's normal: a
 /// decimated end cut aslant) r/2 below the face's lowest vertex, and the plane r/10 below
 /// it. Then, unless oblique_flat_end_deg is 0, the faces of tubes cut aslant that both
-/// passes leave (find_oblique_flat_ends, outlets/oblique_flat_end.h). O(T + Σ local regions).
+/// passes leave (find_oblique_flat_ends, outlets/oblique_flat_end.h), and the image border's
+/// faces behind which no orthogonal cut fits, as last resorts. O(T + Σ local regions).
 std::vector<FlatEnd> find_flat_ends(const TipContext& ctx, Workspace& ws,
                                     const OutletParams& params);
 

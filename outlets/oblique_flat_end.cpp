@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <string>
 
 #include "core/geometry.h"
 #include "core/log.h"
@@ -19,6 +20,76 @@ struct Plane {
   Vec3 point, normal;
 };
 
+// The face itself as the end, where no orthogonal cut fits behind it (the border lies
+// within about a radius of a junction, or the vessel leaves too aslant): a face on a side
+// of the bounding box is the image's border, the opening the vessel leaves through, and
+// the outlet lies in its plane, 1.5 edges below its lowest vertex. Taken when the face
+// (its rim `rim_len` long) is round enough not to be a strip of wall, that cut is clean
+// and tube-like (rho_max), the face spans at least border_face_share of the section across
+// (a round tip's crown on the box side spans under half of it), and beyond the section
+// lies no more than the face and the band of wall round it. Returns an empty string then,
+// with the end in `fe`, else why not.
+std::string border_face_end(const TipContext& ctx, Workspace& ws, const OutletParams& params,
+                            const std::vector<int32_t>& face, const Vec3& fc, const Vec3& N,
+                            double area, double minor, double major, double rim_len, int32_t seed,
+                            FlatEnd& fe) {
+  const TriMesh& m = *ctx.mesh;
+  const double h = ctx.edge;
+  double low = 0;  // the face's lowest vertex along N, from its centre
+  for (int32_t t : face)
+    for (int32_t v : m.triangles[t]) low = std::min(low, (m.points[v] - fc).dot(N));
+  // A disc or an ellipse in its plane (4π area / rim² at least 0.2, as an ellipse's up to
+  // its 6:1 with a ragged rim), not a strip along a wall touching the box's side.
+  if (4 * M_PI * area < 0.2 * rim_len * rim_len) return "a strip, not a face";
+  fe = FlatEnd();
+  fe.seed = seed;
+  PlaneCut& cut = fe.plane.cut;
+  // Just below the face's rounded rim, or closer to it where the border lies by a junction.
+  double depth = 0;
+  bool clean = false;
+  for (double margin : {1.5, 1.0, 0.5}) {
+    depth = margin * h - low;
+    if (cut_with_plane(ctx, ws, seed, fc - depth * N, N, fc, 1.5 * major + 4 * h, cut) &&
+        cut.clean) {
+      clean = true;
+      break;
+    }
+  }
+  if (!clean) return "no clean cut along the face";
+  // The section's semi-axes from its rim's second moments (b²/2 along a circle's or an
+  // ellipse's minor axis, near enough).
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (size_t i = 0; i < cut.rim.a.size(); ++i) {
+    const Vec3 d = 0.5 * (cut.rim.a[i] + cut.rim.b[i]) - cut.rim.centroid;
+    C += (cut.rim.a[i] - cut.rim.b[i]).norm() * d * d.transpose();
+  }
+  C /= cut.rim.length;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+  const double s_minor = std::sqrt(2 * std::max(0.0, es.eigenvalues()(1)));
+  const double s_major = std::sqrt(2 * std::max(0.0, es.eigenvalues()(2)));
+  if (!(minor >= params.border_face_share * s_minor)) {
+    std::ostringstream os;
+    os << "face narrower than the section below it (" << minor / s_minor << " of it across)";
+    return os.str();
+  }
+  double rho = 1;
+  cut_normal(ctx, cut.rim, N, &rho);
+  if (!(rho <= params.rho_max)) return "section along the face not tube-like";
+  double beyond = 0;
+  for (int32_t t : cut.region) beyond += triangle_area(m, t);
+  if (beyond > 1.5 * (area + cut.rim.length * depth * s_major / std::max(s_minor, h)))
+    return "more than the face beyond the section along it";
+  fe.plane.normal = N;
+  fe.plane.point = cut.rim.centroid;
+  fe.plane.radius = cut.radius;
+  fe.plane.rho = rho;
+  fe.plane.min_angle_deg = min_plane_surface_angle_deg(ctx, cut.rim, N);
+  fe.plane.ok = true;
+  for (int32_t t : cut.region)
+    for (int32_t v : m.triangles[t]) fe.covered_vertices.push_back(v);
+  return {};
+}
+
 // A face ending a tube cut aslant (a vessel leaving the image's field of view obliquely):
 // an ellipse on the border plane, its rim rounded and its middle a little domed by
 // smoothing, so that neither the flat-vertex test nor a sharp rim finds it. Grown from t0
@@ -29,18 +100,20 @@ struct Plane {
 // `claimed` belong to ends already found. Marks the triangles it grew over in `used`.
 bool examine_oblique_face(const TipContext& ctx, Workspace& ws, const OutletParams& params,
                           double cos_face, double cos_grow, int32_t t0, const Plane* fixed,
+                          bool by_facets, std::vector<int32_t>* small,
                           const std::vector<char>& claimed, std::vector<char>& used,
                           std::vector<int32_t>& face, FlatEnd& fe) {
   const TriMesh& m = *ctx.mesh;
   const Topology& topo = *ctx.topo;
   const double h = ctx.edge;
-  auto why = [&](const char* what, const Vec3& at) {
+  auto say = [&](const std::string& what, const Vec3& at) {
     if (verbosity() < Verbosity::verbose) return;
     std::ostringstream os;
     os << "  oblique flat face near (" << at.x() << ", " << at.y() << ", " << at.z()
-       << ") rejected: " << what;
+       << "): " << what;
     log_detail(os.str());
   };
+  auto why = [&](const char* what, const Vec3& at) { say(std::string("rejected: ") + what, at); };
   auto free_tri = [&](int32_t t) {
     for (int32_t v : m.triangles[t])
       if (claimed[v]) return false;
@@ -69,9 +142,9 @@ bool examine_oblique_face(const TipContext& ctx, Workspace& ws, const OutletPara
     for (int k = 0; k < 3; ++k) {
       const int32_t n = he_face(topo.opposite[3 * t + k]);
       if (ws.tmark[n] == s || used[n] || !free_tri(n)) continue;
-      bool in = true;
+      bool in = !by_facets || facet_normal(ctx, n).dot(N) >= cos_grow;
       for (int32_t v : m.triangles[n])
-        in = in && ctx.curv.normals[v].dot(N) >= cos_grow &&
+        in = in && (by_facets || ctx.curv.normals[v].dot(N) >= cos_grow) &&
              std::abs((m.points[v] - c).dot(N)) <= 0.5 * h;
       if (!in) continue;
       ws.tmark[n] = s;
@@ -83,7 +156,10 @@ bool examine_oblique_face(const TipContext& ctx, Workspace& ws, const OutletPara
   for (int32_t t : face) used[t] = 1;
   const double r_eq = std::sqrt(area / M_PI);
   const Vec3 N = fixed ? fixed->normal : Vec3(nsum.normalized()), fc = csum / area;
-  if (r_eq < 1.5 * h) return false;  // small: silent
+  if (r_eq < (by_facets ? 0.75 : 1.5) * h) {  // small: silent
+    if (small) small->insert(small->end(), face.begin(), face.end());
+    return false;
+  }
   // In-plane shape: the semi-axes of the ellipse with the face's second moments (a/2 and
   // b/2 for a filled ellipse), over the triangles' centres, weighted by area.
   Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
@@ -160,109 +236,109 @@ bool examine_oblique_face(const TipContext& ctx, Workspace& ws, const OutletPara
       return false;
     }
   }
-  // The tube behind: sections below the face, each orthogonal to the axis the last one
-  // gave, from the axis of the wall round the face on: the direction most orthogonal to
-  // the fitted normals of the three rings of vertices outside it (else the face's normal).
-  Vec3 axis = N;
-  {
-    const uint32_t sw = ws.next();
-    for (int32_t t : face)
-      for (int32_t v : m.triangles[t]) ws.vmark2[v] = sw;
-    std::vector<int32_t> front;
-    for (int32_t t : face)
-      for (int32_t v : m.triangles[t]) front.push_back(v);
-    Eigen::Matrix3d W = Eigen::Matrix3d::Zero();
-    for (int r = 0; r < 3; ++r) {
-      std::vector<int32_t> next;
-      for (int32_t v : front)
-        for_each_outgoing(m, topo, v, [&](int32_t he) {
-          const int32_t u = he_target(m, he);
-          if (ws.vmark2[u] == sw) return;
-          ws.vmark2[u] = sw;
-          next.push_back(u);
-          W += ctx.curv.normals[u] * ctx.curv.normals[u].transpose();
-        });
-      front.swap(next);
+  auto tube_behind = [&]() -> const char* {
+    // The tube behind: sections below the face, each orthogonal to the axis the last one
+    // gave, from the axis of the wall round the face on: the direction most orthogonal to
+    // the fitted normals of the three rings of vertices outside it (else the face's normal).
+    Vec3 axis = N;
+    {
+      const uint32_t sw = ws.next();
+      for (int32_t t : face)
+        for (int32_t v : m.triangles[t]) ws.vmark2[v] = sw;
+      std::vector<int32_t> front;
+      for (int32_t t : face)
+        for (int32_t v : m.triangles[t]) front.push_back(v);
+      Eigen::Matrix3d W = Eigen::Matrix3d::Zero();
+      for (int r = 0; r < 3; ++r) {
+        std::vector<int32_t> next;
+        for (int32_t v : front)
+          for_each_outgoing(m, topo, v, [&](int32_t he) {
+            const int32_t u = he_target(m, he);
+            if (ws.vmark2[u] == sw) return;
+            ws.vmark2[u] = sw;
+            next.push_back(u);
+            W += ctx.curv.normals[u] * ctx.curv.normals[u].transpose();
+          });
+        front.swap(next);
+      }
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> ew(W);
+      Vec3 a = ew.eigenvectors().col(0);
+      if (a.dot(N) < 0) a = -a;
+      if (a.dot(N) >= std::cos(params.oblique_flat_end_deg * M_PI / 180.0)) axis = a;
     }
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> ew(W);
-    Vec3 a = ew.eigenvectors().col(0);
-    if (a.dot(N) < 0) a = -a;
-    if (a.dot(N) >= std::cos(params.oblique_flat_end_deg * M_PI / 180.0)) axis = a;
-  }
-  PlaneCut check;
-  double rho = 1;
-  const double depth = std::max(2 * h, 0.5 * minor);
-  const double limit_r = 2.5 * major + 2 * depth;  // holds a section just below the face
-  // Each pass cuts orthogonally to the axis just below the face and takes the axis of that
-  // cut (halfway towards it after the first: an oblique section's normals overshoot); the
-  // last clean cut stands.
-  PlaneCut trial;
-  Vec3 tried = axis;
-  bool have = false;
-  for (int pass = 0; pass < 6; ++pass) {
-    double below = 0;  // how far the face reaches below its centre along the axis
-    for (int32_t t : face)
-      for (int32_t v : m.triangles[t]) below = std::max(below, (fc - m.points[v]).dot(tried));
-    if (!cut_with_plane(ctx, ws, seed, fc - (below + depth) * tried, tried, fc, limit_r, trial) ||
-        !trial.clean)
-      break;
-    double trial_rho = 1;
-    const Vec3 next = cut_normal(ctx, trial.rim, tried, &trial_rho);
-    std::swap(check, trial);
-    axis = tried, rho = trial_rho, have = true;
-    if (next.dot(tried) > std::cos(2.0 * M_PI / 180.0)) break;
-    tried = pass == 0 ? next : Vec3((tried + next).normalized());
-  }
-  if (!have) {
-    why("no clean tube behind", fc);
-    return false;
-  }
-  if (!(rho <= params.rho_max)) {
-    why("wall behind not tube-like", fc);
-    return false;
-  }
-  const double lean = std::acos(std::clamp(axis.dot(N), -1.0, 1.0)) * 180.0 / M_PI;
-  if (lean > params.oblique_flat_end_deg) {
-    why("tube behind leans too far from the face's normal", fc);
-    return false;
-  }
-  if (min_plane_surface_angle_deg(ctx, check.rim, axis) < params.orthogonality_deg) {
-    why("wall behind not orthogonal", fc);
-    return false;
-  }
-  // The face caps that tube aslant: centred on its axis, at most as wide as the tube
-  // across and 1/cos(lean) times that along (less the rim that smoothing rounds off), and
-  // not much less.
-  const double rt = check.radius;
-  const Vec3 off = (fc - check.rim.centroid) - (fc - check.rim.centroid).dot(axis) * axis;
-  const double along = rt / axis.dot(N);
-  if (off.norm() > 0.35 * rt || minor > 1.15 * rt || minor < 0.4 * rt || major > 1.25 * along ||
-      major < 0.4 * along) {
-    why("not the tube's section aslant", fc);
-    return false;
-  }
-  // ... and the tube ends there: what lies beyond the section is the face and the wall
-  // between them (a plateau on a vessel's side has the rest of the vessel beyond).
-  const uint32_t sr = ws.next();
-  double beyond = 0;
-  for (int32_t t : check.region) ws.tmark2[t] = sr, beyond += triangle_area(m, t);
-  for (int32_t t : face)
-    if (ws.tmark2[t] != sr) {
-      why("face not beyond the tube's section", fc);
-      return false;
+    PlaneCut check;
+    double rho = 1;
+    const double depth = std::max(2 * h, 0.5 * minor);
+    const double limit_r = 2.5 * major + 2 * depth;  // holds a section just below the face
+    // Each pass cuts orthogonally to the axis just below the face and takes the axis of that
+    // cut (halfway towards it after the first: an oblique section's normals overshoot); the
+    // last clean cut stands.
+    PlaneCut trial;
+    Vec3 tried = axis;
+    bool have = false;
+    for (int pass = 0; pass < 6; ++pass) {
+      double below = 0;  // how far the face reaches below its centre along the axis
+      for (int32_t t : face)
+        for (int32_t v : m.triangles[t]) below = std::max(below, (fc - m.points[v]).dot(tried));
+      if (!cut_with_plane(ctx, ws, seed, fc - (below + depth) * tried, tried, fc, limit_r, trial) ||
+          !trial.clean)
+        break;
+      double trial_rho = 1;
+      const Vec3 next = cut_normal(ctx, trial.rim, tried, &trial_rho);
+      std::swap(check, trial);
+      axis = tried, rho = trial_rho, have = true;
+      if (next.dot(tried) > std::cos(2.0 * M_PI / 180.0)) break;
+      tried = pass == 0 ? next : Vec3((tried + next).normalized());
     }
-  double reach = 0;  // of the face beyond the section, along the axis
-  for (int32_t t : face)
-    for (int32_t v : m.triangles[t])
-      reach = std::max(reach, (m.points[v] - check.rim.centroid).dot(axis));
-  if (beyond > 1.5 * (area + 2 * M_PI * rt * reach)) {
-    why("more than the face beyond the tube's section", fc);
+    if (!have) return "no clean tube behind";
+    if (!(rho <= params.rho_max)) return "wall behind not tube-like";
+    const double lean = std::acos(std::clamp(axis.dot(N), -1.0, 1.0)) * 180.0 / M_PI;
+    if (lean > params.oblique_flat_end_deg)
+      return "tube behind leans too far from the face's normal";
+    if (min_plane_surface_angle_deg(ctx, check.rim, axis) < params.orthogonality_deg) {
+      return "wall behind not orthogonal";
+    }
+    // The face caps that tube aslant: centred on its axis, at most as wide as the tube
+    // across and 1/cos(lean) times that along (less the rim that smoothing rounds off), and
+    // not much less.
+    const double rt = check.radius;
+    const Vec3 off = (fc - check.rim.centroid) - (fc - check.rim.centroid).dot(axis) * axis;
+    const double along = rt / axis.dot(N);
+    if (off.norm() > 0.35 * rt || minor > 1.15 * rt || minor < 0.4 * rt || major > 1.25 * along ||
+        major < 0.4 * along) {
+      return "not the tube's section aslant";
+    }
+    // ... and the tube ends there: what lies beyond the section is the face and the wall
+    // between them (a plateau on a vessel's side has the rest of the vessel beyond).
+    const uint32_t sr = ws.next();
+    double beyond = 0;
+    for (int32_t t : check.region) ws.tmark2[t] = sr, beyond += triangle_area(m, t);
+    for (int32_t t : face)
+      if (ws.tmark2[t] != sr) return "face not beyond the tube's section";
+    double reach = 0;  // of the face beyond the section, along the axis
+    for (int32_t t : face)
+      for (int32_t v : m.triangles[t])
+        reach = std::max(reach, (m.points[v] - check.rim.centroid).dot(axis));
+    if (beyond > 1.5 * (area + 2 * M_PI * rt * reach))
+      return "more than the face beyond the tube's section";
+    // The plane: orthogonal to the tube axis, just below the face's lowest vertex.
+    return cut_below_face(ctx, ws, params, face, fc, axis, std::max(1.5 * h, 0.1 * check.radius),
+                          seed, fc, limit_r, rho, check.region, fe);
+  };
+  // A face grown over the facets (a decimated mesh's) is only ever a last resort: the tube
+  // test's sections are not to be trusted on so few triangles.
+  const char* failed = by_facets ? "grown over the facets" : tube_behind();
+  if (failed && fixed && params.border_face_share > 0) {
+    const std::string border =
+        border_face_end(ctx, ws, params, face, fc, N, area, minor, major, rim_len, seed, fe);
+    if (border.empty()) {
+      say(std::string(failed) + "; the border's face, as a last resort", fc);
+      fe.last_resort = true;
+      return true;
+    }
+    say(std::string("rejected: ") + failed + "; not the border's face: " + border, fc);
     return false;
   }
-  // The plane: orthogonal to the tube axis, just below the face's lowest vertex.
-  const char* failed =
-      cut_below_face(ctx, ws, params, face, fc, axis, std::max(1.5 * h, 0.1 * check.radius), seed,
-                     fc, limit_r, rho, check.region, fe);
   if (failed) why(failed, fc);
   return !failed;
 }
@@ -293,9 +369,9 @@ void find_oblique_flat_ends(const TipContext& ctx, Workspace& ws, const OutletPa
       if (c < 0) continue;
       lo[c] = lo[c].cwiseMin(m.points[v]), hi[c] = hi[c].cwiseMax(m.points[v]);
     }
-    // Per vertex, the sides it lies on (bit `side`: within half an edge of it, its fitted
-    // normal within the growth angle of the side's).
-    std::vector<uint8_t> sides(m.points.size(), 0);
+    // Per vertex, the sides it lies on (bit `side`: within half an edge of it), and those
+    // whose fitted normal lies within the growth angle of the side's too (`sides_fitted`).
+    std::vector<uint8_t> sides(m.points.size(), 0), sides_fitted(m.points.size(), 0);
     auto side_plane = [&](int32_t c, int side) {
       Plane plane{side % 2 ? hi[c] : lo[c], Vec3::Zero()};
       plane.normal[side / 2] = side % 2 ? 1.0 : -1.0;
@@ -307,22 +383,39 @@ void find_oblique_flat_ends(const TipContext& ctx, Workspace& ws, const OutletPa
       if (c < 0) continue;
       for (int side = 0; side < 6; ++side) {
         const Plane plane = side_plane(c, side);
-        if (std::abs((m.points[v] - plane.point).dot(plane.normal)) <= 0.5 * h &&
-            ctx.curv.normals[v].dot(plane.normal) >= cos_grow)
-          sides[v] |= static_cast<uint8_t>(1u << side);
+        if (std::abs((m.points[v] - plane.point).dot(plane.normal)) > 0.5 * h) continue;
+        sides[v] |= static_cast<uint8_t>(1u << side);
+        if (ctx.curv.normals[v].dot(plane.normal) >= cos_grow)
+          sides_fitted[v] |= static_cast<uint8_t>(1u << side);
       }
     }
-    for (int32_t t0 = 0; t0 < nt; ++t0) {
-      const Tri& f = m.triangles[t0];
-      const uint8_t on_sides = sides[f[0]] & sides[f[1]] & sides[f[2]];
-      if (!on_sides || used[t0] || claimed[f[0]] || claimed[f[1]] || claimed[f[2]]) continue;
-      for (int side = 0; side < 6 && !used[t0]; ++side) {
-        if (!(on_sides & (1u << side))) continue;
-        const Plane plane = side_plane(ctx.vertex_component[f[0]], side);
-        if (examine_oblique_face(ctx, ws, params, cos_face, cos_grow, t0, &plane, claimed, used,
-                                 face, fe)) {
-          for (int32_t v : fe.covered_vertices) claimed[v] = 1;
-          out.push_back(std::move(fe));
+    // Twice: grown over the vertices' fitted normals, then over the facets' normals where
+    // the first left triangles free (a decimated vessel's face: a few triangles, every
+    // vertex on its rim, where the fitted normals lean halfway to the wall). The faces the
+    // first found too small are free for the second.
+    std::vector<int32_t> small;
+    std::vector<char> used_facets;
+    for (const bool by_facets : {false, true}) {
+      if (by_facets) {
+        used_facets = used;
+        for (int32_t t : small) used_facets[t] = 0;
+      }
+      std::vector<char>& u = by_facets ? used_facets : used;
+      const std::vector<uint8_t>& on = by_facets ? sides : sides_fitted;
+      for (int32_t t0 = 0; t0 < nt; ++t0) {
+        const Tri& f = m.triangles[t0];
+        const uint8_t on_sides = on[f[0]] & on[f[1]] & on[f[2]];
+        if (!on_sides || u[t0] || claimed[f[0]] || claimed[f[1]] || claimed[f[2]]) continue;
+        for (int side = 0; side < 6 && !u[t0]; ++side) {
+          if (!(on_sides & (1u << side))) continue;
+          const Plane plane = side_plane(ctx.vertex_component[f[0]], side);
+          if (by_facets && facet_normal(ctx, t0).dot(plane.normal) < cos_grow) continue;
+          if (examine_oblique_face(ctx, ws, params, cos_face, cos_grow, t0, &plane, by_facets,
+                                   by_facets ? nullptr : &small, claimed, u, face, fe)) {
+            if (!fe.last_resort)
+              for (int32_t v : fe.covered_vertices) claimed[v] = 1;
+            out.push_back(std::move(fe));
+          }
         }
       }
     }
@@ -353,8 +446,8 @@ void find_oblique_flat_ends(const TipContext& ctx, Workspace& ws, const OutletPa
   for (const auto& [k, t0] : seeds) {
     const Tri& f = m.triangles[t0];
     if (used[t0] || claimed[f[0]] || claimed[f[1]] || claimed[f[2]]) continue;
-    if (examine_oblique_face(ctx, ws, params, cos_face, cos_grow, t0, nullptr, claimed, used, face,
-                             fe)) {
+    if (examine_oblique_face(ctx, ws, params, cos_face, cos_grow, t0, nullptr, false, nullptr,
+                             claimed, used, face, fe)) {
       for (int32_t v : fe.covered_vertices) claimed[v] = 1;
       out.push_back(std::move(fe));
     }

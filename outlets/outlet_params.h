@@ -179,6 +179,11 @@ struct OutletParams {
   /// vessel, for faces the passes above leave (a vessel leaving the image's field of view
   /// aslant: a domed, round-rimmed ellipse after smoothing); 0 = no such faces.
   double oblique_flat_end_deg = 65.0;
+  /// A face on a side of the surface's bounding box (the image's border) behind which no
+  /// orthogonal cut fits is itself the end, in its plane, where no grown tip reaches it and
+  /// it spans at least this share of the section just below it across (a round tip's crown
+  /// there spans under half); 0 = never.
+  double border_face_share = 0.6;
   /// Components of the input whose area is under this share of the largest one's (islands
   /// of label noise, cavities: no part of the vessel) are left out of the search and of the
   /// output, each named in a warning (find_and_cap_outlets; 0 = every component kept).

@@ -449,6 +449,10 @@ std::vector<Param> make_registry() {
       outlet("oblique_flat_end_deg", &OutletParams::oblique_flat_end_deg, closed(0, 89), "deg",
              "largest lean of a flat end's face from its vessel's section, for a vessel "
              "leaving the image aslant (0: none)"),
+      outlet("border_face_share", &OutletParams::border_face_share, closed(0, 1), "",
+             "a face on the image border with no orthogonal cut behind it is the end itself, "
+             "in its plane, where no tip reaches it and it spans this share of the section "
+             "below it across (0: never)"),
       bind<OutletsConfig>("threads", closed(0, 1024), "",
                           "threads for the parallel stages (0: all cores)", {},
                           &OutletsConfig::params, &OutletParams::threads),

@@ -435,28 +435,38 @@ TEST(AnatomyFamilies, UnitsDoNotMatterOnADecimatedTree) {
 // and round-rimmed by the smoothing (the stubs family's label, 20 sweeps). Not yet at 0.98:
 // the floor is the level measured now (docs/measurements.md, "Vessels leaving the field
 // of view"); the pass for faces cut aslant (OutletParams::oblique_flat_end_deg) must find
-// more of them than the finder without it, and the other ends must stay found.
+// more of them than the finder without it, the faces kept as last resorts where no
+// orthogonal cut fits (OutletParams::border_face_share) more than without those, and the
+// other ends must stay found.
 TEST(AnatomyFamilies, VesselsLeavingTheFieldOfView) {
   FamilyView view;
   view.axis = 2;
   view.keep = 0.6;
-  OutletParams without;
+  OutletParams without, no_faces;
   without.oblique_flat_end_deg = 0;
+  no_faces.border_face_share = 0;
   int ends = 0, matched = 0, found = 0, border = 0, border_matched = 0, border_without = 0;
+  int on_faces = 0, border_no_faces = 0;
   for (uint32_t seed : {1u, 2u, 3u, 4u, 5u}) {
     const FamilyRun run = run_family(PhantomFamily::stubs, seed, false, {}, {}, view);
     ends += run.score.truth, matched += run.score.matched, found += run.score.found;
     border += run.border_ends, border_matched += run.border_matched;
+    on_faces += run.score.matched_on_opening;
     border_without +=
         run_family(PhantomFamily::stubs, seed, false, {}, without, view).border_matched;
+    border_no_faces +=
+        run_family(PhantomFamily::stubs, seed, false, {}, no_faces, view).border_matched;
   }
   std::printf(
       "[anatomy] field of view: %d ends (%d on the border), %d found, %d matched; "
-      "border ends %d matched, %d without the pass for faces cut aslant\n",
-      ends, border, found, matched, border_matched, border_without);
+      "border ends %d matched (%d in their faces only), %d without the pass for faces cut "
+      "aslant, %d without the faces as last resorts\n",
+      ends, border, found, matched, border_matched, on_faces, border_without, border_no_faces);
   EXPECT_GE(border, 20);
   EXPECT_GT(border_matched, border_without);
-  EXPECT_GE(static_cast<double>(border_matched) / border, 0.6);
+  EXPECT_GT(border_matched, border_no_faces);
+  EXPECT_GT(on_faces, 0);
+  EXPECT_GE(static_cast<double>(border_matched) / border, 0.7);
   EXPECT_GE(static_cast<double>(matched - border_matched) / (ends - border), 0.95);
   EXPECT_GE(static_cast<double>(matched) / found, 0.9);
 }

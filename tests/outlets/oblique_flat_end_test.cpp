@@ -11,6 +11,7 @@
 #include "core/topology.h"
 #include "outlets/find_outlets.h"
 #include "phantoms/phantom_fov.h"
+#include "phantoms/phantom_score.h"
 #include "surface/extract.h"
 #include "surface/smooth.h"
 
@@ -88,9 +89,17 @@ TEST(ObliqueFlatEnds, BranchesLeavingTheImageAt40Degrees) {
 TEST(ObliqueFlatEnds, BranchesLeavingTheImageAt55Degrees) {
   const Case c = y_leaving_the_image(55.0, 3.0);  // 5.2 mm along the branches
   expect_at_the_border_ends(c, flat_ends(c.surface, OutletParams{}));
-  // A bound under the lean refuses them.
+  // A bound under the lean refuses their orthogonal cuts; the faces are then last resorts,
+  // in the border's plane.
   OutletParams tight;
   tight.oblique_flat_end_deg = 45;
+  const std::vector<FlatEnd> faces = flat_ends(c.surface, tight);
+  ASSERT_EQ(faces.size(), 2u);
+  for (const FlatEnd& f : faces) {
+    EXPECT_TRUE(f.last_resort);
+    EXPECT_LT(angle_deg(f.plane.normal, Vec3(0, 0, -1)), 1.0);
+  }
+  tight.border_face_share = 0;
   EXPECT_TRUE(flat_ends(c.surface, tight).empty());
 }
 
@@ -100,6 +109,54 @@ TEST(ObliqueFlatEnds, NoneOnARoundEndedY) {
   TriMesh m = extract_surface(rasterize_mask(y, phantom_geometry(y, 0.15)));
   smooth_surface(m, SmoothParams{});
   EXPECT_TRUE(flat_ends(m, OutletParams{}).empty());
+}
+
+// Branches leaving the image 55° aslant 1.6 mm under their junction, 2.8 mm along them:
+// less than their radius past their bases, so no orthogonal cut fits between the junction
+// and the faces, and each end is its face, in the border's plane (a last resort, which
+// find_outlets keeps because no grown tip reaches it).
+TEST(ObliqueFlatEnds, BranchesLeavingTheImageByTheirJunction) {
+  const Case c = y_leaving_the_image(55.0, 1.6);
+  ASSERT_EQ(c.ends.size(), 3u);
+  const std::vector<FlatEnd> found = flat_ends(c.surface, OutletParams{});
+  ASSERT_EQ(found.size(), 2u);
+  const double across = 1.0 / std::cos(55.0 * M_PI / 180.0);  // the face's long semi-axis
+  for (int k = 1; k <= 2; ++k) {
+    const PhantomTip& e = c.ends[k];
+    EXPECT_EQ(e.base, Vec3(0, 0, -7));  // the junction: too short a tube
+    ASSERT_GT(e.opening_radius, 0.0);
+    const FlatEnd* best = nullptr;
+    for (const FlatEnd& f : found)
+      if (!best || (f.plane.point - e.opening).norm() < (best->plane.point - e.opening).norm())
+        best = &f;
+    ASSERT_TRUE(best->plane.ok);
+    EXPECT_TRUE(best->last_resort);
+    const Vec3 d = best->plane.point - e.opening;
+    std::printf(
+        "  border end %d: plane %.2f deg off the border's, %.3f inside, %.3f of the "
+        "opening's radius from its centre, radius %.2f\n",
+        k, angle_deg(best->plane.normal, e.opening_normal), -d.z(),
+        (d - d.z() * Vec3::UnitZ()).norm() / e.opening_radius, best->plane.radius);
+    EXPECT_LT(angle_deg(best->plane.normal, e.opening_normal), 1.0);
+    EXPECT_GT(-d.dot(e.opening_normal), 0.0);      // inside the image
+    EXPECT_LT(-d.dot(e.opening_normal), 0.5);      // by under half a radius
+    EXPECT_LT(d.norm(), 0.35 * e.opening_radius);  // in the face
+    EXPECT_GT(best->plane.radius, 1.0);            // the ellipse's mean radius
+    EXPECT_LT(best->plane.radius, across);
+  }
+  // Without the last resort: no flat end.
+  OutletParams never;
+  never.border_face_share = 0;
+  EXPECT_TRUE(flat_ends(c.surface, never).empty());
+  // Through find_outlets the sphere growth reaches both ends first here, with planes on
+  // their tubes (14–21° off them), so the last resorts are left out; all three ends found.
+  const Topology topo = build_topology(c.surface);
+  const OutletResult r = find_outlets(c.surface, topo, OutletParams{});
+  std::vector<FoundPlane> planes;
+  for (const Tip& t : r.tips) planes.push_back({t.center, t.normal});
+  const PhantomScore s = score_against_truth(c.ends, planes);
+  EXPECT_EQ(s.found, 3);
+  EXPECT_EQ(s.matched, 3);
 }
 
 }  // namespace
