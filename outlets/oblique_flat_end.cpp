@@ -20,6 +20,22 @@ struct Plane {
   Vec3 point, normal;
 };
 
+// Whether the plane through `fc` with unit normal N supports component c: none of its
+// vertices lies more than an edge beyond it, give or take 2° of the plane's tilt (an image's
+// border, seen aslant: the grid's sides are not the world's). Stops at the first vertex
+// beyond. O(V) at most.
+bool supports_component(const TipContext& ctx, const Vec3& N, const Vec3& fc, int32_t c) {
+  const TriMesh& m = *ctx.mesh;
+  const double h = ctx.edge, tilt = std::sin(2.0 * M_PI / 180.0);
+  for (size_t v = 0; v < m.points.size(); ++v) {
+    if (ctx.vertex_component[v] != c) continue;
+    const Vec3 d = m.points[v] - fc;
+    const double up = d.dot(N);
+    if (up > h && up > h + tilt * (d - up * N).norm()) return false;
+  }
+  return true;
+}
+
 // The face itself as the end, where no orthogonal cut fits behind it (the border lies
 // within about a radius of a junction, or the vessel leaves too aslant): a face on a side
 // of the bounding box is the image's border, the opening the vessel leaves through, and
@@ -328,9 +344,18 @@ bool examine_oblique_face(const TipContext& ctx, Workspace& ws, const OutletPara
   // A face grown over the facets (a decimated mesh's) is only ever a last resort: the tube
   // test's sections are not to be trusted on so few triangles.
   const char* failed = by_facets ? "grown over the facets" : tube_behind();
-  if (failed && fixed && params.border_face_share > 0) {
-    const std::string border =
-        border_face_end(ctx, ws, params, face, fc, N, area, minor, major, rim_len, seed, fe);
+  // A face not on a box side is the border's where its plane supports the surface: the
+  // plane of its points (its normals lean towards the rim's rounding where the vessel
+  // leaves aslant, 2-3 degrees).
+  Vec3 plane_normal = N;
+  if (!fixed) {
+    plane_normal = es.eigenvectors().col(0);
+    if (plane_normal.dot(N) < 0) plane_normal = -plane_normal;
+  }
+  if (failed && params.border_face_share > 0 &&
+      (fixed || supports_component(ctx, plane_normal, fc, ctx.vertex_component[seed]))) {
+    const std::string border = border_face_end(ctx, ws, params, face, fc, plane_normal, area, minor,
+                                               major, rim_len, seed, fe);
     if (border.empty()) {
       say(std::string(failed) + "; the border's face, as a last resort", fc);
       fe.last_resort = true;
@@ -393,14 +418,16 @@ void find_oblique_flat_ends(const TipContext& ctx, Workspace& ws, const OutletPa
     // the first left triangles free (a decimated vessel's face: a few triangles, every
     // vertex on its rim, where the fitted normals lean halfway to the wall). The faces the
     // first found too small are free for the second.
+    // Their own marks: a face of an image seen aslant grows on a box side as a fragment,
+    // which must not keep the later seeds from growing it whole in its own plane.
     std::vector<int32_t> small;
-    std::vector<char> used_facets;
+    std::vector<char> used_sides(nt, 0), used_facets;
     for (const bool by_facets : {false, true}) {
       if (by_facets) {
-        used_facets = used;
+        used_facets = used_sides;
         for (int32_t t : small) used_facets[t] = 0;
       }
-      std::vector<char>& u = by_facets ? used_facets : used;
+      std::vector<char>& u = by_facets ? used_facets : used_sides;
       const std::vector<uint8_t>& on = by_facets ? sides : sides_fitted;
       for (int32_t t0 = 0; t0 < nt; ++t0) {
         const Tri& f = m.triangles[t0];
@@ -412,6 +439,7 @@ void find_oblique_flat_ends(const TipContext& ctx, Workspace& ws, const OutletPa
           if (by_facets && facet_normal(ctx, t0).dot(plane.normal) < cos_grow) continue;
           if (examine_oblique_face(ctx, ws, params, cos_face, cos_grow, t0, &plane, by_facets,
                                    by_facets ? nullptr : &small, claimed, u, face, fe)) {
+            for (int32_t t : face) used[t] = 1;
             if (!fe.last_resort)
               for (int32_t v : fe.covered_vertices) claimed[v] = 1;
             out.push_back(std::move(fe));

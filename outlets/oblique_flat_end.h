@@ -34,11 +34,13 @@ namespace arbor {
 /// vertex along it. Faces on a side of the bounding box are grown twice: over the fitted
 /// vertex normals as above, then over the facets' normals where that left triangles free
 /// (a decimated vessel's face: every vertex on its rim), at least 0.75 edges in radius.
-/// Where no tube test passes behind such a face (the border within about a radius of a
-/// junction, a vessel leaving too aslant), the face itself is the end (FlatEnd::last_resort,
-/// unless border_face_share is 0): in its plane just below its lowest vertex, the cut
-/// there clean and tube-like, the face at least border_face_share of that section across
-/// and beyond it no more than the face and the band of wall round it. O(T) for the seeds
+/// Where no tube test passes behind such a face, or behind one whose plane (of its points)
+/// supports its component (an image seen aslant), as when the border lies within about a
+/// radius of a junction or the vessel leaves too aslant, the face itself is the end
+/// (FlatEnd::last_resort, unless border_face_share is 0): in its plane just below its lowest
+/// vertex, the face round enough not to be a strip of wall, the cut there clean and
+/// tube-like, the face at least border_face_share of that section across and beyond it no
+/// more than the face and the band of wall round it. O(T) for the seeds
 /// and the faces, plus the local cuts of the faces that reach the tube test.
 void find_oblique_flat_ends(const TipContext& ctx, Workspace& ws, const OutletParams& params,
                             std::vector<FlatEnd>& out);

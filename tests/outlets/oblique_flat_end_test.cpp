@@ -135,7 +135,7 @@ TEST(ObliqueFlatEnds, BranchesLeavingTheImageByTheirJunction) {
     std::printf(
         "  border end %d: plane %.2f deg off the border's, %.3f inside, %.3f of the "
         "opening's radius from its centre, radius %.2f\n",
-        k, angle_deg(best->plane.normal, e.opening_normal), -d.z(),
+        k, angle_deg(best->plane.normal, e.opening_normal), -d.dot(e.opening_normal),
         (d - d.z() * Vec3::UnitZ()).norm() / e.opening_radius, best->plane.radius);
     EXPECT_LT(angle_deg(best->plane.normal, e.opening_normal), 1.0);
     EXPECT_GT(-d.dot(e.opening_normal), 0.0);      // inside the image
