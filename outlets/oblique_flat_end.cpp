@@ -18,6 +18,7 @@ double cos_deg(double deg) { return std::cos(deg * M_PI / 180.0); }
 // The plane through `point` with unit `normal`.
 struct Plane {
   Vec3 point, normal;
+  bool shared = false;  ///< a side of the box that holds two or more separate faces
 };
 
 // Whether the plane through `fc` with unit normal N supports component c: none of its
@@ -48,7 +49,7 @@ bool supports_component(const TipContext& ctx, const Vec3& N, const Vec3& fc, in
 std::string border_face_end(const TipContext& ctx, Workspace& ws, const OutletParams& params,
                             const std::vector<int32_t>& face, const Vec3& fc, const Vec3& N,
                             double area, double minor, double major, double rim_len, int32_t seed,
-                            FlatEnd& fe) {
+                            double share, FlatEnd& fe) {
   const TriMesh& m = *ctx.mesh;
   const double h = ctx.edge;
   double low = 0;  // the face's lowest vertex along N, from its centre
@@ -83,7 +84,7 @@ std::string border_face_end(const TipContext& ctx, Workspace& ws, const OutletPa
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
   const double s_minor = std::sqrt(2 * std::max(0.0, es.eigenvalues()(1)));
   const double s_major = std::sqrt(2 * std::max(0.0, es.eigenvalues()(2)));
-  if (!(minor >= params.border_face_share * s_minor)) {
+  if (!(minor >= share * s_minor)) {
     std::ostringstream os;
     os << "face narrower than the section below it (" << minor / s_minor << " of it across)";
     return os.str();
@@ -354,8 +355,11 @@ bool examine_oblique_face(const TipContext& ctx, Workspace& ws, const OutletPara
   }
   if (failed && params.border_face_share > 0 &&
       (fixed || supports_component(ctx, plane_normal, fc, ctx.vertex_component[seed]))) {
+    // Half the share on a side that several faces share: an image border across several
+    // vessels, where a lone round tip's crown is no longer the likely face.
+    const double share = (fixed && fixed->shared ? 0.5 : 1.0) * params.border_face_share;
     const std::string border = border_face_end(ctx, ws, params, face, fc, plane_normal, area, minor,
-                                               major, rim_len, seed, fe);
+                                               major, rim_len, seed, share, fe);
     if (border.empty()) {
       say(std::string(failed) + "; the border's face, as a last resort", fc);
       fe.last_resort = true;
@@ -414,6 +418,41 @@ void find_oblique_flat_ends(const TipContext& ctx, Workspace& ws, const OutletPa
           sides_fitted[v] |= static_cast<uint8_t>(1u << side);
       }
     }
+    // The sides that hold two or more separate pieces of at least 6 vertices on them (an
+    // image border across several vessels), per component: the pieces joined through the
+    // edges between vertices on the same side, over those vertices only.
+    std::vector<char> shared(nc * 6, 0);
+    {
+      std::vector<int32_t> on;  // the vertices on a side, in order
+      for (size_t v = 0; v < m.points.size(); ++v)
+        if (sides[v]) on.push_back(static_cast<int32_t>(v));
+      auto index = [&](int32_t v) {
+        return static_cast<int32_t>(std::lower_bound(on.begin(), on.end(), v) - on.begin());
+      };
+      std::vector<int32_t> parent(on.size()), size(on.size());
+      auto root = [&](int32_t i) {
+        while (parent[i] != i) i = parent[i] = parent[parent[i]];
+        return i;
+      };
+      for (int side = 0; side < 6; ++side) {
+        const uint8_t bit = static_cast<uint8_t>(1u << side);
+        for (size_t i = 0; i < on.size(); ++i) parent[i] = static_cast<int32_t>(i), size[i] = 0;
+        for (size_t i = 0; i < on.size(); ++i) {
+          if (!(sides[on[i]] & bit)) continue;
+          for_each_outgoing(m, *ctx.topo, on[i], [&](int32_t he) {
+            const int32_t u = he_target(m, he);
+            if (sides[u] & bit) parent[root(static_cast<int32_t>(i))] = root(index(u));
+          });
+        }
+        for (size_t i = 0; i < on.size(); ++i)
+          if (sides[on[i]] & bit) ++size[root(static_cast<int32_t>(i))];
+        std::vector<int32_t> pieces(nc, 0);
+        for (size_t i = 0; i < on.size(); ++i)
+          if (parent[i] == static_cast<int32_t>(i) && size[i] >= 6)
+            ++pieces[ctx.vertex_component[on[i]]];
+        for (size_t c = 0; c < nc; ++c) shared[c * 6 + side] = pieces[c] >= 2;
+      }
+    }
     // Twice: grown over the vertices' fitted normals, then over the facets' normals where
     // the first left triangles free (a decimated vessel's face: a few triangles, every
     // vertex on its rim, where the fitted normals lean halfway to the wall). The faces the
@@ -435,7 +474,8 @@ void find_oblique_flat_ends(const TipContext& ctx, Workspace& ws, const OutletPa
         if (!on_sides || u[t0] || claimed[f[0]] || claimed[f[1]] || claimed[f[2]]) continue;
         for (int side = 0; side < 6 && !u[t0]; ++side) {
           if (!(on_sides & (1u << side))) continue;
-          const Plane plane = side_plane(ctx.vertex_component[f[0]], side);
+          Plane plane = side_plane(ctx.vertex_component[f[0]], side);
+          plane.shared = shared[ctx.vertex_component[f[0]] * 6 + side];
           if (by_facets && facet_normal(ctx, t0).dot(plane.normal) < cos_grow) continue;
           if (examine_oblique_face(ctx, ws, params, cos_face, cos_grow, t0, &plane, by_facets,
                                    by_facets ? nullptr : &small, claimed, u, face, fe)) {

@@ -39,8 +39,9 @@ namespace arbor {
 /// radius of a junction or the vessel leaves too aslant, the face itself is the end
 /// (FlatEnd::last_resort, unless border_face_share is 0): in its plane just below its lowest
 /// vertex, the face round enough not to be a strip of wall, the cut there clean and
-/// tube-like, the face at least border_face_share of that section across and beyond it no
-/// more than the face and the band of wall round it. O(T) for the seeds
+/// tube-like, the face at least border_face_share of that section across (half that on a
+/// box side that holds two or more separate faces) and beyond it no more than the face and
+/// the band of wall round it. O(T) for the seeds
 /// and the faces, plus the local cuts of the faces that reach the tube test.
 void find_oblique_flat_ends(const TipContext& ctx, Workspace& ws, const OutletParams& params,
                             std::vector<FlatEnd>& out);

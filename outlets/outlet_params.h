@@ -182,7 +182,8 @@ struct OutletParams {
   /// A face on a side of the surface's bounding box (the image's border) behind which no
   /// orthogonal cut fits is itself the end, in its plane, where no grown tip reaches it and
   /// it spans at least this share of the section just below it across (a round tip's crown
-  /// there spans under half); 0 = never.
+  /// there spans under half), half of it on a side that holds several such faces (an image
+  /// border across several vessels); 0 = never.
   double border_face_share = 0.6;
   /// Components of the input whose area is under this share of the largest one's (islands
   /// of label noise, cavities: no part of the vessel) are left out of the search and of the

@@ -452,7 +452,7 @@ std::vector<Param> make_registry() {
       outlet("border_face_share", &OutletParams::border_face_share, closed(0, 1), "",
              "a face on the image border with no orthogonal cut behind it is the end itself, "
              "in its plane, where no tip reaches it and it spans this share of the section "
-             "below it across (0: never)"),
+             "below it across, half that on a side several faces share (0: never)"),
       bind<OutletsConfig>("threads", closed(0, 1024), "",
                           "threads for the parallel stages (0: all cores)", {},
                           &OutletsConfig::params, &OutletParams::threads),

@@ -466,7 +466,7 @@ TEST(AnatomyFamilies, VesselsLeavingTheFieldOfView) {
   EXPECT_GT(border_matched, border_without);
   EXPECT_GT(border_matched, border_no_faces);
   EXPECT_GT(on_faces, 0);
-  EXPECT_GE(static_cast<double>(border_matched) / border, 0.7);
+  EXPECT_GE(static_cast<double>(border_matched) / border, 0.75);
   EXPECT_GE(static_cast<double>(matched - border_matched) / (ends - border), 0.95);
   EXPECT_GE(static_cast<double>(matched) / found, 0.9);
 }

@@ -149,7 +149,7 @@ TEST(ObliqueFlatEnds, BranchesLeavingTheImageByTheirJunction) {
   never.border_face_share = 0;
   EXPECT_TRUE(flat_ends(c.surface, never).empty());
   // Through find_outlets the sphere growth reaches both ends first here, with planes on
-  // their tubes (14–21° off them), so the last resorts are left out; all three ends found.
+  // their tubes (12–14° off them), so the last resorts are left out; all three ends found.
   const Topology topo = build_topology(c.surface);
   const OutletResult r = find_outlets(c.surface, topo, OutletParams{});
   std::vector<FoundPlane> planes;
