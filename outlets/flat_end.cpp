@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "core/geometry.h"
@@ -150,8 +151,7 @@ bool examine_face(const TipContext& ctx, Workspace& ws, const OutletParams& para
       why("wall across the rim not along the face's normal", fc);
       return false;
     }
-    for (int32_t t : face)
-      for (int32_t v : m.triangles[t]) below = std::max(below, (fc - m.points[v]).dot(dir));
+    below = std::max(0.0, face_reach_below(m, face, fc, dir));
   }
   const double d_chk = rules.small ? 0.5 * r_eq : std::max(3 * h, 0.5 * r_eq);
   const Vec3 limit_c = fc;
@@ -214,14 +214,20 @@ void small_flat_ends(const TipContext& ctx, Workspace& ws, const OutletParams& p
 
 }  // namespace
 
+double face_reach_below(const TriMesh& m, const std::vector<int32_t>& face, const Vec3& fc,
+                        const Vec3& dir) {
+  double below = -std::numeric_limits<double>::infinity();
+  for (int32_t t : face)
+    for (int32_t v : m.triangles[t]) below = std::max(below, (fc - m.points[v]).dot(dir));
+  return below;
+}
+
 const char* cut_below_face(const TipContext& ctx, Workspace& ws, const OutletParams& params,
                            const std::vector<int32_t>& face, const Vec3& fc, const Vec3& axis,
                            double margin, int32_t seed, const Vec3& limit_c, double limit_r,
                            double rho, const std::vector<int32_t>& check_region, FlatEnd& fe) {
   const TriMesh& m = *ctx.mesh;
-  double min_sd = 1e300;
-  for (int32_t t : face)
-    for (int32_t v : m.triangles[t]) min_sd = std::min(min_sd, (m.points[v] - fc).dot(axis));
+  const double min_sd = -face_reach_below(m, face, fc, axis);
   fe = FlatEnd();
   fe.seed = seed;
   if (!cut_with_plane(ctx, ws, seed, fc + (min_sd - margin) * axis, axis, limit_c, limit_r,

@@ -18,6 +18,11 @@ struct FlatEnd {
   bool last_resort = false;
 };
 
+/// How far below `fc` along unit `dir` the face's lowest vertex lies: the largest
+/// (fc − p)·dir over the vertices p of the triangles `face` (−∞ for none). O(|face|).
+double face_reach_below(const TriMesh& m, const std::vector<int32_t>& face, const Vec3& fc,
+                        const Vec3& dir);
+
 /// The flat end of a face (its triangles `face`, centre `fc`), in `fe`: the plane
 /// orthogonal to the tube axis `axis`, `margin` below the face's lowest vertex along it, cut
 /// from `seed` within the ball (limit_c, limit_r); `rho` is the tube's, and the vertices of

@@ -52,9 +52,7 @@ std::string border_face_end(const TipContext& ctx, Workspace& ws, const OutletPa
                             double share, FlatEnd& fe) {
   const TriMesh& m = *ctx.mesh;
   const double h = ctx.edge;
-  double low = 0;  // the face's lowest vertex along N, from its centre
-  for (int32_t t : face)
-    for (int32_t v : m.triangles[t]) low = std::min(low, (m.points[v] - fc).dot(N));
+  const double low = -std::max(0.0, face_reach_below(m, face, fc, N));  // its lowest vertex
   // A disc or an ellipse in its plane (4π area / rim² at least 0.2, as an ellipse's up to
   // its 6:1 with a ragged rim), not a strip along a wall touching the box's side.
   if (4 * M_PI * area < 0.2 * rim_len * rim_len) return "a strip, not a face";
@@ -73,17 +71,12 @@ std::string border_face_end(const TipContext& ctx, Workspace& ws, const OutletPa
     }
   }
   if (!clean) return "no clean cut along the face";
-  // The section's semi-axes from its rim's second moments (b²/2 along a circle's or an
-  // ellipse's minor axis, near enough).
-  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (size_t i = 0; i < cut.rim.a.size(); ++i) {
-    const Vec3 d = 0.5 * (cut.rim.a[i] + cut.rim.b[i]) - cut.rim.centroid;
-    C += (cut.rim.a[i] - cut.rim.b[i]).norm() * d * d.transpose();
-  }
-  C /= cut.rim.length;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
-  const double s_minor = std::sqrt(2 * std::max(0.0, es.eigenvalues()(1)));
-  const double s_major = std::sqrt(2 * std::max(0.0, es.eigenvalues()(2)));
+  // The section's semi-axes from its rim's second moments per length (b²/2 along a
+  // circle's or an ellipse's minor axis, near enough).
+  Vec3 moments, unused;
+  if (!rim_moments(cut.rim, &moments, &unused)) return "no clean cut along the face";
+  const double s_minor = std::sqrt(2 * std::max(0.0, moments(1)) / cut.rim.length);
+  const double s_major = std::sqrt(2 * std::max(0.0, moments(2)) / cut.rim.length);
   if (!(minor >= share * s_minor)) {
     std::ostringstream os;
     os << "face narrower than the section below it (" << minor / s_minor << " of it across)";
@@ -294,9 +287,7 @@ bool examine_oblique_face(const TipContext& ctx, Workspace& ws, const OutletPara
     Vec3 tried = axis;
     bool have = false;
     for (int pass = 0; pass < 6; ++pass) {
-      double below = 0;  // how far the face reaches below its centre along the axis
-      for (int32_t t : face)
-        for (int32_t v : m.triangles[t]) below = std::max(below, (fc - m.points[v]).dot(tried));
+      const double below = std::max(0.0, face_reach_below(m, face, fc, tried));
       if (!cut_with_plane(ctx, ws, seed, fc - (below + depth) * tried, tried, fc, limit_r, trial) ||
           !trial.clean)
         break;
