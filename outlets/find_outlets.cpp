@@ -189,8 +189,9 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in,
       !(params.axis_depth_radii >= 0) || !(params.axis_above_radii >= 0) ||
       !(params.axis_section_tolerance > 0) || !(params.end_prominence_radii >= 0) ||
       !(params.coarse_start_edges >= 0) || !(params.coarse_start_irc > 0) ||
-      !(params.axis_ball_radii >= 0) || !(params.apex_clearance_radii >= 0) ||
-      params.axis_passes < 0 || params.search_smoothing_sweeps < 0 ||
+      params.end_piece_iterations < 0 || !(params.axis_ball_radii >= 0) ||
+      !(params.apex_clearance_radii >= 0) || params.axis_passes < 0 ||
+      params.search_smoothing_sweeps < 0 ||
       !(params.search_smoothing_fold_share >= 0 && params.search_smoothing_fold_share <= 1) ||
       !(params.search_smoothing_long_edge_share >= 0 &&
         params.search_smoothing_long_edge_share <= 1) ||
@@ -214,6 +215,7 @@ OutletResult find_outlets(const TriMesh& mesh, const Topology& topo_in,
         "steady_orthogonality_deg in [0, 90), "
         "axis_depth_radii >= 0, axis_above_radii >= 0, axis_section_tolerance > 0, "
         "end_prominence_radii >= 0, coarse_start_edges >= 0, coarse_start_irc > 0, "
+        "end_piece_iterations >= 0, "
         "axis_ball_radii >= 0, apex_clearance_radii >= 0, axis_passes >= 0, "
         "apex_clearance_spread_deg in [0, 180], search_smoothing_sweeps >= 0, "
         "search_smoothing_fold_share and search_smoothing_long_edge_share in [0, 1], "

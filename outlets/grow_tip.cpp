@@ -237,6 +237,58 @@ double min_plane_surface_angle_deg(const TipContext& ctx, const Rim& rim, const 
 
 namespace {
 
+// How far, in sphere radii, the piece of surface in a patch's hole may reach for the growth
+// to go on over it (OutletParams::end_piece_iterations): 1.25 gained the most ends on
+// thin_ridged, 1.15 and 1.5 a few fewer (docs/measurements.md).
+constexpr double kEndPieceReach = 1.25;
+
+// The vertices of the one piece of the surface outside the sphere (c, R) that the patch
+// (triangles marked `patch_stamp` in ws.tmark) encloses and that lies wholly within `reach`
+// of c: the surface outside the patch, flooded from the triangles next to it (`frontier`)
+// over triangles not in it and not reaching beyond `reach`, falls into pieces; a piece
+// touching a vertex beyond `reach` is open, and a piece with one outside vertex is a noise
+// hole. Empty unless exactly one piece is closed. O(the surface within `reach`).
+std::vector<int32_t> closed_piece_beyond(const TipContext& ctx, Workspace& ws,
+                                         const std::vector<int32_t>& frontier, uint32_t patch_stamp,
+                                         const Vec3& c, double R, double reach) {
+  const TriMesh& m = *ctx.mesh;
+  const Topology& topo = *ctx.topo;
+  const double R2 = R * R, reach2 = reach * reach;
+  const uint32_t s = ws.next();
+  std::vector<int32_t> found, piece, verts;
+  int closed = 0;
+  for (int32_t t0 : frontier) {
+    if (ws.tmark2[t0] == s || ws.tmark[t0] == patch_stamp) continue;
+    piece.assign(1, t0);
+    ws.tmark2[t0] = s;
+    verts.clear();
+    bool open = false;
+    for (size_t q = 0; q < piece.size(); ++q) {
+      const int32_t t = piece[q];
+      bool far = false;
+      for (int32_t v : m.triangles[t]) {
+        const double d2 = (m.points[v] - c).squaredNorm();
+        if (d2 > reach2) far = true;
+        if (d2 >= R2 && ws.vmark2[v] != s) ws.vmark2[v] = s, verts.push_back(v);
+      }
+      if (far) {
+        open = true;
+        continue;  // not flooded on past the reach
+      }
+      for (int k = 0; k < 3; ++k) {
+        const int32_t o = topo.opposite[3 * t + k];
+        if (o < 0) continue;
+        const int32_t n = he_face(o);
+        if (ws.tmark2[n] != s && ws.tmark[n] != patch_stamp) ws.tmark2[n] = s, piece.push_back(n);
+      }
+    }
+    if (open || verts.size() < 2) continue;
+    if (++closed > 1) return {};
+    found = verts;
+  }
+  return found;
+}
+
 // The growth of one seed from the vertices `verts` of its first patch.
 GrowResult grow_from(const TipContext& ctx, Workspace& ws, int32_t seed, const OutletParams& params,
                      std::vector<int32_t> verts) {
@@ -255,8 +307,9 @@ GrowResult grow_from(const TipContext& ctx, Workspace& ws, int32_t seed, const O
   // its junction before the radius settles, and that state is its tip.
   GrowResult last_good;
   bool have_good = false;
+  bool grown_over_piece = false;  // then only a steady state is a tip
   auto fallback = [&](const char* why) {
-    if (have_good && params.accept_unsteady_before_junction) {
+    if (have_good && params.accept_unsteady_before_junction && !grown_over_piece) {
       last_good.accepted = true;
       last_good.unsteady = true;
       last_good.reason = std::string("accepted before ") + why + " (radius not yet steady)";
@@ -284,6 +337,26 @@ GrowResult grow_from(const TipContext& ctx, Workspace& ws, int32_t seed, const O
     res.radius = R;
     const int64_t chi = res.patch.euler + res.patch.noise_holes;
     res.chi = chi;
+    // A disc with one hole whose piece outside the sphere closes within kEndPieceReach of
+    // it: the far side of a blunt end (a thin vessel's last voxel layer) left out of a small
+    // sphere centred below it. The next sphere holds that piece too. Only the first
+    // end_piece_iterations spheres: a larger one may hold a junction, and the hole be a
+    // sibling stub's cap. Such a growth ends only in a steady state, not at the last disc
+    // before a junction (a branch's end next to an aneurysm's dome grew on over the dome).
+    if (chi == 0 && it < params.end_piece_iterations && !res.patch.triangles.empty()) {
+      std::vector<int32_t> piece =
+          closed_piece_beyond(ctx, ws, growth.frontier, growth.stamp, c, R, kEndPieceReach * R);
+      if (!piece.empty()) {
+        grown_over_piece = true;
+        verts = res.patch.vertices;
+        verts.insert(verts.end(), piece.begin(), piece.end());
+        prev_center = c;
+        prev_radius = R;
+        have_prev = true;
+        stalled = false;
+        continue;
+      }
+    }
     if (res.patch.triangles.empty() || chi != 1)
       return fallback(chi < 0 ? "junction (chi < 0)"
                               : (chi == 0 ? "tube segment (chi = 0)" : "not a disc"));

@@ -93,6 +93,10 @@ struct OutletParams {
   double coarse_start_edges = 2.5;
   /// That smaller start's reach, in the seed's interior radii of curvature (1/|κ1|).
   double coarse_start_irc = 1.0;
+  /// In its first this many spheres, a growth whose patch is a disc with one hole, the
+  /// piece of surface in it within 1.25 sphere radii (a blunt end's far side), grows on over
+  /// it instead of being rejected as a tube band (0 = never).
+  int end_piece_iterations = 3;
   /// Maximum number of sphere-growth iterations per seed.
   int max_iterations = 40;
   /// Relative change of the sphere radius below which it counts as steady.

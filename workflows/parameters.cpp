@@ -355,6 +355,9 @@ std::vector<Param> make_registry() {
              "smaller start (decimated ends; 0: never)"),
       outlet("coarse_start_irc", &OutletParams::coarse_start_irc, open_closed(0, 100), "",
              "that start's reach in the seed's interior radii of curvature"),
+      outlet("end_piece_iterations", &OutletParams::end_piece_iterations, closed(0, 1000), "",
+             "in its first this many spheres a growth grows on over a hole whose piece of "
+             "surface lies within 1.25 radii (a blunt end's far side; 0: never)"),
       outlet("junction_clearance", &OutletParams::junction_clearance, closed(0, 100), "",
              "radii of vessel a cut leaves below it (0: planes are never moved out)"),
       outlet("axis_depth_radii", &OutletParams::axis_depth_radii, closed(0, 10), "",

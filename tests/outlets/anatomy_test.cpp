@@ -148,9 +148,10 @@ TEST(AnatomyFamilies, ThinRidgedVesselsFromNoisyLabels) {
 // smoothed by VTK's Laplacian (which shrinks thin vessels and folds their triangles). Voxel
 // steps and folds read as tips and leaning rims; such a rough, uniformly sampled surface
 // is searched on a copy smoothed by 5 volume-conserving sweeps and cut as given
-// (OutletParams::search_smoothing_*). Measured on seed 1: raw 0.582 / 0.459 searched as
-// given, 0.940 / 0.955 on the smoothed copy; Laplacian 20 iterations 0.836 / 0.691, then
-// 0.940 / 0.940.
+// (OutletParams::search_smoothing_*). Measured on seed 1: raw 0.612 / 0.477 searched as
+// given, 0.955 / 0.955 on the smoothed copy; Laplacian 20 iterations 0.851 / 0.695, then
+// 0.940 / 0.940 (with blunt ends grown over, OutletParams::end_piece_iterations; before
+// that, raw 0.582 / 0.459 and Laplacian 0.836 / 0.691 as given).
 TEST(AnatomyFamilies, ThinRidgedRawOrLaplacianSmoothedAreSearchedOnASmoothedCopy) {
   FamilySmoothing raw;
   raw.iterations = 0;
@@ -169,7 +170,7 @@ TEST(AnatomyFamilies, ThinRidgedRawOrLaplacianSmoothedAreSearchedOnASmoothedCopy
     EXPECT_GE(run.score.precision(), 0.92);
     const FamilyRun before = run_family(PhantomFamily::thin_ridged, 1, false, s, as_given);
     EXPECT_EQ(before.result.search_smoothed_sweeps, 0);
-    EXPECT_LE(before.score.sensitivity(), 0.85);
+    EXPECT_LE(before.score.sensitivity(), 0.87);
     EXPECT_LE(before.score.precision(), 0.70);
   }
 }

@@ -7,6 +7,7 @@
 
 #include "core/shapes.h"
 #include "core/topology.h"
+#include "outlets/cut_plane.h"
 #include "outlets/find_outlets.h"
 
 namespace arbor {
@@ -287,6 +288,66 @@ TEST(GrowTip, DecimatedEndGrowsAgainFromACurvatureRadius) {
   EXPECT_LT(gb.center.z(), 0.5 * r);
   EXPECT_GT(gb.center.z(), -0.8 * r);
   EXPECT_NEAR(gb.radius, g.radius, 1e-9);
+}
+
+// A capsule's end with a knob: the vertices within `cone_deg` of the pole pushed out along
+// their direction from the dome's centre (0, 0, L) by up to `height` at the pole, tapering
+// linearly to 0 at `cone_deg` (the last voxel of a thin vessel standing out of its rounded
+// end).
+TriMesh make_knobbed_capsule(double r, double L, double height, double cone_deg) {
+  TriMesh m = make_capsule(r, L, 48);
+  const Vec3 c(0, 0, L);
+  for (Vec3& p : m.points) {
+    if (p.z() <= L) continue;
+    const Vec3 d = (p - c).normalized();
+    const double a = std::acos(std::clamp(d.z(), -1.0, 1.0)) * 180.0 / M_PI;
+    if (a < cone_deg) p += height * (1.0 - a / cone_deg) * d;
+  }
+  return m;
+}
+
+// The first sphere of a seed on the dome beside the knob is centred near the dome's centre
+// and leaves the knob's top out: a disc with one hole, a tube band by χ. The knob lies within
+// 1.25 of that sphere's radii, so the growth goes on over it (OutletParams::
+// end_piece_iterations) and ends at the tip, centred on the axis, and its cut plane is
+// across the tube. Without the rule every one of these seeds is rejected.
+TEST(GrowTip, KnobOnAnEndIsGrownOver) {
+  const double r = 1.0, L = 8.0;
+  const TriMesh m = make_knobbed_capsule(r, L, 0.25 * r, 20.0);
+  const Topology topo = build_topology(m);
+  const TipContext ctx = make_tip_context(m, topo, 0);
+  Workspace ws(m);
+  OutletParams never;
+  never.end_piece_iterations = 0;
+  for (double deg : {40.0, 50.0, 60.0, 70.0}) {
+    const double a = deg * M_PI / 180.0;
+    const int32_t seed = nearest_vertex(m, Vec3(r * std::sin(a), 0, L + r * std::cos(a)));
+    const GrowResult g0 = grow_tip(ctx, ws, seed, never);
+    EXPECT_FALSE(g0.accepted) << deg;
+    EXPECT_EQ(g0.reason, "tube segment (chi = 0)") << deg;
+    EXPECT_EQ(g0.iterations, 1) << deg;
+    const GrowResult g = grow_tip(ctx, ws, seed, OutletParams{});
+    ASSERT_TRUE(g.accepted) << deg << ": " << g.reason;
+    EXPECT_EQ(g.patch.euler, 1) << deg;
+    EXPECT_LT(std::hypot(g.center.x(), g.center.y()), 1e-3) << deg;
+    EXPECT_GT(g.center.z(), L) << deg;
+    EXPECT_LT(g.center.z(), L + 0.5 * r) << deg;
+    EXPECT_GT(g.radius, 1.2 * r) << deg;
+    EXPECT_LT(g.radius, 1.6 * r) << deg;
+    const CutPlaneResult c = orient_cut_plane(ctx, ws, seed, g, OutletParams{});
+    ASSERT_TRUE(c.ok) << deg << ": " << c.reason;
+    EXPECT_GT(c.normal.z(), std::cos(2.0 * M_PI / 180.0)) << deg;
+    EXPECT_NEAR(c.radius, r, 0.05 * r) << deg;
+  }
+  // A knob that stands out further than 1.25 sphere radii is not grown over.
+  const TriMesh tall = make_knobbed_capsule(r, L, 0.5 * r, 20.0);
+  const Topology tall_topo = build_topology(tall);
+  const TipContext tall_ctx = make_tip_context(tall, tall_topo, 0);
+  Workspace tall_ws(tall);
+  const int32_t seed = nearest_vertex(tall, Vec3(r * std::sin(1.0), 0, L + r * std::cos(1.0)));
+  const GrowResult t = grow_tip(tall_ctx, tall_ws, seed, OutletParams{});
+  EXPECT_FALSE(t.accepted);
+  EXPECT_EQ(t.reason, "tube segment (chi = 0)");
 }
 
 }  // namespace
