@@ -245,43 +245,47 @@ constexpr double kEndPieceReach = 1.25;
 // The vertices of the one piece of the surface outside the sphere (c, R) that the patch
 // (triangles marked `patch_stamp` in ws.tmark) encloses and that lies wholly within `reach`
 // of c: the surface outside the patch, flooded from the triangles next to it (`frontier`)
-// over triangles not in it and not reaching beyond `reach`, falls into pieces; a piece
-// touching a vertex beyond `reach` is open, and a piece with one outside vertex is a noise
-// hole. Empty unless exactly one piece is closed. O(the surface within `reach`).
+// over triangles not in it, falls into pieces. A piece with a vertex beyond `reach` is open
+// (its flood stops there, and a later flood that meets its triangles is open too), and a
+// piece with one outside vertex is a noise hole. Empty unless exactly one piece is closed.
+// O(the closed pieces, and of each open one the part flooded before it reached beyond).
 std::vector<int32_t> closed_piece_beyond(const TipContext& ctx, Workspace& ws,
                                          const std::vector<int32_t>& frontier, uint32_t patch_stamp,
                                          const Vec3& c, double R, double reach) {
   const TriMesh& m = *ctx.mesh;
   const Topology& topo = *ctx.topo;
   const double R2 = R * R, reach2 = reach * reach;
-  const uint32_t s = ws.next();
+  const uint32_t now = ws.next();   // the triangles of the flood under way; outside vertices
+  const uint32_t done = ws.next();  // the triangles of the floods before it
   std::vector<int32_t> found, piece, verts;
   int closed = 0;
   for (int32_t t0 : frontier) {
-    if (ws.tmark2[t0] == s || ws.tmark[t0] == patch_stamp) continue;
+    if (ws.tmark2[t0] == now || ws.tmark2[t0] == done || ws.tmark[t0] == patch_stamp) continue;
     piece.assign(1, t0);
-    ws.tmark2[t0] = s;
+    ws.tmark2[t0] = now;
     verts.clear();
     bool open = false;
-    for (size_t q = 0; q < piece.size(); ++q) {
+    for (size_t q = 0; q < piece.size() && !open; ++q) {
       const int32_t t = piece[q];
-      bool far = false;
       for (int32_t v : m.triangles[t]) {
         const double d2 = (m.points[v] - c).squaredNorm();
-        if (d2 > reach2) far = true;
-        if (d2 >= R2 && ws.vmark2[v] != s) ws.vmark2[v] = s, verts.push_back(v);
+        if (d2 > reach2) open = true;
+        if (d2 >= R2 && ws.vmark2[v] != now) ws.vmark2[v] = now, verts.push_back(v);
       }
-      if (far) {
-        open = true;
-        continue;  // not flooded on past the reach
-      }
-      for (int k = 0; k < 3; ++k) {
+      for (int k = 0; k < 3 && !open; ++k) {
         const int32_t o = topo.opposite[3 * t + k];
         if (o < 0) continue;
         const int32_t n = he_face(o);
-        if (ws.tmark2[n] != s && ws.tmark[n] != patch_stamp) ws.tmark2[n] = s, piece.push_back(n);
+        if (ws.tmark[n] == patch_stamp || ws.tmark2[n] == now) continue;
+        if (ws.tmark2[n] == done) {
+          open = true;  // an earlier flood's piece, open (a closed one is whole)
+        } else {
+          ws.tmark2[n] = now;
+          piece.push_back(n);
+        }
       }
     }
+    for (int32_t t : piece) ws.tmark2[t] = done;
     if (open || verts.size() < 2) continue;
     if (++closed > 1) return {};
     found = verts;
