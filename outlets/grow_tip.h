@@ -64,7 +64,8 @@ struct PatchGrowth {
 
 /// The same, continued from the patch of the previous call when `grow.stamp` is set:
 /// then `out` must hold that patch, the sphere must contain all of its vertices, and the
-/// Workspace must not have been used in between; the result equals a fresh extraction
+/// Workspace's tmark and vmark (the patch's marks) must not have changed in between, nor
+/// its stamps wrapped round (its other arrays may be used); the result equals a fresh extraction
 /// (the triangles in order of discovery), at the cost of the new triangles plus the
 /// frontier and rim. A fresh `grow` (stamp 0) extracts from scratch.
 void extract_sphere_patch(const TipContext& ctx, Workspace& ws, int32_t seed, const Vec3& center,
