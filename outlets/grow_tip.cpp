@@ -238,8 +238,9 @@ double min_plane_surface_angle_deg(const TipContext& ctx, const Rim& rim, const 
 namespace {
 
 // How far, in sphere radii, the piece of surface in a patch's hole may reach for the growth
-// to go on over it (OutletParams::end_piece_iterations): 1.25 gained the most ends on
-// thin_ridged, 1.15 and 1.5 a few fewer (docs/measurements.md).
+// to go on over it (OutletParams::end_piece_iterations): at 1.25 thin_ridged finds 1,528 of
+// its 1,630 ends, as at 1.5 (which loses one more stub), and 2 fewer at 1.15
+// (docs/measurements.md).
 constexpr double kEndPieceReach = 1.25;
 
 // The vertices of the one piece of the surface outside the sphere (c, R) that the patch

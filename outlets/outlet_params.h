@@ -95,7 +95,8 @@ struct OutletParams {
   double coarse_start_irc = 1.0;
   /// In its first this many spheres, a growth whose patch is a disc with one hole, the
   /// piece of surface in it within 1.25 sphere radii (a blunt end's far side), grows on over
-  /// it instead of being rejected as a tube band (0 = never).
+  /// it instead of being rejected as a tube band, and is then a tip only in a steady state
+  /// (0 = never).
   int end_piece_iterations = 3;
   /// Maximum number of sphere-growth iterations per seed.
   int max_iterations = 40;
