@@ -90,9 +90,8 @@ struct GrowResult {
 /// (λ3/λ2 ≤ planarity_max), orthogonal (min angle ≥ steady_orthogonality_deg, and never
 /// below orthogonality_deg), the radius is steady (relative change ≤ radius_steady_tol)
 /// and χ = 1 (after filling noise holes) for two consecutive iterations. Rejects as soon
-/// as χ ≠ 1 (0: tube, < 0: junction; but in the first params.end_piece_iterations spheres a
-/// disc with one hole whose piece of surface lies within 1.25 radii, a blunt end's far side,
-/// grows on over it), when the sphere outgrows the component or after
+/// as χ ≠ 1 (0: tube, < 0: junction; but see OutletParams::end_piece_iterations for a
+/// blunt end's far side), when the sphere outgrows the component or after
 /// max_iterations, unless (with params.accept_unsteady_before_junction) an earlier disc
 /// was planar and orthogonal (≥ orthogonality_deg) but not steady: the last such disc is
 /// then accepted (a short stub, a tapered end; the first sphere's disc too with
