@@ -151,7 +151,7 @@ Move move_edge(std::vector<Vec3>& P, const int32_t* ring, const int32_t* ring_st
 }  // namespace
 
 SmoothReport volume_conserving_smooth(TriMesh& mesh, const Topology& topo, int iterations,
-                                      double relaxation) {
+                                      double relaxation, const std::vector<char>* pinned) {
   if (!(relaxation > 0 && relaxation <= 1))
     throw InvalidInput("smoothing: relaxation " + std::to_string(relaxation) + " is not in (0, 1]");
   if (iterations < 0)
@@ -159,13 +159,16 @@ SmoothReport volume_conserving_smooth(TriMesh& mesh, const Topology& topo, int i
   SmoothReport rep;
   const int32_t nv = mesh.num_vertices();
   const int32_t nh = 3 * mesh.num_triangles();
+  if (pinned && static_cast<int64_t>(pinned->size()) != nv)
+    throw InvalidInput("smoothing: " + std::to_string(pinned->size()) + " pinned flags for " +
+                       std::to_string(nv) + " vertices");
 
   // Border vertices stay fixed: their fans are open, so no local volume is defined.
   std::vector<char> fixed(nv, 0);
   for (int32_t h = 0; h < nh; ++h)
     if (topo.opposite[h] < 0) fixed[he_origin(mesh, h)] = fixed[he_target(mesh, h)] = 1;
   for (int32_t v = 0; v < nv; ++v)
-    if (topo.vertex_out[v] < 0) fixed[v] = 1;
+    if (topo.vertex_out[v] < 0 || (pinned && (*pinned)[v])) fixed[v] = 1;
 
   // Interior edges, in half-edge (memory) order, so consecutive edges are close in space;
   // he_edge: the edge of each half-edge (−1: none).

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "core/topology.h"
 
@@ -37,9 +38,10 @@ struct SmoothReport {
 /// colour in parallel (OpenMP), each chunk's edges in a fixed strided order. Chunks,
 /// colours and orders depend on the mesh alone, so the result is bit-identical for any
 /// number of threads.
+/// `pinned` (if given, one flag per vertex) holds more vertices still, as border vertices.
 /// Preconditions: `topo` = build_topology(mesh); relaxation in (0, 1] (InvalidInput).
 /// O(T) per sweep plus O(T) set-up, flat arrays, deterministic.
 SmoothReport volume_conserving_smooth(TriMesh& mesh, const Topology& topo, int iterations,
-                                      double relaxation);
+                                      double relaxation, const std::vector<char>* pinned = nullptr);
 
 }  // namespace arbor

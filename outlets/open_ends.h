@@ -52,4 +52,9 @@ struct ClosedSurface {
 ClosedSurface close_open_ends(const TriMesh& mesh, const Topology& topo, const std::string& what,
                               const OpenEndParams& p = {});
 
+/// Why the hole of `mesh` bounded by `loop` (a border loop, as boundary_loops gives it)
+/// cannot be an outlet, by close_open_ends' rules: "" when it can. O(V + loop).
+std::string open_end_problem(const TriMesh& mesh, const Topology& topo,
+                             const std::vector<int32_t>& loop, const OpenEndParams& p = {});
+
 }  // namespace arbor

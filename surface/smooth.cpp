@@ -34,7 +34,8 @@ std::string smoothing_method_name(SmoothingMethod m) {
   return "none";
 }
 
-SmoothSummary smooth_surface(TriMesh& mesh, const SmoothParams& p) {
+SmoothSummary smooth_surface(TriMesh& mesh, const SmoothParams& p,
+                             const std::vector<char>* pinned) {
   if (p.iterations < 0)
     throw InvalidInput("smoothing: iterations " + std::to_string(p.iterations) + " is negative");
   if (!(p.relaxation > 0 && p.relaxation <= 1))
@@ -45,16 +46,22 @@ SmoothSummary smooth_surface(TriMesh& mesh, const SmoothParams& p) {
   SmoothSummary out;
   if (p.method == SmoothingMethod::none || p.iterations == 0) return out;
   validate_mesh(mesh, "smoothing");
+  if (pinned && static_cast<int64_t>(pinned->size()) != mesh.num_vertices())
+    throw InvalidInput("smoothing: " + std::to_string(pinned->size()) + " pinned flags for " +
+                       std::to_string(mesh.num_vertices()) + " vertices");
   StageLog log("smoothing (" + smoothing_method_name(p.method) + ")");
   const Topology topo = build_topology(mesh);
   const std::vector<Vec3> before = mesh.points;
   std::string detail;
   if (p.method == SmoothingMethod::volume_conserving) {
-    out.moves = volume_conserving_smooth(mesh, topo, p.iterations, p.relaxation);
+    out.moves = volume_conserving_smooth(mesh, topo, p.iterations, p.relaxation, pinned);
     detail = std::to_string(p.iterations) + " sweeps over " + std::to_string(out.moves.edges) +
              " edges, " + std::to_string(out.moves.undone) + " moves undone";
   } else {
     windowed_sinc_smooth(mesh, p);
+    if (pinned)
+      for (int32_t v = 0; v < mesh.num_vertices(); ++v)
+        if ((*pinned)[v]) mesh.points[v] = before[v];
     detail = std::to_string(p.iterations) + " iterations, pass band " + std::to_string(p.passband);
   }
   if (p.undo_crossings) {

@@ -40,9 +40,12 @@ struct SmoothSummary {
 /// normalized coordinates, border and feature edges not smoothed (it shrinks volume a
 /// little). none: leaves the mesh untouched. Then, with p.undo_crossings, undo_crossings
 /// against the input positions, so the result never crosses itself where the input did
-/// not. Throws InvalidInput for a parameter out of range or a mesh failing validate_mesh,
+/// not. The vertices flagged in `pinned` (if given, one flag per vertex) keep their
+/// positions with every method (with windowed_sinc they are put back after the filter).
+/// Throws InvalidInput for a parameter out of range or a mesh failing validate_mesh,
 /// TopologyError for a non-manifold mesh. O(iterations · T + T log T).
-SmoothSummary smooth_surface(TriMesh& mesh, const SmoothParams& p);
+SmoothSummary smooth_surface(TriMesh& mesh, const SmoothParams& p,
+                             const std::vector<char>* pinned = nullptr);
 
 /// VTK's windowed-sinc filter as smooth_surface uses it (no crossing check). O(iterations · T).
 void windowed_sinc_smooth(TriMesh& mesh, const SmoothParams& p);
