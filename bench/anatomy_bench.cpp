@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
       "anatomy_bench [--exe ARBORMESH] [--families stubs,flared,flared_open,"
       "thin_ridged,coarse,coarse_extreme] [--seeds 1,2,3] [--scale S] "
       "[--min-radius R] [--smooth METHOD:N[:PASSBAND]] [--label-noise P] [--islands N] "
-      "[--fov AXIS:KEEP] [--cache DIR]",
+      "[--fov AXIS:KEEP] [--image-border open[:WALL_ANGLE_DEG]|round] [--cache DIR]",
       [&](const std::string& a, const std::string& v) {
         if (a == "--exe")
           exe = v;
@@ -95,6 +95,15 @@ int main(int argc, char** argv) {
           if (part.size() != 2) return false;
           view.axis = std::stoi(part[0]);
           view.keep = std::stod(part[1]);
+        } else if (a == "--image-border") {
+          // open[:WALL_ANGLE_DEG] (the surface stage's: the open ends' 30) or round
+          const std::vector<std::string> part = split_list(v, ':');
+          if (part.empty() || (part[0] != "open" && part[0] != "round") || part.size() > 2)
+            return false;
+          smoothing.open_image_border = part[0] == "open";
+          if (part.size() == 2) smoothing.border_wall_angle_deg = std::stod(part[1]);
+          if (v != "open")
+            smooth_name += "_" + (part[0] == "round" ? std::string("rb") : "ob" + part[1]);
         } else if (a == "--smooth") {
           const size_t colon = v.find(':');
           try {
@@ -110,7 +119,7 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "anatomy_bench: --smooth %s: %s\n", v.c_str(), e.what());
             return false;
           }
-          smooth_name = "_" + v.substr(0, 2) + v.substr(colon + 1);
+          smooth_name += "_" + v.substr(0, 2) + v.substr(colon + 1);
           std::replace(smooth_name.begin(), smooth_name.end(), ':', 'p');
         } else
           return false;

@@ -4,7 +4,7 @@
 find_package(CLI11 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
-add_library(arbor_workflows STATIC cli.cpp config.cpp dihedral_histogram.cpp parameters.cpp phantom_families.cpp
+add_library(arbor_workflows STATIC cli.cpp config.cpp dihedral_histogram.cpp image_border.cpp parameters.cpp phantom_families.cpp
             report_html.cpp runner.cpp stages.cpp version.cpp)
 add_library(arbor::workflows ALIAS arbor_workflows)
 target_link_libraries(arbor_workflows

@@ -118,7 +118,9 @@ class CommandLine {
     add_registry_options(c_seg, ParamStage::segment);
 
     SurfaceConfig& surf = r.stages.surface;
-    c_surf = app.add_subcommand("surface", "mask -> closed smoothed triangle surface");
+    c_surf = app.add_subcommand(
+        "surface",
+        "mask -> smoothed triangle surface (open where the mask meets the image border)");
     c_surf->add_option("MASK", surf.input, "mask image")->required();
     c_surf
         ->add_option("-o,--output", surf.output, "surface to write (.vtp, .stl, .vtk, .obj, .ply)")

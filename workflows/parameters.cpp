@@ -298,6 +298,12 @@ std::vector<Param> make_registry() {
       smooth("passband", &SmoothParams::passband, closed(1e-4, 2.0), "", "windowed_sinc pass band"),
       smooth("undo_crossings", &SmoothParams::undo_crossings, all, "",
              "move vertices back where smoothing made two parts of the surface cross"),
+      bind<SurfaceConfig>("surface.open_image_border", all, "",
+                          "leave open the faces where the mask meets the image border (vessels "
+                          "leaving the field of view within 60 deg of its normal): each is an "
+                          "outlet in the border's plane",
+                          {}, &SurfaceConfig::open_image_border),
+
       bind<SurfaceConfig>(
           "surface.frame", all, "",
           "frame of every output coordinate: lps (ITK, as read) or ras (x and y negated)", {},

@@ -15,6 +15,7 @@
 #include "surface/extract.h"
 #include "surface/smooth.h"
 #include "surface/vtk_convert.h"
+#include "workflows/image_border.h"
 
 namespace arbor {
 
@@ -138,7 +139,16 @@ TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomPa
   if (root_piece) ep.largest_component = false;
   TriMesh s = extract_surface(mask, ep);
   if (root_piece) s = keep_component_at(s, tree.segments[0].axis.front());
-  smooth_surface(s, sp);
+  // The decimated families stand for models from other tools, whose faces on the border
+  // are smoothed round: only the label families' surfaces are the surface stage's own.
+  const bool decimated = f == PhantomFamily::coarse || f == PhantomFamily::coarse_extreme;
+  const bool open = smoothing.open_image_border && !decimated;
+  BorderFaces faces;
+  OpenEndParams border;
+  border.min_wall_angle_deg = smoothing.border_wall_angle_deg;
+  if (open) faces = find_image_border_faces(s, mask, border);
+  const std::vector<Vec3> before = s.points;
+  smooth_surface(s, sp, open ? &faces.pinned : nullptr);
   if (smoothing.iterations > 0 && smoothing.vtk_laplacian) {
     auto lap = vtkSmartPointer<vtkSmoothPolyDataFilter>::New();
     lap->SetInputData(to_vtk(s));
@@ -148,9 +158,13 @@ TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomPa
     lap->BoundarySmoothingOff();
     lap->Update();
     s = from_vtk(lap->GetOutput(), "laplacian-smoothed phantom");
+    if (open && s.points.size() == before.size())
+      for (size_t v = 0; v < before.size(); ++v)
+        if (faces.pinned[v]) s.points[v] = before[v];
   }
   if (f == PhantomFamily::coarse) s = decimate_surface(s, kCoarseFamilyReduction);
   if (f == PhantomFamily::coarse_extreme) s = decimate_surface(s, kCoarseExtremeReduction);
+  if (open) s = open_image_border(s, faces, border).mesh;
   return s;
 }
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/tri_mesh.h"
+#include "outlets/open_ends.h"
 #include "phantoms/phantom.h"
 #include "surface/smooth.h"
 
@@ -114,6 +115,12 @@ struct FamilySmoothing {
   /// Instead of `method`: VTK's plain Laplacian (vtkSmoothPolyDataFilter, relaxation 0.1),
   /// which shrinks thin vessels and folds their triangles.
   bool vtk_laplacian = false;
+  /// The faces where the label meets the image's border are left open, as the surface
+  /// stage leaves them (SurfaceConfig::open_image_border); only a cropped field of view
+  /// has such faces, and the decimated families (models from other tools) keep theirs.
+  bool open_image_border = true;
+  /// The wall angle that bound (find_image_border_faces; anatomy_bench --image-border open:A).
+  double border_wall_angle_deg = OpenEndParams{}.min_wall_angle_deg;
 };
 
 /// A field of view that ends across the tree, as a TOF-MRA slab or a CT's last slice does

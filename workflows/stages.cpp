@@ -2,8 +2,10 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 
 #include "checks/self_intersection.h"
 #include "core/atomic_file.h"
@@ -25,6 +27,7 @@
 #include "volume/write_openfoam.h"
 #include "volume/write_simvascular.h"
 #include "volume/write_vtu.h"
+#include "workflows/image_border.h"
 
 namespace fs = std::filesystem;
 
@@ -107,7 +110,10 @@ nlohmann::json run_surface(const SurfaceConfig& cfg, StageHandoff* handoff) {
     if (left_out.size() > 5) os << "; and " << left_out.size() - 5 << " smaller";
     log_warning(os.str());
   }
-  const SmoothSummary smoothed = smooth_surface(mesh, cfg.smooth);
+  BorderFaces faces;
+  if (cfg.open_image_border) faces = find_image_border_faces(mesh, mask);
+  const SmoothSummary smoothed =
+      smooth_surface(mesh, cfg.smooth, cfg.open_image_border ? &faces.pinned : nullptr);
   const double t_smooth = clock.seconds();
   const MeshReport after = check_mesh(mesh, "smoothed surface of " + cfg.input);
   // undo_crossings ends with a surface free of crossings (or throws); otherwise test here.
@@ -126,6 +132,26 @@ nlohmann::json run_surface(const SurfaceConfig& cfg, StageHandoff* handoff) {
   if (!after.outward)
     throw StageError("surface " + cfg.input + ": a component of the extracted surface faces " +
                      "inward (the surface of a cavity inside the mask: fill its holes)");
+  BorderOpening border;
+  if (cfg.open_image_border) {
+    border = open_image_border(mesh, faces);
+    mesh = std::move(border.mesh);
+    if (border.faces > 0) {
+      std::ostringstream os;
+      os.precision(3);
+      os << "surface " << cfg.input << ": " << border.opened << " of " << border.faces
+         << " faces on the image border left open, each an outlet (surface.open_image_border)";
+      if (border.opened > 0) {
+        double lo = 90, hi = 0;
+        for (int32_t f : border.opened_faces)
+          lo = std::min(lo, faces.lean_deg[f]), hi = std::max(hi, faces.lean_deg[f]);
+        os << "; their vessels lean " << lo << "-" << hi << " deg from its normal";
+      }
+      log_info(os.str());
+    }
+    for (const std::string& k : border.kept)
+      log_info("surface " + cfg.input + ": " + k + "; kept closed");
+  }
   convert_frame(mesh.points, Frame::lps, cfg.frame);  // the image gives LPS
   const ScopedOutputFrame frame(cfg.frame);
   write_surface(mesh, cfg.output);
@@ -135,7 +161,10 @@ nlohmann::json run_surface(const SurfaceConfig& cfg, StageHandoff* handoff) {
   }
   const double seconds = log.finish(std::to_string(after.triangles) + " triangles, volume " +
                                     std::to_string(after.volume) + " mm3");
+  // The figures of the closed surface, before its faces on the image border were opened.
   return {{"triangles", after.triangles},
+          {"image_border_faces", border.faces},
+          {"image_border_faces_opened", border.opened},
           {"vertices", after.vertices},
           {"volume_mm3", after.volume},
           {"volume_before_smoothing_mm3", before.volume},

@@ -47,9 +47,13 @@ struct SurfaceConfig {
   std::string output;  ///< surface file (.vtp, .stl, …)
   ExtractParams extract;
   SmoothParams smooth;
+  /// The faces where the mask meets the image's border (a vessel leaving the field of
+  /// view) keep their vertices through smoothing and are left open (open_image_border),
+  /// so that the outlet step makes each an outlet in the border's plane.
+  bool open_image_border = true;
   Frame frame = Frame::lps;  ///< frame of the written coordinates (RAS: x and y negated)
 };
-/// Mask → closed surface → smoothing → checks → file.
+/// Mask → closed surface → smoothing → checks → faces on the image border opened → file.
 nlohmann::json run_surface(const SurfaceConfig& cfg, StageHandoff* handoff = nullptr);
 
 struct PhantomConfig {

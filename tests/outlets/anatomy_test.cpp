@@ -433,7 +433,9 @@ TEST(AnatomyFamilies, UnitsDoNotMatterOnADecimatedTree) {
 
 // Vessels leaving a scan's field of view (FamilyView: the image cut across the tree, 0.6 of
 // it kept along z): their ends are flat faces on the border, most of them aslant, domed
-// and round-rimmed by the smoothing (the stubs family's label, 20 sweeps). Not yet at 0.98:
+// and round-rimmed by the smoothing (the stubs family's label, 20 sweeps), as a surface
+// from elsewhere has them (the surface stage opens them instead: tests/workflows/
+// image_border_test.cpp). Not yet at 0.98:
 // the floor is the level measured now (docs/measurements.md, "Vessels leaving the field
 // of view"); the pass for faces cut aslant (OutletParams::oblique_flat_end_deg) must find
 // more of them than the finder without it, the faces kept as last resorts where no
@@ -446,17 +448,19 @@ TEST(AnatomyFamilies, VesselsLeavingTheFieldOfView) {
   OutletParams without, no_faces;
   without.oblique_flat_end_deg = 0;
   no_faces.border_face_share = 0;
+  FamilySmoothing round;
+  round.open_image_border = false;
   int ends = 0, matched = 0, found = 0, border = 0, border_matched = 0, border_without = 0;
   int on_faces = 0, border_no_faces = 0;
   for (uint32_t seed : {1u, 2u, 3u, 4u, 5u}) {
-    const FamilyRun run = run_family(PhantomFamily::stubs, seed, false, {}, {}, view);
+    const FamilyRun run = run_family(PhantomFamily::stubs, seed, false, round, {}, view);
     ends += run.score.truth, matched += run.score.matched, found += run.score.found;
     border += run.border_ends, border_matched += run.border_matched;
     on_faces += run.score.matched_on_opening;
     border_without +=
-        run_family(PhantomFamily::stubs, seed, false, {}, without, view).border_matched;
+        run_family(PhantomFamily::stubs, seed, false, round, without, view).border_matched;
     border_no_faces +=
-        run_family(PhantomFamily::stubs, seed, false, {}, no_faces, view).border_matched;
+        run_family(PhantomFamily::stubs, seed, false, round, no_faces, view).border_matched;
   }
   std::printf(
       "[anatomy] field of view: %d ends (%d on the border), %d found, %d matched; "

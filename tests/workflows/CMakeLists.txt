@@ -1,5 +1,7 @@
 # The phantom families (workflows/phantom_families.h); the generator's own tests are in tests/phantoms.
 arbor_add_test_runner(phantom_families_tests SOURCES phantom_families_test.cpp LIBS arbor::workflows)
+# Faces on the image border (workflows/image_border.h), opened and made outlets.
+arbor_add_test_runner(image_border_tests SOURCES image_border_test.cpp LIBS arbor::workflows)
 arbor_add_test_runner(config_tests SOURCES config_test.cpp LIBS arbor::workflows)
 # The parameter registry through YAML, CLI, helps and report (workflows/parameters.h).
 arbor_add_test_runner(parameters_tests SOURCES parameters_test.cpp LIBS arbor::workflows)

@@ -132,7 +132,7 @@ void expect_others_default(const StageConfigs& c, const Param& set, const std::s
 
 TEST(ParameterRegistry, CoversTheStageParametersOnce) {
   const auto& reg = parameter_registry();
-  ASSERT_EQ(reg.size(), 86u);  // the entries of parameters.cpp; update with the table
+  ASSERT_EQ(reg.size(), 87u);  // the entries of parameters.cpp; update with the table
   std::set<std::string> keys;
   for (const Param& p : reg) {
     EXPECT_TRUE(keys.insert(p.spec.path).second) << p.spec.path << " twice";

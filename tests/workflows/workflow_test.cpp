@@ -429,7 +429,7 @@ TEST(Workflow, RealAortaCtWithDefaultsSizesTheAortaByItsRadius) {
   double largest_cap = 0;
   for (const auto& f : vol["surfaces"])
     if (f["id"].get<int>() >= 2) largest_cap = std::max(largest_cap, f["area"].get<double>());
-  EXPECT_LT(std::sqrt(largest_cap / M_PI), 3.0);                // 2.1 mm since apex_clearance_radii
+  EXPECT_LT(std::sqrt(largest_cap / M_PI), 3.0);  // 2.62 mm: a face on the image border, opened
   EXPECT_GT(vol["sizing"]["max_edge"].get<double>(), 8.0 / 4);  // aorta r ≥ 8 mm, h = r / 4
   EXPECT_LT(vol["tets"].get<int64_t>(), 1000000);
   EXPECT_GT(vol["tets"].get<int64_t>(), 100000);
