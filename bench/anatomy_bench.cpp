@@ -4,7 +4,8 @@
 // family and pooled, as `arbormesh outlets SURFACE --tips-only` sees them.
 //   anatomy_bench [--exe ARBORMESH] [--families stubs,flared,...,coarse_extreme] [--seeds 1,2,3]
 //                 [--scale S] [--min-radius R] [--smooth METHOD:N[:PASSBAND]] [--label-noise P]
-//                 [--islands N] [--fov AXIS:KEEP] [--cache DIR]
+//                 [--islands N] [--fov AXIS:KEEP] [--image-border open[:WALL_DEG]|round]
+//                 [--cache DIR]
 // The surfaces are written once to DIR (default /tmp/arbormesh-anatomy) and each is run
 // through the executable (default: the one built beside this program), so an older build
 // can be measured on the same files (--exe). A run that fails finds nothing (its error is
@@ -20,6 +21,9 @@
 // no ends, so every plane on them is a false one); --fov AXIS:KEEP crops the mask families'
 // image to the share KEEP of its grid along AXIS (0, 1, 2), as a scan's field of view ends
 // across the tree: the vessels leaving it end flat on the border (kind "border").
+// --image-border: the label families' faces on that border left open as the surface stage
+// leaves them (open, the default; WALL_DEG replaces the open ends' 30° wall angle that
+// bounds the vessels' lean) or smoothed round as a surface from another tool has them.
 #include <sys/wait.h>
 #include <unistd.h>
 
