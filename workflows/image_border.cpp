@@ -149,6 +149,7 @@ BorderFaces find_image_border_faces(const TriMesh& mesh, const MaskImage& mask,
         lean = std::acos(std::sqrt(std::clamp(minor / major, 0.0, 1.0))) * 180.0 / M_PI;
     }
     out.centre.push_back(centre);
+    out.side.push_back(__builtin_ctz(tside[s]));
     out.lean_deg.push_back(lean);
     std::ostringstream os;
     os.precision(3);
@@ -156,7 +157,7 @@ BorderFaces find_image_border_faces(const TriMesh& mesh, const MaskImage& mask,
     // face through the layers down to there, within the reach of a vessel leaning up to the
     // bound. It must cover half the face's area (a vessel cut along its length by the
     // border ends before), and its centroid's shift from the face's gives a second lean.
-    const int bit = __builtin_ctz(tside[s]), axis = bit / 2;
+    const int bit = out.side.back(), axis = bit / 2;
     const bool low = bit % 2 == 0;
     const double r_eq = std::sqrt(area / M_PI);
     const int64_t depth = std::max<int64_t>(1, std::llround(r_eq / g.spacing[axis]));
@@ -230,6 +231,7 @@ BorderOpening open_image_border(const TriMesh& mesh, const BorderFaces& faces,
   const Topology topo = build_topology(mesh);
   std::vector<std::string> why = faces.why;
   std::vector<int32_t> ring;
+  std::vector<std::vector<int32_t>> rim(out.faces);  // per face: its rim vertices, ascending
   // A vertex on the rims of two faces, or on the wall twice round one face, would leave
   // the opened surface pinched there: such faces stay closed.
   for (int32_t v = 0; v < mesh.num_vertices(); ++v) {
@@ -251,7 +253,45 @@ BorderOpening open_image_border(const TriMesh& mesh, const BorderFaces& faces,
     if (f0 >= 0 && walls && (multi || runs > 1))
       for (int32_t x : ring)
         if (x >= 0 && why[x].empty()) why[x] = "it touches another face or itself at a vertex";
+    if (f0 >= 0 && walls && !multi) rim[f0].push_back(v);
   }
+  // Two faces on different sides whose rims come within two rim edges of each other (a
+  // vessel leaving through an edge of the image, cut by both sides) have cuts just inside
+  // them that would meet: both stay closed.
+  std::vector<double> edge(out.faces, 0.0);
+  std::vector<Vec3> lo(out.faces, Vec3::Constant(1e300)), hi(out.faces, Vec3::Constant(-1e300));
+  for (int32_t f = 0; f < out.faces; ++f) {
+    for (int32_t v : rim[f])
+      lo[f] = lo[f].cwiseMin(mesh.points[v]), hi[f] = hi[f].cwiseMax(mesh.points[v]);
+    // The mean distance of a rim vertex to its nearest other rim vertex of the face: an edge.
+    double sum = 0;
+    int32_t n = 0;
+    for (int32_t v : rim[f])
+      for_each_outgoing(mesh, topo, v, [&](int32_t h) {
+        const int32_t w = he_target(mesh, h);
+        if (w > v && std::binary_search(rim[f].begin(), rim[f].end(), w))
+          sum += (mesh.points[w] - mesh.points[v]).norm(), ++n;
+      });
+    edge[f] = n > 0 ? sum / n : 0.0;
+  }
+  for (int32_t a = 0; a < out.faces; ++a)
+    for (int32_t b = a + 1; b < out.faces; ++b) {
+      if ((!why[a].empty() && !why[b].empty()) || faces.side[a] == faces.side[b]) continue;
+      const double d = 2.0 * std::max(edge[a], edge[b]);
+      if (((lo[a] - hi[b]).array() > d).any() || ((lo[b] - hi[a]).array() > d).any()) continue;
+      bool near = false;
+      for (size_t i = 0; i < rim[a].size() && !near; ++i)
+        for (int32_t w : rim[b])
+          if ((mesh.points[rim[a][i]] - mesh.points[w]).norm() < d) {
+            near = true;
+            break;
+          }
+      if (!near) continue;
+      for (const int32_t x : {a, b})
+        if (why[x].empty())
+          why[x] = "its rim comes within two edges of a face's on another side (" +
+                   format_point(faces.centre[x == a ? b : a]) + ")";
+    }
   // Open the others, then look at the holes left.
   std::vector<char> keep(nt);
   for (int32_t t = 0; t < nt; ++t) keep[t] = face[t] < 0 || !why[face[t]].empty();

@@ -17,6 +17,7 @@ namespace arbor {
 struct BorderFaces {
   std::vector<int32_t> face;     ///< per triangle: its face, −1 on the wall
   std::vector<Vec3> centre;      ///< per face: area centroid
+  std::vector<int> side;         ///< per face: 2 · axis + (0 on the low side, 1 on the high)
   std::vector<double> lean_deg;  ///< per face: acos(minor / major axis), see below
   std::vector<std::string> why;  ///< per face: why it stays closed; "" to be opened
   std::vector<char> pinned;      ///< per vertex: on a face to be opened (held in smoothing)
@@ -51,9 +52,11 @@ struct BorderOpening {
 /// Takes out of `mesh` (closed and manifold; the connectivity `faces` was found on, its
 /// pinned vertices not moved since) each face to be opened. A face stays closed (and is
 /// said in `kept`) also when it is not a disc, when it touches another face or itself at
-/// a vertex (the opened surface would not be manifold there), or when its hole could not
-/// be an outlet by the open-end rules `p` (open_end_problem). Labels are carried.
-/// O(V + T).
+/// a vertex (the opened surface would not be manifold there), when its rim comes within
+/// two rim edges of a face's on another side (a vessel leaving through an edge of the
+/// image box: the cuts just inside the two would meet), or when its hole could not be an outlet by
+/// the open-end rules `p` (open_end_problem). Labels are carried. O(V + T + the rim vertices of
+/// faces whose boxes come that near, pairwise).
 BorderOpening open_image_border(const TriMesh& mesh, const BorderFaces& faces,
                                 const OpenEndParams& p = {});
 

@@ -303,7 +303,6 @@ std::vector<Param> make_registry() {
                           "leaving the field of view within 60 deg of its normal): each is an "
                           "outlet in the border's plane",
                           {}, &SurfaceConfig::open_image_border),
-
       bind<SurfaceConfig>(
           "surface.frame", all, "",
           "frame of every output coordinate: lps (ITK, as read) or ras (x and y negated)", {},

@@ -147,7 +147,7 @@ TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomPa
   OpenEndParams border;
   border.min_wall_angle_deg = smoothing.border_wall_angle_deg;
   if (open) faces = find_image_border_faces(s, mask, border);
-  const std::vector<Vec3> before = s.points;
+  const std::vector<Vec3> before = open && smoothing.vtk_laplacian ? s.points : std::vector<Vec3>();
   smooth_surface(s, sp, open ? &faces.pinned : nullptr);
   if (smoothing.iterations > 0 && smoothing.vtk_laplacian) {
     auto lap = vtkSmartPointer<vtkSmoothPolyDataFilter>::New();
@@ -158,7 +158,7 @@ TriMesh family_surface(PhantomFamily f, const PhantomTree& tree, const PhantomPa
     lap->BoundarySmoothingOff();
     lap->Update();
     s = from_vtk(lap->GetOutput(), "laplacian-smoothed phantom");
-    if (open && s.points.size() == before.size())
+    if (open && s.points.size() == before.size())  // VTK's filter moves the pinned ones too
       for (size_t v = 0; v < before.size(); ++v)
         if (faces.pinned[v]) s.points[v] = before[v];
   }

@@ -165,6 +165,28 @@ TEST(ImageBorder, ABallCutThroughItsMiddleStaysClosed) {
   EXPECT_EQ(open_image_border(raw, faces).opened, 0);
 }
 
+// A tube leaving the image through an edge of its box, cut by two sides there (as on the
+// real CT cropped to slices 6–27 and rows 60–329, where it made two open ends whose cuts
+// met and the outlet step refused the surface): those two faces stay closed, and the
+// outlet step cuts the surface.
+TEST(ImageBorder, AVesselLeavingThroughAnEdgeOfTheImageStaysClosedThere) {
+  const MaskImage mask =
+      tube_mask(Vec3(8.5, 0, 8.5), Vec3(1, 0, 1), 1.5, 6.0, Vec3(0, -4, 0), Vec3(9, 4, 9), 0.25);
+  const TriMesh raw = extract_surface(mask);
+  const BorderFaces faces = find_image_border_faces(raw, mask);
+  ASSERT_EQ(faces.centre.size(), 2u);  // on the high x and the high z side
+  const BorderOpening open = open_image_border(raw, faces);
+  EXPECT_EQ(open.opened, 0);
+  ASSERT_EQ(open.kept.size(), 2u);
+  for (const std::string& k : open.kept) {
+    std::printf("  %s\n", k.c_str());
+    EXPECT_NE(k.find("on another side"), std::string::npos) << k;
+  }
+  EXPECT_TRUE(is_closed(build_topology(open.mesh)));
+  OutletStageParams p;
+  EXPECT_NO_THROW(find_and_cap_outlets(open.mesh, p, "the tube through an edge"));
+}
+
 // A Y whose branches leave the image 40° aslant, 4 mm under their junction (0.15 mm
 // voxels, radius 1), through the surface stage's steps and the outlet step: the two faces
 // are open ends, cut in the border's plane within the branches' openings, the root's round
